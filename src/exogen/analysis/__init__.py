@@ -1,0 +1,1 @@
+"""Results table -> conclusions: generalizability graphs, scores, rankings."""

@@ -1,0 +1,1 @@
+"""The exogen command line (typer): thin wrappers that parse, call and print."""

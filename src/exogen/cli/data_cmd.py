@@ -1,0 +1,41 @@
+"""``exogen data``: fetch and describe datasets."""
+
+from __future__ import annotations
+
+import typer
+from rich.table import Table
+
+from exogen.cli.common import console, user_errors
+from exogen.data.registry import get_dataset
+from exogen.data.summary import task_summary
+
+app = typer.Typer(help="Fetch, describe and check datasets.", no_args_is_help=True)
+
+DATASET_OPTION = typer.Option("pearl-myopro-2023", "--dataset", "-d", help="Dataset name.")
+
+
+@app.command()
+@user_errors
+def fetch() -> None:
+    """Download (or verify the local copy of) every file of the PeARL dataset."""
+    from exogen.data.pearl import NAME, fetch_all
+
+    paths = fetch_all()
+    console.print(f"{len(paths)} files of {NAME} verified; first one at {paths[0]}")
+
+
+@app.command()
+@user_errors
+def info(dataset: str = DATASET_OPTION) -> None:
+    """A table per participant and task: rows, recordings, threshold blocks, NaN rows."""
+    source = get_dataset(dataset)
+    summary = task_summary(source)
+    table = Table(
+        title=f"{source.name}: {summary['participant'].nunique()} participants x "
+        f"{summary['task'].nunique()} tasks"
+    )
+    for column in summary.columns:
+        table.add_column(column, justify="right" if column != "task" else "left")
+    for record in summary.itertuples(index=False):
+        table.add_row(*(str(v) for v in record))
+    console.print(table)

@@ -1,0 +1,1 @@
+"""Find, fetch, verify, load and validate recordings."""

@@ -1,0 +1,182 @@
+"""Processed files (the published, model-ready recordings) -> validated canonical frames.
+
+A Processed file is a task's Model recordings joined in time order. The loader renames
+the published columns to canonical ones (``exogen.data.schema``) and adds:
+
+- ``recording``: 0, 1, ... A recording starts where the backward-delta columns are NaN
+  (each recording starts its filters afresh; STUDY.md section 6);
+- ``block``: 0, 1, ... A threshold block is a run of rows with one threshold setting
+  within one recording (the device pauses at every threshold change);
+- ``row``: the 0-based data row in the file, so every sample can be traced back.
+
+Anything else that is not finite, numeric and where it belongs is a ``DataError`` that
+names the file, the column and the row.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from exogen.data.schema import (
+    BACKWARD_DELTAS,
+    BLOCK,
+    CANONICAL_TO_PROCESSED,
+    PARTICIPANT,
+    PROCESSED_COLUMNS,
+    PROCESSED_TO_CANONICAL,
+    RECORDING,
+    ROBOT_ACTION,
+    ROW,
+    SIGNALS,
+    TASK,
+    task,
+)
+from exogen.errors import DataError
+
+INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
+
+
+def read_processed_csv(path: str | Path) -> pd.DataFrame:
+    """Read a Processed CSV as published (original column names), checking its shape."""
+    path = Path(path)
+    if not path.is_file():
+        raise DataError("no such file", file=path)
+    if path.stat().st_size == 0:
+        raise DataError("empty file (no header, no rows)", file=path)
+    try:
+        raw = pd.read_csv(path, low_memory=False)
+    except pd.errors.EmptyDataError:
+        raise DataError("empty file (no header, no rows)", file=path) from None
+    except pd.errors.ParserError as exc:
+        raise DataError(f"not a well-formed CSV: {exc}", file=path) from None
+    raw = raw.rename(columns=lambda c: INDEX_COLUMN if str(c).startswith("Unnamed: 0") else c)
+    if raw.empty:
+        raise DataError("header only: the file has no data rows", file=path)
+    return raw
+
+
+def load_processed(path: str | Path, *, participant: int, task: str) -> pd.DataFrame:
+    """Load and validate one Processed file as a canonical frame (see module docstring)."""
+    return canonical_from_processed(
+        read_processed_csv(path), source=path, participant=participant, task=task
+    )
+
+
+def canonical_from_processed(
+    raw: pd.DataFrame, *, source: str | Path, participant: int, task: str
+) -> pd.DataFrame:
+    """Validate a frame with the published Processed columns and make it canonical.
+
+    ``source`` names the file (or generator) in error messages. Every dataset, real or
+    synthetic, passes through here, so every frame downstream meets the same checks.
+    """
+    task_code = _checked_task(task, source)
+    _check_columns(raw, source)
+    signals = pd.DataFrame(
+        {PROCESSED_TO_CANONICAL[c]: _numeric_column(raw, c, source) for c in PROCESSED_COLUMNS}
+    )
+    starts = _recording_starts(signals, source)
+    _check_finite(signals, starts, source)
+
+    frame = signals.loc[:, list(SIGNALS)]
+    frame[RECORDING] = np.cumsum(starts) - 1
+    frame[BLOCK] = _block_index(frame, starts)
+    frame[ROW] = np.arange(len(frame), dtype=np.int64)
+    frame.insert(0, TASK, pd.Categorical([task_code] * len(frame)))
+    frame.insert(0, PARTICIPANT, np.full(len(frame), participant, dtype=np.int64))
+    frame.attrs["source"] = str(source)
+    return frame
+
+
+def _checked_task(code: str, source: str | Path) -> str:
+    try:
+        return task(code).code
+    except KeyError as exc:
+        raise DataError(str(exc), file=source) from None
+
+
+def _check_columns(raw: pd.DataFrame, source: str | Path) -> None:
+    present = [c for c in raw.columns if c != INDEX_COLUMN]
+    missing = [c for c in PROCESSED_COLUMNS if c not in present]
+    if missing:
+        raise DataError(
+            f"missing column(s) {missing}; a Processed file has {list(PROCESSED_COLUMNS)}",
+            file=source,
+            column=missing[0],
+        )
+    unexpected = [c for c in present if c not in PROCESSED_TO_CANONICAL]
+    if unexpected:
+        raise DataError(
+            f"unexpected column(s) {unexpected}; a Processed file has exactly "
+            f"{list(PROCESSED_COLUMNS)}",
+            file=source,
+            column=unexpected[0],
+        )
+
+
+def _numeric_column(raw: pd.DataFrame, column: str, source: str | Path) -> np.ndarray:
+    values = raw[column]
+    if pd.api.types.is_numeric_dtype(values) and not pd.api.types.is_bool_dtype(values):
+        return values.to_numpy(dtype=np.float64)
+    converted = pd.to_numeric(values, errors="coerce")
+    bad = np.flatnonzero(converted.isna().to_numpy() & values.notna().to_numpy())
+    if len(bad):
+        row = int(bad[0])
+        raise DataError(
+            f"non-numeric value {values.iloc[row]!r} ({len(bad)} such row(s))",
+            file=source,
+            column=column,
+            row=row,
+        )
+    return converted.to_numpy(dtype=np.float64)
+
+
+def _recording_starts(signals: pd.DataFrame, source: str | Path) -> np.ndarray:
+    """Boolean per row: a recording starts here (all backward deltas NaN, or row 0)."""
+    deltas = np.isnan(signals.loc[:, list(BACKWARD_DELTAS)].to_numpy())
+    all_nan = deltas.all(axis=1)
+    partial = np.flatnonzero(deltas.any(axis=1) & ~all_nan)
+    if len(partial):
+        row = int(partial[0])
+        column = BACKWARD_DELTAS[int(np.flatnonzero(deltas[row])[0])]
+        raise DataError(
+            "NaN in some but not all backward-delta columns; only a recording's first row "
+            "has NaN deltas, and then in all four",
+            file=source,
+            column=_published(column),
+            row=row,
+        )
+    starts = all_nan.copy()
+    starts[0] = True
+    return starts
+
+
+def _check_finite(signals: pd.DataFrame, starts: np.ndarray, source: str | Path) -> None:
+    values = signals.to_numpy()
+    bad = ~np.isfinite(values)
+    delta_positions = [signals.columns.get_loc(c) for c in BACKWARD_DELTAS]
+    bad[np.ix_(starts, delta_positions)] &= ~np.isnan(values[np.ix_(starts, delta_positions)])
+    rows, cols = np.nonzero(bad)
+    if len(rows):
+        row, col = int(rows[0]), int(cols[0])
+        raise DataError(
+            f"non-finite value {values[row, col]} outside the documented NaN rows "
+            "(only the backward deltas of a recording's first row may be NaN)",
+            file=source,
+            column=_published(signals.columns[col]),
+            row=row,
+        )
+
+
+def _block_index(frame: pd.DataFrame, starts: np.ndarray) -> np.ndarray:
+    thresholds = frame.loc[:, list(ROBOT_ACTION)].to_numpy()
+    changed = np.zeros(len(frame), dtype=bool)
+    changed[1:] = (thresholds[1:] != thresholds[:-1]).any(axis=1)
+    return np.cumsum(changed | starts) - 1
+
+
+def _published(canonical: str) -> str:
+    return CANONICAL_TO_PROCESSED.get(canonical, canonical)

@@ -1,0 +1,77 @@
+"""Datasets by name: each one knows its participants and tasks and loads a task as a
+canonical frame (``exogen.data.schema``).
+
+A dataset is anything that satisfies ``DatasetSource``; the PeARL recordings are files
+fetched with checksums, the synthetic MyoPro is generated from a seed. The study, the
+quality report and ``exogen data info`` only ever see this interface.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol, runtime_checkable
+
+import pandas as pd
+
+from exogen.errors import ConfigError, UnknownNameError
+
+
+@runtime_checkable
+class DatasetSource(Protocol):
+    """What every dataset offers. ``load_task`` returns a canonical, validated frame."""
+
+    name: str
+
+    def participants(self) -> tuple[int, ...]: ...
+
+    def tasks(self) -> tuple[str, ...]: ...
+
+    def load_task(self, participant: int, task: str) -> pd.DataFrame: ...
+
+    def provenance(self) -> dict[str, Any]:
+        """What identifies the data exactly (checksums, seed and parameters)."""
+        ...
+
+
+DatasetFactory = Callable[..., DatasetSource]
+DATASETS: dict[str, DatasetFactory] = {}
+
+
+def register_dataset(name: str) -> Callable[[DatasetFactory], DatasetFactory]:
+    """Decorator: make a dataset factory available under ``name``."""
+
+    def decorate(factory: DatasetFactory) -> DatasetFactory:
+        DATASETS[name] = factory
+        return factory
+
+    return decorate
+
+
+def _load_builtin_datasets() -> None:
+    # Importing the modules fills DATASETS; kept here so that the registry has one
+    # entry point and no import cycles.
+    import exogen.data.pearl  # noqa: F401
+
+    try:
+        import exogen.data.synthetic  # noqa: F401
+    except ModuleNotFoundError as exc:  # the synthetic dataset is optional at import time
+        if exc.name != "exogen.data.synthetic":
+            raise
+
+
+def dataset_names() -> tuple[str, ...]:
+    _load_builtin_datasets()
+    return tuple(DATASETS)
+
+
+def get_dataset(name: str, **params: Any) -> DatasetSource:
+    """The dataset registered as ``name``, built with ``params``."""
+    _load_builtin_datasets()
+    try:
+        factory = DATASETS[name]
+    except KeyError:
+        raise UnknownNameError("dataset", name, tuple(DATASETS)) from None
+    try:
+        return factory(**params)
+    except TypeError as exc:
+        raise ConfigError(f"dataset {name!r}: bad parameters {params}: {exc}") from None

@@ -1,0 +1,60 @@
+"""Errors a user can cause, with messages that say where and what would be valid.
+
+The CLI prints an ``ExogenError`` without a traceback and exits with status 2; anything
+else is a bug in exogen and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class ExogenError(Exception):
+    """Base class of every error a user can cause (bad file, bad config, bad name)."""
+
+
+class DataError(ExogenError):
+    """A recording is unusable: the message names the file, and the column and row if known.
+
+    ``row`` is the 0-based data row (the header is not counted), so that a user can find it
+    with ``pandas.read_csv(file).iloc[row]``.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | Path | None = None,
+        column: str | None = None,
+        row: int | None = None,
+    ) -> None:
+        self.file = None if file is None else str(file)
+        self.column = column
+        self.row = row
+        self.reason = message
+        where = []
+        if self.file is not None:
+            where.append(f"file {self.file}")
+        if column is not None:
+            where.append(f"column {column!r}")
+        if row is not None:
+            where.append(f"row {row}")
+        prefix = ", ".join(where)
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class ConfigError(ExogenError):
+    """A configuration value is invalid: the message names the field and the valid values."""
+
+
+class UnknownNameError(ExogenError, KeyError):
+    """A name (dataset, algorithm, task, ...) is not registered; lists the valid names."""
+
+    def __init__(self, kind: str, name: str, valid: list[str] | tuple[str, ...]) -> None:
+        self.kind = kind
+        self.name = name
+        self.valid = list(valid)
+        super().__init__(f"unknown {kind} {name!r}; valid: {', '.join(self.valid)}")
+
+    def __str__(self) -> str:  # KeyError would otherwise quote the whole message
+        return self.args[0]

@@ -1,0 +1,1 @@
+"""What is fitted on what, scored how: config, folds, metrics, protocol, runner."""

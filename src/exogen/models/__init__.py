@@ -1,0 +1,1 @@
+"""Regressors by name, as scikit-learn estimators."""

@@ -1,0 +1,1 @@
+"""Raw device streams -> state estimates (Kalman filters, the Processed-file pipeline)."""

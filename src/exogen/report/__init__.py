@@ -1,0 +1,1 @@
+"""Conclusions -> things people read: figures, tables, HTML and Markdown report."""

@@ -1,0 +1,82 @@
+"""Which samples of a task a study trains and tests on.
+
+- ``all``: every valid sample (about 15k per task on PeARL).
+- ``subsample``: a seeded random subset of N samples, kept in time order.
+- ``averaged_trials``: our interpretation of the paper's "four separate trials ...
+  averaged ... one-dimensional linear interpolation to a similar interval length"
+  (STUDY.md section 5): cut the samples in time order into K consecutive trials of equal
+  count, interpolate every column of each trial over normalised time [0, 1] onto L
+  points, and average the K trials point by point. Targets stay deltas per original step.
+  The files show no visible structure of four trials, so this is labelled as ours.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from exogen.samples.build import Samples
+
+SELECTIONS: tuple[str, ...] = ("averaged_trials", "all", "subsample")
+
+
+def subsample(samples: Samples, n: int, seed: int) -> Samples:
+    """A seeded random subset of ``n`` samples in time order (all of them if fewer)."""
+    if n <= 0:
+        raise ValueError(f"subsample size must be positive, got {n}")
+    if n >= len(samples):
+        return samples
+    rng = np.random.default_rng(seed)
+    index = np.sort(rng.choice(len(samples), size=n, replace=False))
+    return samples.take(index, note=f"seeded subsample of {n} of {len(samples)} (seed {seed})")
+
+
+def trial_curves(
+    samples: Samples, n_trials: int = 4, length: int = 250
+) -> tuple[np.ndarray, np.ndarray]:
+    """The K trials of a task resampled onto ``length`` points: arrays (K, L, d) of inputs
+    and (K, L, k) of targets. The samples are cut in time order into K consecutive trials of
+    equal count (a remainder of fewer than K samples at the end is dropped)."""
+    if n_trials < 1 or length < 2:
+        raise ValueError(f"need n_trials >= 1 and length >= 2, got {n_trials}, {length}")
+    per_trial = len(samples) // n_trials
+    if per_trial < 2:
+        raise ValueError(
+            f"{len(samples)} samples of participant {samples.participant}, task "
+            f"{samples.task} are too few for {n_trials} trials"
+        )
+    grid = np.linspace(0.0, 1.0, length)
+    own_time = np.linspace(0.0, 1.0, per_trial)
+
+    def resample(values: np.ndarray) -> np.ndarray:
+        trials = values[: per_trial * n_trials].reshape(n_trials, per_trial, values.shape[1])
+        return np.stack(
+            [
+                np.column_stack(
+                    [np.interp(grid, own_time, trial[:, j]) for j in range(trial.shape[1])]
+                )
+                for trial in trials
+            ]
+        )
+
+    return resample(samples.X), resample(samples.Y)
+
+
+def averaged_trials(samples: Samples, n_trials: int = 4, length: int = 250) -> Samples:
+    """The point-by-point mean of the K resampled trials (see the module docstring)."""
+    X, Y = trial_curves(samples, n_trials, length)
+    return Samples(
+        X=X.mean(axis=0),
+        Y=Y.mean(axis=0),
+        input_names=samples.input_names,
+        output_names=samples.output_names,
+        segment=np.zeros(length, dtype=np.int64),
+        row=np.arange(length, dtype=np.int64),
+        participant=samples.participant,
+        task=samples.task,
+        notes=samples.notes
+        + (
+            f"averaged trials (our interpretation of the paper): {n_trials} consecutive "
+            f"trials of {len(samples) // n_trials} samples, each interpolated onto {length} "
+            "points and averaged",
+        ),
+    )
