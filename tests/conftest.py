@@ -1,0 +1,38 @@
+"""Shared fixtures. Real-data tests read the PeARL files through ``EXOGEN_DATA_DIR``.
+
+In CI (``CI`` set) a missing data directory is an error, never a silent skip; on a
+researcher's machine without the data, real-data tests are skipped with the reason.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from exogen.data.pearl import DATA_DIR_ENV, NAME, PearlDataset
+
+
+def _data_root() -> Path | None:
+    data_dir = os.environ.get(DATA_DIR_ENV)
+    if data_dir and (Path(data_dir) / NAME).is_dir():
+        return Path(data_dir) / NAME
+    return None
+
+
+@pytest.fixture(scope="session")
+def pearl_root() -> Path:
+    """The local folder holding the PeARL files (``$EXOGEN_DATA_DIR/pearl-myopro-2023``)."""
+    root = _data_root()
+    if root is None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must set {DATA_DIR_ENV} to a directory holding {NAME}/")
+        pytest.skip(f"real-data test: set {DATA_DIR_ENV} to a directory holding {NAME}/")
+    return root
+
+
+@pytest.fixture(scope="session")
+def pearl(pearl_root: Path) -> PearlDataset:
+    """The PeARL dataset, read from the local copy (no download)."""
+    return PearlDataset()
