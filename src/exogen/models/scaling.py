@@ -1,0 +1,78 @@
+"""Input standardization that does not blow up near-constant columns.
+
+The study standardizes inputs on the training split only (STUDY.md section 3). A plain
+``StandardScaler`` divides every column by its training standard deviation, which is
+harmful when a column is almost constant in the training task but not in the others: on
+the real recordings, participant 3's biceps effort has a standard deviation of 0.01 to
+0.08 (in effort units, whose quantum is 1) in four of the six tasks. Divided by that, a
+row of another task with an ordinary effort of 20 lands thousands of standard deviations
+away, and linear, MLP and local-linear models extrapolate to absurd predictions there.
+
+``GuardedStandardScaler`` therefore only *centres* a column whose training standard
+deviation is below ``min_std`` (given in input units; the default 0.5 is half the sEMG
+effort quantum), and standardizes the others as usual. The columns left unscaled are
+listed in ``unscaled_columns_`` (and ``unscaled_feature_names_`` when fitted on a
+DataFrame) so a study can report them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+# A standard deviation this small relative to the column's magnitude is rounding noise of
+# a constant column; such a column is never divided, whatever min_std says.
+_CONSTANT_RTOL = 10 * np.finfo(np.float64).eps
+
+
+class GuardedStandardScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+    """Centre every column; divide by the training standard deviation only where it is at
+    least ``min_std``.
+
+    Parameters
+    ----------
+    min_std : float, default=0.5
+        Columns whose training standard deviation (population, ``ddof=0``) is below this
+        value, in input units, are centred but not scaled. ``0`` gives a plain
+        ``StandardScaler`` (constant columns are still only centred).
+
+    Attributes
+    ----------
+    mean_ : ndarray of shape (n_features,)
+    scale_ : ndarray of shape (n_features,)
+        The divisor of each column: its standard deviation, or 1 where it was left unscaled.
+    unscaled_columns_ : ndarray of int
+        Indices of the columns that were only centred.
+    unscaled_feature_names_ : ndarray of str
+        Their names; only set when fitted on data with column names (``feature_names_in_``).
+    """
+
+    def __init__(self, min_std: float = 0.5) -> None:
+        self.min_std = min_std
+
+    def fit(self, X, y=None):
+        if not np.isfinite(self.min_std) or self.min_std < 0:
+            raise ValueError(f"min_std must be a finite number >= 0, got {self.min_std!r}")
+        X = validate_data(self, X, dtype=np.float64, reset=True)
+        self.mean_ = X.mean(axis=0)
+        std = X.std(axis=0)
+        constant = std <= _CONSTANT_RTOL * np.maximum(1.0, np.abs(self.mean_))
+        unscaled = constant | (std < self.min_std)
+        self.scale_ = np.where(unscaled, 1.0, std)
+        self.unscaled_columns_ = np.flatnonzero(unscaled)
+        if hasattr(self, "feature_names_in_"):
+            self.unscaled_feature_names_ = self.feature_names_in_[self.unscaled_columns_]
+        elif hasattr(self, "unscaled_feature_names_"):
+            del self.unscaled_feature_names_
+        return self
+
+    def transform(self, X):
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return (X - self.mean_) / self.scale_
+
+    def inverse_transform(self, X):
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return X * self.scale_ + self.mean_

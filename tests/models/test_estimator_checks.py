@@ -1,0 +1,14 @@
+"""Our own estimator classes follow the scikit-learn estimator contract."""
+
+from __future__ import annotations
+
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from exogen.models import GuardedStandardScaler, MultiOutputKernelSVR, WeightedKNNRegressor
+
+
+@parametrize_with_checks(
+    [GuardedStandardScaler(), WeightedKNNRegressor(), MultiOutputKernelSVR()],
+)
+def test_sklearn_compatible(estimator, check):
+    check(estimator)
