@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import typer
 
-from exogen.cli import data_cmd
+from exogen.cli import data_cmd, models_cmd
 
 app = typer.Typer(
     help="exogen: learn exoskeleton dynamics models and measure how they generalize across "
@@ -13,3 +13,4 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 app.add_typer(data_cmd.app, name="data")
+app.command("models")(models_cmd.models)
