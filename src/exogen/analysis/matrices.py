@@ -1,0 +1,104 @@
+"""Results table -> transfer matrices (home task x test task), the input of every analysis.
+
+A cell is the mean over the folds of one (participant, algorithm, home task, test task);
+a participant-averaged matrix then gives each participant equal weight, as the paper
+averages its three subjects' matrices.
+"""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from exogen.analysis.published import ALGORITHM_ORDER, paper_name
+from exogen.data.schema import TASK_CODES
+from exogen.errors import DataError
+from exogen.evaluation.results import ALL_OUTPUTS
+
+CELL_KEYS = ["participant", "algorithm", "home_task", "test_task"]
+
+
+def _ordered(names: list[str], order: tuple[str, ...]) -> list[str]:
+    """Names in a reference order first, then any others alphabetically."""
+    position = {name: i for i, name in enumerate(order)}
+    return sorted(names, key=lambda n: (position.get(n, len(order)), n))
+
+
+def task_order(tasks: list[str] | set[str]) -> list[str]:
+    """Tasks in the study's order (H, V, LR, RL, E, P), unknown codes last."""
+    return _ordered(list(set(tasks)), TASK_CODES)
+
+
+def algorithms(results: pd.DataFrame) -> list[str]:
+    """The algorithms present in the table, in the paper's order of presentation."""
+    names = sorted(set(results["algorithm"]))
+    position = {name: i for i, name in enumerate(ALGORITHM_ORDER)}
+    return sorted(names, key=lambda n: (position.get(paper_name(n) or "", len(position)), n))
+
+
+def tasks(results: pd.DataFrame) -> list[str]:
+    """Every task present as a home or a test task, in the study's order."""
+    return task_order(set(results["home_task"]) | set(results["test_task"]))
+
+
+def participants(results: pd.DataFrame) -> list[int]:
+    """The participants present, ascending."""
+    return sorted(int(p) for p in set(results["participant"]))
+
+
+def select(results: pd.DataFrame, metric: str, output: str = ALL_OUTPUTS) -> pd.DataFrame:
+    """The rows of one metric and output; an error says which metrics/outputs exist."""
+    rows = results[(results["metric"] == metric) & (results["output"] == output)]
+    if rows.empty:
+        raise DataError(
+            f"no rows with metric {metric!r} and output {output!r}; metrics present: "
+            f"{sorted(set(results['metric']))}, outputs: {sorted(set(results['output']))}",
+            file="results table",
+            column="metric",
+        )
+    return rows
+
+
+def cell_means(
+    results: pd.DataFrame, metric: str = "r2", output: str = ALL_OUTPUTS
+) -> pd.DataFrame:
+    """One row per (participant, algorithm, home, test): the fold mean and the fold count."""
+    rows = select(results, metric, output)
+    cells = rows.groupby(CELL_KEYS, sort=False)["value"].agg(value="mean", folds="count")
+    return cells.reset_index()
+
+
+def transfer_matrix(
+    results: pd.DataFrame,
+    algorithm: str,
+    metric: str = "r2",
+    participant: int | None = None,
+    output: str = ALL_OUTPUTS,
+) -> pd.DataFrame:
+    """Home task (rows) x test task (columns) for one algorithm.
+
+    With ``participant`` None, the mean over participants of the fold means; otherwise that
+    participant's fold means. Every task of the table is a row and a column, so a missing
+    cell is NaN rather than a silently smaller matrix.
+    """
+    cells = cell_means(results, metric, output)
+    cells = cells[cells["algorithm"] == algorithm]
+    if participant is not None:
+        cells = cells[cells["participant"] == participant]
+    if cells.empty:
+        who = "" if participant is None else f" for participant {participant}"
+        raise DataError(
+            f"no {metric} cells for algorithm {algorithm!r}{who}; algorithms present: "
+            f"{algorithms(results)}",
+            file="results table",
+            column="algorithm",
+        )
+    matrix = cells.groupby(["home_task", "test_task"])["value"].mean().unstack("test_task")
+    order = tasks(results)
+    return matrix.reindex(index=order, columns=order).rename_axis(
+        index="home_task", columns="test_task"
+    )
+
+
+def fold_counts(results: pd.DataFrame, metric: str = "r2") -> pd.DataFrame:
+    """Folds per cell, for the report's coverage check (the study expects 5 everywhere)."""
+    return cell_means(results, metric)[CELL_KEYS + ["folds"]]
