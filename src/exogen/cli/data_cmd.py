@@ -39,3 +39,8 @@ def info(dataset: str = DATASET_OPTION) -> None:
     for record in summary.itertuples(index=False):
         table.add_row(*(str(v) for v in record))
     console.print(table)
+
+
+from exogen.cli import preprocess_cmd  # noqa: E402  (its commands join this group)
+
+preprocess_cmd.register(app)
