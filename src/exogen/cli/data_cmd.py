@@ -44,3 +44,7 @@ def info(dataset: str = DATASET_OPTION) -> None:
 from exogen.cli import preprocess_cmd  # noqa: E402  (its commands join this group)
 
 preprocess_cmd.register(app)
+
+from exogen.cli import quality_cmd  # noqa: E402  (its command joins this group)
+
+quality_cmd.register(app)

@@ -1,0 +1,124 @@
+"""``exogen data quality``: what is wrong with the recordings, before any model is fitted.
+
+Registered on the ``exogen data`` group by ``register(app)`` (see ``data_cmd``). Exits with
+status 0 when there are only warnings, 2 when a file is unusable (an ``error`` finding).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections import Counter
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from exogen.cli.common import console, user_errors
+from exogen.data.quality import (
+    Finding,
+    QualityLimits,
+    Severity,
+    assess_dataset,
+    assess_files,
+    findings_to_json,
+    worst_severity,
+)
+from exogen.data.registry import get_dataset
+from exogen.errors import ConfigError
+
+DEFAULT_DATASET = "pearl-myopro-2023"
+_STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "yellow", Severity.INFO: "dim"}
+_LIMITS = QualityLimits()
+
+
+@user_errors
+def quality(
+    files: list[Path] | None = typer.Argument(
+        None, help="Processed_data_*.csv or Model_data_*.csv files (instead of --dataset)."
+    ),
+    dataset: str | None = typer.Option(
+        None, "--dataset", "-d", help=f"Dataset name [default: {DEFAULT_DATASET}]."
+    ),
+    participant: list[int] | None = typer.Option(
+        None, "--participant", "-p", help="Only this participant (repeatable)."
+    ),
+    task: list[str] | None = typer.Option(
+        None, "--task", "-t", help="Only this task code (repeatable)."
+    ),
+    as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
+    min_severity: Severity = typer.Option(
+        Severity.INFO, "--min-severity", help="Hide findings below this severity."
+    ),
+    min_std: float = typer.Option(
+        _LIMITS.min_std, help="Near-constant: population std below this (column units)."
+    ),
+    max_mode_fraction: float = typer.Option(
+        _LIMITS.max_mode_fraction, help="Near-constant: most common value on this share of rows."
+    ),
+) -> None:
+    """Report constant, saturated and duplicate channels, angle drift, recording joins,
+    threshold sweeps, time gaps and interpolated IMU rows, per file and per participant."""
+    limits = QualityLimits(min_std=min_std, max_mode_fraction=max_mode_fraction)
+    if files:
+        if dataset is not None or participant or task:
+            raise ConfigError("give files or --dataset/--participant/--task, not both")
+        findings = assess_files(files, limits)
+        title = f"{len(files)} file(s)"
+    else:
+        source = get_dataset(dataset or DEFAULT_DATASET)
+        findings = assess_dataset(source, participant or None, task or None, limits)
+        title = source.name
+    shown = [f for f in findings if f.severity.rank >= min_severity.rank]
+    if as_json:
+        sys.stdout.write(findings_to_json(shown) + "\n")
+    else:
+        _print_table(shown, title)
+        _print_counts(findings)
+    if worst_severity(findings) is Severity.ERROR:
+        raise typer.Exit(code=2)
+
+
+def _print_table(findings: list[Finding], title: str) -> None:
+    table = Table(title=f"data quality: {title}", show_lines=False)
+    for name, justify in (
+        ("severity", "left"),
+        ("check", "left"),
+        ("p", "right"),
+        ("task", "left"),
+        ("file", "left"),
+        ("column", "left"),
+        ("row", "right"),
+        ("value", "right"),
+        ("message", "left"),
+    ):
+        table.add_column(name, justify=justify, overflow="fold")
+    for f in findings:
+        table.add_row(
+            f"[{_STYLE[f.severity]}]{f.severity}[/]",
+            f.check,
+            _text(f.participant),
+            _text(f.task),
+            Path(f.file).name if f.file else "",
+            _text(f.column),
+            _text(f.row),
+            _text(f.value),
+            f.message,
+        )
+    console.print(table)
+
+
+def _print_counts(findings: list[Finding]) -> None:
+    counts = Counter((f.check, f.severity) for f in findings)
+    summary = ", ".join(f"{check} {n} {severity}" for (check, severity), n in counts.items())
+    console.print(f"{len(findings)} finding(s): {summary or 'none'}", highlight=False)
+
+
+def _text(value: object) -> str:
+    if value is None:
+        return ""
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def register(app: typer.Typer) -> None:
+    """Add ``quality`` to the ``exogen data`` group."""
+    app.command("quality")(quality)

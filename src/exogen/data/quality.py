@@ -1,0 +1,214 @@
+"""Data quality report: what is wrong with a recording before any model is fitted.
+
+The PeARL recordings carry defects that silently decide a study's numbers: dead or
+saturated sEMG channels, hand thresholds that copy the elbow ones, integrated angles that
+drift by hundreds of degrees, recordings joined mid-file, incomplete or repeated threshold
+sweeps. Each check here turns one of them into ``Finding`` objects (see
+``quality_findings``; the JSON schema is documented in docs/data-quality.md).
+
+- ``assess_frame``: the checks on one loaded task frame (``quality_checks.FRAME_CHECKS``);
+- ``assess_participant``: cross-task checks on one participant's frames;
+- ``assess_stream``: time gaps and interpolated IMU rows of a raw device stream;
+- ``assess_dataset``: all of it over a dataset, a file that fails to load being an
+  ``error`` finding rather than an exception;
+- ``assess_files``: the same for files given by path, Processed or Model files.
+
+Everything reads frames that are already in memory, so a dataset of 18 files is assessed
+in about the time it takes to load it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from exogen.data.model_files import load_model_file, participant_from_path
+from exogen.data.processed import load_processed
+from exogen.data.quality_checks import FRAME_CHECKS, participant_checks, where_of
+from exogen.data.quality_findings import (
+    FINDING_FIELDS,
+    Finding,
+    QualityLimits,
+    Severity,
+    Where,
+    findings_to_frame,
+    findings_to_json,
+    worst_severity,
+)
+from exogen.data.quality_stream import interpolated_imu, time_gaps
+from exogen.data.registry import DatasetSource
+from exogen.data.schema import TASK_CODES
+from exogen.errors import ConfigError, DataError
+
+__all__ = [
+    "FINDING_FIELDS",
+    "Finding",
+    "QualityLimits",
+    "Severity",
+    "assess_dataset",
+    "assess_files",
+    "assess_frame",
+    "assess_model_file",
+    "assess_participant",
+    "assess_stream",
+    "findings_to_frame",
+    "findings_to_json",
+    "worst_severity",
+]
+
+DEFAULT_LIMITS = QualityLimits()
+
+
+def assess_frame(frame: pd.DataFrame, limits: QualityLimits = DEFAULT_LIMITS) -> list[Finding]:
+    """Every per-file check on one loaded task frame (``exogen.data.processed``)."""
+    where = where_of(frame)
+    return [finding for check in FRAME_CHECKS for finding in check(frame, where, limits)]
+
+
+def assess_participant(
+    frames: Mapping[str, pd.DataFrame], limits: QualityLimits = DEFAULT_LIMITS
+) -> list[Finding]:
+    """Cross-task checks of one participant: ``frames`` maps task code -> loaded frame."""
+    return participant_checks(frames, limits)
+
+
+def assess_stream(
+    frame: pd.DataFrame,
+    *,
+    participant: int | None = None,
+    task: str | None = None,
+    file: str | None = None,
+    limits: QualityLimits = DEFAULT_LIMITS,
+) -> list[Finding]:
+    """Time gaps and interpolated IMU rows of a device stream (see ``quality_stream``)."""
+    where = Where(participant=participant, task=task, file=file)
+    return time_gaps(frame, where, limits) + interpolated_imu(frame, where, limits)
+
+
+def load_failure(error: DataError, where: Where) -> Finding:
+    """The ``error`` finding of a file that cannot be loaded."""
+    return Finding(
+        severity=Severity.ERROR,
+        check="load_failed",
+        participant=where.participant,
+        task=where.task,
+        file=error.file or where.file,
+        column=error.column,
+        row=error.row,
+        value=None,
+        message=f"unusable: {error.reason}",
+    )
+
+
+def assess_dataset(
+    source: DatasetSource,
+    participants: Sequence[int] | None = None,
+    tasks: Sequence[str] | None = None,
+    limits: QualityLimits = DEFAULT_LIMITS,
+) -> list[Finding]:
+    """Findings of every (participant, task) file of ``source``, then per participant."""
+    participants = _subset("participant", participants, source.participants())
+    tasks = _subset("task", tasks, source.tasks())
+    findings: list[Finding] = []
+    for participant in participants:
+        frames: dict[str, pd.DataFrame] = {}
+        for task in tasks:
+            try:
+                frame = source.load_task(participant, task)
+            except DataError as error:
+                findings.append(load_failure(error, Where(participant=participant, task=task)))
+                continue
+            frames[task] = frame
+            findings += assess_frame(frame, limits)
+        findings += assess_participant(frames, limits)
+    return findings
+
+
+def _subset(kind: str, requested, available: tuple):
+    if requested is None:
+        return available
+    unknown = [value for value in requested if value not in available]
+    if unknown:
+        raise ConfigError(f"unknown {kind}(s) {unknown}; valid: {list(available)}")
+    return tuple(requested)
+
+
+MODEL_PREFIX = "Model_data_"
+_PROCESSED_NAME = re.compile(r"Processed_data_(?P<task>.+)\.csv")
+
+
+def identify_processed(path: Path) -> Where:
+    """Participant and task of a Processed file named as published:
+    ``participant<N>/Processed_data_<task>.csv``; a ``DataError`` otherwise."""
+    name = _PROCESSED_NAME.fullmatch(path.name)
+    if name is None or name["task"] not in TASK_CODES:
+        found = "no task" if name is None else f"task {name['task']!r}"
+        raise DataError(
+            f"{found} in the file name; a Processed file of the study is named "
+            f"Processed_data_<task>.csv with a task of {list(TASK_CODES)}",
+            file=path,
+        )
+    participant = participant_from_path(path)
+    if participant is None:
+        raise DataError(
+            "cannot tell the participant from the path; expected it in a folder named "
+            "participant<N>",
+            file=path,
+        )
+    return Where(participant=participant, task=name["task"], file=str(path))
+
+
+def assess_model_file(path: str | Path, limits: QualityLimits = DEFAULT_LIMITS) -> list[Finding]:
+    """Stream checks of one Model file (``exogen.data.model_files``), and the trailing
+    lines its loader dropped."""
+    recording = load_model_file(path)
+    where = Where(participant=recording.participant, task=recording.task, file=str(path))
+    findings = assess_stream(
+        recording.frame,
+        participant=where.participant,
+        task=where.task,
+        file=where.file,
+        limits=limits,
+    )
+    if recording.dropped:
+        rows = [line.row for line in recording.dropped]
+        findings.append(
+            where.finding(
+                Severity.INFO,
+                "dropped_line",
+                f"{len(rows)} trailing non-elbow line(s) dropped at row(s) {rows} (logging cut "
+                "mid-write): harmless, the Processed file does not have them either",
+                row=rows[0],
+                value=len(rows),
+            )
+        )
+    return findings
+
+
+def assess_files(
+    paths: Iterable[str | Path], limits: QualityLimits = DEFAULT_LIMITS
+) -> list[Finding]:
+    """Findings of files given by path: Processed files (``participant<N>/Processed_data_
+    <task>.csv``, then cross-task per participant) and Model files (``Model_data_*.csv``).
+    A file that cannot be loaded or identified is an ``error`` finding."""
+    findings: list[Finding] = []
+    by_participant: dict[int, dict[str, pd.DataFrame]] = {}
+    for path in map(Path, paths):
+        where = Where(file=str(path))
+        try:
+            if path.name.startswith(MODEL_PREFIX):
+                findings += assess_model_file(path, limits)
+                continue
+            where = identify_processed(path)
+            frame = load_processed(path, participant=where.participant, task=where.task)
+        except DataError as error:
+            findings.append(load_failure(error, where))
+            continue
+        by_participant.setdefault(where.participant, {}).setdefault(where.task, frame)
+        findings += assess_frame(frame, limits)
+    for frames in by_participant.values():
+        findings += assess_participant(frames, limits)
+    return findings

@@ -1,0 +1,146 @@
+"""What a data-quality check reports: findings, their severity, the limits that decide
+them, and the stable table and JSON forms a study or a CI job reads.
+
+A finding is one fact about one file (or one participant) that changes a study's numbers
+if nobody handles it. Severities:
+
+- ``error``: the file is unusable (it fails to load); the CLI exits with status 2;
+- ``warning``: the file loads, but a study that ignores this gets wrong or fragile numbers;
+- ``info``: worth knowing, harmless once known.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, fields
+from enum import StrEnum
+
+import numpy as np
+import pandas as pd
+
+
+class Severity(StrEnum):
+    INFO = "info"
+    WARNING = "warning"
+    ERROR = "error"
+
+    @property
+    def rank(self) -> int:
+        return _RANK[self]
+
+
+_RANK = {Severity.INFO: 0, Severity.WARNING: 1, Severity.ERROR: 2}
+
+Value = float | int | str | None
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One defect: where it is (participant, task, file, column, row) and what it means.
+
+    ``row`` is the 0-based data row of the file (the loaded frame's ``row`` column);
+    ``value`` is the check's measured number (see docs/data-quality.md), or the name of
+    the column a duplicate copies; ``message`` is one line saying what it does to a study.
+    """
+
+    severity: Severity
+    check: str
+    participant: int | None
+    task: str | None
+    file: str | None
+    column: str | None
+    row: int | None
+    value: Value
+    message: str
+
+
+#: the keys of every finding, in JSON and table order (the stable schema)
+FINDING_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(Finding))
+
+
+@dataclass(frozen=True)
+class Where:
+    """The file a check is looking at; makes findings that carry its coordinates."""
+
+    participant: int | None = None
+    task: str | None = None
+    file: str | None = None
+
+    def finding(
+        self,
+        severity: Severity,
+        check: str,
+        message: str,
+        *,
+        column: str | None = None,
+        row: int | None = None,
+        value: Value = None,
+    ) -> Finding:
+        return Finding(
+            severity=severity,
+            check=check,
+            participant=self.participant,
+            task=self.task,
+            file=self.file,
+            column=column,
+            row=None if row is None else int(row),
+            value=_plain(value),
+            message=message,
+        )
+
+
+@dataclass(frozen=True)
+class QualityLimits:
+    """Where each check draws the line. Units are the column's own (effort units for
+    efforts and thresholds, degrees for angles, seconds for time).
+
+    A channel is *near-constant* when its population standard deviation is below
+    ``min_std`` or its most common value covers at least ``max_mode_fraction`` of the
+    rows. 0.5 effort units is half the sEMG effort quantum (efforts are integers), and the
+    threshold below which ``GuardedStandardScaler`` refuses to divide.
+    """
+
+    min_std: float = 0.5
+    max_mode_fraction: float = 0.99
+    effort_bounds: tuple[float, float] = (0.0, 100.0)
+    saturation_info: float = 0.10
+    saturation_warning: float = 0.50
+    max_angle_range: float = 180.0
+    max_angle_drift: float = 90.0
+    restart_tolerance: float = 5.0
+    min_block_rows: int = 50
+    threshold_grid: tuple[float, ...] = tuple(float(v) for v in range(10, 55, 5))
+    max_time_step: float = 0.2
+    interpolation_rtol: float = 1e-9
+    max_interpolated_fraction: float = 0.05
+
+
+def _plain(value: Value | np.generic) -> Value:
+    """A JSON-safe scalar: numpy scalars become Python ones, non-finite floats None."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def worst_severity(findings: list[Finding]) -> Severity | None:
+    return max((f.severity for f in findings), key=lambda s: s.rank, default=None)
+
+
+def findings_to_frame(findings: list[Finding]) -> pd.DataFrame:
+    """One row per finding, the columns of ``FINDING_FIELDS`` (also when empty)."""
+    records = [_record(f) for f in findings]
+    return pd.DataFrame.from_records(records, columns=list(FINDING_FIELDS))
+
+
+def findings_to_json(findings: list[Finding], *, indent: int | None = 2) -> str:
+    """A JSON array of objects with exactly the keys of ``FINDING_FIELDS`` (strict JSON)."""
+    return json.dumps([_record(f) for f in findings], indent=indent, allow_nan=False)
+
+
+def _record(finding: Finding) -> dict[str, Value]:
+    record = asdict(finding)
+    record["severity"] = str(finding.severity)
+    return record
