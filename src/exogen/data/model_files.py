@@ -76,8 +76,15 @@ FIELDS: dict[str, str] = {
 NUMERIC_COLUMNS: tuple[str, ...] = tuple(FIELDS)
 THRESHOLD_COLUMNS: tuple[str, ...] = ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T")
 TIME_COLUMNS: tuple[str, ...] = ("time", "time_H")
-#: every column a Model file must have
-REQUIRED_COLUMNS: tuple[str, ...] = (DEVICE_TYPE, HAND_DEVICE_TYPE, *NUMERIC_COLUMNS)
+_HAND_START = NUMERIC_COLUMNS.index("time_H")
+#: every column a Model file must have, in the published order: each device's type, then
+#: its numeric fields
+REQUIRED_COLUMNS: tuple[str, ...] = (
+    DEVICE_TYPE,
+    *NUMERIC_COLUMNS[:_HAND_START],
+    HAND_DEVICE_TYPE,
+    *NUMERIC_COLUMNS[_HAND_START:],
+)
 
 FILE_NAME = re.compile(r"Model_data_(?P<stamp>\d{8}-\d{6})_(?P<word>[A-Za-z]+)\.csv")
 _PARTICIPANT_FOLDER = re.compile(r"participant(\d+)")
