@@ -8,7 +8,6 @@ from typing import Any
 from rich.table import Table
 
 from exogen.cli.common import console, user_errors
-from exogen.models.registry import MODELS
 
 
 def _format_params(params: Mapping[str, Any], empty: str) -> str:
@@ -20,6 +19,8 @@ def models() -> None:
     """List the regressors: status, defaults (the paper's settings), tuned parameters.
 
     Tuned parameters are chosen by inner cross-validation on the home task."""
+    from exogen.models.registry import MODELS  # imports xgboost & co.: only when asked
+
     table = Table(title=f"{len(MODELS)} regressors (inputs standardized on training data)")
     for column in ("name", "status", "defaults", "tuned"):
         table.add_column(column, overflow="fold")
