@@ -37,7 +37,7 @@ def quality(
         None, help="Processed_data_*.csv or Model_data_*.csv files (instead of --dataset)."
     ),
     dataset: str | None = typer.Option(
-        None, "--dataset", "-d", help=f"Dataset name [default: {DEFAULT_DATASET}]."
+        None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
     ),
     participant: list[int] | None = typer.Option(
         None, "--participant", "-p", help="Only this participant (repeatable)."

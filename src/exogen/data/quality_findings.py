@@ -112,7 +112,6 @@ class QualityLimits:
     min_block_rows: int = 50
     threshold_grid: tuple[float, ...] = tuple(float(v) for v in range(10, 55, 5))
     max_time_step: float = 0.2
-    interpolation_rtol: float = 1e-9
     max_interpolated_fraction: float = 0.05
 
 

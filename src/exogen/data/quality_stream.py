@@ -16,6 +16,7 @@ import pandas as pd
 from exogen.data.quality_findings import Finding, QualityLimits, Severity, Where
 from exogen.data.schema import PROCESSED_TO_CANONICAL, ROBOT_ACTION, ROW
 from exogen.errors import DataError
+from exogen.preprocess.imu_timing import interpolated_rows
 
 TIME = "time"
 IMU_SENSORS: tuple[str, ...] = ("accl", "gyro", "mag")
@@ -89,25 +90,19 @@ def time_gaps(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[
 
 
 def interpolated_imu(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
-    """Per side, the fraction of IMU rows that are the midpoint of their two neighbours.
+    """Per side, the fraction of interior IMU rows that are the midpoint of their two
+    neighbours (``exogen.preprocess.imu_timing.interpolated_rows``, to rounding).
 
-    A row counts when every IMU field equals the mean of the rows before and after (to
-    ``interpolation_rtol``) and the three rows are not all identical. Such rows are not
-    measurements but a resampled, buffered stream (STUDY.md 6): the IMU-derived state
-    may be shifted in time against the efforts and thresholds.
+    Such rows are not measurements but a buffered, resampled stream (STUDY.md 6): the
+    IMU-derived state may be shifted in time against the efforts and thresholds.
     """
     findings = []
     for side in SIDES:
         columns = [c for c in imu_fields(side) if c in frame]
         if not columns or len(frame) < 3:
             continue
-        x = frame[columns].to_numpy(dtype=np.float64)
-        before, here, after = x[:-2], x[1:-1], x[2:]
-        midpoint = np.isclose(
-            here, (before + after) / 2, rtol=limits.interpolation_rtol, atol=1e-12
-        ).all(axis=1)
-        still = ((here == before) & (here == after)).all(axis=1)
-        fraction = float((midpoint & ~still).mean())
+        interpolated = interpolated_rows(frame[columns].to_numpy(dtype=np.float64))
+        fraction = float(interpolated[1:-1].mean())
         if fraction >= limits.max_interpolated_fraction:
             findings.append(
                 where.finding(
