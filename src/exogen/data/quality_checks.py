@@ -271,7 +271,6 @@ def threshold_grid(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> 
     counts = Counter(combos)
     repeated = [c for c in counts if counts[c] > 1]
     if repeated:
-        second = [r for c, r in _later_occurrences(combos, first_rows)]
         findings.append(
             where.finding(
                 WARNING,
@@ -279,23 +278,21 @@ def threshold_grid(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> 
                 f"{len(repeated)} threshold combination(s) recorded in more than one block, "
                 f"e.g. {_pairs(repeated)}: split or restarted sweeps weight those settings "
                 "twice in a fit and in any average over blocks",
-                row=int(second[0]),
+                row=int(_first_repeat_row(combos, first_rows)),
                 value=len(repeated),
             )
         )
     return findings
 
 
-def _later_occurrences(
-    combos: list[tuple[float, float]], rows: list[int]
-) -> list[tuple[tuple[float, float], int]]:
+def _first_repeat_row(combos: list[tuple[float, float]], rows: list[int]) -> int:
+    """The first row of the first block whose combination an earlier block already had."""
     seen: set[tuple[float, float]] = set()
-    later = []
     for combo, row in zip(combos, rows, strict=True):
         if combo in seen:
-            later.append((combo, row))
+            return row
         seen.add(combo)
-    return later
+    raise ValueError("no repeated combination")
 
 
 def _pairs(combos, limit: int = 4) -> str:
