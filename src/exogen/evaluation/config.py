@@ -1,0 +1,333 @@
+"""The study configuration: one pydantic model, loaded from YAML or TOML, with presets.
+
+Every evaluation choice the paper leaves open (STUDY.md section 5) is an explicit value
+here: which samples (``selection``), what is predicted (``target``), from what
+(``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
+the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
+holds (``max_train_samples``). A *preset* fills in the choices a config leaves out:
+
+- ``paper`` (default): our interpretation of the paper's protocol: averaged trials
+  (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
+- ``full``: every valid sample, the same choices otherwise, with GPR and SVR trained on a
+  seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2)).
+
+A value written in the config always wins over the preset. Errors name the field, what
+was given and what is valid (``ConfigError``).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal, get_args, get_origin
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from exogen.data.schema import resolve_inputs
+from exogen.errors import ConfigError, ExogenError
+
+DEFAULT_DATASET = "pearl-myopro-2023"
+FOLD_MODES: tuple[str, ...] = ("contiguous", "shuffled")
+R2_AVERAGING: tuple[str, ...] = ("uniform", "variance_weighted")
+BACKENDS: tuple[str, ...] = ("joblib", "dask")
+
+#: the choices each preset fills in when a config leaves them out
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {
+        "selection": {"kind": "averaged_trials", "n_trials": 4, "length": 250},
+        "target": "forward_delta",
+        "inputs": "paper",
+        "folds": "contiguous",
+        "n_folds": 5,
+        "r2_averaging": "uniform",
+        "max_train_samples": {},
+    },
+    "full": {
+        "selection": {"kind": "all"},
+        "target": "forward_delta",
+        "inputs": "paper",
+        "folds": "contiguous",
+        "n_folds": 5,
+        "r2_averaging": "uniform",
+        "max_train_samples": {"gpr": 2000, "svr": 4000},
+    },
+}
+PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
+#: the config fields that are evaluation choices (set by a preset, overridable)
+CHOICE_FIELDS: tuple[str, ...] = tuple(PRESETS["paper"])
+
+SelectionKind = Literal["averaged_trials", "all", "subsample"]
+Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class DatasetConfig(_Strict):
+    """A registered dataset (``exogen.data.registry``) and the parameters of its factory."""
+
+    name: str = DEFAULT_DATASET
+    params: dict[str, Any] = Field(default_factory=dict)
+
+
+class SelectionConfig(_Strict):
+    """Which samples of a task are used, for training and testing alike.
+
+    ``n_trials`` and ``length`` (K, L) define the averaged trials, and also the trial
+    curves written to ``trials.parquet`` whatever the selection; ``n`` is the subsample size.
+    """
+
+    kind: SelectionKind = "averaged_trials"
+    n_trials: int = Field(4, ge=1)
+    length: int = Field(250, ge=2)
+    n: int | None = Field(None, ge=1)
+
+    @model_validator(mode="after")
+    def _subsample_needs_n(self) -> SelectionConfig:
+        if self.kind == "subsample" and self.n is None:
+            raise ValueError("selection kind 'subsample' needs n (samples per task)")
+        return self
+
+    def key_params(self) -> dict[str, Any]:
+        """The parameters that decide the selected samples (and nothing else)."""
+        if self.kind == "averaged_trials":
+            return {"kind": self.kind, "n_trials": self.n_trials, "length": self.length}
+        if self.kind == "subsample":
+            return {"kind": self.kind, "n": self.n}
+        return {"kind": self.kind}
+
+    def describe(self) -> str:
+        if self.kind == "averaged_trials":
+            return (
+                f"averaged trials: K={self.n_trials} consecutive trials per task, each "
+                f"interpolated onto L={self.length} points and averaged"
+            )
+        if self.kind == "subsample":
+            return f"seeded random subsample of {self.n} valid samples per task, in time order"
+        return "every valid sample of each task"
+
+
+class TuningConfig(_Strict):
+    """Inner cross-validation for the parameters in a model's ``tune_grid``.
+
+    ``grids`` replaces a registered grid (algorithm -> parameter -> candidates). A
+    parameter given explicitly under ``algorithms`` is fixed and not tuned."""
+
+    inner_folds: int = Field(3, ge=2)
+    grids: dict[str, dict[str, list[Any]]] = Field(default_factory=dict)
+
+    @field_validator("grids")
+    @classmethod
+    def _non_empty(cls, grids: dict[str, dict[str, list[Any]]]) -> dict[str, dict[str, list]]:
+        for algorithm, grid in grids.items():
+            for param, values in grid.items():
+                if not values:
+                    raise ValueError(f"grid {algorithm}.{param} has no candidate values")
+        return grids
+
+
+class StudyConfig(_Strict):
+    """Everything that defines a study; see ``docs/study.md`` for each field."""
+
+    preset: Literal["paper", "full"] = "paper"
+    dataset: DatasetConfig = Field(default_factory=DatasetConfig)
+    participants: list[int] | None = None
+    tasks: list[str] | None = None
+    algorithms: dict[str, dict[str, Any]] | None = None
+    selection: SelectionConfig = Field(default_factory=SelectionConfig)
+    target: Target = "forward_delta"
+    inputs: str | list[str] = "paper"
+    folds: Literal["contiguous", "shuffled"] = "contiguous"
+    n_folds: int = Field(5, ge=2)
+    r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
+    max_train_samples: dict[str, int] = Field(default_factory=dict)
+    tuning: TuningConfig = Field(default_factory=TuningConfig)
+    seed: int = 0
+    n_jobs: int = -1
+    backend: Literal["joblib", "dask"] = "joblib"
+    dask_address: str | None = None
+    out: Path | None = None
+    unit_store: Path | None = None
+    csv: bool = False
+
+    @field_validator("algorithms", mode="before")
+    @classmethod
+    def _algorithm_list(cls, value: Any) -> Any:
+        """A list of names means each with its default parameters."""
+        if isinstance(value, str):
+            value = [name.strip() for name in value.split(",") if name.strip()]
+        if isinstance(value, list | tuple):
+            return {name: {} for name in value}
+        if isinstance(value, Mapping):
+            return {name: dict(params or {}) for name, params in value.items()}
+        return value
+
+    @field_validator("algorithms", "participants", "tasks")
+    @classmethod
+    def _not_empty(cls, value: Any) -> Any:
+        if value is not None and len(value) == 0:
+            raise ValueError("must not be empty (omit it, or null, to mean all)")
+        return value
+
+    @field_validator("inputs")
+    @classmethod
+    def _known_inputs(cls, value: str | list[str]) -> str | list[str]:
+        try:
+            resolve_inputs(value)
+        except ExogenError as exc:
+            raise ValueError(str(exc)) from None
+        return value
+
+    @field_validator("max_train_samples")
+    @classmethod
+    def _positive(cls, value: dict[str, int]) -> dict[str, int]:
+        for algorithm, n in value.items():
+            if n < 1:
+                raise ValueError(f"{algorithm}: a training set needs at least 1 sample, got {n}")
+        return value
+
+    @field_validator("n_jobs")
+    @classmethod
+    def _jobs(cls, value: int) -> int:
+        if value == 0 or value < -1:
+            raise ValueError("n_jobs is a positive number of workers, or -1 for every CPU")
+        return value
+
+    # ---- derived values -------------------------------------------------------------
+
+    @property
+    def output_dir(self) -> Path:
+        return self.out if self.out is not None else Path("runs") / self.preset
+
+    @property
+    def unit_store_dir(self) -> Path:
+        return self.unit_store if self.unit_store is not None else self.output_dir / "units"
+
+    @property
+    def input_columns(self) -> tuple[str, ...]:
+        return resolve_inputs(self.inputs)
+
+    def overrides(self) -> dict[str, Any]:
+        """The evaluation choices that differ from the preset's."""
+        preset = StudyConfig(preset=self.preset, **PRESETS[self.preset])
+        mine, theirs = self.model_dump(mode="json"), preset.model_dump(mode="json")
+        return {name: mine[name] for name in CHOICE_FIELDS if mine[name] != theirs[name]}
+
+    def label(self) -> str:
+        """What this study is, in one line written into every output."""
+        if self.preset == "paper":
+            text = (
+                "preset 'paper': OUR INTERPRETATION of the paper's protocol (STUDY.md "
+                "section 5): the paper's 'four trials, averaged, interpolated' has no "
+                "visible structure in the files, so each task is cut into K consecutive "
+                "trials that are resampled and averaged"
+            )
+        else:
+            text = (
+                "preset 'full': every valid sample of each task (exogen's protocol, beyond "
+                "the paper); the other choices as in our interpretation of the paper"
+            )
+        changed = self.overrides()
+        if changed:
+            text += "; overridden: " + ", ".join(f"{k}={v}" for k, v in changed.items())
+        return text
+
+    def choices(self) -> dict[str, Any]:
+        """The evaluation choices, as plain values (for provenance and the summary)."""
+        return {
+            "preset": self.preset,
+            "selection": self.selection.describe(),
+            "target": self.target,
+            "inputs": list(self.input_columns),
+            "folds": f"{self.n_folds} {self.folds} folds"
+            + (f" (seed {self.seed})" if self.folds == "shuffled" else ""),
+            "r2_averaging": self.r2_averaging,
+            "max_train_samples": dict(self.max_train_samples),
+            "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task",
+        }
+
+    def to_yaml(self) -> str:
+        """The config as YAML, headed by its label (comment lines)."""
+        header = "".join(f"# {line}\n" for line in _wrap(self.label()))
+        body = yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
+        return header + body
+
+
+def _wrap(text: str, width: int = 88) -> list[str]:
+    import textwrap
+
+    return textwrap.wrap(text, width)
+
+
+def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config") -> StudyConfig:
+    """A validated config from plain values: the preset fills in the choices left out."""
+    raw = dict(raw or {})
+    preset = raw.get("preset", "paper")
+    if preset not in PRESETS:
+        raise ConfigError(
+            f"{source}: field 'preset': unknown preset {preset!r}; valid: {', '.join(PRESETS)}"
+        )
+    merged = {**PRESETS[preset], **raw}
+    if isinstance(raw.get("selection"), Mapping):
+        merged["selection"] = {**PRESETS[preset]["selection"], **raw["selection"]}
+    try:
+        return StudyConfig(**merged)
+    except ValidationError as exc:
+        raise ConfigError(f"{source}: " + "; ".join(_describe_errors(exc))) from None
+
+
+def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
+    """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"config file {path} does not exist")
+    text = path.read_text(encoding="utf-8")
+    try:
+        if path.suffix in (".yaml", ".yml"):
+            raw = yaml.safe_load(text)
+        elif path.suffix == ".toml":
+            raw = tomllib.loads(text)
+        else:
+            raise ConfigError(f"config file {path}: unknown format; valid: .yaml, .yml, .toml")
+    except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"config file {path} is not well-formed: {exc}") from None
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"config file {path}: the top level must be a mapping of fields")
+    return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
+def _describe_errors(exc: ValidationError) -> list[str]:
+    """One phrase per pydantic error: the field, what was wrong, what is valid."""
+    messages = []
+    for error in exc.errors():
+        loc = [str(part) for part in error["loc"]]
+        field = ".".join(loc) if loc else "config"
+        if error["type"] == "extra_forbidden":
+            valid = _field_names(loc[:-1])
+            message = f"field {field!r} is not a config field; valid: {', '.join(valid)}"
+        else:
+            given = error.get("input")
+            reason = error["msg"].removeprefix("Value error, ")
+            message = f"field {field!r}: {reason}"
+            if not isinstance(given, Mapping):
+                message += f" (got {given!r})"
+        messages.append(message)
+    return messages
+
+
+def _field_names(loc: list[str]) -> list[str]:
+    """The field names of the (nested) model at ``loc``."""
+    model: type[BaseModel] = StudyConfig
+    for part in loc:
+        annotation = model.model_fields[part].annotation
+        candidates = [annotation, *get_args(annotation)] if get_origin(annotation) else [annotation]
+        nested = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not nested:
+            break
+        model = nested[0]
+    return list(model.model_fields)

@@ -1,0 +1,199 @@
+"""The end-of-study summary: headline scores per algorithm and everything needed to read them.
+
+Per algorithm: within-task R^2 (mean of the diagonal: held-out folds of the home task),
+cross-task R^2 (mean of the off-diagonal cells of the participant-averaged transfer
+matrix, where a cell is the mean over the folds; 30 cells with 6 tasks), its median
+(a few very negative cells can pull the mean far down), and the mean seconds per fit.
+Beside them: the evaluation choices and the preset's label, what was restricted and how,
+what was tuned to what, which algorithms were pending, and where the results are.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import pandas as pd
+from rich.table import Table
+
+from exogen.evaluation.results import ALL_OUTPUTS
+
+
+def algorithm_scores(results: pd.DataFrame) -> pd.DataFrame:
+    """One row per algorithm (in table order): the headline numbers."""
+    r2 = results[(results["metric"] == "r2") & (results["output"] == ALL_OUTPUTS)]
+    diagonal = r2[r2["home_task"] == r2["test_task"]]
+    cells = r2.groupby(["algorithm", "participant", "home_task", "test_task"])["value"].mean()
+    matrix = cells.groupby(level=["algorithm", "home_task", "test_task"]).mean().reset_index()
+    off = matrix[matrix["home_task"] != matrix["test_task"]].groupby("algorithm")["value"]
+    fits = results[results["metric"] == "fit_seconds"].groupby("algorithm")["value"]
+    predictions = results[results["metric"] == "predict_seconds"].groupby("algorithm")["value"]
+    order = list(pd.unique(results["algorithm"]))
+    table = pd.DataFrame(
+        {
+            "within_task_r2": diagonal.groupby("algorithm")["value"].mean(),
+            "cross_task_r2": off.mean(),
+            "cross_task_median_r2": off.median(),
+            "cross_task_cells": off.size(),
+            "fit_seconds": fits.mean(),
+            "predict_seconds": predictions.mean(),
+            "fits": fits.size(),
+        }
+    ).reindex(order)
+    table["cross_task_cells"] = table["cross_task_cells"].fillna(0).astype(int)
+    return table.rename_axis("algorithm").reset_index()
+
+
+def restriction_notes(
+    max_train_samples: Mapping[str, int],
+    seed: int,
+    fits: Sequence[tuple[str, Mapping[str, Any]]],
+) -> list[str]:
+    """Exactly what was restricted and how; ``fits`` are (algorithm, fit record) pairs."""
+    if not max_train_samples:
+        return ["nothing: every fit used its whole training fold"]
+    notes = []
+    for algorithm, limit in max_train_samples.items():
+        records = [record for name, record in fits if name == algorithm]
+        if not records:
+            notes.append(f"{algorithm}: max_train_samples {limit} (not in this study)")
+            continue
+        cut = [r for r in records if r["n_train"] < r["n_train_available"]]
+        text = (
+            f"{algorithm}: max_train_samples {limit}: every training fold larger than "
+            f"{limit} samples was replaced by a seeded random subsample of {limit} (kept in "
+            f"time order; seed derived from the study seed {seed}, participant, home task "
+            "and fold), inner tuning folds likewise; held-out folds and test tasks are "
+            f"never restricted; {len(cut)} of {len(records)} fits were restricted"
+        )
+        if cut:
+            sizes = [r["n_train_available"] for r in cut]
+            text += f" (from {min(sizes)}-{max(sizes)} samples to {limit})"
+        notes.append(text)
+    return notes
+
+
+def build_summary(
+    *,
+    results: pd.DataFrame,
+    label: str,
+    choices: Mapping[str, Any],
+    restrictions: Sequence[str],
+    tuning: pd.DataFrame,
+    pending: Mapping[str, str],
+    warnings: Mapping[str, int],
+    paths: Mapping[str, str],
+    units: Mapping[str, int],
+    wall_seconds: float,
+) -> dict[str, Any]:
+    """The summary as plain values (written to ``summary.json``)."""
+    scores = algorithm_scores(results)
+    chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
+    return {
+        "label": label,
+        "choices": dict(choices),
+        "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
+        "restricted": list(restrictions),
+        "tuned": [
+            {
+                "participant": int(row.participant),
+                "algorithm": row.algorithm,
+                "home_task": row.home_task,
+                "params": json.loads(row.params),
+                "inner_r2": float(row.inner_r2),
+            }
+            for row in chosen.itertuples(index=False)
+        ],
+        "pending": dict(pending),
+        "warnings": dict(warnings),
+        "units": dict(units),
+        "wall_seconds": wall_seconds,
+        "paths": dict(paths),
+    }
+
+
+def _plain(record: Mapping[str, Any]) -> dict[str, Any]:
+    plain = {}
+    for key, value in record.items():
+        if isinstance(value, float) and math.isnan(value):
+            plain[key] = None
+        elif hasattr(value, "item"):
+            plain[key] = value.item()
+        else:
+            plain[key] = value
+    return plain
+
+
+def _number(value: float | None, digits: int = 2) -> str:
+    return "n/a" if value is None else f"{value:.{digits}f}"
+
+
+HEADERS = (
+    ("algorithm", "algorithm"),
+    ("within_task_r2", "within-task R² %"),
+    ("cross_task_r2", "cross-task R² % (mean)"),
+    ("cross_task_median_r2", "cross-task R² % (median)"),
+    ("fit_seconds", "fit s"),
+    ("fits", "fits"),
+)
+
+
+def _cells(row: Mapping[str, Any]) -> list[str]:
+    return [
+        row["algorithm"],
+        _number(row["within_task_r2"]),
+        _number(row["cross_task_r2"]),
+        _number(row["cross_task_median_r2"]),
+        _number(row["fit_seconds"], 4),
+        str(row["fits"]),
+    ]
+
+
+def summary_lines(summary: Mapping[str, Any]) -> list[str]:
+    """The notes printed under the table: how to read the numbers."""
+    lines = [f"Label: {summary['label']}"]
+    lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
+    lines += [f"Restricted: {note}" for note in summary["restricted"]]
+    if summary["tuned"]:
+        lines += [
+            f"Tuned on the home task: participant {t['participant']} {t['algorithm']} "
+            f"{t['home_task']}: {t['params']} (inner R² {t['inner_r2']:.2f}%)"
+            for t in summary["tuned"]
+        ]
+    else:
+        lines.append("Tuned: nothing (no algorithm of this study has a tuning grid)")
+    pending = summary["pending"]
+    lines.append(
+        "Pending (not run): "
+        + (", ".join(f"{name} ({reason})" for name, reason in pending.items()) or "none")
+    )
+    for message, count in summary["warnings"].items():
+        lines.append(f"Warning x{count}: {message}")
+    units = summary["units"]
+    lines.append(
+        f"Units: {units['computed']} computed, {units['reused']} reused from the unit store; "
+        f"wall time {summary['wall_seconds']:.1f} s"
+    )
+    lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
+    return lines
+
+
+def summary_table(summary: Mapping[str, Any]) -> Table:
+    """The rich table printed at the end of a study."""
+    table = Table(title="exogen study")
+    for key, header in HEADERS:
+        table.add_column(header, justify="left" if key == "algorithm" else "right")
+    for row in summary["algorithms"]:
+        table.add_row(*_cells(row))
+    return table
+
+
+def summary_markdown(summary: Mapping[str, Any]) -> str:
+    """The summary as Markdown (``summary.md``)."""
+    header = "| " + " | ".join(h for _, h in HEADERS) + " |"
+    rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in HEADERS) + "|"
+    rows = ["| " + " | ".join(_cells(row)) + " |" for row in summary["algorithms"]]
+    notes = [f"- {line}" for line in summary_lines(summary)]
+    return "\n".join(["# exogen study", "", header, rule, *rows, "", *notes, ""])
