@@ -51,8 +51,8 @@ _IMU_FIELDS: dict[str, str] = {
     },
     **{f"gyro_{axis}_{{s}}": "gyroscope, rad/s (established)" for axis in "xyz"},
     **{
-        f"mag_{axis}_{{s}}": "magnetometer, as logged (guess: microtesla, the norm is 45-105, "
-        "the Earth's field is 25-65)"
+        f"mag_{axis}_{{s}}": "magnetometer, as logged (guess: microtesla, the norm averages "
+        "45-106, the Earth's field is 25-65)"
         for axis in "xyz"
     },
 }
