@@ -108,22 +108,38 @@ selection: {kind: averaged_trials, trials: 4, points: 250}
 target: forward_delta
 """
 
+LABEL = "preset 'paper': OUR INTERPRETATION of the paper's protocol (synthetic test study)"
+CHOICES = {
+    "preset": "paper",
+    "selection": "averaged trials: 4 trials, 250 points",
+    "target": "forward_delta",
+    "folds": "5 contiguous folds",
+    "r2_averaging": "uniform",
+}
 PROVENANCE = {
-    "datasets": {
-        "pearl-myopro-2023": {
-            "files": {"participant1/Processed_data_H.csv": "ab" * 32},
-        }
+    "label": LABEL,
+    "choices": CHOICES,
+    "dataset": {
+        "dataset": "pearl-myopro-2023",
+        "source": "https://raw.githubusercontent.com/cjcocokrisp/m3x/0000/datasets",
+        "sha256": {"participant1/Processed_data_H.csv": "ab" * 32},
     },
+    "algorithms": {"knn": {"params": {"n_neighbors": 5, "p": 1}, "tuned": {}}},
+    "pending": {"ridge": "module exogen.models.ridge is not written yet"},
     "packages": {"numpy": "2.0.0", "scikit-learn": "1.6.0", "exogen": "0.1.0"},
-    "evaluation": {
-        "folds": "contiguous",
-        "selection": "averaged_trials (our interpretation)",
-        "target": "forward_delta",
-        "r2_average": "uniform",
-    },
+    "python": "3.11.7",
 }
 
-SUMMARY = {"cells": 648, "fits": 540, "wall_seconds": 12.5, "preset": "paper"}
+SUMMARY = {
+    "label": LABEL,
+    "choices": CHOICES,
+    "algorithms": [
+        {"algorithm": "knn", "within_task_r2": 95.0, "cross_task_r2": 77.0, "fits": 90},
+        {"algorithm": "svr", "within_task_r2": 95.0, "cross_task_r2": 69.0, "fits": 90},
+    ],
+    "restricted": ["nothing: every fit used its whole training fold"],
+    "wall_seconds": 12.5,
+}
 
 QUALITY = [
     {

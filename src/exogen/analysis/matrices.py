@@ -30,19 +30,19 @@ def task_order(tasks: list[str] | set[str]) -> list[str]:
 
 def algorithms(results: pd.DataFrame) -> list[str]:
     """The algorithms present in the table, in the paper's order of presentation."""
-    names = sorted(set(results["algorithm"]))
+    names = sorted(results["algorithm"].unique())
     position = {name: i for i, name in enumerate(ALGORITHM_ORDER)}
     return sorted(names, key=lambda n: (position.get(paper_name(n) or "", len(position)), n))
 
 
 def tasks(results: pd.DataFrame) -> list[str]:
     """Every task present as a home or a test task, in the study's order."""
-    return task_order(set(results["home_task"]) | set(results["test_task"]))
+    return task_order(set(results["home_task"].unique()) | set(results["test_task"].unique()))
 
 
 def participants(results: pd.DataFrame) -> list[int]:
     """The participants present, ascending."""
-    return sorted(int(p) for p in set(results["participant"]))
+    return sorted(int(p) for p in results["participant"].unique())
 
 
 def select(results: pd.DataFrame, metric: str, output: str = ALL_OUTPUTS) -> pd.DataFrame:
@@ -51,7 +51,7 @@ def select(results: pd.DataFrame, metric: str, output: str = ALL_OUTPUTS) -> pd.
     if rows.empty:
         raise DataError(
             f"no rows with metric {metric!r} and output {output!r}; metrics present: "
-            f"{sorted(set(results['metric']))}, outputs: {sorted(set(results['output']))}",
+            f"{sorted(results['metric'].unique())}, outputs: {sorted(results['output'].unique())}",
             file="results table",
             column="metric",
         )

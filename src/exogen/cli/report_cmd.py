@@ -1,0 +1,23 @@
+"""``exogen report DIR``: the study report (HTML and Markdown) from a study directory."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from exogen.cli.common import console, user_errors
+
+
+@user_errors
+def report(
+    study_dir: Path = typer.Argument(..., help="The --out directory of `exogen study`."),
+    threshold: float = typer.Option(
+        80.0, "--threshold", help="R² threshold (%) of the threshold analysis (paper: 80)."
+    ),
+) -> None:
+    """Write STUDY_DIR/report/index.html and report.md, with figures/ and tables/."""
+    from exogen.report import build_report
+
+    index = build_report(study_dir, threshold=threshold)
+    console.print(f"report written: {index} (and {index.with_name('report.md').name})")

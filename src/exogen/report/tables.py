@@ -1,0 +1,203 @@
+"""Tables: the paper's per-algorithm Tables I-VI, and Markdown, LaTeX (booktabs) and CSV
+renderings of any table the report shows.
+
+A table is kept twice: its numbers (written to CSV, full precision) and their text (what
+Markdown, LaTeX and HTML show), so every rendering shows the same digits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from exogen.analysis.matrices import cell_means, participants, tasks
+
+PAPER_TABLE_METRICS: tuple[str, ...] = ("r2", "rmse", "mae")
+METRIC_LABELS = {"r2": "R2 (%)", "rmse": "RMSE", "mae": "MAE"}
+MISSING = "n/a"
+
+Formatter = Callable[[object], str]
+
+
+def number(spec: str) -> Formatter:
+    """A formatter for numbers with a format spec; NaN and None become ``n/a``."""
+
+    def format_value(value: object) -> str:
+        if value is None or value is pd.NA or (isinstance(value, float) and math.isnan(value)):
+            return MISSING
+        if isinstance(value, int | float):
+            return format(value, spec)
+        return str(value)
+
+    return format_value
+
+
+PERCENT = number(".2f")
+GENERAL = number(".4g")
+METRIC_FORMATS: dict[str, Formatter] = {"r2": PERCENT, "rmse": GENERAL, "mae": GENERAL}
+
+
+def paper_table(results: pd.DataFrame, algorithm: str) -> pd.DataFrame:
+    """R^2 / RMSE / MAE of one algorithm: rows (participant, training task), columns
+    (metric, test task); each value the mean over the folds of that cell."""
+    order = tasks(results)
+    index = pd.MultiIndex.from_product(
+        [participants(results), order], names=["participant", "training task"]
+    )
+    blocks = {}
+    for metric in PAPER_TABLE_METRICS:
+        if not (results["metric"] == metric).any():
+            continue
+        cells = cell_means(results, metric)
+        cells = cells[cells["algorithm"] == algorithm]
+        wide = cells.pivot_table(
+            index=["participant", "home_task"], columns="test_task", values="value"
+        )
+        blocks[metric] = wide.reindex(index=index, columns=order)
+    table = pd.concat(blocks, axis=1, names=["metric", "test task"])
+    return table
+
+
+def format_frame(
+    frame: pd.DataFrame,
+    formats: Mapping[str, Formatter] | None = None,
+    default: Formatter = GENERAL,
+) -> pd.DataFrame:
+    """Every cell as text; ``formats`` is keyed by column (or the top column level)."""
+    formats = formats or {}
+    text = pd.DataFrame(index=frame.index, columns=frame.columns, dtype=object)
+    for column in frame.columns:
+        key = column[0] if isinstance(column, tuple) else column
+        formatter = formats.get(key, default)
+        text[column] = [formatter(v) for v in frame[column].tolist()]
+    return text
+
+
+def _header(column: object) -> str:
+    if isinstance(column, tuple):
+        return " ".join(METRIC_LABELS.get(str(c), str(c)) for c in column)
+    return METRIC_LABELS.get(str(column), str(column))
+
+
+def table_rows(text: pd.DataFrame, index: bool) -> tuple[list[str], list[list[str]]]:
+    """Header and body cells, the index levels (if shown) as leading columns."""
+    names = [str(n) for n in text.index.names] if index else []
+    header = [n if n != "None" else "" for n in names] + [_header(c) for c in text.columns]
+    body = []
+    for key, values in zip(text.index, text.itertuples(index=False), strict=True):
+        keys = list(key) if isinstance(key, tuple) else [key]
+        body.append(([str(k) for k in keys] if index else []) + [str(v) for v in values])
+    return header, body
+
+
+def markdown_table(text: pd.DataFrame, index: bool = True) -> str:
+    """A GitHub-flavoured Markdown table."""
+    header, body = table_rows(text, index)
+
+    def line(cells: list[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    rule = "|" + "|".join("---" for _ in header) + "|"
+    return "\n".join([line(header), rule, *(line(r) for r in body)]) + "\n"
+
+
+_LATEX_SPECIAL = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+}
+
+
+def latex_escape(value: str) -> str:
+    return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in value)
+
+
+def latex_table(text: pd.DataFrame, caption: str, label: str, index: bool = True) -> str:
+    """A booktabs ``table``; two-level columns get grouped headers with ``\\cmidrule``, and
+    a repeated leading index value is printed once per group, as in the paper's tables."""
+    levels = text.index.nlevels if index else 0
+    header, body = table_rows(text, index)
+    lines = [
+        r"\begin{table}[htbp]",
+        r"\centering",
+        rf"\caption{{{latex_escape(caption)}}}",
+        rf"\label{{{latex_escape(label)}}}",
+        r"\begin{tabular}{" + "l" * levels + "r" * len(text.columns) + "}",
+        r"\toprule",
+    ]
+    if isinstance(text.columns, pd.MultiIndex):
+        groups: list[tuple[str, int]] = []
+        for top in text.columns.get_level_values(0):
+            if groups and groups[-1][0] == top:
+                groups[-1] = (top, groups[-1][1] + 1)
+            else:
+                groups.append((top, 1))
+        cells, rules, start = [""] * levels, [], levels + 1
+        for top, width in groups:
+            cells.append(rf"\multicolumn{{{width}}}{{c}}{{{latex_escape(_header(top))}}}")
+            rules.append(rf"\cmidrule(lr){{{start}-{start + width - 1}}}")
+            start += width
+        lines += [" & ".join(cells) + r" \\", " ".join(rules)]
+        leaf = [str(c) for c in text.columns.get_level_values(-1)]
+        header = header[:levels] + leaf
+    lines += [" & ".join(latex_escape(h) for h in header) + r" \\", r"\midrule"]
+    previous = None
+    for row in body:
+        cells = [latex_escape(c) for c in row]
+        if levels > 1:
+            if previous is not None and row[0] != previous:
+                lines.append(r"\midrule")
+            if row[0] == previous:
+                cells[0] = ""
+            previous = row[0]
+        lines.append(" & ".join(cells) + r" \\")
+    lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}"]
+    return "\n".join(lines) + "\n"
+
+
+def csv_frame(values: pd.DataFrame) -> pd.DataFrame:
+    """The numbers with one header row (two-level columns joined as ``metric_task``)."""
+    flat = values.copy()
+    if isinstance(flat.columns, pd.MultiIndex):
+        flat.columns = ["_".join(str(c) for c in column) for column in flat.columns]
+    return flat
+
+
+@dataclass(frozen=True)
+class TableFiles:
+    """Where one table was written, relative to the report directory."""
+
+    markdown: Path
+    latex: Path
+    csv: Path
+
+
+def write_table(
+    values: pd.DataFrame,
+    text: pd.DataFrame,
+    report_dir: Path,
+    name: str,
+    caption: str,
+    index: bool = True,
+) -> TableFiles:
+    """Write ``tables/<name>.md``, ``.tex`` and ``.csv`` under the report directory."""
+    folder = report_dir / "tables"
+    folder.mkdir(parents=True, exist_ok=True)
+    files = TableFiles(*(Path("tables") / f"{name}.{ext}" for ext in ("md", "tex", "csv")))
+    (report_dir / files.markdown).write_text(markdown_table(text, index), encoding="utf-8")
+    (report_dir / files.latex).write_text(
+        latex_table(text, caption, f"tab:{name}", index), encoding="utf-8"
+    )
+    csv_frame(values).to_csv(report_dir / files.csv, index=index)
+    return files

@@ -1,0 +1,10 @@
+"""Make ``tests/synthetic_study.py`` (shared by the analysis and report tests) importable."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+TESTS_DIR = str(Path(__file__).resolve().parents[1])
+if TESTS_DIR not in sys.path:
+    sys.path.insert(0, TESTS_DIR)
