@@ -16,7 +16,7 @@ from exogen.analysis.graphs import (
 )
 from exogen.analysis.matrices import algorithms, tasks, transfer_matrix
 from exogen.errors import DataError
-from synthetic_study import (
+from tests.analysis.synthetic_study import (
     ALGORITHMS,
     PARTICIPANT_OFFSET,
     TASKS,

@@ -21,7 +21,7 @@ from exogen.analysis.published import (
     paper_name,
 )
 from exogen.analysis.scores import algorithm_scores, task_generalizability, task_ranking, timings
-from synthetic_study import results_table
+from tests.analysis.synthetic_study import results_table
 
 
 def test_published_values_are_the_papers() -> None:

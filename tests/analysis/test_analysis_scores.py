@@ -18,7 +18,13 @@ from exogen.analysis.scores import (
     threshold_generalizability,
     timings,
 )
-from synthetic_study import ALGORITHMS, FIT_SECONDS, FOLD_OFFSET, TASKS, results_table
+from tests.analysis.synthetic_study import (
+    ALGORITHMS,
+    FIT_SECONDS,
+    FOLD_OFFSET,
+    TASKS,
+    results_table,
+)
 
 
 def matrix(rows: list[list[float]], names: list[str]) -> pd.DataFrame:
