@@ -94,11 +94,11 @@ def test_store_saves_atomically_and_ignores_incomplete_files(tmp_path):
     record = {"key": key, "values": [0.1, 1 / 3, -2.5e-17]}
     path = store.save(record)
     assert store.load(key) == record  # floats round-trip exactly
-    assert store.keys() == {key}
+    assert store.finished() == {key}
     assert not list(path.parent.glob("*.tmp"))
     # a truncated file (as a crash in a non-atomic write would leave) is not "done"
     path.write_text('{"key": "' + key + '", "val')
     assert store.load(key) is None
     # a stray temporary file is not a unit
     (path.parent / f".{path.name}.abc.tmp").write_text("{}")
-    assert store.keys() == {key}
+    assert store.finished() == {key}

@@ -67,7 +67,7 @@ class UnitStore:
         write_atomic(target, json.dumps(canonical(record), indent=1).encode("utf-8"))
         return target
 
-    def keys(self) -> set[str]:
+    def finished(self) -> set[str]:
         """Every key with a file in the store."""
         if not self.directory.is_dir():
             return set()

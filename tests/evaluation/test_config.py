@@ -1,0 +1,150 @@
+"""The study config: presets, file formats, and errors that name the field and what is valid."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from exogen.cli.main import app
+from exogen.errors import ConfigError
+from exogen.evaluation.config import PRESETS, build_config, load_config
+from exogen.evaluation.protocol import make_plan
+from tests.evaluation.study_fakes import FakeRegistry, PairsSource
+
+SOURCE = PairsSource(n_pairs=40)
+REGISTRY = FakeRegistry()
+
+
+def test_paper_preset_is_the_default_and_labelled_as_our_interpretation():
+    config = build_config({})
+    assert config.preset == "paper"
+    assert config.selection.kind == "averaged_trials"
+    assert (config.selection.n_trials, config.selection.length) == (4, 250)
+    assert (config.target, config.folds, config.r2_averaging) == (
+        "forward_delta",
+        "contiguous",
+        "uniform",
+    )
+    assert len(config.input_columns) == 12 and config.n_folds == 5
+    assert config.max_train_samples == {}
+    assert "OUR INTERPRETATION" in config.label()
+    assert config.to_yaml().startswith("# preset 'paper': OUR INTERPRETATION")
+    assert str(config.output_dir) == "runs/paper"
+    assert config.unit_store_dir == config.output_dir / "units"
+
+
+def test_full_preset_restricts_gpr_and_svr_explicitly():
+    config = build_config({"preset": "full"})
+    assert config.selection.kind == "all"
+    assert config.max_train_samples == {"gpr": 2000, "svr": 4000}
+    assert config.overrides() == {}
+
+
+def test_explicit_values_win_over_the_preset_and_are_labelled():
+    config = build_config({"preset": "full", "max_train_samples": {}, "target": "next_all"})
+    assert config.max_train_samples == {} and config.target == "next_all"
+    assert config.overrides() == {"target": "next_all", "max_train_samples": {}}
+    assert "overridden: target=next_all" in config.label()
+    partial = build_config({"selection": {"length": 100}})
+    assert partial.selection.kind == "averaged_trials" and partial.selection.length == 100
+
+
+def test_yaml_and_toml_give_the_same_config(tmp_path):
+    yaml_file = tmp_path / "study.yaml"
+    yaml_file.write_text(
+        "preset: full\nalgorithms:\n  knn: {n_neighbors: 7}\n  xgboost: {}\n"
+        "selection: {kind: subsample, n: 500}\nparticipants: [1, 2]\nseed: 3\n"
+    )
+    toml_file = tmp_path / "study.toml"
+    toml_file.write_text(
+        'preset = "full"\nparticipants = [1, 2]\nseed = 3\n'
+        "[algorithms.knn]\nn_neighbors = 7\n[algorithms.xgboost]\n"
+        '[selection]\nkind = "subsample"\nn = 500\n'
+    )
+    assert load_config(yaml_file) == load_config(toml_file)
+    assert load_config(yaml_file).algorithms == {"knn": {"n_neighbors": 7}, "xgboost": {}}
+    assert load_config(yaml_file, {"seed": 9}).seed == 9
+
+
+def test_a_written_config_reads_back_identically(tmp_path):
+    config = build_config({"preset": "full", "algorithms": ["knn"], "tasks": ["H"], "seed": 5})
+    path = tmp_path / "config.yaml"
+    path.write_text(config.to_yaml())
+    assert load_config(path) == config
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
+        ({"folds": "random"}, "field 'folds': Input should be 'contiguous' or 'shuffled'"),
+        ({"r2_averaging": "median"}, "'uniform' or 'variance_weighted'"),
+        ({"target": "x"}, "field 'target'.*'forward_delta'.*'next_all' or 'delta_all'"),
+        ({"selection": {"kind": "some"}}, "field 'selection.kind'.*'averaged_trials'"),
+        ({"selection": {"kind": "subsample"}}, "field 'selection'.*needs n"),
+        ({"inputs": "mine"}, "field 'inputs': unknown input set 'mine'; valid: paper, no_int"),
+        ({"inputs": ["elbow_angle", "knee"]}, "unknown input column 'knee'; valid: elbow_angle"),
+        ({"preset": "fast"}, "field 'preset': unknown preset 'fast'; valid: paper, full"),
+        ({"backend": "ray"}, "field 'backend': Input should be 'joblib' or 'dask'"),
+        ({"n_jobs": 0}, "field 'n_jobs'.*-1 for every CPU"),
+        ({"n_folds": 1}, "field 'n_folds'"),
+        ({"max_train_samples": {"gpr": 0}}, "field 'max_train_samples'.*at least 1"),
+        ({"seeds": 1}, "field 'seeds' is not a config field; valid: preset, dataset,"),
+        ({"selection": {"size": 3}}, "field 'selection.size'.*valid: kind, n_trials, length, n"),
+        ({"tuning": {"grids": {"lwpr": {"init_D": []}}}}, "field 'tuning.grids'.*no candidate"),
+        ({"participants": []}, "field 'participants': must not be empty"),
+    ],
+)
+def test_value_errors_name_the_field_and_what_is_valid(raw, expected):
+    with pytest.raises(ConfigError, match=expected):
+        build_config(raw)
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
+        ({"algorithms": ["knn", "boost"]}, "field 'algorithms'.*'boost'; valid: ridge, knn"),
+        ({"algorithms": ["future"]}, "field 'algorithms'.*'future' is pending.*available: ridge"),
+        ({"algorithms": {"knn": {"k": 3}}}, "field 'algorithms.knn'.*bad parameters"),
+        ({"participants": [1, 4]}, "field 'participants': 4 is not in the dataset; valid: 1"),
+        ({"tasks": ["A", "Z"]}, "field 'tasks': 'Z' is not in the dataset; valid: A, B, C"),
+        ({"max_train_samples": {"gp": 5}}, "field 'max_train_samples'.*'gp'; valid: ridge"),
+        ({"tuning": {"grids": {"knn": {"leaf": [1]}}}}, "field 'tuning.grids.knn'"),
+    ],
+)
+def test_name_errors_name_the_field_and_what_is_valid(raw, expected):
+    with pytest.raises(ConfigError, match=expected):
+        make_plan(build_config(raw), dataset=SOURCE, registry=REGISTRY)
+
+
+def test_unknown_dataset_names_the_field():
+    with pytest.raises(ConfigError, match="field 'dataset.name'.*'nope'; valid: pearl-myopro"):
+        make_plan(build_config({"dataset": {"name": "nope"}}), registry=REGISTRY)
+
+
+def test_config_file_errors_name_the_file(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("folds: random\n")
+    with pytest.raises(ConfigError, match=f"config file {bad}: field 'folds'"):
+        load_config(bad)
+    other = tmp_path / "study.json"
+    other.write_text("{}")
+    with pytest.raises(ConfigError, match="unknown format; valid: .yaml, .yml, .toml"):
+        load_config(other)
+    with pytest.raises(ConfigError, match="does not exist"):
+        load_config(tmp_path / "missing.yaml")
+
+
+def test_cli_prints_config_errors_without_traceback_and_exits_2(tmp_path):
+    config = tmp_path / "study.yaml"
+    config.write_text(yaml.safe_dump({"folds": "random"}))
+    result = CliRunner().invoke(app, ["study", "--config", str(config)])
+    assert result.exit_code == 2
+    assert "field 'folds'" in result.output and "Traceback" not in result.output
+    result = CliRunner().invoke(app, ["study", "--preset", "fast"])
+    assert result.exit_code == 2 and "valid: paper, full" in result.output
+
+
+def test_presets_differ_only_in_selection_and_restriction():
+    differing = {k for k in PRESETS["paper"] if PRESETS["paper"][k] != PRESETS["full"][k]}
+    assert differing == {"selection", "max_train_samples"}
