@@ -408,7 +408,8 @@ class _WarningLog:
     def __exit__(self, *exc: object) -> None:
         self._context.__exit__(*exc)
         for item in self._caught:
-            self.counts[f"{item.category.__name__}: {str(item.message)[:200]}"] += 1
+            message = " ".join(str(item.message).split())  # one line
+            self.counts[f"{item.category.__name__}: {message[:200]}"] += 1
 
     def top(self) -> dict[str, int]:
         return dict(self.counts.most_common(MAX_WARNINGS))

@@ -257,7 +257,9 @@ def tuning_table(units: Sequence[TuneUnit], records: Mapping[str, Mapping]) -> p
 def _warning_counts(records: Sequence[Mapping[str, Any]]) -> dict[str, int]:
     counts: Counter[str] = Counter()
     for record in records:
-        counts.update(record.get("warnings", {}))
+        algorithm = record["description"]["algorithm"]
+        for message, count in record.get("warnings", {}).items():
+            counts[f"{algorithm}: {message}"] += count
     return dict(counts.most_common(10))
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -156,14 +157,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines = [f"Label: {summary['label']}"]
     lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
-    if summary["tuned"]:
-        lines += [
-            f"Tuned on the home task: participant {t['participant']} {t['algorithm']} "
-            f"{t['home_task']}: {t['params']} (inner R² {t['inner_r2']:.2f}%)"
-            for t in summary["tuned"]
-        ]
-    else:
-        lines.append("Tuned: nothing (no algorithm of this study has a tuning grid)")
+    lines += _tuning_lines(summary["tuned"])
     pending = summary["pending"]
     lines.append(
         "Pending (not run): "
@@ -178,6 +172,21 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     )
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
     return lines
+
+
+def _tuning_lines(tuned: Sequence[Mapping[str, Any]]) -> list[str]:
+    """How often each value was chosen, per algorithm (each choice is in ``tuning.csv``)."""
+    if not tuned:
+        return ["Tuned: nothing (no algorithm of this study has a tuning grid)"]
+    counts: dict[str, Counter[str]] = {}
+    for choice in tuned:
+        counts.setdefault(choice["algorithm"], Counter())[json.dumps(choice["params"])] += 1
+    return [
+        f"Tuned by inner CV on each home task: {algorithm}: "
+        + ", ".join(f"{params} x{n}" for params, n in chosen.most_common())
+        + f" (of {sum(chosen.values())} participant x home task choices; see tuning.csv)"
+        for algorithm, chosen in counts.items()
+    ]
 
 
 def summary_table(summary: Mapping[str, Any]) -> Table:
