@@ -51,12 +51,7 @@ def _load_builtin_datasets() -> None:
     # Importing the modules fills DATASETS; kept here so that the registry has one
     # entry point and no import cycles.
     import exogen.data.pearl  # noqa: F401
-
-    try:
-        import exogen.data.synthetic  # noqa: F401
-    except ModuleNotFoundError as exc:  # the synthetic dataset is optional at import time
-        if exc.name != "exogen.data.synthetic":
-            raise
+    import exogen.data.synthetic  # noqa: F401
 
 
 def dataset_names() -> tuple[str, ...]:
