@@ -12,6 +12,7 @@ from exogen.analysis.comparison import (
     compare_fit_times,
     compare_stated_g,
     compare_task_order,
+    ordering,
     rank_agreement,
 )
 from exogen.analysis.published import (
@@ -75,6 +76,7 @@ def test_a_disagreement_is_stated_with_its_size() -> None:
     text = " ".join(comparison.statements)
     assert "XGBoost: ours 40.00%, paper 84.93%, difference -44.93 points (rank 5 vs 1)." in text
     assert "Best algorithm: ours GPR, paper XGBoost (differs from the paper)." in text
+    assert "Algorithm order: ours GPR > KNN > SVR > MLP > XGBoost; paper XGBoost > GPR" in text
     assert "Not in our results (no comparison possible): LWPR." in text
     assert comparison.agreement.items == 5
     assert comparison.agreement.tau < 1.0
@@ -87,7 +89,9 @@ def test_comparisons_on_the_synthetic_study() -> None:
     g = task_generalizability(results)
     order = compare_task_order(task_ranking(g))
     # ours: H, V, LR, RL, E, P; the paper's H, RL, E, P, V, LR
-    assert order.statements[0] == "Task order: ours H, V, LR, RL, E, P; paper H, RL, E, P, V, LR."
+    assert order.statements[0] == (
+        "Task order: ours H > V > LR > RL > E > P; paper H > RL > E > P > V > LR."
+    )
     assert order.table.set_index("task").loc["V", "our_rank"] == 2
     assert order.agreement.items == 6
     times = compare_fit_times(timings(results))
@@ -97,3 +101,20 @@ def test_comparisons_on_the_synthetic_study() -> None:
     assert "G(P) for SVR: ours 0.00%, paper 16.11%, difference -16.11 points." in stated.statements
     scores = compare_algorithm_scores(algorithm_scores(results))
     assert scores.agreement.items == 6
+
+
+def test_ordering_shows_ties() -> None:
+    assert ordering(["a", "b", "c", "d"], [1, 1, 3, 4]) == "a = b > c > d"
+
+
+def test_all_tied_task_ranking_is_said_not_ranked() -> None:
+    tied = pd.DataFrame({"task": list(TASK_ORDER), "mean_G": 0.0, "rank": 1})
+    order = compare_task_order(tied)
+    assert order.statements[0] == (
+        "Task order: ours H = RL = E = P = V = LR; paper H > RL > E > P > V > LR."
+    )
+    assert (
+        order.statements[1] == "Most generalizable task: ours H = RL = E = P = V = LR (tied), "
+        "paper H."
+    )
+    assert "not computable (one ranking has all 6 items tied)" in order.statements[2]

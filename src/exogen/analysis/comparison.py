@@ -33,8 +33,10 @@ class RankAgreement:
     items: int
 
     def describe(self) -> str:
-        if self.items < 2 or math.isnan(self.tau):
+        if self.items < 2:
             return f"Kendall tau not computable ({self.items} item(s) in common)"
+        if math.isnan(self.tau):
+            return f"Kendall tau not computable (one ranking has all {self.items} items tied)"
         return f"Kendall tau = {self.tau:.2f} (p = {self.p_value:.3f}, {self.items} items)"
 
 
@@ -56,6 +58,16 @@ class Comparison:
     agreement: RankAgreement | None
     statements: list[str]
     source: str
+
+
+def ordering(names: list[str], ranks: list[int]) -> str:
+    """Names best first, ``>`` between ranks and ``=`` within a tie: ``H > V = E``."""
+    text = ""
+    for i, (name, rank) in enumerate(zip(names, ranks, strict=True)):
+        if i:
+            text += " = " if rank == ranks[i - 1] else " > "
+        text += name
+    return text
 
 
 def _by_paper_name(frame: pd.DataFrame, column: str) -> pd.Series:
@@ -89,6 +101,10 @@ def compare_algorithm_scores(scores: pd.DataFrame) -> Comparison:
         for name, row in table.dropna(subset=["ours"]).iterrows()
     ]
     if not ours.empty:
+        ranked = table.dropna(subset=["ours"]).sort_values("our_rank", kind="stable")
+        our_order = ordering(ranked.index.to_list(), ranked["our_rank"].to_list())
+        paper_order = " > ".join(paper.sort_values(ascending=False).index)
+        statements.append(f"Algorithm order: ours {our_order}; paper {paper_order}.")
         best_ours = ours.idxmax()
         best_paper = paper.idxmax()
         verdict = "agrees with" if best_ours == best_paper else "differs from"
@@ -123,11 +139,12 @@ def compare_task_order(ranking: pd.DataFrame) -> Comparison:
     table["our_rank"] = table["task"].map(our_rank).astype("Int64")
     table["our_mean_G"] = table["task"].map(ours)
     agreement = rank_agreement(ours, paper)
-    our_order = ", ".join(ranking["task"])
+    our_order = ordering(ranking["task"].to_list(), ranking["rank"].to_list())
+    best = ranking.loc[ranking["rank"] == 1, "task"].to_list()
     statements = [
-        f"Task order: ours {our_order}; paper {', '.join(TASK_ORDER)}.",
-        f"Most generalizable task: ours {ranking['task'].iloc[0] if len(ranking) else 'none'}, "
-        f"paper {TASK_ORDER[0]}.",
+        f"Task order: ours {our_order}; paper {' > '.join(TASK_ORDER)}.",
+        f"Most generalizable task: ours {' = '.join(best) or 'none'}"
+        f"{' (tied)' if len(best) > 1 else ''}, paper {TASK_ORDER[0]}.",
         f"Task ranking agreement: {agreement.describe()}.",
     ]
     return Comparison(

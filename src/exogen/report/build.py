@@ -22,7 +22,7 @@ from exogen.analysis.comparison import (
     compare_stated_g,
     compare_task_order,
 )
-from exogen.analysis.graphs import generalizability_graphs
+from exogen.analysis.graphs import WEIGHT, generalizability_graphs
 from exogen.analysis.matrices import algorithms, fold_counts, participants, tasks, transfer_matrix
 from exogen.analysis.published import ALGORITHM_ORDER, PAPER, THRESHOLD, paper_name
 from exogen.analysis.scores import (
@@ -65,8 +65,9 @@ MARKDOWN_FILE = "report.md"
 EVALUATION_KEYS = ("evaluation", "evaluation_choices", "choices")
 
 
-def flatten(value: Any, prefix: str = "") -> list[tuple[str, str]]:
-    """Nested mappings and lists as ``a.b.c: value`` rows (lists of scalars joined)."""
+def flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
+    """Nested mappings and lists as ``a.b.c: value`` rows (lists of scalars joined into
+    text; other scalars kept, so that numbers are formatted as numbers)."""
     if isinstance(value, Mapping):
         rows = []
         for key, item in value.items():
@@ -79,7 +80,7 @@ def flatten(value: Any, prefix: str = "") -> list[tuple[str, str]]:
         for i, item in enumerate(value):
             rows += flatten(item, f"{prefix}[{i}]")
         return rows
-    return [(prefix, str(value))]
+    return [(prefix, value)]
 
 
 def key_values(value: Any) -> pd.DataFrame:
@@ -142,6 +143,11 @@ def _has(results: pd.DataFrame, metric: str) -> bool:
     return bool((results["metric"] == metric).any())
 
 
+def _span(values: pd.Series) -> str:
+    low, high = int(values.min()), int(values.max())
+    return f"{low} in every cell" if low == high else f"{low} to {high}"
+
+
 def _labels(names: list[str]) -> str:
     return ", ".join(figures.label(n) for n in names) if names else "none"
 
@@ -162,7 +168,7 @@ def overview_section(study: StudyOutputs, writer: ReportWriter, threshold: float
         f"Tasks: {', '.join(tasks(results))}.",
         f"Metrics: {', '.join(sorted(set(results['metric'])))}.",
         f"R2 cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
-        f"folds per cell: {counts['folds'].min()} to {counts['folds'].max()}.",
+        f"folds per cell: {_span(counts['folds'])}.",
         f"Threshold of the threshold analysis: {threshold:g}% R2.",
     ]
     if absent:
@@ -291,8 +297,16 @@ def threshold_sections(
         f"G(home) = (1/(T-1)) * sum over dest != home of R2(home->dest) * "
         f"[R2(home->dest) >= {threshold:g}], with T = {len(g.columns)} tasks."
     )
+    reached = {
+        figures.label(a): sum(w >= threshold for _, _, w in graph.edges(data=WEIGHT))
+        for a, graph in generalizability_graphs(results).items()
+    }
+    counts = "; ".join(
+        f"{a} {n} of {len(g.columns) * (len(g.columns) - 1)}" for a, n in reached.items()
+    )
     within = Section("Threshold analysis (Fig. 5)", "threshold").add(
         Paragraph(formula),
+        Paragraph(f"Edges at or above {threshold:g}% (they alone count in G): {counts}."),
         writer.figure(
             "fig5_threshold",
             "Task generalizability within each algorithm",

@@ -84,6 +84,13 @@ def panel_grid(count: int, columns: int, size: tuple[float, float]) -> tuple[Fig
     return figure, flat[:count]
 
 
+def r2_text(value: float) -> str:
+    """An R^2 label short enough for a graph edge or a cell, keeping the true value."""
+    if abs(value) < 1000:
+        return f"{value:.1f}"
+    return f"{value:.0f}" if abs(value) < 1e5 else f"{value:.2e}"
+
+
 def _r2_colour(value: float) -> tuple[float, float, float, float]:
     return matplotlib.colormaps[R2_CMAP](R2_NORM(float(np.clip(value, -R2_LIMIT, R2_LIMIT))))
 
@@ -179,7 +186,7 @@ def draw_graph(axis: Axes, graph: nx.DiGraph, title: str) -> None:
         where = _bezier_point(position[home], position[dest], rad, 0.28)
         axis.text(
             *where,
-            f"{weight:.1f}",
+            r2_text(weight),
             fontsize=7,
             ha="center",
             va="center",
@@ -243,7 +250,7 @@ def heatmaps_figure(matrices: dict[str, pd.DataFrame], metric_label: str = "R² 
             if math.isnan(value):
                 text, colour = "n/a", "black"
             else:
-                text = f"{value:.1f}"
+                text = r2_text(value)
                 colour = "white" if abs(np.clip(value, -R2_LIMIT, R2_LIMIT)) > 60 else "black"
             if value < 0:
                 axis.add_patch(
@@ -325,41 +332,47 @@ def task_ranking_figure(ranking: pd.DataFrame, threshold: float) -> Figure:
 
 
 def comparison_figure(scores: pd.DataFrame, fit_times: pd.DataFrame) -> Figure:
-    """Our algorithm scores and fit times beside the paper's (paired bars, log time axis)."""
+    """Our algorithm scores and fit times beside the paper's (paired bars, log time axis).
+
+    Scores are drawn clipped at -R2_LIMIT so that one far-negative score does not flatten
+    the others; every one of our bars is labelled with its true value.
+    """
     figure = Figure(figsize=(11.0, 3.8), layout="constrained")
     left, right = figure.subplots(1, 2)
-    for axis, table, ours, paper, unit in (
-        (left, scores, "ours", "paper", "score (%)"),
-        (right, fit_times, "ours_s", "paper_s", "mean fit time (s)"),
+    for axis, table, ours, paper, unit, spec in (
+        (left, scores, "ours", "paper", "score (%)", ".1f"),
+        (right, fit_times, "ours_s", "paper_s", "mean fit time (s)", ".3g"),
     ):
         x = np.arange(len(table))
-        axis.bar(
-            x - 0.2,
-            table[ours].astype(float),
-            0.4,
-            label="ours",
-            color="0.35",
-            hatch="///",
-            edgecolor="black",
-            linewidth=0.6,
-        )
-        axis.bar(
-            x + 0.2,
-            table[paper].astype(float),
-            0.4,
-            label="paper",
-            color="0.85",
-            edgecolor="black",
-            linewidth=0.6,
-        )
+        values = table[ours].to_numpy(float)
+        shown = np.maximum(values, -R2_LIMIT) if axis is left else values
+        style = {"edgecolor": "black", "linewidth": 0.6}
+        axis.bar(x - 0.2, shown, 0.4, label="ours", color="0.35", hatch="///", **style)
+        axis.bar(x + 0.2, table[paper].to_numpy(float), 0.4, label="paper", color="0.85", **style)
+        for k, (value, height) in enumerate(zip(values, shown, strict=True)):
+            if not math.isnan(value):
+                axis.annotate(
+                    format(value, spec),
+                    (k - 0.2, max(height, 0)),
+                    ha="center",
+                    va="bottom",
+                    fontsize=7,
+                    xytext=(0, 2),
+                    textcoords="offset points",
+                )
         axis.set_xticks(x, table["algorithm"])
         axis.set_ylabel(unit)
         axis.grid(axis="y", alpha=0.3)
-        axis.legend(fontsize=8)
+        axis.legend(fontsize=8, ncol=2, loc="upper right")
     right.set_yscale("log")
+    # headroom above the tallest bar for the legend and the value labels
+    left.set_ylim(top=max(left.get_ylim()[1], 1.0) * 1.3)
+    right.set_ylim(top=right.get_ylim()[1] * 6)
     left.axhline(0, color="black", linewidth=0.6)
-    left.set_title("Algorithm scores: ours vs paper (missing bar: not in our results)")
-    right.set_title("Fit time per model: ours vs paper")
+    left.set_title(
+        f"Scores: ours vs paper (bars clipped at -{R2_LIMIT:g}; no bar: not run)", fontsize=10
+    )
+    right.set_title("Fit time per model: ours vs paper", fontsize=10)
     return figure
 
 

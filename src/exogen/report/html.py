@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from exogen.report.document import Bullets, Code, Document, FigureBlock, Paragraph, Table
-from exogen.report.tables import table_rows
+from exogen.report.tables import MISSING, table_rows
 
 STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
@@ -44,13 +44,23 @@ def inline(text: str) -> str:
     return _CODE_SPAN.sub(lambda m: f"<code>{m.group(1)}</code>", html.escape(text))
 
 
+def _numeric(cell: str) -> bool:
+    try:
+        float(cell)
+    except ValueError:
+        return cell == MISSING
+    return True
+
+
 def table_html(text: pd.DataFrame, index: bool = True) -> str:
+    """A table whose index levels and text columns are left-aligned, numbers right-aligned."""
     header, body = table_rows(text, index)
     keys = text.index.nlevels if index else 0
+    left = [i < keys or not all(_numeric(row[i]) for row in body) for i in range(len(header))]
 
     def cells(row: list[str], tag: str) -> str:
         return "".join(
-            f"<{tag}{' class=key' if i < keys else ''}>{html.escape(c)}</{tag}>"
+            f"<{tag}{' class=key' if left[i] else ''}>{html.escape(c)}</{tag}>"
             for i, c in enumerate(row)
         )
 

@@ -29,6 +29,8 @@ def number(spec: str) -> Formatter:
     def format_value(value: object) -> str:
         if value is None or value is pd.NA or (isinstance(value, float) and math.isnan(value)):
             return MISSING
+        if isinstance(value, bool) or (isinstance(value, int) and spec.endswith("g")):
+            return str(value)  # a count stays a count: 14798, not 1.48e+04
         if isinstance(value, int | float):
             return format(value, spec)
         return str(value)

@@ -1,0 +1,29 @@
+"""`exogen report DIR`: the report on success, one clear line and status 2 on a user error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from exogen.cli.main import app
+
+runner = CliRunner()
+
+
+def test_report_command_writes_the_report(small_study: Path) -> None:
+    result = runner.invoke(app, ["report", str(small_study), "--threshold", "75"])
+    assert result.exit_code == 0, result.output
+    index = small_study / "report" / "index.html"
+    assert "report written" in result.output
+    assert "Threshold of the threshold analysis: 75% R2." in index.read_text(encoding="utf-8")
+    assert (small_study / "report" / "report.md").is_file()
+
+
+def test_directory_without_results_is_one_line_and_status_2(tmp_path: Path) -> None:
+    result = runner.invoke(app, ["report", str(tmp_path)])
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert len(lines) == 1
+    assert "no results.parquet here" in lines[0] and str(tmp_path) in lines[0]
+    assert "Traceback" not in result.output

@@ -1,0 +1,116 @@
+"""Every figure from a synthetic results table: panels, marks and labels that can be counted."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+from matplotlib.patches import FancyArrowPatch, Rectangle
+
+from exogen.analysis.graphs import generalizability_graphs
+from exogen.analysis.matrices import algorithms, transfer_matrix
+from exogen.analysis.scores import task_generalizability, task_ranking
+from exogen.report import figures
+from tests.analysis.synthetic_study import TASKS, results_table, trials_table
+
+
+@pytest.fixture(scope="module")
+def results() -> pd.DataFrame:
+    return results_table()
+
+
+def panels(figure) -> list:
+    """The data panels (a colour bar is an axes too, with a label on its y axis only)."""
+    return [axis for axis in figure.axes if axis.get_label() != "<colorbar>"]
+
+
+def texts(axis) -> list[str]:
+    return [t.get_text() for t in axis.texts]
+
+
+def test_graphs_one_panel_per_algorithm_edges_labelled_negative_dashed(results) -> None:
+    graphs = generalizability_graphs(results)
+    figure = figures.graphs_figure(graphs, dict.fromkeys(graphs, 50.0))
+    axes = panels(figure)
+    assert len(axes) == 6
+    assert len(figure.axes) == 7  # the shared colour bar
+    assert [a.get_title().split(" ")[0] for a in axes] == [
+        "LWPR",
+        "KNN",
+        "SVR",
+        "XGBoost",
+        "MLP",
+        "GPR",
+    ]
+    for axis in axes:
+        arrows = [p for p in axis.patches if isinstance(p, FancyArrowPatch)]
+        assert len(arrows) == 30
+    gpr = [p for p in axes[5].patches if isinstance(p, FancyArrowPatch)]
+    dashed = [p for p in gpr if p.get_linestyle() not in ("-", "solid")]
+    assert len(dashed) == 1
+    assert "-150.0" in texts(axes[5])  # the true value, though the colour is clipped
+    assert not any(
+        p.get_linestyle() not in ("-", "solid")
+        for p in axes[0].patches
+        if isinstance(p, FancyArrowPatch)
+    )
+
+
+def test_missing_algorithm_is_simply_absent(results) -> None:
+    without = results[results["algorithm"] != "lwpr"]
+    graphs = generalizability_graphs(without)
+    assert len(panels(figures.graphs_figure(graphs, dict.fromkeys(graphs, 0.0)))) == 5
+    matrices = {a: transfer_matrix(without, a) for a in algorithms(without)}
+    assert len(panels(figures.heatmaps_figure(matrices))) == 5
+
+
+def test_heatmaps_annotate_every_cell_and_hatch_negative_ones(results) -> None:
+    matrices = {a: transfer_matrix(results, a) for a in algorithms(results)}
+    axes = panels(figures.heatmaps_figure(matrices))
+    assert len(axes) == 6
+    for axis in axes:
+        assert len(axis.texts) == 36
+    assert "-150.0" in texts(axes[5])
+    hatched = [p for p in axes[5].patches if isinstance(p, Rectangle) and p.get_hatch()]
+    assert len(hatched) == 1
+    assert texts(axes[0]).count("95.0") == 6
+
+
+def test_threshold_and_ranking_bars(results) -> None:
+    g = task_generalizability(results)
+    axes = panels(figures.threshold_figure(g, 80.0))
+    assert len(axes) == 6
+    for axis in axes:
+        assert len(axis.patches) == len(TASKS)
+    assert [round(p.get_height(), 6) for p in axes[1].patches] == [82, 80, 0, 0, 0, 0]
+    hatches = {p.get_hatch() for p in axes[0].patches}
+    assert len(hatches) == len(TASKS)  # tasks differ without colour
+    ranking = task_ranking(g)
+    (axis,) = figures.task_ranking_figure(ranking, 80.0).axes
+    assert len(axis.patches) == 6
+    assert [t.get_text() for t in axis.get_xticklabels()] == ranking["task"].tolist()
+
+
+def test_trials_panel_per_participant_and_signal() -> None:
+    figure = figures.trials_figure(trials_table())
+    axes = figure.axes
+    assert len(axes) == 2 * 3
+    for axis in axes:
+        assert len(axis.lines) == len(TASKS)  # a mean line per task
+        assert len(axis.collections) == len(TASKS)  # its 99% band
+    styles = {(line.get_linestyle(), line.get_marker()) for line in axes[0].lines}
+    assert len(styles) == len(TASKS)
+
+
+def test_task_styles_distinct_without_colour() -> None:
+    styles = figures.task_styles(list(TASKS))
+    assert len({s.hatch for s in styles.values()}) == 6
+    assert len({str(s.linestyle) for s in styles.values()}) == 6
+    assert len({s.marker for s in styles.values()}) == 6
+
+
+def test_save_figure_writes_png_and_svg(tmp_path, results) -> None:
+    g = task_generalizability(results)
+    files = figures.save_figure(figures.task_ranking_figure(task_ranking(g), 80.0), tmp_path, "r")
+    assert (tmp_path / files.png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = (tmp_path / files.svg).read_text()
+    assert "<svg" in svg and len(svg) > 10_000
