@@ -19,8 +19,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from exogen.data.registry import dataset_names
 from exogen.evaluation.config import build_config
 from exogen.evaluation.runner import StudyOutcome, run_study
+from exogen.models.registry import model_names
 
 
 def timed_study(raw: dict) -> tuple[float, StudyOutcome]:
@@ -38,9 +40,12 @@ def measured_seconds(outcome: StudyOutcome) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--participant", type=int, default=1)
-    parser.add_argument("--algorithms", default="knn,svr,xgboost")
+    parser.add_argument("--algorithms", default="knn,svr,xgboost,mlp")
     parser.add_argument("--tasks", default="H,V,LR,RL,E,P")
     args = parser.parse_args()
+    # import the dataset and model modules once, so that the timings measure the runner
+    dataset_names()
+    model_names()
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
         base = {

@@ -29,7 +29,6 @@ from typing import Any, Protocol
 
 import numpy as np
 import pandas as pd
-from threadpoolctl import threadpool_limits
 
 import exogen
 from exogen.data.registry import DatasetSource, dataset_names, get_dataset
@@ -424,7 +423,7 @@ def run_tune_unit(
     inner = fold_indices(len(home), unit.inner_folds, "contiguous")
     names = list(unit.grid)
     candidates = []
-    with threadpool_limits(limits=1), _WarningLog() as log:
+    with _WarningLog() as log:
         for values in itertools.product(*(unit.grid[name] for name in names)):
             chosen = dict(zip(names, values, strict=True))
             scores = []
@@ -459,7 +458,7 @@ def run_fit_unit(
     seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold)
     training = restrict(home.take(train), unit.max_train, seed)
     tests: dict[str, Any] = {}
-    with threadpool_limits(limits=1), _WarningLog() as log:
+    with _WarningLog() as log:
         model = _build(registry, unit.algorithm, unit.params, unit.tuned, unit.seed)
         started = time.perf_counter()
         model.fit(training.X, training.Y)

@@ -36,6 +36,7 @@ from rich.progress import (
     TimeElapsedColumn,
     TimeRemainingColumn,
 )
+from threadpoolctl import threadpool_limits
 
 import exogen
 from exogen.data.registry import DatasetSource
@@ -305,6 +306,19 @@ def _execute(
     return records
 
 
+#: the thread limit of a worker process, set by its first unit
+_WORKER_LIMITS: threadpool_limits | None = None
+
+
+def _single_threaded(work: Work, *args: Any) -> dict[str, Any]:
+    """``work(*args)`` in a worker process whose BLAS/OpenMP pools are limited to one
+    thread (set once per process: the limit stays for the worker's life)."""
+    global _WORKER_LIMITS
+    if _WORKER_LIMITS is None:
+        _WORKER_LIMITS = threadpool_limits(limits=1)
+    return work(*args)
+
+
 def _joblib_map(
     work: Work,
     units: Sequence[Any],
@@ -314,11 +328,16 @@ def _joblib_map(
     config: StudyConfig,
 ) -> Iterator[dict[str, Any]]:
     if not units:
-        return iter(())
+        return
     if config.n_jobs == 1:  # in this process: no pickling, tracebacks as they are
-        return (work(u, payloads[u.participant], registry, store) for u in units)
+        with threadpool_limits(limits=1):
+            for unit in units:
+                yield work(unit, payloads[unit.participant], registry, store)
+        return
     parallel = Parallel(n_jobs=config.n_jobs, return_as="generator_unordered")
-    return parallel(delayed(work)(u, payloads[u.participant], registry, store) for u in units)
+    yield from parallel(
+        delayed(_single_threaded)(work, u, payloads[u.participant], registry, store) for u in units
+    )
 
 
 def _dask_map(
@@ -347,7 +366,9 @@ def _dask_map(
     try:
         shared = {p: client.scatter(payload, broadcast=True) for p, payload in payloads.items()}
         futures = [
-            client.submit(work, u, shared[u.participant], registry, store, pure=False)
+            client.submit(
+                _single_threaded, work, u, shared[u.participant], registry, store, pure=False
+            )
             for u in units
         ]
         for future in as_completed(futures):

@@ -64,7 +64,8 @@ class UnitStore:
         """Write ``record`` (which carries its ``key``) atomically; return its path."""
         target = self.path(record["key"])
         target.parent.mkdir(parents=True, exist_ok=True)
-        write_atomic(target, json.dumps(canonical(record), indent=1).encode("utf-8"))
+        data = json.dumps(canonical(record), indent=1).encode("utf-8")
+        write_atomic(target, data, durable=False)
         return target
 
     def finished(self) -> set[str]:
@@ -74,21 +75,27 @@ class UnitStore:
         return {path.stem for path in self.directory.glob("*/*.json")}
 
 
-def write_atomic(target: Path, data: bytes) -> None:
+def write_atomic(target: Path, data: bytes, *, durable: bool = True) -> None:
     """Write ``data`` to ``target`` atomically (see ``replace_atomically``)."""
-    replace_atomically(target, lambda path: path.write_bytes(data))
+    replace_atomically(target, lambda path: path.write_bytes(data), durable=durable)
 
 
-def replace_atomically(target: Path, write: Callable[[Path], object]) -> None:
-    """Let ``write`` fill a temporary file beside ``target``, flush it to disk, then move it
-    onto ``target`` with ``os.replace``: a reader sees the old file or all of the new one."""
+def replace_atomically(
+    target: Path, write: Callable[[Path], object], *, durable: bool = True
+) -> None:
+    """Let ``write`` fill a temporary file beside ``target``, then move it onto ``target``
+    with ``os.replace``: a reader sees the old file or all of the new one, whenever the
+    writing process is killed. ``durable`` also flushes the file to disk first (against a
+    machine crash); unit files skip that, since a damaged unit file reads as missing and
+    is recomputed."""
     target.parent.mkdir(parents=True, exist_ok=True)
     # a fresh name per writer (uuid), created with the user's umask like any other file
     temporary = target.parent / f".{target.name}.{uuid.uuid4().hex}.tmp"
     try:
         write(temporary)
-        with open(temporary, "rb") as handle:
-            os.fsync(handle.fileno())
+        if durable:
+            with open(temporary, "rb") as handle:
+                os.fsync(handle.fileno())
         os.replace(temporary, target)
     except BaseException:
         temporary.unlink(missing_ok=True)
