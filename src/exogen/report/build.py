@@ -61,6 +61,8 @@ from exogen.report.tables import (
 REPORT_DIR = "report"
 HTML_FILE = "index.html"
 MARKDOWN_FILE = "report.md"
+#: severities of quality.json findings, most severe first
+SEVERITY_ORDER = ("error", "warning", "info")
 #: keys of provenance.json that may hold the evaluation choices, in order of preference
 EVALUATION_KEYS = ("evaluation", "evaluation_choices", "choices")
 
@@ -487,14 +489,25 @@ def quality_section(study: StudyOutputs, writer: ReportWriter) -> Section:
         )
     if not study.quality:
         return section.add(Paragraph("quality.json is present and lists no findings."))
-    frame = pd.DataFrame.from_records(study.quality, columns=list(QUALITY_FIELDS))
-    counts = frame["severity"].value_counts()
+    # the required fields first, then whatever else the findings carry (participant, row...)
+    columns = list(QUALITY_FIELDS)
+    for finding in study.quality:
+        columns += [key for key in finding if key not in columns]
+    frame = pd.DataFrame.from_records(study.quality, columns=columns)
+    rank = {name: i for i, name in enumerate(SEVERITY_ORDER)}
+    frame = frame.sort_values(
+        "severity", key=lambda s: s.map(lambda v: rank.get(v, len(rank))), kind="stable"
+    )
+    counts = frame["severity"].value_counts(sort=False)
     section.add(
         Paragraph(
             "Findings by severity: " + ", ".join(f"{k}: {v}" for k, v in counts.items()) + "."
         ),
         writer.table(
-            "data_quality", "Data-quality findings (quality.json)", frame.astype(str), index=False
+            "data_quality",
+            "Data-quality findings (quality.json)",
+            frame.reset_index(drop=True),
+            index=False,
         ),
     )
     return section
