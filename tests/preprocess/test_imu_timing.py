@@ -9,12 +9,8 @@ import pandas as pd
 import pytest
 
 from exogen.data.model_files import NUMERIC_COLUMNS, ModelRecording
-from exogen.preprocess.imu_timing import (
-    TimingParams,
-    binned_correlation,
-    imu_timing,
-    interpolated_rows,
-)
+from exogen.data.streams import interpolated_rows
+from exogen.preprocess.imu_timing import TimingParams, binned_correlation, imu_timing
 from tests.preprocess.published_slices import MODEL_FILES
 
 

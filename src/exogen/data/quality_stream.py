@@ -15,8 +15,8 @@ import pandas as pd
 
 from exogen.data.quality_findings import Finding, QualityLimits, Severity, Where
 from exogen.data.schema import PROCESSED_TO_CANONICAL, ROBOT_ACTION, ROW
+from exogen.data.streams import interpolated_rows
 from exogen.errors import DataError
-from exogen.preprocess.imu_timing import interpolated_rows
 
 TIME = "time"
 IMU_SENSORS: tuple[str, ...] = ("accl", "gyro", "mag")
@@ -91,7 +91,7 @@ def time_gaps(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[
 
 def interpolated_imu(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
     """Per side, the fraction of interior IMU rows that are the midpoint of their two
-    neighbours (``exogen.preprocess.imu_timing.interpolated_rows``, to rounding).
+    neighbours (``exogen.data.streams.interpolated_rows``, to rounding).
 
     Such rows are not measurements but a buffered, resampled stream (STUDY.md 6): the
     IMU-derived state may be shifted in time against the efforts and thresholds.

@@ -32,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.model_files import ModelRecording
+from exogen.data.streams import interpolated_rows
 
 SIDES: dict[str, tuple[str, str]] = {"E": ("time", "pose"), "H": ("time_H", "pose_H")}
 IMU_CHANNELS: tuple[str, ...] = tuple(
@@ -50,22 +51,6 @@ class TimingParams:
     #: lags searched for the best correlation, +-max_lag_s in steps of lag_step_s
     max_lag_s: float = 2.0
     lag_step_s: float = 0.05
-
-
-def interpolated_rows(imu: np.ndarray) -> np.ndarray:
-    """Boolean per line: all channels equal the midpoint of the neighbouring lines.
-
-    "Equal" allows a few units of rounding of the values involved (1e-12 relative): the
-    measured second differences of such lines are below 6e-15, those of the others are of
-    the order of the sensor noise. First and last lines are never counted.
-    """
-    out = np.zeros(len(imu), dtype=bool)
-    if len(imu) < 3:
-        return out
-    second = np.abs(imu[2:] - 2.0 * imu[1:-1] + imu[:-2])
-    scale = np.maximum(np.maximum(np.abs(imu[2:]), np.abs(imu[1:-1])), np.abs(imu[:-2]))
-    out[1:-1] = np.all(second <= 1e-12 * np.maximum(scale, 1.0), axis=1)
-    return out
 
 
 def binned_correlation(
