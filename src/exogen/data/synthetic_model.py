@@ -112,8 +112,10 @@ PARTICIPANT_STREAM = 20240627
 
 def participant_params(participant: int, noise: float = 1.0) -> Participant:
     """Participant ``participant`` (1, 2, ...): each gain drawn within +-20% of a nominal
-    value, and noise levels scaled by ``noise`` (0 gives a deterministic simulation)."""
+    value; noise levels 0.7, 1.05, 1.4 times nominal for participants 1, 2, 3 (then
+    repeating), all scaled by ``noise`` (0 gives a deterministic simulation)."""
     rng = np.random.default_rng([PARTICIPANT_STREAM, participant])
+    level = noise * (0.7 + 0.35 * ((participant - 1) % 3))
 
     def vary(value: float) -> float:
         return float(value * rng.uniform(0.8, 1.2))
@@ -141,9 +143,9 @@ def participant_params(participant: int, noise: float = 1.0) -> Participant:
     return Participant(
         joints=(elbow, wrist),
         wearer=(elbow_wearer, wrist_wearer),
-        rate_noise=noise * vary(2.0),
-        effort_noise_rel=noise * vary(0.08),
-        effort_noise_abs=noise * vary(2.0),
+        rate_noise=level * 2.0,
+        effort_noise_rel=level * 0.08,
+        effort_noise_abs=level * 2.0,
     )
 
 

@@ -1,14 +1,15 @@
 """What the synthetic wearer is asked to do: the six task motions and the threshold sweep.
 
 Each task is a reference trajectory of the elbow and the wrist in joint space (degrees
-from the pose at the start of the recording), a sum of sines around a centre. The tasks
-are designed to cover different, known regions of the state space, so that the order of
-cross-task transfer is known in advance (``docs/synthetic.md``):
+from the pose at the start of the recording): a sine around a centre, per joint. The
+tasks are designed to cover different, known regions of the state space, so that the
+order of cross-task transfer is known in advance (``docs/synthetic.md``):
 
-- ``H`` is broad: three incommensurate sines per joint (quasi-periodic), so over a task it
-  visits every combination of angle and velocity that the other tasks reach;
-- ``LR`` is narrow: one slow, small sine per joint;
-- ``V``, ``RL``, ``E`` and ``P`` lie in between, each in its own part of the space.
+- ``H`` is broad: its centre, amplitude and cycle wander slowly (incommensurate periods),
+  so over the sweep it visits the angles and speeds of every other task;
+- ``LR`` is narrow: a small movement around the middle of the range;
+- ``V``, ``RL``, ``E`` and ``P`` are single movements in between, each with its own
+  centre, size and speed.
 
 The threshold sweep is the one of the real recordings (STUDY.md section 6): a 9 x 9 grid,
 biceps threshold 50 -> 10 (outer loop), triceps 50 -> 10 (inner loop), steps of 5, the
