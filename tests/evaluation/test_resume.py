@@ -11,6 +11,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 import yaml
 
 from exogen.evaluation.config import load_config
@@ -112,3 +113,15 @@ def test_same_config_and_seed_give_identical_numbers_with_any_number_of_workers(
         write_config(tmp_path / "c.yaml", tmp_path / "c", n_jobs=1, **{**fields, "seed": 12})
     )
     assert not scores(one.results)["value"].equals(scores(other_seed.results)["value"])
+
+
+def test_dask_backend_gives_the_joblib_numbers(tmp_path):
+    pytest.importorskip("dask.distributed", reason="the optional extra 'cluster' is not installed")
+    fields = {"algorithms": ["tuned_knn"], "tasks": ["A", "C"]}
+    joblib_run = in_process(write_config(tmp_path / "j.yaml", tmp_path / "j", n_jobs=1, **fields))
+    dask_run = in_process(
+        write_config(tmp_path / "d.yaml", tmp_path / "d", n_jobs=1, backend="dask", **fields)
+    )
+    assert dask_run.summary["units"] == {"computed": 2 * 2 * (1 + 5), "reused": 0}
+    pd.testing.assert_frame_equal(scores(joblib_run.results), scores(dask_run.results))
+    assert dask_run.summary["tuned"] == joblib_run.summary["tuned"]

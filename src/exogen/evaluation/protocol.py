@@ -11,9 +11,10 @@ R^2), and the fit units of that home task use the choice for every fold and test
 
 A unit's key hashes everything that decides its numbers (dataset provenance, participant,
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
-seed, training restriction, tuned parameters, test tasks, exogen version) and nothing
-else: the output directory and the R^2 averaging are not in it, since a unit stores
-sufficient statistics from which every score is computed (``exogen.evaluation.metrics``).
+seed, training restriction, tuned parameters, test tasks, test-set cap if any, exogen
+version) and nothing else: the output directory and the R^2 averaging are not in it,
+since a unit stores sufficient statistics from which every score is computed
+(``exogen.evaluation.metrics``).
 """
 
 from __future__ import annotations
@@ -143,6 +144,7 @@ class FitUnit:
     test_tasks: tuple[str, ...]
     seed: int
     max_train: int | None
+    max_test: int | None
     description: dict[str, Any] = field(repr=False)
 
 
@@ -349,6 +351,10 @@ def fit_units(plan: StudyPlan, tuned: Mapping[tuple[int, str, str], Mapping[str,
                 "tuned": chosen,
                 "test_tasks": sorted(plan.tasks),
             }
+            if config.max_test_samples is not None:
+                # only when set: keys of uncapped units (stores written before the field
+                # existed) stay what they were
+                description["max_test_samples"] = config.max_test_samples
             units.append(
                 FitUnit(
                     key=unit_key(description),
@@ -363,6 +369,7 @@ def fit_units(plan: StudyPlan, tuned: Mapping[tuple[int, str, str], Mapping[str,
                     test_tasks=plan.tasks,
                     seed=config.seed,
                     max_train=plan.max_train(algorithm),
+                    max_test=config.max_test_samples,
                     description=description,
                 )
             )
@@ -378,11 +385,12 @@ def derived_seed(*parts: Any) -> int:
     return int.from_bytes(digest[:4], "little")
 
 
-def restrict(samples: Samples, max_train: int | None, seed: int) -> Samples:
-    """A training set cut to ``max_train`` samples by a seeded subsample, if it is larger."""
-    if max_train is None or len(samples) <= max_train:
+def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
+    """A training (``max_train_samples``) or test set (``max_test_samples``) cut to
+    ``limit`` samples by a seeded subsample in time order, if it is larger."""
+    if limit is None or len(samples) <= limit:
         return samples
-    return subsample(samples, max_train, seed)
+    return subsample(samples, limit, seed)
 
 
 def _build(registry: ModelRegistry, algorithm: str, params: Mapping, tuned: Mapping, seed: int):
@@ -423,6 +431,7 @@ def run_tune_unit(
     inner = fold_indices(len(home), unit.inner_folds, "contiguous")
     names = list(unit.grid)
     candidates = []
+    started = time.perf_counter()
     with _WarningLog() as log:
         for values in itertools.product(*(unit.grid[name] for name in names)):
             chosen = dict(zip(names, values, strict=True))
@@ -443,6 +452,7 @@ def run_tune_unit(
         "description": unit.description,
         "candidates": candidates,
         "chosen": best["params"],
+        "seconds": time.perf_counter() - started,
         "warnings": log.top(),
     }
     store.save(record)
@@ -465,6 +475,8 @@ def run_fit_unit(
         fit_seconds = time.perf_counter() - started
         for task in unit.test_tasks:
             target = home.take(test) if task == unit.home_task else data[task]
+            test_seed = derived_seed(unit.seed, unit.participant, task, "test")
+            target = restrict(target, unit.max_test, test_seed)
             started = time.perf_counter()
             predicted = model.predict(target.X)
             seconds = time.perf_counter() - started

@@ -364,7 +364,9 @@ def _dask_map(
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     try:
-        shared = {p: client.scatter(payload, broadcast=True) for p, payload in payloads.items()}
+        # a list of one: scattering a dict would name the data by its keys (the task
+        # codes), and every participant's tasks would share one name
+        shared = {p: client.scatter([data], broadcast=True)[0] for p, data in payloads.items()}
         futures = [
             client.submit(
                 _single_threaded, work, u, shared[u.participant], registry, store, pure=False
