@@ -36,6 +36,7 @@ folds: contiguous             # contiguous (KFold without shuffling) | shuffled 
 n_folds: 5
 r2_averaging: uniform         # uniform | variance_weighted (a scoring choice: no refit)
 max_train_samples: {}         # algorithm -> N: seeded subsample of each training fold
+max_test_samples: null        # N: seeded subsample of each test set larger than N
 
 tuning:
   inner_folds: 3              # contiguous inner folds on the home task only

@@ -4,7 +4,8 @@ Every evaluation choice the paper leaves open (STUDY.md section 5) is an explici
 here: which samples (``selection``), what is predicted (``target``), from what
 (``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
 the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
-holds (``max_train_samples``). A *preset* fills in the choices a config leaves out:
+holds (``max_train_samples``) and on how many samples at most each test set is scored
+(``max_test_samples``). A *preset* fills in the choices a config leaves out:
 
 - ``paper`` (default): our interpretation of the paper's protocol: averaged trials
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
@@ -43,6 +44,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "n_folds": 5,
         "r2_averaging": "uniform",
         "max_train_samples": {},
+        "max_test_samples": None,
     },
     "full": {
         "selection": {"kind": "all"},
@@ -52,6 +54,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "n_folds": 5,
         "r2_averaging": "uniform",
         "max_train_samples": {"gpr": 2000, "svr": 4000},
+        "max_test_samples": None,
     },
 }
 PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
@@ -144,6 +147,7 @@ class StudyConfig(_Strict):
     n_folds: int = Field(5, ge=2)
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, int] = Field(default_factory=dict)
+    max_test_samples: int | None = Field(None, ge=1)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
     n_jobs: int = -1
@@ -246,6 +250,7 @@ class StudyConfig(_Strict):
             + (f" (seed {self.seed})" if self.folds == "shuffled" else ""),
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
+            "max_test_samples": _describe_test_cap(self.max_test_samples),
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task",
         }
 
@@ -254,6 +259,16 @@ class StudyConfig(_Strict):
         header = "".join(f"# {line}\n" for line in _wrap(self.label()))
         body = yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
         return header + body
+
+
+def _describe_test_cap(cap: int | None) -> str:
+    if cap is None:
+        return "none: every test set (held-out fold, other task) is scored whole"
+    return (
+        f"{cap}: every test set (held-out fold or other task) larger than {cap} samples is "
+        "replaced by a seeded random subsample of that size, in time order, the same for "
+        "every model of a participant"
+    )
 
 
 def _wrap(text: str, width: int = 88) -> list[str]:

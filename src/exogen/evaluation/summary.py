@@ -67,7 +67,8 @@ def restriction_notes(
             f"{limit} samples was replaced by a seeded random subsample of {limit} (kept in "
             f"time order; seed derived from the study seed {seed}, participant, home task "
             "and fold), inner tuning folds likewise; held-out folds and test tasks are "
-            f"never restricted; {len(cut)} of {len(records)} fits were restricted"
+            f"not cut by it (only by max_test_samples, see the choices); {len(cut)} of "
+            f"{len(records)} fits were restricted"
         )
         if cut:
             sizes = [r["n_train_available"] for r in cut]
