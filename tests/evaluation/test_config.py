@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+from typing import get_args
+
 import pytest
 import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
 from exogen.errors import ConfigError
-from exogen.evaluation.config import PRESETS, build_config, load_config
+from exogen.evaluation.config import (
+    PRESETS,
+    SelectionConfig,
+    StudyConfig,
+    build_config,
+    load_config,
+)
 from exogen.evaluation.protocol import make_plan
+from exogen.samples import SELECTIONS, TARGETS
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 SOURCE = PairsSource(n_pairs=40)
@@ -143,6 +152,12 @@ def test_cli_prints_config_errors_without_traceback_and_exits_2(tmp_path):
     assert "field 'folds'" in result.output and "Traceback" not in result.output
     result = CliRunner().invoke(app, ["study", "--preset", "fast"])
     assert result.exit_code == 2 and "valid: paper, full" in result.output
+
+
+def test_the_config_offers_exactly_the_targets_and_selections_of_exogen_samples():
+    fields = StudyConfig.model_fields
+    assert set(get_args(fields["target"].annotation)) == set(TARGETS)
+    assert set(get_args(SelectionConfig.model_fields["kind"].annotation)) == set(SELECTIONS)
 
 
 def test_presets_differ_only_in_selection_and_restriction():

@@ -18,6 +18,7 @@ was given and what is valid (``ConfigError``).
 
 from __future__ import annotations
 
+import textwrap
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -256,7 +257,7 @@ class StudyConfig(_Strict):
 
     def to_yaml(self) -> str:
         """The config as YAML, headed by its label (comment lines)."""
-        header = "".join(f"# {line}\n" for line in _wrap(self.label()))
+        header = "".join(f"# {line}\n" for line in textwrap.wrap(self.label(), 88))
         body = yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
         return header + body
 
@@ -269,12 +270,6 @@ def _describe_test_cap(cap: int | None) -> str:
         "replaced by a seeded random subsample of that size, in time order, the same for "
         "every model of a participant"
     )
-
-
-def _wrap(text: str, width: int = 88) -> list[str]:
-    import textwrap
-
-    return textwrap.wrap(text, width)
 
 
 def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config") -> StudyConfig:
