@@ -291,6 +291,13 @@ def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config"
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
     """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
+    raw = read_config_file(path)
+    return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
+def read_config_file(path: str | Path) -> dict[str, Any]:
+    """The top-level mapping of a YAML or TOML file (empty for an empty file); also read
+    by configs that embed a study config (``exogen.evaluation.sensitivity``)."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"config file {path} does not exist")
@@ -308,7 +315,7 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
         raw = {}
     if not isinstance(raw, Mapping):
         raise ConfigError(f"config file {path}: the top level must be a mapping of fields")
-    return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
+    return dict(raw)
 
 
 def _describe_errors(exc: ValidationError) -> list[str]:
