@@ -46,6 +46,7 @@ from exogen.report.document import (
 )
 from exogen.report.html import render_html
 from exogen.report.markdown import render_markdown
+from exogen.report.sensitivity_section import sensitivity_section
 from exogen.report.study import QUALITY_FIELDS, StudyOutputs, load_study
 from exogen.report.tables import (
     GENERAL,
@@ -539,8 +540,11 @@ def build_document(study: StudyOutputs, report_dir: Path, threshold: float) -> D
         fit_comparison = compare_fit_times(fit)
         comparisons.append(fit_comparison)
         figure = figures.comparison_figure(comparisons[0].table, fit_comparison.table)
+    sections.append(comparison_section(study, writer, comparisons, figure))
+    sensitivity = sensitivity_section(study, writer)  # None without `exogen sensitivity`
+    if sensitivity is not None:
+        sections.append(sensitivity)
     sections += [
-        comparison_section(study, writer, comparisons, figure),
         paper_tables_section(results, writer),
         caveats_section(),
         quality_section(study, writer),

@@ -1,0 +1,286 @@
+"""How much the evaluation choices decide the published result: one row per variant of
+the study and algorithm, the agreement of each variant with the paper, the variant
+closest to it, and what each choice changes.
+
+A *variant* is a normal study that differs from the default one in the evaluation
+choices of ``AXES`` (folds, target, selection, inputs). Per variant and algorithm the
+table holds the within-task R^2 (mean of the diagonal of the participant-averaged
+transfer matrix), the cross-task score (mean of its off-diagonal cells: the paper's
+graph score, ``exogen.analysis.scores``), the rank, and the paper's score; per variant,
+Kendall's tau against the published ranking and the mean absolute difference from the
+published scores in points (``exogen.analysis.comparison``). The closest variant is the
+one with the smallest mean absolute difference (ties: the larger tau).
+
+The files ``exogen sensitivity`` writes under ``DIR/sensitivity/`` are named here, so that
+the writer and the report agree on them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from exogen.analysis.comparison import compare_algorithm_scores
+from exogen.analysis.matrices import algorithms, transfer_matrix
+from exogen.analysis.published import ALGORITHM_SCORES, paper_name
+from exogen.analysis.scores import algorithm_scores
+
+#: the evaluation choices a sensitivity grid varies
+AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
+
+SENSITIVITY_DIR = "sensitivity"
+TABLE_FILE = "sensitivity.parquet"
+TABLE_CSV = "sensitivity.csv"
+VARIANTS_CSV = "variants.csv"
+EFFECTS_CSV = "axis_effects.csv"
+RECORD_FILE = "sensitivity.json"
+OUTPUT_CELLS_FILE = "diagnosis_output_cells.parquet"
+OUTPUT_SUMMARY_CSV = "diagnosis_output_r2.csv"
+SHIFT_FILE = "diagnosis_shift.parquet"
+SHIFT_CSV = "diagnosis_shift.csv"
+CORRELATION_CSV = "diagnosis_shift_correlation.csv"
+
+#: what a choice means for the numbers it produces, by (axis, value)
+IMPLICATIONS: dict[tuple[str, str], str] = {
+    ("folds", "contiguous"): "contiguous folds hold out blocks in time, as new data would come",
+    ("folds", "shuffled"): (
+        "shuffled folds put the 20 Hz neighbours of every held-out sample into the training "
+        "set, so the within-task score measures interpolation between neighbouring samples "
+        "(a leak), not prediction of unseen motion"
+    ),
+    ("target", "forward_delta"): "the paper's equation: the change x[t+1] - x[t] of the 4 states",
+    ("target", "backward_delta"): (
+        "the files' backward differences x[t] - x[t-1] describe the step that produced the "
+        "current inputs (the filter's last update, which also moved the logged velocity), a "
+        "reconstruction of the past rather than a prediction of the next step"
+    ),
+    ("target", "next_state"): (
+        "predicting x[t+1] instead of its change credits a model for copying x[t]: the next "
+        "state is close to the current one, so R^2 is high without the dynamics being learned"
+    ),
+    ("target", "next_all"): (
+        "the next value of all 12 features: thresholds are held for about 10 s and efforts "
+        "change slowly, so 8 of the 12 outputs are mostly their current values, which raises "
+        "R^2 without the dynamics being learned"
+    ),
+    ("target", "delta_all"): (
+        "the change of all 12 features: thresholds never change within a segment, so 4 of "
+        "the 12 outputs are constant zero, and a constant output scores 100 when predicted "
+        "exactly and 0 otherwise (scikit-learn's convention), whatever the dynamics"
+    ),
+    ("selection", "averaged_trials"): (
+        "our interpretation of the paper's averaged trials: consecutive trials averaged point "
+        "by point, about 200 training samples per fold, much of the noise averaged away"
+    ),
+    ("selection", "all"): "every valid sample of each task, noise included",
+    ("selection", "subsample"): "a seeded random subsample of each task's valid samples",
+    ("inputs", "paper"): "the paper's 12 inputs, the drifting integrated angles among them",
+    ("inputs", "no_integrated_angles"): (
+        "without the two gyro-integrated angles, whose drift puts other tasks outside the home "
+        "task's range"
+    ),
+}
+
+
+@dataclass(frozen=True)
+class VariantResults:
+    """One variant's results table and what defines it."""
+
+    name: str
+    choices: Mapping[str, str]  # axis -> value (``AXES``)
+    restricted: str  # how its fits or test sets were cut; "none" if not at all
+    default: bool
+    results: pd.DataFrame
+
+
+def implication(axis: str, value: str) -> str:
+    return IMPLICATIONS.get((axis, value), f"{axis} = {value}")
+
+
+def variant_scores(results: pd.DataFrame) -> pd.DataFrame:
+    """Per algorithm (registry names, paper order): within-task R^2, cross-task score and
+    median, rank (1 best) and the paper's score and the difference, in points."""
+    scores = algorithm_scores(results).set_index("algorithm")
+    records = []
+    for algorithm in algorithms(results):
+        matrix = transfer_matrix(results, algorithm).to_numpy(float)
+        off = matrix[~np.eye(len(matrix), dtype=bool)]
+        published = ALGORITHM_SCORES.values.get(paper_name(algorithm) or "", math.nan)
+        cross = float(scores.loc[algorithm, "score"])
+        records.append(
+            {
+                "algorithm": algorithm,
+                "within_task_r2": float(np.nanmean(np.diag(matrix))),
+                "cross_task_r2": cross,
+                "cross_task_median_r2": float(np.nanmedian(off)),
+                "rank": int(scores.loc[algorithm, "rank"]),
+                "paper_score": published,
+                "difference": cross - published,
+            }
+        )
+    return pd.DataFrame.from_records(records)
+
+
+def score_variant(variant: VariantResults) -> pd.DataFrame:
+    """The sensitivity-table rows of one variant (see ``sensitivity_table``)."""
+    scores = variant_scores(variant.results)
+    comparison = compare_algorithm_scores(algorithm_scores(variant.results))
+    compared = comparison.table.dropna(subset=["ours"])
+    agreement = comparison.agreement
+    head = {"variant": variant.name, "default": variant.default}
+    head |= {axis: variant.choices[axis] for axis in AXES}
+    head["restricted"] = variant.restricted
+    tail = {
+        "kendall_tau": agreement.tau if agreement is not None else math.nan,
+        "kendall_p": agreement.p_value if agreement is not None else math.nan,
+        "mean_abs_difference": float(compared["difference"].abs().mean())
+        if len(compared)
+        else math.nan,
+        "algorithms_compared": len(compared),
+    }
+    return pd.DataFrame([head | row | tail for row in scores.to_dict(orient="records")])
+
+
+def sensitivity_table(variants: Sequence[VariantResults]) -> pd.DataFrame:
+    """One row per (variant, algorithm): ``variant, default, folds, target, selection,
+    inputs, restricted, algorithm, within_task_r2, cross_task_r2, cross_task_median_r2,
+    rank, paper_score, difference, kendall_tau, kendall_p, mean_abs_difference,
+    algorithms_compared`` (the last four are per variant, repeated on its rows)."""
+    return pd.concat([score_variant(v) for v in variants], ignore_index=True)
+
+
+def variant_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per variant, in table order: its choices, how many algorithms score below
+    zero across tasks, the best algorithm, tau and mean absolute difference."""
+    records = []
+    for name, rows in table.groupby("variant", sort=False):
+        first = rows.iloc[0]
+        best = (
+            rows.loc[rows["cross_task_r2"].idxmax()]
+            if rows["cross_task_r2"].notna().any()
+            else None
+        )
+        records.append(
+            {
+                "variant": name,
+                "default": bool(first["default"]),
+                **{axis: first[axis] for axis in AXES},
+                "restricted": first["restricted"],
+                "algorithms": len(rows),
+                "below_zero": int((rows["cross_task_r2"] < 0).sum()),
+                "best_algorithm": None if best is None else best["algorithm"],
+                "best_cross_task_r2": math.nan if best is None else float(best["cross_task_r2"]),
+                "mean_within_task_r2": float(rows["within_task_r2"].mean()),
+                "kendall_tau": float(first["kendall_tau"]),
+                "kendall_p": float(first["kendall_p"]),
+                "mean_abs_difference": float(first["mean_abs_difference"]),
+            }
+        )
+    return pd.DataFrame.from_records(records)
+
+
+def closest_variant(summary: pd.DataFrame) -> pd.Series:
+    """The variant with the smallest mean absolute difference from the paper's scores
+    (ties: the larger Kendall tau, then the earlier variant)."""
+    candidates = summary.dropna(subset=["mean_abs_difference"])
+    if candidates.empty:
+        raise ValueError("no variant has an algorithm the paper scores")
+    order = candidates.assign(_tau=candidates["kendall_tau"].fillna(-math.inf))
+    order = order.sort_values(
+        ["mean_abs_difference", "_tau"], ascending=[True, False], kind="stable"
+    )
+    return summary.loc[order.index[0]]
+
+
+def _spelling(algorithm: object) -> str:
+    return paper_name(str(algorithm)) or str(algorithm)
+
+
+def describe_choices(row: Mapping[str, object]) -> str:
+    return ", ".join(f"{axis} {row[axis]}" for axis in AXES)
+
+
+def closest_text(summary: pd.DataFrame) -> list[str]:
+    """Sentences naming the closest variant, its distance to the paper and what its
+    choices imply (each choice that differs from the default variant's)."""
+    closest = closest_variant(summary)
+    tau = closest["kendall_tau"]
+    tau_text = "not computable" if pd.isna(tau) else f"{tau:.2f}"
+    sentences = [
+        f"The variant closest to the published scores is {closest['variant']} "
+        f"({describe_choices(closest)}): mean absolute difference "
+        f"{closest['mean_abs_difference']:.2f} points over {closest['algorithms']} "
+        f"algorithm(s), Kendall tau {tau_text}; its best algorithm across tasks is "
+        f"{_spelling(closest['best_algorithm'])} ({closest['best_cross_task_r2']:.2f}%)."
+    ]
+    defaults = summary[summary["default"]]
+    if closest["default"]:
+        sentences.append("It is the default variant (the base study).")
+    elif not defaults.empty:
+        default = defaults.iloc[0]
+        differing = [axis for axis in AXES if closest[axis] != default[axis]]
+        for axis in differing:
+            sentences.append(
+                f"It differs from the default in {axis} ({default[axis]} -> {closest[axis]}): "
+                f"{implication(axis, str(closest[axis]))}."
+            )
+    if closest["restricted"] != "none":
+        sentences.append(f"Its fits were restricted: {closest['restricted']}.")
+    return sentences
+
+
+def axis_effects(table: pd.DataFrame) -> pd.DataFrame:
+    """What changing one choice does, all else equal: for each axis and each value other
+    than the default variant's, the pairs of variants that differ only in that axis, and
+    the median change (value minus default's value) of the within-task and cross-task R^2
+    over those pairs and the algorithms they share."""
+    defaults = table[table["default"]]
+    if defaults.empty:
+        return pd.DataFrame(columns=EFFECT_COLUMNS)
+    reference = defaults.iloc[0]
+    records = []
+    for axis in AXES:
+        others = [a for a in AXES if a != axis]
+        base = table[table[axis] == reference[axis]]
+        for value in pd.unique(table[axis]):
+            if value == reference[axis]:
+                continue
+            changed = table[table[axis] == value]
+            joined = changed.merge(base, on=[*others, "algorithm"], suffixes=("", "_ref"))
+            if joined.empty:
+                continue
+            records.append(
+                {
+                    "axis": axis,
+                    "value": value,
+                    "reference": reference[axis],
+                    "pairs": int(joined["variant"].nunique()),
+                    "algorithm_pairs": len(joined),
+                    "median_within_change": float(
+                        (joined["within_task_r2"] - joined["within_task_r2_ref"]).median()
+                    ),
+                    "median_cross_change": float(
+                        (joined["cross_task_r2"] - joined["cross_task_r2_ref"]).median()
+                    ),
+                    "median_tau_change": float(
+                        (joined["kendall_tau"] - joined["kendall_tau_ref"]).median()
+                    ),
+                }
+            )
+    return pd.DataFrame.from_records(records, columns=EFFECT_COLUMNS)
+
+
+EFFECT_COLUMNS = [
+    "axis",
+    "value",
+    "reference",
+    "pairs",
+    "algorithm_pairs",
+    "median_within_change",
+    "median_cross_change",
+    "median_tau_change",
+]

@@ -1,0 +1,96 @@
+"""``exogen sensitivity``: the study over a grid of evaluation choices (does the published
+result hold?), every variant a normal study sharing one unit store."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from exogen.cli.common import console, err_console, user_errors
+
+
+def _names(text: str | None) -> list[str] | None:
+    return None if text is None else [part.strip() for part in text.split(",") if part.strip()]
+
+
+@user_errors
+def sensitivity(
+    out: Path | None = typer.Option(
+        None, "--out", "-o", help="Output directory: the default variant's study directory."
+    ),
+    config: Path | None = typer.Option(
+        None,
+        "--config",
+        "-c",
+        help="Sensitivity config (YAML or TOML: base, grid, restrictions); see "
+        "docs/sensitivity.md.",
+    ),
+    dataset: str | None = typer.Option(None, "--dataset", "-d", help="Dataset name."),
+    algorithms: str | None = typer.Option(
+        None, "--algorithms", "-a", help="Comma-separated algorithms (default: all available)."
+    ),
+    participants: str | None = typer.Option(
+        None, "--participants", "-p", help="Comma-separated participants (default: all)."
+    ),
+    tasks: str | None = typer.Option(
+        None, "--tasks", "-t", help="Comma-separated task codes (default: all)."
+    ),
+    n_jobs: int | None = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all)."),
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
+) -> None:
+    """Run every variant of the grid (default: STUDY.md section 5's grid around preset
+    paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only what is
+    missing. Flags override the config's base study."""
+    from exogen.evaluation.sensitivity import (
+        build_sensitivity_config,
+        load_sensitivity_config,
+        run_sensitivity,
+    )
+
+    overrides: dict[str, Any] = {
+        "out": out,
+        "algorithms": _names(algorithms),
+        "tasks": _names(tasks),
+        "n_jobs": n_jobs,
+    }
+    if dataset is not None:
+        overrides["dataset"] = {"name": dataset}
+    if participants is not None:
+        overrides["participants"] = _names(participants)
+    overrides = {key: value for key, value in overrides.items() if value is not None}
+    if config is not None:
+        resolved = load_sensitivity_config(config, overrides)
+    else:
+        resolved = build_sensitivity_config({}, overrides, source="command line")
+    outcome = run_sensitivity(resolved, console=err_console, show_progress=progress)
+    print_outcome(outcome)
+
+
+def print_outcome(outcome: Any) -> None:
+    """The per-variant table, the closest variant and the unit counts."""
+    from rich.table import Table
+
+    table = Table(title="exogen sensitivity: agreement with the published scores")
+    for header in ("variant", "restricted", "below 0", "best", "tau", "mean |diff|"):
+        table.add_column(header, justify="left" if header in ("variant", "best") else "right")
+    for row in outcome.summary.itertuples(index=False):
+        table.add_row(
+            row.variant + (" (default)" if row.default else ""),
+            "no" if row.restricted == "none" else "yes",
+            f"{row.below_zero}/{row.algorithms}",
+            f"{row.best_algorithm} {row.best_cross_task_r2:.1f}",
+            f"{row.kendall_tau:.2f}",
+            f"{row.mean_abs_difference:.1f}",
+        )
+    console.print(table)
+    for sentence in outcome.closest:
+        console.print(sentence, highlight=False, soft_wrap=True)
+    units = outcome.record["units"]
+    console.print(
+        f"Units: {units['computed']} computed, {units['reused']} reused; wall time "
+        f"{outcome.record['wall_seconds']:.1f} s; tables in {outcome.out / 'sensitivity'}",
+        highlight=False,
+        soft_wrap=True,
+    )
