@@ -178,6 +178,7 @@ def variant_summary(table: pd.DataFrame) -> pd.DataFrame:
                 "kendall_tau": float(first["kendall_tau"]),
                 "kendall_p": float(first["kendall_p"]),
                 "mean_abs_difference": float(first["mean_abs_difference"]),
+                "algorithms_compared": int(first["algorithms_compared"]),
             }
         )
     return pd.DataFrame.from_records(records)
@@ -213,8 +214,9 @@ def closest_text(summary: pd.DataFrame) -> list[str]:
     sentences = [
         f"The variant closest to the published scores is {closest['variant']} "
         f"({describe_choices(closest)}): mean absolute difference "
-        f"{closest['mean_abs_difference']:.2f} points over {closest['algorithms']} "
-        f"algorithm(s), Kendall tau {tau_text}; its best algorithm across tasks is "
+        f"{closest['mean_abs_difference']:.2f} points over the "
+        f"{closest['algorithms_compared']} algorithm(s) the paper scores, Kendall tau "
+        f"{tau_text}; its best algorithm across tasks is "
         f"{_spelling(closest['best_algorithm'])} ({closest['best_cross_task_r2']:.2f}%)."
     ]
     defaults = summary[summary["default"]]

@@ -1,0 +1,277 @@
+"""``exogen sensitivity``: the grid, its variants as normal studies sharing one unit store,
+the sensitivity table against known numbers, the test-set cap, and the command."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.stats import kendalltau
+from sklearn.metrics import r2_score
+from typer.testing import CliRunner
+
+from exogen.analysis import sensitivity as files
+from exogen.analysis.diagnosis import input_shift
+from exogen.analysis.published import ALGORITHM_SCORES, paper_name
+from exogen.analysis.sensitivity import (
+    VariantResults,
+    closest_variant,
+    score_variant,
+    sensitivity_table,
+    variant_summary,
+)
+from exogen.cli.main import app
+from exogen.errors import ConfigError
+from exogen.evaluation.config import build_config
+from exogen.evaluation.protocol import derived_seed, fit_units, make_plan
+from exogen.evaluation.runner import run_study
+from exogen.evaluation.sensitivity import (
+    DEFAULT_RESTRICTIONS,
+    SensitivityConfig,
+    build_sensitivity_config,
+    load_sensitivity_config,
+    run_sensitivity,
+    variants,
+)
+from exogen.samples import build_samples, subsample
+from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
+from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+from tests.evaluation.study_fakes import FakeRegistry, PairsSource
+
+SOURCE = DriftSource()
+REGISTRY = FakeRegistry()
+SCORES = ["participant", "algorithm", "home_task", "fold", "test_task", "output", "metric"]
+
+
+def run(config: SensitivityConfig):
+    return run_sensitivity(config, dataset=SOURCE, registry=REGISTRY, show_progress=False)
+
+
+def model_numbers(table: pd.DataFrame) -> pd.DataFrame:
+    kept = table[table["metric"].isin(["r2", "rmse", "mae"])]
+    return kept.sort_values(SCORES).reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def first(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sensitivity") / "out"
+    return run(small_config(out))
+
+
+def within(outcome, variant: str, algorithm: str) -> float:
+    table = outcome.table
+    row = table[(table["variant"] == variant) & (table["algorithm"] == algorithm)]
+    return float(row["within_task_r2"].iloc[0])
+
+
+def test_shuffled_folds_leak_an_autocorrelated_series_and_contiguous_do_not(first):
+    # the next step of the walk is almost its neighbours' in time: shuffled folds put them
+    # in the training set, contiguous blocks do not
+    contiguous = within(first, "contiguous-forward_delta-all-paper", "knn")
+    shuffled = within(first, "shuffled-forward_delta-all-paper", "knn")
+    assert shuffled > 90
+    assert contiguous < 0
+    effects = first.effects.set_index(["axis", "value"])
+    assert effects.loc[("folds", "shuffled"), "median_within_change"] > 50
+    assert effects.loc[("folds", "shuffled"), "pairs"] == 4
+
+
+def test_default_variant_equals_the_study_of_the_base_config(first, tmp_path):
+    out = first.out
+    assert (out / "results.parquet").is_file() and (out / "config.yaml").is_file()
+    base = small_config(out).base
+    alone = run_study(
+        base.model_copy(update={"out": tmp_path / "alone", "unit_store": tmp_path / "units"}),
+        dataset=SOURCE,
+        registry=REGISTRY,
+        show_progress=False,
+    )
+    assert alone.summary["units"]["reused"] == 0  # computed afresh, in its own store
+    from_sensitivity = pd.read_parquet(out / "results.parquet")
+    pd.testing.assert_frame_equal(model_numbers(from_sensitivity), model_numbers(alone.results))
+    default = first.summary[first.summary["default"]]
+    assert default["variant"].to_list() == ["contiguous-forward_delta-averaged_trials-paper"]
+    record = json.loads((out / files.SENSITIVITY_DIR / files.RECORD_FILE).read_text())
+    assert record["variants"][0]["directory"] == str(out)
+    assert all(
+        v["directory"] == str(out / files.SENSITIVITY_DIR / v["name"])
+        for v in record["variants"][1:]
+    )
+
+
+def test_a_second_run_computes_nothing_and_writes_the_same_tables(first):
+    computed = first.record["units"]["computed"]
+    # 8 variants x 2 algorithms x 2 tasks x 5 folds
+    assert computed == 160 and first.record["units"]["reused"] == 0
+    again = run(small_config(first.out))
+    assert again.record["units"] == {"computed": 0, "reused": computed}
+    pd.testing.assert_frame_equal(again.table, first.table)
+    stored = pd.read_parquet(first.out / files.SENSITIVITY_DIR / files.TABLE_FILE)
+    pd.testing.assert_frame_equal(stored, first.table)
+
+
+def test_restricted_variants_say_how(first):
+    summary = first.summary.set_index("variant")
+    for name, row in summary.iterrows():
+        if row["selection"] == "all":
+            assert "ridge 200" in row["restricted"] and "300 samples" in row["restricted"]
+            study = json.loads(
+                (first.out / files.SENSITIVITY_DIR / name / "summary.json").read_text()
+            )
+            assert study["choices"]["max_test_samples"].startswith("300:")
+            assert study["restricted"][0].startswith("ridge: max_train_samples 200")
+            assert "max_test_samples=300" in study["label"]
+        else:
+            assert row["restricted"] == "none"
+
+
+def test_diagnosis_files_hold_the_shift_of_the_study_samples(first):
+    folder = first.out / files.SENSITIVITY_DIR
+    shift = pd.read_parquet(folder / files.SHIFT_FILE)
+    rows = shift[(shift["selection"] == "all") & (shift["home_task"] == "A")]
+    home = build_samples(SOURCE.load_task(1, "A"))
+    dest = build_samples(SOURCE.load_task(1, "B"))
+    expected = input_shift(home.X, dest.X, home.input_names)
+    np.testing.assert_allclose(rows["out_of_range"], expected["out_of_range"])
+    # B continues A's walk: its angles leave A's range, the constant thresholds do not
+    by_input = rows.set_index("input")["out_of_range"]
+    assert by_input["elbow_angle"] > 0 and by_input["biceps_threshold"] == 0
+    correlation = pd.read_csv(folder / files.CORRELATION_CSV)
+    assert set(correlation["variant"]) == set(first.summary["variant"])
+    outputs = pd.read_csv(folder / files.OUTPUT_SUMMARY_CSV)
+    assert set(outputs["output"]) >= {"elbow_angle_delta", "elbow_angle_next"}
+
+
+def test_test_set_cap_scores_a_seeded_subsample_and_is_in_the_key(tmp_path):
+    source = PairsSource(n_pairs=300)
+    raw = {"selection": {"kind": "all"}, "algorithms": ["ridge"], "tasks": ["A", "B"]}
+    capped = build_config({**raw, "max_test_samples": 50, "n_jobs": 1, "out": tmp_path / "c"})
+    outcome = run_study(capped, dataset=source, registry=REGISTRY, show_progress=False)
+    home = build_samples(source.load_task(1, "A"))
+    other = build_samples(source.load_task(1, "B"))
+    train = np.arange(len(home))[len(home) // 5 :]  # contiguous fold 0 holds out the first fifth
+    model = REGISTRY.build_model("ridge").fit(home.X[train], home.Y[train])
+    scored = subsample(other, 50, derived_seed(0, 1, "B", "test"))
+    table = outcome.results
+    cell = table[
+        (table["home_task"] == "A")
+        & (table["test_task"] == "B")
+        & (table["fold"] == 0)
+        & (table["output"] == "all")
+        & (table["metric"] == "r2")
+    ]
+    assert cell["value"].iloc[0] == pytest.approx(100 * r2_score(scored.Y, model.predict(scored.X)))
+    plain = build_config(raw)
+    capped_keys = {
+        u.key for u in fit_units(make_plan(capped, dataset=source, registry=REGISTRY), {})
+    }
+    plain_units = fit_units(make_plan(plain, dataset=source, registry=REGISTRY), {})
+    assert not capped_keys & {u.key for u in plain_units}
+    assert all("max_test_samples" not in u.description for u in plain_units)
+
+
+def test_sensitivity_table_against_known_scores():
+    known = results_table()
+    shifted = known.assign(value=known["value"] + np.where(known["metric"] == "r2", 10.0, 0.0))
+    choices = {"folds": "contiguous", "target": "forward_delta", "selection": "all"}
+    table = sensitivity_table(
+        [
+            VariantResults("a", {**choices, "inputs": "paper"}, "none", True, known),
+            VariantResults("b", {**choices, "inputs": "x"}, "none", False, shifted),
+        ]
+    )
+    rows = table[table["variant"] == "a"].set_index("algorithm")
+    ours = {}
+    for algorithm in ALGORITHMS:
+        matrix = known_matrix(algorithm).to_numpy()
+        off = matrix[~np.eye(6, dtype=bool)]
+        ours[paper_name(algorithm)] = off.mean()
+        assert rows.loc[algorithm, "cross_task_r2"] == pytest.approx(off.mean())
+        assert rows.loc[algorithm, "within_task_r2"] == pytest.approx(95.0)
+        assert rows.loc[algorithm, "cross_task_median_r2"] == pytest.approx(np.median(off))
+    names = list(ALGORITHM_SCORES.values)
+    mine = [ours[n] for n in names]
+    paper = [ALGORITHM_SCORES.values[n] for n in names]
+    assert rows["kendall_tau"].iloc[0] == pytest.approx(kendalltau(mine, paper).statistic)
+    mad = np.mean(np.abs(np.subtract(mine, paper)))
+    assert rows["mean_abs_difference"].iloc[0] == pytest.approx(mad)
+    assert rows.loc["lwpr", "rank"] == 1 and rows.loc["gpr", "rank"] == 6
+    summary = variant_summary(table)
+    shifted_mad = np.mean(np.abs(np.add(mine, 10.0) - np.array(paper)))
+    assert summary.set_index("variant").loc["b", "mean_abs_difference"] == pytest.approx(
+        shifted_mad
+    )
+    expected = "a" if mad < shifted_mad else "b"
+    assert closest_variant(summary)["variant"] == expected
+    assert summary["below_zero"].to_list() == [0, 0]
+
+
+def test_score_variant_without_published_algorithms_has_no_tau():
+    table = results_table(("knn",)).assign(algorithm="ridge")
+    variant = VariantResults(
+        "r", dict.fromkeys(["folds", "target", "selection", "inputs"], "v"), "none", True, table
+    )
+    rows = score_variant(variant)
+    assert math.isnan(rows["kendall_tau"].iloc[0]) and rows["algorithms_compared"].iloc[0] == 0
+
+
+def test_default_grid_has_the_required_variants_and_restrictions():
+    config = build_sensitivity_config({}, {"out": "runs/x"})
+    grid = variants(config)
+    assert len(grid) == 32  # 2 x 3 x 2 x 2, and the 12-feature targets with averaged trials
+    assert grid[0].default and grid[0].config == config.base
+    assert grid[0].name == "contiguous-forward_delta-averaged_trials-paper"
+    assert len({v.name for v in grid}) == 32
+    for variant in grid:
+        assert variant.config.unit_store_dir == config.base.unit_store_dir
+        restricted = variant.choices["selection"] == "all"
+        expected = DEFAULT_RESTRICTIONS["all"].max_test_samples if restricted else None
+        assert variant.config.max_test_samples == expected
+    targets = {v.choices["target"] for v in grid if v.choices["selection"] == "averaged_trials"}
+    assert targets == {"forward_delta", "backward_delta", "next_state", "next_all", "delta_all"}
+
+
+def test_config_errors_name_the_field(tmp_path):
+    with pytest.raises(ConfigError, match="field 'grid.0.colour' is not a sensitivity"):
+        build_sensitivity_config({"grid": [{"colour": ["red"]}]})
+    block = {"folds": ["contiguous"], "target": ["forward_delta"], "selection": ["all"]}
+    with pytest.raises(ConfigError, match="unknown input set 'angles'.*no_integrated_angles"):
+        build_sensitivity_config({"grid": [{**block, "inputs": ["angles"]}]})
+    with pytest.raises(ConfigError, match="field 'base'.*'n_folds'"):
+        build_sensitivity_config({"base": {"n_folds": 1}})
+    path = tmp_path / "grid.toml"
+    path.write_text(
+        '[base]\nalgorithms = ["knn"]\n[[grid]]\nfolds = ["shuffled"]\n'
+        'target = ["next_all"]\nselection = ["averaged_trials"]\ninputs = ["paper"]\n'
+    )
+    config = load_sensitivity_config(path, {"out": str(tmp_path / "o")})
+    assert [v.name for v in variants(config)][1] == "shuffled-next_all-averaged_trials-paper"
+
+
+def test_command_runs_the_grid_and_reports_the_closest_variant(tmp_path):
+    path = tmp_path / "grid.yaml"
+    path.write_text(
+        "base:\n"
+        "  dataset: {name: synthetic, params: {participants: 1, blocks: 2, tasks: [H, V]}}\n"
+        "  algorithms: [knn]\n  selection: {kind: all}\n  n_jobs: 1\n"
+        "grid:\n  - {folds: [contiguous, shuffled], target: [forward_delta],"
+        " selection: [all], inputs: [paper]}\n"
+        "restrictions: {}\n"
+    )
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        app, ["sensitivity", "--config", str(path), "--out", str(out), "--no-progress"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "The variant closest to the published scores is" in result.output
+    assert (out / "results.parquet").is_file()
+    table = pd.read_csv(out / files.SENSITIVITY_DIR / files.TABLE_CSV)
+    assert set(table["variant"]) == {
+        "contiguous-forward_delta-all-paper",
+        "shuffled-forward_delta-all-paper",
+    }
+    bad = CliRunner().invoke(app, ["sensitivity", "--config", str(tmp_path / "none.yaml")])
+    assert bad.exit_code == 2 and "does not exist" in bad.output
