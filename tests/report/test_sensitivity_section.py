@@ -1,0 +1,71 @@
+"""The report section "Does the published result hold?" from a small sensitivity run:
+figures drawn, tables written, and a conclusion whose numbers are those of the table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pandas as pd
+import pytest
+
+from exogen.analysis import sensitivity as files
+from exogen.evaluation.sensitivity import run_sensitivity
+from exogen.report import build_report
+from exogen.report.sensitivity_section import TITLE
+from tests.analysis.synthetic_study import results_table, write_study
+from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+from tests.evaluation.study_fakes import FakeRegistry
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("sensitivity_report") / "out"
+    run_sensitivity(
+        small_config(out), dataset=DriftSource(), registry=FakeRegistry(), show_progress=False
+    )
+    return build_report(out).parent
+
+
+def markdown(report: Path) -> str:
+    return (report / "report.md").read_text(encoding="utf-8")
+
+
+def test_section_has_its_figures_and_tables(report):
+    assert f"## {TITLE}" in markdown(report)
+    assert TITLE in (report / "index.html").read_text(encoding="utf-8")
+    for name in ("sensitivity_scores", "sensitivity_shift"):
+        image = matplotlib.image.imread(report / "figures" / f"{name}.png")
+        assert image.shape[0] > 200 and image.shape[1] > 400
+        assert np.std(image[..., :3]) > 0.05  # drawn, not blank
+        assert (report / "figures" / f"{name}.svg").stat().st_size > 10_000
+    for name in ("sensitivity_variants", "sensitivity_cross_task", "sensitivity_output_r2"):
+        assert (report / "tables" / f"{name}.csv").is_file()
+    shown = pd.read_csv(report / "tables" / "sensitivity_cross_task.csv", index_col=0)
+    assert len(shown) == 8 and list(shown.columns) == ["KNN", "ridge"]
+
+
+def test_conclusion_is_computed_from_the_table(report):
+    text = markdown(report).replace("\\", "")  # Markdown escapes of _ and <
+    table = pd.read_parquet(report.parent / files.SENSITIVITY_DIR / files.TABLE_FILE)
+    per_variant = table.groupby("variant", sort=False)
+    below = per_variant["cross_task_r2"].apply(lambda s: (s < 0).sum() > len(s) / 2)
+    assert f"In {int(below.sum())} of {len(below)} variants most algorithms score below zero" in (
+        text
+    )
+    mad = per_variant["mean_abs_difference"].first()
+    assert f"The variant closest to the published scores is {mad.idxmin()} " in text
+    assert f"mean absolute difference {mad.min():.2f} points" in text
+    default = table[table["default"]]
+    negative = int((default["cross_task_r2"] < 0).sum())
+    assert f"{negative} of {len(default)} algorithms score below zero across tasks" in text
+    top = table.loc[table["cross_task_r2"].idxmax()]
+    assert f"any variant is {top['cross_task_r2']:.2f}%" in text
+    # the restriction of the all-samples variants is stated
+    assert "4 of 8 variants (selection all) were restricted" in text
+
+
+def test_without_sensitivity_results_there_is_no_section(tmp_path):
+    study = write_study(tmp_path / "study", results_table(("knn", "svr")), trials=False)
+    assert TITLE not in (build_report(study).parent / "report.md").read_text(encoding="utf-8")
