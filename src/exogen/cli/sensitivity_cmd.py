@@ -69,22 +69,26 @@ def sensitivity(
 
 
 def print_outcome(outcome: Any) -> None:
-    """The per-variant table, the closest variant and the unit counts."""
-    from rich.table import Table
-
-    table = Table(title="exogen sensitivity: agreement with the published scores")
-    for header in ("variant", "restricted", "below 0", "best", "tau", "mean |diff|"):
-        table.add_column(header, justify="left" if header in ("variant", "best") else "right")
+    """One line per variant (restricted ones marked *), the closest variant and the unit
+    counts; the full table is OUT/sensitivity/sensitivity.csv."""
+    console.print(
+        "Per variant: algorithms below zero across tasks, best cross-task score, Kendall tau "
+        "and mean |difference| (points) against the paper's scores",
+        highlight=False,
+        soft_wrap=True,
+    )
     for row in outcome.summary.itertuples(index=False):
-        table.add_row(
-            row.variant + (" (default)" if row.default else ""),
-            "no" if row.restricted == "none" else "yes",
-            f"{row.below_zero}/{row.algorithms}",
-            f"{row.best_algorithm} {row.best_cross_task_r2:.1f}",
-            f"{row.kendall_tau:.2f}",
-            f"{row.mean_abs_difference:.1f}",
+        mark = ("*" if row.restricted != "none" else "") + (" (default)" if row.default else "")
+        console.print(
+            f"  {row.variant}{mark}: below 0 {row.below_zero}/{row.algorithms}; best "
+            f"{row.best_algorithm} {row.best_cross_task_r2:.1f}%; tau {row.kendall_tau:.2f}; "
+            f"mean |diff| {row.mean_abs_difference:.1f}",
+            highlight=False,
+            soft_wrap=True,
         )
-    console.print(table)
+    restricted = outcome.summary[outcome.summary["restricted"] != "none"]
+    for how in dict.fromkeys(restricted["restricted"]):
+        console.print(f"* restricted: {how}", highlight=False, soft_wrap=True)
     for sentence in outcome.closest:
         console.print(sentence, highlight=False, soft_wrap=True)
     units = outcome.record["units"]

@@ -138,11 +138,14 @@ DEFAULT_GRID: tuple[GridBlock, ...] = (
         inputs=["paper", "no_integrated_angles"],
     ),
 )
-#: measured on PeARL (docs/sensitivity.md): what keeps the all-samples variants in budget
+#: what keeps the all-samples variants of the PeARL grid within 45 minutes on 2 cores
+#: (unit costs measured in docs/sensitivity.md): GPR's marginal-likelihood fit grows as
+#: n^3 and SVR/GPR/KNN predictions as n_train x n_test; KNN and XGBoost train on every
+#: sample of the fold
 DEFAULT_RESTRICTIONS: dict[str, Restriction] = {
     "all": Restriction(
-        max_train_samples={"gpr": 500, "svr": 1000, "lwpr": 1000, "mlp": 1000},
-        max_test_samples=2000,
+        max_train_samples={"gpr": 250, "svr": 500, "lwpr": 500, "mlp": 500},
+        max_test_samples=1000,
     )
 }
 
