@@ -54,6 +54,8 @@ def test_conclusion_is_computed_from_the_table(report):
     assert f"In {int(below.sum())} of {len(below)} variants most algorithms score below zero" in (
         text
     )
+    median = per_variant["cross_task_median_r2"].apply(lambda s: (s < 0).sum() > len(s) / 2)
+    assert f"instead of the mean, in {int(median.sum())} of {len(median)}." in text
     mad = per_variant["mean_abs_difference"].first()
     assert f"The variant closest to the published scores is {mad.idxmin()} " in text
     assert f"mean absolute difference {mad.min():.2f} points" in text

@@ -155,7 +155,8 @@ def sensitivity_table(variants: Sequence[VariantResults]) -> pd.DataFrame:
 
 def variant_summary(table: pd.DataFrame) -> pd.DataFrame:
     """One row per variant, in table order: its choices, how many algorithms score below
-    zero across tasks, the best algorithm, tau and mean absolute difference."""
+    zero across tasks (by the mean of the off-diagonal cells, and by their median), the
+    best algorithm, tau and mean absolute difference."""
     records = []
     for name, rows in table.groupby("variant", sort=False):
         first = rows.iloc[0]
@@ -172,6 +173,7 @@ def variant_summary(table: pd.DataFrame) -> pd.DataFrame:
                 "restricted": first["restricted"],
                 "algorithms": len(rows),
                 "below_zero": int((rows["cross_task_r2"] < 0).sum()),
+                "median_below_zero": int((rows["cross_task_median_r2"] < 0).sum()),
                 "best_algorithm": None if best is None else best["algorithm"],
                 "best_cross_task_r2": math.nan if best is None else float(best["cross_task_r2"]),
                 "mean_within_task_r2": float(rows["within_task_r2"].mean()),

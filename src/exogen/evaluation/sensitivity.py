@@ -159,11 +159,6 @@ class SensitivityConfig(_Strict):
         default_factory=lambda: dict(DEFAULT_RESTRICTIONS)
     )
 
-    def to_yaml(self) -> str:
-        import yaml
-
-        return yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
-
 
 def build_sensitivity_config(
     raw: Mapping[str, Any] | None = None,

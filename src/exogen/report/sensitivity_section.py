@@ -212,13 +212,16 @@ def conclusion(data: SensitivityOutputs) -> list[str]:
     variants, table = data.variants, data.table
     n = len(variants)
     mostly_negative = variants["below_zero"] > variants["algorithms"] / 2
+    median = variants["median_below_zero"] > variants["algorithms"] / 2
     default = data.default
     top = table.loc[table["cross_task_r2"].idxmax()]
     reach = table["cross_task_r2"] >= min(ALGORITHM_SCORES.values.values())
     tau = variants["kendall_tau"]
     sentences = [
         f"In {int(mostly_negative.sum())} of {n} variants most algorithms score below zero "
-        "across tasks (cross-task score < 0 for more than half of the algorithms run).",
+        "across tasks (cross-task score < 0 for more than half of the algorithms run); "
+        f"judged by the median off-diagonal cell instead of the mean, in {int(median.sum())} "
+        f"of {n}.",
         f"In the default variant ({default['variant']}) {int(default['below_zero'])} of "
         f"{int(default['algorithms'])} algorithms score below zero across tasks; its best is "
         f"{label(str(default['best_algorithm']))} at {default['best_cross_task_r2']:.2f}% "
@@ -366,6 +369,8 @@ def sensitivity_section(study: StudyOutputs, writer: ReportWriter) -> Section | 
                 "mean_abs_difference": PERCENT,
                 "algorithms": number("d"),
                 "below_zero": number("d"),
+                "median_below_zero": number("d"),
+                "algorithms_compared": number("d"),
             },
             index=False,
         ),
