@@ -33,6 +33,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.schema import task_from_file_word
+from exogen.data.validation import require_exact_columns
 from exogen.errors import DataError
 
 ELBOW_DEVICE = "E"
@@ -189,23 +190,7 @@ def _read_lines(path: Path) -> tuple[list[str], list[list[str]]]:
 
 
 def _check_header(header: list[str], path: Path) -> None:
-    missing = [name for name in REQUIRED_COLUMNS if name not in header]
-    if missing:
-        raise DataError(
-            f"missing column(s) {missing}; a Model file has {list(REQUIRED_COLUMNS)}",
-            file=path,
-            column=missing[0],
-        )
-    unexpected = [name for name in header if name not in REQUIRED_COLUMNS]
-    if unexpected:
-        raise DataError(
-            f"unexpected column(s) {unexpected}; a Model file has exactly {list(REQUIRED_COLUMNS)}",
-            file=path,
-            column=unexpected[0],
-        )
-    duplicated = sorted({name for name in header if header.count(name) > 1})
-    if duplicated:
-        raise DataError(f"duplicated column(s) {duplicated}", file=path, column=duplicated[0])
+    require_exact_columns(header, REQUIRED_COLUMNS, kind="a Model file", source=path)
 
 
 def _check_field_counts(header: list[str], lines: list[list[str]], path: Path) -> None:

@@ -34,6 +34,7 @@ from exogen.data.schema import (
     TASK,
     task,
 )
+from exogen.data.validation import require_exact_columns
 from exogen.errors import DataError
 
 INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
@@ -100,21 +101,7 @@ def _checked_task(code: str, source: str | Path) -> str:
 
 def _check_columns(raw: pd.DataFrame, source: str | Path) -> None:
     present = [c for c in raw.columns if c != INDEX_COLUMN]
-    missing = [c for c in PROCESSED_COLUMNS if c not in present]
-    if missing:
-        raise DataError(
-            f"missing column(s) {missing}; a Processed file has {list(PROCESSED_COLUMNS)}",
-            file=source,
-            column=missing[0],
-        )
-    unexpected = [c for c in present if c not in PROCESSED_TO_CANONICAL]
-    if unexpected:
-        raise DataError(
-            f"unexpected column(s) {unexpected}; a Processed file has exactly "
-            f"{list(PROCESSED_COLUMNS)}",
-            file=source,
-            column=unexpected[0],
-        )
+    require_exact_columns(present, PROCESSED_COLUMNS, kind="a Processed file", source=source)
 
 
 def _numeric_column(raw: pd.DataFrame, column: str, source: str | Path) -> np.ndarray:
