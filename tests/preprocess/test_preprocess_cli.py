@@ -24,8 +24,9 @@ def test_process_writes_the_published_rows(tmp_path: Path, pearl_root: Path, pub
         app, ["data", "process", *(str(pearl_root / r) for r in RL), "--out", str(out)], env=WIDE
     )
     assert result.exit_code == 0, result.output
-    assert "13613 rows, 2 recording(s)" in result.output
-    assert "dropped row 4176 ('F'" in result.output
+    said = " ".join(result.output.split())  # the console may wrap long paths
+    assert "13613 rows, 2 recording(s)" in said
+    assert "dropped row 4176 ('F'" in said
     ours = load_processed(out, participant=1, task="RL")
     theirs = canonical_from_processed(
         published_file("participant1/Processed_data_RL.csv").iloc[:13613],
