@@ -103,28 +103,40 @@ def load_failure(error: DataError, where: Where) -> Finding:
     )
 
 
+def assess_frames(
+    frames: Mapping[tuple[int, str], pd.DataFrame], limits: QualityLimits = DEFAULT_LIMITS
+) -> list[Finding]:
+    """Findings of loaded frames keyed by (participant, task): per file, then the
+    cross-task checks of each participant (the study calls this on the frames it uses)."""
+    findings: list[Finding] = []
+    by_participant: dict[int, dict[str, pd.DataFrame]] = {}
+    for (participant, task), frame in frames.items():
+        findings += assess_frame(frame, limits)
+        by_participant.setdefault(participant, {})[task] = frame
+    for participant_frames in by_participant.values():
+        findings += assess_participant(participant_frames, limits)
+    return findings
+
+
 def assess_dataset(
     source: DatasetSource,
     participants: Sequence[int] | None = None,
     tasks: Sequence[str] | None = None,
     limits: QualityLimits = DEFAULT_LIMITS,
 ) -> list[Finding]:
-    """Findings of every (participant, task) file of ``source``, then per participant."""
+    """Findings of every (participant, task) file of ``source``, then per participant; a
+    file that fails to load is an ``error`` finding."""
     participants = _subset("participant", participants, source.participants())
     tasks = _subset("task", tasks, source.tasks())
-    findings: list[Finding] = []
+    failures: list[Finding] = []
+    frames: dict[tuple[int, str], pd.DataFrame] = {}
     for participant in participants:
-        frames: dict[str, pd.DataFrame] = {}
         for task in tasks:
             try:
-                frame = source.load_task(participant, task)
+                frames[(participant, task)] = source.load_task(participant, task)
             except DataError as error:
-                findings.append(load_failure(error, Where(participant=participant, task=task)))
-                continue
-            frames[task] = frame
-            findings += assess_frame(frame, limits)
-        findings += assess_participant(frames, limits)
-    return findings
+                failures.append(load_failure(error, Where(participant=participant, task=task)))
+    return failures + assess_frames(frames, limits)
 
 
 def _subset(kind: str, requested, available: tuple):
