@@ -51,6 +51,8 @@ def test_cross_task_matrix_shows_the_known_structure(transfer):
         assert cells["knn", home, test] > 95  # same region
     for home, test in [("A", "C"), ("B", "C"), ("C", "A"), ("C", "B")]:
         assert cells["knn", home, test] < 0  # a distant region: far below the mean predictor
+    assert transfer.summary["pending"] == {"future": "module missing"}
+    assert transfer.summary["not_requested"] == ["sleepy"]
     scores = {row["algorithm"]: row for row in transfer.summary["algorithms"]}
     off = [cells["knn", h, t] for h in tasks for t in tasks if h != t]
     assert scores["knn"]["cross_task_r2"] == pytest.approx(np.mean(off))

@@ -161,6 +161,11 @@ def run_study(
         ),
         tuning=tuning,
         pending=plan.pending,
+        not_requested=[
+            name
+            for name in plan.registry.model_names(available_only=True)
+            if name not in plan.algorithms
+        ],
         warnings=_warning_counts([*tune_records.values(), *fit_records.values()]),
         paths={**paths, "unit store": str(store.directory)},
         units={"computed": counts["computed"], "reused": counts["reused"]},

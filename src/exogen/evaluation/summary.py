@@ -85,6 +85,7 @@ def build_summary(
     restrictions: Sequence[str],
     tuning: pd.DataFrame,
     pending: Mapping[str, str],
+    not_requested: Sequence[str],
     warnings: Mapping[str, int],
     paths: Mapping[str, str],
     units: Mapping[str, int],
@@ -109,6 +110,7 @@ def build_summary(
             for row in chosen.itertuples(index=False)
         ],
         "pending": dict(pending),
+        "not_requested": list(not_requested),
         "warnings": dict(warnings),
         "units": dict(units),
         "wall_seconds": wall_seconds,
@@ -164,6 +166,10 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
         "Pending (not run): "
         + (", ".join(f"{name} ({reason})" for name, reason in pending.items()) or "none")
     )
+    if summary["not_requested"]:
+        lines.append(
+            "Available but not in this study's algorithms: " + ", ".join(summary["not_requested"])
+        )
     for message, count in summary["warnings"].items():
         lines.append(f"Warning x{count}: {message}")
     units = summary["units"]
