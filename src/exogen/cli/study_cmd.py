@@ -38,6 +38,9 @@ def study(
     ),
     csv: bool = typer.Option(False, "--csv", help="Also write OUT/results.csv."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    report: bool = typer.Option(
+        False, "--report", help="Also write the report (OUT/report/index.html, report.md)."
+    ),
 ) -> None:
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
@@ -68,3 +71,7 @@ def study(
         resolved = build_config(overrides, source=source)
     outcome = run_study(resolved, console=err_console, show_progress=progress)
     print_summary(outcome.summary, console)
+    if report:
+        from exogen.report import build_report
+
+        console.print(f"Report: {build_report(outcome.out)}", highlight=False, soft_wrap=True)

@@ -492,11 +492,20 @@ def run_fit_unit(
         "n_train": len(training),
         "n_train_available": len(train),
         "fit_seconds": fit_seconds,
+        "unscaled_inputs": _unscaled_inputs(model, home.input_names),
         "tests": tests,
         "warnings": log.top(),
     }
     store.save(record)
     return canonical(record)
+
+
+def _unscaled_inputs(model: Any, input_names: Sequence[str]) -> list[str]:
+    """The input channels the pipeline's guarded scaler only centred (none for a model
+    without one)."""
+    steps = getattr(model, "named_steps", {})
+    columns = getattr(steps.get("scale"), "unscaled_columns_", ())
+    return [input_names[int(index)] for index in columns]
 
 
 # ---- records -> rows of the results table -----------------------------------------------

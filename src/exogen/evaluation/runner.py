@@ -55,6 +55,7 @@ from exogen.evaluation.protocol import (
     study_samples,
     tuning_units,
 )
+from exogen.evaluation.quality_notes import quality_line, record_quality, unscaled_notes
 from exogen.evaluation.store import UnitStore, replace_atomically, write_atomic
 from exogen.evaluation.summary import (
     build_summary,
@@ -123,6 +124,8 @@ def run_study(
         for participant in plan.participants
         for task in plan.tasks
     }
+    quality = record_quality(frames, out)
+    console.print(quality_line(quality), highlight=False, soft_wrap=True)
     samples = study_samples(plan, frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     replace_atomically(out / TRIALS_FILE, lambda path: trials.to_parquet(path, index=False))
@@ -167,7 +170,9 @@ def run_study(
             if name not in plan.algorithms
         ],
         warnings=_warning_counts([*tune_records.values(), *fit_records.values()]),
-        paths={**paths, "unit store": str(store.directory)},
+        quality=quality,
+        unscaled=unscaled_notes([(u.participant, u.home_task, fit_records[u.key]) for u in fits]),
+        paths={**paths, "data quality": quality["path"], "unit store": str(store.directory)},
         units={"computed": counts["computed"], "reused": counts["reused"]},
         wall_seconds=time.perf_counter() - started,
     )

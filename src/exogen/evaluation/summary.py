@@ -19,6 +19,7 @@ from typing import Any
 import pandas as pd
 from rich.table import Table
 
+from exogen.evaluation.quality_notes import quality_line
 from exogen.evaluation.results import ALL_OUTPUTS
 
 
@@ -87,6 +88,8 @@ def build_summary(
     pending: Mapping[str, str],
     not_requested: Sequence[str],
     warnings: Mapping[str, int],
+    quality: Mapping[str, Any],
+    unscaled: Sequence[str],
     paths: Mapping[str, str],
     units: Mapping[str, int],
     wall_seconds: float,
@@ -112,6 +115,8 @@ def build_summary(
         "pending": dict(pending),
         "not_requested": list(not_requested),
         "warnings": dict(warnings),
+        "data_quality": dict(quality),
+        "unscaled_inputs": list(unscaled),
         "units": dict(units),
         "wall_seconds": wall_seconds,
         "paths": dict(paths),
@@ -170,6 +175,10 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
         lines.append(
             "Available but not in this study's algorithms: " + ", ".join(summary["not_requested"])
         )
+    lines.append(quality_line(summary["data_quality"]))
+    lines += [f"Not scaled: {note}" for note in summary["unscaled_inputs"]] or [
+        "Not scaled: none (no input channel was near-constant in a training fold)"
+    ]
     for message, count in summary["warnings"].items():
         lines.append(f"Warning x{count}: {message}")
     units = summary["units"]
