@@ -106,3 +106,13 @@ def test_cli_runs_the_study_and_resumes(pearl, tmp_path):
     assert again.exit_code == 0, again.output
     assert "Units: 0 computed, 10 reused" in again.output
     pd.testing.assert_frame_equal(read_results(out / "results.parquet"), table)  # timings too
+
+
+def test_cli_report_flag_writes_the_report(pearl, tmp_path):
+    out = tmp_path / "with-report"
+    args = ["study", "--out", str(out), "-p", "1", "-t", "H,P", "-a", "knn", "-j", "1"]
+    result = CliRunner().invoke(app, [*args, "--no-progress", "--report"])
+    assert result.exit_code == 0, result.output
+    html = (out / "report" / "index.html").read_text()
+    assert "knn" in html and "Data quality" in html
+    assert (out / "report" / "report.md").is_file()
