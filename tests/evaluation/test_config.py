@@ -46,7 +46,7 @@ def test_paper_preset_is_the_default_and_labelled_as_our_interpretation():
 def test_full_preset_restricts_gpr_and_svr_explicitly():
     config = build_config({"preset": "full"})
     assert config.selection.kind == "all"
-    assert config.max_train_samples == {"gpr": 2000, "svr": 4000}
+    assert config.max_train_samples == {"gpr": 2000, "svr": 4000, "lwpr": 2000}
     assert config.overrides() == {}
 
 

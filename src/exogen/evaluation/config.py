@@ -9,8 +9,9 @@ holds (``max_train_samples``) and on how many samples at most each test set is s
 
 - ``paper`` (default): our interpretation of the paper's protocol: averaged trials
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
-- ``full``: every valid sample, the same choices otherwise, with GPR and SVR trained on a
-  seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2)).
+- ``full``: every valid sample, the same choices otherwise, with GPR, SVR and LWPR trained
+  on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
+  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured).
 
 A value written in the config always wins over the preset. Errors name the field, what
 was given and what is valid (``ConfigError``).
@@ -54,7 +55,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "folds": "contiguous",
         "n_folds": 5,
         "r2_averaging": "uniform",
-        "max_train_samples": {"gpr": 2000, "svr": 4000},
+        "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
         "max_test_samples": None,
     },
 }
