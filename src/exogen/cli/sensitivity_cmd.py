@@ -75,6 +75,7 @@ def print_outcome(outcome: Any) -> None:
         "Per variant: algorithms below zero across tasks, best cross-task score, Kendall tau "
         "and mean |difference| (points) against the paper's scores",
         highlight=False,
+        markup=False,
         soft_wrap=True,
     )
     for row in outcome.summary.itertuples(index=False):
@@ -84,17 +85,19 @@ def print_outcome(outcome: Any) -> None:
             f"{row.best_algorithm} {row.best_cross_task_r2:.1f}%; tau {row.kendall_tau:.2f}; "
             f"mean |diff| {row.mean_abs_difference:.1f}",
             highlight=False,
+            markup=False,
             soft_wrap=True,
         )
     restricted = outcome.summary[outcome.summary["restricted"] != "none"]
     for how in dict.fromkeys(restricted["restricted"]):
-        console.print(f"* restricted: {how}", highlight=False, soft_wrap=True)
+        console.print(f"* restricted: {how}", highlight=False, markup=False, soft_wrap=True)
     for sentence in outcome.closest:
-        console.print(sentence, highlight=False, soft_wrap=True)
+        console.print(sentence, highlight=False, markup=False, soft_wrap=True)
     units = outcome.record["units"]
     console.print(
         f"Units: {units['computed']} computed, {units['reused']} reused; wall time "
         f"{outcome.record['wall_seconds']:.1f} s; tables in {outcome.out / 'sensitivity'}",
         highlight=False,
+        markup=False,
         soft_wrap=True,
     )

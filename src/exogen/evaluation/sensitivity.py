@@ -375,6 +375,7 @@ def run_sensitivity(
             f"variant {number}/{len(grid)}: {variant.name}"
             + (" (default)" if variant.default else ""),
             highlight=False,
+            markup=False,
         )
         outcome = run_study(
             variant.config,

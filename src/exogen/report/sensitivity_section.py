@@ -188,7 +188,7 @@ def shift_figure(
     right.set_xlabel("pair's mean out-of-range fraction over the model's inputs")
     right.set_ylabel(f"transfer R² (%), clipped at -{R2_LIMIT:g}")
     right.set_title("Shift against transfer, one point per participant x task pair", fontsize=9)
-    right.legend(fontsize=7, loc="best")
+    right.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
     return figure
 
 
