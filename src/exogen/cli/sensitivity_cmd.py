@@ -8,11 +8,17 @@ from typing import Any
 
 import typer
 
-from exogen.cli.common import console, err_console, user_errors
-
-
-def _names(text: str | None) -> list[str] | None:
-    return None if text is None else [part.strip() for part in text.split(",") if part.strip()]
+from exogen.cli.common import (
+    ALGORITHMS_FLAG,
+    DATASET_FLAG,
+    N_JOBS_FLAG,
+    PARTICIPANTS_FLAG,
+    TASKS_FLAG,
+    console,
+    err_console,
+    study_overrides,
+    user_errors,
+)
 
 
 @user_errors
@@ -27,17 +33,11 @@ def sensitivity(
         help="Sensitivity config (YAML or TOML: base, grid, restrictions); see "
         "docs/sensitivity.md.",
     ),
-    dataset: str | None = typer.Option(None, "--dataset", "-d", help="Dataset name."),
-    algorithms: str | None = typer.Option(
-        None, "--algorithms", "-a", help="Comma-separated algorithms (default: all available)."
-    ),
-    participants: str | None = typer.Option(
-        None, "--participants", "-p", help="Comma-separated participants (default: all)."
-    ),
-    tasks: str | None = typer.Option(
-        None, "--tasks", "-t", help="Comma-separated task codes (default: all)."
-    ),
-    n_jobs: int | None = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all)."),
+    dataset: str | None = DATASET_FLAG,
+    algorithms: str | None = ALGORITHMS_FLAG,
+    participants: str | None = PARTICIPANTS_FLAG,
+    tasks: str | None = TASKS_FLAG,
+    n_jobs: int | None = N_JOBS_FLAG,
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
 ) -> None:
     """Run every variant of the grid (default: STUDY.md section 5's grid around preset
@@ -49,17 +49,14 @@ def sensitivity(
         run_sensitivity,
     )
 
-    overrides: dict[str, Any] = {
-        "out": out,
-        "algorithms": _names(algorithms),
-        "tasks": _names(tasks),
-        "n_jobs": n_jobs,
-    }
-    if dataset is not None:
-        overrides["dataset"] = {"name": dataset}
-    if participants is not None:
-        overrides["participants"] = _names(participants)
-    overrides = {key: value for key, value in overrides.items() if value is not None}
+    overrides = study_overrides(
+        dataset=dataset,
+        algorithms=algorithms,
+        participants=participants,
+        tasks=tasks,
+        out=out,
+        n_jobs=n_jobs,
+    )
     if config is not None:
         resolved = load_sensitivity_config(config, overrides)
     else:

@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import typer
 
-from exogen.cli.common import console, err_console, user_errors
-
-
-def _names(text: str | None) -> list[str] | None:
-    return None if text is None else [part.strip() for part in text.split(",") if part.strip()]
+from exogen.cli.common import (
+    ALGORITHMS_FLAG,
+    DATASET_FLAG,
+    N_JOBS_FLAG,
+    PARTICIPANTS_FLAG,
+    TASKS_FLAG,
+    console,
+    err_console,
+    study_overrides,
+    user_errors,
+)
 
 
 @user_errors
@@ -21,17 +26,11 @@ def study(
     ),
     out: Path | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default) or full."),
-    dataset: str | None = typer.Option(None, "--dataset", "-d", help="Dataset name."),
-    algorithms: str | None = typer.Option(
-        None, "--algorithms", "-a", help="Comma-separated algorithms (default: all available)."
-    ),
-    participants: str | None = typer.Option(
-        None, "--participants", "-p", help="Comma-separated participants (default: all)."
-    ),
-    tasks: str | None = typer.Option(
-        None, "--tasks", "-t", help="Comma-separated task codes (default: all)."
-    ),
-    n_jobs: int | None = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all)."),
+    dataset: str | None = DATASET_FLAG,
+    algorithms: str | None = ALGORITHMS_FLAG,
+    participants: str | None = PARTICIPANTS_FLAG,
+    tasks: str | None = TASKS_FLAG,
+    n_jobs: int | None = N_JOBS_FLAG,
     seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
     unit_store: Path | None = typer.Option(
         None, "--unit-store", help="Directory of finished units (default OUT/units)."
@@ -48,22 +47,18 @@ def study(
     from exogen.evaluation.config import build_config, load_config
     from exogen.evaluation.runner import print_summary, run_study
 
-    overrides: dict[str, Any] = {
-        "out": out,
-        "preset": preset,
-        "algorithms": _names(algorithms),
-        "tasks": _names(tasks),
-        "n_jobs": n_jobs,
-        "seed": seed,
-        "unit_store": unit_store,
-    }
-    if dataset is not None:
-        overrides["dataset"] = {"name": dataset}
-    if participants is not None:
-        overrides["participants"] = _names(participants)
-    if csv:
-        overrides["csv"] = True
-    overrides = {key: value for key, value in overrides.items() if value is not None}
+    overrides = study_overrides(
+        dataset=dataset,
+        algorithms=algorithms,
+        participants=participants,
+        tasks=tasks,
+        out=out,
+        preset=preset,
+        n_jobs=n_jobs,
+        seed=seed,
+        unit_store=unit_store,
+        csv=True if csv else None,
+    )
     source = "command line"
     if config is not None:
         resolved = load_config(config, overrides)
