@@ -17,6 +17,7 @@ from exogen.analysis.diagnosis import (
     shift_table,
     shift_transfer_correlation,
 )
+from exogen.evaluation.results import RESULT_COLUMNS
 from exogen.samples import Samples
 from tests.analysis.synthetic_study import ALGORITHMS, OUTPUTS, known_matrix, results_table
 
@@ -73,16 +74,7 @@ def pair_results(r2: dict[tuple[str, str], float]) -> pd.DataFrame:
         rows.append((1, "knn", home, 0, home, "all", "r2", 99.0))
     return pd.DataFrame(
         rows,
-        columns=[
-            "participant",
-            "algorithm",
-            "home_task",
-            "fold",
-            "test_task",
-            "output",
-            "metric",
-            "value",
-        ],
+        columns=list(RESULT_COLUMNS),
     )
 
 
