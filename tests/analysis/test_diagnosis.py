@@ -17,7 +17,7 @@ from exogen.analysis.diagnosis import (
     shift_table,
     shift_transfer_correlation,
 )
-from exogen.evaluation.results import RESULT_COLUMNS
+from exogen.results import RESULT_COLUMNS
 from exogen.samples import Samples
 from tests.analysis.synthetic_study import ALGORITHMS, OUTPUTS, known_matrix, results_table
 

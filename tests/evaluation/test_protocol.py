@@ -16,7 +16,7 @@ from sklearn.model_selection import KFold
 from exogen.data.schema import BACKWARD_DELTAS, INPUTS, INTEGRATED_ANGLES
 from exogen.evaluation.config import build_config
 from exogen.evaluation.protocol import derived_seed, fit_units, make_plan, study_samples
-from exogen.evaluation.results import RESULT_COLUMNS, read_results
+from exogen.results import RESULT_COLUMNS, read_results
 from exogen.evaluation.runner import run_study
 from exogen.samples import averaged_trials, build_samples, subsample
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource, true_samples

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from exogen.cli.main import app
 from exogen.evaluation.config import build_config, load_config
-from exogen.evaluation.results import RESULT_COLUMNS, read_results
+from exogen.results import RESULT_COLUMNS, read_results
 from exogen.evaluation.runner import run_study
 from exogen.evaluation.store import UnitStore
 from exogen.evaluation.trials import TRIAL_COLUMNS

@@ -27,7 +27,7 @@ import pandas as pd
 from scipy.stats import spearmanr
 
 from exogen.analysis.matrices import algorithms, cell_means
-from exogen.evaluation.results import ALL_OUTPUTS
+from exogen.results import ALL_OUTPUTS
 from exogen.samples import Samples
 
 PAIR_KEYS = ["participant", "home_task", "test_task"]

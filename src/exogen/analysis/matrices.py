@@ -12,7 +12,7 @@ import pandas as pd
 from exogen.analysis.published import ALGORITHM_ORDER, paper_name
 from exogen.data.schema import TASK_CODES
 from exogen.errors import DataError
-from exogen.evaluation.results import ALL_OUTPUTS
+from exogen.results import ALL_OUTPUTS
 
 CELL_KEYS = ["participant", "algorithm", "home_task", "test_task"]
 

@@ -37,8 +37,8 @@ from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
-from exogen.evaluation.results import ALL_OUTPUTS, RESULT_COLUMNS
 from exogen.evaluation.store import UnitStore, canonical, unit_key
+from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS
 from exogen.samples import Samples, averaged_trials, build_samples, subsample
 
 #: how many distinct warning messages a unit keeps (with their counts)

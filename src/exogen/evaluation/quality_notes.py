@@ -16,9 +16,9 @@ from typing import Any
 
 import pandas as pd
 
+from exogen.atomic import write_atomic
 from exogen.data.quality import assess_frames
 from exogen.data.quality_findings import findings_to_json
-from exogen.evaluation.store import write_atomic
 
 QUALITY_FILE = "quality.json"
 

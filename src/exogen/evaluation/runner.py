@@ -39,6 +39,7 @@ from rich.progress import (
 from threadpoolctl import threadpool_limits
 
 import exogen
+from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.registry import DatasetSource
 from exogen.errors import ConfigError
 from exogen.evaluation.config import StudyConfig
@@ -56,7 +57,7 @@ from exogen.evaluation.protocol import (
     tuning_units,
 )
 from exogen.evaluation.quality_notes import quality_line, record_quality, unscaled_notes
-from exogen.evaluation.store import UnitStore, replace_atomically, write_atomic
+from exogen.evaluation.store import UnitStore
 from exogen.evaluation.summary import (
     build_summary,
     restriction_notes,

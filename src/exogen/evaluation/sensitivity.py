@@ -53,6 +53,7 @@ from exogen.analysis.sensitivity import (
     score_variant,
     variant_summary,
 )
+from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.registry import DatasetSource, dataset_names, get_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
@@ -65,7 +66,6 @@ from exogen.evaluation.config import (
 )
 from exogen.evaluation.protocol import ModelRegistry, select
 from exogen.evaluation.runner import run_study
-from exogen.evaluation.store import replace_atomically, write_atomic
 from exogen.samples import build_samples
 
 FoldMode = Literal["contiguous", "shuffled"]

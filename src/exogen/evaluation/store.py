@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import uuid
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from exogen.atomic import write_atomic
 
 
 def canonical(value: Any) -> Any:
@@ -73,30 +73,3 @@ class UnitStore:
         if not self.directory.is_dir():
             return set()
         return {path.stem for path in self.directory.glob("*/*.json")}
-
-
-def write_atomic(target: Path, data: bytes, *, durable: bool = True) -> None:
-    """Write ``data`` to ``target`` atomically (see ``replace_atomically``)."""
-    replace_atomically(target, lambda path: path.write_bytes(data), durable=durable)
-
-
-def replace_atomically(
-    target: Path, write: Callable[[Path], object], *, durable: bool = True
-) -> None:
-    """Let ``write`` fill a temporary file beside ``target``, then move it onto ``target``
-    with ``os.replace``: a reader sees the old file or all of the new one, whenever the
-    writing process is killed. ``durable`` also flushes the file to disk first (against a
-    machine crash); unit files skip that, since a damaged unit file reads as missing and
-    is recomputed."""
-    target.parent.mkdir(parents=True, exist_ok=True)
-    # a fresh name per writer (uuid), created with the user's umask like any other file
-    temporary = target.parent / f".{target.name}.{uuid.uuid4().hex}.tmp"
-    try:
-        write(temporary)
-        if durable:
-            with open(temporary, "rb") as handle:
-                os.fsync(handle.fileno())
-        os.replace(temporary, target)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise

@@ -20,7 +20,7 @@ import pandas as pd
 from rich.table import Table
 
 from exogen.evaluation.quality_notes import quality_line
-from exogen.evaluation.results import ALL_OUTPUTS
+from exogen.results import ALL_OUTPUTS
 
 
 def algorithm_scores(results: pd.DataFrame) -> pd.DataFrame:

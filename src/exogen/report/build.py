@@ -33,6 +33,7 @@ from exogen.analysis.scores import (
     task_ranking,
     timings,
 )
+from exogen.layout import QUALITY_FIELDS
 from exogen.report import figures
 from exogen.report.caveats import CAVEATS
 from exogen.report.document import (
@@ -47,7 +48,7 @@ from exogen.report.document import (
 from exogen.report.html import render_html
 from exogen.report.markdown import render_markdown
 from exogen.report.sensitivity_section import sensitivity_section
-from exogen.report.study import QUALITY_FIELDS, StudyOutputs, load_study
+from exogen.report.study import StudyOutputs, load_study
 from exogen.report.tables import (
     GENERAL,
     METRIC_FORMATS,

@@ -1,0 +1,245 @@
+"""The folders exogen writes: every file name of a study and a sensitivity grid, and
+how each file is read back.
+
+Writers (the study runner, the sensitivity grid) and readers (the report, the CLI) name
+files only through ``StudyDir`` and ``SensitivityDir``, so that they cannot drift apart.
+Only the results table is required of a study folder; a reader of the optional files
+gets ``None`` when one is absent and a ``DataError`` naming the file when one is broken.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from exogen.errors import DataError
+from exogen.results import read_results
+
+TRIAL_COLUMNS = ("participant", "task", "trial", "point", "column", "value")
+QUALITY_FIELDS = ("severity", "file", "column", "check", "message")
+
+
+@dataclass(frozen=True)
+class StudyDir:
+    """The output folder of one study (``exogen study --out DIR``)."""
+
+    path: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))
+
+    @property
+    def config(self) -> Path:
+        """The resolved config, headed by the study's label."""
+        return self.path / "config.yaml"
+
+    @property
+    def provenance(self) -> Path:
+        """Dataset checksums, package versions, the label and the choices."""
+        return self.path / "provenance.json"
+
+    @property
+    def trials(self) -> Path:
+        """The averaged-trial curves of every task (the paper's Fig. 3)."""
+        return self.path / "trials.parquet"
+
+    @property
+    def tuning(self) -> Path:
+        """Every tuning candidate with its inner-CV score."""
+        return self.path / "tuning.csv"
+
+    @property
+    def results(self) -> Path:
+        """The tidy results table; written last, so its presence means complete."""
+        return self.path / "results.parquet"
+
+    @property
+    def results_csv(self) -> Path:
+        return self.path / "results.csv"
+
+    @property
+    def summary_json(self) -> Path:
+        return self.path / "summary.json"
+
+    @property
+    def summary_md(self) -> Path:
+        return self.path / "summary.md"
+
+    @property
+    def quality(self) -> Path:
+        """Data-quality findings of the files the study read."""
+        return self.path / "quality.json"
+
+    @property
+    def report(self) -> Path:
+        """The report folder (``exogen report``)."""
+        return self.path / "report"
+
+    @property
+    def units(self) -> Path:
+        """The default unit store (a config may point elsewhere)."""
+        return self.path / "units"
+
+    @property
+    def sensitivity(self) -> SensitivityDir:
+        """The sensitivity grid run around this study as its default variant."""
+        return SensitivityDir(self.path / "sensitivity")
+
+    def derived(self) -> tuple[Path, ...]:
+        """The files computed from the units: replaced together by a new run."""
+        return (self.results, self.results_csv, self.tuning, self.summary_json, self.summary_md)
+
+    # ---- reading ----------------------------------------------------------------------
+
+    def read_results(self) -> pd.DataFrame:
+        return read_results(self.results)
+
+    def read_trials(self) -> pd.DataFrame | None:
+        """The Fig. 3 long table, with its columns checked."""
+        if not self.trials.is_file():
+            return None
+        trials = pd.read_parquet(self.trials)
+        missing = [c for c in TRIAL_COLUMNS if c not in trials.columns]
+        if missing:
+            raise DataError(
+                f"missing trial column(s) {missing}; expected {list(TRIAL_COLUMNS)}",
+                file=self.trials,
+                column=missing[0],
+            )
+        return trials
+
+    def read_config(self) -> tuple[str, dict[str, Any]] | None:
+        """The config file's text and its parsed mapping."""
+        if not self.config.is_file():
+            return None
+        text = self.config.read_text(encoding="utf-8")
+        try:
+            parsed = yaml.safe_load(text) or {}
+        except yaml.YAMLError as exc:
+            raise DataError(f"not valid YAML: {exc}", file=self.config) from None
+        return text, _mapping(self.config, parsed)
+
+    def read_provenance(self) -> dict[str, Any] | None:
+        return _read_mapping(self.provenance)
+
+    def read_summary(self) -> dict[str, Any] | None:
+        return _read_mapping(self.summary_json)
+
+    def read_quality(self) -> list[dict[str, Any]] | None:
+        """Data-quality findings: a list of objects with the fields of ``QUALITY_FIELDS``."""
+        if not self.quality.is_file():
+            return None
+        findings = read_json(self.quality)
+        if not isinstance(findings, list):
+            raise DataError("expected a list of findings", file=self.quality)
+        for row, finding in enumerate(findings):
+            missing = [
+                f for f in QUALITY_FIELDS if not isinstance(finding, dict) or f not in finding
+            ]
+            if missing:
+                raise DataError(
+                    f"finding lacks field(s) {missing}; each needs {list(QUALITY_FIELDS)}",
+                    file=self.quality,
+                    column=missing[0],
+                    row=row,
+                )
+        return findings
+
+
+@dataclass(frozen=True)
+class SensitivityDir:
+    """``DIR/sensitivity/`` of ``exogen sensitivity --out DIR``: the other variants'
+    study folders and the tables computed across all variants."""
+
+    path: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))
+
+    def variant(self, name: str) -> StudyDir:
+        """The study folder of a non-default variant."""
+        return StudyDir(self.path / name)
+
+    @property
+    def record(self) -> Path:
+        """Every variant's choices and folder, the grid's config and its restrictions."""
+        return self.path / "sensitivity.json"
+
+    @property
+    def table(self) -> Path:
+        return self.path / "sensitivity.parquet"
+
+    @property
+    def table_csv(self) -> Path:
+        return self.path / "sensitivity.csv"
+
+    @property
+    def variants_csv(self) -> Path:
+        return self.path / "variants.csv"
+
+    @property
+    def effects_csv(self) -> Path:
+        return self.path / "axis_effects.csv"
+
+    @property
+    def output_cells(self) -> Path:
+        return self.path / "diagnosis_output_cells.parquet"
+
+    @property
+    def output_summary_csv(self) -> Path:
+        return self.path / "diagnosis_output_r2.csv"
+
+    @property
+    def shift(self) -> Path:
+        return self.path / "diagnosis_shift.parquet"
+
+    @property
+    def shift_csv(self) -> Path:
+        return self.path / "diagnosis_shift.csv"
+
+    @property
+    def correlation_csv(self) -> Path:
+        return self.path / "diagnosis_shift_correlation.csv"
+
+    def derived(self) -> tuple[Path, ...]:
+        """The files computed across the variants: replaced together by a new run."""
+        return (
+            self.table,
+            self.table_csv,
+            self.variants_csv,
+            self.effects_csv,
+            self.record,
+            self.output_cells,
+            self.output_summary_csv,
+            self.shift,
+            self.shift_csv,
+            self.correlation_csv,
+        )
+
+    def read_record(self) -> dict[str, Any] | None:
+        return _read_mapping(self.record)
+
+
+def read_json(path: Path) -> Any:
+    """A JSON file's value; broken JSON is a ``DataError`` naming the file and line."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise DataError(f"not valid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
+
+
+def _read_mapping(path: Path) -> dict[str, Any] | None:
+    return _mapping(path, read_json(path)) if path.is_file() else None
+
+
+def _mapping(path: Path, value: Any) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise DataError(
+            f"expected a mapping at the top level, found {type(value).__name__}", file=path
+        )
+    return value
