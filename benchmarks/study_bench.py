@@ -20,14 +20,14 @@ import time
 from pathlib import Path
 
 from exogen.data.registry import dataset_names
-from exogen.evaluation.config import build_config
-from exogen.evaluation.runner import StudyOutcome, run_study
+from exogen.evaluation.config import build_config, build_run_options
+from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
 
 
 def timed_study(raw: dict) -> tuple[float, StudyOutcome]:
     started = time.perf_counter()
-    outcome = run_study(build_config(raw), show_progress=False)
+    outcome = run_study(build_config(raw), build_run_options(raw))
     return time.perf_counter() - started, outcome
 
 

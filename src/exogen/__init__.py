@@ -1,3 +1,74 @@
-"""exogen: learn exoskeleton dynamics models and measure how they generalize across tasks."""
+"""exogen: learn exoskeleton dynamics models and measure how they generalize across tasks.
+
+The Python face of what the ``exogen`` command does::
+
+    import exogen
+
+    config = exogen.load_config("examples/paper.yaml")        # or exogen.build_config({...})
+    outcome = exogen.run_study(config, exogen.RunOptions(out="runs/paper", n_jobs=2))
+    outcome.results                                           # the tidy results table
+    exogen.write_report(outcome.out)                          # runs/paper/report/index.html
+
+Names are imported on first use, so that ``import exogen`` (and the command line's start)
+stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+#: public name -> the module that defines it
+_EXPORTS: dict[str, str] = {
+    "StudyConfig": "exogen.evaluation.config",
+    "RunOptions": "exogen.evaluation.config",
+    "build_config": "exogen.evaluation.config",
+    "load_config": "exogen.evaluation.config",
+    "load_run_options": "exogen.evaluation.config",
+    "run_study": "exogen.experiments.study",
+    "StudyOutcome": "exogen.experiments.study",
+    "run_sensitivity": "exogen.experiments.sensitivity",
+    "load_sensitivity_config": "exogen.experiments.sensitivity",
+    "get_dataset": "exogen.data.registry",
+    "dataset_names": "exogen.data.registry",
+    "build_model": "exogen.models.registry",
+    "model_names": "exogen.models.registry",
+    "read_results": "exogen.results",
+    "StudyDir": "exogen.layout",
+    "write_report": "exogen.report",
+}
+
+__all__ = ["__version__", *_EXPORTS]
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use (PEP 562)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'exogen' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)
+
+
+if TYPE_CHECKING:
+    from exogen.data.registry import dataset_names, get_dataset
+    from exogen.evaluation.config import (
+        RunOptions,
+        StudyConfig,
+        build_config,
+        load_config,
+        load_run_options,
+    )
+    from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
+    from exogen.experiments.study import StudyOutcome, run_study
+    from exogen.layout import StudyDir
+    from exogen.models.registry import build_model, model_names
+    from exogen.report import write_report
+    from exogen.results import read_results

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.schema import BACKWARD_DELTAS, BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, TASK
-from exogen.evaluation.sensitivity import SensitivityConfig, build_sensitivity_config
+from exogen.experiments.sensitivity import SensitivityConfig, build_sensitivity_config
 
 PHI = 0.995
 TASKS = ("A", "B")

@@ -8,8 +8,8 @@ away. A linear model therefore transfers everywhere, a nearest-neighbour model o
 between A and B.
 
 ``FakeRegistry`` offers the registry interface the study codes against (``model_names``,
-``get_spec``, ``build_model``) with scikit-learn models, one of them tuned by inner CV and
-one pending, so the tests do not depend on the real regressors.
+``get_spec``, ``build_model``) with scikit-learn models, one of them tuned by inner CV, so
+the tests do not depend on the real regressors.
 """
 
 from __future__ import annotations
@@ -125,7 +125,6 @@ class FakeSpec:
     summary: str
     defaults: Mapping[str, Any]
     factory: Any
-    pending_reason: str | None = None
     tune_grid: Mapping[str, list[Any]] = field(default_factory=dict)
     thread_param: str | None = None
     seed_param: str | None = None
@@ -144,7 +143,6 @@ SPECS: dict[str, FakeSpec] = {
             tune_grid={"n_neighbors": [1, 8, 40]},
         ),
         FakeSpec("sleepy", "ridge that sleeps in fit", {"delay": 0.05}, SleepyRidge),
-        FakeSpec("future", "not written yet", {}, None, pending_reason="module missing"),
     )
 }
 
@@ -152,8 +150,8 @@ SPECS: dict[str, FakeSpec] = {
 class FakeRegistry:
     """The registry interface over ``SPECS``."""
 
-    def model_names(self, *, available_only: bool = False) -> tuple[str, ...]:
-        return tuple(n for n, s in SPECS.items() if s.factory is not None or not available_only)
+    def model_names(self) -> tuple[str, ...]:
+        return tuple(SPECS)
 
     def get_spec(self, name: str) -> FakeSpec:
         try:
@@ -170,8 +168,6 @@ class FakeRegistry:
         random_state: int | None = None,
     ) -> Pipeline:
         spec = self.get_spec(name)
-        if spec.factory is None:
-            raise ExogenError(f"algorithm {name!r} is pending")
         merged = {**spec.defaults, **(params or {})}
         try:
             model = spec.factory(**merged)

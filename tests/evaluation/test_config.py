@@ -11,13 +11,18 @@ from typer.testing import CliRunner
 from exogen.cli.main import app
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
+    CHOICE_FIELDS,
     PRESETS,
+    RunOptions,
     SelectionConfig,
     StudyConfig,
     build_config,
+    build_run_options,
+    config_yaml,
     load_config,
+    load_run_options,
 )
-from exogen.evaluation.protocol import make_plan
+from exogen.evaluation.plan import make_plan
 from exogen.samples import SELECTIONS, TARGETS
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
@@ -38,9 +43,10 @@ def test_paper_preset_is_the_default_and_labelled_as_our_interpretation():
     assert len(config.input_columns) == 12 and config.n_folds == 5
     assert config.max_train_samples == {}
     assert "OUR INTERPRETATION" in config.label()
-    assert config.to_yaml().startswith("# preset 'paper': OUR INTERPRETATION")
-    assert str(config.output_dir) == "runs/paper"
-    assert config.unit_store_dir == config.output_dir / "units"
+    assert config_yaml(config, RunOptions()).startswith("# preset 'paper': OUR INTERPRETATION")
+    options = build_run_options({})
+    assert str(options.output_dir(config)) == "runs/paper"
+    assert options.unit_store_dir(config) == options.output_dir(config) / "units"
 
 
 def test_full_preset_restricts_gpr_and_svr_explicitly():
@@ -78,9 +84,18 @@ def test_yaml_and_toml_give_the_same_config(tmp_path):
 
 def test_a_written_config_reads_back_identically(tmp_path):
     config = build_config({"preset": "full", "algorithms": ["knn"], "tasks": ["H"], "seed": 5})
+    options = RunOptions(n_jobs=2, out=tmp_path / "study", csv=True)
     path = tmp_path / "config.yaml"
-    path.write_text(config.to_yaml())
+    path.write_text(config_yaml(config, options))
     assert load_config(path) == config
+    assert load_run_options(path) == options
+
+
+def test_run_options_are_not_part_of_the_science():
+    raw = {"seed": 4, "n_jobs": 2, "out": "runs/x", "backend": "dask", "csv": True}
+    assert build_config(raw) == build_config({"seed": 4})
+    assert build_run_options(raw) == RunOptions(n_jobs=2, out="runs/x", backend="dask", csv=True)
+    assert set(RunOptions.model_fields).isdisjoint(StudyConfig.model_fields)
 
 
 @pytest.mark.parametrize(
@@ -94,8 +109,6 @@ def test_a_written_config_reads_back_identically(tmp_path):
         ({"inputs": "mine"}, "field 'inputs': unknown input set 'mine'; valid: paper, no_int"),
         ({"inputs": ["elbow_angle", "knee"]}, "unknown input column 'knee'; valid: elbow_angle"),
         ({"preset": "fast"}, "field 'preset': unknown preset 'fast'; valid: paper, full"),
-        ({"backend": "ray"}, "field 'backend': Input should be 'joblib' or 'dask'"),
-        ({"n_jobs": 0}, "field 'n_jobs'.*-1 for every CPU"),
         ({"n_folds": 1}, "field 'n_folds'"),
         ({"max_train_samples": {"gpr": 0}}, "field 'max_train_samples'.*at least 1"),
         ({"seeds": 1}, "field 'seeds' is not a config field; valid: preset, dataset,"),
@@ -112,8 +125,20 @@ def test_value_errors_name_the_field_and_what_is_valid(raw, expected):
 @pytest.mark.parametrize(
     ("raw", "expected"),
     [
+        ({"backend": "ray"}, "field 'backend': Input should be 'joblib' or 'dask'"),
+        ({"n_jobs": 0}, "field 'n_jobs'.*-1 for every CPU"),
+        ({"jobs": 2}, "field 'jobs' is not a config field; valid: preset, .*, n_jobs, backend"),
+    ],
+)
+def test_run_option_errors_name_the_field_and_what_is_valid(raw, expected):
+    with pytest.raises(ConfigError, match=expected):
+        build_run_options(raw)
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
         ({"algorithms": ["knn", "boost"]}, "field 'algorithms'.*'boost'; valid: ridge, knn"),
-        ({"algorithms": ["future"]}, "field 'algorithms'.*'future' is pending.*available: ridge"),
         ({"algorithms": {"knn": {"k": 3}}}, "field 'algorithms.knn'.*bad parameters"),
         ({"participants": [1, 4]}, "field 'participants': 4 is not in the dataset; valid: 1"),
         ({"tasks": ["A", "Z"]}, "field 'tasks': 'Z' is not in the dataset; valid: A, B, C"),
@@ -161,5 +186,7 @@ def test_the_config_offers_exactly_the_targets_and_selections_of_exogen_samples(
 
 
 def test_presets_differ_only_in_selection_and_restriction():
-    differing = {k for k in PRESETS["paper"] if PRESETS["paper"][k] != PRESETS["full"][k]}
+    paper, full = build_config({"preset": "paper"}), build_config({"preset": "full"})
+    differing = {k for k in CHOICE_FIELDS if getattr(paper, k) != getattr(full, k)}
     assert differing == {"selection", "max_train_samples"}
+    assert PRESETS["paper"] == {}  # preset paper is the StudyConfig defaults

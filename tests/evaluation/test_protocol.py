@@ -14,10 +14,12 @@ from sklearn.metrics import mean_absolute_error, r2_score, root_mean_squared_err
 from sklearn.model_selection import KFold
 
 from exogen.data.schema import BACKWARD_DELTAS, INPUTS, INTEGRATED_ANGLES
-from exogen.evaluation.config import build_config
-from exogen.evaluation.protocol import derived_seed, fit_units, make_plan, study_samples
+from exogen.evaluation.config import build_config, build_run_options
+from exogen.evaluation.plan import make_plan, study_samples
+from exogen.evaluation.units import fit_units
+from exogen.evaluation.work import derived_seed
+from exogen.experiments.study import run_study
 from exogen.results import RESULT_COLUMNS, read_results
-from exogen.evaluation.runner import run_study
 from exogen.samples import averaged_trials, build_samples, subsample
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource, true_samples
 
@@ -27,7 +29,7 @@ REGISTRY = FakeRegistry()
 
 def study(tmp_path, name="out", **fields):
     raw = {"selection": {"kind": "all"}, "n_jobs": 1, "out": tmp_path / name, **fields}
-    return run_study(build_config(raw), dataset=SOURCE, registry=REGISTRY, show_progress=False)
+    return run_study(build_config(raw), build_run_options(raw), dataset=SOURCE, registry=REGISTRY)
 
 
 def r2_cells(results: pd.DataFrame) -> pd.Series:
@@ -51,7 +53,6 @@ def test_cross_task_matrix_shows_the_known_structure(transfer):
         assert cells["knn", home, test] > 95  # same region
     for home, test in [("A", "C"), ("B", "C"), ("C", "A"), ("C", "B")]:
         assert cells["knn", home, test] < 0  # a distant region: far below the mean predictor
-    assert transfer.summary["pending"] == {"future": "module missing"}
     assert transfer.summary["not_requested"] == ["sleepy"]
     scores = {row["algorithm"]: row for row in transfer.summary["algorithms"]}
     off = [cells["knn", h, t] for h in tasks for t in tasks if h != t]
@@ -155,10 +156,9 @@ def test_an_explicit_parameter_is_not_tuned(tmp_path):
     assert plan.grids == {"tuned_knn": {}}
 
 
-def test_all_available_algorithms_and_pending_ones_are_listed():
+def test_every_registered_algorithm_is_run_by_default():
     plan = make_plan(build_config({}), dataset=SOURCE, registry=REGISTRY)
     assert plan.algorithms == ("ridge", "knn", "tuned_knn", "sleepy")
-    assert plan.pending == {"future": "module missing"}
 
 
 def test_averaging_changes_only_the_averaged_r2_and_needs_no_refit(tmp_path):

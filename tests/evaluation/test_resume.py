@@ -14,20 +14,20 @@ import pandas as pd
 import pytest
 import yaml
 
-from exogen.evaluation.config import load_config
-from exogen.evaluation.runner import run_study
+from exogen.evaluation.config import load_config, load_run_options
 from exogen.evaluation.store import UnitStore
+from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 REPO = Path(__file__).resolve().parents[2]
 PARTICIPANTS = (1, 2)
 RUNNER = f"""
 import sys
-from exogen.evaluation.config import load_config
-from exogen.evaluation.runner import run_study
+from exogen.evaluation.config import load_config, load_run_options
+from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-run_study(load_config(sys.argv[1]), dataset=PairsSource(participants={PARTICIPANTS}),
-          registry=FakeRegistry(), show_progress=False)
+run_study(load_config(sys.argv[1]), load_run_options(sys.argv[1]),
+          dataset=PairsSource(participants={PARTICIPANTS}), registry=FakeRegistry())
 """
 #: 2 participants x 3 tasks x 2 algorithms x 5 folds
 N_UNITS = 60
@@ -54,9 +54,9 @@ def scores(table: pd.DataFrame) -> pd.DataFrame:
 def in_process(config_path: Path):
     return run_study(
         load_config(config_path),
+        load_run_options(config_path),
         dataset=PairsSource(participants=PARTICIPANTS),
         registry=FakeRegistry(),
-        show_progress=False,
     )
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -13,7 +14,6 @@ from scipy.stats import kendalltau
 from sklearn.metrics import r2_score
 from typer.testing import CliRunner
 
-from exogen.analysis import sensitivity as files
 from exogen.analysis.diagnosis import input_shift
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
 from exogen.analysis.sensitivity import (
@@ -25,10 +25,11 @@ from exogen.analysis.sensitivity import (
 )
 from exogen.cli.main import app
 from exogen.errors import ConfigError
-from exogen.evaluation.config import build_config
-from exogen.evaluation.protocol import derived_seed, fit_units, make_plan
-from exogen.evaluation.runner import run_study
-from exogen.evaluation.sensitivity import (
+from exogen.evaluation.config import RunOptions, build_config
+from exogen.evaluation.plan import make_plan
+from exogen.evaluation.units import fit_units
+from exogen.evaluation.work import derived_seed
+from exogen.experiments.sensitivity import (
     DEFAULT_RESTRICTIONS,
     SensitivityConfig,
     build_sensitivity_config,
@@ -36,6 +37,8 @@ from exogen.evaluation.sensitivity import (
     run_sensitivity,
     variants,
 )
+from exogen.experiments.study import run_study
+from exogen.layout import StudyDir
 from exogen.samples import build_samples, subsample
 from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
 from tests.evaluation.sensitivity_fakes import DriftSource, small_config
@@ -47,7 +50,7 @@ SCORES = ["participant", "algorithm", "home_task", "fold", "test_task", "output"
 
 
 def run(config: SensitivityConfig):
-    return run_sensitivity(config, dataset=SOURCE, registry=REGISTRY, show_progress=False)
+    return run_sensitivity(config, dataset=SOURCE, registry=REGISTRY)
 
 
 def model_numbers(table: pd.DataFrame) -> pd.DataFrame:
@@ -84,20 +87,20 @@ def test_default_variant_equals_the_study_of_the_base_config(first, tmp_path):
     assert (out / "results.parquet").is_file() and (out / "config.yaml").is_file()
     base = small_config(out).base
     alone = run_study(
-        base.model_copy(update={"out": tmp_path / "alone", "unit_store": tmp_path / "units"}),
+        base,
+        RunOptions(n_jobs=1, out=tmp_path / "alone", unit_store=tmp_path / "units"),
         dataset=SOURCE,
         registry=REGISTRY,
-        show_progress=False,
     )
     assert alone.summary["units"]["reused"] == 0  # computed afresh, in its own store
     from_sensitivity = pd.read_parquet(out / "results.parquet")
     pd.testing.assert_frame_equal(model_numbers(from_sensitivity), model_numbers(alone.results))
     default = first.summary[first.summary["default"]]
     assert default["variant"].to_list() == ["contiguous-forward_delta-averaged_trials-paper"]
-    record = json.loads((out / files.SENSITIVITY_DIR / files.RECORD_FILE).read_text())
+    record = json.loads((StudyDir(out).sensitivity.record).read_text())
     assert record["variants"][0]["directory"] == str(out)
     assert all(
-        v["directory"] == str(out / files.SENSITIVITY_DIR / v["name"])
+        v["directory"] == str(StudyDir(out).sensitivity.variant(v["name"]).path)
         for v in record["variants"][1:]
     )
 
@@ -109,7 +112,7 @@ def test_a_second_run_computes_nothing_and_writes_the_same_tables(first):
     again = run(small_config(first.out))
     assert again.record["units"] == {"computed": 0, "reused": computed}
     pd.testing.assert_frame_equal(again.table, first.table)
-    stored = pd.read_parquet(first.out / files.SENSITIVITY_DIR / files.TABLE_FILE)
+    stored = pd.read_parquet(StudyDir(first.out).sensitivity.table)
     pd.testing.assert_frame_equal(stored, first.table)
 
 
@@ -119,7 +122,7 @@ def test_restricted_variants_say_how(first):
         if row["selection"] == "all":
             assert "ridge 200" in row["restricted"] and "300 samples" in row["restricted"]
             study = json.loads(
-                (first.out / files.SENSITIVITY_DIR / name / "summary.json").read_text()
+                (StudyDir(first.out).sensitivity.variant(name).summary_json).read_text()
             )
             assert study["choices"]["max_test_samples"].startswith("300:")
             assert study["restricted"][0].startswith("ridge: max_train_samples 200")
@@ -129,8 +132,8 @@ def test_restricted_variants_say_how(first):
 
 
 def test_diagnosis_files_hold_the_shift_of_the_study_samples(first):
-    folder = first.out / files.SENSITIVITY_DIR
-    shift = pd.read_parquet(folder / files.SHIFT_FILE)
+    folder = StudyDir(first.out).sensitivity
+    shift = pd.read_parquet(folder.shift)
     rows = shift[(shift["selection"] == "all") & (shift["home_task"] == "A")]
     home = build_samples(SOURCE.load_task(1, "A"))
     dest = build_samples(SOURCE.load_task(1, "B"))
@@ -139,17 +142,18 @@ def test_diagnosis_files_hold_the_shift_of_the_study_samples(first):
     # B continues A's walk: its angles leave A's range, the constant thresholds do not
     by_input = rows.set_index("input")["out_of_range"]
     assert by_input["elbow_angle"] > 0 and by_input["biceps_threshold"] == 0
-    correlation = pd.read_csv(folder / files.CORRELATION_CSV)
+    correlation = pd.read_csv(folder.correlation_csv)
     assert set(correlation["variant"]) == set(first.summary["variant"])
-    outputs = pd.read_csv(folder / files.OUTPUT_SUMMARY_CSV)
+    outputs = pd.read_csv(folder.output_summary_csv)
     assert set(outputs["output"]) >= {"elbow_angle_delta", "elbow_angle_next"}
 
 
 def test_test_set_cap_scores_a_seeded_subsample_and_is_in_the_key(tmp_path):
     source = PairsSource(n_pairs=300)
     raw = {"selection": {"kind": "all"}, "algorithms": ["ridge"], "tasks": ["A", "B"]}
-    capped = build_config({**raw, "max_test_samples": 50, "n_jobs": 1, "out": tmp_path / "c"})
-    outcome = run_study(capped, dataset=source, registry=REGISTRY, show_progress=False)
+    capped = build_config({**raw, "max_test_samples": 50})
+    options = RunOptions(n_jobs=1, out=tmp_path / "c")
+    outcome = run_study(capped, options, dataset=source, registry=REGISTRY)
     home = build_samples(source.load_task(1, "A"))
     other = build_samples(source.load_task(1, "B"))
     train = np.arange(len(home))[len(home) // 5 :]  # contiguous fold 0 holds out the first fifth
@@ -226,7 +230,7 @@ def test_default_grid_has_the_required_variants_and_restrictions():
     assert grid[0].name == "contiguous-forward_delta-averaged_trials-paper"
     assert len({v.name for v in grid}) == 32
     for variant in grid:
-        assert variant.config.unit_store_dir == config.base.unit_store_dir
+        assert variant.options.unit_store_dir(variant.config) == Path("runs/x/units")
         restricted = variant.choices["selection"] == "all"
         expected = DEFAULT_RESTRICTIONS["all"].max_test_samples if restricted else None
         assert variant.config.max_test_samples == expected
@@ -235,7 +239,10 @@ def test_default_grid_has_the_required_variants_and_restrictions():
 
 
 def test_config_errors_name_the_field(tmp_path):
-    with pytest.raises(ConfigError, match="field 'grid.0.colour' is not a sensitivity"):
+    with pytest.raises(
+        ConfigError,
+        match="field 'grid.0.colour' is not a config field; valid: folds, target, selection, inputs",
+    ):
         build_sensitivity_config({"grid": [{"colour": ["red"]}]})
     block = {"folds": ["contiguous"], "target": ["forward_delta"], "selection": ["all"]}
     with pytest.raises(ConfigError, match="unknown input set 'angles'.*no_integrated_angles"):
@@ -268,7 +275,7 @@ def test_command_runs_the_grid_and_reports_the_closest_variant(tmp_path):
     assert result.exit_code == 0, result.output
     assert "The variant closest to the published scores is" in result.output
     assert (out / "results.parquet").is_file()
-    table = pd.read_csv(out / files.SENSITIVITY_DIR / files.TABLE_CSV)
+    table = pd.read_csv(StudyDir(out).sensitivity.table_csv)
     assert set(table["variant"]) == {
         "contiguous-forward_delta-all-paper",
         "shuffled-forward_delta-all-paper",

@@ -7,23 +7,21 @@ import json
 
 import pytest
 
-from exogen.evaluation.config import build_config
-from exogen.evaluation.runner import run_study
+from exogen.evaluation.config import build_config, build_run_options
+from exogen.experiments.study import run_study
 
 
 @pytest.fixture(scope="module")
 def outcome(pearl, tmp_path_factory):
     out = tmp_path_factory.mktemp("quality") / "study"
-    config = build_config(
-        {
-            "participants": [3],
-            "tasks": ["H", "E"],
-            "algorithms": ["knn"],
-            "n_jobs": 1,
-            "out": str(out),
-        }
-    )
-    return run_study(config, dataset=pearl, show_progress=False)
+    raw = {
+        "participants": [3],
+        "tasks": ["H", "E"],
+        "algorithms": ["knn"],
+        "n_jobs": 1,
+        "out": str(out),
+    }
+    return run_study(build_config(raw), build_run_options(raw), dataset=pearl)
 
 
 def test_quality_findings_of_the_used_files_are_written(outcome):

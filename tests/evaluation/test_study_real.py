@@ -12,28 +12,26 @@ from sklearn.model_selection import KFold
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.evaluation.config import build_config, load_config
-from exogen.results import RESULT_COLUMNS, read_results
-from exogen.evaluation.runner import run_study
+from exogen.evaluation.config import build_config, build_run_options, load_config
 from exogen.evaluation.store import UnitStore
 from exogen.evaluation.trials import TRIAL_COLUMNS
+from exogen.experiments.study import run_study
 from exogen.models.registry import build_model
+from exogen.results import RESULT_COLUMNS, read_results
 from exogen.samples import averaged_trials, build_samples, trial_curves
 
 
 @pytest.fixture(scope="module")
 def outcome(pearl, tmp_path_factory):
     out = tmp_path_factory.mktemp("pearl") / "paper"
-    config = build_config(
-        {
-            "participants": [1],
-            "tasks": ["H", "V"],
-            "algorithms": ["knn", "xgboost"],
-            "n_jobs": 1,
-            "out": str(out),
-        }
-    )
-    return run_study(config, dataset=pearl, show_progress=False)
+    raw = {
+        "participants": [1],
+        "tasks": ["H", "V"],
+        "algorithms": ["knn", "xgboost"],
+        "n_jobs": 1,
+        "out": str(out),
+    }
+    return run_study(build_config(raw), build_run_options(raw), dataset=pearl)
 
 
 def test_paper_preset_on_real_data_writes_a_complete_labelled_study(outcome, pearl):

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from exogen.analysis import sensitivity as files
-from exogen.evaluation.sensitivity import run_sensitivity
+from exogen.experiments.sensitivity import run_sensitivity
 from exogen.report import build_report
 from exogen.report.sensitivity_section import TITLE
 from tests.analysis.synthetic_study import results_table, write_study
@@ -22,9 +22,7 @@ from tests.evaluation.study_fakes import FakeRegistry
 @pytest.fixture(scope="module")
 def report(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("sensitivity_report") / "out"
-    run_sensitivity(
-        small_config(out), dataset=DriftSource(), registry=FakeRegistry(), show_progress=False
-    )
+    run_sensitivity(small_config(out), dataset=DriftSource(), registry=FakeRegistry())
     return build_report(out).parent
 
 

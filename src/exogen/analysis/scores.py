@@ -12,7 +12,13 @@ import numpy as np
 import pandas as pd
 
 from exogen.analysis.graphs import WEIGHT, generalizability_graphs
-from exogen.analysis.matrices import algorithms, participants, select, task_order
+from exogen.analysis.matrices import (
+    algorithms,
+    participants,
+    select,
+    task_order,
+    transfer_matrix,
+)
 from exogen.analysis.published import THRESHOLD
 
 
@@ -43,6 +49,46 @@ def scores_of_graphs(graphs: dict[str, nx.DiGraph]) -> pd.DataFrame:
 def algorithm_scores(results: pd.DataFrame, participant: int | None = None) -> pd.DataFrame:
     """Algorithm scores from the results table (participant-averaged, or one participant)."""
     return scores_of_graphs(generalizability_graphs(results, participant))
+
+
+def headline_scores(results: pd.DataFrame) -> pd.DataFrame:
+    """The headline numbers of each algorithm (paper order), from the participant-averaged
+    transfer matrix: ``within_task_r2`` (mean of its diagonal: held-out folds of the home
+    task), ``cross_task_r2`` (mean of its off-diagonal cells, the paper's graph score),
+    ``cross_task_median_r2`` (a few very negative cells can pull the mean far down),
+    ``cross_task_cells`` and ``rank`` (1: best cross-task score)."""
+    records = []
+    for algorithm in algorithms(results):
+        matrix = transfer_matrix(results, algorithm).to_numpy(float)
+        off = matrix[~np.eye(len(matrix), dtype=bool)]
+        off = off[~np.isnan(off)]
+        diagonal = np.diag(matrix)
+        records.append(
+            {
+                "algorithm": algorithm,
+                "within_task_r2": _mean(diagonal[~np.isnan(diagonal)]),
+                "cross_task_r2": _mean(off),
+                "cross_task_median_r2": float(np.median(off)) if len(off) else math.nan,
+                "cross_task_cells": len(off),
+            }
+        )
+    table = pd.DataFrame.from_records(records, columns=HEADLINE_COLUMNS[:-1])
+    table["rank"] = rank_descending(table["cross_task_r2"])
+    return table
+
+
+HEADLINE_COLUMNS = (
+    "algorithm",
+    "within_task_r2",
+    "cross_task_r2",
+    "cross_task_median_r2",
+    "cross_task_cells",
+    "rank",
+)
+
+
+def _mean(values: np.ndarray) -> float:
+    return float(np.mean(values)) if len(values) else math.nan
 
 
 def participant_scores(results: pd.DataFrame) -> pd.DataFrame:

@@ -21,13 +21,11 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import numpy as np
 import pandas as pd
 
 from exogen.analysis.comparison import compare_algorithm_scores
-from exogen.analysis.matrices import algorithms, transfer_matrix
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
-from exogen.analysis.scores import algorithm_scores
+from exogen.analysis.scores import algorithm_scores, headline_scores
 
 #: the evaluation choices a sensitivity grid varies
 AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
@@ -102,27 +100,16 @@ def implication(axis: str, value: str) -> str:
 
 
 def variant_scores(results: pd.DataFrame) -> pd.DataFrame:
-    """Per algorithm (registry names, paper order): within-task R^2, cross-task score and
-    median, rank (1 best) and the paper's score and the difference, in points."""
-    scores = algorithm_scores(results).set_index("algorithm")
-    records = []
-    for algorithm in algorithms(results):
-        matrix = transfer_matrix(results, algorithm).to_numpy(float)
-        off = matrix[~np.eye(len(matrix), dtype=bool)]
-        published = ALGORITHM_SCORES.values.get(paper_name(algorithm) or "", math.nan)
-        cross = float(scores.loc[algorithm, "score"])
-        records.append(
-            {
-                "algorithm": algorithm,
-                "within_task_r2": float(np.nanmean(np.diag(matrix))),
-                "cross_task_r2": cross,
-                "cross_task_median_r2": float(np.nanmedian(off)),
-                "rank": int(scores.loc[algorithm, "rank"]),
-                "paper_score": published,
-                "difference": cross - published,
-            }
-        )
-    return pd.DataFrame.from_records(records)
+    """Per algorithm (paper order): the headline scores (``headline_scores``) and the
+    paper's score and the difference, in points."""
+    scores = headline_scores(results)
+    published = [
+        ALGORITHM_SCORES.values.get(paper_name(a) or "", math.nan) for a in scores["algorithm"]
+    ]
+    scores["rank"] = scores["rank"].astype(int)
+    scores["paper_score"] = published
+    scores["difference"] = scores["cross_task_r2"] - scores["paper_score"]
+    return scores.drop(columns=["cross_task_cells"])
 
 
 def score_variant(variant: VariantResults) -> pd.DataFrame:

@@ -19,6 +19,7 @@ from exogen.cli.common import (
     study_overrides,
     user_errors,
 )
+from exogen.cli.progress import ProgressBars
 
 
 @user_errors
@@ -40,10 +41,10 @@ def sensitivity(
     n_jobs: int | None = N_JOBS_FLAG,
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
 ) -> None:
-    """Run every variant of the grid (default: STUDY.md section 5's grid around preset
-    paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only what is
-    missing. Flags override the config's base study."""
-    from exogen.evaluation.sensitivity import (
+    """Run every variant of the grid (default: the choices the paper leaves open, around
+    preset paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only
+    what is missing. Flags override the config's base study."""
+    from exogen.experiments.sensitivity import (
         build_sensitivity_config,
         load_sensitivity_config,
         run_sensitivity,
@@ -61,7 +62,8 @@ def sensitivity(
         resolved = load_sensitivity_config(config, overrides)
     else:
         resolved = build_sensitivity_config({}, overrides, source="command line")
-    outcome = run_sensitivity(resolved, console=err_console, show_progress=progress)
+    with ProgressBars(err_console, progress) as bars:
+        outcome = run_sensitivity(resolved, progress=bars)
     print_outcome(outcome)
 
 

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import typer
+from rich.table import Table
 
 from exogen.cli.common import (
     ALGORITHMS_FLAG,
@@ -17,6 +20,7 @@ from exogen.cli.common import (
     study_overrides,
     user_errors,
 )
+from exogen.cli.progress import ProgressBars
 
 
 @user_errors
@@ -44,8 +48,13 @@ def study(
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
     A study that was interrupted resumes where it stopped when run again."""
-    from exogen.evaluation.config import build_config, load_config
-    from exogen.evaluation.runner import print_summary, run_study
+    from exogen.evaluation.config import (
+        build_config,
+        build_run_options,
+        load_config,
+        load_run_options,
+    )
+    from exogen.experiments.study import run_study
 
     overrides = study_overrides(
         dataset=dataset,
@@ -59,14 +68,29 @@ def study(
         unit_store=unit_store,
         csv=True if csv else None,
     )
-    source = "command line"
     if config is not None:
-        resolved = load_config(config, overrides)
+        resolved, options = load_config(config, overrides), load_run_options(config, overrides)
     else:
-        resolved = build_config(overrides, source=source)
-    outcome = run_study(resolved, console=err_console, show_progress=progress)
-    print_summary(outcome.summary, console)
+        resolved = build_config(overrides, source="command line")
+        options = build_run_options(overrides, source="command line")
+    with ProgressBars(err_console, progress) as bars:
+        outcome = run_study(resolved, options, progress=bars)
+    print_summary(outcome.summary)
     if report:
         from exogen.report import build_report
 
         console.print(f"Report: {build_report(outcome.out)}", highlight=False, soft_wrap=True)
+
+
+def print_summary(summary: Mapping[str, Any]) -> None:
+    """The summary table and the notes that say how to read it."""
+    from exogen.analysis.summary import SUMMARY_HEADERS, summary_cells, summary_lines
+
+    table = Table(title="exogen study")
+    for key, header in SUMMARY_HEADERS:
+        table.add_column(header, justify="left" if key == "algorithm" else "right")
+    for row in summary["algorithms"]:
+        table.add_row(*summary_cells(row))
+    console.print(table)
+    for line in summary_lines(summary):
+        console.print(line, highlight=False, markup=False, soft_wrap=True)

@@ -1,6 +1,7 @@
-"""The study configuration: one pydantic model, loaded from YAML or TOML, with presets.
+"""The study configuration, loaded from YAML or TOML, with presets.
 
-Every evaluation choice the paper leaves open (STUDY.md section 5) is an explicit value
+``StudyConfig`` is the science: everything that decides a study's numbers. Every
+evaluation choice the paper leaves open (``docs/protocol.md``) is an explicit value
 here: which samples (``selection``), what is predicted (``target``), from what
 (``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
 the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
@@ -13,8 +14,10 @@ holds (``max_train_samples``) and on how many samples at most each test set is s
   on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
   inner-CV tuning on ~10k 12-D samples took minutes per home task, measured).
 
-A value written in the config always wins over the preset. Errors name the field, what
-was given and what is valid (``ConfigError``).
+A value written in the config always wins over the preset. ``RunOptions`` is how a study
+runs (workers, backend, output folder, unit store, CSV copy): one config file holds both,
+and ``load_config`` / ``load_run_options`` each read their own fields. Errors name the
+field, what was given and what is valid (``ConfigError``).
 """
 
 from __future__ import annotations
@@ -23,62 +26,49 @@ import textwrap
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal, get_args, get_origin
+from typing import Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
+from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 
 DEFAULT_DATASET = "pearl-myopro-2023"
-FOLD_MODES: tuple[str, ...] = ("contiguous", "shuffled")
-R2_AVERAGING: tuple[str, ...] = ("uniform", "variance_weighted")
-BACKENDS: tuple[str, ...] = ("joblib", "dask")
 
-#: the choices each preset fills in when a config leaves them out
+#: what each preset changes from the ``StudyConfig`` defaults (which are preset ``paper``)
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {
-        "selection": {"kind": "averaged_trials", "n_trials": 4, "length": 250},
-        "target": "forward_delta",
-        "inputs": "paper",
-        "folds": "contiguous",
-        "n_folds": 5,
-        "r2_averaging": "uniform",
-        "max_train_samples": {},
-        "max_test_samples": None,
-    },
+    "paper": {},
     "full": {
         "selection": {"kind": "all"},
-        "target": "forward_delta",
-        "inputs": "paper",
-        "folds": "contiguous",
-        "n_folds": 5,
-        "r2_averaging": "uniform",
         "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
-        "max_test_samples": None,
     },
 }
-PRESET_NAMES: tuple[str, ...] = tuple(PRESETS)
 #: the config fields that are evaluation choices (set by a preset, overridable)
-CHOICE_FIELDS: tuple[str, ...] = tuple(PRESETS["paper"])
+CHOICE_FIELDS: tuple[str, ...] = (
+    "selection",
+    "target",
+    "inputs",
+    "folds",
+    "n_folds",
+    "r2_averaging",
+    "max_train_samples",
+    "max_test_samples",
+)
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class DatasetConfig(_Strict):
+class DatasetConfig(Strict):
     """A registered dataset (``exogen.data.registry``) and the parameters of its factory."""
 
     name: str = DEFAULT_DATASET
     params: dict[str, Any] = Field(default_factory=dict)
 
 
-class SelectionConfig(_Strict):
+class SelectionConfig(Strict):
     """Which samples of a task are used, for training and testing alike.
 
     ``n_trials`` and ``length`` (K, L) define the averaged trials, and also the trial
@@ -115,7 +105,7 @@ class SelectionConfig(_Strict):
         return "every valid sample of each task"
 
 
-class TuningConfig(_Strict):
+class TuningConfig(Strict):
     """Inner cross-validation for the parameters in a model's ``tune_grid``.
 
     ``grids`` replaces a registered grid (algorithm -> parameter -> candidates). A
@@ -134,8 +124,10 @@ class TuningConfig(_Strict):
         return grids
 
 
-class StudyConfig(_Strict):
-    """Everything that defines a study; see ``docs/study.md`` for each field."""
+class StudyConfig(Strict):
+    """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
+    run (workers, backend, where it writes) is ``RunOptions``: changing those never
+    changes a number."""
 
     preset: Literal["paper", "full"] = "paper"
     dataset: DatasetConfig = Field(default_factory=DatasetConfig)
@@ -152,12 +144,6 @@ class StudyConfig(_Strict):
     max_test_samples: int | None = Field(None, ge=1)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
-    n_jobs: int = -1
-    backend: Literal["joblib", "dask"] = "joblib"
-    dask_address: str | None = None
-    out: Path | None = None
-    unit_store: Path | None = None
-    csv: bool = False
 
     @field_validator("algorithms", mode="before")
     @classmethod
@@ -195,22 +181,7 @@ class StudyConfig(_Strict):
                 raise ValueError(f"{algorithm}: a training set needs at least 1 sample, got {n}")
         return value
 
-    @field_validator("n_jobs")
-    @classmethod
-    def _jobs(cls, value: int) -> int:
-        if value == 0 or value < -1:
-            raise ValueError("n_jobs is a positive number of workers, or -1 for every CPU")
-        return value
-
     # ---- derived values -------------------------------------------------------------
-
-    @property
-    def output_dir(self) -> Path:
-        return self.out if self.out is not None else Path("runs") / self.preset
-
-    @property
-    def unit_store_dir(self) -> Path:
-        return self.unit_store if self.unit_store is not None else self.output_dir / "units"
 
     @property
     def input_columns(self) -> tuple[str, ...]:
@@ -218,7 +189,7 @@ class StudyConfig(_Strict):
 
     def overrides(self) -> dict[str, Any]:
         """The evaluation choices that differ from the preset's."""
-        preset = StudyConfig(preset=self.preset, **PRESETS[self.preset])
+        preset = build_config({"preset": self.preset})
         mine, theirs = self.model_dump(mode="json"), preset.model_dump(mode="json")
         return {name: mine[name] for name in CHOICE_FIELDS if mine[name] != theirs[name]}
 
@@ -226,10 +197,10 @@ class StudyConfig(_Strict):
         """What this study is, in one line written into every output."""
         if self.preset == "paper":
             text = (
-                "preset 'paper': OUR INTERPRETATION of the paper's protocol (STUDY.md "
-                "section 5): the paper's 'four trials, averaged, interpolated' has no "
-                "visible structure in the files, so each task is cut into K consecutive "
-                "trials that are resampled and averaged"
+                "preset 'paper': OUR INTERPRETATION of the paper's protocol (docs/protocol.md): "
+                "the paper's 'four trials, averaged, interpolated' has no visible structure in "
+                "the files, so each task is cut into K consecutive trials that are resampled "
+                "and averaged"
             )
         else:
             text = (
@@ -256,11 +227,44 @@ class StudyConfig(_Strict):
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task",
         }
 
-    def to_yaml(self) -> str:
-        """The config as YAML, headed by its label (comment lines)."""
-        header = "".join(f"# {line}\n" for line in textwrap.wrap(self.label(), 88))
-        body = yaml.safe_dump(self.model_dump(mode="json"), sort_keys=False)
-        return header + body
+
+class RunOptions(Strict):
+    """How a study runs and where it writes; none of it is in a unit key."""
+
+    n_jobs: int = -1
+    backend: Literal["joblib", "dask"] = "joblib"
+    dask_address: str | None = None
+    out: Path | None = None
+    unit_store: Path | None = None
+    csv: bool = False
+
+    @field_validator("n_jobs")
+    @classmethod
+    def _jobs(cls, value: int) -> int:
+        if value == 0 or value < -1:
+            raise ValueError("n_jobs is a positive number of workers, or -1 for every CPU")
+        return value
+
+    def output_dir(self, config: StudyConfig) -> Path:
+        """``out``, or ``runs/<preset>``."""
+        return self.out if self.out is not None else Path("runs") / config.preset
+
+    def unit_store_dir(self, config: StudyConfig) -> Path:
+        """``unit_store``, or the study folder's ``units``."""
+        if self.unit_store is not None:
+            return self.unit_store
+        return self.output_dir(config) / "units"
+
+
+RUN_FIELDS: tuple[str, ...] = tuple(RunOptions.model_fields)
+
+
+def config_yaml(config: StudyConfig, options: RunOptions) -> str:
+    """The config and run options as one YAML file, headed by the label (comment lines);
+    ``load_config`` and ``load_run_options`` read it back."""
+    header = "".join(f"# {line}\n" for line in textwrap.wrap(config.label(), 88))
+    values = {**config.model_dump(mode="json"), **options.model_dump(mode="json")}
+    return header + yaml.safe_dump(values, sort_keys=False)
 
 
 def _describe_test_cap(cap: int | None) -> str:
@@ -274,20 +278,47 @@ def _describe_test_cap(cap: int | None) -> str:
 
 
 def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config") -> StudyConfig:
-    """A validated config from plain values: the preset fills in the choices left out."""
-    raw = dict(raw or {})
-    preset = raw.get("preset", "paper")
+    """A validated config from plain values: the preset fills in the choices left out.
+
+    ``raw`` may also hold run options (a config file holds both); they are left to
+    ``build_run_options``."""
+    science, _ = _split(raw, source)
+    preset = science.get("preset", "paper")
     if preset not in PRESETS:
         raise ConfigError(
             f"{source}: field 'preset': unknown preset {preset!r}; valid: {', '.join(PRESETS)}"
         )
-    merged = {**PRESETS[preset], **raw}
-    if isinstance(raw.get("selection"), Mapping):
-        merged["selection"] = {**PRESETS[preset]["selection"], **raw["selection"]}
+    merged = {**PRESETS[preset], **science}
+    if isinstance(science.get("selection"), Mapping):
+        merged["selection"] = {**PRESETS[preset].get("selection", {}), **science["selection"]}
     try:
         return StudyConfig(**merged)
     except ValidationError as exc:
-        raise ConfigError(f"{source}: " + "; ".join(_describe_errors(exc))) from None
+        raise ConfigError(f"{source}: " + "; ".join(describe_config_errors(exc))) from None
+
+
+def build_run_options(
+    raw: Mapping[str, Any] | None = None, *, source: str = "config"
+) -> RunOptions:
+    """Validated run options from plain values (the config's fields are left out)."""
+    _, run = _split(raw, source)
+    try:
+        return RunOptions(**run)
+    except ValidationError as exc:
+        raise ConfigError(f"{source}: " + "; ".join(describe_config_errors(exc))) from None
+
+
+def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
+    """``raw`` as (config fields, run-option fields); any other field is an error."""
+    raw = dict(raw or {})
+    unknown = [
+        name for name in raw if name not in StudyConfig.model_fields | RunOptions.model_fields
+    ]
+    if unknown:
+        valid = ", ".join([*StudyConfig.model_fields, *RUN_FIELDS])
+        raise ConfigError(f"{source}: field {unknown[0]!r} is not a config field; valid: {valid}")
+    science = {k: v for k, v in raw.items() if k not in RUN_FIELDS}
+    return science, {k: v for k, v in raw.items() if k in RUN_FIELDS}
 
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
@@ -296,9 +327,15 @@ def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) ->
     return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
 
 
+def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = None) -> RunOptions:
+    """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win."""
+    raw = read_config_file(path)
+    return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
 def read_config_file(path: str | Path) -> dict[str, Any]:
     """The top-level mapping of a YAML or TOML file (empty for an empty file); also read
-    by configs that embed a study config (``exogen.evaluation.sensitivity``)."""
+    by configs that embed a study config (the sensitivity grid)."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"config file {path} does not exist")
@@ -319,33 +356,6 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     return dict(raw)
 
 
-def _describe_errors(exc: ValidationError) -> list[str]:
-    """One phrase per pydantic error: the field, what was wrong, what is valid."""
-    messages = []
-    for error in exc.errors():
-        loc = [str(part) for part in error["loc"]]
-        field = ".".join(loc) if loc else "config"
-        if error["type"] == "extra_forbidden":
-            valid = _field_names(loc[:-1])
-            message = f"field {field!r} is not a config field; valid: {', '.join(valid)}"
-        else:
-            given = error.get("input")
-            reason = error["msg"].removeprefix("Value error, ")
-            message = f"field {field!r}: {reason}"
-            if not isinstance(given, Mapping):
-                message += f" (got {given!r})"
-        messages.append(message)
-    return messages
-
-
-def _field_names(loc: list[str]) -> list[str]:
-    """The field names of the (nested) model at ``loc``."""
-    model: type[BaseModel] = StudyConfig
-    for part in loc:
-        annotation = model.model_fields[part].annotation
-        candidates = [annotation, *get_args(annotation)] if get_origin(annotation) else [annotation]
-        nested = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
-        if not nested:
-            break
-        model = nested[0]
-    return list(model.model_fields)
+def describe_config_errors(exc: ValidationError) -> list[str]:
+    """One phrase per error of a study config or run options."""
+    return describe_errors(exc, lambda loc: nested_fields(StudyConfig, loc) or list(RUN_FIELDS))

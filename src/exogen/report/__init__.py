@@ -6,4 +6,7 @@
 
 from exogen.report.build import build_report
 
-__all__ = ["build_report"]
+#: the public name (``exogen.write_report``)
+write_report = build_report
+
+__all__ = ["build_report", "write_report"]

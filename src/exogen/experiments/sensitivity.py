@@ -12,7 +12,7 @@ Layout of ``OUT`` (the base config's ``out``):
   sensitivity section);
 - ``OUT/sensitivity/<variant>/`` is each other variant's study directory;
 - ``OUT/sensitivity/`` also holds the sensitivity table, the per-variant summary, the
-  effect of each choice and the diagnosis tables (names in ``exogen.analysis.sensitivity``).
+  effect of each choice and the diagnosis tables (named by ``exogen.layout.SensitivityDir``).
 
 The grid is a union of blocks, each the product of its axis values. Variants too costly
 at full size are restricted by the study's own fields, per selection kind
@@ -27,16 +27,14 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import Any, Literal
 
 import pandas as pd
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
-from rich.console import Console
+from pydantic import Field, ValidationError, field_validator
 
-from exogen.analysis import sensitivity as files
 from exogen.analysis.diagnosis import (
     output_cells,
     output_summary,
@@ -58,37 +56,25 @@ from exogen.data.registry import DatasetSource, dataset_names, get_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
+    RunOptions,
     SelectionKind,
     StudyConfig,
     Target,
     build_config,
+    build_run_options,
     read_config_file,
 )
-from exogen.evaluation.protocol import ModelRegistry, select
-from exogen.evaluation.runner import run_study
+from exogen.evaluation.execute import ProgressCallback
+from exogen.evaluation.plan import ModelRegistry, select
+from exogen.evaluation.strict import Strict, describe_errors, nested_fields
+from exogen.experiments.study import StudyOutcome, run_study
+from exogen.layout import SensitivityDir, StudyDir
 from exogen.samples import build_samples
 
 FoldMode = Literal["contiguous", "shuffled"]
-#: files this module derives under OUT/sensitivity (removed when a run starts)
-DERIVED_FILES = (
-    files.TABLE_FILE,
-    files.TABLE_CSV,
-    files.VARIANTS_CSV,
-    files.EFFECTS_CSV,
-    files.RECORD_FILE,
-    files.OUTPUT_CELLS_FILE,
-    files.OUTPUT_SUMMARY_CSV,
-    files.SHIFT_FILE,
-    files.SHIFT_CSV,
-    files.CORRELATION_CSV,
-)
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class GridBlock(_Strict):
+class GridBlock(Strict):
     """The product of these values is part of the grid."""
 
     folds: list[FoldMode] = Field(min_length=1)
@@ -114,7 +100,7 @@ class GridBlock(_Strict):
         ]
 
 
-class Restriction(_Strict):
+class Restriction(Strict):
     """How the variants of one selection kind are cut (the study fields of the same name;
     they update the base's ``max_train_samples`` and replace its ``max_test_samples``)."""
 
@@ -122,8 +108,8 @@ class Restriction(_Strict):
     max_test_samples: int | None = Field(None, ge=1)
 
 
-#: the paper's grid of STUDY.md section 5: 24 variants, and the 12-feature targets with
-#: the paper's selection (8 more)
+#: the grid of the choices the paper leaves open (docs/protocol.md): 24 variants, and
+#: the 12-feature targets with the paper's selection (8 more)
 DEFAULT_GRID: tuple[GridBlock, ...] = (
     GridBlock(
         folds=["contiguous", "shuffled"],
@@ -150,10 +136,11 @@ DEFAULT_RESTRICTIONS: dict[str, Restriction] = {
 }
 
 
-class SensitivityConfig(_Strict):
+class SensitivityConfig(Strict):
     """A base study and the grid of evaluation choices around it (``docs/sensitivity.md``)."""
 
     base: StudyConfig = Field(default_factory=lambda: build_config({}))
+    run: RunOptions = Field(default_factory=RunOptions)
     grid: list[GridBlock] = Field(default_factory=lambda: list(DEFAULT_GRID), min_length=1)
     restrictions: dict[SelectionKind, Restriction] = Field(
         default_factory=lambda: dict(DEFAULT_RESTRICTIONS)
@@ -172,9 +159,12 @@ def build_sensitivity_config(
     base_raw = raw.pop("base", None) or {}
     if not isinstance(base_raw, Mapping):
         raise ConfigError(f"{source}: field 'base' must be a mapping (a study config)")
-    base = build_config({**base_raw, **(base_overrides or {})}, source=f"{source}, field 'base'")
+    merged = {**base_raw, **(base_overrides or {})}
+    base_source = f"{source}, field 'base'"
+    base = build_config(merged, source=base_source)
+    run = build_run_options(merged, source=base_source)
     try:
-        return SensitivityConfig(base=base, **raw)
+        return SensitivityConfig(base=base, run=run, **raw)
     except ValidationError as exc:
         raise ConfigError(f"{source}: " + "; ".join(_describe(exc))) from None
 
@@ -189,19 +179,7 @@ def load_sensitivity_config(
 
 
 def _describe(exc: ValidationError) -> list[str]:
-    messages = []
-    for error in exc.errors():
-        field = ".".join(str(part) for part in error["loc"]) or "config"
-        if error["type"] == "extra_forbidden":
-            messages.append(
-                f"field {field!r} is not a sensitivity config field; valid: base, grid, "
-                "restrictions (and in a grid block: folds, target, selection, inputs; in a "
-                "restriction: max_train_samples, max_test_samples)"
-            )
-        else:
-            reason = error["msg"].removeprefix("Value error, ")
-            messages.append(f"field {field!r}: {reason} (got {error.get('input')!r})")
-    return messages
+    return describe_errors(exc, lambda loc: nested_fields(SensitivityConfig, loc))
 
 
 # ---- variants -------------------------------------------------------------------------
@@ -214,11 +192,12 @@ class Variant:
     name: str
     choices: dict[str, str]
     config: StudyConfig
+    options: RunOptions
     default: bool
 
     @property
     def directory(self) -> Path:
-        return self.config.output_dir
+        return self.options.output_dir(self.config)
 
     def restricted(self) -> str:
         """How its fits and test sets are cut, in words ("none" if not at all)."""
@@ -251,10 +230,8 @@ def variant_name(choices: Mapping[str, str]) -> str:
     return "-".join(choices[axis] for axis in AXES)
 
 
-def variant_config(
-    config: SensitivityConfig, choices: Mapping[str, str], out: Path | None
-) -> StudyConfig:
-    """The base study with these choices, its selection's restriction and ``out``."""
+def variant_config(config: SensitivityConfig, choices: Mapping[str, str]) -> StudyConfig:
+    """The base study with these choices and its selection's restriction."""
     base = config.base
     values = base.model_dump()
     values["folds"] = choices["folds"]
@@ -267,9 +244,6 @@ def variant_config(
         values["max_train_samples"] = {**base.max_train_samples, **restriction.max_train_samples}
         if restriction.max_test_samples is not None:
             values["max_test_samples"] = restriction.max_test_samples
-    if out is not None:
-        values["out"] = out
-        values["unit_store"] = base.unit_store_dir
     try:
         return StudyConfig(**values)
     except ValidationError as exc:
@@ -278,16 +252,25 @@ def variant_config(
         ) from None
 
 
+def base_folder(config: SensitivityConfig) -> StudyDir:
+    """The default variant's study folder (``OUT``)."""
+    return StudyDir(config.run.output_dir(config.base))
+
+
 def variants(config: SensitivityConfig) -> list[Variant]:
     """The default variant (the base, in ``out``) first, then every other combination of
-    the grid once, in grid order (each in ``out/sensitivity/<name>``)."""
+    the grid once, in grid order (each in ``out/sensitivity/<name>``), all sharing the
+    base's unit store."""
     default_choices = base_choices(config.base)
-    root = config.base.output_dir / files.SENSITIVITY_DIR
+    store = config.run.unit_store_dir(config.base)
+    base_options = config.run.model_copy(update={"unit_store": store})
+    grid_folder = base_folder(config).sensitivity
     result = [
         Variant(
             variant_name(default_choices),
             default_choices,
-            variant_config(config, default_choices, None),
+            variant_config(config, default_choices),
+            base_options,
             True,
         )
     ]
@@ -298,9 +281,9 @@ def variants(config: SensitivityConfig) -> list[Variant]:
             if name in seen:
                 continue
             seen.add(name)
-            result.append(
-                Variant(name, choices, variant_config(config, choices, root / name), False)
-            )
+            out = grid_folder.variant(name).path
+            options = base_options.model_copy(update={"out": out})
+            result.append(Variant(name, choices, variant_config(config, choices), options, False))
     return result
 
 
@@ -349,98 +332,117 @@ class SensitivityOutcome:
     out: Path
 
 
+@dataclass
+class _Collected:
+    """What the variants give, gathered in grid order for the tables."""
+
+    rows: list[pd.DataFrame] = field(default_factory=list)
+    cells: list[pd.DataFrame] = field(default_factory=list)
+    outputs: list[pd.DataFrame] = field(default_factory=list)
+    correlations: list[pd.DataFrame] = field(default_factory=list)
+    records: list[dict[str, Any]] = field(default_factory=list)
+    shift_by_selection: dict[str, pd.DataFrame] = field(default_factory=dict)
+
+
 def run_sensitivity(
     config: SensitivityConfig,
     *,
     dataset: DatasetSource | None = None,
     registry: ModelRegistry | None = None,
-    console: Console | None = None,
-    show_progress: bool = True,
+    progress: ProgressCallback | None = None,
 ) -> SensitivityOutcome:
-    """Run every variant (finishing what a previous run left), then write the tables."""
-    started = time.perf_counter()
-    console = console if console is not None else Console(stderr=True)
-    grid = variants(config)
-    out = config.base.output_dir
-    folder = out / files.SENSITIVITY_DIR
-    folder.mkdir(parents=True, exist_ok=True)
-    for name in DERIVED_FILES:
-        (folder / name).unlink(missing_ok=True)
-    source = CachedSource(dataset if dataset is not None else _dataset(config.base))
+    """Run every variant (finishing what a previous run left), then write the tables.
 
-    rows, cells, outputs, correlations, records = [], [], [], [], []
-    shift_by_selection: dict[str, pd.DataFrame] = {}
+    ``progress`` is called after every unit, its ``stage`` naming the variant."""
+    started = time.perf_counter()
+    grid = variants(config)
+    folder = base_folder(config).sensitivity
+    folder.path.mkdir(parents=True, exist_ok=True)
+    for path in folder.derived():
+        path.unlink(missing_ok=True)
+    source = CachedSource(dataset if dataset is not None else _dataset(config.base))
+    collected = _Collected()
     for number, variant in enumerate(grid, start=1):
-        console.print(
-            f"variant {number}/{len(grid)}: {variant.name}"
-            + (" (default)" if variant.default else ""),
-            highlight=False,
-            markup=False,
+        stage = f"variant {number}/{len(grid)}: {variant.name}" + (
+            " (default)" if variant.default else ""
         )
         outcome = run_study(
             variant.config,
+            variant.options,
             dataset=source,
             registry=registry,
-            console=console,
-            show_progress=show_progress,
+            progress=progress,
+            stage=stage,
         )
-        results = outcome.results
-        scored = VariantResults(
-            variant.name, variant.choices, variant.restricted(), variant.default, results
-        )
-        rows.append(score_variant(scored))
-        tag = {"variant": variant.name}
-        cells.append(output_cells(results).assign(**tag))
-        outputs.append(output_summary(results).assign(**tag))
-        # one selection per kind in a grid (the base's parameters, another kind)
-        kind = variant.config.selection.kind
-        if kind not in shift_by_selection:
-            shift_by_selection[kind] = _shift(
-                source, variant.config, participants(results), tasks(results)
-            )
-        pairs = pair_shift(shift_by_selection[kind], variant.config.input_columns)
-        correlations.append(shift_transfer_correlation(pairs, results).assign(**tag))
-        records.append(
-            {
-                "name": variant.name,
-                "default": variant.default,
-                "choices": variant.choices,
-                "restricted": variant.restricted(),
-                "label": variant.config.label(),
-                "directory": str(variant.directory),
-                "units": outcome.summary["units"],
-                "wall_seconds": outcome.summary["wall_seconds"],
-            }
-        )
+        _collect(collected, variant, outcome, source)
+    return _finish(config, collected, folder, time.perf_counter() - started)
 
-    table = pd.concat(rows, ignore_index=True)
+
+def _collect(
+    collected: _Collected, variant: Variant, outcome: StudyOutcome, source: DatasetSource
+) -> None:
+    """Score one finished variant and keep its diagnosis tables."""
+    results = outcome.results
+    scored = VariantResults(
+        variant.name, variant.choices, variant.restricted(), variant.default, results
+    )
+    collected.rows.append(score_variant(scored))
+    tag = {"variant": variant.name}
+    collected.cells.append(output_cells(results).assign(**tag))
+    collected.outputs.append(output_summary(results).assign(**tag))
+    # one selection per kind in a grid (the base's parameters, another kind)
+    kind = variant.config.selection.kind
+    shifts = collected.shift_by_selection
+    if kind not in shifts:
+        shifts[kind] = _shift(source, variant.config, participants(results), tasks(results))
+    pairs = pair_shift(shifts[kind], variant.config.input_columns)
+    collected.correlations.append(shift_transfer_correlation(pairs, results).assign(**tag))
+    collected.records.append(
+        {
+            "name": variant.name,
+            "default": variant.default,
+            "choices": variant.choices,
+            "restricted": variant.restricted(),
+            "label": variant.config.label(),
+            "directory": str(variant.directory),
+            "units": outcome.summary["units"],
+            "wall_seconds": outcome.summary["wall_seconds"],
+        }
+    )
+
+
+def _finish(
+    config: SensitivityConfig, collected: _Collected, folder: SensitivityDir, seconds: float
+) -> SensitivityOutcome:
+    """Write the tables across the variants; the record last (its presence: complete)."""
+    table = pd.concat(collected.rows, ignore_index=True)
     summary = variant_summary(table)
     effects = axis_effects(table)
     closest = closest_text(summary)
     shift = pd.concat(
-        [frame.assign(selection=key) for key, frame in shift_by_selection.items()],
+        [frame.assign(selection=key) for key, frame in collected.shift_by_selection.items()],
         ignore_index=True,
     )
+    records = collected.records
     units = {kind: sum(r["units"][kind] for r in records) for kind in ("computed", "reused")}
     record = {
         "config": config.model_dump(mode="json"),
         "variants": records,
         "closest": closest,
         "units": units,
-        "wall_seconds": time.perf_counter() - started,
+        "wall_seconds": seconds,
     }
-    _write(folder, "parquet", files.TABLE_FILE, table)
-    _write(folder, "csv", files.TABLE_CSV, table)
-    _write(folder, "csv", files.VARIANTS_CSV, summary)
-    _write(folder, "csv", files.EFFECTS_CSV, effects)
-    _write(folder, "parquet", files.OUTPUT_CELLS_FILE, pd.concat(cells, ignore_index=True))
-    _write(folder, "csv", files.OUTPUT_SUMMARY_CSV, pd.concat(outputs, ignore_index=True))
-    _write(folder, "parquet", files.SHIFT_FILE, shift)
-    _write(folder, "csv", files.SHIFT_CSV, shift)
-    _write(folder, "csv", files.CORRELATION_CSV, pd.concat(correlations, ignore_index=True))
-    # last: its presence means the sensitivity run is complete
-    write_atomic(folder / files.RECORD_FILE, json.dumps(record, indent=2).encode("utf-8"))
-    return SensitivityOutcome(table, summary, effects, closest, record, out)
+    _write(folder.table, table)
+    _write(folder.table_csv, table)
+    _write(folder.variants_csv, summary)
+    _write(folder.effects_csv, effects)
+    _write(folder.output_cells, pd.concat(collected.cells, ignore_index=True))
+    _write(folder.output_summary_csv, pd.concat(collected.outputs, ignore_index=True))
+    _write(folder.shift, shift)
+    _write(folder.shift_csv, shift)
+    _write(folder.correlation_csv, pd.concat(collected.correlations, ignore_index=True))
+    write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))
+    return SensitivityOutcome(table, summary, effects, closest, record, base_folder(config).path)
 
 
 def _shift(
@@ -458,8 +460,8 @@ def _shift(
     return shift_table(samples)
 
 
-def _write(folder: Path, kind: str, name: str, frame: pd.DataFrame) -> None:
-    if kind == "parquet":
-        replace_atomically(folder / name, lambda path: frame.to_parquet(path, index=False))
+def _write(path: Path, frame: pd.DataFrame) -> None:
+    if path.suffix == ".parquet":
+        replace_atomically(path, lambda target: frame.to_parquet(target, index=False))
     else:
-        replace_atomically(folder / name, lambda path: frame.to_csv(path, index=False))
+        replace_atomically(path, lambda target: frame.to_csv(target, index=False))

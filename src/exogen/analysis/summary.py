@@ -1,11 +1,9 @@
 """The end-of-study summary: headline scores per algorithm and everything needed to read them.
 
-Per algorithm: within-task R^2 (mean of the diagonal: held-out folds of the home task),
-cross-task R^2 (mean of the off-diagonal cells of the participant-averaged transfer
-matrix, where a cell is the mean over the folds; 30 cells with 6 tasks), its median
-(a few very negative cells can pull the mean far down), and the mean seconds per fit.
-Beside them: the evaluation choices and the preset's label, what was restricted and how,
-what was tuned to what, which algorithms were pending, and where the results are.
+Per algorithm: the headline scores (``exogen.analysis.scores.headline_scores``) and the
+mean seconds per fit. Beside them: the evaluation choices and the preset's label, what
+was restricted and how, what was tuned to what, the data-quality counts, the channels the
+guarded scaler left unscaled, and where the results are.
 """
 
 from __future__ import annotations
@@ -17,34 +15,20 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import pandas as pd
-from rich.table import Table
 
-from exogen.evaluation.quality_notes import quality_line
-from exogen.results import ALL_OUTPUTS
+from exogen.analysis.scores import headline_scores
 
 
-def algorithm_scores(results: pd.DataFrame) -> pd.DataFrame:
-    """One row per algorithm (in table order): the headline numbers."""
-    r2 = results[(results["metric"] == "r2") & (results["output"] == ALL_OUTPUTS)]
-    diagonal = r2[r2["home_task"] == r2["test_task"]]
-    cells = r2.groupby(["algorithm", "participant", "home_task", "test_task"])["value"].mean()
-    matrix = cells.groupby(level=["algorithm", "home_task", "test_task"]).mean().reset_index()
-    off = matrix[matrix["home_task"] != matrix["test_task"]].groupby("algorithm")["value"]
-    fits = results[results["metric"] == "fit_seconds"].groupby("algorithm")["value"]
-    predictions = results[results["metric"] == "predict_seconds"].groupby("algorithm")["value"]
-    order = list(pd.unique(results["algorithm"]))
-    table = pd.DataFrame(
-        {
-            "within_task_r2": diagonal.groupby("algorithm")["value"].mean(),
-            "cross_task_r2": off.mean(),
-            "cross_task_median_r2": off.median(),
-            "cross_task_cells": off.size(),
-            "fit_seconds": fits.mean(),
-            "predict_seconds": predictions.mean(),
-            "fits": fits.size(),
-        }
-    ).reindex(order)
-    table["cross_task_cells"] = table["cross_task_cells"].fillna(0).astype(int)
+def algorithm_summary(results: pd.DataFrame) -> pd.DataFrame:
+    """One row per algorithm: the headline scores and the mean seconds per fit and per
+    prediction of a test set."""
+    table = headline_scores(results).set_index("algorithm")
+    for metric, column in (("fit_seconds", "fit_seconds"), ("predict_seconds", "predict_seconds")):
+        rows = results[results["metric"] == metric].groupby("algorithm")["value"]
+        table[column] = rows.mean()
+        if metric == "fit_seconds":
+            table["fits"] = rows.size()
+    table["fits"] = table["fits"].fillna(0).astype(int)
     return table.rename_axis("algorithm").reset_index()
 
 
@@ -85,7 +69,6 @@ def build_summary(
     choices: Mapping[str, Any],
     restrictions: Sequence[str],
     tuning: pd.DataFrame,
-    pending: Mapping[str, str],
     not_requested: Sequence[str],
     warnings: Mapping[str, int],
     quality: Mapping[str, Any],
@@ -95,7 +78,7 @@ def build_summary(
     wall_seconds: float,
 ) -> dict[str, Any]:
     """The summary as plain values (written to ``summary.json``)."""
-    scores = algorithm_scores(results)
+    scores = algorithm_summary(results)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
     return {
         "label": label,
@@ -112,7 +95,6 @@ def build_summary(
             }
             for row in chosen.itertuples(index=False)
         ],
-        "pending": dict(pending),
         "not_requested": list(not_requested),
         "warnings": dict(warnings),
         "data_quality": dict(quality),
@@ -139,7 +121,7 @@ def _number(value: float | None, digits: int = 2) -> str:
     return "n/a" if value is None else f"{value:.{digits}f}"
 
 
-HEADERS = (
+SUMMARY_HEADERS = (
     ("algorithm", "algorithm"),
     ("within_task_r2", "within-task R² %"),
     ("cross_task_r2", "cross-task R² % (mean)"),
@@ -149,7 +131,7 @@ HEADERS = (
 )
 
 
-def _cells(row: Mapping[str, Any]) -> list[str]:
+def summary_cells(row: Mapping[str, Any]) -> list[str]:
     return [
         row["algorithm"],
         _number(row["within_task_r2"]),
@@ -166,11 +148,6 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
     lines += _tuning_lines(summary["tuned"])
-    pending = summary["pending"]
-    lines.append(
-        "Pending (not run): "
-        + (", ".join(f"{name} ({reason})" for name, reason in pending.items()) or "none")
-    )
     if summary["not_requested"]:
         lines.append(
             "Available but not in this study's algorithms: " + ", ".join(summary["not_requested"])
@@ -205,20 +182,40 @@ def _tuning_lines(tuned: Sequence[Mapping[str, Any]]) -> list[str]:
     ]
 
 
-def summary_table(summary: Mapping[str, Any]) -> Table:
-    """The rich table printed at the end of a study."""
-    table = Table(title="exogen study")
-    for key, header in HEADERS:
-        table.add_column(header, justify="left" if key == "algorithm" else "right")
-    for row in summary["algorithms"]:
-        table.add_row(*_cells(row))
-    return table
-
-
 def summary_markdown(summary: Mapping[str, Any]) -> str:
     """The summary as Markdown (``summary.md``)."""
-    header = "| " + " | ".join(h for _, h in HEADERS) + " |"
-    rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in HEADERS) + "|"
-    rows = ["| " + " | ".join(_cells(row)) + " |" for row in summary["algorithms"]]
+    header = "| " + " | ".join(h for _, h in SUMMARY_HEADERS) + " |"
+    rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in SUMMARY_HEADERS) + "|"
+    rows = ["| " + " | ".join(summary_cells(row)) + " |" for row in summary["algorithms"]]
     notes = [f"- {line}" for line in summary_lines(summary)]
     return "\n".join(["# exogen study", "", header, rule, *rows, "", *notes, ""])
+
+
+def quality_line(quality: Mapping[str, Any]) -> str:
+    """One line: how many findings, and where to read them."""
+    counts = quality["counts"]
+    return (
+        f"Data quality of the files used: {counts['error']} error(s), {counts['warning']} "
+        f"warning(s), {counts['info']} info ({quality['path']}; `exogen data quality` "
+        "explains each)"
+    )
+
+
+def unscaled_notes(fits: Sequence[tuple[int, str, Mapping[str, Any]]]) -> list[str]:
+    """Per channel, the (participant: home tasks) where it was only centred.
+
+    ``fits`` are (participant, home task, fit record) triples; a record lists the channels
+    its scaler left unscaled under ``unscaled_inputs``."""
+    where: dict[str, dict[int, set[str]]] = {}
+    for participant, home_task, record in fits:
+        for column in record.get("unscaled_inputs", []):
+            where.setdefault(column, {}).setdefault(participant, set()).add(home_task)
+    return [
+        f"{column}: near-constant in the training fold, centred but not divided by its "
+        "standard deviation, for "
+        + "; ".join(
+            f"participant {participant} (home tasks {', '.join(sorted(tasks))})"
+            for participant, tasks in sorted(by_participant.items())
+        )
+        for column, by_participant in sorted(where.items())
+    ]

@@ -1,0 +1,65 @@
+"""Progress of a study on the console: a rich bar per stage (a study, or one variant of
+a grid), drawn from the ``Progress`` events the experiments report after every unit."""
+
+from __future__ import annotations
+
+from types import TracebackType
+
+from rich.console import Console
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    TaskID,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
+from rich.progress import Progress as RichProgress
+
+from exogen.evaluation.execute import Progress
+
+
+class ProgressBars:
+    """A callable for ``progress=``: one bar per stage; with ``show`` False, one line per
+    stage instead (for logs)."""
+
+    def __init__(self, console: Console, show: bool) -> None:
+        self.console, self.show = console, show
+        self._bars = RichProgress(
+            TextColumn("[progress.description]{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            TextColumn("ETA"),
+            TimeRemainingColumn(),
+            console=console,
+            disable=not show,
+        )
+        self._stage: str | None = None
+        self._task: TaskID | None = None
+
+    def __enter__(self) -> ProgressBars:
+        self._bars.start()
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        value: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self._bars.stop()
+
+    def __call__(self, event: Progress) -> None:
+        if event.stage != self._stage:
+            self._stage = event.stage
+            self._task = self._bars.add_task(event.stage, total=event.total)
+            if not self.show and event.stage != "study":
+                self.console.print(event.stage, highlight=False, markup=False)
+        assert self._task is not None
+        self._bars.update(
+            self._task,
+            completed=event.done,
+            total=event.total,
+            description=f"{event.stage} ({event.reused} reused)",
+        )

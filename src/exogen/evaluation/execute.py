@@ -1,0 +1,165 @@
+"""Compute the missing work units, in this process or in parallel workers.
+
+Units run with joblib (``backend: joblib``, processes, ``n_jobs`` workers) or on a
+dask.distributed cluster (``backend: dask``, optional extra ``cluster``). Every fit is
+single-threaded (``n_threads=1`` to the model, BLAS limited by threadpoolctl in the
+worker), so that ``n_jobs`` workers use ``n_jobs`` cores and timings are comparable.
+A worker writes its unit to the store as soon as it is done, so a run killed at any
+moment loses only the units in flight.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from joblib import Parallel, delayed
+from threadpoolctl import threadpool_limits
+
+from exogen.errors import ConfigError
+from exogen.evaluation.config import RunOptions
+from exogen.evaluation.plan import ModelRegistry
+from exogen.evaluation.store import UnitStore
+from exogen.evaluation.units import FitUnit, TuneUnit
+
+Work = Callable[..., dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Progress:
+    """How far a run is: ``done`` of ``total`` units, ``reused`` of them from the store.
+    ``stage`` names what is running (a study, or one variant of a grid)."""
+
+    stage: str
+    done: int
+    total: int
+    reused: int
+
+
+#: called after every unit; the CLI draws a progress bar from it
+ProgressCallback = Callable[[Progress], None]
+
+
+class Tally:
+    """Counts finished units and reports each to an optional progress callback."""
+
+    def __init__(self, stage: str, total: int, callback: ProgressCallback | None) -> None:
+        self.stage, self.total, self.callback = stage, total, callback
+        self.computed = 0
+        self.reused = 0
+
+    def __call__(self, reused: bool) -> None:
+        if reused:
+            self.reused += 1
+        else:
+            self.computed += 1
+        if self.callback is not None:
+            done = self.computed + self.reused
+            self.callback(Progress(self.stage, done, self.total, self.reused))
+
+    def counts(self) -> dict[str, int]:
+        return {"computed": self.computed, "reused": self.reused}
+
+
+def execute(
+    work: Work,
+    units: Sequence[TuneUnit | FitUnit],
+    payloads: Mapping[int, Mapping[str, Any]],
+    registry: ModelRegistry,
+    store: UnitStore,
+    options: RunOptions,
+    tally: Tally,
+) -> dict[str, dict[str, Any]]:
+    """Records of ``units``: loaded from the store where done, computed otherwise.
+
+    ``payloads`` maps a participant to its selected samples by task (what a unit reads)."""
+    records: dict[str, dict[str, Any]] = {}
+    missing = []
+    for unit in units:
+        record = store.load(unit.key)
+        if record is None:
+            missing.append(unit)
+        else:
+            records[unit.key] = record
+            tally(True)
+    run = _dask_map if options.backend == "dask" else _joblib_map
+    for record in run(work, missing, payloads, registry, store, options):
+        records[record["key"]] = record
+        tally(False)
+    return records
+
+
+#: the thread limit of a worker process, set by its first unit
+_WORKER_LIMITS: threadpool_limits | None = None
+
+
+def _single_threaded(work: Work, *args: Any) -> dict[str, Any]:
+    """``work(*args)`` in a worker process whose BLAS/OpenMP pools are limited to one
+    thread (set once per process: the limit stays for the worker's life)."""
+    global _WORKER_LIMITS
+    if _WORKER_LIMITS is None:
+        _WORKER_LIMITS = threadpool_limits(limits=1)
+    return work(*args)
+
+
+def _joblib_map(
+    work: Work,
+    units: Sequence[Any],
+    payloads: Mapping[int, Any],
+    registry: ModelRegistry,
+    store: UnitStore,
+    options: RunOptions,
+) -> Iterator[dict[str, Any]]:
+    if not units:
+        return
+    if options.n_jobs == 1:  # in this process: no pickling, tracebacks as they are
+        with threadpool_limits(limits=1):
+            for unit in units:
+                yield work(unit, payloads[unit.participant], registry, store)
+        return
+    parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
+    yield from parallel(
+        delayed(_single_threaded)(work, u, payloads[u.participant], registry, store) for u in units
+    )
+
+
+def _dask_map(
+    work: Work,
+    units: Sequence[Any],
+    payloads: Mapping[int, Any],
+    registry: ModelRegistry,
+    store: UnitStore,
+    options: RunOptions,
+) -> Iterator[dict[str, Any]]:
+    if not units:
+        return
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise ConfigError(
+            "field 'backend': 'dask' needs dask.distributed, which is not installed; "
+            "install the extra: pip install 'exogen[cluster]' (or use backend: joblib)"
+        ) from None
+    if options.dask_address:
+        client = Client(options.dask_address)
+    else:
+        workers = None if options.n_jobs == -1 else options.n_jobs
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+    try:
+        # a list of one: scattering a dict would name the data by its keys (the task
+        # codes), and every participant's tasks would share one name
+        shared = {p: client.scatter([data], broadcast=True)[0] for p, data in payloads.items()}
+        futures = [
+            client.submit(
+                _single_threaded, work, u, shared[u.participant], registry, store, pure=False
+            )
+            for u in units
+        ]
+        for future in as_completed(futures):
+            yield future.result()
+    finally:
+        client.close()
+        if not options.dask_address:
+            cluster.close()

@@ -1,0 +1,199 @@
+"""A study config resolved against its dataset and model registry, and the samples it
+uses.
+
+Resolving checks every name (dataset, participants, tasks, algorithms, parameters, tuning
+grids) before anything is computed, so a bad config fails at once with the field named.
+The registry is injectable (``ModelRegistry``): tests run the protocol on small models.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import pandas as pd
+
+from exogen.data.registry import DatasetSource, dataset_names, get_dataset
+from exogen.errors import ConfigError, ExogenError, UnknownNameError
+from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.samples import Samples, averaged_trials, build_samples, subsample
+
+
+class ModelRegistry(Protocol):
+    """What the study needs from a model registry (``exogen.models.registry``)."""
+
+    def model_names(self) -> tuple[str, ...]: ...
+
+    def get_spec(self, name: str) -> Any: ...
+
+    def build_model(
+        self,
+        name: str,
+        params: Mapping[str, Any] | None = None,
+        *,
+        n_threads: int = 1,
+        random_state: int | None = None,
+    ) -> Any: ...
+
+
+class DefaultRegistry:
+    """``exogen.models.registry``, imported on first use. An object (a module cannot be
+    pickled) so that it travels to parallel workers like an injected registry."""
+
+    def model_names(self) -> tuple[str, ...]:
+        from exogen.models import registry
+
+        return registry.model_names()
+
+    def get_spec(self, name: str) -> Any:
+        from exogen.models import registry
+
+        return registry.get_spec(name)
+
+    def build_model(
+        self,
+        name: str,
+        params: Mapping[str, Any] | None = None,
+        *,
+        n_threads: int = 1,
+        random_state: int | None = None,
+    ) -> Any:
+        from exogen.models import registry
+
+        return registry.build_model(name, params, n_threads=n_threads, random_state=random_state)
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """A config resolved against its dataset and model registry."""
+
+    config: StudyConfig
+    dataset: DatasetSource
+    registry: ModelRegistry
+    participants: tuple[int, ...]
+    tasks: tuple[str, ...]
+    #: algorithm -> parameters given in the config (what ``build_model`` receives)
+    params: dict[str, dict[str, Any]]
+    #: algorithm -> registry defaults updated with the config's parameters
+    resolved_params: dict[str, dict[str, Any]]
+    #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
+    grids: dict[str, dict[str, list[Any]]]
+    provenance: dict[str, Any]
+
+    @property
+    def algorithms(self) -> tuple[str, ...]:
+        return tuple(self.params)
+
+    def max_train(self, algorithm: str) -> int | None:
+        return self.config.max_train_samples.get(algorithm)
+
+
+# ---- resolving a config ---------------------------------------------------------------
+
+
+def make_plan(
+    config: StudyConfig,
+    *,
+    dataset: DatasetSource | None = None,
+    registry: ModelRegistry | None = None,
+) -> StudyPlan:
+    """Resolve names against the dataset and the registry; every error names its field."""
+    registry = registry if registry is not None else DefaultRegistry()
+    if dataset is None:
+        if config.dataset.name not in dataset_names():
+            raise ConfigError(
+                f"field 'dataset.name': unknown dataset {config.dataset.name!r}; "
+                f"valid: {', '.join(dataset_names())}"
+            )
+        dataset = get_dataset(config.dataset.name, **config.dataset.params)
+    participants = _subset("participants", config.participants, dataset.participants())
+    tasks = _subset("tasks", config.tasks, dataset.tasks())
+
+    requested = config.algorithms or {name: {} for name in registry.model_names()}
+    params: dict[str, dict[str, Any]] = {}
+    resolved: dict[str, dict[str, Any]] = {}
+    grids: dict[str, dict[str, list[Any]]] = {}
+    for name, given in requested.items():
+        spec = _spec("algorithms", registry, name)
+        grid = dict(config.tuning.grids.get(name, spec.tune_grid))
+        grid = {param: list(values) for param, values in grid.items() if param not in given}
+        _check_params(registry, name, given, grid)
+        params[name] = dict(given)
+        resolved[name] = {**dict(spec.defaults), **given}
+        grids[name] = grid
+    for field_name, names in (
+        ("max_train_samples", config.max_train_samples),
+        ("tuning.grids", config.tuning.grids),
+    ):
+        for name in names:
+            _spec(field_name, registry, name)
+    return StudyPlan(
+        config=config,
+        dataset=dataset,
+        registry=registry,
+        participants=participants,
+        tasks=tasks,
+        params=params,
+        resolved_params=resolved,
+        grids=grids,
+        provenance=dataset.provenance(),
+    )
+
+
+def _subset(field_name: str, wanted: Sequence[Any] | None, valid: Sequence[Any]) -> tuple:
+    if wanted is None:
+        return tuple(valid)
+    for value in wanted:
+        if value not in valid:
+            raise ConfigError(
+                f"field {field_name!r}: {value!r} is not in the dataset; "
+                f"valid: {', '.join(map(str, valid))}"
+            )
+    if len(set(wanted)) != len(wanted):
+        raise ConfigError(f"field {field_name!r}: repeated values in {list(wanted)}")
+    return tuple(wanted)
+
+
+def _spec(field_name: str, registry: ModelRegistry, name: str) -> Any:
+    try:
+        return registry.get_spec(name)
+    except UnknownNameError as exc:
+        raise ConfigError(f"field {field_name!r}: {exc}") from None
+
+
+def _check_params(
+    registry: ModelRegistry, name: str, given: Mapping[str, Any], grid: Mapping[str, list]
+) -> None:
+    """Build the model once so that a bad parameter fails now, naming its field."""
+    try:
+        model = registry.build_model(name, given)
+        if grid:
+            model.set_params(**{f"model__{p}": values[0] for p, values in grid.items()})
+    except ExogenError as exc:
+        raise ConfigError(f"field 'algorithms.{name}': {exc}") from None
+    except ValueError as exc:  # set_params on an unknown tuned parameter
+        raise ConfigError(f"field 'tuning.grids.{name}': {exc}") from None
+
+
+def select(samples: Samples, selection: SelectionConfig, seed: int) -> Samples:
+    """The samples a study uses from one task (the same rule for home and test tasks)."""
+    if selection.kind == "averaged_trials":
+        return averaged_trials(samples, selection.n_trials, selection.length)
+    if selection.kind == "subsample":
+        assert selection.n is not None  # guaranteed by SelectionConfig
+        return subsample(samples, selection.n, seed)
+    return samples
+
+
+def study_samples(plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]) -> dict:
+    """``(participant, task) -> Samples`` as the study trains and tests on them."""
+    config = plan.config
+    return {
+        key: select(
+            build_samples(frame, inputs=config.input_columns, target=config.target),
+            config.selection,
+            config.seed,
+        )
+        for key, frame in frames.items()
+    }

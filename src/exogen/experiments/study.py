@@ -1,0 +1,251 @@
+"""Run a study: plan, compute the missing units, write the study folder.
+
+The study folder (``exogen.layout.StudyDir``): ``config.yaml`` (resolved config and run
+options), ``provenance.json`` (dataset checksums, package versions, label),
+``quality.json``, ``trials.parquet``, ``tuning.csv``, ``results.parquet`` (and
+``results.csv``), ``summary.json``, ``summary.md``. Each finished unit is stored at once
+(``exogen.evaluation.store``), so a study killed at any moment and run again computes
+only what is missing and ends with the same table; the results table is written last,
+atomically, when every unit is there.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+import exogen
+from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
+from exogen.analysis.summary import unscaled_notes as unscaled_text
+from exogen.atomic import replace_atomically, write_atomic
+from exogen.data.quality import assess_frames
+from exogen.data.quality_findings import findings_to_json
+from exogen.data.registry import DatasetSource
+from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml
+from exogen.evaluation.execute import ProgressCallback, Tally, execute
+from exogen.evaluation.plan import ModelRegistry, StudyPlan, make_plan, study_samples
+from exogen.evaluation.store import UnitStore
+from exogen.evaluation.table import results_table, tuning_table
+from exogen.evaluation.trials import trial_table
+from exogen.evaluation.units import fit_units, tuning_units
+from exogen.evaluation.work import run_fit_unit, run_tune_unit
+from exogen.layout import StudyDir
+
+PACKAGES = (
+    "exogen",
+    "numpy",
+    "scipy",
+    "pandas",
+    "pyarrow",
+    "scikit-learn",
+    "xgboost",
+    "joblib",
+    "threadpoolctl",
+    "pydantic",
+)
+
+
+@dataclass(frozen=True)
+class StudyOutcome:
+    """What a finished study produced (also on disk in ``out``)."""
+
+    results: pd.DataFrame
+    tuning: pd.DataFrame
+    summary: dict[str, Any]
+    out: Path
+
+
+@dataclass(frozen=True)
+class _Computed:
+    """The records of a study's units and how many were computed or reused."""
+
+    tunes: list
+    fits: list
+    tune_records: dict[str, dict[str, Any]]
+    fit_records: dict[str, dict[str, Any]]
+    counts: dict[str, int]
+
+
+def run_study(
+    config: StudyConfig,
+    options: RunOptions | None = None,
+    *,
+    dataset: DatasetSource | None = None,
+    registry: ModelRegistry | None = None,
+    progress: ProgressCallback | None = None,
+    stage: str = "study",
+) -> StudyOutcome:
+    """Run (or finish) the study of ``config``, written where ``options`` say (default:
+    ``runs/<preset>``, every CPU). ``dataset`` and ``registry`` replace the registered
+    ones (tests inject small ones); ``progress`` is called after every unit."""
+    started = time.perf_counter()
+    options = options if options is not None else RunOptions()
+    plan = make_plan(config, dataset=dataset, registry=registry)
+    folder = StudyDir(options.output_dir(config))
+    _start_output(plan, options, folder)
+
+    frames = {
+        (participant, task): plan.dataset.load_task(participant, task)
+        for participant in plan.participants
+        for task in plan.tasks
+    }
+    quality = record_quality(frames, folder)
+    samples = study_samples(plan, frames)
+    trials = trial_table(frames, config.selection.n_trials, config.selection.length)
+    replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
+    store = UnitStore(options.unit_store_dir(config))
+    computed = _compute(plan, samples, store, options, Tally(stage, 0, progress))
+
+    results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
+    tuning = tuning_table(computed.tunes, computed.tune_records)
+    paths = _write_tables(folder, results, tuning, options.csv)
+    paths |= {"data quality": quality["path"], "unit store": str(store.directory)}
+    summary = _summary(plan, computed, (results, tuning), quality, paths)
+    summary["wall_seconds"] = time.perf_counter() - started
+    write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
+    write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
+    return StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
+
+
+def _compute(
+    plan: StudyPlan,
+    samples: Mapping[tuple[int, str], Any],
+    store: UnitStore,
+    options: RunOptions,
+    tally: Tally,
+) -> _Computed:
+    """Tuning units first (their choices enter the fit units' keys), then fit units."""
+    payloads = {
+        participant: {task: samples[(participant, task)] for task in plan.tasks}
+        for participant in plan.participants
+    }
+    tunes = tuning_units(plan)
+    tally.total = (
+        len(tunes)
+        + len(plan.participants) * len(plan.algorithms) * len(plan.tasks) * plan.config.n_folds
+    )
+    tune_records = execute(run_tune_unit, tunes, payloads, plan.registry, store, options, tally)
+    tuned = {
+        (u.participant, u.algorithm, u.home_task): tune_records[u.key]["chosen"] for u in tunes
+    }
+    fits = fit_units(plan, tuned)
+    fit_records = execute(run_fit_unit, fits, payloads, plan.registry, store, options, tally)
+    return _Computed(tunes, fits, tune_records, fit_records, tally.counts())
+
+
+def _summary(
+    plan: StudyPlan,
+    computed: _Computed,
+    tables: tuple[pd.DataFrame, pd.DataFrame],
+    quality: Mapping[str, Any],
+    paths: Mapping[str, str],
+) -> dict[str, Any]:
+    """The summary's values (its wall time is set by the caller, last)."""
+    config, records = plan.config, computed.fit_records
+    results, tuning = tables
+    fits = computed.fits
+    return build_summary(
+        results=results,
+        label=config.label(),
+        choices=config.choices(),
+        restrictions=restriction_notes(
+            config.max_train_samples, config.seed, [(u.algorithm, records[u.key]) for u in fits]
+        ),
+        tuning=tuning,
+        not_requested=[n for n in plan.registry.model_names() if n not in plan.algorithms],
+        warnings=_warning_counts([*computed.tune_records.values(), *records.values()]),
+        quality=quality,
+        unscaled=unscaled_text([(u.participant, u.home_task, records[u.key]) for u in fits]),
+        paths=paths,
+        units=computed.counts,
+        wall_seconds=0.0,
+    )
+
+
+# ---- outputs ----------------------------------------------------------------------------
+
+
+def _start_output(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> None:
+    """Remove what a previous run derived, then record the resolved config and provenance."""
+    folder.path.mkdir(parents=True, exist_ok=True)
+    for path in folder.derived():
+        path.unlink(missing_ok=True)
+    config = plan.config
+    resolved = config.model_copy(
+        update={
+            "participants": list(plan.participants),
+            "tasks": list(plan.tasks),
+            "algorithms": plan.params,
+        }
+    )
+    run = options.model_copy(
+        update={"out": folder.path, "unit_store": options.unit_store_dir(config)}
+    )
+    write_atomic(folder.config, config_yaml(resolved, run).encode("utf-8"))
+    provenance = {
+        "label": config.label(),
+        "choices": config.choices(),
+        "dataset": plan.provenance,
+        "algorithms": {
+            name: {"params": plan.resolved_params[name], "tuned": plan.grids[name]}
+            for name in plan.algorithms
+        },
+        "packages": _versions(),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+    }
+    text = json.dumps(provenance, indent=2, default=repr)
+    write_atomic(folder.provenance, text.encode("utf-8"))
+
+
+def record_quality(
+    frames: Mapping[tuple[int, str], pd.DataFrame], folder: StudyDir
+) -> dict[str, Any]:
+    """Assess the frames a study uses, write ``quality.json``, return counts and path."""
+    findings = assess_frames(frames)
+    write_atomic(folder.quality, findings_to_json(findings).encode("utf-8"))
+    counts = {severity: 0 for severity in ("error", "warning", "info")}
+    for finding in findings:
+        counts[str(finding.severity)] = counts.get(str(finding.severity), 0) + 1
+    return {"counts": counts, "path": str(folder.quality)}
+
+
+def _versions() -> dict[str, str]:
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = exogen.__version__ if name == "exogen" else "not installed"
+    return versions
+
+
+def _write_tables(
+    folder: StudyDir, results: pd.DataFrame, tuning: pd.DataFrame, csv: bool
+) -> dict[str, str]:
+    paths = {"results": str(folder.results)}
+    replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
+    if csv:
+        replace_atomically(folder.results_csv, lambda path: results.to_csv(path, index=False))
+        paths["results (csv)"] = str(folder.results_csv)
+    # last: its presence means the study is complete
+    replace_atomically(folder.results, lambda path: results.to_parquet(path, index=False))
+    return paths
+
+
+def _warning_counts(records: list[Mapping[str, Any]]) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for record in records:
+        algorithm = record["description"]["algorithm"]
+        for message, count in record.get("warnings", {}).items():
+            key = f"{algorithm}: {message}"
+            counts[key] = counts.get(key, 0) + count
+    return dict(sorted(counts.items(), key=lambda kv: -kv[1])[:10])
