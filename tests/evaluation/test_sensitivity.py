@@ -241,7 +241,7 @@ def test_default_grid_has_the_required_variants_and_restrictions():
 def test_config_errors_name_the_field(tmp_path):
     with pytest.raises(
         ConfigError,
-        match="field 'grid.0.colour' is not a config field; valid: folds, target, selection, inputs",
+        match="field 'grid.0.colour' is not a config field; valid: folds, target, selection",
     ):
         build_sensitivity_config({"grid": [{"colour": ["red"]}]})
     block = {"folds": ["contiguous"], "target": ["forward_delta"], "selection": ["all"]}
