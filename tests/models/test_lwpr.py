@@ -15,8 +15,11 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 from exogen.errors import ConfigError
 from exogen.models.lwpr import LWPR
 
-# the reference library's cross example (example_c/cross.c), with its settings
+# The reference library's cross example (example_c/cross.c), with its settings, run the way
+# the reference driver does (/work/shared/reference/lwpr-c/cross_ref.c; docs/lwpr.md): 20
+# epochs of 1000 fresh uniform samples with U(-0.05, 0.05) noise, nMSE on the 41 x 41 grid.
 CROSS = {"init_D": 50.0, "init_alpha": 250.0, "w_gen": 0.2, "norm_in": 1.0, "norm_out": 1.0}
+REFERENCE_EPOCHS = 20
 
 
 def cross(X: np.ndarray) -> np.ndarray:
@@ -46,7 +49,7 @@ def cross_nmse(model: LWPR) -> float:
     return float(np.mean((model.predict(G) - truth) ** 2) / np.var(truth))
 
 
-def train_cross(epochs: int = 10, seed: int = 0, **params) -> LWPR:
+def train_cross(epochs: int = REFERENCE_EPOCHS, seed: int = 0, **params) -> LWPR:
     model = LWPR(**{**CROSS, **params})
     for X, y in cross_stream(seed, epochs):
         model.partial_fit(X, y)
@@ -80,10 +83,15 @@ def test_global_linear_function_is_fitted_to_r2_above_0999() -> None:
     assert model.predict_with_info(X_test).n_no_active_field == 0
 
 
-def test_cross_2d_reaches_the_reference_accuracy(cross_model: LWPR) -> None:
-    # the library reaches nMSE 0.023 after 20 epochs; half as many already give < 0.05
-    assert cross_nmse(cross_model) <= 0.05
-    assert 30 <= cross_model.n_receptive_fields_[0] <= 80
+def test_cross_2d_reaches_the_reference_accuracy() -> None:
+    # The reference library, 5 seeds: median nMSE 0.023 (0.020 to 0.025), 51 to 59 fields.
+    # Ours measured 0.0203 to 0.0243 (median 0.0232) with 54 to 58 fields; 0.1 s a seed.
+    models = [train_cross(seed=seed) for seed in range(5)]
+    nmse = [cross_nmse(model) for model in models]
+    assert max(nmse) <= 0.03, nmse
+    assert np.median(nmse) <= 0.025, nmse
+    for model in models:
+        assert 51 <= model.n_receptive_fields_[0] <= 59
 
 
 @pytest.mark.parametrize(

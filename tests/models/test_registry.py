@@ -1,43 +1,34 @@
-"""The registry: names, defaults, errors, LWPR's pending state, building and fitting."""
+"""The registry: names, display names, defaults, errors, building and fitting."""
 
 from __future__ import annotations
 
-import importlib
-import types
+import warnings
 
 import numpy as np
 import pytest
-from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.metrics import r2_score
+from sklearn.exceptions import ConvergenceWarning
 from sklearn.model_selection import ParameterGrid
 from threadpoolctl import threadpool_limits
 from typer.testing import CliRunner
 
 from exogen.cli import models_cmd
 from exogen.cli.main import app
-from exogen.errors import ConfigError, ExogenError, UnknownNameError
+from exogen.errors import ConfigError, UnknownNameError
 from exogen.models import (
     MODELS,
     GuardedStandardScaler,
     build_model,
+    display_name,
     get_spec,
     model_names,
     paper_kernel,
-    registry,
 )
-from exogen.samples import averaged_trials, build_samples
+from exogen.models.lwpr import LWPR
+from exogen.samples import averaged_trials, build_samples, subsample
 
 STUDY_ORDER = ("lwpr", "knn", "svr", "xgboost", "mlp", "gpr")
-
-
-def _lwpr_module_exists() -> bool:
-    try:
-        importlib.import_module("exogen.models.lwpr")
-    except ModuleNotFoundError as exc:
-        if exc.name == "exogen.models.lwpr":
-            return False
-        raise
-    return True
+#: the paper's spelling, in its order (its sections and tables)
+PAPER_NAMES = ("LWPR", "KNN", "SVR", "XGBoost", "MLP", "GPR")
 
 
 @pytest.fixture(autouse=True)
@@ -50,8 +41,13 @@ def _one_blas_thread():
 
 def test_names_in_the_studys_order():
     assert tuple(MODELS) == STUDY_ORDER == model_names()
-    available = model_names(available_only=True)
-    assert available == tuple(n for n in STUDY_ORDER if n != "lwpr" or _lwpr_module_exists())
+
+
+def test_display_names_are_the_papers_spelling():
+    assert tuple(display_name(name) for name in STUDY_ORDER) == PAPER_NAMES
+    assert tuple(MODELS[name].display_name for name in STUDY_ORDER) == PAPER_NAMES
+    with pytest.raises(UnknownNameError, match="unknown algorithm 'XGBoost'; valid: lwpr"):
+        display_name("XGBoost")
 
 
 def test_unknown_name_lists_the_valid_ones():
@@ -113,83 +109,73 @@ def test_builds_do_not_share_mutable_defaults():
     assert first.kernel is not MODELS["svr"].defaults["kernel"]
 
 
-def test_lwpr_is_pending_or_builds_whichever_is_true():
+def test_lwpr_builds_with_its_own_defaults():
     spec = get_spec("lwpr")
+    assert spec.factory is LWPR and spec.seed_param == "random_state"
+    assert dict(spec.defaults) == LWPR().get_params(deep=False)
     assert spec.tune_grid == {"init_D": [0.1, 0.5, 2.0, 10.0, 25.0]}
-    if not _lwpr_module_exists():
-        assert not spec.available and spec.factory is None
-        with pytest.raises(ExogenError, match="algorithm 'lwpr' is not available yet: "):
-            build_model("lwpr")
-        return
-    from exogen.models.lwpr import LWPR
-
-    assert spec.available and spec.factory is LWPR
-    model = build_model("lwpr", {"init_D": 2.0}, random_state=0)
-    assert isinstance(model["model"], LWPR) and model["model"].init_D == 2.0
-
-
-class _FakeLWPR(RegressorMixin, BaseEstimator):
-    def __init__(self, init_D=25.0, random_state=None):
-        self.init_D = init_D
-        self.random_state = random_state
-
-
-def test_lwpr_spec_follows_the_module(monkeypatch):
-    # Missing module -> pending; module present -> its class and its own defaults; a
-    # missing dependency *inside* the module is a bug and must not look like "pending".
-    def importer(outcome):
-        def import_module(name):
-            assert name == "exogen.models.lwpr"
-            if isinstance(outcome, Exception):
-                raise outcome
-            return outcome
-
-        return import_module
-
-    missing = ModuleNotFoundError("no module", name="exogen.models.lwpr")
-    monkeypatch.setattr(registry.importlib, "import_module", importer(missing))
-    assert registry._lwpr_spec().pending_reason is not None
-
-    module = types.SimpleNamespace(LWPR=_FakeLWPR)
-    monkeypatch.setattr(registry.importlib, "import_module", importer(module))
-    spec = registry._lwpr_spec()
-    assert spec.factory is _FakeLWPR and spec.seed_param == "random_state"
-    assert dict(spec.defaults) == {"init_D": 25.0, "random_state": None}
-
-    broken = ModuleNotFoundError("no module named 'numbax'", name="numbax")
-    monkeypatch.setattr(registry.importlib, "import_module", importer(broken))
-    with pytest.raises(ModuleNotFoundError, match="numbax"):
-        registry._lwpr_spec()
+    model = build_model("lwpr", {"init_D": 2.0}, random_state=3)
+    assert isinstance(model["model"], LWPR)
+    assert (model["model"].init_D, model["model"].random_state) == (2.0, 3)
 
 
 @pytest.fixture(scope="module")
 def horizontal_task(pearl):
-    """Participant 1, horizontal task, averaged trials: 250 samples of 12 -> 4."""
-    return averaged_trials(build_samples(pearl.load_task(1, "H")))
+    """Participant 1, horizontal task: 600 of its 15686 samples (seeded), in time order."""
+    return subsample(build_samples(pearl.load_task(1, "H")), 600, seed=0)
 
 
-@pytest.mark.parametrize("name", model_names(available_only=True))
-def test_each_available_model_fits_real_samples(name, horizontal_task):
+def _later_mse(name, params, X, Y, cut):
+    """Per-output MSE on the samples after ``cut`` of a model fitted on those before it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)  # lbfgs / kernel bounds
+        model = build_model(name, params, random_state=0).fit(X[:cut], Y[:cut])
+        predicted = model.predict(X[cut:])
+    assert predicted.shape == Y[cut:].shape and np.isfinite(predicted).all()
+    return ((Y[cut:] - predicted) ** 2).mean(axis=0)
+
+
+def _tuned_params(name, X, Y, cut, angles):
+    """The tune grid's setting that does best on the last fifth before ``cut``."""
+    grid = list(ParameterGrid(dict(get_spec(name).tune_grid))) or [{}]
+    if len(grid) == 1:
+        return grid[0]
+    validation = cut * 4 // 5
+    scores = [_later_mse(name, p, X[:cut], Y[:cut], validation)[angles].mean() for p in grid]
+    return grid[int(np.argmin(scores))]
+
+
+@pytest.mark.parametrize("name", model_names())
+def test_each_model_predicts_later_samples_better_than_the_training_mean(name, horizontal_task):
+    # Contiguous split: train on the first 80% in time, test on the last 20%. A model with
+    # a tune grid is used at the setting that does best on a validation block cut from the
+    # training part (LWPR at its default init_D = 25 predicts 0 for every sample here).
+    # Scored on the angle deltas, which follow from the input velocities; the one-step
+    # velocity deltas are close to noise on later samples (held-out MSE 1.05 to 11 times
+    # the training mean's for every model, measured; docs/lwpr.md finds R^2 ~ 0 there).
     X, Y = horizontal_task.X, horizontal_task.Y
-    assert X.shape == (250, 12) and Y.shape == (250, 4)
-    predicted = build_model(name, random_state=0).fit(X, Y).predict(X)
-    assert predicted.shape == (250, 4) and np.isfinite(predicted).all()
-    # A model with a tune grid is used at its best grid setting, not at its defaults: fit
-    # each setting (LWPR at its default init_D = 25 predicts 0 for every sample here).
-    candidates = list(ParameterGrid(dict(get_spec(name).tune_grid))) or [{}]
-    best = max(
-        r2_score(Y, build_model(name, params, random_state=0).fit(X, Y).predict(X))
-        for params in candidates
+    assert X.shape == (600, 12) and Y.shape == (600, 4)
+    angles = [
+        horizontal_task.output_names.index(f"{joint}_angle_delta") for joint in ("elbow", "wrist")
+    ]
+    cut = 480
+    params = _tuned_params(name, X, Y, cut, angles)
+    ratio = _later_mse(name, params, X, Y, cut)[angles] / np.mean(
+        (Y[cut:, angles] - Y[:cut, angles].mean(axis=0)) ** 2, axis=0
     )
-    # Measured in-sample R^2 (uniform over the 4 outputs): KNN 0.74, SVR 0.45, XGBoost and
-    # MLP 1.00, GPR 0.54, LWPR 0.66 (init_D = 0.5); well above the mean's 0.
-    assert best > 0.3
+    # Measured held-out MSE / training mean's MSE (elbow, wrist): LWPR 0.36, 0.25; KNN
+    # 0.32, 0.40; SVR 0.47, 0.63; XGBoost 0.09, 0.23; MLP 0.18, 0.64; GPR 0.08, 0.24.
+    # The MLP at the paper's settings is the least stable: on the subsample of seed 1 its
+    # wrist ratio is 1.13, and on participant 3's of seed 0 it is worse than the mean on
+    # every output.
+    assert (ratio < 0.8).all(), ratio
 
 
 # With normalize_y the constant term is not needed and its value runs to the lower bound.
 @pytest.mark.filterwarnings("ignore::sklearn.exceptions.ConvergenceWarning")
-def test_gpr_returns_its_predictive_std_through_the_pipeline(horizontal_task):
-    X, Y = horizontal_task.X, horizontal_task.Y
+def test_gpr_returns_its_predictive_std_through_the_pipeline(pearl):
+    averaged = averaged_trials(build_samples(pearl.load_task(1, "H")))  # 250 samples
+    X, Y = averaged.X, averaged.Y
     model = build_model("gpr", random_state=0).fit(X[:200], Y[:200])
     mean, std = model.predict(X[200:], return_std=True)
     assert mean.shape == std.shape == (50, 4) and (std > 0).all()
@@ -216,5 +202,5 @@ def test_cli_lists_every_name_with_defaults(monkeypatch):
         assert f"{name} " in result.output
     assert "n_neighbors=5" in result.output and "epsilon=0.1" in result.output
     assert "init_D=[0.1, 0.5, 2.0, 10.0, 25.0]" in result.output
-    if not _lwpr_module_exists():
-        assert "pending: module exogen.models.lwpr" in result.output
+    for name, shown in zip(STUDY_ORDER, PAPER_NAMES, strict=True):
+        assert f"{name} ({shown})" in result.output

@@ -3,7 +3,8 @@
 The smooth inputs lie near a 3-D manifold in 12-D, as the exoskeleton's do (a few joint
 motions drive every channel), with columns of very different scales and offsets so that
 the pipeline's standardization matters. The targets are smooth functions of the inputs
-plus a little noise (std 0.05); the score is R^2 on a separate hold-out set.
+plus a little noise (std 0.05); the score is R^2 on a separate hold-out set. Every
+registered model also learns at any input and output width.
 """
 
 from __future__ import annotations
@@ -70,15 +71,23 @@ def test_learns_a_smooth_function_but_not_noise(name):
     assert noise < 0.05, f"{name}: hold-out R^2 {noise:.3f} on pure noise"
 
 
-@pytest.mark.parametrize("name", model_names(available_only=True))
+def plane_task(n: int, n_inputs: int, n_outputs: int, seed: int) -> tuple[np.ndarray, ...]:
+    """Inputs on a random 2-D plane in ``n_inputs`` dimensions, smooth targets of the plane's
+    coordinates: the same problem at every width, so every model can learn it."""
+    plane = np.random.default_rng(n_inputs).normal(size=(2, n_inputs))
+    u = np.random.default_rng(seed).uniform(-1, 1, size=(n, 2))
+    Y = np.column_stack([np.sin(2 * u[:, 0] + j) + u[:, 1] ** 2 for j in range(n_outputs)])
+    return u @ plane, Y[:, 0] if n_outputs == 1 else Y  # k = 1 as a 1-D target
+
+
+@pytest.mark.parametrize("name", model_names())
 @pytest.mark.parametrize(("n_inputs", "n_outputs"), [(3, 1), (5, 2), (12, 4)])
 def test_any_input_and_output_width(name, n_inputs, n_outputs):
-    rng = np.random.default_rng(3)
-    X = rng.uniform(-1, 1, size=(120, n_inputs))
-    Y = np.column_stack([np.sin(X.sum(axis=1) + j) for j in range(n_outputs)])
-    y = Y[:, 0] if n_outputs == 1 else Y  # k = 1 as a 1-D target, as scikit-learn allows
+    X, y = plane_task(500, n_inputs, n_outputs, seed=3)
+    X_test, y_test = plane_task(200, n_inputs, n_outputs, seed=4)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        predicted = build_model(name, random_state=0).fit(X, y).predict(X[:10])
-    assert predicted.shape == y[:10].shape
-    assert np.isfinite(predicted).all()
+        predicted = build_model(name, random_state=0).fit(X, y).predict(X_test)
+    assert predicted.shape == y_test.shape
+    # Measured hold-out R^2: 0.986 (SVR, 3 -> 1) to 1.000 (GPR).
+    assert r2_score(y_test, predicted) > 0.95

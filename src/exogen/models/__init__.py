@@ -2,18 +2,16 @@
 
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
-from exogen.models.scaling import GuardedStandardScaler
-from exogen.models.svr import MultiOutputKernelSVR
-
-# isort: split
-# The registry imports exogen.models.lwpr, which may import the estimators above from here.
 from exogen.models.registry import (
     MODELS,
     ModelSpec,
     build_model,
+    display_name,
     get_spec,
     model_names,
 )
+from exogen.models.scaling import GuardedStandardScaler
+from exogen.models.svr import MultiOutputKernelSVR
 
 __all__ = [
     "MODELS",
@@ -22,6 +20,7 @@ __all__ = [
     "MultiOutputKernelSVR",
     "WeightedKNNRegressor",
     "build_model",
+    "display_name",
     "get_spec",
     "model_names",
     "paper_kernel",

@@ -1,24 +1,21 @@
 """The study's regressors by name: name -> defaults + factory of an unfitted pipeline.
 
 Every model is ``Pipeline([("scale", GuardedStandardScaler), ("model", regressor)])`` so
-that inputs are standardized on the training data only (STUDY.md section 3); outputs are
-not scaled. The defaults are the paper's settings, or ours where the paper leaves a value
-open (then the STUDY.md table says so). Adding a regressor means adding one ``ModelSpec``
-to ``MODELS`` below; nothing else names a model.
+that inputs are standardized on the training data only (``docs/protocol.md``); outputs
+are not scaled. The defaults are the paper's settings, or ours where the paper leaves a
+value open (then ``docs/protocol.md`` says so). Adding a regressor means adding one
+``ModelSpec`` to ``MODELS`` below; nothing else names a model, and ``display_name`` is the
+one place that spells a name for people (tables, figures, the paper's comparison).
 
 Threads: ``thread_param`` names the parameter that sets a model's own threads, and
 ``build_model(n_threads=...)`` sets it, so a runner that parallelises over fits can keep
 each fit single-threaded. Models without one (SVR, MLP, GPR) spend their time in BLAS or
 libsvm; limit BLAS threads with ``threadpoolctl`` in the runner if needed.
-
-LWPR lives in ``exogen.models.lwpr``, written separately. Until that module exists its
-entry is *pending*: it is listed, says why, and cannot be built.
 """
 
 from __future__ import annotations
 
 import copy
-import importlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,78 +26,51 @@ from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from xgboost import XGBRegressor
 
-from exogen.errors import ConfigError, ExogenError, UnknownNameError
+from exogen.errors import ConfigError, UnknownNameError
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
+from exogen.models.lwpr import LWPR
 from exogen.models.scaling import GuardedStandardScaler
 from exogen.models.svr import MultiOutputKernelSVR
 
 
 @dataclass(frozen=True)
 class ModelSpec:
-    """A registered regressor: its defaults, how to build it, and what a study may vary."""
+    """A registered regressor: its defaults, how to build it, and what a study may vary.
+
+    ``name`` is the registry's key (lower case, as results tables store it);
+    ``display_name`` is how people read it, spelled as the paper does."""
 
     name: str
+    display_name: str
     summary: str
     defaults: Mapping[str, Any]
-    factory: Callable[..., BaseEstimator] | None
-    pending_reason: str | None = None
+    factory: Callable[..., BaseEstimator]
     tune_grid: Mapping[str, Sequence[Any]] = field(default_factory=dict)
     thread_param: str | None = None
     seed_param: str | None = None
 
-    @property
-    def available(self) -> bool:
-        return self.factory is not None
-
     def parameter_names(self) -> tuple[str, ...]:
         """Every parameter the regressor accepts (its ``get_params``), sorted."""
-        if self.factory is None:
-            return tuple(sorted(self.defaults))
         regressor = self.factory(**copy.deepcopy(dict(self.defaults)))
         return tuple(sorted(regressor.get_params(deep=False)))
-
-
-def _lwpr_spec() -> ModelSpec:
-    """LWPR from ``exogen.models.lwpr`` if that module exists, else a pending entry.
-
-    Only the absence of the module itself makes the entry pending; any other import error
-    inside it is a bug and propagates."""
-    summary = "locally weighted projection regression (Vijayakumar et al. 2005), D = r * I"
-    tune_grid = {"init_D": [0.1, 0.5, 2.0, 10.0, 25.0]}  # a scalar init_D means r * I
-    module_name = "exogen.models.lwpr"
-    try:
-        module = importlib.import_module(module_name)
-    except ModuleNotFoundError as exc:
-        if exc.name != module_name:
-            raise
-        return ModelSpec(
-            name="lwpr",
-            summary=summary,
-            defaults={},
-            factory=None,
-            pending_reason=f"module {module_name} is not written yet",
-            tune_grid=tune_grid,
-        )
-    lwpr_class = module.LWPR
-    defaults = lwpr_class().get_params(deep=False)
-    return ModelSpec(
-        name="lwpr",
-        summary=summary,
-        defaults=defaults,
-        factory=lwpr_class,
-        tune_grid=tune_grid,
-        thread_param="n_jobs" if "n_jobs" in defaults else None,
-        seed_param="random_state" if "random_state" in defaults else None,
-    )
 
 
 MODELS: dict[str, ModelSpec] = {
     spec.name: spec
     for spec in (
-        _lwpr_spec(),
+        ModelSpec(
+            name="lwpr",
+            display_name="LWPR",
+            summary="locally weighted projection regression (Vijayakumar et al. 2005), D = r * I",
+            defaults=LWPR().get_params(deep=False),
+            factory=LWPR,
+            tune_grid={"init_D": [0.1, 0.5, 2.0, 10.0, 25.0]},  # a scalar init_D means r * I
+            seed_param="random_state",
+        ),
         ModelSpec(
             name="knn",
+            display_name="KNN",
             summary="k nearest neighbours weighted (1/(1+d))^p, Euclidean on standardized inputs",
             defaults={"n_neighbors": 5, "weight_power": 1.0},
             factory=WeightedKNNRegressor,
@@ -108,12 +78,14 @@ MODELS: dict[str, ModelSpec] = {
         ),
         ModelSpec(
             name="svr",
+            display_name="SVR",
             summary="epsilon-SVR per output, kernel 1^2 + Matern(2, 1.5) + White(1), shared Gram",
             defaults={"kernel": paper_kernel(), "C": 1.0, "epsilon": 0.1},
             factory=MultiOutputKernelSVR,
         ),
         ModelSpec(
             name="xgboost",
+            display_name="XGBoost",
             summary="gradient-boosted trees (xgboost), library defaults, multi-output",
             defaults={},
             factory=XGBRegressor,
@@ -122,6 +94,7 @@ MODELS: dict[str, ModelSpec] = {
         ),
         ModelSpec(
             name="mlp",
+            display_name="MLP",
             summary="multilayer perceptron, ReLU, one hidden layer of 100, L-BFGS",
             defaults={
                 "hidden_layer_sizes": (100,),
@@ -134,6 +107,7 @@ MODELS: dict[str, ModelSpec] = {
         ),
         ModelSpec(
             name="gpr",
+            display_name="GPR",
             summary="Gaussian process, SVR's kernel optimised by marginal likelihood",
             # normalize_y: the outputs (deltas of angles and velocities) differ in scale by
             # a factor of about 30 while the kernel's hyperparameters are shared by all
@@ -148,9 +122,9 @@ MODELS: dict[str, ModelSpec] = {
 }
 
 
-def model_names(*, available_only: bool = False) -> tuple[str, ...]:
-    """Registered names in the study's order; ``available_only`` drops pending ones."""
-    return tuple(name for name, spec in MODELS.items() if spec.available or not available_only)
+def model_names() -> tuple[str, ...]:
+    """Every registered name, in the study's order."""
+    return tuple(MODELS)
 
 
 def get_spec(name: str) -> ModelSpec:
@@ -159,6 +133,13 @@ def get_spec(name: str) -> ModelSpec:
         return MODELS[name]
     except KeyError:
         raise UnknownNameError("algorithm", name, model_names()) from None
+
+
+def display_name(name: str) -> str:
+    """How ``name`` is spelled for people (``xgboost`` -> ``XGBoost``), as in the paper.
+
+    Unregistered names raise ``UnknownNameError``, as in ``get_spec``."""
+    return get_spec(name).display_name
 
 
 def build_model(
@@ -174,8 +155,6 @@ def build_model(
     ``params`` override the defaults; ``n_threads`` and ``random_state`` go to the spec's
     thread and seed parameters unless ``params`` sets those explicitly."""
     spec = get_spec(name)
-    if spec.factory is None:
-        raise ExogenError(f"algorithm {name!r} is not available yet: {spec.pending_reason}")
     params = dict(params or {})
     valid = spec.parameter_names()
     unknown = sorted(set(params) - set(valid))

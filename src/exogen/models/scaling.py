@@ -1,6 +1,6 @@
 """Input standardization that does not blow up near-constant columns.
 
-The study standardizes inputs on the training split only (STUDY.md section 3). A plain
+The study standardizes inputs on the training split only (``docs/protocol.md``). A plain
 ``StandardScaler`` divides every column by its training standard deviation, which is
 harmful when a column is almost constant in the training task but not in the others: on
 the real recordings, participant 3's biceps effort has a standard deviation of 0.01 to
