@@ -18,6 +18,7 @@ from exogen.data.quality import (
     FINDING_FIELDS,
     QualityLimits,
     Severity,
+    Where,
     assess_dataset,
     assess_files,
     assess_frame,
@@ -26,8 +27,7 @@ from exogen.data.quality import (
     findings_to_frame,
     findings_to_json,
 )
-from exogen.data.quality_findings import Where
-from exogen.data.quality_stream import imu_fields
+from exogen.data.quality.stream import imu_fields
 from exogen.data.schema import TASK_CODES
 from exogen.errors import ConfigError, DataError
 

@@ -35,10 +35,10 @@ from exogen.data.synthetic import (
     delta_noise,
     true_dynamics,
 )
-from exogen.data.synthetic_model import WARMUP, steady_state_gain
-from exogen.data.synthetic_tasks import SWEEP_BLOCKS
+from exogen.data.synthetic.model import WARMUP, steady_state_gain
+from exogen.data.synthetic.tasks import SWEEP_BLOCKS
 from exogen.errors import ConfigError, UnknownNameError
-from exogen.preprocess.kalman import KalmanParams, linear_kalman
+from exogen.kalman import KalmanParams, linear_kalman
 from exogen.samples import build_samples
 
 BLOCKS = 18  # two rows of the sweep: fast, and every triceps level

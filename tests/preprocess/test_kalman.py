@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from exogen.errors import ConfigError
-from exogen.preprocess.kalman import KalmanParams, linear_kalman, unscented_kalman
+from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
 
 
 def matrix_kalman(z: np.ndarray, p: KalmanParams) -> tuple[np.ndarray, np.ndarray]:

@@ -12,7 +12,7 @@ from rich import box
 from rich.table import Table
 
 from exogen.cli.common import console, user_errors
-from exogen.preprocess.kalman import KalmanParams
+from exogen.kalman import KalmanParams
 from exogen.preprocess.pipeline import FILTERS, PipelineConfig
 
 _DEFAULTS = KalmanParams()

@@ -17,8 +17,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.atomic import write_atomic
-from exogen.data.quality import assess_frames
-from exogen.data.quality_findings import findings_to_json
+from exogen.data.quality import assess_frames, findings_to_json
 
 QUALITY_FILE = "quality.json"
 

@@ -4,7 +4,7 @@ Per recording (a ``ModelRecording``: its elbow-device lines, malformed trailing 
 already dropped by the loader) and per side (E elbow, H hand):
 
 1. rate in deg/s: ``numpy.rad2deg(gyro_z)`` (the gyro is logged in rad/s);
-2. the two-state Kalman filter (``exogen.preprocess.kalman``), started afresh: angle
+2. the two-state Kalman filter (``exogen.kalman``), started afresh: angle
    ``psi_gyro`` and filtered rate ``filtered_gyro_z``;
 3. backward differences ``del_* = x[t] - x[t-1]`` of those two, NaN on the recording's
    first row (which is how a Processed file marks where a recording starts).
@@ -26,7 +26,7 @@ import pandas as pd
 from exogen.data.model_files import ModelRecording
 from exogen.data.schema import PROCESSED_COLUMNS
 from exogen.errors import ConfigError, DataError
-from exogen.preprocess.kalman import KalmanParams, linear_kalman, unscented_kalman
+from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
 
 FilterName = Literal["linear", "unscented"]
 FILTERS = {"linear": linear_kalman, "unscented": unscented_kalman}

@@ -1,14 +1,11 @@
-"""Data quality report: what is wrong with a recording before any model is fitted.
+"""The assessments: which checks run on what, and how a file that fails to load is told.
 
-The PeARL recordings carry defects that silently decide a study's numbers: dead or
-saturated sEMG channels, hand thresholds that copy the elbow ones, integrated angles that
-drift by hundreds of degrees, recordings joined mid-file, incomplete or repeated threshold
-sweeps. Each check here turns one of them into ``Finding`` objects (see
-``quality_findings``; the JSON schema is documented in docs/data-quality.md).
-
-- ``assess_frame``: the checks on one loaded task frame (``quality_checks.FRAME_CHECKS``);
+- ``assess_frame``: the checks on one loaded task frame (``checks.FRAME_CHECKS``);
 - ``assess_participant``: cross-task checks on one participant's frames;
-- ``assess_stream``: time gaps and interpolated IMU rows of a raw device stream;
+- ``assess_stream``: time gaps and interpolated IMU rows of a raw device stream
+  (``stream``);
+- ``assess_frames``: per file, then per participant, over frames already loaded (what a
+  study calls on the frames it uses);
 - ``assess_dataset``: all of it over a dataset, a file that fails to load being an
   ``error`` finding rather than an exception;
 - ``assess_files``: the same for files given by path, Processed or Model files.
@@ -27,37 +24,12 @@ import pandas as pd
 
 from exogen.data.model_files import load_model_file, participant_from_path
 from exogen.data.processed import load_processed
-from exogen.data.quality_checks import FRAME_CHECKS, participant_checks, where_of
-from exogen.data.quality_findings import (
-    FINDING_FIELDS,
-    Finding,
-    QualityLimits,
-    Severity,
-    Where,
-    findings_to_frame,
-    findings_to_json,
-    worst_severity,
-)
-from exogen.data.quality_stream import interpolated_imu, time_gaps
+from exogen.data.quality.checks import FRAME_CHECKS, participant_checks, where_of
+from exogen.data.quality.findings import Finding, QualityLimits, Severity, Where
+from exogen.data.quality.stream import interpolated_imu, time_gaps
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import TASK_CODES
 from exogen.errors import ConfigError, DataError
-
-__all__ = [
-    "FINDING_FIELDS",
-    "Finding",
-    "QualityLimits",
-    "Severity",
-    "assess_dataset",
-    "assess_files",
-    "assess_frame",
-    "assess_model_file",
-    "assess_participant",
-    "assess_stream",
-    "findings_to_frame",
-    "findings_to_json",
-    "worst_severity",
-]
 
 DEFAULT_LIMITS = QualityLimits()
 
@@ -83,7 +55,7 @@ def assess_stream(
     file: str | None = None,
     limits: QualityLimits = DEFAULT_LIMITS,
 ) -> list[Finding]:
-    """Time gaps and interpolated IMU rows of a device stream (see ``quality_stream``)."""
+    """Time gaps and interpolated IMU rows of a device stream (``exogen.data.quality.stream``)."""
     where = Where(participant=participant, task=task, file=file)
     return time_gaps(frame, where, limits) + interpolated_imu(frame, where, limits)
 

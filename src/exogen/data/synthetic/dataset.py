@@ -1,12 +1,9 @@
-"""``synthetic``: a simulated MyoPro with a wearer in it, generated from a seed in seconds.
+"""The synthetic dataset: the simulation laid out as the PeARL recordings, and its truth.
 
-It has the shape of the PeARL recordings (3 participants x 6 tasks, the 9 x 9 threshold
-sweep in blocks of 196 rows at 20 Hz, the published Processed columns, passed through
-``canonical_from_processed``) and known dynamics: ``true_dynamics`` is the expected
-one-step forward delta of the logged state given the 12 logged inputs, so that the R^2 it
-reaches on a task is the ceiling of every model on that task. The simulation is in
-``synthetic_model``, the tasks and the sweep in ``synthetic_tasks``; ``docs/synthetic.md``
-describes both. It needs no network and stores nothing but this code.
+``SyntheticDataset`` (registered as ``synthetic``) generates each task's recording with
+``model.simulate`` on the motions and sweep of ``tasks`` and lays it out in the published
+Processed columns; ``true_dynamics`` and ``delta_noise`` give the known forward delta and
+its noise, from which a model's ceiling on a task is computed.
 """
 
 from __future__ import annotations
@@ -33,7 +30,7 @@ from exogen.data.schema import (
     USER_ACTION,
 )
 from exogen.data.schema import task as task_by_code
-from exogen.data.synthetic_model import (
+from exogen.data.synthetic.model import (
     DT,
     Participant,
     delta_noise_std,
@@ -41,9 +38,9 @@ from exogen.data.synthetic_model import (
     participant_params,
     simulate,
 )
-from exogen.data.synthetic_tasks import SWEEP_BLOCKS, reference, threshold_sweep
+from exogen.data.synthetic.tasks import SWEEP_BLOCKS, reference, threshold_sweep
 from exogen.errors import ConfigError, UnknownNameError
-from exogen.preprocess.kalman import KalmanParams
+from exogen.kalman import KalmanParams
 
 NAME = "synthetic"
 #: bump whenever a change makes the same parameters and seed give different data

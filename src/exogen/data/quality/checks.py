@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from exogen.data.quality_findings import Finding, QualityLimits, Severity, Where
+from exogen.data.quality.findings import Finding, QualityLimits, Severity, Where
 from exogen.data.schema import (
     BLOCK,
     INPUTS,

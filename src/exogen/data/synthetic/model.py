@@ -11,7 +11,7 @@ One step of ``DT`` seconds, per joint (elbow: biceps/triceps; wrist: hand close/
     alpha    = muscle + assist - passive - damping * omega             (deg/s^2)
     rate     = omega + DT * alpha + rate_noise * N(0, 1)               (gyro reading, deg/s)
 
-and the gyro reading goes through ``exogen.preprocess.kalman.linear_kalman`` (published
+and the gyro reading goes through ``exogen.kalman.linear_kalman`` (published
 parameters), which gives the logged angle ``psi`` and rate ``omega`` of the next row. In
 the filter's steady state that is exactly
 
@@ -44,7 +44,7 @@ from dataclasses import astuple, dataclass
 import numba
 import numpy as np
 
-from exogen.preprocess.kalman import KalmanParams, linear_kalman
+from exogen.kalman import KalmanParams, linear_kalman
 
 #: time step of the simulated dynamics, s (the devices log rows at about 20 Hz)
 DT = 0.05
