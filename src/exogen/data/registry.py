@@ -8,12 +8,12 @@ quality report and ``exogen data info`` only ever see this interface.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, Protocol, runtime_checkable
 
 import pandas as pd
 
-from exogen.errors import ConfigError, UnknownNameError
+from exogen.errors import ConfigError
 
 
 @runtime_checkable
@@ -59,14 +59,25 @@ def dataset_names() -> tuple[str, ...]:
     return tuple(DATASETS)
 
 
-def get_dataset(name: str, **params: Any) -> DatasetSource:
-    """The dataset registered as ``name``, built with ``params``."""
+def resolve_dataset(
+    name: str, params: Mapping[str, Any] | None = None, *, field: str = "dataset.name"
+) -> DatasetSource:
+    """The dataset registered as ``name``, built with ``params``: the one check of a
+    dataset name. An unknown name is a ``ConfigError`` naming ``field`` (where the name
+    came from: a config field, a CLI flag) and the valid names; bad parameters are a
+    ``ConfigError`` naming the dataset."""
     _load_builtin_datasets()
+    if name not in DATASETS:
+        raise ConfigError(
+            f"field {field!r}: unknown dataset {name!r}; valid: {', '.join(DATASETS)}"
+        )
+    params = dict(params or {})
     try:
-        factory = DATASETS[name]
-    except KeyError:
-        raise UnknownNameError("dataset", name, tuple(DATASETS)) from None
-    try:
-        return factory(**params)
+        return DATASETS[name](**params)
     except TypeError as exc:
         raise ConfigError(f"dataset {name!r}: bad parameters {params}: {exc}") from None
+
+
+def get_dataset(name: str, **params: Any) -> DatasetSource:
+    """``resolve_dataset`` with the parameters as keywords and the default field."""
+    return resolve_dataset(name, params)

@@ -8,7 +8,7 @@ row) and returns findings; none of them changes the frame. ``FRAME_CHECKS`` is t
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,33 +77,42 @@ def constant_channel(frame: pd.DataFrame, where: Where, limits: QualityLimits) -
     return findings
 
 
-def saturated_channel(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
+def _saturation(
+    frame: pd.DataFrame, limits: QualityLimits
+) -> Iterator[tuple[str, str, float, float]]:
+    """(column, side, bound, fraction of rows at it) of each effort at a bound often enough
+    to report (``saturation_info``)."""
     low, high = limits.effort_bounds
-    findings = []
     for column in USER_ACTION:
         values = frame[column].to_numpy()
-        bounds = ((high, values >= high, "upper"), (low, values <= low, "lower"))
-        for bound, at_bound, side in bounds:
+        for side, bound, at_bound in (
+            ("upper", high, values >= high),
+            ("lower", low, values <= low),
+        ):
             fraction = float(at_bound.mean())
-            if fraction < limits.saturation_info:
-                continue
-            severity = WARNING if fraction >= limits.saturation_warning else Severity.INFO
-            findings.append(
-                where.finding(
-                    severity,
-                    "saturated_channel",
-                    f"{column} sits at its {side} bound {bound:g} on {fraction:.1%} of rows: "
-                    "the effort is clipped there, so a model cannot see how hard the wearer "
-                    "works, and errors on the clipped rows flatter it",
-                    column=column,
-                    value=fraction,
-                )
-            )
-    return findings
+            if fraction >= limits.saturation_info:
+                yield column, side, bound, fraction
 
 
-def duplicate_column(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
-    findings = []
+def saturated_channel(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
+    return [
+        where.finding(
+            WARNING if fraction >= limits.saturation_warning else Severity.INFO,
+            "saturated_channel",
+            f"{column} sits at its {side} bound {bound:g} on {fraction:.1%} of rows: the effort "
+            "is clipped there, so a model cannot see how hard the wearer works, and errors on "
+            "the clipped rows flatter it",
+            column=column,
+            value=fraction,
+        )
+        for column, side, bound, fraction in _saturation(frame, limits)
+    ]
+
+
+def _copies(frame: pd.DataFrame) -> list[tuple[str, str]]:
+    """(copy, original) of every input equal on every row to an earlier input, each copy
+    named once, against the first column it copies."""
+    pairs: list[tuple[str, str]] = []
     copies: set[str] = set()
     for i, original in enumerate(INPUTS):
         if original in copies:
@@ -111,18 +120,23 @@ def duplicate_column(frame: pd.DataFrame, where: Where, limits: QualityLimits) -
         for column in INPUTS[i + 1 :]:
             if column not in copies and np.array_equal(frame[original], frame[column]):
                 copies.add(column)
-                findings.append(
-                    where.finding(
-                        WARNING,
-                        "duplicate_column",
-                        f"{column} is an exact copy of {original} on every row: one input "
-                        "less than it seems (collinear inputs; an importance or threshold "
-                        "analysis cannot tell the two apart)",
-                        column=column,
-                        value=original,
-                    )
-                )
-    return findings
+                pairs.append((column, original))
+    return pairs
+
+
+def duplicate_column(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
+    return [
+        where.finding(
+            WARNING,
+            "duplicate_column",
+            f"{column} is an exact copy of {original} on every row: one input less than it "
+            "seems (collinear inputs; an importance or threshold analysis cannot tell the two "
+            "apart)",
+            column=column,
+            value=original,
+        )
+        for column, original in _copies(frame)
+    ]
 
 
 def angle_drift(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
