@@ -22,7 +22,11 @@ from exogen.preprocess.pipeline import (
 from exogen.preprocess.reproduction import EXACT_COLUMNS
 from tests.preprocess.published_slices import MODEL_FILES, SLICES
 
-TOLERANCE = 1e-6
+#: measured: the linear filter reproduces the published columns to 1.6e-10 (angles, which
+#: reach hundreds of degrees; the deltas to 9e-12), the UKF the linear filter to 3.9e-9
+#: (`exogen data check-processing [--method unscented]`)
+TOLERANCE = 1e-9
+UKF_TOLERANCE = 1e-8
 FILTERED = tuple(c for c in PROCESSED_COLUMNS if c not in EXACT_COLUMNS)
 RL_FIRST, RL_SECOND = (
     "participant1/Model_data_20231212-115301_RightFootLeftEye.csv",
@@ -55,7 +59,7 @@ def test_unscented_filter_agrees_on_whole_files(recording_of, relative) -> None:
     recording = recording_of(relative)
     linear = process_recording(recording)
     unscented = process_recording(recording, PipelineConfig(method="unscented"))
-    assert np.nanmax(np.abs(unscented.to_numpy(float) - linear.to_numpy(float))) <= TOLERANCE
+    assert np.nanmax(np.abs(unscented.to_numpy(float) - linear.to_numpy(float))) <= UKF_TOLERANCE
 
 
 @pytest.mark.parametrize("relative", sorted(set(MODEL_FILES) - set(SMALLEST)))
@@ -67,7 +71,7 @@ def test_unscented_filter_agrees_on_the_first_rows_of_larger_files(recording_of,
     head = dataclasses.replace(recording, frame=recording.frame.iloc[:1000])
     linear = process_recording(head)
     unscented = process_recording(head, PipelineConfig(method="unscented"))
-    assert np.nanmax(np.abs(unscented.to_numpy(float) - linear.to_numpy(float))) <= TOLERANCE
+    assert np.nanmax(np.abs(unscented.to_numpy(float) - linear.to_numpy(float))) <= UKF_TOLERANCE
 
 
 def test_two_recordings_join_in_time_stamp_order(recording_of, published_file) -> None:

@@ -36,7 +36,7 @@ def test_process_writes_the_published_rows(tmp_path: Path, pearl_root: Path, pub
     )
     assert list(ours.columns) == list(theirs.columns)
     floats = ours.select_dtypes("float").columns
-    assert np.nanmax((ours[floats] - theirs[floats]).abs().to_numpy()) <= 1e-6
+    assert np.nanmax((ours[floats] - theirs[floats]).abs().to_numpy()) <= 1e-9  # measured 7.4e-11
     others = [c for c in ours.columns if c not in floats and c != "task"]
     assert ours[others].equals(theirs[others])
 

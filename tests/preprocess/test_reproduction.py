@@ -75,7 +75,7 @@ def test_every_available_model_file_is_reproduced(pearl_root) -> None:
     assert errors["ok"].all()
     exact = errors["column"].isin(EXACT_COLUMNS)
     assert (errors.loc[exact, "max_abs_error"] == 0).all()
-    assert errors.loc[~exact, "max_abs_error"].max() <= 1e-6
+    assert errors.loc[~exact, "max_abs_error"].max() <= 1e-9  # measured 1.6e-10
     assert errors.groupby("stamp")["dropped_lines"].first().to_dict()["20231212-115301"] == 1
 
 

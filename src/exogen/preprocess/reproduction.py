@@ -5,7 +5,9 @@ Processed file: among the rows where a recording starts (all backward deltas NaN
 one where the next ``len(recording)`` rows carry exactly the same efforts and thresholds.
 The error of a column is the maximum absolute difference over those rows; a NaN where
 the other side has a number counts as an infinite error. Efforts and thresholds must be
-equal; the filtered columns within a tolerance (default 1e-6; measured: under 2e-10).
+equal; the filtered columns within a tolerance. The default, 1e-8, covers both filters at
+their measured precision on the 8 available files: 1.6e-10 for the linear filter, 3.9e-9
+for the UKF (pure-Python rounding over angles of hundreds of degrees).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ DELTA_COLUMNS: tuple[str, ...] = (
     HAND.angle_delta,
     HAND.rate_delta,
 )
-DEFAULT_TOLERANCE = 1e-6
+DEFAULT_TOLERANCE = 1e-8
 
 
 def available_model_files() -> tuple[str, ...]:
