@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from exogen.samples import Samples, averaged_trials, subsample, trial_curves
@@ -52,9 +53,39 @@ def test_subsample_is_seeded_and_in_time_order():
     assert subsample(samples, 1000, seed=0) is samples
 
 
-def test_paper_selection_on_real_task(pearl):
+def hand_averaged_trials(values: np.ndarray, n_trials: int, length: int) -> np.ndarray:
+    """Cut ``values`` (1-d, time order) into equal consecutive trials, interpolate each over
+    [0, 1] onto ``length`` points with numpy.interp, and average them: the paper's selection
+    done by hand, one column at a time."""
+    per_trial = len(values) // n_trials
+    own_time, grid = np.linspace(0.0, 1.0, per_trial), np.linspace(0.0, 1.0, length)
+    trials = [values[k * per_trial : (k + 1) * per_trial] for k in range(n_trials)]
+    return np.mean([np.interp(grid, own_time, trial) for trial in trials], axis=0)
+
+
+def test_paper_selection_on_real_task(pearl, pearl_root):
     from exogen.samples import build_samples
 
-    averaged = averaged_trials(build_samples(pearl.load_task(1, "H")))
+    averaged = averaged_trials(build_samples(pearl.load_task(1, "LR")))  # two recordings
     assert averaged.X.shape == (250, 12) and averaged.Y.shape == (250, 4)
-    assert np.isfinite(averaged.X).all()
+
+    # The same from the raw file with plain pandas: a sample is a row whose next row lies in
+    # the same recording (no NaN delta there) and the same threshold block; its input is the
+    # elbow angle psi_gyro_E, its target the angle's forward difference.
+    raw = pd.read_csv(pearl_root / "participant1/Processed_data_LR.csv", index_col=0)
+    angle = raw["psi_gyro_E"].to_numpy()
+    thresholds = raw[["Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T"]].to_numpy()
+    starts = raw[["del_psi_gyro_E", "del_gyro_z_deg_E"]].isna().all(axis=1).to_numpy()
+    same_block = (thresholds[1:] == thresholds[:-1]).all(axis=1) & ~starts[1:]
+    rows = np.flatnonzero(same_block)
+    elbow = averaged.input_names.index("elbow_angle")
+    delta = averaged.output_names.index("elbow_angle_delta")
+    np.testing.assert_allclose(
+        averaged.X[:, elbow], hand_averaged_trials(angle[rows], 4, 250), rtol=0, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        averaged.Y[:, delta],
+        hand_averaged_trials(angle[rows + 1] - angle[rows], 4, 250),
+        rtol=0,
+        atol=1e-12,
+    )
