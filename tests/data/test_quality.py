@@ -28,7 +28,7 @@ from exogen.data.quality import (
     findings_to_json,
 )
 from exogen.data.quality.stream import imu_fields
-from exogen.data.schema import TASK_CODES
+from exogen.data.schema import PROCESSED_TO_CANONICAL, TASK_CODES
 from exogen.errors import ConfigError, DataError
 
 # --- crafted Processed frames -------------------------------------------------------
@@ -413,17 +413,61 @@ def test_real_files_load_without_errors(real):
     assert not (real["severity"] == "error").any()
 
 
-def test_real_participant3_biceps_is_dead_in_four_tasks(real):
-    constant = _where(real, "constant_channel", participant=3, column="biceps_effort")
-    assert set(constant["task"]) == {"LR", "RL", "E", "P"}
-    stds = dict(zip(constant["task"], constant["value"], strict=True))
-    assert stds == pytest.approx({"LR": 0.079, "RL": 0.038, "E": 0.0, "P": 0.011}, abs=5e-4)
+#: the 12 model inputs under their published names
+PROCESSED_INPUTS = (
+    "psi_gyro_E", "filtered_gyro_z_E", "psi_gyro_H", "filtered_gyro_z_H",
+    "Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T",
+    "Bi_cl_effort", "Tr_op_effort", "Cl_cl_effort", "Op_op_effort",
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def raw_inputs(pearl_root) -> dict[tuple[int, str], pd.DataFrame]:
+    """The input columns of every study file, read with plain pandas (no exogen loader)."""
+    return {
+        (p, t): pd.read_csv(pearl_root / f"participant{p}/Processed_data_{t}.csv")[
+            list(PROCESSED_INPUTS)
+        ]
+        for p in PARTICIPANTS
+        for t in TASK_CODES
+    }
+
+
+def test_real_participant3_biceps_is_dead_in_four_tasks(real, raw_inputs):
+    # By hand: a channel is near-constant where its population std is under min_std or one
+    # value covers max_mode_fraction of the rows (the documented rule).
+    limits = QualityLimits()
+    spread = {
+        (p, t, column): (values.std(ddof=0), values.value_counts(normalize=True).iloc[0])
+        for (p, t), frame in raw_inputs.items()
+        for column, values in frame.items()
+    }
+    dead = {
+        key: std
+        for key, (std, share) in spread.items()
+        if std < limits.min_std or share >= limits.max_mode_fraction
+    }
+    assert set(dead) == {(3, t, "Bi_cl_effort") for t in ("LR", "RL", "E", "P")}
+
+    constant = _where(real, "constant_channel")
+    keys = constant[["participant", "task", "column"]].itertuples(index=False, name=None)
+    reported = dict(zip(keys, constant["value"], strict=True))
+    assert reported == pytest.approx(
+        {(p, t, PROCESSED_TO_CANONICAL[c]): std for (p, t, c), std in dead.items()}, abs=1e-12
+    )
+
+    # A scaler fitted on a dead task: how many of its standard deviations (units where the
+    # std is 0) the rows of the tasks where the channel varies (H, V) lie from its mean.
+    biceps = {t: raw_inputs[(3, t)]["Bi_cl_effort"] for t in TASK_CODES}
+    varying = [t for t in TASK_CODES if (3, t, "Bi_cl_effort") not in dead]
+    assert varying == ["H", "V"]
+    expected = {}
+    for home in ("LR", "RL", "E", "P"):
+        mean, std = biceps[home].mean(), biceps[home].std(ddof=0)
+        expected[home] = max((biceps[t] - mean).abs().max() for t in varying) / (std or 1.0)
     home = _where(real, "constant_in_home_task", participant=3, column="biceps_effort")
-    assert set(home["task"]) == {"LR", "RL", "E", "P"}
-    distances = dict(zip(home["task"], home["value"], strict=True))
-    assert min(distances["LR"], distances["RL"], distances["P"]) > 1000
-    # no other participant or channel is near-constant
-    assert len(_where(real, "constant_channel")) == 4
+    assert dict(zip(home["task"], home["value"], strict=True)) == pytest.approx(expected)
+    assert len(_where(real, "constant_in_home_task")) == 4
 
 
 def test_real_hand_thresholds_copy_the_elbow_ones_in_every_file(real):
@@ -462,19 +506,54 @@ def test_real_hand_close_saturation(real, pearl):
     assert reported == pytest.approx((frame["hand_close_effort"] >= 100).mean())
 
 
+def elbow_lines(path: Path) -> pd.DataFrame:
+    """A Model file's elbow-device lines, read with plain pandas (no exogen loader)."""
+    raw = pd.read_csv(path, dtype={"device_type": str}, low_memory=False)
+    return raw[raw["device_type"] == "E"].reset_index(drop=True)
+
+
 def test_real_model_files(pearl_root):
-    paths = [
-        pearl_root / "participant3/Model_data_20231212-132722_H.csv",
-        pearl_root / "participant1/Model_data_20231212-104544_V.csv",
-        pearl_root / "participant2/Processed_data_H_new.csv",  # not a study file
-    ]
-    found = findings_to_frame(assess_files(paths))
-    interpolated = _where(found, "interpolated_imu", participant=3, column="IMU_E")
-    assert interpolated["value"].item() == pytest.approx(0.185, abs=0.005)
-    pauses = _where(found, "threshold_pause")
-    assert list(pauses["value"]) == [1.0, 1.0]  # every threshold change carries a pause
-    gap = _where(found, "time_gap", participant=1, task="V")
-    assert gap["row"].item() == 5222 and gap["value"].item() > 10
+    models = {
+        (3, "H"): pearl_root / "participant3/Model_data_20231212-132722_H.csv",
+        (1, "V"): pearl_root / "participant1/Model_data_20231212-104544_V.csv",
+    }
+    not_a_study_file = pearl_root / "participant2/Processed_data_H_new.csv"
+    found = findings_to_frame(assess_files([*models.values(), not_a_study_file]))
+    limit = QualityLimits().max_time_step
+    gap_counts = {}
+    for (participant, task), path in models.items():
+        lines = elbow_lines(path)
+        at = {"participant": participant, "task": task}
+        # time steps over the limit (or not increasing), at a threshold change or not
+        step = np.diff(lines["time"].to_numpy())
+        thresholds = lines[["Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T"]].to_numpy()
+        change = (thresholds[1:] != thresholds[:-1]).any(axis=1)
+        long = (step > limit) | (step <= 0)
+        pause = _where(found, "threshold_pause", **at)
+        assert pause["value"].item() == pytest.approx((change & long).sum() / change.sum())
+        gaps = np.flatnonzero(long & ~change)
+        gap_counts[(participant, task)] = len(gaps)
+        reported = _where(found, "time_gap", **at)
+        if len(gaps):
+            worst = gaps[np.argmax(np.abs(step[gaps]))]
+            assert (reported["row"].item(), reported["value"].item()) == pytest.approx(
+                (worst + 1, step[worst])
+            )
+        else:
+            assert reported.empty
+        # IMU lines that are the midpoint of their neighbours, per side
+        for side in "EH":
+            imu = lines[[f"{s}_{a}_{side}" for s in ("accl", "gyro", "mag") for a in "xyz"]]
+            x = imu.to_numpy()
+            midpoint = np.isclose(x[1:-1], (x[:-2] + x[2:]) / 2, rtol=1e-9, atol=1e-9)
+            fraction = midpoint.all(axis=1).mean()
+            reported = _where(found, "interpolated_imu", column=f"IMU_{side}", **at)
+            if fraction >= QualityLimits().max_interpolated_fraction:
+                assert reported["value"].item() == pytest.approx(fraction)
+            else:
+                assert reported.empty
+    # the hand computation finds what docs/data-quality.md says: one gap, in 1 V
+    assert gap_counts == {(3, "H"): 0, (1, "V"): 1}
     failed = _where(found, "load_failed")
     assert failed["file"].item().endswith("Processed_data_H_new.csv")
 
