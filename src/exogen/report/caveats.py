@@ -26,8 +26,14 @@ CAVEATS: tuple[tuple[str, str], ...] = (
         "Threshold blocks are separated by pauses",
         "Each task sweeps a 9 x 9 grid of sEMG thresholds (biceps 50 to 10, triceps 50 to "
         "10; the hand pair copies the elbow pair), each held for about 196 rows (about "
-        "10 s at 20 Hz). Every threshold change carries a pause of 0.2 to 12 s, so a "
-        "block is a contiguous segment; split recordings repeat or skip some combinations.",
+        "10 s at 20 Hz). In the 8 available Model files every one of the 161 threshold "
+        "changes carries a pause: a time step of 0.21 to 0.41 s where rows are otherwise "
+        "about 0.05 s (at most 0.13 s) apart. The one longer gap, 11.3 s, is not at a "
+        "threshold change but before the last row of participant 1's V recording, where "
+        "one sample spans it (a Processed file has no time column to show it). So a block "
+        "is a contiguous segment; split recordings repeat or skip some combinations. "
+        "(Measured on the elbow device's time column: `exogen data quality` on the Model "
+        "files reports these as threshold_pause and time_gap.)",
     ),
     (
         "The filter's time step is not the sampling step",
