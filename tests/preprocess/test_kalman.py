@@ -3,6 +3,9 @@ implementation, known limits, and its unscented twin."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -95,3 +98,18 @@ def test_negative_process_noise_is_a_config_error() -> None:
 def test_rate_must_be_one_dimensional() -> None:
     with pytest.raises(ValueError, match="one-dimensional"):
         linear_kalman(np.zeros((3, 2)))
+
+
+def test_the_module_imports_and_filters_without_filterpy():
+    # filterpy serves the unscented filter only; with it unimportable (None in sys.modules)
+    # the module still imports and the linear filter runs. A subprocess, so this session
+    # keeps its filterpy.
+    code = (
+        "import sys; sys.modules['filterpy'] = None\n"
+        "from exogen.kalman import linear_kalman\n"
+        "angle, rate = linear_kalman([1.0, 1.0, 1.0])\n"
+        "print(len(angle), 'filterpy' in sys.modules and sys.modules['filterpy'] is not None)"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["3", "False"]
