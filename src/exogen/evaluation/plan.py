@@ -14,7 +14,7 @@ from typing import Any, Protocol
 
 import pandas as pd
 
-from exogen.data.registry import DatasetSource, dataset_names, get_dataset
+from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
 from exogen.samples import Samples, averaged_trials, build_samples, subsample
@@ -101,12 +101,7 @@ def make_plan(
     """Resolve names against the dataset and the registry; every error names its field."""
     registry = registry if registry is not None else DefaultRegistry()
     if dataset is None:
-        if config.dataset.name not in dataset_names():
-            raise ConfigError(
-                f"field 'dataset.name': unknown dataset {config.dataset.name!r}; "
-                f"valid: {', '.join(dataset_names())}"
-            )
-        dataset = get_dataset(config.dataset.name, **config.dataset.params)
+        dataset = resolve_dataset(config.dataset.name, config.dataset.params)
     participants = _subset("participants", config.participants, dataset.participants())
     tasks = _subset("tasks", config.tasks, dataset.tasks())
 

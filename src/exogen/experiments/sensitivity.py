@@ -52,7 +52,7 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.data.registry import DatasetSource, dataset_names, get_dataset
+from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
@@ -311,15 +311,6 @@ class CachedSource:
         return self.source.provenance()
 
 
-def _dataset(base: StudyConfig) -> DatasetSource:
-    if base.dataset.name not in dataset_names():
-        raise ConfigError(
-            f"field 'base.dataset.name': unknown dataset {base.dataset.name!r}; "
-            f"valid: {', '.join(dataset_names())}"
-        )
-    return get_dataset(base.dataset.name, **base.dataset.params)
-
-
 @dataclass(frozen=True)
 class SensitivityOutcome:
     """What a finished sensitivity run produced (also on disk, see the module docstring)."""
@@ -360,7 +351,13 @@ def run_sensitivity(
     folder.path.mkdir(parents=True, exist_ok=True)
     for path in folder.derived():
         path.unlink(missing_ok=True)
-    source = CachedSource(dataset if dataset is not None else _dataset(config.base))
+    source = CachedSource(
+        dataset
+        if dataset is not None
+        else resolve_dataset(
+            config.base.dataset.name, config.base.dataset.params, field="base.dataset.name"
+        )
+    )
     collected = _Collected()
     for number, variant in enumerate(grid, start=1):
         stage = f"variant {number}/{len(grid)}: {variant.name}" + (

@@ -26,8 +26,7 @@ import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.data.quality import assess_frames
-from exogen.data.quality_findings import findings_to_json
+from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
 from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml
 from exogen.evaluation.execute import ProgressCallback, Tally, execute
