@@ -8,8 +8,11 @@ Prints three figures:
 2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store);
 3. the time to rerun the finished study (every unit skipped).
 
-Run: ``EXOGEN_DATA_DIR=/work/shared/datasets python benchmarks/study_bench.py`` (about 1-2
-minutes on 2 cores; options: ``--participant``, ``--algorithms``, ``--tasks``).
+Run: ``python benchmarks/study_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the directory
+that holds ``pearl-myopro-2023/`` (options: ``--participant``, ``--algorithms``,
+``--tasks``). It takes a minute or two of wall time on 2 cores (a rough figure, not a
+recorded measurement). Every figure it prints is wall time (``time.perf_counter``); it
+measures no CPU time.
 """
 
 from __future__ import annotations
