@@ -2,7 +2,7 @@
 #   exogen study --config examples/paper.yaml
 # Every field is optional; a field left out takes the preset's value (for the evaluation
 # choices) or the default shown here. Command-line flags override this file.
-# The `paper` preset is OUR INTERPRETATION of the paper's protocol (STUDY.md section 5).
+# The `paper` preset is OUR INTERPRETATION of the paper's protocol (docs/protocol.md section 4.3).
 
 preset: paper                 # paper | full
 

@@ -2,7 +2,7 @@
 
 The published Processed columns ``psi_gyro_*`` (angle, deg) and ``filtered_gyro_z_*``
 (rate, deg/s) are the state of a constant-velocity Kalman filter driven by the gyro rate
-alone (STUDY.md section 6; reproduced to within 2e-10 on every available file):
+alone (docs/protocol.md section 2.7; reproduced to within 2e-10 on every available file):
 
 - state ``[psi, omega]`` from ``[0, 0]`` with covariance ``P0 * I``;
 - transition ``F = [[1, dt], [0, 1]]`` with a *constant* ``dt`` (the time column is not

@@ -2,7 +2,7 @@
 
 A ``Model_data_<YYYYMMDD-HHMMSS>_<task word>.csv`` file holds one line per device sample,
 with the elbow device (``E``) and the hand device (``H``) side by side on each line. The
-Processed files were computed from the ``E`` lines (STUDY.md section 6), so the loader
+Processed files were computed from the ``E`` lines (docs/protocol.md section 2.7), so the loader
 keeps those and checks everything the pipeline relies on. Each problem is a ``DataError``
 naming the file, and the column and 0-based data row (header not counted) where known:
 

@@ -4,7 +4,7 @@ A Processed file is a task's Model recordings joined in time order. The loader r
 the published columns to canonical ones (``exogen.data.schema``) and adds:
 
 - ``recording``: 0, 1, ... A recording starts where the backward-delta columns are NaN
-  (each recording starts its filters afresh; STUDY.md section 6);
+  (each recording starts its filters afresh; docs/protocol.md section 2.6);
 - ``block``: 0, 1, ... A threshold block is a run of rows with one threshold setting
   within one recording (the device pauses at every threshold change);
 - ``row``: the 0-based data row in the file, so every sample can be traced back.

@@ -6,7 +6,7 @@ table or a figure never has to decode them.
 
 The model of the study is ``x[t+1] = x[t] + f(x[t], u[t], v[t])`` with
 ``x`` the state (4), ``u`` the robot action (the device's 4 sEMG thresholds) and ``v`` the
-user action (the 4 sEMG efforts); see ``STUDY.md`` section 1.
+user action (the 4 sEMG efforts); see ``docs/protocol.md`` section 1.
 """
 
 from __future__ import annotations

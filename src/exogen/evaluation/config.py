@@ -197,10 +197,10 @@ class StudyConfig(Strict):
         """What this study is, in one line written into every output."""
         if self.preset == "paper":
             text = (
-                "preset 'paper': OUR INTERPRETATION of the paper's protocol (docs/protocol.md): "
-                "the paper's 'four trials, averaged, interpolated' has no visible structure in "
-                "the files, so each task is cut into K consecutive trials that are resampled "
-                "and averaged"
+                "preset 'paper': OUR INTERPRETATION of the paper's protocol (docs/protocol.md "
+                "section 4.3): the paper's 'four trials, averaged, interpolated' has no visible "
+                "structure in the files, so each task is cut into K consecutive trials that "
+                "are resampled and averaged"
             )
         else:
             text = (

@@ -1,7 +1,7 @@
 """Are the IMU columns of a Model file aligned in time with the rest of its line?
 
-STUDY.md section 6 suggests they are not: the IMU looks like a buffered stream of about
-125 Hz logged one sample per ~50 ms line, so IMU line ``k`` would belong near
+docs/protocol.md section 2.8 suggests they are not: the IMU looks like a buffered stream
+of about 125 Hz logged one sample per ~50 ms line, so IMU line ``k`` would belong near
 ``t0 + 8 ms * k`` rather than at the line's own time. Two measurements per recording and
 device side (E elbow, H hand) test this:
 
@@ -44,7 +44,7 @@ IMU_CHANNELS: tuple[str, ...] = tuple(
 class TimingParams:
     """Settings of the diagnostic (all in seconds)."""
 
-    #: assumed IMU sample period of the buffered stream (STUDY.md: about 8 ms)
+    #: assumed IMU sample period of the buffered stream (about 8 ms, docs/protocol.md 2.8)
     imu_period_s: float = 0.008
     #: width of the time bins both series are averaged over
     bin_s: float = 0.25

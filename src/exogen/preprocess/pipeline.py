@@ -1,4 +1,4 @@
-"""Model recordings -> the published Processed columns (STUDY.md section 6).
+"""Model recordings -> the published Processed columns (docs/protocol.md section 2.7).
 
 Per recording (a ``ModelRecording``: its elbow-device lines, malformed trailing lines
 already dropped by the loader) and per side (E elbow, H hand):

@@ -1,6 +1,6 @@
 """What a reader must know about the recordings before trusting any number of the study.
 
-Written for the report from our own measurements of the PeARL files (STUDY.md section 6);
+Written for the report from our own measurements of the PeARL files (docs/protocol.md section 2.8);
 each caveat is a short title and a paragraph.
 """
 

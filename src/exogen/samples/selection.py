@@ -4,7 +4,7 @@
 - ``subsample``: a seeded random subset of N samples, kept in time order.
 - ``averaged_trials``: our interpretation of the paper's "four separate trials ...
   averaged ... one-dimensional linear interpolation to a similar interval length"
-  (STUDY.md section 5): cut the samples in time order into K consecutive trials of equal
+  (docs/protocol.md section 4.3): cut the samples in time order into K consecutive trials of equal
   count, interpolate every column of each trial over normalised time [0, 1] onto L
   points, and average the K trials point by point. Targets stay deltas per original step.
   The files show no visible structure of four trials, so this is labelled as ours.

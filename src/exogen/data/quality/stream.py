@@ -2,7 +2,7 @@
 IMU samples, which the Processed files no longer show.
 
 The input is a plain frame with a ``time`` column in seconds and the IMU fields of
-STUDY.md 2.2 (``accl_x_E``, ..., ``mag_z_H``); threshold columns, under their published
+docs/protocol.md 2.3 (``accl_x_E``, ..., ``mag_z_H``); threshold columns, under their published
 (``Bi_cl_E_T``) or canonical (``biceps_threshold``) names, are optional and let a pause at
 a threshold change be told apart from a real gap. A ``row`` column, if present, gives the
 file row of each sample; otherwise the position is used.
@@ -44,7 +44,7 @@ def _threshold_changes(frame: pd.DataFrame) -> np.ndarray | None:
 def time_gaps(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
     """Steps longer than ``max_time_step`` or not increasing, apart from threshold pauses.
 
-    The device pauses at every threshold change (STUDY.md 6), so a long step there is
+    The device pauses at every threshold change (docs/protocol.md 2.8), so a long step there is
     expected and reported once, as info; any other long or backward step is a warning.
     """
     if TIME not in frame:
@@ -93,7 +93,7 @@ def interpolated_imu(frame: pd.DataFrame, where: Where, limits: QualityLimits) -
     """Per side, the fraction of interior IMU rows that are the midpoint of their two
     neighbours (``exogen.data.streams.interpolated_rows``, to rounding).
 
-    Such rows are not measurements but a buffered, resampled stream (STUDY.md 6): the
+    Such rows are not measurements but a buffered, resampled stream (docs/protocol.md 2.8): the
     IMU-derived state may be shifted in time against the efforts and thresholds.
     """
     findings = []

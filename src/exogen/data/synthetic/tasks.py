@@ -11,7 +11,7 @@ order of cross-task transfer is known in advance (``docs/synthetic.md``):
 - ``V``, ``RL``, ``E`` and ``P`` are single movements in between, each with its own
   centre, size and speed.
 
-The threshold sweep is the one of the real recordings (STUDY.md section 6): a 9 x 9 grid,
+The threshold sweep is the one of the real recordings (docs/protocol.md section 2.6): a 9 x 9 grid,
 biceps threshold 50 -> 10 (outer loop), triceps 50 -> 10 (inner loop), steps of 5, the
 hand's close/open pair copying the elbow's biceps/triceps pair on every row.
 """
