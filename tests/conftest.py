@@ -1,13 +1,16 @@
 """Shared fixtures. Real-data tests read the PeARL files through ``EXOGEN_DATA_DIR``.
 
-In CI (``CI`` set) a missing data directory is an error, never a silent skip; on a
-researcher's machine without the data, real-data tests are skipped with the reason.
+In CI (``CI`` set) a missing data directory or optional package is an error, never a
+silent skip; on a researcher's machine without them, those tests are skipped with the
+reason (``require``).
 """
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
+from types import ModuleType
 
 import pytest
 
@@ -36,3 +39,13 @@ def pearl_root() -> Path:
 def pearl(pearl_root: Path) -> PearlDataset:
     """The PeARL dataset, read from the local copy (no download)."""
     return PearlDataset()
+
+
+def require(module: str, reason: str) -> ModuleType:
+    """Import an optional module for a test: skipped without it, but a failure in CI."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must install {module} ({reason})")
+        pytest.skip(f"{module} is not installed ({reason})")

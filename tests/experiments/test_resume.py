@@ -17,6 +17,7 @@ import yaml
 from exogen.evaluation.config import load_config, load_run_options
 from exogen.evaluation.store import UnitStore
 from exogen.experiments.study import run_study
+from tests.conftest import require
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 REPO = Path(__file__).resolve().parents[2]
@@ -116,7 +117,7 @@ def test_same_config_and_seed_give_identical_numbers_with_any_number_of_workers(
 
 
 def test_dask_backend_gives_the_joblib_numbers(tmp_path):
-    pytest.importorskip("dask.distributed", reason="the optional extra 'cluster' is not installed")
+    require("dask.distributed", "the optional extra 'cluster'")
     fields = {"algorithms": ["tuned_knn"], "tasks": ["A", "C"]}
     joblib_run = in_process(write_config(tmp_path / "j.yaml", tmp_path / "j", n_jobs=1, **fields))
     dask_run = in_process(
