@@ -9,7 +9,12 @@ from matplotlib.patches import FancyArrowPatch, Rectangle
 from exogen.analysis.graphs import generalizability_graphs
 from exogen.analysis.matrices import algorithms, transfer_matrix
 from exogen.analysis.scores import task_generalizability, task_ranking
-from exogen.report import figures
+from exogen.report.figures.bars import task_ranking_figure, threshold_figure
+from exogen.report.figures.files import save_figure
+from exogen.report.figures.graphs import graphs_figure
+from exogen.report.figures.matrices import heatmaps_figure
+from exogen.report.figures.style import task_styles
+from exogen.report.figures.trials import trials_figure
 from tests.analysis.synthetic_study import TASKS, results_table, trials_table
 
 
@@ -29,7 +34,7 @@ def texts(axis) -> list[str]:
 
 def test_graphs_one_panel_per_algorithm_edges_labelled_negative_dashed(results) -> None:
     graphs = generalizability_graphs(results)
-    figure = figures.graphs_figure(graphs, dict.fromkeys(graphs, 50.0))
+    figure = graphs_figure(graphs, dict.fromkeys(graphs, 50.0))
     axes = panels(figure)
     assert len(axes) == 6
     assert len(figure.axes) == 7  # the shared colour bar
@@ -58,14 +63,14 @@ def test_graphs_one_panel_per_algorithm_edges_labelled_negative_dashed(results) 
 def test_missing_algorithm_is_simply_absent(results) -> None:
     without = results[results["algorithm"] != "lwpr"]
     graphs = generalizability_graphs(without)
-    assert len(panels(figures.graphs_figure(graphs, dict.fromkeys(graphs, 0.0)))) == 5
+    assert len(panels(graphs_figure(graphs, dict.fromkeys(graphs, 0.0)))) == 5
     matrices = {a: transfer_matrix(without, a) for a in algorithms(without)}
-    assert len(panels(figures.heatmaps_figure(matrices))) == 5
+    assert len(panels(heatmaps_figure(matrices))) == 5
 
 
 def test_heatmaps_annotate_every_cell_and_hatch_negative_ones(results) -> None:
     matrices = {a: transfer_matrix(results, a) for a in algorithms(results)}
-    axes = panels(figures.heatmaps_figure(matrices))
+    axes = panels(heatmaps_figure(matrices))
     assert len(axes) == 6
     for axis in axes:
         assert len(axis.texts) == 36
@@ -77,7 +82,7 @@ def test_heatmaps_annotate_every_cell_and_hatch_negative_ones(results) -> None:
 
 def test_threshold_and_ranking_bars(results) -> None:
     g = task_generalizability(results)
-    axes = panels(figures.threshold_figure(g, 80.0))
+    axes = panels(threshold_figure(g, 80.0))
     assert len(axes) == 6
     for axis in axes:
         assert len(axis.patches) == len(TASKS)
@@ -85,13 +90,13 @@ def test_threshold_and_ranking_bars(results) -> None:
     hatches = {p.get_hatch() for p in axes[0].patches}
     assert len(hatches) == len(TASKS)  # tasks differ without colour
     ranking = task_ranking(g)
-    (axis,) = figures.task_ranking_figure(ranking, 80.0).axes
+    (axis,) = task_ranking_figure(ranking, 80.0).axes
     assert len(axis.patches) == 6
     assert [t.get_text() for t in axis.get_xticklabels()] == ranking["task"].tolist()
 
 
 def test_trials_panel_per_participant_and_signal() -> None:
-    figure = figures.trials_figure(trials_table())
+    figure = trials_figure(trials_table())
     axes = figure.axes
     assert len(axes) == 2 * 3
     for axis in axes:
@@ -102,7 +107,7 @@ def test_trials_panel_per_participant_and_signal() -> None:
 
 
 def test_task_styles_distinct_without_colour() -> None:
-    styles = figures.task_styles(list(TASKS))
+    styles = task_styles(list(TASKS))
     assert len({s.hatch for s in styles.values()}) == 6
     assert len({str(s.linestyle) for s in styles.values()}) == 6
     assert len({s.marker for s in styles.values()}) == 6
@@ -110,7 +115,7 @@ def test_task_styles_distinct_without_colour() -> None:
 
 def test_save_figure_writes_png_and_svg(tmp_path, results) -> None:
     g = task_generalizability(results)
-    files = figures.save_figure(figures.task_ranking_figure(task_ranking(g), 80.0), tmp_path, "r")
+    files = save_figure(task_ranking_figure(task_ranking(g), 80.0), tmp_path, "r")
     assert (tmp_path / files.png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     svg = (tmp_path / files.svg).read_text()
     assert "<svg" in svg and len(svg) > 10_000

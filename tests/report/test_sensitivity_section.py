@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exogen.analysis import sensitivity as files
 from exogen.experiments.sensitivity import run_sensitivity
+from exogen.layout import StudyDir
 from exogen.report import build_report
-from exogen.report.sensitivity_section import TITLE
+from exogen.report.sections.sensitivity import TITLE
 from tests.analysis.synthetic_study import results_table, write_study
 from tests.evaluation.sensitivity_fakes import DriftSource, small_config
 from tests.evaluation.study_fakes import FakeRegistry
@@ -46,7 +46,7 @@ def test_section_has_its_figures_and_tables(report):
 
 def test_conclusion_is_computed_from_the_table(report):
     text = markdown(report).replace("\\", "")  # Markdown escapes of _ and <
-    table = pd.read_parquet(report.parent / files.SENSITIVITY_DIR / files.TABLE_FILE)
+    table = pd.read_parquet(StudyDir(report.parent).sensitivity.table)
     per_variant = table.groupby("variant", sort=False)
     below = per_variant["cross_task_r2"].apply(lambda s: (s < 0).sum() > len(s) / 2)
     assert f"In {int(below.sum())} of {len(below)} variants most algorithms score below zero" in (

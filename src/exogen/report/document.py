@@ -1,8 +1,8 @@
 """The report as data: sections of paragraphs, lists, code, tables and figures.
 
-``build`` fills one ``Document``; ``markdown`` and ``html`` each render it, so the two
-reports cannot drift apart. Inline text may contain `code spans` in backticks; nothing
-else is markup.
+The section builders (``sections``) fill one ``Document``; ``markdown`` and ``html`` each
+render it, so the two reports cannot drift apart. Inline text may contain `code spans` in
+backticks; nothing else is markup.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import pandas as pd
 
-from exogen.report.figures import FigureFiles
+from exogen.report.figures.files import FigureFiles
 from exogen.report.tables import TableFiles
 
 

@@ -15,10 +15,12 @@ from pathlib import Path
 import pandas as pd
 
 from exogen.analysis.matrices import cell_means, participants, tasks
+from exogen.atomic import write_atomic
 
 PAPER_TABLE_METRICS: tuple[str, ...] = ("r2", "rmse", "mae")
 METRIC_LABELS = {"r2": "R2 (%)", "rmse": "RMSE", "mae": "MAE"}
 MISSING = "n/a"
+TABLES_DIR = "tables"
 
 Formatter = Callable[[object], str]
 
@@ -194,12 +196,12 @@ def write_table(
     index: bool = True,
 ) -> TableFiles:
     """Write ``tables/<name>.md``, ``.tex`` and ``.csv`` under the report directory."""
-    folder = report_dir / "tables"
-    folder.mkdir(parents=True, exist_ok=True)
-    files = TableFiles(*(Path("tables") / f"{name}.{ext}" for ext in ("md", "tex", "csv")))
-    (report_dir / files.markdown).write_text(markdown_table(text, index), encoding="utf-8")
-    (report_dir / files.latex).write_text(
-        latex_table(text, caption, f"tab:{name}", index), encoding="utf-8"
+    files = TableFiles(*(Path(TABLES_DIR) / f"{name}.{ext}" for ext in ("md", "tex", "csv")))
+    renderings = (
+        (files.markdown, markdown_table(text, index)),
+        (files.latex, latex_table(text, caption, f"tab:{name}", index)),
+        (files.csv, csv_frame(values).to_csv(index=index)),
     )
-    csv_frame(values).to_csv(report_dir / files.csv, index=index)
+    for path, content in renderings:
+        write_atomic(report_dir / path, content.encode("utf-8"))
     return files

@@ -1,0 +1,64 @@
+"""What the sections of one report share: the study, the writer, the threshold, and the
+analyses that several sections show (the graphs and their scores feed the graphs
+section and the comparison with the paper; G feeds the threshold and ranking sections
+and the comparison), each computed once, when a section first asks for it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import networkx as nx
+import pandas as pd
+
+from exogen.analysis.graphs import generalizability_graphs
+from exogen.analysis.scores import (
+    scores_of_graphs,
+    task_generalizability,
+    task_ranking,
+    timings,
+)
+from exogen.report.study import StudyOutputs
+from exogen.report.writer import ReportWriter
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """The input of every section builder."""
+
+    study: StudyOutputs
+    writer: ReportWriter
+    threshold: float
+
+    @property
+    def results(self) -> pd.DataFrame:
+        return self.study.results
+
+    def has(self, metric: str) -> bool:
+        """Whether the results table holds any row of ``metric``."""
+        return bool((self.results["metric"] == metric).any())
+
+    @cached_property
+    def graphs(self) -> dict[str, nx.DiGraph]:
+        """A generalizability graph per algorithm."""
+        return generalizability_graphs(self.results)
+
+    @cached_property
+    def scores(self) -> pd.DataFrame:
+        """Algorithm scores (mean off-diagonal R^2) with their ranks, best first."""
+        return scores_of_graphs(self.graphs)
+
+    @cached_property
+    def generalizability(self) -> pd.DataFrame:
+        """G per algorithm (rows) and home task (columns) at the report's threshold."""
+        return task_generalizability(self.results, self.threshold)
+
+    @cached_property
+    def ranking(self) -> pd.DataFrame:
+        """The algorithm-agnostic task ranking (mean G over the algorithms)."""
+        return task_ranking(self.generalizability)
+
+    @cached_property
+    def fit_times(self) -> pd.DataFrame | None:
+        """Seconds per fit per algorithm, or None when the results record no fit time."""
+        return timings(self.results, "fit_seconds") if self.has("fit_seconds") else None

@@ -1,0 +1,106 @@
+"""Comparison with the paper: the evaluation choices that produced our numbers, then each
+published number beside ours, as a table and as generated sentences (none hidden)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import pandas as pd
+
+from exogen.analysis.comparison import (
+    Comparison,
+    compare_algorithm_scores,
+    compare_fit_times,
+    compare_stated_g,
+    compare_task_order,
+)
+from exogen.analysis.published import PAPER
+from exogen.report.context import ReportContext
+from exogen.report.document import Block, Bullets, Paragraph, Section
+from exogen.report.figures.comparison import comparison_figure
+from exogen.report.study import StudyOutputs
+from exogen.report.tables import PERCENT, Formatter, number
+from exogen.report.writer import key_values
+
+#: keys of provenance.json that may hold the evaluation choices, in order of preference
+EVALUATION_KEYS = ("evaluation", "evaluation_choices", "choices")
+COMPARISON_FORMATS: dict[str, Formatter] = {
+    "ours": PERCENT,
+    "paper": PERCENT,
+    "difference": number("+.2f"),
+    "our_mean_G": PERCENT,
+    "ratio": number(".2f"),
+}
+
+
+def build(context: ReportContext) -> Section:
+    section = Section("Comparison with the paper", "comparison")
+    section.add(
+        Paragraph(
+            f"Our numbers beside those published in {PAPER}. Every difference is stated; "
+            "none is hidden. Differences in evaluation choices (below) and in data "
+            "selection can explain part of them."
+        ),
+        _choices_block(context),
+    )
+    comparisons = [
+        compare_algorithm_scores(context.scores),
+        compare_task_order(context.ranking),
+        compare_stated_g(context.generalizability),
+    ]
+    if context.fit_times is not None:
+        comparisons.append(compare_fit_times(context.fit_times))
+        section.add(
+            context.writer.figure(
+                "comparison_with_paper",
+                "Our scores and fit times beside the paper's",
+                "Hatched: ours; light: the paper's.",
+                comparison_figure(comparisons[0].table, comparisons[-1].table),
+            )
+        )
+    for position, comparison in enumerate(comparisons, start=1):
+        section.add(*_comparison_blocks(context, position, comparison))
+    return section
+
+
+def _comparison_blocks(
+    context: ReportContext, position: int, comparison: Comparison
+) -> list[Block]:
+    return [
+        context.writer.table(
+            f"comparison_{position}",
+            comparison.title,
+            comparison.table,
+            COMPARISON_FORMATS,
+            index=False,
+        ),
+        Bullets(tuple(comparison.statements)),
+        Paragraph(f"Source: {comparison.source}."),
+    ]
+
+
+def _choices_block(context: ReportContext) -> Block:
+    choices = evaluation_choices(context.study)
+    if choices is None:
+        return Paragraph(
+            "No evaluation choices were recorded (no provenance.json "
+            "evaluation entry, no config.yaml)."
+        )
+    where, frame = choices
+    return context.writer.table(
+        "evaluation_choices",
+        f"Evaluation choices that produced our numbers ({where})",
+        frame,
+        index=False,
+    )
+
+
+def evaluation_choices(study: StudyOutputs) -> tuple[str, pd.DataFrame] | None:
+    """The choices that produced our numbers: provenance's evaluation entry, else config."""
+    if study.provenance is not None:
+        for key in EVALUATION_KEYS:
+            if isinstance(study.provenance.get(key), Mapping):
+                return f"provenance.json, entry {key!r}", key_values(study.provenance[key])
+    if study.config is not None:
+        return "config.yaml (provenance.json records no evaluation entry)", key_values(study.config)
+    return None

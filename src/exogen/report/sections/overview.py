@@ -1,0 +1,62 @@
+"""Overview: what the study is, what its results hold (participants, algorithms, tasks,
+metrics, cells and folds), what is absent, and the study's own summary."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from exogen.analysis.matrices import algorithms, fold_counts, participants, tasks
+from exogen.analysis.published import ALGORITHM_ORDER, paper_name
+from exogen.report.context import ReportContext
+from exogen.report.document import Bullets, Paragraph, Section
+from exogen.report.labels import label
+
+
+def build(context: ReportContext) -> Section:
+    study = context.study
+    section = Section("Overview", "overview")
+    labels = [r["label"] for r in (study.provenance or {}, study.summary or {}) if "label" in r]
+    if labels:
+        section.add(Paragraph(f"What this study is: {labels[0]}."))
+    section.add(Bullets(tuple(_facts(context))))
+    if study.summary is not None:
+        section.add(
+            *context.writer.mapping_tables("summary", "Study summary (summary.json)", study.summary)
+        )
+    else:
+        section.add(Paragraph("No summary.json was recorded."))
+    return section
+
+
+def _facts(context: ReportContext) -> list[str]:
+    results = context.results
+    present = algorithms(results)
+    absent = [a for a in ALGORITHM_ORDER if a not in {paper_name(p) for p in present}]
+    counts = fold_counts(results)
+    expected = len(participants(results)) * len(present) * len(tasks(results)) ** 2
+    facts = [
+        f"Participants: {', '.join(map(str, participants(results)))}.",
+        f"Algorithms in the results: {_labels(present)}.",
+        f"Tasks: {', '.join(tasks(results))}.",
+        f"Metrics: {', '.join(sorted(set(results['metric'])))}.",
+        f"R2 cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
+        f"folds per cell: {_span(counts['folds'])}.",
+        f"Threshold of the threshold analysis: {context.threshold:g}% R2.",
+    ]
+    if absent:
+        facts.append(
+            f"Not in the results, so absent from every figure and table: {', '.join(absent)} "
+            "(not run in this study)."
+        )
+    if context.study.absent:
+        facts.append(f"Study files not found: {', '.join(context.study.absent)}.")
+    return facts
+
+
+def _span(values: pd.Series) -> str:
+    low, high = int(values.min()), int(values.max())
+    return f"{low} in every cell" if low == high else f"{low} to {high}"
+
+
+def _labels(names: list[str]) -> str:
+    return ", ".join(label(n) for n in names) if names else "none"

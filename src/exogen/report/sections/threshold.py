@@ -1,0 +1,42 @@
+"""Threshold analysis (the paper's Fig. 5): task generalizability G within each
+algorithm, where only the edges at or above the threshold count."""
+
+from __future__ import annotations
+
+from exogen.analysis.graphs import WEIGHT
+from exogen.report.context import ReportContext
+from exogen.report.document import Paragraph, Section
+from exogen.report.figures.bars import threshold_figure
+from exogen.report.labels import label
+from exogen.report.tables import PERCENT
+
+
+def build(context: ReportContext) -> Section:
+    g, threshold = context.generalizability, context.threshold
+    formula = (
+        f"G(home) = (1/(T-1)) * sum over dest != home of R2(home->dest) * "
+        f"[R2(home->dest) >= {threshold:g}], with T = {len(g.columns)} tasks."
+    )
+    reached = {
+        label(a): sum(w >= threshold for _, _, w in graph.edges(data=WEIGHT))
+        for a, graph in context.graphs.items()
+    }
+    counts = "; ".join(
+        f"{a} {n} of {len(g.columns) * (len(g.columns) - 1)}" for a, n in reached.items()
+    )
+    return Section("Threshold analysis (Fig. 5)", "threshold").add(
+        Paragraph(formula),
+        Paragraph(f"Edges at or above {threshold:g}% (they alone count in G): {counts}."),
+        context.writer.figure(
+            "fig5_threshold",
+            "Task generalizability within each algorithm",
+            f"G per home task for each algorithm at the {threshold:g}% threshold.",
+            threshold_figure(g, threshold),
+        ),
+        context.writer.table(
+            "threshold_G",
+            f"G per algorithm and task (%), threshold {threshold:g}%",
+            g.rename(index=label),
+            default=PERCENT,
+        ),
+    )
