@@ -125,7 +125,6 @@ PROVENANCE = {
         "sha256": {"participant1/Processed_data_H.csv": "ab" * 32},
     },
     "algorithms": {"knn": {"params": {"n_neighbors": 5, "p": 1}, "tuned": {}}},
-    "pending": {"ridge": "module exogen.models.ridge is not written yet"},
     "packages": {"numpy": "2.0.0", "scikit-learn": "1.6.0", "exogen": "0.1.0"},
     "python": "3.11.7",
 }

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import base64
 import html
-import json
 import re
 from pathlib import Path
 
@@ -151,14 +150,6 @@ def test_malformed_quality_file_names_the_row_and_field(tmp_path: Path, small_st
     (study / "quality.json").write_text('[{"severity": "error", "file": "f", "check": "c"}]')
     with pytest.raises(DataError, match=r"quality.json, column 'column', row 0: finding lacks"):
         build_report(study)
-
-
-def test_an_old_pending_entry_is_ignored(full_report: Path, page: str, markdown: str) -> None:
-    # the synthetic provenance.json still carries the obsolete `pending` entry
-    assert "pending" in json.loads((full_report.parent.parent / "provenance.json").read_text())
-    for text in (page, markdown):
-        assert "ending" not in text  # neither "Pending" nor "pending"
-    assert not list((full_report.parent / "tables").glob("*pending*"))
 
 
 def test_no_temporary_file_is_left(full_report: Path) -> None:

@@ -10,9 +10,6 @@ graph score, ``exogen.analysis.scores``), the rank, and the paper's score; per v
 Kendall's tau against the published ranking and the mean absolute difference from the
 published scores in points (``exogen.analysis.comparison``). The closest variant is the
 one with the smallest mean absolute difference (ties: the larger tau).
-
-The files ``exogen sensitivity`` writes under ``DIR/sensitivity/`` are named here, so that
-the writer and the report agree on them.
 """
 
 from __future__ import annotations
@@ -29,18 +26,6 @@ from exogen.analysis.scores import algorithm_scores, headline_scores
 
 #: the evaluation choices a sensitivity grid varies
 AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
-
-SENSITIVITY_DIR = "sensitivity"
-TABLE_FILE = "sensitivity.parquet"
-TABLE_CSV = "sensitivity.csv"
-VARIANTS_CSV = "variants.csv"
-EFFECTS_CSV = "axis_effects.csv"
-RECORD_FILE = "sensitivity.json"
-OUTPUT_CELLS_FILE = "diagnosis_output_cells.parquet"
-OUTPUT_SUMMARY_CSV = "diagnosis_output_r2.csv"
-SHIFT_FILE = "diagnosis_shift.parquet"
-SHIFT_CSV = "diagnosis_shift.csv"
-CORRELATION_CSV = "diagnosis_shift_correlation.csv"
 
 #: what a choice means for the numbers it produces, by (axis, value)
 IMPLICATIONS: dict[tuple[str, str], str] = {

@@ -1,9 +1,7 @@
 """A study output directory, read once: the only input of the report.
 
 Only the results table is required (``exogen.layout.StudyDir`` names every file): the
-report says which of the others are absent instead of failing. Studies written before
-every algorithm was available record a ``pending`` entry in provenance.json and
-summary.json; it no longer means anything, so it is dropped on reading.
+report says which of the others are absent instead of failing.
 """
 
 from __future__ import annotations
@@ -16,9 +14,6 @@ import pandas as pd
 
 from exogen.errors import DataError
 from exogen.layout import StudyDir
-
-#: the entry of old provenance.json and summary.json files that the report ignores
-OBSOLETE_KEY = "pending"
 
 
 @dataclass(frozen=True)
@@ -53,8 +48,8 @@ def load_study(directory: str | Path) -> StudyOutputs:
         "trials": folder.read_trials(),
         "config_text": config[0] if config else None,
         "config": config[1] if config else None,
-        "provenance": _without_pending(folder.read_provenance()),
-        "summary": _without_pending(folder.read_summary()),
+        "provenance": folder.read_provenance(),
+        "summary": folder.read_summary(),
         "quality": folder.read_quality(),
     }
     optional = {
@@ -65,10 +60,3 @@ def load_study(directory: str | Path) -> StudyOutputs:
     }
     absent = [path.name for key, path in optional.items() if values[key] is None]
     return StudyOutputs(folder.path, folder.read_results(), absent=absent, **values)
-
-
-def _without_pending(record: dict[str, Any] | None) -> dict[str, Any] | None:
-    """A record without its obsolete ``pending`` entry (the algorithms not yet written)."""
-    if record is None:
-        return None
-    return {key: value for key, value in record.items() if key != OBSOLETE_KEY}

@@ -1,0 +1,134 @@
+"""The architecture's rules, checked on the source so that a change that breaks one fails.
+
+- Layers only point down: a module imports only from its own layer or the layers below
+  (``LAYERS``, lowest first); the data flow of docs/architecture.md.
+- Functions fit on a screen: none over ``MAX_FUNCTION_LINES`` lines, except the numba
+  kernels, whose loops are kept whole for speed.
+- The project carries its own protocol: no reference to the external spec in ``src/``.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import networkx as nx
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
+#: lowest first; modules of one entry may import each other
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("errors", "atomic", "results", "layout", "kalman"),
+    ("data",),
+    ("preprocess",),
+    ("samples",),
+    ("models",),
+    ("evaluation",),
+    ("analysis",),
+    ("report",),
+    ("experiments",),
+    ("cli",),
+)
+MAX_FUNCTION_LINES = 60
+#: numba kernels: long loops kept whole so that the compiler sees them at once
+KERNEL_FILES = ("models/lwpr_kernels.py",)
+
+
+def layer_of(module: str) -> int | None:
+    """The layer index of ``exogen.<part>...``; None for the package itself."""
+    parts = module.split(".")
+    if parts[0] != "exogen" or len(parts) < 2:
+        return None
+    for index, names in enumerate(LAYERS):
+        if parts[1] in names:
+            return index
+    raise AssertionError(f"module {module} is in no layer; add it to LAYERS")
+
+
+def source_files() -> list[Path]:
+    return sorted(p for p in SRC.rglob("*.py") if p.name != "__init__.py" or p.parent != SRC)
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(SRC.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imported_modules(tree: ast.AST) -> list[tuple[int, str]]:
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.append((node.lineno, node.module))
+        elif isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+    return found
+
+
+def test_every_layer_imports_only_from_itself_or_below():
+    upward = []
+    for path in source_files():
+        own = layer_of(module_name(path))
+        if own is None:
+            continue
+        for line, module in imported_modules(ast.parse(path.read_text(encoding="utf-8"))):
+            target = layer_of(module) if module.startswith("exogen.") else None
+            if target is not None and target > own:
+                upward.append(f"{path.relative_to(SRC)}:{line} imports {module}")
+    assert upward == []
+
+
+def test_the_checker_sees_an_upward_import():
+    tree = ast.parse("from exogen.report import build_report\n")
+    assert layer_of(imported_modules(tree)[0][1]) > layer_of("exogen.data.schema")
+
+
+def long_functions(path: Path) -> list[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    return [
+        f"{path.relative_to(SRC)}:{node.lineno} {node.name} ({node.end_lineno - node.lineno + 1})"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
+        and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
+    ]
+
+
+def test_no_function_is_longer_than_a_screen():
+    kernels = {SRC / name for name in KERNEL_FILES}
+    found = [f for path in source_files() if path not in kernels for f in long_functions(path)]
+    assert found == []
+
+
+@pytest.mark.parametrize("word", ["STUDY.md", "pending"])
+def test_no_leftover_of_the_external_spec_or_the_pending_models(word):
+    hits = [
+        f"{path.relative_to(SRC)}:{number}"
+        for path in source_files()
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+        if word in line
+    ]
+    assert hits == []
+
+
+def module_level_imports(path: Path, modules: set[str]) -> set[str]:
+    """The exogen modules a file imports when it is loaded (imports inside functions,
+    which run later, cannot form a cycle at import time); ``from pkg import submodule``
+    counts as an import of the submodule."""
+    names = set()
+    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                submodule = f"{node.module}.{alias.name}"
+                names.add(submodule if submodule in modules else node.module)
+        elif isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+    return {name for name in names if name in modules}
+
+
+def test_no_import_cycle():
+    modules = {module_name(path): path for path in source_files()}
+    graph = nx.DiGraph()
+    for name, path in modules.items():
+        graph.add_node(name)
+        graph.add_edges_from((name, target) for target in module_level_imports(path, set(modules)))
+    cycles = [cycle for cycle in nx.simple_cycles(graph) if len(cycle) > 1]
+    assert cycles == []
