@@ -20,25 +20,24 @@ from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
 
-#: public name -> the module that defines it
-_EXPORTS: dict[str, str] = {
-    "StudyConfig": "exogen.evaluation.config",
-    "RunOptions": "exogen.evaluation.config",
-    "build_config": "exogen.evaluation.config",
-    "load_config": "exogen.evaluation.config",
-    "load_run_options": "exogen.evaluation.config",
-    "run_study": "exogen.experiments.study",
-    "StudyOutcome": "exogen.experiments.study",
-    "run_sensitivity": "exogen.experiments.sensitivity",
-    "load_sensitivity_config": "exogen.experiments.sensitivity",
-    "get_dataset": "exogen.data.registry",
-    "dataset_names": "exogen.data.registry",
-    "build_model": "exogen.models.registry",
-    "model_names": "exogen.models.registry",
-    "read_results": "exogen.results",
-    "StudyDir": "exogen.layout",
-    "write_report": "exogen.report",
+#: module -> the public names it defines
+_MODULES: dict[str, tuple[str, ...]] = {
+    "exogen.evaluation.config": (
+        "StudyConfig",
+        "RunOptions",
+        "build_config",
+        "load_config",
+        "load_run_options",
+    ),
+    "exogen.experiments.study": ("run_study", "StudyOutcome"),
+    "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
+    "exogen.data.registry": ("get_dataset", "dataset_names"),
+    "exogen.models.registry": ("build_model", "model_names"),
+    "exogen.results": ("read_results",),
+    "exogen.layout": ("StudyDir",),
+    "exogen.report": ("write_report",),
 }
+_EXPORTS = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = ["__version__", *_EXPORTS]
 

@@ -46,8 +46,7 @@ def test_names_in_the_studys_order():
 def test_display_names_are_the_papers_spelling():
     assert tuple(display_name(name) for name in STUDY_ORDER) == PAPER_NAMES
     assert tuple(MODELS[name].display_name for name in STUDY_ORDER) == PAPER_NAMES
-    with pytest.raises(UnknownNameError, match="unknown algorithm 'XGBoost'; valid: lwpr"):
-        display_name("XGBoost")
+    assert display_name("my_model") == "my_model"  # another registry's name, as it is
 
 
 def test_unknown_name_lists_the_valid_ones():

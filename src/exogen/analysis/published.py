@@ -24,29 +24,23 @@ class PublishedNumbers:
     source: str
 
 
-#: mean off-diagonal R^2 (percent) of each algorithm's generalizability graph (Fig. 4)
+#: per algorithm, as the text states them: the mean off-diagonal R^2 (percent) of its
+#: generalizability graph (Fig. 4), and its mean seconds per fit over 5 folds, six tasks
+#: and three participants
+_PER_ALGORITHM: dict[str, tuple[float, float]] = {
+    "XGBoost": (84.93, 0.147),
+    "GPR": (82.31, 0.243),
+    "KNN": (76.79, 0.034),
+    "LWPR": (69.31, 0.003),
+    "SVR": (63.31, 0.005),
+    "MLP": (55.65, 0.247),
+}
 ALGORITHM_SCORES = PublishedNumbers(
-    values={
-        "XGBoost": 84.93,
-        "GPR": 82.31,
-        "KNN": 76.79,
-        "LWPR": 69.31,
-        "SVR": 63.31,
-        "MLP": 55.65,
-    },
+    values={name: score for name, (score, _) in _PER_ALGORITHM.items()},
     source=f"{PAPER}, Results & Discussion, paragraph introducing Fig. 4 (graph scores)",
 )
-
-#: mean seconds per fit, over 5 folds, six tasks and three participants
 FIT_SECONDS = PublishedNumbers(
-    values={
-        "LWPR": 0.003,
-        "KNN": 0.034,
-        "SVR": 0.005,
-        "XGBoost": 0.147,
-        "MLP": 0.247,
-        "GPR": 0.243,
-    },
+    values={name: seconds for name, (_, seconds) in _PER_ALGORITHM.items()},
     source=f"{PAPER}, Results & Discussion, last paragraph (average training times)",
 )
 

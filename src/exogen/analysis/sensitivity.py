@@ -23,6 +23,7 @@ import pandas as pd
 from exogen.analysis.comparison import compare_algorithm_scores
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
 from exogen.analysis.scores import algorithm_scores, headline_scores
+from exogen.models.registry import display_name
 
 #: the evaluation choices a sensitivity grid varies
 AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
@@ -171,10 +172,6 @@ def closest_variant(summary: pd.DataFrame) -> pd.Series:
     return summary.loc[order.index[0]]
 
 
-def _spelling(algorithm: object) -> str:
-    return paper_name(str(algorithm)) or str(algorithm)
-
-
 def describe_choices(row: Mapping[str, object]) -> str:
     return ", ".join(f"{axis} {row[axis]}" for axis in AXES)
 
@@ -191,7 +188,7 @@ def closest_text(summary: pd.DataFrame) -> list[str]:
         f"{closest['mean_abs_difference']:.2f} points over the "
         f"{closest['algorithms_compared']} algorithm(s) the paper scores, Kendall tau "
         f"{tau_text}; its best algorithm across tasks is "
-        f"{_spelling(closest['best_algorithm'])} ({closest['best_cross_task_r2']:.2f}%)."
+        f"{display_name(str(closest['best_algorithm']))} ({closest['best_cross_task_r2']:.2f}%)."
     ]
     defaults = summary[summary["default"]]
     if closest["default"]:

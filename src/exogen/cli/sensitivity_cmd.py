@@ -8,17 +8,8 @@ from typing import Any
 
 import typer
 
-from exogen.cli.common import (
-    ALGORITHMS_FLAG,
-    DATASET_FLAG,
-    N_JOBS_FLAG,
-    PARTICIPANTS_FLAG,
-    TASKS_FLAG,
-    console,
-    err_console,
-    study_overrides,
-    user_errors,
-)
+from exogen.cli import common as flags
+from exogen.cli.common import console, err_console, study_overrides, user_errors
 from exogen.cli.progress import ProgressBars
 
 
@@ -34,11 +25,11 @@ def sensitivity(
         help="Sensitivity config (YAML or TOML: base, grid, restrictions); see "
         "docs/sensitivity.md.",
     ),
-    dataset: str | None = DATASET_FLAG,
-    algorithms: str | None = ALGORITHMS_FLAG,
-    participants: str | None = PARTICIPANTS_FLAG,
-    tasks: str | None = TASKS_FLAG,
-    n_jobs: int | None = N_JOBS_FLAG,
+    dataset: str | None = flags.DATASET_FLAG,
+    algorithms: str | None = flags.ALGORITHMS_FLAG,
+    participants: str | None = flags.PARTICIPANTS_FLAG,
+    tasks: str | None = flags.TASKS_FLAG,
+    n_jobs: int | None = flags.N_JOBS_FLAG,
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
 ) -> None:
     """Run every variant of the grid (default: the choices the paper leaves open, around

@@ -9,17 +9,8 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from exogen.cli.common import (
-    ALGORITHMS_FLAG,
-    DATASET_FLAG,
-    N_JOBS_FLAG,
-    PARTICIPANTS_FLAG,
-    TASKS_FLAG,
-    console,
-    err_console,
-    study_overrides,
-    user_errors,
-)
+from exogen.cli import common as flags
+from exogen.cli.common import console, err_console, study_overrides, user_errors
 from exogen.cli.progress import ProgressBars
 
 
@@ -30,11 +21,11 @@ def study(
     ),
     out: Path | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default) or full."),
-    dataset: str | None = DATASET_FLAG,
-    algorithms: str | None = ALGORITHMS_FLAG,
-    participants: str | None = PARTICIPANTS_FLAG,
-    tasks: str | None = TASKS_FLAG,
-    n_jobs: int | None = N_JOBS_FLAG,
+    dataset: str | None = flags.DATASET_FLAG,
+    algorithms: str | None = flags.ALGORITHMS_FLAG,
+    participants: str | None = flags.PARTICIPANTS_FLAG,
+    tasks: str | None = flags.TASKS_FLAG,
+    n_jobs: int | None = flags.N_JOBS_FLAG,
     seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
     unit_store: Path | None = typer.Option(
         None, "--unit-store", help="Directory of finished units (default OUT/units)."

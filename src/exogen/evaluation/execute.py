@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from joblib import Parallel, delayed
 from threadpoolctl import threadpool_limits
@@ -83,11 +83,23 @@ def execute(
         else:
             records[unit.key] = record
             tally(True)
+    if not missing:
+        return records
     run = _dask_map if options.backend == "dask" else _joblib_map
-    for record in run(work, missing, payloads, registry, store, options):
+    for record in run(_Batch(work, missing, payloads, registry, store), options):
         records[record["key"]] = record
         tally(False)
     return records
+
+
+class _Batch(NamedTuple):
+    """The units to compute and what each needs."""
+
+    work: Work
+    units: Sequence[Any]
+    payloads: Mapping[int, Any]
+    registry: ModelRegistry
+    store: UnitStore
 
 
 #: the thread limit of a worker process, set by its first unit
@@ -103,16 +115,8 @@ def _single_threaded(work: Work, *args: Any) -> dict[str, Any]:
     return work(*args)
 
 
-def _joblib_map(
-    work: Work,
-    units: Sequence[Any],
-    payloads: Mapping[int, Any],
-    registry: ModelRegistry,
-    store: UnitStore,
-    options: RunOptions,
-) -> Iterator[dict[str, Any]]:
-    if not units:
-        return
+def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+    work, units, payloads, registry, store = batch
     if options.n_jobs == 1:  # in this process: no pickling, tracebacks as they are
         with threadpool_limits(limits=1):
             for unit in units:
@@ -124,16 +128,8 @@ def _joblib_map(
     )
 
 
-def _dask_map(
-    work: Work,
-    units: Sequence[Any],
-    payloads: Mapping[int, Any],
-    registry: ModelRegistry,
-    store: UnitStore,
-    options: RunOptions,
-) -> Iterator[dict[str, Any]]:
-    if not units:
-        return
+def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+    work, units, payloads, registry, store = batch
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:

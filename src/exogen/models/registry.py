@@ -138,8 +138,10 @@ def get_spec(name: str) -> ModelSpec:
 def display_name(name: str) -> str:
     """How ``name`` is spelled for people (``xgboost`` -> ``XGBoost``), as in the paper.
 
-    Unregistered names raise ``UnknownNameError``, as in ``get_spec``."""
-    return get_spec(name).display_name
+    A name that is not registered (a results table made with another registry) is shown
+    as it is."""
+    spec = MODELS.get(name)
+    return spec.display_name if spec is not None else name
 
 
 def build_model(

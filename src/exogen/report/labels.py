@@ -1,11 +1,11 @@
-"""How the report names an algorithm: the paper's spelling where it has one (``XGBoost``,
-not ``xgboost``), so that our tables and figures read like the paper's."""
+"""How the report names an algorithm: its display name (``XGBoost``, not ``xgboost``),
+the paper's spelling, from the model registry; one place for it."""
 
 from __future__ import annotations
 
-from exogen.analysis.published import paper_name
+from exogen.models.registry import display_name
 
 
 def label(algorithm: str) -> str:
-    """The paper's spelling of an algorithm where it has one, else the registry name."""
-    return paper_name(algorithm) or algorithm
+    """The display name of an algorithm (a name the registry does not know, as it is)."""
+    return display_name(algorithm)
