@@ -106,7 +106,7 @@ def build_summary(
 
 
 def _plain(record: Mapping[str, Any]) -> dict[str, Any]:
-    plain = {}
+    plain: dict[str, Any] = {}
     for key, value in record.items():
         if isinstance(value, float) and math.isnan(value):
             plain[key] = None

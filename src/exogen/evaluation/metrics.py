@@ -10,7 +10,9 @@ exactly, else 0.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -45,9 +47,9 @@ class ErrorStats:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, object]) -> ErrorStats:
+    def from_dict(cls, data: Mapping[str, Any]) -> ErrorStats:
         return cls(
-            n=int(data["n"]),  # type: ignore[arg-type]
+            n=int(data["n"]),
             sse=np.asarray(data["sse"], dtype=np.float64),
             sst=np.asarray(data["sst"], dtype=np.float64),
             sae=np.asarray(data["sae"], dtype=np.float64),

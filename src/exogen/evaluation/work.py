@@ -61,7 +61,7 @@ class _WarningLog:
         warnings.simplefilter("always")
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, *exc: Any) -> None:
         self._context.__exit__(*exc)
         for item in self._caught:
             message = " ".join(str(item.message).split())  # one line
@@ -79,7 +79,7 @@ def run_tune_unit(
     home = data[unit.home_task]
     inner = fold_indices(len(home), unit.inner_folds, "contiguous")
     names = list(unit.grid)
-    candidates = []
+    candidates: list[dict[str, Any]] = []
     started = time.perf_counter()
     with _WarningLog() as log:
         for values in itertools.product(*(unit.grid[name] for name in names)):

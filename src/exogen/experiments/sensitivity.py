@@ -30,7 +30,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import pandas as pd
 from pydantic import Field, ValidationError, field_validator
@@ -128,7 +128,7 @@ DEFAULT_GRID: tuple[GridBlock, ...] = (
 #: (unit costs measured in docs/sensitivity.md): GPR's marginal-likelihood fit grows as
 #: n^3 and SVR/GPR/KNN predictions as n_train x n_test; KNN and XGBoost train on every
 #: sample of the fold
-DEFAULT_RESTRICTIONS: dict[str, Restriction] = {
+DEFAULT_RESTRICTIONS: dict[SelectionKind, Restriction] = {
     "all": Restriction(
         max_train_samples={"gpr": 250, "svr": 500, "lwpr": 500, "mlp": 500},
         max_test_samples=1000,
@@ -239,7 +239,7 @@ def variant_config(config: SensitivityConfig, choices: Mapping[str, str]) -> Stu
     if choices["inputs"] != _inputs_name(base.inputs):
         values["inputs"] = choices["inputs"]
     values["selection"] = {**values["selection"], "kind": choices["selection"]}
-    restriction = config.restrictions.get(choices["selection"])
+    restriction = config.restrictions.get(cast(SelectionKind, choices["selection"]))
     if restriction is not None:
         values["max_train_samples"] = {**base.max_train_samples, **restriction.max_train_samples}
         if restriction.max_test_samples is not None:
