@@ -2,22 +2,28 @@
 
 A *segment* is one threshold block within one recording: the device pauses at every
 threshold change and every recording restarts its filters, so a difference taken across a
-segment boundary is not a step of the dynamics. Targets are therefore only built within
-a segment, and a row whose target would cross a boundary is dropped.
+segment boundary is not a step of the dynamics. Targets and history are therefore only
+built within a segment: a row is a sample only if the rows its history and its target
+need (its ``Reach``) lie in its own segment.
 
-Targets (``TARGETS``):
+Targets (``TARGETS``), at a horizon of ``h`` steps (default 1):
 
-- ``forward_delta`` (default, the paper's equation): ``x[t+1] - x[t]`` of the 4 states;
+- ``forward_delta`` (default, the paper's equation): ``x[t+h] - x[t]`` of the 4 states;
 - ``backward_delta``: the published ``del_*`` columns, ``x[t] - x[t-1]`` on row t, as the
-  files carry them (for comparison with the paper; a segment's first row is dropped);
-- ``next_state``: ``x[t+1]``;
-- ``next_all`` / ``delta_all``: the next value / the forward delta of all 12 inputs (the
-  paper's text says the model approximates "twelve different features").
+  files carry them (for comparison with the paper; horizon 1 only);
+- ``next_state``: ``x[t+h]``;
+- ``next_all`` / ``delta_all``: the value / the forward delta of all 12 inputs at t+h
+  (the paper's text says the model approximates "twelve different features").
+
+With ``history`` K > 0 the inputs also hold K steps of history (``exogen.samples.history``).
+For the forward-delta targets a sample with a predecessor also carries its ``last_step``,
+``x[t] - x[t-1]`` of the outputs' quantities: what the naive reference ``same_step``
+extrapolates, never read by a learned model unless it is among its inputs.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pandas as pd
@@ -34,6 +40,7 @@ from exogen.data.schema import (
     resolve_inputs,
 )
 from exogen.errors import UnknownNameError
+from exogen.samples.history import HISTORY_FORMS, history_names, model_inputs
 
 TARGETS: tuple[str, ...] = (
     "forward_delta",
@@ -43,6 +50,26 @@ TARGETS: tuple[str, ...] = (
     "delta_all",
 )
 DEFAULT_TARGET = "forward_delta"
+#: the targets whose naive references (persistence, constant velocity) are defined
+DELTA_TARGETS: tuple[str, ...] = ("forward_delta", "delta_all")
+
+
+@dataclass(frozen=True)
+class Reach:
+    """How many rows a sample needs before and after it within its segment.
+
+    A study gives every task one reach (its longest history and horizon), so that every
+    horizon and every algorithm of it is scored on exactly the same samples."""
+
+    before: int = 0
+    after: int = 1
+
+
+def default_reach(target: str, history: int = 0, horizon: int = 1) -> Reach:
+    """The least reach of a target, history and horizon."""
+    if target == "backward_delta":
+        return Reach(before=max(history, 1), after=0)
+    return Reach(before=history, after=horizon)
 
 
 @dataclass(frozen=True)
@@ -52,7 +79,8 @@ class Samples:
     ``segment`` identifies the (recording, threshold block) of each row and ``row`` its
     row in the loaded frame, so that protocols can cut contiguous folds and trace a sample
     back to its file. After a selection that averages trials, ``segment`` is all zeros and
-    ``row`` counts the averaged points.
+    ``row`` counts the averaged points. ``last_step`` (or None) is ``x[t] - x[t-1]`` of the
+    outputs' quantities, and ``horizon`` the steps ahead the targets look.
     """
 
     X: np.ndarray
@@ -64,6 +92,8 @@ class Samples:
     participant: int
     task: str
     notes: tuple[str, ...] = field(default=())
+    last_step: np.ndarray | None = None
+    horizon: int = 1
 
     def __post_init__(self) -> None:
         n = len(self.X)
@@ -72,22 +102,22 @@ class Samples:
             raise ValueError("Samples: X, Y, segment and row must agree in length and names")
         if self.Y.shape[1] != len(self.output_names):
             raise ValueError("Samples: Y must have one column per output name")
+        if self.last_step is not None and self.last_step.shape != self.Y.shape:
+            raise ValueError("Samples: last_step must have the shape of Y")
 
     def __len__(self) -> int:
         return len(self.X)
 
     def take(self, index: np.ndarray, note: str | None = None) -> Samples:
         """The samples at ``index`` (an integer or boolean array), in that order."""
-        return Samples(
+        return replace(
+            self,
             X=self.X[index],
             Y=self.Y[index],
-            input_names=self.input_names,
-            output_names=self.output_names,
             segment=self.segment[index],
             row=self.row[index],
-            participant=self.participant,
-            task=self.task,
             notes=self.notes + ((note,) if note else ()),
+            last_step=None if self.last_step is None else self.last_step[index],
         )
 
     def frame(self) -> pd.DataFrame:
@@ -106,43 +136,80 @@ def segment_ids(frame: pd.DataFrame) -> np.ndarray:
     return np.cumsum(changed) - 1
 
 
+def rows_within_reach(segment: np.ndarray, reach: Reach) -> np.ndarray:
+    """The rows with ``reach.before`` rows before and ``reach.after`` after them in their
+    own segment (``segment`` ids in time order)."""
+    if len(segment) == 0:
+        return np.zeros(0, dtype=np.int64)
+    first = np.r_[0, np.flatnonzero(segment[1:] != segment[:-1]) + 1]
+    lengths = np.diff(np.r_[first, len(segment)])
+    position = np.arange(len(segment)) - np.repeat(first, lengths)
+    remaining = np.repeat(lengths, lengths) - 1 - position
+    return np.flatnonzero((position >= reach.before) & (remaining >= reach.after))
+
+
 def build_samples(
     frame: pd.DataFrame,
     *,
     inputs: str | tuple[str, ...] = "paper",
     target: str = DEFAULT_TARGET,
+    history: int = 0,
+    history_form: str = "differences",
+    horizon: int = 1,
+    reach: Reach | None = None,
 ) -> Samples:
-    """Samples of one loaded task frame; see the module docstring for ``target``."""
+    """Samples of one loaded task frame; see the module docstring for the arguments.
+
+    ``reach`` (default: the least the target, history and horizon need) decides which
+    rows are samples; a reach shorter than they need is a ``ValueError``."""
     if target not in TARGETS:
         raise UnknownNameError("target", target, TARGETS)
+    if history_form not in HISTORY_FORMS:
+        raise UnknownNameError("history form", history_form, HISTORY_FORMS)
+    reach = reach if reach is not None else default_reach(target, history, horizon)
+    _check_reach(target, history, horizon, reach)
     input_names = resolve_inputs(inputs)
     segment = segment_ids(frame)
-    same_as_next = np.zeros(len(frame), dtype=bool)
-    same_as_next[:-1] = segment[1:] == segment[:-1]
-
-    X_all = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
-    if target == "backward_delta":
-        same_as_previous = np.zeros(len(frame), dtype=bool)
-        same_as_previous[1:] = segment[1:] == segment[:-1]
-        keep = np.flatnonzero(same_as_previous)
-        Y = frame.loc[:, list(BACKWARD_DELTAS)].to_numpy(dtype=np.float64)[keep]
-        output_names = BACKWARD_DELTAS
-    else:
-        keep = np.flatnonzero(same_as_next)
-        outputs = STATE if target in ("forward_delta", "next_state") else INPUTS
-        values = frame.loc[:, list(outputs)].to_numpy(dtype=np.float64)
-        following = values[keep + 1]
-        is_delta = target in ("forward_delta", "delta_all")
-        Y = following - values[keep] if is_delta else following
-        suffix = "_delta" if is_delta else "_next"
-        output_names = tuple(f"{name}{suffix}" for name in outputs)
+    keep = rows_within_reach(segment, reach)
+    values = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
+    X = model_inputs(values, keep, history, history_form)
+    Y, output_names, last_step = _targets(frame, target, keep, horizon, reach)
     return Samples(
-        X=X_all[keep],
+        X=X,
         Y=Y,
-        input_names=input_names,
+        input_names=input_names + history_names(input_names, history, history_form),
         output_names=output_names,
         segment=segment[keep],
         row=frame[ROW].to_numpy()[keep],
         participant=int(frame[PARTICIPANT].iloc[0]),
         task=str(frame[TASK].iloc[0]),
+        last_step=last_step,
+        horizon=horizon,
     )
+
+
+def _check_reach(target: str, history: int, horizon: int, reach: Reach) -> None:
+    if history < 0 or horizon < 1:
+        raise ValueError(f"history must be >= 0 and horizon >= 1, got {history}, {horizon}")
+    if target == "backward_delta" and horizon != 1:
+        raise ValueError("target backward_delta looks one step back: horizon must be 1")
+    least = default_reach(target, history, horizon)
+    if reach.before < least.before or reach.after < least.after:
+        raise ValueError(f"reach {reach} is shorter than the {least} these samples need")
+
+
+def _targets(
+    frame: pd.DataFrame, target: str, keep: np.ndarray, horizon: int, reach: Reach
+) -> tuple[np.ndarray, tuple[str, ...], np.ndarray | None]:
+    """The targets of the kept rows, their names, and their last step (or None)."""
+    if target == "backward_delta":
+        Y = frame.loc[:, list(BACKWARD_DELTAS)].to_numpy(dtype=np.float64)[keep]
+        return Y, BACKWARD_DELTAS, None
+    outputs = STATE if target in ("forward_delta", "next_state") else INPUTS
+    values = frame.loc[:, list(outputs)].to_numpy(dtype=np.float64)
+    ahead = values[keep + horizon]
+    is_delta = target in DELTA_TARGETS
+    Y = ahead - values[keep] if is_delta else ahead
+    suffix = "_delta" if is_delta else "_next"
+    last_step = values[keep] - values[keep - 1] if is_delta and reach.before >= 1 else None
+    return Y, tuple(f"{name}{suffix}" for name in outputs), last_step

@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from exogen.samples.build import Samples
@@ -36,45 +38,48 @@ def trial_curves(
     """The K trials of a task resampled onto ``length`` points: arrays (K, L, d) of inputs
     and (K, L, k) of targets. The samples are cut in time order into K consecutive trials of
     equal count (a remainder of fewer than K samples at the end is dropped)."""
+    return resample_trials(samples.X, n_trials, length), resample_trials(
+        samples.Y, n_trials, length
+    )
+
+
+def resample_trials(values: np.ndarray, n_trials: int, length: int) -> np.ndarray:
+    """``values`` (n, c) cut into ``n_trials`` consecutive trials, each interpolated over
+    normalised time onto ``length`` points: (K, L, c)."""
     if n_trials < 1 or length < 2:
         raise ValueError(f"need n_trials >= 1 and length >= 2, got {n_trials}, {length}")
-    per_trial = len(samples) // n_trials
+    per_trial = len(values) // n_trials
     if per_trial < 2:
-        raise ValueError(
-            f"{len(samples)} samples of participant {samples.participant}, task "
-            f"{samples.task} are too few for {n_trials} trials"
-        )
+        raise ValueError(f"{len(values)} samples are too few for {n_trials} trials")
     grid = np.linspace(0.0, 1.0, length)
     own_time = np.linspace(0.0, 1.0, per_trial)
-
-    def resample(values: np.ndarray) -> np.ndarray:
-        trials = values[: per_trial * n_trials].reshape(n_trials, per_trial, values.shape[1])
-        return np.stack(
-            [
-                np.column_stack(
-                    [np.interp(grid, own_time, trial[:, j]) for j in range(trial.shape[1])]
-                )
-                for trial in trials
-            ]
-        )
-
-    return resample(samples.X), resample(samples.Y)
+    trials = values[: per_trial * n_trials].reshape(n_trials, per_trial, values.shape[1])
+    return np.stack(
+        [
+            np.column_stack([np.interp(grid, own_time, trial[:, j]) for j in range(trial.shape[1])])
+            for trial in trials
+        ]
+    )
 
 
 def averaged_trials(samples: Samples, n_trials: int = 4, length: int = 250) -> Samples:
     """The point-by-point mean of the K resampled trials (see the module docstring)."""
+    if len(samples) // n_trials < 2:
+        raise ValueError(
+            f"{len(samples)} samples of participant {samples.participant}, task "
+            f"{samples.task} are too few for {n_trials} trials"
+        )
     X, Y = trial_curves(samples, n_trials, length)
-    return Samples(
+    last = samples.last_step
+    return replace(
+        samples,
         X=X.mean(axis=0),
         Y=Y.mean(axis=0),
-        input_names=samples.input_names,
-        output_names=samples.output_names,
         segment=np.zeros(length, dtype=np.int64),
         row=np.arange(length, dtype=np.int64),
-        participant=samples.participant,
-        task=samples.task,
-        notes=samples.notes
-        + (
+        last_step=None if last is None else resample_trials(last, n_trials, length).mean(axis=0),
+        notes=(
+            *samples.notes,
             f"averaged trials (our interpretation of the paper): {n_trials} consecutive "
             f"trials of {len(samples) // n_trials} samples, each interpolated onto {length} "
             "points and averaged",
