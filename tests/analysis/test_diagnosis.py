@@ -43,7 +43,9 @@ def test_a_shifted_destination_has_the_known_out_of_range_fraction_and_smd():
     back = input_shift(dest, home, NAMES).set_index("input")
     assert back.loc["angle", "out_of_range"] == pytest.approx(50 / 101)
     assert back.loc["angle", "smd"] == pytest.approx(-0.5 / sd)
-    moved = input_shift(columns(0.0), columns(0.0) + [0.0, 5.0, 0.0], NAMES).set_index("input")
+    moved = input_shift(columns(0.0), columns(0.0) + np.array([0.0, 5.0, 0.0]), NAMES).set_index(
+        "input"
+    )
     assert moved.loc["threshold", "out_of_range"] == 1 and moved.loc["threshold", "smd"] == np.inf
 
 

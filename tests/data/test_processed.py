@@ -99,5 +99,5 @@ def test_empty_and_header_only_files(tmp_path):
 
 
 def test_unknown_task_code_lists_valid_codes(tmp_path):
-    with pytest.raises(DataError, match="unknown task 'X'.*H, V, LR, RL, E, P"):
+    with pytest.raises(DataError, match=r"unknown task 'X'.*H, V, LR, RL, E, P"):
         canonical_from_processed(crafted(), source="x.csv", participant=1, task="X")

@@ -336,6 +336,15 @@ def test_json_and_frame_schema():
     assert list(findings_to_frame([]).columns) == list(FINDING_FIELDS)
 
 
+def test_a_finding_value_is_a_plain_number_or_text():
+    where = Where(participant=1, task="H", file="f.csv")
+    for value, plain in ((np.int64(7), 7), (np.float32(0.5), 0.5), (np.str_("c"), "c")):
+        kept = where.finding(Severity.INFO, "example", "one line", value=value).value
+        assert kept == plain and type(kept) is type(plain)
+    with pytest.raises(TypeError, match="number, a text or None"):
+        where.finding(Severity.INFO, "example", "one line", value=np.datetime64("2023-05-01"))
+
+
 class CraftedSource:
     """A dataset of crafted frames; task V of participant 1 cannot be loaded."""
 

@@ -137,7 +137,7 @@ def test_missing_inputs_are_said(small_study: Path) -> None:
 
 
 def test_directory_without_results_is_a_data_error(tmp_path: Path) -> None:
-    with pytest.raises(DataError, match="no results.parquet here"):
+    with pytest.raises(DataError, match=re.escape("no results.parquet here")):
         build_report(tmp_path)
     with pytest.raises(DataError, match="not a directory"):
         build_report(tmp_path / "nope")

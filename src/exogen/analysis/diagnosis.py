@@ -164,7 +164,7 @@ def shift_transfer_correlation(pairs: pd.DataFrame, results: pd.DataFrame) -> pd
                     "measure": measure,
                     "rho": rho,
                     "p_value": p,
-                    "pairs": int(len(x)),
+                    "pairs": len(x),
                 }
             )
     return pd.DataFrame.from_records(

@@ -101,4 +101,4 @@ def transfer_matrix(
 
 def fold_counts(results: pd.DataFrame, metric: str = "r2") -> pd.DataFrame:
     """Folds per cell, for the report's coverage check (the study expects 5 everywhere)."""
-    return cell_means(results, metric)[CELL_KEYS + ["folds"]]
+    return cell_means(results, metric)[[*CELL_KEYS, "folds"]]

@@ -13,7 +13,7 @@ from rich.table import Table
 
 from exogen.cli.common import console, user_errors
 from exogen.kalman import KalmanParams
-from exogen.preprocess.pipeline import FILTERS, PipelineConfig
+from exogen.preprocess.pipeline import FILTERS, PipelineConfig, filter_name
 
 _DEFAULTS = KalmanParams()
 METHOD_OPTION = typer.Option(
@@ -25,7 +25,7 @@ def _config(
     method: str, dt: float, r: float, q_angle: float, q_rate: float, p0: float
 ) -> PipelineConfig:
     params = KalmanParams(dt=dt, R=r, Q_angle=q_angle, Q_rate=q_rate, P0=p0)
-    return PipelineConfig(elbow=params, hand=params, method=method)
+    return PipelineConfig(elbow=params, hand=params, method=filter_name(method))
 
 
 @user_errors
@@ -73,7 +73,9 @@ def check_processing(
     """Re-make every available Model file and compare it with the published Processed rows."""
     from exogen.preprocess.reproduction import reproduction_errors
 
-    errors = reproduction_errors(config=PipelineConfig(method=method), tolerance=tolerance)
+    errors = reproduction_errors(
+        config=PipelineConfig(method=filter_name(method)), tolerance=tolerance
+    )
     keys = ["participant", "task", "stamp", "processed_file", "offset", "rows"]
     recordings = errors.drop_duplicates(keys)[keys].reset_index(drop=True)
     legend = Table(title="recordings, and where each is in its published Processed file")

@@ -11,6 +11,7 @@ from collections import Counter
 from pathlib import Path
 
 import typer
+from rich.console import JustifyMethod
 from rich.table import Table
 
 from exogen.cli.common import console, user_errors
@@ -80,7 +81,7 @@ def quality(
 
 def _print_table(findings: list[Finding], title: str) -> None:
     table = Table(title=f"data quality: {title}", show_lines=False)
-    for name, justify in (
+    columns: tuple[tuple[str, JustifyMethod], ...] = (
         ("severity", "left"),
         ("check", "left"),
         ("p", "right"),
@@ -90,7 +91,8 @@ def _print_table(findings: list[Finding], title: str) -> None:
         ("row", "right"),
         ("value", "right"),
         ("message", "left"),
-    ):
+    )
+    for name, justify in columns:
         table.add_column(name, justify=justify, overflow="fold")
     for f in findings:
         table.add_row(

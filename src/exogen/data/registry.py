@@ -50,8 +50,7 @@ def register_dataset(name: str) -> Callable[[DatasetFactory], DatasetFactory]:
 def _load_builtin_datasets() -> None:
     # Importing the modules fills DATASETS; kept here so that the registry has one
     # entry point and no import cycles.
-    import exogen.data.pearl  # noqa: F401
-    import exogen.data.synthetic  # noqa: F401
+    from exogen.data import pearl, synthetic  # noqa: F401
 
 
 def dataset_names() -> tuple[str, ...]:

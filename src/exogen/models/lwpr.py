@@ -385,7 +385,8 @@ def _norm(name: str, value: Any, data: np.ndarray) -> np.ndarray:
 def _matrix(name: str, value: Any, n: int, diag_only: bool) -> np.ndarray:
     """An (n, n) matrix from a scalar r (r * I for init_D, all r for init_alpha) or an array."""
     if np.ndim(value) == 0:
-        if not isinstance(value, Real) or isinstance(value, bool) or not value > 0:
+        # compared as a float: numbers.Real defines < and <= but no >
+        if not isinstance(value, Real) or isinstance(value, bool) or not float(value) > 0:
             raise ConfigError(f"LWPR parameter {name}={value!r}: must be positive")
         scalar = float(value)
         return scalar * np.eye(n) if name == "init_D" else np.full((n, n), scalar)

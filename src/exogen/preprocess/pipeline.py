@@ -15,7 +15,7 @@ joined with the index reset, as the published files are.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -29,7 +29,21 @@ from exogen.errors import ConfigError, DataError
 from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
 
 FilterName = Literal["linear", "unscented"]
-FILTERS = {"linear": linear_kalman, "unscented": unscented_kalman}
+#: a filter of ``exogen.kalman``: rate (deg/s) -> angle (deg) and filtered rate (deg/s)
+KalmanFilter = Callable[[np.ndarray, KalmanParams], tuple[np.ndarray, np.ndarray]]
+FILTERS: dict[FilterName, KalmanFilter] = {
+    "linear": linear_kalman,
+    "unscented": unscented_kalman,
+}
+
+
+def filter_name(text: str) -> FilterName:
+    """The filter a text (a command-line option) names, checked and typed, or a
+    ``ConfigError`` listing the valid names."""
+    for name in FILTERS:
+        if name == text:
+            return name
+    raise ConfigError(f"unknown filter method {text!r}; valid: {list(FILTERS)}")
 
 
 @dataclass(frozen=True)
@@ -74,8 +88,7 @@ class PipelineConfig:
     method: FilterName = "linear"
 
     def __post_init__(self) -> None:
-        if self.method not in FILTERS:
-            raise ConfigError(f"unknown filter method {self.method!r}; valid: {list(FILTERS)}")
+        filter_name(self.method)  # the annotation is not enforced at run time
 
 
 @dataclass(frozen=True)

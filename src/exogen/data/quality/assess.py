@@ -124,7 +124,7 @@ MODEL_PREFIX = "Model_data_"
 _PROCESSED_NAME = re.compile(r"Processed_data_(?P<task>.+)\.csv")
 
 
-def identify_processed(path: Path) -> Where:
+def identify_processed(path: Path) -> tuple[int, str]:
     """Participant and task of a Processed file named as published:
     ``participant<N>/Processed_data_<task>.csv``; a ``DataError`` otherwise."""
     name = _PROCESSED_NAME.fullmatch(path.name)
@@ -142,7 +142,7 @@ def identify_processed(path: Path) -> Where:
             "participant<N>",
             file=path,
         )
-    return Where(participant=participant, task=name["task"], file=str(path))
+    return participant, name["task"]
 
 
 def assess_model_file(path: str | Path, limits: QualityLimits = DEFAULT_LIMITS) -> list[Finding]:
@@ -186,12 +186,13 @@ def assess_files(
             if path.name.startswith(MODEL_PREFIX):
                 findings += assess_model_file(path, limits)
                 continue
-            where = identify_processed(path)
-            frame = load_processed(path, participant=where.participant, task=where.task)
+            participant, task = identify_processed(path)
+            where = Where(participant=participant, task=task, file=where.file)
+            frame = load_processed(path, participant=participant, task=task)
         except DataError as error:
             findings.append(load_failure(error, where))
             continue
-        by_participant.setdefault(where.participant, {}).setdefault(where.task, frame)
+        by_participant.setdefault(participant, {}).setdefault(task, frame)
         findings += assess_frame(frame, limits)
     for frames in by_participant.values():
         findings += assess_participant(frames, limits)

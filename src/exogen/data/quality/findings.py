@@ -75,7 +75,7 @@ class Where:
         *,
         column: str | None = None,
         row: int | None = None,
-        value: Value = None,
+        value: Value | np.generic = None,
     ) -> Finding:
         return Finding(
             severity=severity,
@@ -116,12 +116,16 @@ class QualityLimits:
 
 
 def _plain(value: Value | np.generic) -> Value:
-    """A JSON-safe scalar: numpy scalars become Python ones, non-finite floats None."""
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
+    """A JSON-safe scalar: numpy scalars become Python ones, non-finite floats None.
+
+    A numpy scalar that is no number or text (a date, a complex) would break the JSON
+    schema, so it is refused here, where the check that made it is still on the stack."""
+    plain = value.item() if isinstance(value, np.generic) else value
+    if plain is not None and not isinstance(plain, float | int | str):
+        raise TypeError(f"a finding's value must be a number, a text or None, got {plain!r}")
+    if isinstance(plain, float) and not math.isfinite(plain):
         return None
-    return value
+    return plain
 
 
 def worst_severity(findings: list[Finding]) -> Severity | None:

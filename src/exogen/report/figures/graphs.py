@@ -19,6 +19,9 @@ from exogen.report.labels import label
 #: curvature of the edges (matplotlib ``arc3``) and radius of a node, in axis units
 _RAD, _NODE_RADIUS = 0.12, 0.13
 
+#: a point in axis units (matplotlib's patches take tuples, not arrays)
+Point = tuple[float, float]
+
 
 def graphs_figure(graphs: dict[str, nx.DiGraph], scores: dict[str, float]) -> Figure:
     """One panel per algorithm, with its score in the title."""
@@ -35,7 +38,9 @@ def draw_graph(axis: Axes, graph: nx.DiGraph, title: str) -> None:
     and width by R^2 (dashed when negative), the value labelled near the home node."""
     nodes = task_order(list(graph.nodes))
     angles = np.pi / 2 - 2 * np.pi * np.arange(len(nodes)) / max(len(nodes), 1)
-    position = {n: np.array([np.cos(a), np.sin(a)]) for n, a in zip(nodes, angles, strict=True)}
+    position: dict[str, Point] = {
+        n: (float(np.cos(a)), float(np.sin(a))) for n, a in zip(nodes, angles, strict=True)
+    }
     for home, dest, weight in graph.edges(data=WEIGHT):
         _draw_edge(axis, position[home], position[dest], weight)
     for node in nodes:
@@ -47,15 +52,16 @@ def draw_graph(axis: Axes, graph: nx.DiGraph, title: str) -> None:
     axis.set_title(title, fontsize=10)
 
 
-def _bezier_point(start: np.ndarray, end: np.ndarray, rad: float, t: float) -> np.ndarray:
+def _bezier_point(start: Point, end: Point, rad: float, t: float) -> Point:
     """A point on matplotlib's ``arc3`` curve (its quadratic Bezier control point)."""
-    middle = (start + end) / 2
-    dx, dy = end - start
-    control = middle + rad * np.array([dy, -dx])
-    return (1 - t) ** 2 * start + 2 * (1 - t) * t * control + t**2 * end
+    first, last = np.array(start), np.array(end)
+    dx, dy = last - first
+    control = (first + last) / 2 + rad * np.array([dy, -dx])
+    x, y = (1 - t) ** 2 * first + 2 * (1 - t) * t * control + t**2 * last
+    return float(x), float(y)
 
 
-def _draw_edge(axis: Axes, start: np.ndarray, end: np.ndarray, weight: float) -> None:
+def _draw_edge(axis: Axes, start: Point, end: Point, weight: float) -> None:
     # a negative edge keeps a fixed, visible width: thickness means "good" only
     width = 0.5 + 2.5 * min(weight, R2_LIMIT) / R2_LIMIT if weight >= 0 else 1.5
     axis.add_patch(
@@ -73,8 +79,10 @@ def _draw_edge(axis: Axes, start: np.ndarray, end: np.ndarray, weight: float) ->
             zorder=1,
         )
     )
+    x, y = _bezier_point(start, end, _RAD, 0.28)
     axis.text(
-        *_bezier_point(start, end, _RAD, 0.28),
+        x,
+        y,
         r2_text(weight),
         fontsize=7,
         ha="center",
@@ -89,16 +97,17 @@ def _draw_edge(axis: Axes, start: np.ndarray, end: np.ndarray, weight: float) ->
     )
 
 
-def _draw_node(axis: Axes, where: np.ndarray, node: str, held_out: float) -> None:
+def _draw_node(axis: Axes, where: Point, node: str, held_out: float) -> None:
     """A task's circle and name, and its held-out R^2 ("self") outside the circle."""
     axis.add_patch(
         Circle(where, _NODE_RADIUS, facecolor="white", edgecolor="black", linewidth=1.2, zorder=2)
     )
-    axis.text(*where, node, ha="center", va="center", fontsize=9, fontweight="bold", zorder=4)
+    x, y = where
+    axis.text(x, y, node, ha="center", va="center", fontsize=9, fontweight="bold", zorder=4)
     if not math.isnan(held_out):
         axis.text(
-            where[0] * 1.32,
-            where[1] * 1.32,
+            x * 1.32,
+            y * 1.32,
             f"self {held_out:.1f}",
             ha="center",
             va="center",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import matplotlib
 import numpy as np
@@ -84,7 +85,9 @@ def r2_colourbar(figure: Figure, axes: list[Axes]) -> None:
     bar.set_label("R² (%), colour clipped to [-100, 100]; negative: dashed / hatched")
 
 
-def annotated_cells(axis: Axes, values: np.ndarray, fontsize: float, aspect: str | None) -> None:
+def annotated_cells(
+    axis: Axes, values: np.ndarray, fontsize: float, aspect: Literal["equal", "auto"] | None
+) -> None:
     """An R^2 heat-map: colour clipped, every cell labelled with its true value (``n/a``
     when missing), negative cells hatched."""
     axis.imshow(np.clip(values, -R2_LIMIT, R2_LIMIT), cmap=R2_CMAP, norm=R2_NORM, aspect=aspect)

@@ -37,7 +37,9 @@ def conclusion(data: SensitivityOutputs) -> list[str]:
     median = variants["median_below_zero"] > variants["algorithms"] / 2
     default = data.default
     top = table.loc[table["cross_task_r2"].idxmax()]
-    reach = table["cross_task_r2"] >= min(ALGORITHM_SCORES.values.values())
+    published = ALGORITHM_SCORES.values
+    paper_best, paper_best_score = max(published.items(), key=lambda item: item[1])
+    reach = table["cross_task_r2"] >= min(published.values())
     tau = variants["kendall_tau"]
     sentences = [
         f"In {int(mostly_negative.sum())} of {n} variants most algorithms score below zero "
@@ -47,12 +49,11 @@ def conclusion(data: SensitivityOutputs) -> list[str]:
         f"In the default variant ({default['variant']}) {int(default['below_zero'])} of "
         f"{int(default['algorithms'])} algorithms score below zero across tasks; its best is "
         f"{label(str(default['best_algorithm']))} at {default['best_cross_task_r2']:.2f}% "
-        f"(the paper's best: {max(ALGORITHM_SCORES.values, key=ALGORITHM_SCORES.values.get)} "
-        f"{max(ALGORITHM_SCORES.values.values()):.2f}%).",
+        f"(the paper's best: {paper_best} {paper_best_score:.2f}%).",
         f"The highest cross-task score of any algorithm in any variant is "
         f"{top['cross_task_r2']:.2f}% ({label(str(top['algorithm']))}, {top['variant']}); "
         f"{int(reach.sum())} of {len(table)} (variant, algorithm) scores reach the lowest "
-        f"published score ({min(ALGORITHM_SCORES.values.values()):.2f}%).",
+        f"published score ({min(published.values()):.2f}%).",
         *closest_text(variants),
         f"Kendall tau with the published ranking is {_range(tau)} across variants (median "
         f"{tau.median():.2f}); positive in {int((tau > 0).sum())} of {n}.",
