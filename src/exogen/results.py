@@ -1,11 +1,20 @@
 """The tidy results table: the contract between the study and everything after it.
 
-One row per (participant, algorithm, home task, fold, test task, output, metric). The
-diagonal cells (``test_task == home_task``) hold the held-out fold's score; off-diagonal
-cells hold the fold model's score on the whole other task. ``output`` is an output name,
-or ``all`` for the score averaged over the outputs. Metrics: ``r2`` (percent, never
-clipped), ``rmse``, ``mae``, ``fit_seconds``, ``predict_seconds`` (timings have output
-``all``). Every figure, table and analysis is computed from this table alone.
+One row per (participant, algorithm, home task, fold, test task, horizon, prediction,
+output, metric). The diagonal cells (``test_task == home_task``) hold the held-out
+fold's score; off-diagonal cells hold the fold model's score on the whole other task.
+``horizon`` is how many steps (rows) ahead the prediction looks and ``prediction`` how it
+was made: ``direct`` (a model trained for that horizon) or ``rollout`` (the horizon-1
+model fed its own predictions). ``output`` is an output name, or ``all`` for the score
+averaged over the outputs. Metrics: ``r2`` (percent, never clipped), ``rmse``, ``mae``,
+``fit_seconds``, ``predict_seconds`` (timings have output ``all``), and
+``skill_vs_zero_delta``, ``skill_vs_same_step`` (``1 - MSE / MSE of the reference`` on the
+same samples: a fraction, 0 = no better than the reference). Every figure, table and
+analysis is computed from this table alone.
+
+A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
+as horizon 1, direct: what it holds. ``one_step`` selects those rows, the ones the paper's
+analyses are about.
 """
 
 from __future__ import annotations
@@ -22,29 +31,54 @@ RESULT_COLUMNS: tuple[str, ...] = (
     "home_task",
     "fold",
     "test_task",
+    "horizon",
+    "prediction",
     "output",
     "metric",
     "value",
 )
-METRICS: tuple[str, ...] = ("r2", "rmse", "mae", "fit_seconds", "predict_seconds")
+#: columns a table written before horizons existed lacks, and the value they mean there
+ADDED_COLUMNS: dict[str, object] = {"horizon": 1, "prediction": "direct"}
+REFERENCES: tuple[str, ...] = ("zero_delta", "same_step")
+SKILL_METRICS: tuple[str, ...] = tuple(f"skill_vs_{name}" for name in REFERENCES)
+METRICS: tuple[str, ...] = (
+    "r2",
+    "rmse",
+    "mae",
+    "fit_seconds",
+    "predict_seconds",
+    *SKILL_METRICS,
+)
+PREDICTIONS: tuple[str, ...] = ("direct", "rollout")
 ALL_OUTPUTS = "all"
 
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:
     """Check that ``table`` has the result columns and known metrics; return it typed."""
-    missing = [c for c in RESULT_COLUMNS if c not in table.columns]
+    typed = table.copy()
+    for column, value in ADDED_COLUMNS.items():
+        if column not in typed.columns:
+            typed[column] = value
+    missing = [c for c in RESULT_COLUMNS if c not in typed.columns]
     if missing:
         raise DataError(f"missing result column(s) {missing}", file=source, column=missing[0])
-    unknown = sorted(set(table["metric"]) - set(METRICS))
+    unknown = sorted(set(typed["metric"]) - set(METRICS))
     if unknown:
         raise DataError(f"unknown metric(s) {unknown}; valid: {list(METRICS)}", file=source)
-    typed = table.copy()
-    typed["participant"] = typed["participant"].astype("int64")
-    typed["fold"] = typed["fold"].astype("int64")
+    for column in ("participant", "fold", "horizon"):
+        typed[column] = typed[column].astype("int64")
     typed["value"] = typed["value"].astype("float64")
-    for column in ("algorithm", "home_task", "test_task", "output", "metric"):
+    for column in ("algorithm", "home_task", "test_task", "prediction", "output", "metric"):
         typed[column] = typed[column].astype(str)
-    return typed
+    return typed.loc[:, [*RESULT_COLUMNS, *(c for c in typed.columns if c not in RESULT_COLUMNS)]]
+
+
+def one_step(table: pd.DataFrame) -> pd.DataFrame:
+    """The horizon-1 direct rows: what the paper's analyses (and a table written before
+    horizons existed) are about."""
+    if "horizon" not in table.columns:
+        return table
+    return table[(table["horizon"] == 1) & (table["prediction"] == "direct")]
 
 
 def read_results(path: str | Path) -> pd.DataFrame:

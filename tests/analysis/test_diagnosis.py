@@ -71,9 +71,9 @@ def pair_results(r2: dict[tuple[str, str], float]) -> pd.DataFrame:
     rows = []
     for (home, dest), value in r2.items():
         for fold in range(2):
-            rows.append((1, "knn", home, fold, dest, "all", "r2", value + (fold - 0.5)))
+            rows.append((1, "knn", home, fold, dest, 1, "direct", "all", "r2", value + fold - 0.5))
     for home in {h for h, _ in r2}:
-        rows.append((1, "knn", home, 0, home, "all", "r2", 99.0))
+        rows.append((1, "knn", home, 0, home, 1, "direct", "all", "r2", 99.0))
     return pd.DataFrame(
         rows,
         columns=list(RESULT_COLUMNS),

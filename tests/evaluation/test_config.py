@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from typing import get_args
 
 import pytest
@@ -152,7 +153,7 @@ def test_name_errors_name_the_field_and_what_is_valid(raw, expected):
 
 
 def test_unknown_dataset_names_the_field():
-    with pytest.raises(ConfigError, match="field 'dataset.name'.*'nope'; valid: pearl-myopro"):
+    with pytest.raises(ConfigError, match=r"field 'dataset\.name'.*'nope'; valid: pearl-myopro"):
         make_plan(build_config({"dataset": {"name": "nope"}}), registry=REGISTRY)
 
 
@@ -163,7 +164,7 @@ def test_config_file_errors_name_the_file(tmp_path):
         load_config(bad)
     other = tmp_path / "study.json"
     other.write_text("{}")
-    with pytest.raises(ConfigError, match="unknown format; valid: .yaml, .yml, .toml"):
+    with pytest.raises(ConfigError, match=re.escape("unknown format; valid: .yaml, .yml, .toml")):
         load_config(other)
     with pytest.raises(ConfigError, match="does not exist"):
         load_config(tmp_path / "missing.yaml")

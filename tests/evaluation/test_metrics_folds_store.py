@@ -73,7 +73,7 @@ def test_shuffled_folds_partition_the_samples_by_seed():
 
 
 def test_fold_errors_name_the_field():
-    with pytest.raises(ConfigError, match="'folds'.*contiguous, shuffled"):
+    with pytest.raises(ConfigError, match=r"'folds'.*contiguous, shuffled"):
         fold_indices(10, 5, "random")
     with pytest.raises(ConfigError, match="'n_folds'"):
         fold_indices(3, 5)

@@ -223,7 +223,7 @@ def samples_of(**fields):
     config = build_config({"algorithms": ["ridge"], **fields})
     plan = make_plan(config, dataset=SOURCE, registry=REGISTRY)
     frames = {(1, "A"): SOURCE.load_task(1, "A")}
-    return study_samples(plan, frames)[(1, "A")]
+    return study_samples(plan, frames)[(1, "A", 1)]
 
 
 def test_target_changes_the_outputs_and_nothing_else():

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -241,13 +242,13 @@ def test_default_grid_has_the_required_variants_and_restrictions():
 def test_config_errors_name_the_field(tmp_path):
     with pytest.raises(
         ConfigError,
-        match="field 'grid.0.colour' is not a config field; valid: folds, target, selection",
+        match=re.escape("field 'grid.0.colour' is not a config field; valid: folds, target"),
     ):
         build_sensitivity_config({"grid": [{"colour": ["red"]}]})
     block = {"folds": ["contiguous"], "target": ["forward_delta"], "selection": ["all"]}
-    with pytest.raises(ConfigError, match="unknown input set 'angles'.*no_integrated_angles"):
+    with pytest.raises(ConfigError, match=r"unknown input set 'angles'.*no_integrated_angles"):
         build_sensitivity_config({"grid": [{**block, "inputs": ["angles"]}]})
-    with pytest.raises(ConfigError, match="field 'base'.*'n_folds'"):
+    with pytest.raises(ConfigError, match=r"field 'base'.*'n_folds'"):
         build_sensitivity_config({"base": {"n_folds": 1}})
     path = tmp_path / "grid.toml"
     path.write_text(

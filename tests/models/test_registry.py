@@ -20,6 +20,7 @@ from exogen.models import (
     build_model,
     display_name,
     get_spec,
+    learned_names,
     model_names,
     paper_kernel,
 )
@@ -40,7 +41,8 @@ def _one_blas_thread():
 
 
 def test_names_in_the_studys_order():
-    assert tuple(MODELS) == STUDY_ORDER == model_names()
+    assert tuple(MODELS) == (*STUDY_ORDER, "zero_delta", "same_step", "ridge") == model_names()
+    assert tuple(n for n, spec in MODELS.items() if spec.kind == "regressor") == STUDY_ORDER
 
 
 def test_display_names_are_the_papers_spelling():
@@ -144,7 +146,7 @@ def _tuned_params(name, X, Y, cut, angles):
     return grid[int(np.argmin(scores))]
 
 
-@pytest.mark.parametrize("name", model_names())
+@pytest.mark.parametrize("name", learned_names())
 def test_each_model_predicts_later_samples_better_than_the_training_mean(name, horizontal_task):
     # Contiguous split: train on the first 80% in time, test on the last 20%. A model with
     # a tune grid is used at the setting that does best on a validation block cut from the

@@ -17,7 +17,11 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 from threadpoolctl import threadpool_limits
 
-from exogen.models import build_model, model_names
+from exogen.models import build_model
+from exogen.models.registry import MODELS
+
+#: the paper's six nonlinear regressors (ridge, a linear reference, is tested on its own)
+REGRESSORS = tuple(name for name, spec in MODELS.items() if spec.kind == "regressor")
 
 STUDY_REGRESSORS = ("knn", "svr", "xgboost", "mlp", "gpr")
 KERNEL_MODELS = ("svr", "gpr")  # O(n^2) memory, O(n^3) time: trained on fewer samples
@@ -80,7 +84,7 @@ def plane_task(n: int, n_inputs: int, n_outputs: int, seed: int) -> tuple[np.nda
     return u @ plane, Y[:, 0] if n_outputs == 1 else Y  # k = 1 as a 1-D target
 
 
-@pytest.mark.parametrize("name", model_names())
+@pytest.mark.parametrize("name", REGRESSORS)
 @pytest.mark.parametrize(("n_inputs", "n_outputs"), [(3, 1), (5, 2), (12, 4)])
 def test_any_input_and_output_width(name, n_inputs, n_outputs):
     X, y = plane_task(500, n_inputs, n_outputs, seed=3)

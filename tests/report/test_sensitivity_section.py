@@ -41,7 +41,7 @@ def test_section_has_its_figures_and_tables(report):
     for name in ("sensitivity_variants", "sensitivity_cross_task", "sensitivity_output_r2"):
         assert (report / "tables" / f"{name}.csv").is_file()
     shown = pd.read_csv(report / "tables" / "sensitivity_cross_task.csv", index_col=0)
-    assert len(shown) == 8 and list(shown.columns) == ["KNN", "ridge"]
+    assert len(shown) == 8 and list(shown.columns) == ["KNN", "Ridge"]  # display names (registry)
 
 
 def test_conclusion_is_computed_from_the_table(report):

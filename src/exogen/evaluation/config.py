@@ -26,7 +26,7 @@ import textwrap
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import Field, ValidationError, field_validator, model_validator
@@ -34,6 +34,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
 from exogen.evaluation.strict import Strict, describe_errors, nested_fields
+from exogen.samples import DELTA_TARGETS, Reach, default_reach
 
 DEFAULT_DATASET = "pearl-myopro-2023"
 
@@ -59,6 +60,10 @@ CHOICE_FIELDS: tuple[str, ...] = (
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
+Prediction = Literal["direct", "rollout"]
+Reference = Literal["zero_delta", "same_step"]
+HistoryForm = Literal["differences", "lagged"]
+DIRECT: tuple[Prediction, ...] = ("direct",)
 
 
 class DatasetConfig(Strict):
@@ -144,6 +149,53 @@ class StudyConfig(Strict):
     max_test_samples: int | None = Field(None, ge=1)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
+    history: int = Field(0, ge=0, strict=True)
+    history_form: HistoryForm = "differences"
+    horizons: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
+        default_factory=lambda: [1], min_length=1
+    )
+    prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
+    rollout_stride: int = Field(20, ge=1, strict=True)
+    references: list[Reference] = Field(default_factory=list)
+
+    @field_validator("horizons", "prediction", "references")
+    @classmethod
+    def _distinct(cls, values: list[Any]) -> list[Any]:
+        if len(set(values)) != len(values):
+            raise ValueError(f"repeated values in {values}")
+        return sorted(values) if all(isinstance(v, int) for v in values) else values
+
+    @model_validator(mode="after")
+    def _forecasting_fits_the_target(self) -> StudyConfig:
+        """Rollouts feed predicted states back, so they need forward deltas of the states
+        and consecutive samples; references extrapolate forward deltas."""
+        if "rollout" in self.prediction:
+            if self.target != "forward_delta":
+                raise ValueError(
+                    "field 'prediction': 'rollout' needs target 'forward_delta' (got "
+                    f"{self.target!r})"
+                )
+            if self.folds != "contiguous":
+                raise ValueError(
+                    "field 'prediction': 'rollout' scores whole stretches of a held-out "
+                    "block: folds must be 'contiguous' (got 'shuffled')"
+                )
+            if self.selection.kind != "all":
+                raise ValueError(
+                    "field 'prediction': 'rollout' needs consecutive samples: selection kind "
+                    f"'all' (got {self.selection.kind!r})"
+                )
+        if self.references and self.target not in DELTA_TARGETS:
+            raise ValueError(
+                f"field 'references': {self.references} extrapolate forward deltas: target "
+                f"must be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
+            )
+        if self.target == "backward_delta" and (self.horizons != [1] or self.history):
+            raise ValueError(
+                "field 'target': 'backward_delta' looks one step back: it takes horizons [1] "
+                "and history 0"
+            )
+        return self
 
     @field_validator("algorithms", mode="before")
     @classmethod
@@ -186,6 +238,39 @@ class StudyConfig(Strict):
     @property
     def input_columns(self) -> tuple[str, ...]:
         return resolve_inputs(self.inputs)
+
+    def reach(self) -> Reach:
+        """The rows every sample of the study needs around it in its segment: its history
+        (at least one step when constant-velocity extrapolation is measured), and its
+        longest horizon; the same for every horizon and algorithm."""
+        least = default_reach(self.target, self.history, max(self.horizons))
+        runs_same_step = (
+            "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
+        )
+        wants_last_step = "same_step" in self.references or runs_same_step
+        return Reach(before=max(least.before, int(wants_last_step)), after=least.after)
+
+    def forecasting(self) -> dict[str, Any]:
+        """The forecasting choices that differ from a one-step study (empty for one)."""
+        values = {
+            "history": self.history,
+            "history_form": self.history_form,
+            "horizons": self.horizons,
+            "prediction": self.prediction,
+            "rollout_stride": self.rollout_stride,
+            "references": self.references,
+        }
+        defaults = {
+            name: StudyConfig.model_fields[name].get_default(call_default_factory=True)
+            for name in values
+        }
+        if all(values[name] == defaults[name] for name in values):
+            return {}
+        if not self.history:
+            values.pop("history_form")
+        if "rollout" not in self.prediction:
+            values.pop("rollout_stride")
+        return values
 
     def overrides(self) -> dict[str, Any]:
         """The evaluation choices that differ from the preset's."""

@@ -21,7 +21,7 @@ from exogen.errors import ConfigError
 from exogen.evaluation.config import RunOptions
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.store import UnitStore
-from exogen.evaluation.units import FitUnit, TuneUnit
+from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
 
 Work = Callable[..., dict[str, Any]]
 
@@ -65,7 +65,7 @@ class Tally:
 def execute(
     work: Work,
     units: Sequence[TuneUnit | FitUnit],
-    payloads: Mapping[int, Mapping[str, Any]],
+    payloads: Mapping[tuple[int, int], UnitData],
     registry: ModelRegistry,
     store: UnitStore,
     options: RunOptions,
@@ -73,7 +73,7 @@ def execute(
 ) -> dict[str, dict[str, Any]]:
     """Records of ``units``: loaded from the store where done, computed otherwise.
 
-    ``payloads`` maps a participant to its selected samples by task (what a unit reads)."""
+    ``payloads`` maps a unit's ``payload`` (participant, horizon) to what it reads."""
     records: dict[str, dict[str, Any]] = {}
     missing = []
     for unit in units:
@@ -97,7 +97,7 @@ class _Batch(NamedTuple):
 
     work: Work
     units: Sequence[Any]
-    payloads: Mapping[int, Any]
+    payloads: Mapping[tuple[int, int], UnitData]
     registry: ModelRegistry
     store: UnitStore
 
@@ -120,11 +120,11 @@ def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     if options.n_jobs == 1:  # in this process: no pickling, tracebacks as they are
         with threadpool_limits(limits=1):
             for unit in units:
-                yield work(unit, payloads[unit.participant], registry, store)
+                yield work(unit, payloads[unit.payload], registry, store)
         return
     parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
     yield from parallel(
-        delayed(_single_threaded)(work, u, payloads[u.participant], registry, store) for u in units
+        delayed(_single_threaded)(work, u, payloads[u.payload], registry, store) for u in units
     )
 
 
@@ -144,13 +144,11 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     try:
-        # a list of one: scattering a dict would name the data by its keys (the task
-        # codes), and every participant's tasks would share one name
+        # a list of one: scattering a mapping would name the data by its keys, and every
+        # participant's tasks would share one name
         shared = {p: client.scatter([data], broadcast=True)[0] for p, data in payloads.items()}
         futures = [
-            client.submit(
-                _single_threaded, work, u, shared[u.participant], registry, store, pure=False
-            )
+            client.submit(_single_threaded, work, u, shared[u.payload], registry, store, pure=False)
             for u in units
         ]
         for future in as_completed(futures):

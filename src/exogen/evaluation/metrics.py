@@ -80,3 +80,21 @@ class ErrorStats:
 
     def mae(self) -> np.ndarray:
         return self.sae / self.n
+
+
+def skill(sse: np.ndarray, reference_sse: np.ndarray) -> np.ndarray:
+    """``1 - SSE / SSE_reference`` per output, on the same samples (MSE ratios, since the
+    counts are equal): 0 = no better than the reference, 1 = perfect. Undefined (NaN)
+    for an output the reference predicts exactly."""
+    sse = np.asarray(sse, dtype=np.float64)
+    reference_sse = np.asarray(reference_sse, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        values = 1.0 - sse / reference_sse
+    values[reference_sse == 0] = np.nan
+    return values
+
+
+def skill_average(values: np.ndarray) -> float:
+    """The mean skill over the outputs where it is defined (NaN if it is nowhere)."""
+    defined = values[~np.isnan(values)]
+    return float(np.mean(defined)) if len(defined) else float("nan")

@@ -17,7 +17,14 @@ import pandas as pd
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
-from exogen.samples import Samples, averaged_trials, build_samples, subsample
+from exogen.samples import (
+    Samples,
+    Windows,
+    averaged_trials,
+    build_samples,
+    rollout_windows,
+    subsample,
+)
 
 
 class ModelRegistry(Protocol):
@@ -105,7 +112,7 @@ def make_plan(
     participants = _subset("participants", config.participants, dataset.participants())
     tasks = _subset("tasks", config.tasks, dataset.tasks())
 
-    requested = config.algorithms or {name: {} for name in registry.model_names()}
+    requested = config.algorithms or {name: {} for name in default_algorithms(config, registry)}
     params: dict[str, dict[str, Any]] = {}
     resolved: dict[str, dict[str, Any]] = {}
     grids: dict[str, dict[str, list[Any]]] = {}
@@ -134,6 +141,16 @@ def make_plan(
         grids=grids,
         provenance=dataset.provenance(),
     )
+
+
+def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
+    """Every registered regressor; the reference predictors too when the study measures
+    skill against references (a config that names its algorithms chooses itself)."""
+    return [
+        name
+        for name in registry.model_names()
+        if config.references or getattr(registry.get_spec(name), "kind", "") != "reference"
+    ]
 
 
 def _subset(field_name: str, wanted: Sequence[Any] | None, valid: Sequence[Any]) -> tuple:
@@ -181,14 +198,61 @@ def select(samples: Samples, selection: SelectionConfig, seed: int) -> Samples:
     return samples
 
 
-def study_samples(plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]) -> dict:
-    """``(participant, task) -> Samples`` as the study trains and tests on them."""
+def sample_horizons(config: StudyConfig) -> tuple[int, ...]:
+    """The horizons samples are built for: the study's, and 1 for a rollout's model."""
+    extra = {1} if "rollout" in config.prediction else set()
+    return tuple(sorted(set(config.horizons) | extra))
+
+
+def study_samples(
+    plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]
+) -> dict[tuple[int, str, int], Samples]:
+    """``(participant, task, horizon) -> Samples`` as the study trains and tests on them:
+    every horizon on the same rows (the study's reach). A task without a sample, or with
+    fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
-    return {
-        key: select(
-            build_samples(frame, inputs=config.input_columns, target=config.target),
-            config.selection,
-            config.seed,
+    reach = config.reach()
+    samples = {}
+    for (participant, task), frame in frames.items():
+        for horizon in sample_horizons(config):
+            built = build_samples(
+                frame,
+                inputs=config.input_columns,
+                target=config.target,
+                history=config.history,
+                history_form=config.history_form,
+                horizon=horizon,
+                reach=reach,
+            )
+            _check_feasible(config, built)
+            samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+    return samples
+
+
+def _check_feasible(config: StudyConfig, samples: Samples) -> None:
+    reach = config.reach()
+    where = f"participant {samples.participant}, task {samples.task}"
+    if len(samples) == 0:
+        raise ConfigError(
+            f"fields 'history', 'horizons': {where} has no row with {reach.before} row(s) "
+            f"before and {reach.after} after it within one threshold block"
         )
+    if len(samples) < config.n_folds:
+        raise ConfigError(
+            f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
+            f"{config.n_folds} folds"
+        )
+
+
+def study_windows(
+    plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]
+) -> dict[tuple[int, str], Windows]:
+    """``(participant, task) -> Windows`` of the rollouts (empty without rollouts)."""
+    config = plan.config
+    if "rollout" not in config.prediction:
+        return {}
+    before, steps = config.reach().before, max(config.horizons)
+    return {
+        key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()
     }

@@ -36,7 +36,9 @@ def describe_errors(
             messages.append(f"field {field!r} is not a config field; valid: {valid}")
             continue
         given = error.get("input")
-        message = f"field {field!r}: {error['msg'].removeprefix('Value error, ')}"
+        reason = error["msg"].removeprefix("Value error, ")
+        # a check across fields (a model validator) names its fields in its own words
+        message = f"field {field!r}: {reason}" if loc else reason
         if not isinstance(given, Mapping):
             message += f" (got {given!r})"
         messages.append(message)

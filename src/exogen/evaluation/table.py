@@ -9,28 +9,53 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from exogen.evaluation.metrics import ErrorStats
+from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
 from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS
 
 
 def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[tuple]:
-    """The results-table rows (``RESULT_COLUMNS``) of one finished fit unit."""
+    """The results-table rows (``RESULT_COLUMNS``) of one finished fit unit: its direct
+    scores at its horizon, and its rollouts' at each rollout horizon."""
+    kind = "direct" if unit.forecast.direct else "rollout"
     head = (unit.participant, unit.algorithm, unit.home_task, unit.fold)
     outputs = record["outputs"]
-    rows: list[tuple] = [(*head, unit.home_task, ALL_OUTPUTS, "fit_seconds", record["fit_seconds"])]
-    for task in unit.test_tasks:
-        scores = record["tests"][task]
-        stats = ErrorStats.from_dict(scores)
-        r2, rmse, mae = stats.r2(), stats.rmse(), stats.mae()
-        for j, output in enumerate(outputs):
-            rows.append((*head, task, output, "r2", float(r2[j])))
-            rows.append((*head, task, output, "rmse", float(rmse[j])))
-            rows.append((*head, task, output, "mae", float(mae[j])))
-        rows.append((*head, task, ALL_OUTPUTS, "r2", stats.r2_average(averaging)))
-        rows.append((*head, task, ALL_OUTPUTS, "rmse", float(np.mean(rmse))))
-        rows.append((*head, task, ALL_OUTPUTS, "mae", float(np.mean(mae))))
-        rows.append((*head, task, ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
+    fit = (*head, unit.home_task, unit.forecast.horizon, kind, ALL_OUTPUTS, "fit_seconds")
+    rows: list[tuple] = [(*fit, record["fit_seconds"])]
+    for task, scores in record.get("tests", {}).items():
+        where = (*head, task, unit.forecast.horizon, "direct")
+        rows += score_rows(where, outputs, scores, averaging)
+    for task, rollouts in record.get("rollout", {}).items():
+        for horizon in unit.forecast.rollout_horizons:
+            where = (*head, task, horizon, "rollout")
+            rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
+        seconds = rollouts["predict_seconds"]
+        rows.append((*head, task, 1, "rollout", ALL_OUTPUTS, "predict_seconds", seconds))
+    return rows
+
+
+def score_rows(
+    where: tuple, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
+) -> list[tuple]:
+    """The rows of one scored test set: R^2, RMSE and MAE per output and averaged, the
+    skill against each reference, and the prediction time when there is one."""
+    stats = ErrorStats.from_dict(scores)
+    metrics = {"r2": stats.r2(), "rmse": stats.rmse(), "mae": stats.mae()}
+    averages = {
+        "r2": stats.r2_average(averaging),
+        "rmse": float(np.mean(metrics["rmse"])),
+        "mae": float(np.mean(metrics["mae"])),
+    }
+    for reference, sse in scores.get("reference_sse", {}).items():
+        values = skill(stats.sse, np.asarray(sse))
+        metrics[f"skill_vs_{reference}"] = values
+        averages[f"skill_vs_{reference}"] = skill_average(values)
+    rows = []
+    for j, output in enumerate(outputs):
+        rows += [(*where, output, name, float(values[j])) for name, values in metrics.items()]
+    rows += [(*where, ALL_OUTPUTS, name, value) for name, value in averages.items()]
+    if "predict_seconds" in scores:
+        rows.append((*where, ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
     return rows
 
 
@@ -38,8 +63,8 @@ def results_table(units: Sequence[FitUnit], records: Mapping[str, Mapping], aver
     """The tidy long table of every unit, in plan order."""
     rows = [row for unit in units for row in unit_rows(unit, records[unit.key], averaging)]
     table = pd.DataFrame.from_records(rows, columns=list(RESULT_COLUMNS))
-    table["participant"] = table["participant"].astype("int64")
-    table["fold"] = table["fold"].astype("int64")
+    for column in ("participant", "fold", "horizon"):
+        table[column] = table[column].astype("int64")
     table["value"] = table["value"].astype("float64")
     return table
 
@@ -55,10 +80,11 @@ def tuning_table(units: Sequence[TuneUnit], records: Mapping[str, Mapping]) -> p
                     "participant": unit.participant,
                     "algorithm": unit.algorithm,
                     "home_task": unit.home_task,
+                    "horizon": unit.forecast.horizon,
                     "params": json.dumps(candidate["params"], sort_keys=True),
                     "inner_r2": candidate["inner_r2"],
                     "chosen": candidate["params"] == record["chosen"],
                 }
             )
-    columns = ["participant", "algorithm", "home_task", "params", "inner_r2", "chosen"]
+    columns = ["participant", "algorithm", "home_task", "horizon", "params", "inner_r2", "chosen"]
     return pd.DataFrame(rows, columns=columns)

@@ -21,12 +21,40 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import exogen
 from exogen.evaluation.plan import StudyPlan
 from exogen.evaluation.store import unit_key
+from exogen.samples import Samples, Windows
+
+
+@dataclass(frozen=True)
+class Forecast:
+    """What a unit predicts and against what it is measured: its horizon, the model's
+    features (``inputs`` or the ``last_step`` of the outputs), the references its skill
+    is measured against, whether it reports the direct prediction, and the horizons its
+    one-step model is rolled out to (empty: no rollout)."""
+
+    horizon: int = 1
+    features: str = "inputs"
+    horizon_param: str | None = None
+    references: tuple[str, ...] = ()
+    direct: bool = True
+    rollout_horizons: tuple[int, ...] = ()
+    history: int = 0
+    history_form: str = "differences"
+    input_columns: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class UnitData:
+    """What a unit reads: its participant's selected samples by task, at its horizon,
+    and the rollout windows by task (for a unit that rolls out)."""
+
+    samples: Mapping[str, Samples]
+    windows: Mapping[str, Windows] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -41,6 +69,12 @@ class TuneUnit:
     seed: int
     max_train: int | None
     description: dict[str, Any] = field(repr=False)
+    forecast: Forecast = field(default_factory=Forecast)
+
+    @property
+    def payload(self) -> tuple[int, int]:
+        """The data the unit reads: its participant's samples at its horizon."""
+        return (self.participant, self.forecast.horizon)
 
 
 @dataclass(frozen=True)
@@ -59,6 +93,12 @@ class FitUnit:
     max_train: int | None
     max_test: int | None
     description: dict[str, Any] = field(repr=False)
+    forecast: Forecast = field(default_factory=Forecast)
+
+    @property
+    def payload(self) -> tuple[int, int]:
+        """The data the unit reads: its participant's samples at its horizon."""
+        return (self.participant, self.forecast.horizon)
 
 
 # ---- units ------------------------------------------------------------------------------
@@ -85,21 +125,68 @@ def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: s
     }
 
 
+def unit_horizons(plan: StudyPlan) -> tuple[int, ...]:
+    """The horizons that have fit units: the direct ones, and 1 for the rollout's model."""
+    config = plan.config
+    direct = set(config.horizons) if "direct" in config.prediction else set()
+    return tuple(sorted(direct | ({1} if "rollout" in config.prediction else set())))
+
+
+def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
+    """The forecasting part of a unit of ``algorithm`` at ``horizon``."""
+    config = plan.config
+    spec = plan.registry.get_spec(algorithm)
+    rolls_out = horizon == 1 and "rollout" in config.prediction
+    return Forecast(
+        horizon=horizon,
+        features=getattr(spec, "features", "inputs"),
+        horizon_param=getattr(spec, "horizon_param", None),
+        references=tuple(config.references),
+        direct="direct" in config.prediction and horizon in config.horizons,
+        rollout_horizons=tuple(config.horizons) if rolls_out else (),
+        history=config.history,
+        history_form=config.history_form,
+        input_columns=config.input_columns,
+    )
+
+
+def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]:
+    """What the forecasting choices add to a unit's key: nothing for a one-step study,
+    so that its keys (and unit stores written before forecasting existed) stay valid."""
+    choices = plan.config.forecasting()
+    if not choices:
+        return {}
+    reach = plan.config.reach()
+    values: dict[str, Any] = {
+        **choices,
+        "horizon": forecast.horizon,
+        "direct": forecast.direct,
+        "reach": [reach.before, reach.after],
+    }
+    if not forecast.rollout_horizons:
+        values.pop("rollout_stride", None)
+    values["rollout_horizons"] = list(forecast.rollout_horizons)
+    return {"forecast": values}
+
+
 def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
-    """One unit per participant, home task and algorithm that has parameters to tune."""
+    """One unit per participant, home task, horizon and algorithm that has parameters to
+    tune (each horizon's model is tuned on its own target)."""
     units = []
     inner = plan.config.tuning.inner_folds
-    for participant, algorithm, home in itertools.product(
-        plan.participants, plan.algorithms, plan.tasks
+    for participant, algorithm, home, horizon in itertools.product(
+        plan.participants, plan.algorithms, plan.tasks, unit_horizons(plan)
     ):
         grid = plan.grids[algorithm]
         if not grid:
             continue
+        forecast = forecast_of(plan, algorithm, horizon)
         description = {
             **_base_description(plan, participant, algorithm, home),
             "kind": "tune",
             "grid": grid,
             "inner_folds": inner,
+            **_forecast_description(plan, replace(forecast, direct=True, rollout_horizons=())),
         }
         units.append(
             TuneUnit(
@@ -113,22 +200,26 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
                 seed=plan.config.seed,
                 max_train=plan.max_train(algorithm),
                 description=description,
+                forecast=forecast,
             )
         )
     return units
 
 
-def fit_units(plan: StudyPlan, tuned: Mapping[tuple[int, str, str], Mapping[str, Any]]) -> list:
-    """Every fold of every (participant, algorithm, home task), in table order.
+def fit_units(
+    plan: StudyPlan, tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]]
+) -> list[FitUnit]:
+    """Every fold of every (participant, algorithm, home task, horizon), in table order.
 
-    ``tuned`` maps (participant, algorithm, home task) to the parameters chosen by its
-    tuning unit; combinations without tuning are absent."""
+    ``tuned`` maps (participant, algorithm, home task, horizon) to the parameters chosen
+    by its tuning unit; combinations without tuning are absent."""
     config = plan.config
     units = []
-    for participant, algorithm, home in itertools.product(
-        plan.participants, plan.algorithms, plan.tasks
+    for participant, algorithm, home, horizon in itertools.product(
+        plan.participants, plan.algorithms, plan.tasks, unit_horizons(plan)
     ):
-        chosen = dict(tuned.get((participant, algorithm, home), {}))
+        chosen = dict(tuned.get((participant, algorithm, home, horizon), {}))
+        forecast = forecast_of(plan, algorithm, horizon)
         for fold in range(config.n_folds):
             description = {
                 **_base_description(plan, participant, algorithm, home),
@@ -138,6 +229,7 @@ def fit_units(plan: StudyPlan, tuned: Mapping[tuple[int, str, str], Mapping[str,
                 "folds": config.folds,
                 "tuned": chosen,
                 "test_tasks": sorted(plan.tasks),
+                **_forecast_description(plan, forecast),
             }
             if config.max_test_samples is not None:
                 # only when set: keys of uncapped units (stores written before the field
@@ -159,6 +251,7 @@ def fit_units(plan: StudyPlan, tuned: Mapping[tuple[int, str, str], Mapping[str,
                     max_train=plan.max_train(algorithm),
                     max_test=config.max_test_samples,
                     description=description,
+                    forecast=forecast,
                 )
             )
     return units

@@ -17,12 +17,14 @@ from typing import Any
 
 import numpy as np
 
+from exogen.errors import ExogenError
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.plan import ModelRegistry
+from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.store import UnitStore, canonical
-from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.samples import Samples, subsample
+from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
+from exogen.samples import Samples, Windows, subsample
 
 #: how many distinct warning messages a unit keeps (with their counts)
 MAX_WARNINGS = 5
@@ -42,11 +44,49 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
     return subsample(samples, limit, seed)
 
 
-def _build(registry: ModelRegistry, algorithm: str, params: Mapping, tuned: Mapping, seed: int):
-    model = registry.build_model(algorithm, params, n_threads=1, random_state=seed)
-    if tuned:
-        model.set_params(**{f"model__{name}": value for name, value in tuned.items()})
+def _build(registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]) -> Any:
+    """The unit's model, single-threaded, with its tuned parameters and horizon."""
+    model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
+    values = dict(tuned)
+    if unit.forecast.horizon_param is not None:
+        values[unit.forecast.horizon_param] = unit.forecast.horizon
+    if values:
+        model.set_params(**{f"model__{name}": value for name, value in values.items()})
     return model
+
+
+def features(samples: Samples, forecast: Forecast) -> np.ndarray:
+    """What the model reads of ``samples``: its inputs, or the last step of its outputs
+    (a constant-velocity reference)."""
+    if forecast.features != "last_step":
+        return samples.X
+    if samples.last_step is None:
+        raise ExogenError(
+            f"participant {samples.participant}, task {samples.task}: the samples carry no "
+            "last step (a study with same_step needs a reach of at least one row back)"
+        )
+    return samples.last_step
+
+
+def reference_sse(samples: Samples, forecast: Forecast) -> dict[str, list[float]]:
+    """Per reference, the sum of squared errors of its prediction of ``samples.Y`` (the
+    change ``horizon`` steps ahead): persistence predicts 0, constant velocity
+    ``horizon * last_step``; the same samples as the model's."""
+    return _reference_sse(samples.Y, samples.last_step, forecast.horizon, forecast.references)
+
+
+def _reference_sse(
+    truth: np.ndarray, last_step: np.ndarray | None, horizon: int, references: Sequence[str]
+) -> dict[str, list[float]]:
+    sums = {}
+    for name in references:
+        if name == "zero_delta":
+            sums[name] = np.sum(truth**2, axis=0)
+        elif last_step is not None:
+            sums[name] = np.sum((truth - horizon * last_step) ** 2, axis=0)
+        else:
+            raise ExogenError(f"reference {name!r} needs the last step of every sample")
+    return {name: values.tolist() for name, values in sums.items()}
 
 
 class _WarningLog:
@@ -72,11 +112,12 @@ class _WarningLog:
 
 
 def run_tune_unit(
-    unit: TuneUnit, data: Mapping[str, Samples], registry: ModelRegistry, store: UnitStore
+    unit: TuneUnit, data: UnitData, registry: ModelRegistry, store: UnitStore
 ) -> dict[str, Any]:
     """Score every grid candidate by inner contiguous CV on the home task (and only on it:
     ``data`` holds the participant's tasks, the others are never read); keep the best."""
-    home = data[unit.home_task]
+    home = data.samples[unit.home_task]
+    X = features(home, unit.forecast)
     inner = fold_indices(len(home), unit.inner_folds, "contiguous")
     names = list(unit.grid)
     candidates: list[dict[str, Any]] = []
@@ -88,9 +129,9 @@ def run_tune_unit(
             for index, (train, test) in enumerate(inner):
                 seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
                 training = restrict(home.take(train), unit.max_train, seed)
-                model = _build(registry, unit.algorithm, unit.params, chosen, unit.seed)
-                model.fit(training.X, training.Y)
-                stats = ErrorStats.of(home.Y[test], model.predict(home.X[test]))
+                model = _build(registry, unit, chosen)
+                model.fit(features(training, unit.forecast), training.Y)
+                stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
                 scores.append(stats.r2_average("uniform"))
             candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
     finite = [c for c in candidates if np.isfinite(c["inner_r2"])]
@@ -109,44 +150,80 @@ def run_tune_unit(
 
 
 def run_fit_unit(
-    unit: FitUnit, data: Mapping[str, Samples], registry: ModelRegistry, store: UnitStore
+    unit: FitUnit, data: UnitData, registry: ModelRegistry, store: UnitStore
 ) -> dict[str, Any]:
-    """Fit one fold and score it on its held-out fold and on every other task."""
-    home = data[unit.home_task]
+    """Fit one fold and score it on its held-out fold and on every other task (directly
+    at its horizon, and by rollout if the unit rolls out)."""
+    home = data.samples[unit.home_task]
     train, test = fold_indices(len(home), unit.n_folds, unit.fold_mode, unit.seed)[unit.fold]
     seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold)
     training = restrict(home.take(train), unit.max_train, seed)
-    tests: dict[str, Any] = {}
+    record: dict[str, Any] = {"key": unit.key, "kind": "fit", "description": unit.description}
     with _WarningLog() as log:
-        model = _build(registry, unit.algorithm, unit.params, unit.tuned, unit.seed)
+        model = _build(registry, unit, unit.tuned)
         started = time.perf_counter()
-        model.fit(training.X, training.Y)
-        fit_seconds = time.perf_counter() - started
-        for task in unit.test_tasks:
-            target = home.take(test) if task == unit.home_task else data[task]
-            test_seed = derived_seed(unit.seed, unit.participant, task, "test")
-            target = restrict(target, unit.max_test, test_seed)
-            started = time.perf_counter()
-            predicted = model.predict(target.X)
-            seconds = time.perf_counter() - started
-            tests[task] = {
-                **ErrorStats.of(target.Y, predicted).to_dict(),
-                "predict_seconds": seconds,
+        model.fit(features(training, unit.forecast), training.Y)
+        record["fit_seconds"] = time.perf_counter() - started
+        tests = {
+            task: home.take(test) if task == unit.home_task else data.samples[task]
+            for task in unit.test_tasks
+        }
+        if unit.forecast.direct:
+            record["tests"] = {task: _score(unit, model, task, tests[task]) for task in tests}
+        if unit.forecast.rollout_horizons:
+            record["rollout"] = {
+                task: _roll_out(unit, model, data.windows[task], samples.row)
+                for task, samples in tests.items()
             }
-    record = {
-        "key": unit.key,
-        "kind": "fit",
-        "description": unit.description,
+    record |= {
         "outputs": list(home.output_names),
         "n_train": len(training),
         "n_train_available": len(train),
-        "fit_seconds": fit_seconds,
         "unscaled_inputs": _unscaled_inputs(model, home.input_names),
-        "tests": tests,
         "warnings": log.top(),
     }
     store.save(record)
     return canonical(record)
+
+
+def _score(unit: FitUnit, model: Any, task: str, target: Samples) -> dict[str, Any]:
+    """The sufficient statistics of the model's direct predictions of one test set."""
+    target = restrict(
+        target, unit.max_test, derived_seed(unit.seed, unit.participant, task, "test")
+    )
+    started = time.perf_counter()
+    predicted = model.predict(features(target, unit.forecast))
+    scores: dict[str, Any] = {
+        **ErrorStats.of(target.Y, predicted).to_dict(),
+        "predict_seconds": time.perf_counter() - started,
+    }
+    if unit.forecast.references:
+        scores["reference_sse"] = reference_sse(target, unit.forecast)
+    return scores
+
+
+def _roll_out(unit: FitUnit, model: Any, windows: Windows, test_rows: np.ndarray) -> dict[str, Any]:
+    """The statistics of the rollouts that start and end within the test rows, at each
+    rollout horizon (keyed by the horizon as text, as JSON stores it)."""
+    windows = windows.within(test_rows)
+    forecast = unit.forecast
+    started = time.perf_counter()
+    trajectory = roll_out(
+        model,
+        windows,
+        input_columns=forecast.input_columns,
+        history=forecast.history,
+        history_form=forecast.history_form,
+        features=forecast.features,
+    )
+    scores: dict[str, Any] = {"predict_seconds": time.perf_counter() - started}
+    for horizon in forecast.rollout_horizons:
+        truth, guess, last = rollout_targets(windows, trajectory, horizon)
+        stats: dict[str, Any] = ErrorStats.of(truth, guess).to_dict()
+        if forecast.references:
+            stats["reference_sse"] = _reference_sse(truth, last, horizon, forecast.references)
+        scores[str(horizon)] = stats
+    return scores
 
 
 def _unscaled_inputs(model: Any, input_names: Sequence[str]) -> list[str]:

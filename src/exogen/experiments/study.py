@@ -30,13 +30,20 @@ from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
 from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml
 from exogen.evaluation.execute import ProgressCallback, Tally, execute
-from exogen.evaluation.plan import ModelRegistry, StudyPlan, make_plan, study_samples
+from exogen.evaluation.plan import (
+    ModelRegistry,
+    StudyPlan,
+    make_plan,
+    study_samples,
+    study_windows,
+)
 from exogen.evaluation.store import UnitStore
 from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
-from exogen.evaluation.units import fit_units, tuning_units
+from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.layout import StudyDir
+from exogen.samples import Samples, Windows
 
 PACKAGES = (
     "exogen",
@@ -97,11 +104,11 @@ def run_study(
         for task in plan.tasks
     }
     quality = record_quality(frames, folder)
-    samples = study_samples(plan, frames)
+    payloads = _payloads(plan, study_samples(plan, frames), study_windows(plan, frames))
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
     store = UnitStore(options.unit_store_dir(config))
-    computed = _compute(plan, samples, store, options, Tally(stage, 0, progress))
+    computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
 
     results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
     tuning = tuning_table(computed.tunes, computed.tune_records)
@@ -114,26 +121,38 @@ def run_study(
     return StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
 
 
+def _payloads(
+    plan: StudyPlan,
+    samples: Mapping[tuple[int, str, int], Samples],
+    windows: Mapping[tuple[int, str], Windows],
+) -> dict[tuple[int, int], UnitData]:
+    """What the units of a (participant, horizon) read: that participant's tasks at that
+    horizon, and their rollout windows (only the horizon-1 units roll out)."""
+    payloads = {}
+    for participant, horizon in {(p, h) for p, _, h in samples}:
+        payloads[(participant, horizon)] = UnitData(
+            samples={task: samples[(participant, task, horizon)] for task in plan.tasks},
+            windows={task: windows[(participant, task)] for task in plan.tasks}
+            if horizon == 1 and windows
+            else {},
+        )
+    return payloads
+
+
 def _compute(
     plan: StudyPlan,
-    samples: Mapping[tuple[int, str], Any],
+    payloads: Mapping[tuple[int, int], UnitData],
     store: UnitStore,
     options: RunOptions,
     tally: Tally,
 ) -> _Computed:
     """Tuning units first (their choices enter the fit units' keys), then fit units."""
-    payloads = {
-        participant: {task: samples[(participant, task)] for task in plan.tasks}
-        for participant in plan.participants
-    }
     tunes = tuning_units(plan)
-    tally.total = (
-        len(tunes)
-        + len(plan.participants) * len(plan.algorithms) * len(plan.tasks) * plan.config.n_folds
-    )
+    tally.total = len(tunes) + len(fit_units(plan, {}))
     tune_records = execute(run_tune_unit, tunes, payloads, plan.registry, store, options, tally)
     tuned = {
-        (u.participant, u.algorithm, u.home_task): tune_records[u.key]["chosen"] for u in tunes
+        (u.participant, u.algorithm, u.home_task, u.forecast.horizon): tune_records[u.key]["chosen"]
+        for u in tunes
     }
     fits = fit_units(plan, tuned)
     fit_records = execute(run_fit_unit, fits, payloads, plan.registry, store, options, tally)

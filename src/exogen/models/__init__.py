@@ -8,6 +8,7 @@ from exogen.models.registry import (
     build_model,
     display_name,
     get_spec,
+    learned_names,
     model_names,
 )
 from exogen.models.scaling import GuardedStandardScaler
@@ -22,6 +23,7 @@ __all__ = [
     "build_model",
     "display_name",
     "get_spec",
+    "learned_names",
     "model_names",
     "paper_kernel",
 ]

@@ -18,10 +18,11 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from sklearn.base import BaseEstimator
 from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.linear_model import Ridge
 from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from xgboost import XGBRegressor
@@ -30,6 +31,7 @@ from exogen.errors import ConfigError, UnknownNameError
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
+from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
 from exogen.models.scaling import GuardedStandardScaler
 from exogen.models.svr import MultiOutputKernelSVR
 
@@ -49,6 +51,16 @@ class ModelSpec:
     tune_grid: Mapping[str, Sequence[Any]] = field(default_factory=dict)
     thread_param: str | None = None
     seed_param: str | None = None
+    #: ``regressor`` (the paper's six) or ``reference`` (what a learned model must beat;
+    #: run only when a study asks for them or measures skill)
+    kind: Literal["regressor", "reference"] = "regressor"
+    #: what the model reads: the study's inputs, or the last step of each output
+    #: (constant-velocity extrapolation)
+    features: Literal["inputs", "last_step"] = "inputs"
+    #: whether inputs are standardized first (a naive reference reads them as they are)
+    scaled: bool = True
+    #: the parameter that receives the prediction horizon, if the model uses it
+    horizon_param: str | None = None
 
     def parameter_names(self) -> tuple[str, ...]:
         """Every parameter the regressor accepts (its ``get_params``), sorted."""
@@ -122,9 +134,50 @@ MODELS: dict[str, ModelSpec] = {
 }
 
 
+REFERENCES: tuple[ModelSpec, ...] = (
+    ModelSpec(
+        name="zero_delta",
+        display_name="zero-delta",
+        summary="reference: persistence, the state does not change (x[t+h] = x[t])",
+        defaults={},
+        factory=ZeroDeltaRegressor,
+        kind="reference",
+        scaled=False,
+    ),
+    ModelSpec(
+        name="same_step",
+        display_name="same-step",
+        summary="reference: constant velocity, x[t+h] - x[t] = h * (x[t] - x[t-1])",
+        defaults={"horizon": 1},
+        factory=SameStepRegressor,
+        kind="reference",
+        features="last_step",
+        scaled=False,
+        horizon_param="horizon",
+    ),
+    ModelSpec(
+        name="ridge",
+        display_name="Ridge",
+        summary="reference: linear model (scikit-learn Ridge), alpha by inner CV",
+        defaults={"alpha": 1.0},
+        factory=Ridge,
+        tune_grid={"alpha": [0.01, 0.1, 1.0, 10.0, 100.0, 1000.0]},
+        kind="reference",
+    ),
+)
+MODELS.update({spec.name: spec for spec in REFERENCES})
+NAIVE_REFERENCES = (ZeroDeltaRegressor, SameStepRegressor)
+
+
 def model_names() -> tuple[str, ...]:
     """Every registered name, in the study's order."""
     return tuple(MODELS)
+
+
+def learned_names() -> tuple[str, ...]:
+    """The models that learn from their inputs: the regressors and ridge, not the naive
+    references (which read only the last step, or nothing)."""
+    return tuple(n for n, spec in MODELS.items() if spec.factory not in NAIVE_REFERENCES)
 
 
 def get_spec(name: str) -> ModelSpec:
@@ -152,7 +205,8 @@ def build_model(
     random_state: int | None = None,
     scaler_min_std: float = 0.5,
 ) -> Pipeline:
-    """An unfitted ``Pipeline([("scale", GuardedStandardScaler), ("model", regressor)])``.
+    """An unfitted ``Pipeline([("scale", GuardedStandardScaler), ("model", regressor)])``
+    (without the scaler for a model whose spec is not ``scaled``).
 
     ``params`` override the defaults; ``n_threads`` and ``random_state`` go to the spec's
     thread and seed parameters unless ``params`` sets those explicitly."""
@@ -171,6 +225,8 @@ def build_model(
     if spec.seed_param is not None and random_state is not None and spec.seed_param not in params:
         merged[spec.seed_param] = random_state
     regressor = spec.factory(**copy.deepcopy(merged))
+    if not spec.scaled:
+        return Pipeline([("model", regressor)])
     return Pipeline(
         [("scale", GuardedStandardScaler(min_std=scaler_min_std)), ("model", regressor)]
     )

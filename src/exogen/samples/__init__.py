@@ -13,6 +13,7 @@ from exogen.samples.build import (
 )
 from exogen.samples.history import HISTORY_FORMS, history_names, model_inputs
 from exogen.samples.selection import SELECTIONS, averaged_trials, subsample, trial_curves
+from exogen.samples.windows import Windows, rollout_windows
 
 __all__ = [
     "DEFAULT_TARGET",
@@ -22,11 +23,13 @@ __all__ = [
     "TARGETS",
     "Reach",
     "Samples",
+    "Windows",
     "averaged_trials",
     "build_samples",
     "default_reach",
     "history_names",
     "model_inputs",
+    "rollout_windows",
     "rows_within_reach",
     "segment_ids",
     "subsample",
