@@ -26,6 +26,7 @@ from exogen.report.sections import (
     caveats,
     comparison,
     configuration,
+    forecasting,
     graphs,
     matrices,
     overview,
@@ -56,6 +57,7 @@ SECTIONS: tuple[Callable[[ReportContext], Section | None], ...] = (
     timing.build,  # None without fit times
     comparison.build,
     sensitivity.build,  # None without `exogen sensitivity`
+    forecasting.build,  # None without skill metrics
     paper_tables.build,
     caveats.build,
     quality.build,
