@@ -173,10 +173,13 @@ def test_conclusion_names_the_best_learned_algorithm_and_the_majorities(table):
     assert "(same_step) the best learned algorithm across tasks is KNN" in h5
     assert "above zero on 94% of its 18 cells" in h5
     majority = sentence(text, "A learned model beats constant velocity (same_step)")
-    assert "at 2 of the horizons 1, 5 (direct prediction)" in majority
+    assert "at 2 of the tested horizons (horizons 1, 5, direct prediction)" in majority
     assert "ridge (83%) at horizon 1, KNN (94%) at horizon 5" in majority
     rollout = sentence(text, "No learned model beats constant velocity (same_step)", "rollout")
-    assert "(rollout prediction); the highest share is 0% (KNN, horizon 5)" in rollout
+    assert (
+        "tested horizon (horizon 5, rollout prediction); the highest share is 0% (KNN, horizon 5)"
+        in rollout
+    )
     references = sentence(text, "Constant velocity against persistence (direct")
     assert "+0.42 at horizon 1, -0.48 at horizon 5" in references
     assert "constant velocity at horizon 1, persistence at horizon 5" in references
@@ -201,7 +204,10 @@ def test_conclusion_flips_with_the_numbers(table):
     assert "(same_step) the best learned algorithm across tasks is KNN" in h1
     assert "median cross-task skill +0.25" in h1
     flipped = sentence(text, "No learned model beats constant velocity (same_step)", "direct")
-    assert "at any of the horizons 1, 5 (direct prediction); the highest share is 50%" in flipped
+    assert (
+        "at any tested horizon (horizons 1, 5, direct prediction); the highest share is 50%"
+        in flipped
+    )
     assert not [s for s in text if s.startswith("A learned model beats constant velocity")]
 
 

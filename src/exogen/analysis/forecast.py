@@ -60,6 +60,8 @@ def skill_cells(results: pd.DataFrame, reference: str) -> pd.DataFrame:
     rows = results[
         (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
     ]
+    if rows.empty:  # checked first: a table without skill rows may lack the horizon column
+        return pd.DataFrame(columns=[*SKILL_CELL_KEYS, "value", "folds"])
     cells = rows.groupby(SKILL_CELL_KEYS, sort=False)["value"].agg(value="mean", folds="count")
     return cells.reset_index()
 
@@ -137,7 +139,8 @@ def _skill(value: float) -> str:
 
 
 def _horizons(values: list[int]) -> str:
-    return ", ".join(str(h) for h in values)
+    """``horizon 5`` or ``horizons 1, 5``."""
+    return ("horizon " if len(values) == 1 else "horizons ") + ", ".join(map(str, values))
 
 
 def forecast_conclusion(table: pd.DataFrame) -> list[str]:
@@ -202,7 +205,7 @@ def _majority_sentence(rows: pd.DataFrame, reference: str, prediction: str) -> s
         best = top.loc[top["cross_positive_share"].idxmax()]
         return (
             f"No learned model beats {name} on more than half of the cross-task cells at any "
-            f"of the horizons {_horizons(horizons)} ({prediction} prediction); the highest "
+            f"tested horizon ({_horizons(horizons)}, {prediction} prediction); the highest "
             f"share is {best['cross_positive_share']:.0%} ({display_name(best['algorithm'])}, "
             f"horizon {int(best['horizon'])})."
         )
@@ -218,7 +221,8 @@ def _majority_sentence(rows: pd.DataFrame, reference: str, prediction: str) -> s
     )
     return (
         f"A learned model beats {name} on more than half of the cross-task cells at "
-        f"{len(per_horizon)} of the horizons {_horizons(horizons)} ({prediction} prediction): "
+        f"{len(per_horizon)} of the tested horizons ({_horizons(horizons)}, {prediction} "
+        "prediction): "
         + ", ".join(f"{names} at horizon {int(h)}" for h, names in per_horizon.items())
         + "."
     )

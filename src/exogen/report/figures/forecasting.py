@@ -5,6 +5,8 @@ differ by marker and grey level and references by line style as well."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib
 import pandas as pd
 from matplotlib.artist import Artist
@@ -49,8 +51,9 @@ def skill_figure(table: pd.DataFrame) -> Figure:
             if i == len(references) - 1:
                 axis.set_xlabel(f"horizon (steps of {STEP_MS} ms)", fontsize=8)
     _horizon_axis(axes[0, 0], sorted(int(h) for h in table["horizon"].unique()))
+    names = [label(a) for a in styles if label(a) in handles]  # the table's order
     figure.legend(
-        list(handles.values()), list(handles), loc="outside lower center", ncol=min(len(handles), 6)
+        [handles[n] for n in names], names, loc="outside lower center", ncol=min(len(names), 6)
     )
     figure.suptitle(
         f"Skill = 1 - MSE / MSE of the reference (0: no better; below {SKILL_FLOOR:g} drawn "
@@ -60,7 +63,7 @@ def skill_figure(table: pd.DataFrame) -> Figure:
     return figure
 
 
-def _styles(algorithms: list[str]) -> dict[str, dict[str, object]]:
+def _styles(algorithms: list[str]) -> dict[str, dict[str, Any]]:
     """Per algorithm: a grey level, a marker; a reference dashed with a hollow marker."""
     cmap = matplotlib.colormaps["viridis"]
     count = max(len(algorithms) - 1, 1)
@@ -68,7 +71,7 @@ def _styles(algorithms: list[str]) -> dict[str, dict[str, object]]:
     for k, algorithm in enumerate(algorithms):
         learned = is_learned(algorithm)
         styles[algorithm] = {
-            "color": cmap(0.9 * k / count),
+            "color": cmap(0.8 * k / count),
             "marker": MARKERS[k % len(MARKERS)],
             "linestyle": "-" if learned else "--",
             "fillstyle": "full" if learned else "none",
@@ -77,10 +80,10 @@ def _styles(algorithms: list[str]) -> dict[str, dict[str, object]]:
 
 
 def _panel(
-    axis: Axes, rows: pd.DataFrame, column: str, styles: dict[str, dict[str, object]]
+    axis: Axes, rows: pd.DataFrame, column: str, styles: dict[str, dict[str, Any]]
 ) -> dict[str, Artist]:
     """One line per algorithm; returns its legend handles by label."""
-    handles = {}
+    handles: dict[str, Artist] = {}
     for algorithm, own in rows.groupby("algorithm", sort=False):
         own = own.dropna(subset=[column]).sort_values("horizon")
         if own.empty:
@@ -90,9 +93,10 @@ def _panel(
             own[column].clip(lower=SKILL_FLOOR).to_numpy(float),
             linewidth=1.2,
             markersize=5,
-            **styles[str(algorithm)],  # type: ignore[arg-type]
+            label=label(str(algorithm)),
+            **styles[str(algorithm)],
         )
-        handles[label(str(algorithm))] = line
+        handles[str(line.get_label())] = line
     axis.axhline(0.0, color="black", linewidth=0.7)
     axis.set_ylim(SKILL_FLOOR - 0.05, 1.05)
     axis.grid(alpha=0.3)
