@@ -225,3 +225,13 @@ def test_without_a_learned_algorithm_the_conclusion_says_so(table):
     text = forecast_conclusion(references)
     assert text[0] == "The table holds no learned algorithm, only the references."
     assert any(s.startswith("Constant velocity against persistence") for s in text)
+
+
+def test_one_reference_alone_gives_numbers_for_it_only():
+    results = skill_results()
+    table = skill_table(results[results["metric"] != "skill_vs_zero_delta"])
+    assert set(table["reference"]) == {"same_step"}
+    assert len(table) == sum(key[3] == "same_step" for key in LEVELS)
+    assert all(pd.api.types.is_float_dtype(table[c]) for c in ("within_mean", "cross_median"))
+    row = row_of(table, ("ridge", "direct", 1, "same_step"))
+    assert row["cross_median"] == pytest.approx(0.14)

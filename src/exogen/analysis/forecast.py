@@ -82,9 +82,10 @@ def skill_table(results: pd.DataFrame) -> pd.DataFrame:
     frames = [
         skill_cells(results, reference).assign(reference=reference) for reference in REFERENCES
     ]
-    cells = pd.concat(frames, ignore_index=True)
-    if cells.empty:
+    frames = [frame for frame in frames if not frame.empty]  # an empty one would spoil dtypes
+    if not frames:
         return pd.DataFrame(columns=SKILL_TABLE_COLUMNS)
+    cells = pd.concat(frames, ignore_index=True)
     diagonal = cells["home_task"] == cells["test_task"]
     within = (
         cells[diagonal]
