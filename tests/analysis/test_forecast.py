@@ -166,15 +166,15 @@ def sentence(sentences: list[str], start: str, contains: str = "") -> str:
 def test_conclusion_names_the_best_learned_algorithm_and_the_majorities(table):
     text = forecast_conclusion(table)
     h1 = sentence(text, "Horizon 1 (50 ms ahead, direct")
-    assert "constant velocity (same_step) the best learned algorithm across tasks is ridge" in h1
+    assert "constant velocity (same_step) the best learned algorithm across tasks is Ridge" in h1
     assert "median cross-task skill +0.14" in h1
-    assert "persistence (zero_delta) the best learned algorithm across tasks is ridge" in h1
+    assert "persistence (zero_delta) the best learned algorithm across tasks is Ridge" in h1
     h5 = sentence(text, "Horizon 5 (250 ms ahead, direct")
     assert "(same_step) the best learned algorithm across tasks is KNN" in h5
     assert "above zero on 94% of its 18 cells" in h5
     majority = sentence(text, "A learned model beats constant velocity (same_step)")
     assert "at 2 of the tested horizons (horizons 1, 5, direct prediction)" in majority
-    assert "ridge (83%) at horizon 1, KNN (94%) at horizon 5" in majority
+    assert "Ridge (83%) at horizon 1, KNN (94%) at horizon 5" in majority
     rollout = sentence(text, "No learned model beats constant velocity (same_step)", "rollout")
     assert (
         "tested horizon (horizon 5, rollout prediction); the highest share is 0% (KNN, horizon 5)"

@@ -67,7 +67,7 @@ def test_table_has_a_row_per_key_and_the_conclusion_is_the_analysis(built):
     (table,) = [b for b in section.blocks if isinstance(b, Table)]
     shown = pd.read_csv(report_dir / table.files.csv)
     assert len(shown) == len(LEVELS)
-    assert set(shown["algorithm"]) == {"KNN", "ridge", "same_step", "zero_delta"}
+    assert set(shown["algorithm"]) == {"KNN", "Ridge", "same_step", "zero_delta"}
     knn = shown[(shown["algorithm"] == "KNN") & (shown["horizon"] == 1)]
     assert list(knn["reference"]) == ["constant velocity (same_step)", "persistence (zero_delta)"]
     (bullets,) = [b for b in section.blocks if isinstance(b, Bullets)]

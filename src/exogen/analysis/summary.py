@@ -16,13 +16,16 @@ from typing import Any
 
 import pandas as pd
 
+from exogen.analysis.forecast import skill_table
 from exogen.analysis.scores import headline_scores
+from exogen.results import one_step
 
 
 def algorithm_summary(results: pd.DataFrame) -> pd.DataFrame:
     """One row per algorithm: the headline scores and the mean seconds per fit and per
     prediction of a test set."""
     table = headline_scores(results).set_index("algorithm")
+    results = one_step(results)
     for metric, column in (("fit_seconds", "fit_seconds"), ("predict_seconds", "predict_seconds")):
         rows = results[results["metric"] == metric].groupby("algorithm")["value"]
         table[column] = rows.mean()
@@ -79,11 +82,13 @@ def build_summary(
 ) -> dict[str, Any]:
     """The summary as plain values (written to ``summary.json``)."""
     scores = algorithm_summary(results)
+    skills = skill_table(results)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
     return {
         "label": label,
         "choices": dict(choices),
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
+        "skill": [_plain(record) for record in skills.to_dict(orient="records")],
         "restricted": list(restrictions),
         "tuned": [
             {
@@ -148,6 +153,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
     lines += _tuning_lines(summary["tuned"])
+    lines += skill_lines(summary.get("skill", []))
     if summary["not_requested"]:
         lines.append(
             "Available but not in this study's algorithms: " + ", ".join(summary["not_requested"])
@@ -164,6 +170,25 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
         f"wall time {summary['wall_seconds']:.1f} s"
     )
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
+    return lines
+
+
+def skill_lines(skill: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Per prediction kind and reference, each algorithm's cross-task median skill (and
+    the share of cross-task cells above 0) at every horizon."""
+    lines = []
+    groups: dict[tuple[str, str], dict[str, list[str]]] = {}
+    for row in skill:
+        cells = groups.setdefault((row["prediction"], row["reference"]), {})
+        share = row["cross_positive_share"]
+        text = f"h{row['horizon']} {_number(row['cross_median'])}"
+        text += f" ({_number(None if share is None else 100 * share, 0)}% > 0)"
+        cells.setdefault(row["algorithm"], []).append(text)
+    for (prediction, reference), by_algorithm in groups.items():
+        lines.append(
+            f"Skill vs {reference} ({prediction}), cross-task median and share of cells > 0: "
+            + "; ".join(f"{name}: {', '.join(texts)}" for name, texts in by_algorithm.items())
+        )
     return lines
 
 

@@ -137,7 +137,7 @@ MODELS: dict[str, ModelSpec] = {
 REFERENCES: tuple[ModelSpec, ...] = (
     ModelSpec(
         name="zero_delta",
-        display_name="zero-delta",
+        display_name="zero_delta",
         summary="reference: persistence, the state does not change (x[t+h] = x[t])",
         defaults={},
         factory=ZeroDeltaRegressor,
@@ -146,7 +146,7 @@ REFERENCES: tuple[ModelSpec, ...] = (
     ),
     ModelSpec(
         name="same_step",
-        display_name="same-step",
+        display_name="same_step",
         summary="reference: constant velocity, x[t+h] - x[t] = h * (x[t] - x[t-1])",
         defaults={"horizon": 1},
         factory=SameStepRegressor,
