@@ -62,3 +62,13 @@ def test_participant_3_near_constant_biceps_effort(pearl):
     assert np.abs(plain.transform(other.X)[:, column]).max() > 1000
     other_frame = pd.DataFrame(other.X, columns=other.input_names)
     assert np.abs(guarded.transform(other_frame)[:, column]).max() <= 100
+
+
+def test_a_floor_per_column_decides_each_column_alone():
+    rng = np.random.default_rng(3)
+    small = np.column_stack([rng.normal(0, 0.1, 200), rng.normal(0, 0.1, 200)])
+    scaler = GuardedStandardScaler(column_min_std=(0.5, 0.025)).fit(small)
+    assert scaler.unscaled_columns_.tolist() == [0]  # 0.1 < 0.5, but 0.1 >= 0.025
+    np.testing.assert_allclose(scaler.scale_[1], small[:, 1].std())
+    with pytest.raises(ValueError, match="2 values for 3 columns"):
+        GuardedStandardScaler(column_min_std=(0.5, 0.5)).fit(np.ones((4, 3)))

@@ -20,7 +20,7 @@ def study(
         None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
     ),
     out: Path | None = typer.Option(None, "--out", "-o", help="Output directory."),
-    preset: str | None = typer.Option(None, "--preset", help="paper (default) or full."),
+    preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
     algorithms: str | None = flags.ALGORITHMS_FLAG,
     participants: str | None = flags.PARTICIPANTS_FLAG,

@@ -12,7 +12,11 @@ holds (``max_train_samples``) and on how many samples at most each test set is s
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
 - ``full``: every valid sample, the same choices otherwise, with GPR, SVR and LWPR trained
   on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
-  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured).
+  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured);
+- ``forecast``: every valid sample, 2 steps of history, horizons 1, 5, 10 and 20 predicted
+  directly and by rollout, skill against the naive references, the references run as
+  algorithms, and the costly models trained (and every test set scored) on seeded
+  subsamples, so that the study fits on 2 cores (``docs/forecasting.md``).
 
 A value written in the config always wins over the preset. ``RunOptions`` is how a study
 runs (workers, backend, output folder, unit store, CSV copy): one config file holds both,
@@ -45,6 +49,15 @@ PRESETS: dict[str, dict[str, Any]] = {
         "selection": {"kind": "all"},
         "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
     },
+    "forecast": {
+        "selection": {"kind": "all"},
+        "history": 2,
+        "horizons": [1, 5, 10, 20],
+        "prediction": ["direct", "rollout"],
+        "references": ["zero_delta", "same_step"],
+        "max_train_samples": {"gpr": 1000, "svr": 2000, "lwpr": 2000, "mlp": 4000},
+        "max_test_samples": 4000,
+    },
 }
 #: the config fields that are evaluation choices (set by a preset, overridable)
 CHOICE_FIELDS: tuple[str, ...] = (
@@ -56,6 +69,12 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "r2_averaging",
     "max_train_samples",
     "max_test_samples",
+    "history",
+    "history_form",
+    "horizons",
+    "prediction",
+    "rollout_stride",
+    "references",
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
@@ -134,7 +153,7 @@ class StudyConfig(Strict):
     run (workers, backend, where it writes) is ``RunOptions``: changing those never
     changes a number."""
 
-    preset: Literal["paper", "full"] = "paper"
+    preset: Literal["paper", "full", "forecast"] = "paper"
     dataset: DatasetConfig = Field(default_factory=DatasetConfig)
     participants: list[int] | None = None
     tasks: list[str] | None = None
@@ -287,10 +306,16 @@ class StudyConfig(Strict):
                 "structure in the files, so each task is cut into K consecutive trials that "
                 "are resampled and averaged"
             )
-        else:
+        elif self.preset == "full":
             text = (
                 "preset 'full': every valid sample of each task (exogen's protocol, beyond "
                 "the paper); the other choices as in our interpretation of the paper"
+            )
+        else:
+            text = (
+                "preset 'forecast': every valid sample, 2 steps of history, horizons "
+                "1/5/10/20 (50 ms to 1 s) predicted directly and by rollout, skill against "
+                "persistence and constant velocity (exogen's protocol, beyond the paper)"
             )
         changed = self.overrides()
         if changed:

@@ -25,9 +25,11 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import exogen
+from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.plan import StudyPlan
 from exogen.evaluation.store import unit_key
-from exogen.samples import Samples, Windows
+from exogen.models.scaling import DEFAULT_MIN_STD
+from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,9 @@ class Forecast:
     history: int = 0
     history_form: str = "differences"
     input_columns: tuple[str, ...] = ()
+    #: per model input, the standard deviation below which the guarded scaler only
+    #: centres it (None: the scaler's own default for every input)
+    scale_floor: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -147,7 +152,21 @@ def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
         history=config.history,
         history_form=config.history_form,
         input_columns=config.input_columns,
+        scale_floor=scale_floor(config),
     )
+
+
+def scale_floor(config: StudyConfig) -> tuple[float, ...] | None:
+    """The guarded scaler's floor per model input: the device-unit floor for an input and
+    a lagged value, that floor per step for a history difference (a channel that changes by
+    less than half a unit per second is near-constant). None without differences."""
+    if not config.history or config.history_form != "differences":
+        return None
+    names = config.input_columns + history_names(
+        config.input_columns, config.history, config.history_form
+    )
+    per_step = DEFAULT_MIN_STD / STEPS_PER_SECOND
+    return tuple(per_step if is_difference(name) else DEFAULT_MIN_STD for name in names)
 
 
 def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]:
@@ -166,6 +185,8 @@ def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]
     if not forecast.rollout_horizons:
         values.pop("rollout_stride", None)
     values["rollout_horizons"] = list(forecast.rollout_horizons)
+    if forecast.scale_floor is not None:
+        values["scale_floor"] = list(forecast.scale_floor)
     return {"forecast": values}
 
 

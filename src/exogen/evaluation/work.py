@@ -47,11 +47,13 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
 def _build(registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]) -> Any:
     """The unit's model, single-threaded, with its tuned parameters and horizon."""
     model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
-    values = dict(tuned)
+    values = {f"model__{name}": value for name, value in tuned.items()}
     if unit.forecast.horizon_param is not None:
-        values[unit.forecast.horizon_param] = unit.forecast.horizon
+        values[f"model__{unit.forecast.horizon_param}"] = unit.forecast.horizon
+    if unit.forecast.scale_floor is not None and "scale" in model.named_steps:
+        values["scale__column_min_std"] = unit.forecast.scale_floor
     if values:
-        model.set_params(**{f"model__{name}": value for name, value in values.items()})
+        model.set_params(**values)
     return model
 
 

@@ -21,6 +21,8 @@ import numpy as np
 from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+#: the default floor, in input units: half the sEMG effort quantum
+DEFAULT_MIN_STD = 0.5
 # A standard deviation this small relative to the column's magnitude is rounding noise of
 # a constant column; such a column is never divided, whatever min_std says.
 _CONSTANT_RTOL = 10 * np.finfo(np.float64).eps
@@ -36,6 +38,9 @@ class GuardedStandardScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimato
         Columns whose training standard deviation (population, ``ddof=0``) is below this
         value, in input units, are centred but not scaled. ``0`` gives a plain
         ``StandardScaler`` (constant columns are still only centred).
+    column_min_std : tuple of float, default=None
+        One such value per column instead (inputs in different units: a history
+        difference per 50 ms step is 20 times smaller than the rate it measures).
 
     Attributes
     ----------
@@ -48,17 +53,19 @@ class GuardedStandardScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimato
         Their names; only set when fitted on data with column names (``feature_names_in_``).
     """
 
-    def __init__(self, min_std: float = 0.5) -> None:
+    def __init__(
+        self, min_std: float = DEFAULT_MIN_STD, column_min_std: tuple[float, ...] | None = None
+    ):
         self.min_std = min_std
+        self.column_min_std = column_min_std
 
     def fit(self, X, y=None):
-        if not np.isfinite(self.min_std) or self.min_std < 0:
-            raise ValueError(f"min_std must be a finite number >= 0, got {self.min_std!r}")
         X = validate_data(self, X, dtype=np.float64, reset=True)
+        floor = self._floor(X.shape[1])
         self.mean_ = X.mean(axis=0)
         std = X.std(axis=0)
         constant = std <= _CONSTANT_RTOL * np.maximum(1.0, np.abs(self.mean_))
-        unscaled = constant | (std < self.min_std)
+        unscaled = constant | (std < floor)
         self.scale_ = np.where(unscaled, 1.0, std)
         self.unscaled_columns_ = np.flatnonzero(unscaled)
         if hasattr(self, "feature_names_in_"):
@@ -66,6 +73,20 @@ class GuardedStandardScaler(OneToOneFeatureMixin, TransformerMixin, BaseEstimato
         elif hasattr(self, "unscaled_feature_names_"):
             del self.unscaled_feature_names_
         return self
+
+    def _floor(self, n_features: int) -> np.ndarray:
+        """The smallest standard deviation that is scaled, per column."""
+        values: float | tuple[float, ...] = self.min_std
+        if self.column_min_std is not None:
+            values = tuple(self.column_min_std)
+            if len(values) != n_features:
+                raise ValueError(
+                    f"column_min_std has {len(values)} values for {n_features} columns"
+                )
+        floor = np.broadcast_to(np.asarray(values, dtype=np.float64), (n_features,))
+        if not np.all(np.isfinite(floor)) or np.any(floor < 0):
+            raise ValueError(f"min_std must be a finite number >= 0 per column, got {values!r}")
+        return floor
 
     def transform(self, X):
         check_is_fitted(self)

@@ -11,7 +11,13 @@ from exogen.samples.build import (
     rows_within_reach,
     segment_ids,
 )
-from exogen.samples.history import HISTORY_FORMS, history_names, model_inputs
+from exogen.samples.history import (
+    HISTORY_FORMS,
+    STEPS_PER_SECOND,
+    history_names,
+    is_difference,
+    model_inputs,
+)
 from exogen.samples.selection import SELECTIONS, averaged_trials, subsample, trial_curves
 from exogen.samples.windows import Windows, rollout_windows
 
@@ -20,6 +26,7 @@ __all__ = [
     "DELTA_TARGETS",
     "HISTORY_FORMS",
     "SELECTIONS",
+    "STEPS_PER_SECOND",
     "TARGETS",
     "Reach",
     "Samples",
@@ -28,6 +35,7 @@ __all__ = [
     "build_samples",
     "default_reach",
     "history_names",
+    "is_difference",
     "model_inputs",
     "rollout_windows",
     "rows_within_reach",

@@ -20,6 +20,15 @@ from collections.abc import Sequence
 import numpy as np
 
 HISTORY_FORMS: tuple[str, ...] = ("differences", "lagged")
+#: rows per second of the recordings (PeARL and the synthetic MyoPro log at about 20 Hz)
+STEPS_PER_SECOND = 20
+
+
+def is_difference(name: str) -> bool:
+    """Whether a feature is a history difference (``elbow_angle_diff1``): a change per
+    step, in units 1/STEPS_PER_SECOND of the rate its column's units imply."""
+    head, _, tail = name.rpartition("_diff")
+    return bool(head) and tail.isdigit()
 
 
 def history_names(columns: Sequence[str], history: int, form: str) -> tuple[str, ...]:
