@@ -24,6 +24,7 @@ from exogen.evaluation.config import (
     load_run_options,
 )
 from exogen.evaluation.plan import make_plan
+from exogen.experiments.study import run_study
 from exogen.samples import SELECTIONS, TARGETS
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
@@ -191,3 +192,59 @@ def test_presets_differ_only_in_selection_and_restriction():
     differing = {k for k in CHOICE_FIELDS if getattr(paper, k) != getattr(full, k)}
     assert differing == {"selection", "max_train_samples"}
     assert PRESETS["paper"] == {}  # preset paper is the StudyConfig defaults
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
+        ({"history": -1}, "field 'history': Input should be greater than or equal to 0"),
+        ({"history": 1.5}, "field 'history': Input should be a valid integer"),
+        ({"history": "2"}, "field 'history': Input should be a valid integer"),
+        ({"history": True}, "field 'history': Input should be a valid integer"),
+        ({"horizons": [0, 5]}, r"field 'horizons\.0': Input should be greater than or equal to 1"),
+        ({"horizons": [5, 5]}, "field 'horizons': repeated values"),
+        ({"horizons": []}, "field 'horizons'"),
+        ({"prediction": ["later"]}, "field 'prediction.0': Input should be 'direct' or 'rollout'"),
+        ({"references": ["mean"]}, "field 'references.0': Input should be 'zero_delta' or"),
+        (
+            {"prediction": ["rollout"], "selection": {"kind": "all"}, "target": "next_state"},
+            "field 'prediction': 'rollout' needs target 'forward_delta'",
+        ),
+        ({"prediction": ["rollout"]}, "field 'prediction': 'rollout' needs consecutive"),
+        (
+            {"prediction": ["rollout"], "selection": {"kind": "all"}, "folds": "shuffled"},
+            "field 'prediction': 'rollout' .* folds must be 'contiguous'",
+        ),
+        ({"target": "next_all", "references": ["same_step"]}, "field 'references'.*delta_all"),
+        ({"target": "backward_delta", "horizons": [1, 5]}, "field 'target': 'backward_delta'"),
+    ],
+)
+def test_forecasting_errors_name_the_field_and_what_is_valid(raw, expected):
+    with pytest.raises(ConfigError, match=expected):
+        build_config(raw)
+
+
+def test_preset_forecast_is_every_sample_with_history_horizons_and_references():
+    config = build_config({"preset": "forecast"})
+    assert (config.selection.kind, config.history, config.horizons) == ("all", 2, [1, 5, 10, 20])
+    assert config.prediction == ["direct", "rollout"] and config.target == "forward_delta"
+    assert config.references == ["zero_delta", "same_step"] and config.folds == "contiguous"
+    assert config.max_train_samples and config.max_test_samples  # stated restrictions
+    assert config.reach().before == 2 and config.reach().after == 20
+    assert build_config({}).forecasting() == {} and config.forecasting()["history"] == 2
+
+
+def test_a_history_longer_than_every_block_is_an_error_before_anything_is_written(tmp_path):
+    out = tmp_path / "study"
+    raw = {"selection": {"kind": "all"}, "algorithms": ["ridge"], "history": 3, "out": str(out)}
+    with pytest.raises(ConfigError, match="fields 'history', 'horizons': participant 1, task A"):
+        run_study(build_config(raw), build_run_options(raw), dataset=SOURCE, registry=REGISTRY)
+    assert not out.exists()  # PairsSource blocks hold 2 rows: no row has 3 before it
+
+
+def test_cli_forecasting_error_is_one_line_and_exit_2(tmp_path):
+    config = tmp_path / "study.yaml"
+    config.write_text(yaml.safe_dump({"horizons": [0]}))
+    result = CliRunner().invoke(app, ["study", "--config", str(config), "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "field 'horizons.0'" in result.output
+    assert "Traceback" not in result.output and list(tmp_path.iterdir()) == [config]

@@ -91,20 +91,22 @@ def run_study(
 ) -> StudyOutcome:
     """Run (or finish) the study of ``config``, written where ``options`` say (default:
     ``runs/<preset>``, every CPU). ``dataset`` and ``registry`` replace the registered
-    ones (tests inject small ones); ``progress`` is called after every unit."""
+    ones (tests inject small ones); ``progress`` is called after every unit.
+
+    The config, the data and the samples every unit needs are checked before anything is
+    written, so a study that cannot run leaves its folder as it was."""
     started = time.perf_counter()
     options = options if options is not None else RunOptions()
     plan = make_plan(config, dataset=dataset, registry=registry)
     folder = StudyDir(options.output_dir(config))
-    _start_output(plan, options, folder)
-
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)
         for participant in plan.participants
         for task in plan.tasks
     }
-    quality = record_quality(frames, folder)
     payloads = _payloads(plan, study_samples(plan, frames), study_windows(plan, frames))
+    _start_output(plan, options, folder)
+    quality = record_quality(frames, folder)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
     store = UnitStore(options.unit_store_dir(config))
