@@ -23,7 +23,6 @@ from exogen.report.sections import forecasting, sensitivity
 from exogen.report.sections.forecasting import TITLE
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
-from exogen.results import METRICS
 from tests.analysis.synthetic_study import results_table, write_study
 from tests.analysis.test_forecast import LEVELS, skill_results
 
@@ -90,9 +89,6 @@ def test_figure_panels_and_greyscale_styles():
     assert list(reference[0].get_ydata()) == pytest.approx([-0.43, 0.42])
 
 
-@pytest.mark.skipif(
-    "skill_vs_same_step" not in METRICS, reason="the results contract has no skill metric yet"
-)
 def test_whole_report_with_skill_rows(tmp_path: Path):
     base = results_table(("knn", "svr")).assign(horizon=1, prediction="direct")
     skill = skill_results().query("metric.str.startswith('skill_vs_')", engine="python")
