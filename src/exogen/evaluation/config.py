@@ -55,8 +55,9 @@ PRESETS: dict[str, dict[str, Any]] = {
         "horizons": [1, 5, 10, 20],
         "prediction": ["direct", "rollout"],
         "references": ["zero_delta", "same_step"],
-        "max_train_samples": {"gpr": 1000, "svr": 2000, "lwpr": 2000, "mlp": 4000},
-        "max_test_samples": 4000,
+        "max_train_samples": {"gpr": 500, "svr": 1000, "lwpr": 1000, "mlp": 2000},
+        "max_test_samples": 2000,
+        "tuning": {"per_horizon": False},
     },
 }
 #: the config fields that are evaluation choices (set by a preset, overridable)
@@ -137,6 +138,9 @@ class TuningConfig(Strict):
 
     inner_folds: int = Field(3, ge=2)
     grids: dict[str, dict[str, list[Any]]] = Field(default_factory=dict)
+    #: tune each horizon's model on its own target (True), or tune once, on the shortest
+    #: horizon's, and use that choice at every horizon (False: one tuning per home task)
+    per_horizon: bool = True
 
     @field_validator("grids")
     @classmethod
@@ -334,7 +338,8 @@ class StudyConfig(Strict):
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
-            "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task",
+            "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
+            + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
         }
 
 
@@ -399,8 +404,9 @@ def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config"
             f"{source}: field 'preset': unknown preset {preset!r}; valid: {', '.join(PRESETS)}"
         )
     merged = {**PRESETS[preset], **science}
-    if isinstance(science.get("selection"), Mapping):
-        merged["selection"] = {**PRESETS[preset].get("selection", {}), **science["selection"]}
+    for nested in ("selection", "tuning"):  # a partial sub-config completes the preset's
+        if isinstance(science.get(nested), Mapping):
+            merged[nested] = {**PRESETS[preset].get(nested, {}), **science[nested]}
     try:
         return StudyConfig(**merged)
     except ValidationError as exc:

@@ -190,13 +190,32 @@ def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]
     return {"forecast": values}
 
 
+def tuning_horizons(plan: StudyPlan) -> tuple[int, ...]:
+    """The horizons whose models are tuned: each one, or only the shortest when the
+    tuning is shared (``tuning.per_horizon: false``)."""
+    horizons = unit_horizons(plan)
+    return horizons if plan.config.tuning.per_horizon else horizons[:1]
+
+
+def tuned_choice(
+    plan: StudyPlan,
+    tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]],
+    where: tuple[int, str, str],
+    horizon: int,
+) -> dict[str, Any]:
+    """The parameters tuned for a (participant, algorithm, home task) at ``horizon``, or
+    at the shortest horizon when the tuning is shared; empty when nothing was tuned."""
+    tuned_at = horizon if plan.config.tuning.per_horizon else tuning_horizons(plan)[0]
+    return dict(tuned.get((*where, tuned_at), {}))
+
+
 def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
     """One unit per participant, home task, horizon and algorithm that has parameters to
     tune (each horizon's model is tuned on its own target)."""
     units = []
     inner = plan.config.tuning.inner_folds
     for participant, algorithm, home, horizon in itertools.product(
-        plan.participants, plan.algorithms, plan.tasks, unit_horizons(plan)
+        plan.participants, plan.algorithms, plan.tasks, tuning_horizons(plan)
     ):
         grid = plan.grids[algorithm]
         if not grid:
@@ -239,7 +258,7 @@ def fit_units(
     for participant, algorithm, home, horizon in itertools.product(
         plan.participants, plan.algorithms, plan.tasks, unit_horizons(plan)
     ):
-        chosen = dict(tuned.get((participant, algorithm, home, horizon), {}))
+        chosen = tuned_choice(plan, tuned, (participant, algorithm, home), horizon)
         forecast = forecast_of(plan, algorithm, horizon)
         for fold in range(config.n_folds):
             description = {
