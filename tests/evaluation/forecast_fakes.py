@@ -94,21 +94,20 @@ class Oracle(RegressorMixin, BaseEstimator):
         return self.truth_(np.asarray(X, dtype=np.float64)[:, : len(INPUTS)])
 
 
+def oracle_spec(name: str, participant: int) -> ModelSpec:
+    return ModelSpec(
+        name=name,
+        display_name=name,
+        summary=f"the synthetic MyoPro's true dynamics of participant {participant}",
+        defaults={"participant": participant},
+        factory=Oracle,
+    )
+
+
+#: the truth of the data's participant 1, and of participant 2 (another limb and device)
 TEST_MODELS: dict[str, ModelSpec] = {
-    "oracle": ModelSpec(
-        name="oracle",
-        display_name="oracle",
-        summary="the synthetic MyoPro's true dynamics of participant 1",
-        defaults={"participant": 1},
-        factory=Oracle,
-    ),
-    "other_oracle": ModelSpec(
-        name="other_oracle",
-        display_name="other oracle",
-        summary="the true dynamics of participant 2 (another limb and device)",
-        defaults={"participant": 2},
-        factory=Oracle,
-    ),
+    "oracle": oracle_spec("oracle", 1),
+    "other_oracle": oracle_spec("other_oracle", 2),
 }
 
 
