@@ -136,11 +136,12 @@ def walk(tmp_path_factory) -> pd.DataFrame:
 
 def test_random_walk_no_model_beats_persistence(walk):
     """A model independent of the next steps scores at most r^2 against persistence, r
-    its sample correlation with them; with n >= 260 effectively independent test targets
-    (a fold of 790 rows, targets 3 steps long) P(r^2 > 0.02) ~ P(chi2_1 > 5) ~ 2.5% for
-    the best-scaled such predictor, far less for a fitted one. Measured: the largest skill
-    of ridge and knn, cross-task and within-task, direct and rollout, is 0.0017 (ridge,
-    rollout, horizon 3, within-task); every mean is negative."""
+    its sample correlation with them. Each test set holds n >= 260 effectively independent
+    targets (a fold of 780 samples whose 3-step targets overlap, or 260 rollout starts 3
+    rows apart), so P(r^2 > 0.02) ~ P(chi2_1 > 5.2) ~ 2% for the best-scaled such
+    predictor, far less for a fitted one. Measured: the largest skill of ridge and knn,
+    cross-task and within-task, direct and rollout, is 0.0017 (ridge, rollout, horizon 3,
+    within-task); every mean is negative."""
     skill = overall(walk, "skill_vs_zero_delta")
     learned = skill[skill["algorithm"].isin(LEARNED)]
     assert set(learned["cross"]) == {True, False}
@@ -151,7 +152,7 @@ def test_random_walk_no_model_beats_persistence(walk):
 
 
 def test_random_walk_constant_velocity_scores_minus_the_horizon(walk):
-    """Measured on the direct test sets (790 to 2370 samples): skill within 0.11 h of
+    """Measured on the direct test sets (780 to 2340 samples): skill within 0.11 h of
     -h; tolerance 0.15 h."""
     skill = overall(walk, "skill_vs_zero_delta")
     same = skill[(skill["algorithm"] == "same_step") & (skill["prediction"] == "direct")]
