@@ -13,14 +13,18 @@ so its inputs lie partly outside ``A``'s range.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from sklearn.pipeline import Pipeline
 
 from exogen.data.schema import BACKWARD_DELTAS, BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, TASK
 from exogen.experiments.sensitivity import SensitivityConfig, build_sensitivity_config
+from exogen.models.scaling import GuardedStandardScaler
+from tests.evaluation.study_fakes import FakeRegistry
 
 PHI = 0.995
 TASKS = ("A", "B")
@@ -72,6 +76,23 @@ class DriftSource:
         return {"dataset": self.name, "n_rows": self.n_rows, "seed": self.seed}
 
 
+class GuardedRegistry(FakeRegistry):
+    """``FakeRegistry`` with exogen's guarded scaler in front, as the real registry builds
+    its models: a study with history differences sets that scaler's floor per column."""
+
+    def build_model(
+        self,
+        name: str,
+        params: Mapping[str, Any] | None = None,
+        *,
+        n_threads: int = 1,
+        random_state: int | None = None,
+    ) -> Pipeline:
+        model = super().build_model(name, params, n_threads=n_threads, random_state=random_state)
+        model.steps[0] = ("scale", GuardedStandardScaler())
+        return model
+
+
 #: a small grid: 8 variants, the all-samples ones restricted
 GRID: list[dict[str, list[str]]] = [
     {
@@ -84,13 +105,17 @@ GRID: list[dict[str, list[str]]] = [
 RESTRICTIONS = {"all": {"max_train_samples": {"ridge": 200}, "max_test_samples": 300}}
 
 
-def small_config(out: Path, **fields: Any) -> SensitivityConfig:
-    """Base: ridge and knn (``study_fakes.FakeRegistry``), averaged trials of 60 points."""
+def small_config(
+    out: Path, base_fields: Mapping[str, Any] | None = None, **fields: Any
+) -> SensitivityConfig:
+    """Base: ridge and knn (``study_fakes.FakeRegistry``), averaged trials of 60 points,
+    updated by ``base_fields``; ``fields`` replace the grid and restrictions."""
     base = {
         "algorithms": ["ridge", "knn"],
         "selection": {"kind": "averaged_trials", "n_trials": 4, "length": 60},
         "n_jobs": 1,
         "out": str(out),
+        **(base_fields or {}),
     }
     raw = {"base": base, "grid": GRID, "restrictions": RESTRICTIONS, **fields}
     return build_sensitivity_config(raw)

@@ -1,5 +1,6 @@
 """``exogen sensitivity``: the grid, its variants as normal studies sharing one unit store,
-the sensitivity table against known numbers, the test-set cap, and the command."""
+the history and horizon axes (each variant scored at its own horizon), the sensitivity
+table against known numbers, the test-set cap, and the command."""
 
 from __future__ import annotations
 
@@ -18,8 +19,10 @@ from typer.testing import CliRunner
 from exogen.analysis.diagnosis import input_shift
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
 from exogen.analysis.sensitivity import (
+    NAMED_AXES,
     VariantResults,
     closest_variant,
+    horizon_rows,
     score_variant,
     sensitivity_table,
     variant_summary,
@@ -42,12 +45,14 @@ from exogen.experiments.study import run_study
 from exogen.layout import StudyDir
 from exogen.samples import build_samples, subsample
 from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
-from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+from tests.evaluation.sensitivity_fakes import DriftSource, GuardedRegistry, small_config
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 SOURCE = DriftSource()
 REGISTRY = FakeRegistry()
 SCORES = ["participant", "algorithm", "home_task", "fold", "test_task", "output", "metric"]
+#: the choices every test variant of ``sensitivity_table`` shares
+ONE_STEP = {"folds": "contiguous", "target": "forward_delta", "history": 0, "horizon": 1}
 
 
 def run(config: SensitivityConfig):
@@ -181,7 +186,7 @@ def test_test_set_cap_scores_a_seeded_subsample_and_is_in_the_key(tmp_path):
 def test_sensitivity_table_against_known_scores():
     known = results_table()
     shifted = known.assign(value=known["value"] + np.where(known["metric"] == "r2", 10.0, 0.0))
-    choices = {"folds": "contiguous", "target": "forward_delta", "selection": "all"}
+    choices = {**ONE_STEP, "selection": "all"}
     table = sensitivity_table(
         [
             VariantResults("a", {**choices, "inputs": "paper"}, "none", True, known),
@@ -217,7 +222,7 @@ def test_sensitivity_table_against_known_scores():
 def test_score_variant_without_published_algorithms_has_no_tau():
     table = results_table(("knn",)).assign(algorithm="ridge")
     variant = VariantResults(
-        "r", dict.fromkeys(["folds", "target", "selection", "inputs"], "v"), "none", True, table
+        "r", {**ONE_STEP, "selection": "all", "inputs": "paper"}, "none", True, table
     )
     rows = score_variant(variant)
     assert math.isnan(rows["kendall_tau"].iloc[0]) and rows["algorithms_compared"].iloc[0] == 0
@@ -231,6 +236,10 @@ def test_default_grid_has_the_required_variants_and_restrictions():
     assert grid[0].name == "contiguous-forward_delta-averaged_trials-paper"
     assert len({v.name for v in grid}) == 32
     for variant in grid:
+        # the names (and folders) a grid without history and horizon always had
+        assert variant.name == "-".join(str(variant.choices[a]) for a in NAMED_AXES)
+        assert variant.config.history == 0 and variant.config.horizons == [1]
+        assert (variant.choices["history"], variant.choices["horizon"]) == (0, 1)
         assert variant.options.unit_store_dir(variant.config) == Path("runs/x/units")
         restricted = variant.choices["selection"] == "all"
         expected = DEFAULT_RESTRICTIONS["all"].max_test_samples if restricted else None
@@ -283,3 +292,136 @@ def test_command_runs_the_grid_and_reports_the_closest_variant(tmp_path):
     }
     bad = CliRunner().invoke(app, ["sensitivity", "--config", str(tmp_path / "none.yaml")])
     assert bad.exit_code == 2 and "does not exist" in bad.output
+
+
+# ---- the history and horizon axes -----------------------------------------------------
+
+STEPS_BLOCK = {
+    "folds": ["contiguous"],
+    "target": ["forward_delta"],
+    "selection": ["all"],
+    "inputs": ["paper"],
+    "history": [0, 1],
+    "horizon": [1, 3],
+}
+STEP_NAMES = {
+    "contiguous-forward_delta-all-paper": (0, 1),
+    "contiguous-forward_delta-all-paper-horizon3": (0, 3),
+    "contiguous-forward_delta-all-paper-history1": (1, 1),
+    "contiguous-forward_delta-all-paper-history1-horizon3": (1, 3),
+}
+
+
+def steps_config(out: Path) -> SensitivityConfig:
+    """Every sample of the drift walks, the grid history [0, 1] x horizon [1, 3]."""
+    return small_config(out, {"selection": {"kind": "all"}}, grid=[STEPS_BLOCK], restrictions={})
+
+
+@pytest.fixture(scope="module")
+def steps(tmp_path_factory):
+    out = tmp_path_factory.mktemp("steps") / "out"
+    return run_sensitivity(steps_config(out), dataset=SOURCE, registry=GuardedRegistry())
+
+
+def test_history_and_horizon_axes_give_the_variants_of_their_product(tmp_path):
+    grid = variants(steps_config(tmp_path / "out"))
+    assert {v.name: (v.choices["history"], v.choices["horizon"]) for v in grid} == STEP_NAMES
+    assert [v.default for v in grid] == [True, False, False, False]
+    for variant in grid:
+        history, horizon = STEP_NAMES[variant.name]
+        assert variant.config.history == history
+        # a horizon other than the base's is studied beside horizon 1 (the summary's rows)
+        assert variant.config.horizons == sorted({1, horizon})
+        assert variant.config.selection.kind == "all" and variant.config.target == "forward_delta"
+
+
+def own_scores(results: pd.DataFrame, horizon: int) -> pd.DataFrame:
+    """Within- and cross-task R^2 per algorithm from a results table's h-step direct rows:
+    fold means per cell, averaged over participants, then the diagonal's and the
+    off-diagonal's mean (the paper's graph score)."""
+    rows = results[
+        (results["metric"] == "r2")
+        & (results["output"] == "all")
+        & (results["prediction"] == "direct")
+        & (results["horizon"] == horizon)
+    ]
+    cells = rows.groupby(["participant", "algorithm", "home_task", "test_task"])["value"].mean()
+    averaged = cells.groupby(["algorithm", "home_task", "test_task"]).mean().reset_index()
+    diagonal = averaged["home_task"] == averaged["test_task"]
+    return pd.DataFrame(
+        {
+            "within_task_r2": averaged[diagonal].groupby("algorithm")["value"].mean(),
+            "cross_task_r2": averaged[~diagonal].groupby("algorithm")["value"].mean(),
+        }
+    )
+
+
+def test_each_variant_is_scored_from_its_own_horizon_rows(steps):
+    table = steps.table
+    assert set(table["variant"]) == set(STEP_NAMES)
+    folders = {v["name"]: Path(v["directory"]) for v in steps.record["variants"]}
+    for name, (history, horizon) in STEP_NAMES.items():
+        rows = table[table["variant"] == name].set_index("algorithm")
+        assert set(rows["history"]) == {history} and set(rows["horizon"]) == {horizon}
+        results = StudyDir(folders[name]).read_results()
+        assert set(results["horizon"]) == {1, horizon}
+        expected = own_scores(results, horizon).loc[rows.index]
+        np.testing.assert_allclose(rows["within_task_r2"], expected["within_task_r2"], rtol=1e-12)
+        np.testing.assert_allclose(rows["cross_task_r2"], expected["cross_task_r2"], rtol=1e-12)
+        if horizon != 1:  # the horizon-1 rows of the same study score otherwise
+            one = own_scores(results, 1).loc[rows.index]
+            assert np.all(np.abs(one["within_task_r2"] - rows["within_task_r2"]) > 1)
+
+
+def test_a_step_of_history_makes_the_next_step_of_the_drift_predictable(steps):
+    # the next step is PHI times the last one plus unit noise: a linear model that sees the
+    # last step (history 1, as a difference) predicts it; without it no model can
+    ridge = steps.table[steps.table["algorithm"] == "ridge"].set_index("variant")
+    assert ridge.loc["contiguous-forward_delta-all-paper-history1", "within_task_r2"] > 80
+    assert ridge.loc["contiguous-forward_delta-all-paper", "within_task_r2"] < 0
+    effects = steps.effects.set_index(["axis", "value"])
+    assert effects.loc[("history", 1), "pairs"] == 2  # horizons 1 and 3
+    assert effects.loc[("history", 1), "median_within_change"] > 80
+    assert effects.loc[("horizon", 3), "reference"] == 1
+    text = " ".join(steps.closest)
+    assert "It differs from the default in history (0 -> 1): 1 step(s) of history" in text
+
+
+def test_horizon_rows_keep_the_direct_rows_of_one_horizon_as_horizon_1():
+    base = {"participant": 1, "algorithm": "knn", "output": "all", "metric": "r2"}
+    table = pd.DataFrame(
+        [
+            {**base, "horizon": 1, "prediction": "direct", "value": 1.0},
+            {**base, "horizon": 3, "prediction": "direct", "value": 2.0},
+            {**base, "horizon": 3, "prediction": "rollout", "value": 3.0},
+        ]
+    )
+    rows = horizon_rows(table, 3)
+    assert rows["value"].to_list() == [2.0] and rows["horizon"].to_list() == [1]
+    old = table.drop(columns=["horizon", "prediction"])  # a table from before horizons
+    assert horizon_rows(old, 1)["value"].to_list() == [1.0, 2.0, 3.0]
+    assert horizon_rows(old, 3).empty
+
+
+@pytest.mark.parametrize(
+    ("values", "field"),
+    [
+        ({"horizon": [0]}, "grid.0.horizon.0"),
+        ({"horizon": [1, -2]}, "grid.0.horizon.1"),
+        ({"history": [-1]}, "grid.0.history.0"),
+        ({"history": ["2"]}, "grid.0.history.0"),
+        ({"history": []}, "grid.0.history"),
+    ],
+)
+def test_history_and_horizon_out_of_range_are_errors_naming_the_field(values, field):
+    with pytest.raises(ConfigError, match=re.escape(f"field '{field}'")) as error:
+        build_sensitivity_config({"grid": [{**STEPS_BLOCK, **values}]})
+    assert "\n" not in str(error.value)
+
+
+def test_a_variant_its_study_refuses_fails_before_anything_is_computed(tmp_path):
+    block = {**STEPS_BLOCK, "target": ["backward_delta"], "history": [0]}
+    config = small_config(tmp_path / "out", grid=[block], restrictions={})
+    with pytest.raises(ConfigError, match=r"variant contiguous-backward_delta-all-paper-horizon3"):
+        run_sensitivity(config, dataset=SOURCE, registry=GuardedRegistry())
+    assert not (tmp_path / "out").exists()

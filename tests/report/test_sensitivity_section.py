@@ -15,7 +15,7 @@ from exogen.layout import StudyDir
 from exogen.report import build_report
 from exogen.report.sections.sensitivity import TITLE
 from tests.analysis.synthetic_study import results_table, write_study
-from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+from tests.evaluation.sensitivity_fakes import DriftSource, GuardedRegistry, small_config
 from tests.evaluation.study_fakes import FakeRegistry
 
 
@@ -69,3 +69,26 @@ def test_conclusion_is_computed_from_the_table(report):
 def test_without_sensitivity_results_there_is_no_section(tmp_path):
     study = write_study(tmp_path / "study", results_table(("knn", "svr")), trials=False)
     assert TITLE not in (build_report(study).parent / "report.md").read_text(encoding="utf-8")
+
+
+def test_history_and_horizon_axes_are_shown(tmp_path):
+    out = tmp_path / "out"
+    block = {
+        "folds": ["contiguous"],
+        "target": ["forward_delta"],
+        "selection": ["all"],
+        "inputs": ["paper"],
+        "history": [0, 1],
+        "horizon": [1, 3],
+    }
+    config = small_config(out, {"selection": {"kind": "all"}}, grid=[block], restrictions={})
+    run_sensitivity(config, dataset=DriftSource(), registry=GuardedRegistry())
+    report = build_report(out).parent
+    variants = pd.read_csv(report / "tables" / "sensitivity_variants.csv")
+    assert variants[["history", "horizon"]].to_numpy().tolist() == [[0, 1], [0, 3], [1, 1], [1, 3]]
+    text = markdown(report).replace("\\", "")
+    assert "history: 0, 1; horizon: 1, 3)" in text
+    assert "horizon 1 -> 3: the within-task R² changes by a median of" in text
+    # an axis value is shown as it is, not as a change in points
+    effects = (report / "tables" / "sensitivity_axis_effects.md").read_text(encoding="utf-8")
+    assert "| history | 1 | 0 |" in effects.replace("\\", "")

@@ -3,10 +3,13 @@ the study and algorithm, the agreement of each variant with the paper, the varia
 closest to it, and what each choice changes.
 
 A *variant* is a normal study that differs from the default one in the evaluation
-choices of ``AXES`` (folds, target, selection, inputs). Per variant and algorithm the
-table holds the within-task R^2 (mean of the diagonal of the participant-averaged
-transfer matrix), the cross-task score (mean of its off-diagonal cells: the paper's
-graph score, ``exogen.analysis.scores``), the rank, and the paper's score; per variant,
+choices of ``AXES`` (folds, target, selection, inputs, history, horizon). A variant is
+scored on its direct predictions at its own horizon (``horizon_rows``: those rows,
+labelled horizon 1, so that every one-step analysis reads them). Per variant and
+algorithm the table holds the within-task R^2 (mean of the diagonal of the
+participant-averaged transfer matrix), the cross-task score (mean of its off-diagonal
+cells: the paper's graph score, ``exogen.analysis.scores``), the rank, and the paper's
+score; per variant,
 Kendall's tau against the published ranking and the mean absolute difference from the
 published scores in points (``exogen.analysis.comparison``). The closest variant is the
 one with the smallest mean absolute difference (ties: the larger tau).
@@ -24,9 +27,17 @@ from exogen.analysis.comparison import compare_algorithm_scores
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
 from exogen.analysis.scores import algorithm_scores, headline_scores
 from exogen.models.registry import display_name
+from exogen.results import ADDED_COLUMNS
 
-#: the evaluation choices a sensitivity grid varies
-AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
+#: the evaluation choices a sensitivity grid varies that are named values
+NAMED_AXES: tuple[str, ...] = ("folds", "target", "selection", "inputs")
+#: the forecasting choices a grid varies, whole numbers of steps (``StudyConfig.history``,
+#: and the one horizon of ``StudyConfig.horizons`` a variant is scored at)
+STEP_AXES: tuple[str, ...] = ("history", "horizon")
+#: every choice a sensitivity grid varies, in the order of the table's columns
+AXES: tuple[str, ...] = (*NAMED_AXES, *STEP_AXES)
+
+Choice = str | int
 
 #: what a choice means for the numbers it produces, by (axis, value)
 IMPLICATIONS: dict[tuple[str, str], str] = {
@@ -68,6 +79,22 @@ IMPLICATIONS: dict[tuple[str, str], str] = {
         "task's range"
     ),
 }
+#: what a number of steps means, by axis (``{steps}`` and ``{ms}``: the value, in steps
+#: and in milliseconds at the recordings' 20 Hz)
+STEP_IMPLICATIONS: dict[str, str] = {
+    "history": (
+        "{steps} step(s) of history ({ms} ms): the inputs also hold the last {steps} "
+        "step(s) of every input (in the base's history form), so a model sees the motion "
+        "that led to the current state, and a sample needs {steps} earlier row(s) in its "
+        "threshold block"
+    ),
+    "horizon": (
+        "the direct prediction {steps} step(s) ({ms} ms) ahead, by a model trained for that "
+        "horizon: R^2 of the change (or value) {steps} step(s) on, not the paper's next step"
+    ),
+}
+#: milliseconds per row of the recordings (20 Hz)
+STEP_MS = 50
 
 
 @dataclass(frozen=True)
@@ -75,14 +102,35 @@ class VariantResults:
     """One variant's results table and what defines it."""
 
     name: str
-    choices: Mapping[str, str]  # axis -> value (``AXES``)
+    choices: Mapping[str, Choice]  # axis -> value (``AXES``)
     restricted: str  # how its fits or test sets were cut; "none" if not at all
     default: bool
     results: pd.DataFrame
 
+    @property
+    def scored(self) -> pd.DataFrame:
+        """The rows its scores and diagnoses read: its own horizon's (``horizon_rows``)."""
+        return horizon_rows(self.results, int(self.choices["horizon"]))
 
-def implication(axis: str, value: str) -> str:
-    return IMPLICATIONS.get((axis, value), f"{axis} = {value}")
+
+def horizon_rows(results: pd.DataFrame, horizon: int) -> pd.DataFrame:
+    """The direct-prediction rows at ``horizon``, labelled horizon 1.
+
+    The paper's analyses read the horizon-1 direct rows (``exogen.results.one_step``); a
+    variant of horizon h is scored like a one-step study whose step is h rows, so its
+    h-step direct rows take the place of those (a table without ``horizon`` or
+    ``prediction`` columns holds horizon 1, direct). Rollout rows are never scored here."""
+    missing = {c: v for c, v in ADDED_COLUMNS.items() if c not in results.columns}
+    typed = results.assign(**missing)
+    rows = typed[(typed["horizon"] == horizon) & (typed["prediction"] == "direct")]
+    return rows.assign(horizon=1)
+
+
+def implication(axis: str, value: Choice) -> str:
+    if axis in STEP_IMPLICATIONS:
+        steps = int(value)
+        return STEP_IMPLICATIONS[axis].format(steps=steps, ms=steps * STEP_MS)
+    return IMPLICATIONS.get((axis, str(value)), f"{axis} = {value}")
 
 
 def variant_scores(results: pd.DataFrame) -> pd.DataFrame:
@@ -99,9 +147,11 @@ def variant_scores(results: pd.DataFrame) -> pd.DataFrame:
 
 
 def score_variant(variant: VariantResults) -> pd.DataFrame:
-    """The sensitivity-table rows of one variant (see ``sensitivity_table``)."""
-    scores = variant_scores(variant.results)
-    comparison = compare_algorithm_scores(algorithm_scores(variant.results))
+    """The sensitivity-table rows of one variant (see ``sensitivity_table``), from its
+    direct predictions at its own horizon."""
+    results = variant.scored
+    scores = variant_scores(results)
+    comparison = compare_algorithm_scores(algorithm_scores(results))
     compared = comparison.table.dropna(subset=["ours"])
     agreement = comparison.agreement
     head = {"variant": variant.name, "default": variant.default}
@@ -120,9 +170,10 @@ def score_variant(variant: VariantResults) -> pd.DataFrame:
 
 def sensitivity_table(variants: Sequence[VariantResults]) -> pd.DataFrame:
     """One row per (variant, algorithm): ``variant, default, folds, target, selection,
-    inputs, restricted, algorithm, within_task_r2, cross_task_r2, cross_task_median_r2,
-    rank, paper_score, difference, kendall_tau, kendall_p, mean_abs_difference,
-    algorithms_compared`` (the last four are per variant, repeated on its rows)."""
+    inputs, history, horizon, restricted, algorithm, within_task_r2, cross_task_r2,
+    cross_task_median_r2, rank, paper_score, difference, kendall_tau, kendall_p,
+    mean_abs_difference, algorithms_compared`` (the last four are per variant, repeated
+    on its rows)."""
     return pd.concat([score_variant(v) for v in variants], ignore_index=True)
 
 
@@ -199,7 +250,7 @@ def closest_text(summary: pd.DataFrame) -> list[str]:
         for axis in differing:
             sentences.append(
                 f"It differs from the default in {axis} ({default[axis]} -> {closest[axis]}): "
-                f"{implication(axis, str(closest[axis]))}."
+                f"{implication(axis, closest[axis])}."
             )
     if closest["restricted"] != "none":
         sentences.append(f"Its fits were restricted: {closest['restricted']}.")

@@ -1,7 +1,9 @@
 """The study over a grid of evaluation choices: does the published result hold?
 
 Every *variant* is a normal study (``run_study``) of the base config with other values of
-the choices in ``AXES``: folds, target, selection, inputs. All variants share the base's
+the choices in ``AXES``: folds, target, selection, inputs, and the forecasting choices
+history (steps of history in the inputs) and horizon (a variant of horizon h is the study
+of horizons [1, h], scored on its h-step direct predictions). All variants share the base's
 unit store, so a unit is never computed twice, across variants or across reruns (a
 variant whose units are all stored costs only its loading and scoring).
 
@@ -30,7 +32,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Any, Literal, cast
+from typing import Annotated, Any, Literal, cast
 
 import pandas as pd
 from pydantic import Field, ValidationError, field_validator
@@ -44,7 +46,8 @@ from exogen.analysis.diagnosis import (
 )
 from exogen.analysis.matrices import participants, tasks
 from exogen.analysis.sensitivity import (
-    AXES,
+    NAMED_AXES,
+    Choice,
     VariantResults,
     axis_effects,
     closest_text,
@@ -72,15 +75,20 @@ from exogen.layout import SensitivityDir, StudyDir
 from exogen.samples import build_samples
 
 FoldMode = Literal["contiguous", "shuffled"]
+History = Annotated[int, Field(ge=0, strict=True)]
+Horizon = Annotated[int, Field(ge=1, strict=True)]
 
 
 class GridBlock(Strict):
-    """The product of these values is part of the grid."""
+    """The product of these values is part of the grid; ``history`` and ``horizon`` left
+    out mean the base's (``base_choices``)."""
 
     folds: list[FoldMode] = Field(min_length=1)
     target: list[Target] = Field(min_length=1)
     selection: list[SelectionKind] = Field(min_length=1)
     inputs: list[str] = Field(min_length=1)
+    history: list[History] | None = Field(None, min_length=1)
+    horizon: list[Horizon] | None = Field(None, min_length=1)
 
     @field_validator("inputs")
     @classmethod
@@ -90,13 +98,18 @@ class GridBlock(Strict):
                 raise ValueError(f"unknown input set {value!r}; valid: {', '.join(INPUT_SETS)}")
         return values
 
-    def combinations(self) -> list[dict[str, str]]:
+    def combinations(self, base: Mapping[str, Choice]) -> list[dict[str, Choice]]:
+        """Every combination of the block, ``base`` filling in history and horizon."""
+        histories = self.history if self.history is not None else [base["history"]]
+        horizons = self.horizon if self.horizon is not None else [base["horizon"]]
         return [
-            {"folds": f, "target": t, "selection": s, "inputs": i}
+            {"folds": f, "target": t, "selection": s, "inputs": i, "history": k, "horizon": h}
             for s in self.selection
             for t in self.target
             for i in self.inputs
             for f in self.folds
+            for k in histories
+            for h in horizons
         ]
 
 
@@ -190,7 +203,7 @@ class Variant:
     """One study of the grid."""
 
     name: str
-    choices: dict[str, str]
+    choices: dict[str, Choice]
     config: StudyConfig
     options: RunOptions
     default: bool
@@ -217,27 +230,46 @@ def _inputs_name(inputs: str | list[str]) -> str:
     return inputs if isinstance(inputs, str) else "custom(" + "+".join(inputs) + ")"
 
 
-def base_choices(base: StudyConfig) -> dict[str, str]:
+def base_choices(base: StudyConfig) -> dict[str, Choice]:
+    """The default variant's choices; its horizon is the base's shortest (the one its
+    scores read; 1 unless the base sets ``horizons`` otherwise)."""
     return {
         "folds": base.folds,
         "target": base.target,
         "selection": base.selection.kind,
         "inputs": _inputs_name(base.inputs),
+        "history": base.history,
+        "horizon": min(base.horizons),
     }
 
 
-def variant_name(choices: Mapping[str, str]) -> str:
-    return "-".join(choices[axis] for axis in AXES)
+def variant_name(choices: Mapping[str, Choice], base: Mapping[str, Choice]) -> str:
+    """``<folds>-<target>-<selection>-<inputs>``, then ``-history<k>`` and ``-horizon<h>``
+    only where the variant's value differs from the base's (``base``: ``base_choices``),
+    so the names of a grid without those axes are those it always had."""
+    name = "-".join(str(choices[axis]) for axis in NAMED_AXES)
+    for axis in ("history", "horizon"):
+        if choices[axis] != base[axis]:
+            name += f"-{axis}{choices[axis]}"
+    return name
 
 
-def variant_config(config: SensitivityConfig, choices: Mapping[str, str]) -> StudyConfig:
-    """The base study with these choices and its selection's restriction."""
+def variant_config(config: SensitivityConfig, choices: Mapping[str, Choice]) -> StudyConfig:
+    """The base study with these choices and its selection's restriction.
+
+    A horizon h other than the base's makes the study of horizons [1, h]: it is scored at
+    h (``horizon_rows``); horizon 1 rides along because a study's summary and report read
+    the horizon-1 rows, and a study without them cannot write its summary."""
     base = config.base
+    defaults = base_choices(base)
     values = base.model_dump()
     values["folds"] = choices["folds"]
     values["target"] = choices["target"]
-    if choices["inputs"] != _inputs_name(base.inputs):
+    if choices["inputs"] != defaults["inputs"]:
         values["inputs"] = choices["inputs"]
+    values["history"] = choices["history"]
+    if choices["horizon"] != defaults["horizon"]:
+        values["horizons"] = sorted({1, int(choices["horizon"])})
     values["selection"] = {**values["selection"], "kind": choices["selection"]}
     restriction = config.restrictions.get(cast(SelectionKind, choices["selection"]))
     if restriction is not None:
@@ -248,7 +280,7 @@ def variant_config(config: SensitivityConfig, choices: Mapping[str, str]) -> Stu
         return StudyConfig(**values)
     except ValidationError as exc:
         raise ConfigError(
-            f"variant {variant_name(choices)}: " + "; ".join(_describe(exc))
+            f"variant {variant_name(choices, defaults)}: " + "; ".join(_describe(exc))
         ) from None
 
 
@@ -267,7 +299,7 @@ def variants(config: SensitivityConfig) -> list[Variant]:
     grid_folder = base_folder(config).sensitivity
     result = [
         Variant(
-            variant_name(default_choices),
+            variant_name(default_choices, default_choices),
             default_choices,
             variant_config(config, default_choices),
             base_options,
@@ -276,8 +308,8 @@ def variants(config: SensitivityConfig) -> list[Variant]:
     ]
     seen = {result[0].name}
     for block in config.grid:
-        for choices in block.combinations():
-            name = variant_name(choices)
+        for choices in block.combinations(default_choices):
+            name = variant_name(choices, default_choices)
             if name in seen:
                 continue
             seen.add(name)
@@ -378,11 +410,12 @@ def run_sensitivity(
 def _collect(
     collected: _Collected, variant: Variant, outcome: StudyOutcome, source: DatasetSource
 ) -> None:
-    """Score one finished variant and keep its diagnosis tables."""
-    results = outcome.results
+    """Score one finished variant and keep its diagnosis tables, both from its direct
+    predictions at its own horizon."""
     scored = VariantResults(
-        variant.name, variant.choices, variant.restricted(), variant.default, results
+        variant.name, variant.choices, variant.restricted(), variant.default, outcome.results
     )
+    results = scored.scored
     collected.rows.append(score_variant(scored))
     tag = {"variant": variant.name}
     collected.cells.append(output_cells(results).assign(**tag))

@@ -16,7 +16,7 @@ from exogen.report.labels import label
 from exogen.report.sections.sensitivity_text import conclusion, grid_text, restriction_text
 from exogen.report.sensitivity_data import SensitivityOutputs, load_sensitivity, score_matrix
 from exogen.report.study import StudyOutputs
-from exogen.report.tables import PERCENT, number
+from exogen.report.tables import PERCENT, Formatter, number
 from exogen.report.writer import ReportWriter
 
 TITLE = "Does the published result hold?"
@@ -31,6 +31,15 @@ VARIANT_FORMATS = {
     "below_zero": number("d"),
     "median_below_zero": number("d"),
     "algorithms_compared": number("d"),
+    "history": number("d"),
+    "horizon": number("d"),
+}
+#: an axis value is a name or a number of steps, shown as it is (not as a change)
+EFFECT_FORMATS: dict[str, Formatter] = {
+    "value": str,
+    "reference": str,
+    "pairs": number("d"),
+    "algorithm_pairs": number("d"),
 }
 
 
@@ -87,7 +96,7 @@ def _score_tables(data: SensitivityOutputs, writer: ReportWriter) -> list[Block]
             "sensitivity_axis_effects",
             "What one choice changes, all else equal (median over variant pairs, points)",
             data.effects,
-            {"pairs": number("d"), "algorithm_pairs": number("d")},
+            EFFECT_FORMATS,
             default=number("+.2f"),
             index=False,
         ),
