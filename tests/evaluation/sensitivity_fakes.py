@@ -81,14 +81,9 @@ class GuardedRegistry(FakeRegistry):
     its models: a study with history differences sets that scaler's floor per column."""
 
     def build_model(
-        self,
-        name: str,
-        params: Mapping[str, Any] | None = None,
-        *,
-        n_threads: int = 1,
-        random_state: int | None = None,
+        self, name: str, params: Mapping[str, Any] | None = None, **options: Any
     ) -> Pipeline:
-        model = super().build_model(name, params, n_threads=n_threads, random_state=random_state)
+        model = super().build_model(name, params, **options)
         model.steps[0] = ("scale", GuardedStandardScaler())
         return model
 
@@ -119,3 +114,20 @@ def small_config(
     }
     raw = {"base": base, "grid": GRID, "restrictions": RESTRICTIONS, **fields}
     return build_sensitivity_config(raw)
+
+
+#: the history and horizon axes on every sample: history [0, 1] x horizon [1, 3], the
+#: first of them the base (4 variants)
+STEPS_BLOCK: dict[str, list[Any]] = {
+    "folds": ["contiguous"],
+    "target": ["forward_delta"],
+    "selection": ["all"],
+    "inputs": ["paper"],
+    "history": [0, 1],
+    "horizon": [1, 3],
+}
+
+
+def steps_config(out: Path) -> SensitivityConfig:
+    """Every sample of the drift walks, the grid ``STEPS_BLOCK``, nothing restricted."""
+    return small_config(out, {"selection": {"kind": "all"}}, grid=[STEPS_BLOCK], restrictions={})

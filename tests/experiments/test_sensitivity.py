@@ -45,7 +45,13 @@ from exogen.experiments.study import run_study
 from exogen.layout import StudyDir
 from exogen.samples import build_samples, subsample
 from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
-from tests.evaluation.sensitivity_fakes import DriftSource, GuardedRegistry, small_config
+from tests.evaluation.sensitivity_fakes import (
+    STEPS_BLOCK,
+    DriftSource,
+    GuardedRegistry,
+    small_config,
+    steps_config,
+)
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 SOURCE = DriftSource()
@@ -296,25 +302,12 @@ def test_command_runs_the_grid_and_reports_the_closest_variant(tmp_path):
 
 # ---- the history and horizon axes -----------------------------------------------------
 
-STEPS_BLOCK = {
-    "folds": ["contiguous"],
-    "target": ["forward_delta"],
-    "selection": ["all"],
-    "inputs": ["paper"],
-    "history": [0, 1],
-    "horizon": [1, 3],
-}
 STEP_NAMES = {
     "contiguous-forward_delta-all-paper": (0, 1),
     "contiguous-forward_delta-all-paper-horizon3": (0, 3),
     "contiguous-forward_delta-all-paper-history1": (1, 1),
     "contiguous-forward_delta-all-paper-history1-horizon3": (1, 3),
 }
-
-
-def steps_config(out: Path) -> SensitivityConfig:
-    """Every sample of the drift walks, the grid history [0, 1] x horizon [1, 3]."""
-    return small_config(out, {"selection": {"kind": "all"}}, grid=[STEPS_BLOCK], restrictions={})
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,12 @@ from exogen.layout import StudyDir
 from exogen.report import build_report
 from exogen.report.sections.sensitivity import TITLE
 from tests.analysis.synthetic_study import results_table, write_study
-from tests.evaluation.sensitivity_fakes import DriftSource, GuardedRegistry, small_config
+from tests.evaluation.sensitivity_fakes import (
+    DriftSource,
+    GuardedRegistry,
+    small_config,
+    steps_config,
+)
 from tests.evaluation.study_fakes import FakeRegistry
 
 
@@ -73,15 +78,7 @@ def test_without_sensitivity_results_there_is_no_section(tmp_path):
 
 def test_history_and_horizon_axes_are_shown(tmp_path):
     out = tmp_path / "out"
-    block = {
-        "folds": ["contiguous"],
-        "target": ["forward_delta"],
-        "selection": ["all"],
-        "inputs": ["paper"],
-        "history": [0, 1],
-        "horizon": [1, 3],
-    }
-    config = small_config(out, {"selection": {"kind": "all"}}, grid=[block], restrictions={})
+    config = steps_config(out)
     run_sensitivity(config, dataset=DriftSource(), registry=GuardedRegistry())
     report = build_report(out).parent
     variants = pd.read_csv(report / "tables" / "sensitivity_variants.csv")

@@ -47,6 +47,7 @@ from exogen.analysis.diagnosis import (
 from exogen.analysis.matrices import participants, tasks
 from exogen.analysis.sensitivity import (
     NAMED_AXES,
+    STEP_AXES,
     Choice,
     VariantResults,
     axis_effects,
@@ -248,7 +249,7 @@ def variant_name(choices: Mapping[str, Choice], base: Mapping[str, Choice]) -> s
     only where the variant's value differs from the base's (``base``: ``base_choices``),
     so the names of a grid without those axes are those it always had."""
     name = "-".join(str(choices[axis]) for axis in NAMED_AXES)
-    for axis in ("history", "horizon"):
+    for axis in STEP_AXES:
         if choices[axis] != base[axis]:
             name += f"-{axis}{choices[axis]}"
     return name
