@@ -13,8 +13,9 @@ same samples: a fraction, 0 = no better than the reference). Every figure, table
 analysis is computed from this table alone.
 
 A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
-as horizon 1, direct: what it holds. ``one_step`` selects those rows, the ones the paper's
-analyses are about.
+as horizon 1, direct: what it holds. ``headline_rows`` selects the rows the paper's
+analyses are about: the direct predictions at the shortest horizon (1 in every study that
+has it).
 """
 
 from __future__ import annotations
@@ -73,12 +74,15 @@ def validate_results(table: pd.DataFrame, source: str | Path = "results table") 
     return typed.loc[:, [*RESULT_COLUMNS, *(c for c in typed.columns if c not in RESULT_COLUMNS)]]
 
 
-def one_step(table: pd.DataFrame) -> pd.DataFrame:
-    """The horizon-1 direct rows: what the paper's analyses (and a table written before
-    horizons existed) are about."""
-    if "horizon" not in table.columns:
+def headline_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows the paper's analyses read: the direct predictions (the rollouts when a
+    study has none) at the shortest horizon. For a study of one-step predictions, and a
+    table written before horizons existed, that is every row."""
+    if "horizon" not in table.columns or table.empty:
         return table
-    return table[(table["horizon"] == 1) & (table["prediction"] == "direct")]
+    kind = "direct" if (table["prediction"] == "direct").any() else "rollout"
+    rows = table[table["prediction"] == kind]
+    return rows[rows["horizon"] == rows["horizon"].min()]
 
 
 def read_results(path: str | Path) -> pd.DataFrame:

@@ -107,9 +107,10 @@ def velocity(tmp_path_factory) -> pd.DataFrame:
 def test_constant_velocity_same_step_is_exact_and_no_model_beats_it(velocity):
     """Measured: same_step's RMSE is at most 2.1e-14 (rounding of lines up to 343 in
     size; tolerance 1e-12), its skill against persistence 1 exactly (persistence's RMSE is
-    0.87 or more); the skill of every learned model and of persistence against same_step
-    is -2.4e27 or below (an MSE of order 1 over same_step's rounding), so the bound <= 0
-    needs no tolerance."""
+    0.87 or more). Against same_step, exact up to rounding (its squared error below 1e-20 of
+    the truth's spread), no skill is defined: every learned model's and persistence's is
+    NaN (``exogen.evaluation.metrics.skill``), rather than the -2.4e27 that dividing by
+    rounding gave (the bound <= 0 holds either way)."""
     rmse = overall(velocity, "rmse")
     same = rmse[rmse["algorithm"] == "same_step"]
     assert same["value"].max() < 1e-12
@@ -120,7 +121,7 @@ def test_constant_velocity_same_step_is_exact_and_no_model_beats_it(velocity):
     vs_same = overall(velocity, "skill_vs_same_step")
     learned = vs_same[vs_same["algorithm"].isin((*LEARNED, "zero_delta"))]
     assert len(learned) == 3 * 2 * 3 * 2 * 2 * 2  # models, homes, folds, tests, horizons, kinds
-    assert learned["value"].notna().all() and (learned["value"] <= 0).all()
+    assert learned["value"].isna().all()
 
 
 # ---- random walk ----------------------------------------------------------------------

@@ -323,8 +323,7 @@ def test_history_and_horizon_axes_give_the_variants_of_their_product(tmp_path):
     for variant in grid:
         history, horizon = STEP_NAMES[variant.name]
         assert variant.config.history == history
-        # a horizon other than the base's is studied beside horizon 1 (the summary's rows)
-        assert variant.config.horizons == sorted({1, horizon})
+        assert variant.config.horizons == [horizon]
         assert variant.config.selection.kind == "all" and variant.config.target == "forward_delta"
 
 
@@ -357,13 +356,13 @@ def test_each_variant_is_scored_from_its_own_horizon_rows(steps):
         rows = table[table["variant"] == name].set_index("algorithm")
         assert set(rows["history"]) == {history} and set(rows["horizon"]) == {horizon}
         results = StudyDir(folders[name]).read_results()
-        assert set(results["horizon"]) == {1, horizon}
+        assert set(results["horizon"]) == {horizon}
         expected = own_scores(results, horizon).loc[rows.index]
         np.testing.assert_allclose(rows["within_task_r2"], expected["within_task_r2"], rtol=1e-12)
         np.testing.assert_allclose(rows["cross_task_r2"], expected["cross_task_r2"], rtol=1e-12)
-        if horizon != 1:  # the horizon-1 rows of the same study score otherwise
-            one = own_scores(results, 1).loc[rows.index]
-            assert np.all(np.abs(one["within_task_r2"] - rows["within_task_r2"]) > 1)
+    by_steps = table.set_index(["history", "horizon", "algorithm"])["within_task_r2"]
+    for history in {h for h, _ in STEP_NAMES.values()}:  # horizon 3 scores otherwise than 1
+        assert np.all(np.abs(by_steps.loc[history, 3] - by_steps.loc[history, 1]) > 1)
 
 
 def test_a_step_of_history_makes_the_next_step_of_the_drift_predictable(steps):

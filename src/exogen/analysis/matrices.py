@@ -3,8 +3,8 @@
 A cell is the mean over the folds of one (participant, algorithm, home task, test task);
 a participant-averaged matrix then gives each participant equal weight, as the paper
 averages its three subjects' matrices. The paper's analyses are about one-step
-predictions: every cell here is of the horizon-1 direct rows (``exogen.results.one_step``);
-``exogen.analysis.forecast`` reads the other horizons.
+predictions: every cell here is of the direct rows at the shortest horizon
+(``exogen.results.headline_rows``); ``exogen.analysis.forecast`` reads the others.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pandas as pd
 from exogen.analysis.published import ALGORITHM_ORDER, paper_name
 from exogen.data.schema import TASK_CODES
 from exogen.errors import DataError
-from exogen.results import ALL_OUTPUTS, one_step
+from exogen.results import ALL_OUTPUTS, headline_rows
 
 CELL_KEYS = ["participant", "algorithm", "home_task", "test_task"]
 
@@ -50,7 +50,7 @@ def participants(results: pd.DataFrame) -> list[int]:
 def select(results: pd.DataFrame, metric: str, output: str = ALL_OUTPUTS) -> pd.DataFrame:
     """The horizon-1 direct rows of one metric and output; an error says which
     metrics/outputs exist."""
-    results = one_step(results)
+    results = headline_rows(results)
     rows = results[(results["metric"] == metric) & (results["output"] == output)]
     if rows.empty:
         raise DataError(

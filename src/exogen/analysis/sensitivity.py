@@ -116,8 +116,9 @@ class VariantResults:
 def horizon_rows(results: pd.DataFrame, horizon: int) -> pd.DataFrame:
     """The direct-prediction rows at ``horizon``, labelled horizon 1.
 
-    The paper's analyses read the horizon-1 direct rows (``exogen.results.one_step``); a
-    variant of horizon h is scored like a one-step study whose step is h rows, so its
+    The paper's analyses read the direct rows at the shortest horizon
+    (``exogen.results.headline_rows``); a variant of horizon h is scored like a one-step
+    study whose step is h rows, so its
     h-step direct rows take the place of those (a table without ``horizon`` or
     ``prediction`` columns holds horizon 1, direct). Rollout rows are never scored here."""
     missing = {c: v for c, v in ADDED_COLUMNS.items() if c not in results.columns}

@@ -18,14 +18,14 @@ import pandas as pd
 
 from exogen.analysis.forecast import skill_table
 from exogen.analysis.scores import headline_scores
-from exogen.results import one_step
+from exogen.results import headline_rows
 
 
 def algorithm_summary(results: pd.DataFrame) -> pd.DataFrame:
     """One row per algorithm: the headline scores and the mean seconds per fit and per
     prediction of a test set."""
     table = headline_scores(results).set_index("algorithm")
-    results = one_step(results)
+    results = headline_rows(results)
     for metric, column in (("fit_seconds", "fit_seconds"), ("predict_seconds", "predict_seconds")):
         rows = results[results["metric"] == metric].groupby("algorithm")["value"]
         table[column] = rows.mean()

@@ -82,15 +82,22 @@ class ErrorStats:
         return self.sae / self.n
 
 
-def skill(sse: np.ndarray, reference_sse: np.ndarray) -> np.ndarray:
+#: a reference whose squared error is this small a share of the truth's spread predicts
+#: exactly up to rounding, and no skill against it means anything
+EXACT_REFERENCE_SHARE = 1e-20
+
+
+def skill(sse: np.ndarray, reference_sse: np.ndarray, sst: np.ndarray) -> np.ndarray:
     """``1 - SSE / SSE_reference`` per output, on the same samples (MSE ratios, since the
     counts are equal): 0 = no better than the reference, 1 = perfect. Undefined (NaN)
-    for an output the reference predicts exactly."""
+    for an output the reference predicts exactly (up to rounding: its SSE at most
+    ``EXACT_REFERENCE_SHARE`` of the truth's sum of squares about its mean ``sst``)."""
     sse = np.asarray(sse, dtype=np.float64)
     reference_sse = np.asarray(reference_sse, dtype=np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
         values = 1.0 - sse / reference_sse
-    values[reference_sse == 0] = np.nan
+    exact = reference_sse <= EXACT_REFERENCE_SHARE * np.asarray(sst, dtype=np.float64)
+    values[exact | (reference_sse == 0)] = np.nan
     return values
 
 

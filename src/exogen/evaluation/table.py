@@ -47,7 +47,7 @@ def score_rows(
         "mae": float(np.mean(metrics["mae"])),
     }
     for reference, sse in scores.get("reference_sse", {}).items():
-        values = skill(stats.sse, np.asarray(sse))
+        values = skill(stats.sse, np.asarray(sse), stats.sst)
         metrics[f"skill_vs_{reference}"] = values
         averages[f"skill_vs_{reference}"] = skill_average(values)
     rows = []

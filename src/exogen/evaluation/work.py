@@ -50,11 +50,18 @@ def _build(registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str
     values = {f"model__{name}": value for name, value in tuned.items()}
     if unit.forecast.horizon_param is not None:
         values[f"model__{unit.forecast.horizon_param}"] = unit.forecast.horizon
-    if unit.forecast.scale_floor is not None and "scale" in model.named_steps:
+    scaler = model.named_steps.get("scale")
+    if unit.forecast.scale_floor is not None and "column_min_std" in _params(scaler):
         values["scale__column_min_std"] = unit.forecast.scale_floor
     if values:
         model.set_params(**values)
     return model
+
+
+def _params(step: Any) -> dict[str, Any]:
+    """A pipeline step's parameters (none for a missing step): an injected registry's
+    scaler need not take a floor per column."""
+    return step.get_params() if step is not None else {}
 
 
 def features(samples: Samples, forecast: Forecast) -> np.ndarray:
@@ -173,9 +180,16 @@ def run_fit_unit(
         if unit.forecast.direct:
             record["tests"] = {task: _score(unit, model, task, tests[task]) for task in tests}
         if unit.forecast.rollout_horizons:
+            held_out = tests[unit.home_task].row
             record["rollout"] = {
-                task: _roll_out(unit, model, data.windows[task], samples.row)
-                for task, samples in tests.items()
+                task: _roll_out(
+                    unit,
+                    model,
+                    data.windows[task].within(held_out)
+                    if task == unit.home_task
+                    else data.windows[task],
+                )
+                for task in tests
             }
     record |= {
         "outputs": list(home.output_names),
@@ -204,10 +218,10 @@ def _score(unit: FitUnit, model: Any, task: str, target: Samples) -> dict[str, A
     return scores
 
 
-def _roll_out(unit: FitUnit, model: Any, windows: Windows, test_rows: np.ndarray) -> dict[str, Any]:
-    """The statistics of the rollouts that start and end within the test rows, at each
-    rollout horizon (keyed by the horizon as text, as JSON stores it)."""
-    windows = windows.within(test_rows)
+def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
+    """The statistics of the rollouts from ``windows`` (on the home task, those within its
+    held-out block; on another task, every one) at each rollout horizon, keyed by the
+    horizon as text, as JSON stores it."""
     forecast = unit.forecast
     started = time.perf_counter()
     trajectory = roll_out(

@@ -3,7 +3,7 @@
 Every *variant* is a normal study (``run_study``) of the base config with other values of
 the choices in ``AXES``: folds, target, selection, inputs, and the forecasting choices
 history (steps of history in the inputs) and horizon (a variant of horizon h is the study
-of horizons [1, h], scored on its h-step direct predictions). All variants share the base's
+of horizons [h], scored on its h-step direct predictions). All variants share the base's
 unit store, so a unit is never computed twice, across variants or across reruns (a
 variant whose units are all stored costs only its loading and scoring).
 
@@ -258,9 +258,8 @@ def variant_name(choices: Mapping[str, Choice], base: Mapping[str, Choice]) -> s
 def variant_config(config: SensitivityConfig, choices: Mapping[str, Choice]) -> StudyConfig:
     """The base study with these choices and its selection's restriction.
 
-    A horizon h other than the base's makes the study of horizons [1, h]: it is scored at
-    h (``horizon_rows``); horizon 1 rides along because a study's summary and report read
-    the horizon-1 rows, and a study without them cannot write its summary."""
+    A horizon h other than the base's makes the study of horizons [h], scored at h
+    (``horizon_rows``)."""
     base = config.base
     defaults = base_choices(base)
     values = base.model_dump()
@@ -270,7 +269,7 @@ def variant_config(config: SensitivityConfig, choices: Mapping[str, Choice]) -> 
         values["inputs"] = choices["inputs"]
     values["history"] = choices["history"]
     if choices["horizon"] != defaults["horizon"]:
-        values["horizons"] = sorted({1, int(choices["horizon"])})
+        values["horizons"] = [int(choices["horizon"])]
     values["selection"] = {**values["selection"], "kind": choices["selection"]}
     restriction = config.restrictions.get(cast(SelectionKind, choices["selection"]))
     if restriction is not None:
