@@ -24,9 +24,10 @@ Models and what was changed from the libraries' defaults (and why):
   states = the 4 STATE columns, control = the 8 thresholds and efforts, the default
   ``PolynomialLibrary(degree=2)`` and ``STLSQ(threshold=0.1, alpha=0.05)``. Changed: every
   state and control is standardised on the training rows (and x[k+1] with the states'
-  scaling), because the raw columns span 0.1 to 450 and a threshold on raw coefficients
+  scaling), because the raw columns differ in scale by orders of magnitude (efforts
+  0..100, integrated angles drifting to 740 deg) and one threshold on raw coefficients
   means nothing (raw, threshold 0.1 also cuts the 0.05 s factor from velocity to angle).
-  Measured on participant 1, task H, fold 0: for any threshold >= 0.01 this map keeps
+  Measured on participant 1, task H, fold 0: for thresholds 0.01 to 0.1 this map keeps
   x[k+1] = x[k] only (a one-step change is tiny against a state's spread), i.e. it is
   persistence; it is shown as the library's own formulation.
 - ``sindy_delta``: the same, fitted to the increments x[k+1] - x[k] (each scaled by its
@@ -40,25 +41,31 @@ Models and what was changed from the libraries' defaults (and why):
   forgetting factor 0.98 weights the last ~50 rows of a batch), and the information
   matrix built per sample with the library's own ``build_lagged_matrix`` and
   ``Polynomial`` from the sample's own 2 rows of history, because ``FROLS.fit`` takes one
-  contiguous record and lags across PeARL's threshold-block and recording joins (up to
-  166 deg, task V) would enter the fit; the structure selection (ERR, information
-  criterion) and the estimate are the library's, run on those rows. At start the script
+  contiguous record and lags across PeARL's threshold-block and recording joins (steps
+  of up to 166 deg there in participant 1, task V) would enter the fit; the structure
+  selection (ERR, information criterion) and the estimate are the library's, run on
+  those rows. At start the script
   checks that these rows reproduce ``FROLS.predict(steps_ahead=1)`` on a record.
 - ``arx``: the same with ``Polynomial(degree=1)``, a linear ARX model: whether what the
   degree-2 model does in free-run comes from its quadratic terms.
 
 A rollout whose predicted state becomes non-finite or exceeds ``DIVERGED_ABOVE`` in
-magnitude (about 20 times the largest |state| in PeARL) is diverged: its prediction is
+magnitude (13 times the largest |state| in PeARL, 742 deg) is diverged: its prediction is
 set to infinity, so its cell's skill is -inf and counts as below every reference; the
 table reports how many scored test sets had a diverged rollout. BLAS runs on one thread.
 Fit seconds are wall time (``time.perf_counter``) per fit.
 
-Run (small subset, about a minute of wall time on 2 shared cores)::
+Needs ``pip install exogen[sysid]`` (pysindy, sysidentpy). Run::
 
     EXOGEN_DATA_DIR=/work/shared/datasets python benchmarks/sysid_bench.py \\
         --participants 1 --tasks H,V
 
-Without ``--participants`` / ``--tasks``: every participant and task (3 x 6).
+That subset (10 folds, each scored on 2 tasks) took 65-71 s of wall time on one core of
+a shared 2-core machine (load average 2-3), 5 s per NARX fit of 4000 samples. Without
+``--participants`` / ``--tasks`` it runs every participant and task (3 x 6: 90 folds,
+each scored on 6 tasks); scaled from the subset, roughly 12-20 minutes of wall time
+(an estimate, not a measurement). The rollout by exogen's loop of the map variant is
+``DiscreteSINDy.simulate`` (which iterates ``predict`` with the recorded controls).
 """
 
 from __future__ import annotations
@@ -101,7 +108,7 @@ N_INPUTS = len(INPUTS)
 #: every model reads the 12 inputs now and one step back (NARX lags 1 and 2)
 HISTORY = 1
 HISTORY_FORM = "lagged"
-#: |state| (deg, deg/s) beyond which a rollout has diverged (PeARL peaks near 450)
+#: |state| (deg, deg/s) beyond which a rollout has diverged (PeARL's largest: 742 deg)
 DIVERGED_ABOVE = 1e4
 OUTPUTS = tuple(f"{name}_delta" for name in STATE)
 NARX_LAGS = 2
@@ -550,11 +557,11 @@ def main() -> None:
         for participant in participants:
             data = load_participant(config, participant, tasks)
             if participant == participants[0]:
-                home = data[tasks[0]].samples
+                first = data[tasks[0]].samples
                 frame = dataset.load_task(participant, tasks[0])
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # the same as the fits' (counted there)
-                    gap = check_narx_rows(frame, restrict(home, args.max_train, 0), home)
+                    gap = check_narx_rows(frame, restrict(first, args.max_train, 0), first)
                 print(f"NARX rows vs FROLS.predict(steps_ahead=1): max |difference| {gap:.2e}")
             for home in tasks:
                 run_home(config, participant, home, data, args, outcome)
