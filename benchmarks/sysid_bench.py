@@ -44,8 +44,8 @@ Models and what was changed from the libraries' defaults (and why):
   contiguous record and lags across PeARL's threshold-block and recording joins (steps
   of up to 166 deg there in participant 1, task V) would enter the fit; the structure
   selection (ERR, information criterion) and the estimate are the library's, run on
-  those rows. At start the script
-  checks that these rows reproduce ``FROLS.predict(steps_ahead=1)`` on a record.
+  those rows. At start the script checks that these rows reproduce
+  ``FROLS.predict(steps_ahead=1)`` on a record.
 - ``arx``: the same with ``Polynomial(degree=1)``, a linear ARX model: whether what the
   degree-2 model does in free-run comes from its quadratic terms.
 
