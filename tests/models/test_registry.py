@@ -203,5 +203,7 @@ def test_cli_lists_every_name_with_defaults(monkeypatch):
         assert f"{name} " in result.output
     assert "n_neighbors=5" in result.output and "epsilon=0.1" in result.output
     assert "init_D=[0.1, 0.5, 2.0, 10.0, 25.0]" in result.output
+    assert "6 regressors and 3 references" in " ".join(result.output.split())
+    assert "x[t+h]" in result.output  # not swallowed as console markup
     for name, shown in zip(STUDY_ORDER, PAPER_NAMES, strict=True):
         assert f"{name} ({shown})" in result.output
