@@ -13,7 +13,7 @@ dataset:
 participants: [1, 2, 3]       # null or omitted: every participant of the dataset
 tasks: [H, V, LR, RL, E, P]   # null or omitted: every task of the dataset
 
-# null or omitted: every available algorithm (pending ones are listed in the summary).
+# null or omitted: the six regressors (the references join them when `references` is set).
 # A list of names, or a mapping name -> parameters overriding the registry's defaults
 # (see `exogen models`). A parameter given here is fixed, never tuned.
 algorithms:

@@ -1,0 +1,25 @@
+"""The example configs stay valid: each loads and resolves to what its comments promise."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from exogen.evaluation.config import CHOICE_FIELDS, build_config, load_config
+from exogen.experiments.sensitivity import load_sensitivity_config, variants
+from exogen.models.registry import MODELS
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_paper_example_is_the_default_study():
+    example, default = load_config(EXAMPLES / "paper.yaml"), build_config({})
+    for field in (*CHOICE_FIELDS, "preset", "dataset", "tuning", "seed"):
+        assert getattr(example, field) == getattr(default, field), field
+    assert list(example.algorithms or {}) == [n for n, s in MODELS.items() if s.kind == "regressor"]
+
+
+def test_the_forecast_grid_has_every_inputs_history_and_horizon_once():
+    grid = variants(load_sensitivity_config(EXAMPLES / "forecast_grid.yaml"))
+    choices = {(v.choices["inputs"], v.choices["history"], v.choices["horizon"]) for v in grid}
+    assert len(grid) == len(choices) == 2 * 5 * 2
+    assert all(v.config.prediction == ["direct"] and v.config.references for v in grid)
