@@ -132,3 +132,19 @@ def test_no_import_cycle():
         graph.add_edges_from((name, target) for target in module_level_imports(path, set(modules)))
     cycles = [cycle for cycle in nx.simple_cycles(graph) if len(cycle) > 1]
     assert cycles == []
+
+
+def test_console_output_lives_in_the_cli_only():
+    talkers = []
+    for path in source_files():
+        if path.relative_to(SRC).parts[0] == "cli":
+            continue
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        imports_rich = any(name.split(".")[0] == "rich" for _, name in imported_modules(tree))
+        prints = any(
+            isinstance(node, ast.Call) and getattr(node.func, "id", None) == "print"
+            for node in ast.walk(tree)
+        )
+        if imports_rich or prints:
+            talkers.append(str(path.relative_to(SRC)))
+    assert talkers == []
