@@ -43,6 +43,10 @@ SKILL_TABLE_COLUMNS = [
 ]
 
 
+#: a skill this close to 0 is a tie up to rounding (a reference rolled out against its
+#: direct self differs by ~1e-16), not a win
+ROUNDING = 1e-9
+
 def skill_metric(reference: str) -> str:
     """The metric name of the skill against ``reference`` (``skill_vs_same_step``)."""
     return f"skill_vs_{reference}"
@@ -92,7 +96,7 @@ def skill_table(results: pd.DataFrame) -> pd.DataFrame:
         .groupby(TABLE_KEYS)["value"]
         .agg(within_mean="mean", within_median="median", within_cells="count")
     )
-    cross_cells = cells[~diagonal].assign(positive=cells["value"] > 0)
+    cross_cells = cells[~diagonal].assign(positive=cells["value"] > ROUNDING)
     cross = cross_cells.groupby(TABLE_KEYS).agg(
         cross_mean=("value", "mean"),
         cross_median=("value", "median"),
