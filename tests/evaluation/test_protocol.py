@@ -167,7 +167,12 @@ def test_averaging_changes_only_the_averaged_r2_and_needs_no_refit(tmp_path):
     weighted = study(
         tmp_path, "w", algorithms=["knn"], unit_store=store, r2_averaging="variance_weighted"
     )
-    assert weighted.summary["units"] == {"computed": 0, "reused": 15}
+    assert weighted.summary["units"] == {
+        "computed": 0,
+        "reused": 15,
+        "recomputed": 0,
+        "recomputed_because": {},
+    }
     a, b = uniform.results, weighted.results
     averaged = (a["metric"] == "r2") & (a["output"] == "all")
     pd.testing.assert_frame_equal(a[~averaged], b[~averaged])
@@ -185,7 +190,12 @@ def test_the_output_directory_is_not_part_of_a_unit(tmp_path):
     first = study(tmp_path, "one", algorithms=["ridge"], unit_store=store)
     second = study(tmp_path, "two", algorithms=["ridge"], unit_store=store, csv=True)
     assert first.summary["units"]["computed"] == 15
-    assert second.summary["units"] == {"computed": 0, "reused": 15}
+    assert second.summary["units"] == {
+        "computed": 0,
+        "reused": 15,
+        "recomputed": 0,
+        "recomputed_because": {},
+    }
     pd.testing.assert_frame_equal(first.results, second.results)
     assert (tmp_path / "two" / "results.csv").is_file()
 

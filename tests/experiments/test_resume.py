@@ -63,7 +63,8 @@ def in_process(config_path: Path):
 def test_killed_study_resumes_to_the_uninterrupted_table(tmp_path):
     config = write_config(tmp_path / "killed.yaml", tmp_path / "killed", n_jobs=2)
     store = UnitStore(tmp_path / "killed" / "units")
-    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    # the tree under test first (an editable install may point at another checkout)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO)])}
     process = subprocess.Popen(
         [sys.executable, "-c", RUNNER, str(config)],
         cwd=REPO,
@@ -88,7 +89,12 @@ def test_killed_study_resumes_to_the_uninterrupted_table(tmp_path):
     assert len(store.finished()) == N_UNITS
 
     reference = in_process(write_config(tmp_path / "ref.yaml", tmp_path / "ref", n_jobs=1))
-    assert reference.summary["units"] == {"computed": N_UNITS, "reused": 0}
+    assert reference.summary["units"] == {
+        "computed": N_UNITS,
+        "reused": 0,
+        "recomputed": 0,
+        "recomputed_because": {},
+    }
     table = resumed.results
     assert not table.duplicated(KEYS).any()
     assert len(table[table["metric"] == "fit_seconds"]) == N_UNITS
@@ -122,6 +128,11 @@ def test_dask_backend_gives_the_joblib_numbers(tmp_path):
     dask_run = in_process(
         write_config(tmp_path / "d.yaml", tmp_path / "d", n_jobs=1, backend="dask", **fields)
     )
-    assert dask_run.summary["units"] == {"computed": 2 * 2 * (1 + 5), "reused": 0}
+    assert dask_run.summary["units"] == {
+        "computed": 2 * 2 * (1 + 5),
+        "reused": 0,
+        "recomputed": 0,
+        "recomputed_because": {},
+    }
     pd.testing.assert_frame_equal(scores(joblib_run.results), scores(dask_run.results))
     assert dask_run.summary["tuned"] == joblib_run.summary["tuned"]

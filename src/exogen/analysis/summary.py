@@ -77,7 +77,7 @@ def build_summary(
     quality: Mapping[str, Any],
     unscaled: Sequence[str],
     paths: Mapping[str, str],
-    units: Mapping[str, int],
+    units: Mapping[str, Any],
     wall_seconds: float,
 ) -> dict[str, Any]:
     """The summary as plain values (written to ``summary.json``)."""
@@ -164,13 +164,26 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     ]
     for message, count in summary["warnings"].items():
         lines.append(f"Warning x{count}: {message}")
-    units = summary["units"]
-    lines.append(
-        f"Units: {units['computed']} computed, {units['reused']} reused from the unit store; "
-        f"wall time {summary['wall_seconds']:.1f} s"
-    )
+    lines.append(units_line(summary["units"], summary["wall_seconds"]))
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
     return lines
+
+
+def units_line(units: Mapping[str, Any], wall_seconds: float) -> str:
+    """How many units were computed (and of them recomputed after a change of code or
+    libraries, and why), how many reused, and the wall time."""
+    because = units.get("recomputed_because", {})
+    recomputed = (
+        f" ({units['recomputed']} recomputed: "
+        + "; ".join(f"{reason} x{count}" for reason, count in because.items())
+        + ")"
+        if because
+        else ""
+    )
+    return (
+        f"Units: {units['computed']} computed{recomputed}, {units['reused']} reused from the "
+        f"unit store; wall time {wall_seconds:.1f} s"
+    )
 
 
 def skill_lines(skill: Sequence[Mapping[str, Any]]) -> list[str]:

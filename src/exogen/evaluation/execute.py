@@ -10,6 +10,7 @@ moment loses only the units in flight.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
@@ -19,6 +20,7 @@ from threadpoolctl import threadpool_limits
 
 from exogen.errors import ConfigError
 from exogen.evaluation.config import RunOptions
+from exogen.evaluation.identity import change_reason
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.store import UnitStore
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
@@ -42,12 +44,15 @@ ProgressCallback = Callable[[Progress], None]
 
 
 class Tally:
-    """Counts finished units and reports each to an optional progress callback."""
+    """Counts finished units and reports each to an optional progress callback; of the
+    computed ones, also those recomputed because the code that computed them changed, by
+    reason (``exogen.evaluation.identity.change_reason``)."""
 
     def __init__(self, stage: str, total: int, callback: ProgressCallback | None) -> None:
         self.stage, self.total, self.callback = stage, total, callback
         self.computed = 0
         self.reused = 0
+        self.recomputed_because: Counter[str] = Counter()
 
     def __call__(self, reused: bool) -> None:
         if reused:
@@ -58,8 +63,13 @@ class Tally:
             done = self.computed + self.reused
             self.callback(Progress(self.stage, done, self.total, self.reused))
 
-    def counts(self) -> dict[str, int]:
-        return {"computed": self.computed, "reused": self.reused}
+    def counts(self) -> dict[str, Any]:
+        return {
+            "computed": self.computed,
+            "reused": self.reused,
+            "recomputed": sum(self.recomputed_because.values()),
+            "recomputed_because": dict(self.recomputed_because.most_common()),
+        }
 
 
 def execute(
@@ -80,6 +90,9 @@ def execute(
         record = store.load(unit.key)
         if record is None:
             missing.append(unit)
+            previous = store.previous_code(unit.key, unit.description)
+            if previous is not None:
+                tally.recomputed_because[change_reason(previous, unit.description["code"])] += 1
         else:
             records[unit.key] = record
             tally(True)

@@ -17,6 +17,7 @@ import pandas as pd
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.evaluation.store import canonical
 from exogen.samples import (
     Samples,
     Windows,
@@ -123,6 +124,9 @@ def make_plan(
         _check_params(registry, name, given, grid)
         params[name] = dict(given)
         resolved[name] = {**dict(spec.defaults), **given}
+        # the unit keys describe these exactly: a value that cannot be fails now
+        canonical(resolved[name], f"algorithms.{name}")
+        canonical(grid, f"tuning.grids.{name}")
         grids[name] = grid
     for field_name, names in (
         ("max_train_samples", config.max_train_samples),

@@ -11,10 +11,11 @@ of that home task use the choice for every fold and test task.
 
 A unit's key hashes everything that decides its numbers (dataset provenance, participant,
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
-seed, training restriction, tuned parameters, test tasks, test-set cap if any, exogen
-version) and nothing else: the output directory and the R^2 averaging are not in it,
-since a unit stores sufficient statistics from which every score is computed
-(``exogen.evaluation.metrics``).
+seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
+code that computes it: exogen's version and source and the numerical libraries' versions,
+``exogen.evaluation.identity``) and nothing else: the output directory and the R^2
+averaging are not in it, since a unit stores sufficient statistics from which every score
+is computed (``exogen.evaluation.metrics``).
 """
 
 from __future__ import annotations
@@ -24,8 +25,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-import exogen
 from exogen.evaluation.config import StudyConfig
+from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
 from exogen.evaluation.store import unit_key
 from exogen.models.scaling import DEFAULT_MIN_STD
@@ -110,9 +111,11 @@ class FitUnit:
 
 
 def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: str) -> dict:
+    """What every unit's key holds; its ``code`` entry is left out of the unit's identity
+    (``exogen.evaluation.store.identity_key``), which finds the unit again after an upgrade."""
     config = plan.config
     return {
-        "exogen": exogen.__version__,
+        "code": code_entry(),
         "dataset": {
             "name": config.dataset.name,
             "params": config.dataset.params,

@@ -71,13 +71,14 @@ class StudyOutcome:
 
 @dataclass(frozen=True)
 class _Computed:
-    """The records of a study's units and how many were computed or reused."""
+    """The records of a study's units and how many were computed (recomputed after a
+    change of code or libraries, and why) or reused."""
 
     tunes: list
     fits: list
     tune_records: dict[str, dict[str, Any]]
     fit_records: dict[str, dict[str, Any]]
-    counts: dict[str, int]
+    counts: dict[str, Any]
 
 
 def run_study(

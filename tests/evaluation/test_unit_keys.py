@@ -1,0 +1,186 @@
+"""Unit keys describe every parameter exactly and name the code that computes the units,
+so a stale result is never reused, and a rerun after an upgrade says why it recomputes."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sklearn.gaussian_process import GaussianProcessRegressor
+
+import exogen
+from exogen.analysis.summary import summary_lines
+from exogen.errors import ConfigError
+from exogen.evaluation import identity
+from exogen.evaluation.config import build_config, build_run_options
+from exogen.evaluation.plan import make_plan
+from exogen.evaluation.store import identity_key
+from exogen.evaluation.units import fit_units
+from exogen.experiments.study import run_study
+from exogen.models.kernels import paper_kernel
+from tests.evaluation.study_fakes import FakeRegistry, FakeSpec, PairsSource
+
+REPO = Path(__file__).resolve().parents[2]
+SOURCE = PairsSource(n_pairs=300)
+GPR = FakeSpec("gpr", "Gaussian process", {"kernel": paper_kernel()}, GaussianProcessRegressor)
+
+
+class KernelRegistry(FakeRegistry):
+    """The fake registry with a Gaussian process, whose kernel is a parameter object."""
+
+    def model_names(self) -> tuple[str, ...]:
+        return (*super().model_names(), "gpr")
+
+    def get_spec(self, name: str) -> FakeSpec:
+        return GPR if name == "gpr" else super().get_spec(name)
+
+
+REGISTRY = KernelRegistry()
+
+
+def inverse_distance(distances: np.ndarray) -> np.ndarray:
+    """A module-level weight function: a unit key can name it."""
+    return 1.0 / (distances + 1e-9)
+
+
+def units_of(algorithms: dict) -> list:
+    config = build_config({"algorithms": algorithms, "selection": {"kind": "all"}})
+    return fit_units(make_plan(config, dataset=SOURCE, registry=REGISTRY), {})
+
+
+def keys_of(algorithms: dict) -> set[str]:
+    return {unit.key for unit in units_of(algorithms)}
+
+
+@pytest.mark.parametrize(
+    ("one", "other"),
+    [
+        ({"length_scale": 2.0}, {"length_scale": 2.0004}),
+        ({"noise_level": 1.0}, {"noise_level": 1.0001}),
+    ],
+)
+def test_kernels_equal_to_three_digits_get_different_keys(one, other):
+    first, second = paper_kernel(**one), paper_kernel(**other)
+    assert repr(first) == repr(second)  # what the keys were built on before
+    keys = keys_of({"gpr": {"kernel": first}})
+    assert keys.isdisjoint(keys_of({"gpr": {"kernel": second}}))
+    assert keys == keys_of({"gpr": {"kernel": paper_kernel(**one)}})  # another equal object
+
+
+def test_a_lambda_parameter_fails_at_plan_time_naming_its_field():
+    config = build_config({"algorithms": {"knn": {"weights": lambda d: 1 / d}}})
+    with pytest.raises(ConfigError, match=r"'algorithms\.knn\.weights'.*lambda.*module level"):
+        make_plan(config, dataset=SOURCE, registry=REGISTRY)
+    named = keys_of({"knn": {"weights": inverse_distance}})
+    assert named == keys_of({"knn": {"weights": inverse_distance}})
+    assert named.isdisjoint(keys_of({"knn": {}}))
+
+
+def study(tmp_path: Path, name: str):
+    raw = {
+        "algorithms": ["ridge"],
+        "selection": {"kind": "all"},
+        "n_jobs": 1,
+        "out": tmp_path / name,
+        "unit_store": tmp_path / "units",
+    }
+    return run_study(build_config(raw), build_run_options(raw), dataset=SOURCE, registry=REGISTRY)
+
+
+def test_an_upgraded_library_recomputes_and_the_rerun_says_why(tmp_path, monkeypatch):
+    first = study(tmp_path, "before")
+    assert first.summary["units"]["computed"] == 15  # 3 home tasks x 5 folds
+    installed = identity.library_versions()
+    upgraded = {**installed, "scikit-learn": "99.0"}
+    monkeypatch.setattr(identity, "library_versions", lambda: upgraded)
+    after = study(tmp_path, "after")
+    reason = f"scikit-learn {installed['scikit-learn']} -> 99.0"
+    assert after.summary["units"] == {
+        "computed": 15,
+        "reused": 0,
+        "recomputed": 15,
+        "recomputed_because": {reason: 15},
+    }
+    assert any(f"15 recomputed: {reason} x15" in line for line in summary_lines(after.summary))
+    again = study(tmp_path, "again")
+    assert again.summary["units"]["reused"] == 15 and again.summary["units"]["recomputed"] == 0
+
+
+def test_the_code_entry_changes_the_key_but_not_the_identity(monkeypatch):
+    before = units_of({"ridge": {}})
+    monkeypatch.setattr(identity, "installed_code_identity", lambda: "edited")
+    after = units_of({"ridge": {}})
+    assert {u.key for u in before}.isdisjoint(u.key for u in after)
+    assert [identity_key(u.description) for u in before] == [
+        identity_key(u.description) for u in after
+    ]
+    assert identity.change_reason(before[0].description["code"], after[0].description["code"]) == (
+        "exogen code changed"
+    )
+
+
+KEYS_SCRIPT = """
+import json
+from tests.evaluation.test_unit_keys import inverse_distance, keys_of
+from exogen.models.kernels import paper_kernel
+print(json.dumps(sorted(keys_of({"gpr": {"kernel": paper_kernel(length_scale=2.0004)},
+                                 "knn": {"weights": inverse_distance}}))))
+"""
+
+
+def test_the_same_config_gets_the_same_keys_in_another_process():
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO)])}
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", KEYS_SCRIPT],
+            cwd=REPO,
+            env={**env, "PYTHONHASHSEED": str(seed)},
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        for seed in (1, 2)
+    ]
+    first, second = (json.loads(run.stdout) for run in runs)
+    here = keys_of(
+        {"gpr": {"kernel": paper_kernel(length_scale=2.0004)}, "knn": {"weights": inverse_distance}}
+    )
+    assert first == second == sorted(here)
+    assert len(first) == 30  # 2 algorithms x 3 home tasks x 5 folds
+
+
+@pytest.fixture
+def package_copy(tmp_path: Path) -> Path:
+    copy = tmp_path / "exogen"
+    shutil.copytree(
+        Path(exogen.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__")
+    )
+    return copy
+
+
+@pytest.mark.parametrize(
+    ("edited", "changes"),
+    [
+        ("models/knn.py", True),
+        ("errors.py", True),
+        ("evaluation/metrics.py", True),
+        ("data/registry.py", True),
+        ("report/__init__.py", False),
+        ("analysis/summary.py", False),
+        ("experiments/study.py", False),
+        ("cli/__init__.py", False),
+        ("layout.py", False),
+    ],
+)
+def test_the_code_identity_follows_the_number_layers_only(package_copy, edited, changes):
+    before = identity.code_identity(package_copy)
+    assert before == identity.installed_code_identity()
+    with open(package_copy / edited, "a", encoding="utf-8") as handle:
+        handle.write("\n# an edit\n")
+    assert (identity.code_identity(package_copy) != before) is changes
