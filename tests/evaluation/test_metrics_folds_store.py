@@ -6,13 +6,14 @@ import json
 
 import numpy as np
 import pytest
+from sklearn.linear_model import Ridge
 from sklearn.metrics import mean_absolute_error, r2_score, root_mean_squared_error
 from sklearn.model_selection import KFold
 
 from exogen.errors import ConfigError
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
-from exogen.evaluation.store import UnitStore, canonical, unit_key
+from exogen.evaluation.store import UnitStore, canonical, identity_key, unit_key
 
 
 @pytest.fixture
@@ -85,6 +86,51 @@ def test_unit_key_depends_on_content_not_on_order_or_tuple_type():
     assert unit_key(a) == unit_key(b)
     assert unit_key(a) != unit_key({**a, "fold": 1})
     assert canonical({"x": np.float64(0.5), "y": np.int64(3)}) == {"x": 0.5, "y": 3}
+
+
+def module_function(x: float) -> float:
+    return x
+
+
+def test_canonical_describes_numbers_estimators_and_functions_exactly():
+    values = {"f32": np.float32(0.1), "flag": np.bool_(True), "array": np.array([[1, 2]])}
+    assert canonical(values) == {"array": [[1, 2]], "f32": 0.10000000149011612, "flag": True}
+    assert json.loads(json.dumps(canonical(np.float32(0.1)))) == float(np.float32(0.1))
+    assert canonical(Ridge(alpha=0.1)) == {
+        "class": "sklearn.linear_model._ridge.Ridge",
+        "params": Ridge(alpha=0.1).get_params(deep=False),
+    }
+    assert canonical([module_function, Ridge, np.sqrt]) == [
+        {"callable": f"{__name__}.module_function"},
+        {"callable": "sklearn.linear_model._ridge.Ridge"},
+        {"callable": "numpy.sqrt"},
+    ]
+
+
+def test_canonical_refuses_what_it_cannot_describe_naming_where():
+    def local(x):
+        return x
+
+    for value, why in (
+        (lambda x: x, "no importable name"),
+        (local, "no importable name"),
+        (Ridge().fit, "no importable name"),  # a bound method hides its object's state
+        (object(), "no get_params"),
+    ):
+        with pytest.raises(ConfigError, match=rf"^field 'algorithms\.m\.p\[1\]': .*{why}"):
+            canonical({"p": [1, value]}, "algorithms.m")
+
+
+def test_the_identity_index_finds_a_unit_computed_by_other_code(tmp_path):
+    store = UnitStore(tmp_path / "units")
+    old = {"fold": 0, "code": {"exogen": "0.1.0"}}
+    new = {"fold": 0, "code": {"exogen": "0.2.0"}}
+    assert identity_key(old) == identity_key(new) != identity_key({**old, "fold": 1})
+    store.save({"key": unit_key(old), "description": old})
+    assert store.previous_code(unit_key(new), new) == {"exogen": "0.1.0"}
+    assert store.previous_code(unit_key(old), old) is None  # the same unit: not stale
+    assert store.previous_code(unit_key({**new, "fold": 1}), {**new, "fold": 1}) is None
+    assert store.finished() == {unit_key(old)}  # index entries are not units
 
 
 def test_store_saves_atomically_and_ignores_incomplete_files(tmp_path):
