@@ -47,6 +47,7 @@ SKILL_TABLE_COLUMNS = [
 #: direct self differs by ~1e-16), not a win
 ROUNDING = 1e-9
 
+
 def skill_metric(reference: str) -> str:
     """The metric name of the skill against ``reference`` (``skill_vs_same_step``)."""
     return f"skill_vs_{reference}"

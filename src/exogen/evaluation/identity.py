@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -57,13 +57,19 @@ def installed_code_identity() -> str:
 
 @functools.cache
 def library_versions() -> dict[str, str]:
-    """The installed version of each of ``LIBRARIES`` (``"not installed"`` if absent)."""
+    """The installed version of each of ``LIBRARIES``."""
+    return package_versions(LIBRARIES)
+
+
+def package_versions(names: Sequence[str]) -> dict[str, str]:
+    """The installed version of each package (``"not installed"`` if absent; exogen's
+    own from the package when it runs from a source tree without metadata)."""
     versions = {}
-    for name in LIBRARIES:
+    for name in names:
         try:
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
-            versions[name] = "not installed"
+            versions[name] = exogen.__version__ if name == "exogen" else "not installed"
     return versions
 
 

@@ -174,7 +174,7 @@ def scale_floor(config: StudyConfig) -> tuple[float, ...] | None:
 
 def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]:
     """What the forecasting choices add to a unit's key: nothing for a one-step study,
-    so that its keys (and unit stores written before forecasting existed) stay valid."""
+    whose description stays that of a study without forecasting."""
     choices = plan.config.forecasting()
     if not choices:
         return {}
@@ -275,8 +275,8 @@ def fit_units(
                 **_forecast_description(plan, forecast),
             }
             if config.max_test_samples is not None:
-                # only when set: keys of uncapped units (stores written before the field
-                # existed) stay what they were
+                # only when set, like the forecasting entry: an uncapped unit's
+                # description is that of a study without the field
                 description["max_test_samples"] = config.max_test_samples
             units.append(
                 FitUnit(

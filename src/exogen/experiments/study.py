@@ -16,13 +16,11 @@ import platform
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
-import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.atomic import replace_atomically, write_atomic
@@ -30,6 +28,7 @@ from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
 from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml
 from exogen.evaluation.execute import ProgressCallback, Tally, execute
+from exogen.evaluation.identity import package_versions
 from exogen.evaluation.plan import (
     ModelRegistry,
     StudyPlan,
@@ -219,7 +218,7 @@ def _start_output(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> Non
             name: {"params": plan.resolved_params[name], "tuned": plan.grids[name]}
             for name in plan.algorithms
         },
-        "packages": _versions(),
+        "packages": package_versions(PACKAGES),
         "python": platform.python_version(),
         "platform": platform.platform(),
     }
@@ -237,16 +236,6 @@ def record_quality(
     for finding in findings:
         counts[str(finding.severity)] = counts.get(str(finding.severity), 0) + 1
     return {"counts": counts, "path": str(folder.quality)}
-
-
-def _versions() -> dict[str, str]:
-    versions = {}
-    for name in PACKAGES:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = exogen.__version__ if name == "exogen" else "not installed"
-    return versions
 
 
 def _write_tables(
