@@ -8,7 +8,7 @@ rows back and 20 ahead, so that the rows are those of an exogen forecast study),
 participant and home task 5 contiguous folds (``fold_indices``), each model fitted on the
 training folds (a seeded subsample of at most ``--max-train`` samples, ``restrict``) and
 scored on the held-out fold (within-task) and on every other task of the participant
-whole (cross-task; direct test sets capped at the preset's 4000 samples by the seeded
+whole (cross-task; direct test sets capped at the preset's max_test_samples by the seeded
 subsample exogen uses). Horizon 1 (50 ms) is the one-step prediction of every test sample
 (``direct``, as exogen's horizon-1 rows); every horizon is also scored by rollout
 (``exogen.evaluation.rollout.roll_out``: the predicted states fed back, thresholds and
