@@ -27,7 +27,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("analysis",),
     ("report",),
     ("experiments",),
-    ("cli",),
+    ("cli", "__main__"),
 )
 MAX_FUNCTION_LINES = 60
 #: numba kernels: long loops kept whole so that the compiler sees them at once

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, ExogenError
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,12 @@ def unscented_kalman(
     measurement. Slow (pure Python, about 0.1 ms per sample); for checking, not for
     production.
     """
-    from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+    try:
+        from filterpy.kalman import MerweScaledSigmaPoints, UnscentedKalmanFilter
+    except ImportError:
+        raise ExogenError(
+            "the unscented filter needs filterpy: pip install 'exogen[unscented]'"
+        ) from None
 
     rate = _checked_rate(rate_deg_s)
     transition = np.array([[1.0, params.dt], [0.0, 1.0]])

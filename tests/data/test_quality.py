@@ -599,13 +599,13 @@ def test_cli_table_and_severity_filter(pearl):
     assert severities == {"warning"}
 
 
-def test_cli_exits_2_on_an_unusable_file(tmp_path):
+def test_cli_exits_4_on_an_unusable_file(tmp_path):
     folder = tmp_path / "participant1"
     folder.mkdir()
     broken = folder / "Processed_data_H.csv"
     broken.write_text("a,b\n1,2\n")
     result = runner.invoke(app, ["data", "quality", "--json", str(broken)])
-    assert result.exit_code == 2
+    assert result.exit_code == 4  # the check failed
     (record,) = json.loads(result.stdout)
     assert (record["severity"], record["check"], record["file"]) == (
         "error",

@@ -41,11 +41,11 @@ def test_process_writes_the_published_rows(tmp_path: Path, pearl_root: Path, pub
     assert ours[others].equals(theirs[others])
 
 
-def test_process_reports_a_bad_file_with_status_2(tmp_path: Path) -> None:
+def test_process_reports_a_bad_file_with_status_3(tmp_path: Path) -> None:
     bad = tmp_path / "Model_data_20240101-000000_V.csv"
     bad.write_text("device_type,time\nE,1.0\n")
     result = runner.invoke(app, ["data", "process", str(bad), "--out", str(tmp_path / "o.csv")])
-    assert result.exit_code == 2
+    assert result.exit_code == 3  # a data error
     assert str(bad) in result.output and "missing column" in result.output
     assert "Traceback" not in result.output
 
@@ -59,7 +59,7 @@ def test_check_processing_passes_on_the_real_files(pearl_root: Path) -> None:
 
 def test_check_processing_fails_when_the_tolerance_is_below_rounding(pearl_root: Path) -> None:
     result = runner.invoke(app, ["data", "check-processing", "--tolerance", "1e-14"], env=WIDE)
-    assert result.exit_code == 1
+    assert result.exit_code == 4  # a check failed
     assert "over tolerance" in result.output
 
 

@@ -20,9 +20,9 @@ def test_report_command_writes_the_report(small_study: Path) -> None:
     assert (small_study / "report" / "report.md").is_file()
 
 
-def test_directory_without_results_is_one_line_and_status_2(tmp_path: Path) -> None:
+def test_directory_without_results_is_one_line_and_status_3(tmp_path: Path) -> None:
     result = runner.invoke(app, ["report", str(tmp_path)])
-    assert result.exit_code == 2
+    assert result.exit_code == 3  # a data error
     lines = [line for line in result.output.splitlines() if line.strip()]
     assert len(lines) == 1
     assert "no results.parquet here" in lines[0] and str(tmp_path) in lines[0]

@@ -1,66 +1,164 @@
-"""What every command shares: the console, and turning user errors into one clear line."""
+"""What every command shares: the console, logging, list flags, JSON output, and turning
+user errors into one clear line and a documented exit status."""
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+import inspect
+import json
+import logging
+import sys
+from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
 import typer
 from rich.console import Console
+from rich.logging import RichHandler
 
-from exogen.errors import ExogenError
+from exogen.errors import ConfigError, DataError, ExogenError
 
 console = Console()
 err_console = Console(stderr=True)
 
+#: the exit statuses of every command (``exogen --help`` shows them)
+EXIT_USAGE = 2
+EXIT_DATA = 3
+EXIT_CHECK_FAILED = 4
+EXIT_INTERRUPTED = 130
+EXIT_STATUSES = (
+    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name); "
+    "3 data error (an unusable recording or results file); 4 a check failed "
+    "(`exogen data quality` found an unusable file, `exogen data check-processing` a column "
+    "over tolerance); 130 interrupted (Ctrl-C; a study or sensitivity run resumes where it "
+    "stopped when run again)."
+)
 
-def user_errors(command: Callable[..., Any]) -> Callable[..., Any]:
-    """Print an ``ExogenError`` as one line on stderr and exit with status 2."""
+VERBOSE_FLAG = typer.Option(
+    0, "--verbose", "-v", count=True, help="More log messages (-vv: debug)."
+)
+QUIET_FLAG = typer.Option(
+    False, "--quiet", "-q", help="Only errors and the result: no progress bars or log messages."
+)
 
-    @functools.wraps(command)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return command(*args, **kwargs)
-        except ExogenError as exc:
-            err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
-            raise typer.Exit(code=2) from None
 
-    return wrapper
+def setup_logging(verbose: int, quiet: bool) -> None:
+    """Standard logging to stderr through rich's handler: warnings by default, ``-v`` info,
+    ``-vv`` debug, ``-q`` errors only."""
+    level = (
+        logging.ERROR
+        if quiet
+        else {0: logging.WARNING, 1: logging.INFO}.get(verbose, logging.DEBUG)
+    )
+    handler = RichHandler(console=err_console, show_path=False, show_time=False)
+    logging.basicConfig(level=level, format="%(message)s", handlers=[handler], force=True)
+
+
+def is_quiet() -> bool:
+    """Whether ``-q`` was given (commands drop their progress bars)."""
+    return logging.getLogger().getEffectiveLevel() >= logging.ERROR
+
+
+def _exit_status(error: ExogenError) -> int:
+    return EXIT_DATA if isinstance(error, DataError) else EXIT_USAGE
+
+
+def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Make a function a command: it gains ``-v/--verbose`` and ``-q/--quiet``; an
+    ``ExogenError`` prints as one line on stderr and exits 2 (3 for a ``DataError``); Ctrl-C
+    exits 130 with one line (saying the run can be resumed when ``resumable``)."""
+
+    def decorate(function: Callable[..., Any]) -> Callable[..., Any]:
+        @functools.wraps(function)
+        def wrapper(*args: Any, verbose: int = 0, quiet: bool = False, **kwargs: Any) -> Any:
+            setup_logging(verbose, quiet)
+            try:
+                return function(*args, **kwargs)
+            except ExogenError as exc:
+                err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+                raise typer.Exit(code=_exit_status(exc)) from None
+            except KeyboardInterrupt:
+                resume = "; run the same command again to resume" if resumable else ""
+                err_console.print(f"interrupted{resume}", highlight=False, soft_wrap=True)
+                raise typer.Exit(code=EXIT_INTERRUPTED) from None
+
+        _add_verbosity_flags(wrapper, function)
+        return wrapper
+
+    return decorate
+
+
+def _add_verbosity_flags(wrapper: Callable[..., Any], function: Callable[..., Any]) -> None:
+    """Show typer the function's parameters plus ``verbose`` and ``quiet``."""
+    signature = inspect.signature(function, eval_str=True)
+    added = [
+        inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=flag, annotation=kind)
+        for name, flag, kind in (("verbose", VERBOSE_FLAG, int), ("quiet", QUIET_FLAG, bool))
+    ]
+    parameters = [*signature.parameters.values(), *added]
+    wrapper.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
+    wrapper.__annotations__ = {p.name: p.annotation for p in parameters}
+
+
+def print_json(value: Any) -> None:
+    """``value`` as indented JSON on stdout (numpy scalars as numbers), nothing else."""
+    sys.stdout.write(json.dumps(value, indent=2, default=_plain) + "\n")
+
+
+def _plain(value: Any) -> Any:
+    """What ``json`` cannot write: numpy scalars as numbers, anything else as its text."""
+    return value.item() if isinstance(value, np.generic) else str(value)
+
+
+def split_list(values: Sequence[str] | None) -> list[str] | None:
+    """A list flag's values: ``-p 1,2`` and ``-p 1 -p 2`` both give ``["1", "2"]``; a flag
+    left out gives None."""
+    if not values:
+        return None
+    return [part.strip() for value in values for part in value.split(",") if part.strip()]
+
+
+def split_ints(values: Sequence[str] | None, flag: str) -> list[int] | None:
+    """``split_list`` for integers (participants); a value that is not one is a usage
+    error naming ``flag``."""
+    names = split_list(values)
+    if names is None:
+        return None
+    try:
+        return [int(name) for name in names]
+    except ValueError:
+        raise ConfigError(f"{flag}: integers expected, got {', '.join(names)}") from None
 
 
 # ---- the study flags that `exogen study` and `exogen sensitivity` share -----------------
 
+_LIST = "comma-separated or repeated"
 DATASET_FLAG = typer.Option(None, "--dataset", "-d", help="Dataset name.")
 ALGORITHMS_FLAG = typer.Option(
-    None, "--algorithms", "-a", help="Comma-separated algorithms (default: all available)."
+    None, "--algorithms", "-a", help=f"Algorithms, {_LIST} (default: all available)."
 )
 PARTICIPANTS_FLAG = typer.Option(
-    None, "--participants", "-p", help="Comma-separated participants (default: all)."
+    None, "--participants", "-p", help=f"Participants, {_LIST} (default: all)."
 )
-TASKS_FLAG = typer.Option(None, "--tasks", "-t", help="Comma-separated task codes (default: all).")
+TASKS_FLAG = typer.Option(None, "--tasks", "-t", help=f"Task codes, {_LIST} (default: all).")
 N_JOBS_FLAG = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all).")
-
-
-def _names(text: str | None) -> list[str] | None:
-    return None if text is None else [part.strip() for part in text.split(",") if part.strip()]
 
 
 def study_overrides(
     *,
     dataset: str | None,
-    algorithms: str | None,
-    participants: str | None,
-    tasks: str | None,
+    algorithms: list[str] | None,
+    participants: list[str] | None,
+    tasks: list[str] | None,
     **values: Any,
 ) -> dict[str, Any]:
-    """Config overrides from the shared flags (comma lists split) and other flag
-    ``values``; a flag left out (None) overrides nothing."""
+    """Config overrides from the shared flags (list flags split) and other flag ``values``;
+    a flag left out (None) overrides nothing."""
     overrides: dict[str, Any] = {
         **values,
         "dataset": None if dataset is None else {"name": dataset},
-        "algorithms": _names(algorithms),
-        "participants": _names(participants),
-        "tasks": _names(tasks),
+        "algorithms": split_list(algorithms),
+        "participants": split_list(participants),
+        "tasks": split_list(tasks),
     }
     return {key: value for key, value in overrides.items() if value is not None}

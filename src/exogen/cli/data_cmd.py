@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 from rich.table import Table
 
-from exogen.cli.common import console, user_errors
+from exogen.cli.common import command, console, print_json
 from exogen.data.registry import get_dataset
 from exogen.data.summary import task_summary
 
@@ -15,7 +15,7 @@ DATASET_OPTION = typer.Option("pearl-myopro-2023", "--dataset", "-d", help="Data
 
 
 @app.command()
-@user_errors
+@command()
 def fetch() -> None:
     """Download (or verify the local copy of) every file of the PeARL dataset."""
     from exogen.data.pearl import NAME, fetch_all
@@ -25,11 +25,17 @@ def fetch() -> None:
 
 
 @app.command()
-@user_errors
-def info(dataset: str = DATASET_OPTION) -> None:
+@command()
+def info(
+    dataset: str = DATASET_OPTION,
+    as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON records."),
+) -> None:
     """A table per participant and task: rows, recordings, threshold blocks, NaN rows."""
     source = get_dataset(dataset)
     summary = task_summary(source)
+    if as_json:
+        print_json(summary.to_dict(orient="records"))
+        return
     table = Table(
         title=f"{source.name}: {summary['participant'].nunique()} participants x "
         f"{summary['task'].nunique()} tasks"

@@ -4,14 +4,38 @@ from __future__ import annotations
 
 import typer
 
+import exogen
 from exogen.cli import data_cmd, models_cmd, report_cmd, sensitivity_cmd, study_cmd
+from exogen.cli.common import EXIT_STATUSES
 
 app = typer.Typer(
     help="exogen: learn exoskeleton dynamics models and measure how they generalize across "
     "motion tasks.",
+    epilog=EXIT_STATUSES,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"exogen {exogen.__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    version: bool = typer.Option(
+        False,
+        "--version",
+        callback=_print_version,
+        is_eager=True,
+        help="Print exogen's version and exit.",
+    ),
+) -> None:
+    """The options of ``exogen`` itself, before a command (the app's help describes it)."""
+
+
 app.add_typer(data_cmd.app, name="data")
 app.command("models")(models_cmd.models)
 app.command("study")(study_cmd.study)

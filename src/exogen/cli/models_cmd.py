@@ -4,25 +4,34 @@ tuned."""
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import typer
 from rich.markup import escape
 from rich.table import Table
 
-from exogen.cli.common import console, user_errors
+from exogen.cli.common import command, console, print_json
+
+if TYPE_CHECKING:
+    from exogen.models.registry import ModelSpec
 
 
 def _format_params(params: Mapping[str, Any], empty: str) -> str:
     return "\n".join(f"{key}={value!r}" for key, value in params.items()) or empty
 
 
-@user_errors
-def models() -> None:
+@command()
+def models(
+    as_json: bool = typer.Option(False, "--json", help="Print the models as JSON."),
+) -> None:
     """List the regressors: defaults (the paper's settings) and tuned parameters.
 
     Tuned parameters are chosen by inner cross-validation on the home task."""
     from exogen.models.registry import MODELS  # imports xgboost & co.: only when asked
 
+    if as_json:
+        print_json([_record(spec) for spec in MODELS.values()])
+        return
     kinds = [spec.kind for spec in MODELS.values()]
     title = (
         f"{kinds.count('regressor')} regressors and {kinds.count('reference')} references "
@@ -39,3 +48,14 @@ def models() -> None:
             escape(_format_params(spec.tune_grid, "-")),
         )
     console.print(table)
+
+
+def _record(spec: ModelSpec) -> dict[str, Any]:
+    return {
+        "name": spec.name,
+        "display_name": spec.display_name,
+        "kind": spec.kind,
+        "summary": spec.summary,
+        "defaults": dict(spec.defaults),
+        "tuned": {key: list(values) for key, values in spec.tune_grid.items()},
+    }

@@ -11,7 +11,7 @@ import typer
 from rich import box
 from rich.table import Table
 
-from exogen.cli.common import console, user_errors
+from exogen.cli.common import EXIT_CHECK_FAILED, command, console
 from exogen.kalman import KalmanParams
 from exogen.preprocess.pipeline import FILTERS, PipelineConfig, filter_name
 
@@ -28,7 +28,7 @@ def _config(
     return PipelineConfig(elbow=params, hand=params, method=filter_name(method))
 
 
-@user_errors
+@command()
 def process(
     model_csv: list[Path] = typer.Argument(..., help="Model_data_*.csv files of one task."),
     out: Path = typer.Option(..., "--out", "-o", help="Processed CSV to write."),
@@ -63,7 +63,7 @@ def process(
     )
 
 
-@user_errors
+@command()
 def check_processing(
     tolerance: float = typer.Option(
         1e-6, help="Max abs error allowed on the filtered columns (efforts, thresholds: 0)."
@@ -113,7 +113,7 @@ def check_processing(
             f"[bold red]{len(failed)} column(s) over tolerance[/] "
             f"(filtered columns {tolerance:g}, efforts and thresholds exact)"
         )
-        raise typer.Exit(code=1)
+        raise typer.Exit(code=EXIT_CHECK_FAILED)
     worst = errors["max_abs_error"].max()
     console.print(
         f"all {len(recordings)} recordings reproduced: efforts and thresholds exactly, "
@@ -122,7 +122,7 @@ def check_processing(
     )
 
 
-@user_errors
+@command()
 def imu_timing(
     model_csv: list[Path] = typer.Argument(
         None, help="Model_data_*.csv files (default: every available Model file)."

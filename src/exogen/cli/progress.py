@@ -16,12 +16,13 @@ from rich.progress import (
 )
 from rich.progress import Progress as RichProgress
 
+from exogen.cli.common import is_quiet
 from exogen.evaluation.execute import Progress
 
 
 class ProgressBars:
     """A callable for ``progress=``: one bar per stage; with ``show`` False, one line per
-    stage instead (for logs)."""
+    stage instead (for logs); with ``-q``, nothing."""
 
     def __init__(self, console: Console, show: bool) -> None:
         self.console, self.show = console, show
@@ -33,7 +34,7 @@ class ProgressBars:
             TextColumn("ETA"),
             TimeRemainingColumn(),
             console=console,
-            disable=not show,
+            disable=not show or is_quiet(),
         )
         self._stage: str | None = None
         self._task: TaskID | None = None
@@ -54,7 +55,7 @@ class ProgressBars:
         if event.stage != self._stage:
             self._stage = event.stage
             self._task = self._bars.add_task(event.stage, total=event.total)
-            if not self.show and event.stage != "study":
+            if not self.show and event.stage != "study" and not is_quiet():
                 self.console.print(event.stage, highlight=False, markup=False)
         assert self._task is not None
         self._bars.update(

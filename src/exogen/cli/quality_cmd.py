@@ -1,7 +1,8 @@
 """``exogen data quality``: what is wrong with the recordings, before any model is fitted.
 
 Registered on the ``exogen data`` group by ``register(app)`` (see ``data_cmd``). Exits with
-status 0 when there are only warnings, 2 when a file is unusable (an ``error`` finding).
+status 0 when there are only warnings, 4 (``EXIT_CHECK_FAILED``) when a file is unusable (an
+``error`` finding).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import typer
 from rich.console import JustifyMethod
 from rich.table import Table
 
-from exogen.cli.common import console, user_errors
+from exogen.cli.common import EXIT_CHECK_FAILED, command, console, split_ints, split_list
 from exogen.data.quality import (
     Finding,
     QualityLimits,
@@ -32,7 +33,7 @@ _STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "yellow", Severity.INFO:
 _LIMITS = QualityLimits()
 
 
-@user_errors
+@command()
 def quality(
     files: list[Path] | None = typer.Argument(
         None, help="Processed_data_*.csv or Model_data_*.csv files (instead of --dataset)."
@@ -40,11 +41,15 @@ def quality(
     dataset: str | None = typer.Option(
         None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
     ),
-    participant: list[int] | None = typer.Option(
-        None, "--participant", "-p", help="Only this participant (repeatable)."
+    participant: list[str] | None = typer.Option(
+        None,
+        "--participants",
+        "--participant",
+        "-p",
+        help="Only these participants, comma-separated or repeated.",
     ),
     task: list[str] | None = typer.Option(
-        None, "--task", "-t", help="Only this task code (repeatable)."
+        None, "--tasks", "--task", "-t", help="Only these task codes, comma-separated or repeated."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
     min_severity: Severity = typer.Option(
@@ -67,7 +72,9 @@ def quality(
         title = f"{len(files)} file(s)"
     else:
         source = get_dataset(dataset or DEFAULT_DATASET)
-        findings = assess_dataset(source, participant or None, task or None, limits)
+        findings = assess_dataset(
+            source, split_ints(participant, "--participants"), split_list(task), limits
+        )
         title = source.name
     shown = [f for f in findings if f.severity.rank >= min_severity.rank]
     if as_json:
@@ -76,7 +83,7 @@ def quality(
         _print_table(shown, title)
         _print_counts(findings)
     if worst_severity(findings) is Severity.ERROR:
-        raise typer.Exit(code=2)
+        raise typer.Exit(code=EXIT_CHECK_FAILED)
 
 
 def _print_table(findings: list[Finding], title: str) -> None:

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import typer
 
-from exogen.cli.common import console, user_errors
+from exogen.cli.common import command, console
 
 
-@user_errors
+@command()
 def report(
     study_dir: Path = typer.Argument(..., help="The --out directory of `exogen study`."),
     threshold: float = typer.Option(

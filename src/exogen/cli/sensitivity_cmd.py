@@ -9,11 +9,11 @@ from typing import Any
 import typer
 
 from exogen.cli import common as flags
-from exogen.cli.common import console, err_console, study_overrides, user_errors
+from exogen.cli.common import command, console, err_console, study_overrides
 from exogen.cli.progress import ProgressBars
 
 
-@user_errors
+@command(resumable=True)
 def sensitivity(
     out: Path | None = typer.Option(
         None, "--out", "-o", help="Output directory: the default variant's study directory."
@@ -26,9 +26,9 @@ def sensitivity(
         "docs/sensitivity.md.",
     ),
     dataset: str | None = flags.DATASET_FLAG,
-    algorithms: str | None = flags.ALGORITHMS_FLAG,
-    participants: str | None = flags.PARTICIPANTS_FLAG,
-    tasks: str | None = flags.TASKS_FLAG,
+    algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
+    participants: list[str] | None = flags.PARTICIPANTS_FLAG,
+    tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
 ) -> None:

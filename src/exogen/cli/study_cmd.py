@@ -10,11 +10,11 @@ import typer
 from rich.table import Table
 
 from exogen.cli import common as flags
-from exogen.cli.common import console, err_console, study_overrides, user_errors
+from exogen.cli.common import command, console, err_console, print_json, study_overrides
 from exogen.cli.progress import ProgressBars
 
 
-@user_errors
+@command(resumable=True)
 def study(
     config: Path | None = typer.Option(
         None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
@@ -22,9 +22,9 @@ def study(
     out: Path | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
-    algorithms: str | None = flags.ALGORITHMS_FLAG,
-    participants: str | None = flags.PARTICIPANTS_FLAG,
-    tasks: str | None = flags.TASKS_FLAG,
+    algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
+    participants: list[str] | None = flags.PARTICIPANTS_FLAG,
+    tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
     seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
     unit_store: Path | None = typer.Option(
@@ -34,6 +34,9 @@ def study(
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
     report: bool = typer.Option(
         False, "--report", help="Also write the report (OUT/report/index.html, report.md)."
+    ),
+    as_json: bool = typer.Option(
+        False, "--json", help="Print the summary (OUT/summary.json) as JSON, not as a table."
     ),
 ) -> None:
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
@@ -66,11 +69,21 @@ def study(
         options = build_run_options(overrides, source="command line")
     with ProgressBars(err_console, progress) as bars:
         outcome = run_study(resolved, options, progress=bars)
-    print_summary(outcome.summary)
+    _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
+
+
+def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, report: bool) -> None:
+    """The summary as a table or JSON; the report's path (on stderr beside JSON, so that
+    stdout holds the JSON alone)."""
+    if as_json:
+        print_json(summary)
+    else:
+        print_summary(summary)
     if report:
         from exogen.report import build_report
 
-        console.print(f"Report: {build_report(outcome.out)}", highlight=False, soft_wrap=True)
+        where = err_console if as_json else console
+        where.print(f"Report: {build_report(out)}", highlight=False, soft_wrap=True)
 
 
 def print_summary(summary: Mapping[str, Any]) -> None:
