@@ -54,6 +54,11 @@ class StudyDir:
         return self.path / "tuning.csv"
 
     @property
+    def tuning_parquet(self) -> Path:
+        """``tuning`` as Parquet: typed, tasks and algorithms in the study's order."""
+        return self.path / "tuning.parquet"
+
+    @property
     def results(self) -> Path:
         """The tidy results table; written last, so its presence means complete."""
         return self.path / "results.parquet"
@@ -92,7 +97,14 @@ class StudyDir:
 
     def derived(self) -> tuple[Path, ...]:
         """The files computed from the units: replaced together by a new run."""
-        return (self.results, self.results_csv, self.tuning, self.summary_json, self.summary_md)
+        return (
+            self.results,
+            self.results_csv,
+            self.tuning,
+            self.tuning_parquet,
+            self.summary_json,
+            self.summary_md,
+        )
 
     # ---- reading ----------------------------------------------------------------------
 

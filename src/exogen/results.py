@@ -12,6 +12,11 @@ averaged over the outputs. Metrics: ``r2`` (percent, never clipped), ``rmse``, `
 same samples: a fraction, 0 = no better than the reference). Every figure, table and
 analysis is computed from this table alone.
 
+The study writes ``results.parquet`` with ``home_task``, ``test_task`` and ``algorithm`` as
+ordered categoricals in the study's order, and the config's sha256 and exogen's version in
+the Parquet schema metadata (``results_metadata`` reads them back). ``read_results`` turns
+the categoricals into plain strings, so that old and new files read as the same table.
+
 A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
 as horizon 1, direct: what it holds. ``headline_rows`` selects the rows the paper's
 analyses are about: the direct predictions at the shortest horizon (1 in every study that
@@ -23,6 +28,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+import pyarrow.parquet as pq
 
 from exogen.errors import DataError
 
@@ -52,6 +58,11 @@ METRICS: tuple[str, ...] = (
 )
 PREDICTIONS: tuple[str, ...] = ("direct", "rollout")
 ALL_OUTPUTS = "all"
+#: the Parquet schema metadata keys of a study's results: the sha256 of the resolved study
+#: config as the folder's config.yaml records it (``load_config(...).model_dump_json()``,
+#: run options left out) and the exogen version that wrote the table
+CONFIG_SHA256_KEY = "exogen.config_sha256"
+VERSION_KEY = "exogen.version"
 
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:
@@ -92,3 +103,29 @@ def read_results(path: str | Path) -> pd.DataFrame:
         raise DataError("no results table here", file=path)
     table = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
     return validate_results(table, path)
+
+
+def results_metadata(path: str | Path) -> dict[str, object]:
+    """Where a Parquet results table comes from and its order: ``config_sha256``,
+    ``exogen_version``, ``tasks`` and ``algorithms`` (the study's order), each None when
+    the file does not record it (a table written before exogen recorded them)."""
+    path = Path(path)
+    if not path.is_file():
+        raise DataError("no results table here", file=path)
+    stored = pq.read_schema(path).metadata or {}
+    columns = pd.read_parquet(path, columns=["home_task", "algorithm"])
+    order = {
+        key: list(columns[column].cat.categories)
+        if isinstance(columns[column].dtype, pd.CategoricalDtype)
+        else None
+        for key, column in (("tasks", "home_task"), ("algorithms", "algorithm"))
+    }
+    return {
+        "config_sha256": _text(stored.get(CONFIG_SHA256_KEY.encode())),
+        "exogen_version": _text(stored.get(VERSION_KEY.encode())),
+        **order,
+    }
+
+
+def _text(value: bytes | None) -> str | None:
+    return None if value is None else value.decode("utf-8")

@@ -16,6 +16,7 @@ import yaml
 from exogen.evaluation.config import load_config, load_run_options
 from exogen.evaluation.store import UnitStore
 from exogen.experiments.study import run_study
+from exogen.results import read_results
 from tests.conftest import require
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
@@ -93,7 +94,7 @@ def test_killed_study_resumes_to_the_uninterrupted_table(tmp_path):
     assert not table.duplicated(KEYS).any()
     assert len(table[table["metric"] == "fit_seconds"]) == N_UNITS
     pd.testing.assert_frame_equal(scores(table), scores(reference.results))
-    on_disk = pd.read_parquet(tmp_path / "killed" / "results.parquet")
+    on_disk = read_results(tmp_path / "killed" / "results.parquet")
     pd.testing.assert_frame_equal(on_disk, table)
 
 

@@ -43,6 +43,7 @@ from exogen.experiments.sensitivity import (
 )
 from exogen.experiments.study import run_study
 from exogen.layout import StudyDir
+from exogen.results import read_results
 from exogen.samples import build_samples, subsample
 from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
 from tests.evaluation.sensitivity_fakes import (
@@ -105,7 +106,7 @@ def test_default_variant_equals_the_study_of_the_base_config(first, tmp_path):
         registry=REGISTRY,
     )
     assert alone.summary["units"]["reused"] == 0  # computed afresh, in its own store
-    from_sensitivity = pd.read_parquet(out / "results.parquet")
+    from_sensitivity = read_results(out / "results.parquet")
     pd.testing.assert_frame_equal(model_numbers(from_sensitivity), model_numbers(alone.results))
     default = first.summary[first.summary["default"]]
     assert default["variant"].to_list() == ["contiguous-forward_delta-averaged_trials-paper"]

@@ -11,6 +11,7 @@ atomically, when every unit is there.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import platform
 import time
@@ -21,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
@@ -28,7 +31,7 @@ from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
-from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml
+from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.evaluation.execute import ProgressCallback, Tally, execute
 from exogen.evaluation.plan import (
     ModelRegistry,
@@ -43,6 +46,7 @@ from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.layout import StudyDir
+from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
 from exogen.samples import Samples, Windows
 
 PACKAGES = (
@@ -114,7 +118,7 @@ def run_study(
 
     results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
     tuning = tuning_table(computed.tunes, computed.tune_records)
-    paths = _write_tables(folder, results, tuning, options.csv)
+    paths = _write_tables(folder, plan, (results, tuning), options.csv)
     paths |= {"data quality": quality["path"], "unit store": str(store.directory)}
     summary = _summary(plan, computed, (results, tuning), quality, paths)
     summary["wall_seconds"] = time.perf_counter() - started
@@ -249,15 +253,42 @@ def _versions() -> dict[str, str]:
 
 
 def _write_tables(
-    folder: StudyDir, results: pd.DataFrame, tuning: pd.DataFrame, csv: bool
+    folder: StudyDir, plan: StudyPlan, tables: tuple[pd.DataFrame, pd.DataFrame], csv: bool
 ) -> dict[str, str]:
+    """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
+    categoricals in the plan's order (a reader sorts as the study did), and the results'
+    schema metadata holds the config's sha256 and exogen's version (where it came from)."""
+    results, tuning = tables
+    task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
+    order = {
+        "home_task": task_order,
+        "test_task": task_order,
+        "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
+    }
+
+    def parquet(frame: pd.DataFrame, metadata: dict[str, str]) -> pa.Table:
+        dtypes = {column: order[column] for column in frame.columns if column in order}
+        outside = {c: set(frame[c]) - set(dtype.categories) for c, dtype in dtypes.items()}
+        assert not any(outside.values()), f"not in the plan (would be lost): {outside}"
+        table = pa.Table.from_pandas(frame.astype(dtypes), preserve_index=False)
+        extra = {key.encode(): value.encode() for key, value in metadata.items()}
+        return table.replace_schema_metadata({**(table.schema.metadata or {}), **extra})
+
+    origin = {
+        # the resolved config, as config.yaml records it (run options left out)
+        CONFIG_SHA256_KEY: hashlib.sha256(
+            load_config(folder.config).model_dump_json().encode()
+        ).hexdigest(),
+        VERSION_KEY: exogen.__version__,
+    }
     paths = {"results": str(folder.results)}
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
+    replace_atomically(folder.tuning_parquet, lambda p: pq.write_table(parquet(tuning, {}), p))
     if csv:
         replace_atomically(folder.results_csv, lambda path: results.to_csv(path, index=False))
         paths["results (csv)"] = str(folder.results_csv)
     # last: its presence means the study is complete
-    replace_atomically(folder.results, lambda path: results.to_parquet(path, index=False))
+    replace_atomically(folder.results, lambda p: pq.write_table(parquet(results, origin), p))
     return paths
 
 
