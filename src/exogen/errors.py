@@ -1,7 +1,8 @@
 """Errors a user can cause, with messages that say where and what would be valid.
 
-The CLI prints an ``ExogenError`` without a traceback and exits with status 2; anything
-else is a bug in exogen and keeps its traceback.
+The CLI prints an ``ExogenError`` as one line without a traceback and exits with status 2
+(a config or usage error) or 3 (a ``DataError``: a file or table that is not usable);
+anything else is a bug in exogen and keeps its traceback.
 """
 
 from __future__ import annotations

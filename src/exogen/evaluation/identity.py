@@ -66,11 +66,21 @@ def package_versions(names: Sequence[str]) -> dict[str, str]:
     own from the package when it runs from a source tree without metadata)."""
     versions = {}
     for name in names:
-        try:
-            versions[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            versions[name] = exogen.__version__ if name == "exogen" else "not installed"
+        versions[name] = _installed_version(name)
     return versions
+
+
+#: packages published under more than one distribution name (the CPU-only xgboost wheel)
+ALIASES: dict[str, tuple[str, ...]] = {"xgboost": ("xgboost", "xgboost-cpu")}
+
+
+def _installed_version(name: str) -> str:
+    for distribution in ALIASES.get(name, (name,)):
+        try:
+            return metadata.version(distribution)
+        except metadata.PackageNotFoundError:
+            continue
+    return exogen.__version__ if name == "exogen" else "not installed"
 
 
 def code_entry() -> dict[str, Any]:
