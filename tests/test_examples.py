@@ -23,3 +23,22 @@ def test_the_forecast_grid_has_every_inputs_history_and_horizon_once():
     choices = {(v.choices["inputs"], v.choices["history"], v.choices["horizon"]) for v in grid}
     assert len(grid) == len(choices) == 2 * 5 * 2
     assert all(v.config.prediction == ["direct"] and v.config.references for v in grid)
+
+
+def test_the_forecast_tables_script_prints_a_table_per_kind_and_reference(tmp_path, capsys):
+    import runpy
+    import sys
+
+    from exogen.analysis.forecast import skill_table
+    from exogen.layout import StudyDir
+    from tests.analysis.test_forecast import skill_results
+
+    folder = StudyDir(tmp_path)
+    tmp_path.mkdir(exist_ok=True)
+    skill_results().to_parquet(folder.results, index=False)
+    sys.argv = ["forecast_tables.py", str(tmp_path)]
+    runpy.run_path(str(EXAMPLES / "forecast_tables.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    groups = skill_table(folder.read_results()).groupby(["prediction", "reference"]).ngroups
+    assert groups >= 3 and out.count("### ") == 2 * groups  # cross- and within-task each
+    assert "| KNN |" in out
