@@ -137,7 +137,9 @@ def test_store_saves_atomically_and_ignores_incomplete_files(tmp_path):
     store = UnitStore(tmp_path / "units")
     key = unit_key({"unit": 1})
     assert store.load(key) is None
-    record = {"key": key, "values": [0.1, 1 / 3, -2.5e-17]}
+    candidates = [{"params": {"k": k}, "inner_r2": r2} for k, r2 in ((1, 0.1), (2, 1 / 3))]
+    record = {"key": key, "kind": "tune", "description": {"unit": 1}, "seconds": -2.5e-17}
+    record |= {"candidates": candidates, "chosen": {"k": 2}, "warnings": {}}
     path = store.save(record)
     assert store.load(key) == record  # floats round-trip exactly
     assert store.finished() == {key}

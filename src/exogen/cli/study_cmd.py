@@ -10,8 +10,21 @@ import typer
 from rich.table import Table
 
 from exogen.cli import common as flags
-from exogen.cli.common import command, console, err_console, print_json, study_overrides
+from exogen.cli.common import (
+    EXIT_CHECK_FAILED,
+    command,
+    console,
+    err_console,
+    print_json,
+    study_overrides,
+)
 from exogen.cli.progress import ProgressBars
+
+VERIFY_UNITS_FLAG = typer.Option(
+    False,
+    "--verify-units",
+    help="Only check the unit store: one line per bad unit file; exit 4 if any, else 0.",
+)
 
 
 @command(resumable=True)
@@ -19,7 +32,7 @@ def study(
     config: Path | None = typer.Option(
         None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
     ),
-    out: Path | None = typer.Option(None, "--out", "-o", help="Output directory."),
+    out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
     algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
@@ -38,6 +51,8 @@ def study(
     as_json: bool = typer.Option(
         False, "--json", help="Print the summary (OUT/summary.json) as JSON, not as a table."
     ),
+    force: bool = typer.Option(False, "--force", help="Replace a study of another config in OUT."),
+    verify_units: bool = VERIFY_UNITS_FLAG,
 ) -> None:
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
@@ -61,12 +76,15 @@ def study(
         seed=seed,
         unit_store=unit_store,
         csv=True if csv else None,
+        force=True if force else None,
     )
     if config is not None:
         resolved, options = load_config(config, overrides), load_run_options(config, overrides)
     else:
         resolved = build_config(overrides, source="command line")
         options = build_run_options(overrides, source="command line")
+    if verify_units:
+        raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
     with ProgressBars(err_console, progress) as bars:
         outcome = run_study(resolved, options, progress=bars)
     _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
@@ -84,6 +102,18 @@ def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, repo
 
         where = err_console if as_json else console
         where.print(f"Report: {build_report(out)}", highlight=False, soft_wrap=True)
+
+
+def verify_store(directory: Path) -> int:
+    """Print one line per unit file of the store that fails verification; the exit status
+    (0 if none, else that of a failed check)."""
+    from exogen.evaluation.store import UnitStore
+
+    bad = UnitStore(directory).verify()
+    for rejected in bad:
+        console.print(f"{rejected.path}: {rejected.reason}", highlight=False, soft_wrap=True)
+    console.print(f"{len(bad)} bad unit file(s) in {directory}", highlight=False, soft_wrap=True)
+    return EXIT_CHECK_FAILED if bad else 0
 
 
 def print_summary(summary: Mapping[str, Any]) -> None:

@@ -352,6 +352,16 @@ class RunOptions(Strict):
     out: Path | None = None
     unit_store: Path | None = None
     csv: bool = False
+    #: replace a finished study of another config in ``out`` (its tables and report)
+    force: bool = False
+
+    @field_validator("out", "unit_store", mode="before")
+    @classmethod
+    def _named(cls, value: Any) -> Any:
+        # Path("") is Path("."): an empty name would quietly write into the working folder
+        if isinstance(value, str | Path) and str(value).strip() == "":
+            raise ValueError("an empty path; name a folder")
+        return value
 
     @field_validator("n_jobs")
     @classmethod

@@ -12,6 +12,15 @@ So that a rerun after an upgrade can say why it recomputes, the store keeps per 
 index entry under its *identity* (the hash of its description without the code):
 ``by-identity/<identity[:2]>/<identity>.json``, one small atomic file per unit, so two
 writers never share a file and a lookup is one read however large the store.
+
+Every unit file carries the schema version it was written with and a checksum of its own
+content (``checksum``), and ``load`` verifies both and the record's shape
+(``exogen.evaluation.unit_shape``): a file that fails (damaged, edited, written by a
+buggy or older writer) reads as missing, so the study recomputes the unit, and the store
+keeps the file's path and the reason in ``rejected``. Writes take a lock on the store
+(``<dir>/.exogen.lock``), so that two studies sharing a store never both write a unit:
+the second finds the first one's valid file, keeps it and counts the unit as computed
+twice (``computed_twice``).
 """
 
 from __future__ import annotations
@@ -20,17 +29,33 @@ import hashlib
 import inspect
 import json
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
+from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, ExogenError
+from exogen.evaluation.unit_shape import shape_problem
 
 #: the description's entry that names the code and library versions
 CODE = "code"
+#: the layout of a unit file; a file of another version is recomputed
+SCHEMA = 1
+#: a unit file's fields that describe the file, not the unit (``load`` drops them)
+FILE_FIELDS = ("checksum", "schema")
+#: seconds a unit write waits for another writer of the store (one write takes ms)
+WRITE_LOCK_TIMEOUT = 60.0
+
+
+class Rejected(NamedTuple):
+    """A unit file that ``load`` or ``verify`` refused, and why."""
+
+    path: Path
+    reason: str
 
 
 def canonical(value: Any, where: str = "value") -> Any:
@@ -105,10 +130,16 @@ def identity_key(description: Mapping[str, Any]) -> str:
 
 class UnitStore:
     """A directory of finished units, ``<dir>/<key[:2]>/<key>.json``, and their identity
-    index, ``<dir>/by-identity/<identity[:2]>/<identity>.json``."""
+    index, ``<dir>/by-identity/<identity[:2]>/<identity>.json``.
 
-    def __init__(self, directory: str | Path) -> None:
+    ``writer`` names one study's run (any unique text): the units it computed that
+    another study had stored meanwhile are counted under it (``computed_twice``)."""
+
+    def __init__(self, directory: str | Path, writer: str | None = None) -> None:
         self.directory = Path(directory)
+        self.writer = writer
+        #: the unit files ``load`` refused in this process, in order
+        self.rejected: list[Rejected] = []
 
     def path(self, key: str) -> Path:
         return self.directory / key[:2] / f"{key}.json"
@@ -116,29 +147,92 @@ class UnitStore:
     def identity_path(self, identity: str) -> Path:
         return self.directory / "by-identity" / identity[:2] / f"{identity}.json"
 
+    @property
+    def lock_path(self) -> Path:
+        return self.directory / ".exogen.lock"
+
     def load(self, key: str) -> dict[str, Any] | None:
-        """The stored record of ``key``, or ``None`` if it is not (completely) there."""
-        record = _read(self.path(key))
-        return record if record is not None and record.get("key") == key else None
+        """The stored record of ``key`` (without its file fields), or ``None`` if there is
+        none or it fails verification (then its path and the reason join ``rejected``)."""
+        path = self.path(key)
+        record, reason = _verified(path, key)
+        if reason is not None:
+            self.rejected.append(Rejected(path, reason))
+        return record
+
+    def verify(self) -> list[Rejected]:
+        """Every unit file of the store that ``load`` would refuse."""
+        if not self.directory.is_dir():
+            return []
+        bad = []
+        for path in sorted(self.directory.glob("*/*.json")):
+            _, reason = _verified(path, path.stem)
+            if reason is not None:
+                bad.append(Rejected(path, reason))
+        return bad
 
     def save(self, record: Mapping[str, Any]) -> Path:
-        """Write ``record`` (which carries its ``key``) atomically, then its identity
-        entry if it has a description; return the record's path."""
+        """Write ``record`` (which carries its ``key``) atomically with its schema version
+        and checksum, then its identity entry if it has a description; return the
+        record's path. A valid file already there (another study computed the same unit
+        meanwhile: the same numbers) is kept, and counted for ``writer``."""
         target = self.path(record["key"])
-        data = json.dumps(canonical(record), indent=1).encode("utf-8")
-        write_atomic(target, data, durable=False)
-        description = record.get("description")
-        if isinstance(description, Mapping) and CODE in description:
-            entry = {"key": record["key"], CODE: canonical(description[CODE])}
-            entry_path = self.identity_path(identity_key(description))
-            write_atomic(entry_path, json.dumps(entry).encode("utf-8"), durable=False)
+        body = {**canonical(record), "schema": SCHEMA}
+        body["checksum"] = checksum(body)
+        with self._write_lock():
+            if target.is_file() and _verified(target, record["key"])[1] is None:
+                self._count_twice(record["key"])
+                return target
+            write_atomic(target, json.dumps(body, indent=1).encode("utf-8"), durable=False)
+            description = record.get("description")
+            if isinstance(description, Mapping) and CODE in description:
+                entry = {"key": record["key"], CODE: canonical(description[CODE])}
+                entry_path = self.identity_path(identity_key(description))
+                write_atomic(entry_path, json.dumps(entry).encode("utf-8"), durable=False)
         return target
+
+    @contextmanager
+    def _write_lock(self) -> Iterator[None]:
+        """Held while one unit and its index entry are written (milliseconds)."""
+        self.directory.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(self.lock_path, timeout=WRITE_LOCK_TIMEOUT)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise ExogenError(
+                f"unit store {self.directory}: another process has held the write lock "
+                f"{self.lock_path} for over {WRITE_LOCK_TIMEOUT:.0f} s; is a study stuck?"
+            ) from None
+        try:
+            yield
+        finally:
+            lock.release()
+
+    def _count_twice(self, key: str) -> None:
+        if self.writer is not None:
+            log = self._twice_log()
+            log.parent.mkdir(exist_ok=True)
+            with open(log, "a", encoding="utf-8") as handle:
+                handle.write(key + "\n")
+
+    def _twice_log(self) -> Path:
+        return self.directory / ".twice" / f"{self.writer}.txt"
+
+    def computed_twice(self) -> int:
+        """How many units ``writer`` computed that another study had stored meanwhile
+        (read once: the count is removed from the store)."""
+        if self.writer is None or not self._twice_log().is_file():
+            return 0
+        log = self._twice_log()
+        count = len(log.read_text(encoding="utf-8").split())
+        log.unlink()
+        return count
 
     def previous_code(self, key: str, description: Mapping[str, Any]) -> dict[str, Any] | None:
         """The code entry of the last unit stored with the identity of ``description``
         under another key than ``key`` (computed by other code or libraries), or ``None``."""
         entry = _read(self.identity_path(identity_key(description)))
-        if entry is None or entry.get("key") == key:
+        if not isinstance(entry, dict) or entry.get("key") == key:
             return None
         return entry.get(CODE)
 
@@ -149,7 +243,49 @@ class UnitStore:
         return {path.stem for path in self.directory.glob("*/*.json")}
 
 
-def _read(path: Path) -> dict[str, Any] | None:
+def checksum(body: Mapping[str, Any]) -> str:
+    """The sha256 of the canonical JSON of a unit file's content without its checksum."""
+    content = {name: value for name, value in body.items() if name != "checksum"}
+    text = json.dumps(canonical(content), sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _verified(path: Path, key: str) -> tuple[dict[str, Any] | None, str | None]:
+    """The record of a unit file without its file fields, or ``None`` and why it was
+    refused (no reason for a file that is simply not there)."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None, None
+    except (OSError, UnicodeDecodeError) as exc:
+        return None, f"unreadable ({exc})"
+    try:
+        body = json.loads(text)
+    except json.JSONDecodeError as exc:
+        return None, f"not valid JSON ({exc.msg}, line {exc.lineno})"
+    reason = _file_problem(body, key)
+    if reason is None:
+        reason = shape_problem(body)
+    if reason is not None:
+        return None, reason
+    return {name: value for name, value in body.items() if name not in FILE_FIELDS}, None
+
+
+def _file_problem(body: Any, key: str) -> str | None:
+    """Faults of a unit file as a file: not an object, another schema, a checksum that
+    does not hold, another unit's key."""
+    if not isinstance(body, dict):
+        return f"not a JSON object (a {type(body).__name__})"
+    if body.get("schema") != SCHEMA:
+        return f"schema version {body.get('schema')!r}, expected {SCHEMA}"
+    if body.get("checksum") != checksum(body):
+        return "checksum does not match the content (changed after it was written)"
+    if body.get("key") != key:
+        return f"holds key {body.get('key')!r}, not its file name's"
+    return None
+
+
+def _read(path: Path) -> Any:
     try:
         with open(path, encoding="utf-8") as handle:
             return json.load(handle)

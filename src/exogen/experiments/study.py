@@ -5,16 +5,22 @@ options), ``provenance.json`` (dataset checksums, package versions, label),
 ``quality.json``, ``trials.parquet``, ``tuning.csv``, ``results.parquet`` (and
 ``results.csv``), ``summary.json``, ``summary.md``. Each finished unit is stored at once
 (``exogen.evaluation.store``), so a study killed at any moment and run again computes
-only what is missing and ends with the same table; the results table is written last,
-atomically, when every unit is there.
+only what is missing and ends with the same table.
+
+Only a study that will finish writing its folder changes it
+(``exogen.experiments.study_folder``): the folder is locked for the run, one of another
+config is refused (unless ``force``), and every file is written at the end, when every
+unit is there, each atomically and the results table last.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import os
 import platform
 import time
+import uuid
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,11 +46,13 @@ from exogen.evaluation.plan import (
     study_samples,
     study_windows,
 )
-from exogen.evaluation.store import UnitStore
+from exogen.evaluation.store import Rejected, UnitStore
 from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
+from exogen.experiments.study_folder import check_writable, claim, clear, holding
+from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
 from exogen.samples import Samples, Windows
@@ -61,6 +69,8 @@ PACKAGES = (
     "threadpoolctl",
     "pydantic",
 )
+#: how many rejected unit files the summary names
+SHOWN_REJECTED = 5
 
 
 @dataclass(frozen=True)
@@ -98,34 +108,63 @@ def run_study(
     ``runs/<preset>``, every CPU). ``dataset`` and ``registry`` replace the registered
     ones (tests inject small ones); ``progress`` is called after every unit.
 
-    The config, the data and the samples every unit needs are checked before anything is
-    written, so a study that cannot run leaves its folder as it was."""
+    The output folder, the config, the data and the samples every unit needs are checked
+    before any unit runs, and the folder is written only at the end, so a study that
+    cannot run or is stopped leaves its folder as it was (and its finished units)."""
     started = time.perf_counter()
     options = options if options is not None else RunOptions()
-    plan = make_plan(config, dataset=dataset, registry=registry)
     folder = StudyDir(options.output_dir(config))
+    check_writable(folder.path, "out")
+    check_writable(options.unit_store_dir(config), "unit_store")
+    plan = make_plan(config, dataset=dataset, registry=registry)
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)
         for participant in plan.participants
         for task in plan.tasks
     }
     payloads = _payloads(plan, study_samples(plan, frames), study_windows(plan, frames))
-    _start_output(plan, options, folder)
-    quality = record_quality(frames, folder)
+    quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
-    replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
-    store = UnitStore(options.unit_store_dir(config))
-    computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
+    claim(folder, _resolved(plan), options.force)
+    with holding(folder):
+        replaces = claim(folder, _resolved(plan), options.force)  # again, as the only writer
+        store = UnitStore(options.unit_store_dir(config), writer=_writer())
+        computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
+        results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
+        tuning = tuning_table(computed.tunes, computed.tune_records)
+        paths = _paths(folder, store, options.csv)
+        summary = _summary(plan, computed, (results, tuning), _counts(quality, folder), paths)
+        summary["store"] = _store_notes(store, summary["warnings"])
+        summary["wall_seconds"] = time.perf_counter() - started
+        outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
+        if replaces:
+            clear(folder)
+        _write_folder(plan, options, outcome, findings_to_json(quality), trials)
+    return outcome
 
-    results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
-    tuning = tuning_table(computed.tunes, computed.tune_records)
-    paths = _write_tables(folder, plan, (results, tuning), options.csv)
-    paths |= {"data quality": quality["path"], "unit store": str(store.directory)}
-    summary = _summary(plan, computed, (results, tuning), quality, paths)
-    summary["wall_seconds"] = time.perf_counter() - started
-    write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
-    write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
-    return StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
+
+def _writer() -> str:
+    """A name of this run unique among the studies sharing a unit store."""
+    return f"{os.getpid()}-{uuid.uuid4().hex[:12]}"
+
+
+def _store_notes(store: UnitStore, warnings: dict[str, int]) -> dict[str, Any]:
+    """The unit files this run refused (and recomputed) and the units another study
+    computed at the same time; each also as a line among ``warnings`` when it happened."""
+    rejected: list[Rejected] = store.rejected
+    twice = store.computed_twice()
+    if rejected:
+        first = "; ".join(f"{r.path}: {r.reason}" for r in rejected[:SHOWN_REJECTED])
+        warnings[f"unit store: unit files rejected and recomputed (first: {first})"] = len(rejected)
+    if twice:
+        warnings["unit store: units also computed by another study at the same time"] = twice
+    return {
+        "rejected": len(rejected),
+        "rejected_first": [
+            {"path": str(r.path), "reason": r.reason} for r in rejected[:SHOWN_REJECTED]
+        ],
+        "computed_twice": twice,
+    }
 
 
 def _payloads(
@@ -153,16 +192,21 @@ def _compute(
     options: RunOptions,
     tally: Tally,
 ) -> _Computed:
-    """Tuning units first (their choices enter the fit units' keys), then fit units."""
+    """Tuning units first (their choices enter the fit units' keys), then fit units, each
+    in a worker that ends with this process (``WithParent``)."""
     tunes = tuning_units(plan)
     tally.total = len(tunes) + len(fit_units(plan, {}))
-    tune_records = execute(run_tune_unit, tunes, payloads, plan.registry, store, options, tally)
+    tune_records = execute(
+        WithParent(run_tune_unit), tunes, payloads, plan.registry, store, options, tally
+    )
     tuned = {
         (u.participant, u.algorithm, u.home_task, u.forecast.horizon): tune_records[u.key]["chosen"]
         for u in tunes
     }
     fits = fit_units(plan, tuned)
-    fit_records = execute(run_fit_unit, fits, payloads, plan.registry, store, options, tally)
+    fit_records = execute(
+        WithParent(run_fit_unit), fits, payloads, plan.registry, store, options, tally
+    )
     return _Computed(tunes, fits, tune_records, fit_records, tally.counts())
 
 
@@ -198,23 +242,39 @@ def _summary(
 # ---- outputs ----------------------------------------------------------------------------
 
 
-def _start_output(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> None:
-    """Remove what a previous run derived, then record the resolved config and provenance."""
-    folder.path.mkdir(parents=True, exist_ok=True)
-    for path in folder.derived():
-        path.unlink(missing_ok=True)
-    config = plan.config
-    resolved = config.model_copy(
+def _resolved(plan: StudyPlan) -> StudyConfig:
+    """The config with its participants, tasks and algorithms written out."""
+    return plan.config.model_copy(
         update={
             "participants": list(plan.participants),
             "tasks": list(plan.tasks),
             "algorithms": plan.params,
         }
     )
+
+
+def _write_folder(
+    plan: StudyPlan, options: RunOptions, outcome: StudyOutcome, quality: str, trials: pd.DataFrame
+) -> None:
+    """Write every file of the folder, each atomically: first the config (from then on
+    the folder names this study), the results table last (its presence means complete)."""
+    folder = StudyDir(outcome.out)
+    _write_start(plan, options, folder)
+    write_atomic(folder.quality, quality.encode("utf-8"))
+    replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
+    summary = outcome.summary
+    write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
+    write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
+    _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
+
+
+def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> None:
+    """Record the resolved config and the provenance."""
+    config = plan.config
     run = options.model_copy(
         update={"out": folder.path, "unit_store": options.unit_store_dir(config)}
     )
-    write_atomic(folder.config, config_yaml(resolved, run).encode("utf-8"))
+    write_atomic(folder.config, config_yaml(_resolved(plan), run).encode("utf-8"))
     provenance = {
         "label": config.label(),
         "choices": config.choices(),
@@ -231,21 +291,25 @@ def _start_output(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> Non
     write_atomic(folder.provenance, text.encode("utf-8"))
 
 
-def record_quality(
-    frames: Mapping[tuple[int, str], pd.DataFrame], folder: StudyDir
-) -> dict[str, Any]:
-    """Assess the frames a study uses, write ``quality.json``, return counts and path."""
-    findings = assess_frames(frames)
-    write_atomic(folder.quality, findings_to_json(findings).encode("utf-8"))
+def _counts(findings: list[Any], folder: StudyDir) -> dict[str, Any]:
+    """The data-quality findings of a study counted by severity, and their file."""
     counts = {severity: 0 for severity in ("error", "warning", "info")}
     for finding in findings:
         counts[str(finding.severity)] = counts.get(str(finding.severity), 0) + 1
     return {"counts": counts, "path": str(folder.quality)}
 
 
+def _paths(folder: StudyDir, store: UnitStore, csv: bool) -> dict[str, str]:
+    """The files a study writes, as its summary lists them."""
+    paths = {"results": str(folder.results)}
+    if csv:
+        paths["results (csv)"] = str(folder.results_csv)
+    return paths | {"data quality": str(folder.quality), "unit store": str(store.directory)}
+
+
 def _write_tables(
     folder: StudyDir, plan: StudyPlan, tables: tuple[pd.DataFrame, pd.DataFrame], csv: bool
-) -> dict[str, str]:
+) -> None:
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'
     schema metadata holds the config's sha256 and exogen's version (where it came from)."""
@@ -272,15 +336,12 @@ def _write_tables(
         ).hexdigest(),
         VERSION_KEY: exogen.__version__,
     }
-    paths = {"results": str(folder.results)}
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
     replace_atomically(folder.tuning_parquet, lambda p: pq.write_table(parquet(tuning, {}), p))
     if csv:
         replace_atomically(folder.results_csv, lambda path: results.to_csv(path, index=False))
-        paths["results (csv)"] = str(folder.results_csv)
     # last: its presence means the study is complete
     replace_atomically(folder.results, lambda p: pq.write_table(parquet(results, origin), p))
-    return paths
 
 
 def _warning_counts(records: list[Mapping[str, Any]]) -> dict[str, int]:

@@ -1,0 +1,116 @@
+"""Guarding a study folder: only a study that will finish writing it changes it.
+
+Before any work, ``check_writable`` refuses an ``out`` (or unit store) that is a file or
+cannot be written. For the whole run, ``holding`` keeps a lock on the folder
+(``<out>/.exogen.lock``, the holder's pid beside it in ``.exogen.lock.pid``), so a second
+study into the same folder waits a few seconds and is then refused. ``other_study`` says
+whether the folder already holds a study of another config (compared as ``StudyConfig``,
+never the run options): the study refuses it unless ``force`` is set, in which case
+``clear`` removes the old tables and the old report just before the new ones are written.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from filelock import FileLock, Timeout
+
+from exogen.atomic import write_atomic
+from exogen.errors import ConfigError, ExogenError
+from exogen.evaluation.config import RUN_FIELDS, StudyConfig, build_config
+from exogen.layout import StudyDir
+
+LOCK_NAME = ".exogen.lock"
+#: seconds a second study into a locked folder waits before it is refused
+LOCK_TIMEOUT = 5.0
+
+
+class FolderInUseError(ExogenError):
+    """Another study holds the lock of the study folder."""
+
+
+def check_writable(path: Path, field: str) -> None:
+    """Refuse (``ConfigError``) a folder that is an existing file, or that could not be
+    created or written, without creating anything."""
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"field {field!r}: {path} is an existing file, not a folder")
+    existing = next(p for p in (path.absolute(), *path.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise ConfigError(f"field {field!r}: {path} cannot be created: {existing} is a file")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise ConfigError(
+            f"field {field!r}: {path} is not writable ({existing} does not allow writing)"
+        )
+
+
+@contextmanager
+def holding(folder: StudyDir) -> Iterator[None]:
+    """The study folder, created and locked for as long as the block runs."""
+    lock_path = folder.path / LOCK_NAME
+    holder = lock_path.with_name(LOCK_NAME + ".pid")
+    try:
+        folder.path.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(lock_path, timeout=LOCK_TIMEOUT)
+        lock.acquire()
+    except Timeout:
+        pid = _holder(holder)
+        raise FolderInUseError(
+            f"{folder.path} is in use by another study (lock {lock_path}"
+            + (f", held by pid {pid}" if pid else "")
+            + "); wait for it to finish or use another --out"
+        ) from None
+    except OSError as exc:
+        raise ConfigError(f"field 'out': cannot write in {folder.path}: {exc.strerror}") from None
+    try:
+        write_atomic(holder, f"{os.getpid()}\n".encode(), durable=False)
+        yield
+    finally:
+        holder.unlink(missing_ok=True)
+        lock.release()
+
+
+def _holder(path: Path) -> str | None:
+    try:
+        return path.read_text(encoding="utf-8").strip() or None
+    except OSError:
+        return None
+
+
+def other_study(folder: StudyDir, config: StudyConfig) -> str | None:
+    """Why ``folder`` holds another study than ``config`` (resolved as it is written to
+    ``config.yaml``), or ``None`` if it holds this one or none."""
+    if not folder.config.is_file():
+        return "it has results.parquet but no config.yaml" if folder.results.is_file() else None
+    try:
+        _, parsed = folder.read_config() or ("", {})
+        science = {k: v for k, v in parsed.items() if k not in RUN_FIELDS}
+        stored = build_config(science, source=str(folder.config))
+    except ExogenError:
+        return "its config.yaml is not a study config"
+    old, new = stored.model_dump(mode="json"), config.model_dump(mode="json")
+    changed = [name for name in new if old.get(name) != new[name]]
+    return f"its config.yaml differs in field {changed[0]!r}" if changed else None
+
+
+def claim(folder: StudyDir, config: StudyConfig, force: bool) -> bool:
+    """Whether a study of ``config`` replaces another study in ``folder`` (with
+    ``force``); without ``force`` such a folder is a ``ConfigError``. Run before the lock
+    too, so that a refused study does not even create the lock file."""
+    reason = other_study(folder, config)
+    if reason is not None and not force:
+        raise ConfigError(
+            f"{folder.path} holds another study ({reason}); use another --out, or force "
+            "(--force) to replace its tables and report"
+        )
+    return reason is not None
+
+
+def clear(folder: StudyDir) -> None:
+    """Remove the tables and the report of the study a forced run replaces."""
+    for path in folder.derived():
+        path.unlink(missing_ok=True)
+    shutil.rmtree(folder.report, ignore_errors=True)
