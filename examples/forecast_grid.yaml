@@ -8,11 +8,10 @@ base:
   prediction: [direct]
   horizons: [5]
   history: 0
-  algorithms:
-    ridge: {}
+  algorithms:                  # the linear reference and the best nonlinear model of the
+    ridge: {}                  # preset (both fit one model per output: per-output models)
     xgboost: {}
-    knn: {}
-  max_train_samples: {xgboost: 4000, knn: 4000}
+  max_train_samples: {xgboost: 4000}
   max_test_samples: 2000
 grid:
   - folds: [contiguous]
