@@ -63,8 +63,20 @@ class UnitData:
     windows: Mapping[str, Windows] = field(default_factory=dict)
 
 
+class _ReadsPayload:
+    """What every unit shares: which data it reads."""
+
+    participant: int
+    forecast: Forecast
+
+    @property
+    def payload(self) -> tuple[int, int]:
+        """The data the unit reads: its participant's samples at its horizon."""
+        return (self.participant, self.forecast.horizon)
+
+
 @dataclass(frozen=True)
-class TuneUnit:
+class TuneUnit(_ReadsPayload):
     key: str
     participant: int
     algorithm: str
@@ -77,14 +89,9 @@ class TuneUnit:
     description: dict[str, Any] = field(repr=False)
     forecast: Forecast = field(default_factory=Forecast)
 
-    @property
-    def payload(self) -> tuple[int, int]:
-        """The data the unit reads: its participant's samples at its horizon."""
-        return (self.participant, self.forecast.horizon)
-
 
 @dataclass(frozen=True)
-class FitUnit:
+class FitUnit(_ReadsPayload):
     key: str
     participant: int
     algorithm: str
@@ -100,11 +107,6 @@ class FitUnit:
     max_test: int | None
     description: dict[str, Any] = field(repr=False)
     forecast: Forecast = field(default_factory=Forecast)
-
-    @property
-    def payload(self) -> tuple[int, int]:
-        """The data the unit reads: its participant's samples at its horizon."""
-        return (self.participant, self.forecast.horizon)
 
 
 # ---- units ------------------------------------------------------------------------------
