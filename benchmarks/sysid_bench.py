@@ -346,7 +346,7 @@ class Outcome:
         self.scored_rows[key] += len(bad)
         stats = scores(truth, np.where(bad[:, None], np.inf, guess), last, horizon)
         self.rows += score_rows((*head, horizon, kind), OUTPUTS, stats, "uniform")
-        if kind == "rollout":
+        if kind == "rollout" and (~bad).any():  # when every window diverged, none is left
             finite = (truth[~bad], guess[~bad], last[~bad])
             self.add(head, "rollout_finite", horizon, finite)
 
