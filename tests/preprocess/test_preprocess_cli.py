@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
@@ -70,3 +71,37 @@ def test_imu_timing_of_one_file(pearl_root: Path) -> None:
     rows = [line.split() for line in result.output.splitlines() if "104544" in line]
     assert [row[3] for row in rows] == ["E", "H"]
     assert float(rows[0][5]) > 0.5  # over half of the elbow IMU lines are interpolated
+
+
+def test_process_never_overwrites_a_raw_recording(tmp_path: Path, pearl_root: Path) -> None:
+    import hashlib
+    import os
+    import shutil
+
+    raw = tmp_path / Path(RL[1]).name
+    shutil.copy(pearl_root / RL[1], raw)
+    os.link(raw, tmp_path / "hard_link.csv")
+    before = hashlib.sha256(raw.read_bytes()).hexdigest()
+    for out in (raw, tmp_path / "hard_link.csv"):
+        result = runner.invoke(app, ["data", "process", str(raw), "--out", str(out)], env=WIDE)
+        assert result.exit_code == 2, result.output
+        assert "is the input recording" in result.output and "Traceback" not in result.output
+    assert hashlib.sha256(raw.read_bytes()).hexdigest() == before
+
+
+def test_a_non_finite_output_names_its_row_and_column_and_writes_nothing(tmp_path: Path):
+    import pytest
+
+    from exogen.data.schema import PROCESSED_COLUMNS
+    from exogen.errors import DataError
+    from exogen.preprocess.pipeline import write_processed_csv
+
+    frame = pd.DataFrame({c: np.arange(5.0) for c in PROCESSED_COLUMNS})
+    frame.loc[0, [c for c in PROCESSED_COLUMNS if c.startswith("del_")]] = np.nan  # a start
+    write_processed_csv(frame, tmp_path / "ok.csv")  # a recording's first deltas are NaN
+    frame.loc[3, "filtered_gyro_z_E"] = np.inf
+    out = tmp_path / "bad.csv"
+    with pytest.raises(DataError, match="non-finite value inf") as caught:
+        write_processed_csv(frame, out)
+    assert caught.value.row == 3 and caught.value.column == "filtered_gyro_z_E"
+    assert not out.exists() and not list(tmp_path.glob(".bad.csv*"))

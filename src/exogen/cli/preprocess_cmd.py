@@ -46,7 +46,7 @@ def process(
     config = _config(method, dt, r, q_angle, q_rate, p0)
     recordings = [load_model_file(path) for path in model_csv]
     result = process_task(recordings, config)
-    write_processed_csv(result.frame, out)
+    write_processed_csv(result.frame, out, inputs=model_csv)
     for recording in result.sources:
         dropped = ", ".join(
             f"row {d.row} ({d.device_type!r}: {d.reason})" for d in recording.dropped

@@ -15,6 +15,7 @@ joined with the index reset, as the published files are.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +24,7 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
+from exogen.atomic import replace_atomically
 from exogen.data.model_files import ModelRecording
 from exogen.data.schema import PROCESSED_COLUMNS
 from exogen.errors import ConfigError, DataError
@@ -151,14 +153,52 @@ def process_task(
     )
 
 
-def write_processed_csv(frame: pd.DataFrame, path: str | Path) -> Path:
-    """Write a drop-in Processed file: unnamed row-index column, then the published ones."""
+def write_processed_csv(
+    frame: pd.DataFrame, path: str | Path, *, inputs: Sequence[str | Path] = ()
+) -> Path:
+    """Write a drop-in Processed file: unnamed row-index column, then the published ones.
+
+    Never over a raw recording: ``path`` may not be (or be a hard link of) any of
+    ``inputs``. A frame with a non-finite value (other than the backward differences a
+    recording starts with) is refused naming its first bad row and column, and nothing is
+    written; the file appears whole or not at all."""
+    path = Path(path)
+    for source in inputs:
+        if _same_file(path, Path(source)):
+            raise ConfigError(
+                f"output {path} is the input recording {source}: a raw recording is never "
+                "overwritten; choose another --out"
+            )
     missing = [c for c in PROCESSED_COLUMNS if c not in frame.columns]
     if missing:
         raise DataError(f"cannot write a Processed file without column(s) {missing}", file=path)
-    path = Path(path)
-    frame.loc[:, list(PROCESSED_COLUMNS)].reset_index(drop=True).to_csv(path)
+    table = frame.loc[:, list(PROCESSED_COLUMNS)].reset_index(drop=True)
+    _check_finite(table, path)
+    replace_atomically(path, lambda target: table.to_csv(target))
     return path
+
+
+def _same_file(path: Path, source: Path) -> bool:
+    if path.resolve() == source.resolve():
+        return True
+    return path.exists() and source.exists() and os.path.samefile(path, source)
+
+
+def _check_finite(table: pd.DataFrame, path: Path) -> None:
+    """Every value finite, but the backward differences of a recording's first row."""
+    values = table.to_numpy(dtype=np.float64)
+    deltas = [table.columns.get_loc(c) for c in table.columns if c.startswith("del_")]
+    bad = ~np.isfinite(values)
+    starts = np.isnan(values[:, deltas]).all(axis=1)
+    bad[np.ix_(starts, deltas)] = False
+    if bad.any():
+        row, column = np.argwhere(bad)[0]
+        raise DataError(
+            f"non-finite value {values[row, column]} in the processed output; nothing was written",
+            file=path,
+            row=int(row),
+            column=str(table.columns[column]),
+        )
 
 
 def _backward_difference(values: np.ndarray) -> np.ndarray:
