@@ -100,7 +100,7 @@ from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
 from exogen.evaluation.table import score_rows
 from exogen.evaluation.work import derived_seed, restrict
-from exogen.results import RESULT_COLUMNS
+from exogen.results import RESULT_COLUMNS, TRAINING_COLUMNS
 from exogen.samples import Samples, Windows, build_samples, rollout_windows
 
 N_STATES = len(STATE)
@@ -439,7 +439,9 @@ def run_home(
 def summary(outcome: Outcome) -> pd.DataFrame:
     """One row per (contender, prediction, horizon): skill medians, share, divergence,
     fit time."""
-    results = pd.DataFrame.from_records(outcome.rows, columns=list(RESULT_COLUMNS))
+    results = pd.DataFrame.from_records(
+        outcome.rows, columns=[c for c in RESULT_COLUMNS if c not in TRAINING_COLUMNS]
+    )
     table = skill_table(results)
     wide = table.pivot_table(
         index=["algorithm", "prediction", "horizon"],

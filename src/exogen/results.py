@@ -20,7 +20,23 @@ the categoricals into plain strings, so that old and new files read as the same 
 A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
 as horizon 1, direct: what it holds. ``headline_rows`` selects the rows the paper's
 analyses are about: the direct predictions at the shortest horizon (1 in every study that
-has it).
+has it), with no sample of the test task added to the training set (``shots`` 0).
+
+**Training sets** (``docs/protocol.md``, "Training sets and few-shot"). ``train_tasks``
+names the tasks a model was trained on (task codes joined by ``+`` in the study's task
+order, e.g. ``H+RL``) and ``train_participants`` whose recordings (participant numbers
+joined by ``+``, e.g. ``2+3``); ``participant`` is the participant whose tasks were
+scored. For a one-task study (training ``single``) ``train_tasks`` equals ``home_task``
+and ``train_participants`` the participant. ``home_task`` is always the ``train_tasks``
+string, so every analysis that groups by (participant, home task) keeps reading one
+training set as one row of a transfer matrix; a diagonal cell (``test_task`` in
+``train_tasks``) holds the held-out fold of that task. ``shots`` is how many samples of
+the test task, its first ones in time order, were added to the training set (few-shot);
+they are then left out of its score. ``prediction`` ``adapted`` marks a model trained on
+the training set and then updated online (``partial_fit``) on those ``shots`` samples,
+instead of refitted. A table written before training sets existed reads as one-task
+training (``train_tasks`` = ``home_task``, ``train_participants`` = ``participant``,
+``shots`` 0): what it holds.
 """
 
 from __future__ import annotations
@@ -35,17 +51,55 @@ from exogen.errors import DataError
 RESULT_COLUMNS: tuple[str, ...] = (
     "participant",
     "algorithm",
+    "train_participants",
+    "train_tasks",
     "home_task",
     "fold",
     "test_task",
+    "shots",
     "horizon",
     "prediction",
     "output",
     "metric",
     "value",
 )
-#: columns a table written before horizons existed lacks, and the value they mean there
-ADDED_COLUMNS: dict[str, object] = {"horizon": 1, "prediction": "direct"}
+
+
+def _home_task(table: pd.DataFrame) -> pd.Series:
+    """The training tasks of a one-task table: its home task."""
+    return table["home_task"].astype(str)
+
+
+def _participant(table: pd.DataFrame) -> pd.Series:
+    """The training participants of a one-task table: the participant scored."""
+    return table["participant"].astype("int64").astype(str)
+
+
+#: columns an older table lacks (written before horizons, or before training sets
+#: existed), and what they mean there: a value, or how to derive it from the table (what
+#: ``DataFrame.assign`` takes, so ``table.assign(**missing)`` completes a table)
+ADDED_COLUMNS: dict[str, object] = {
+    "horizon": 1,
+    "prediction": "direct",
+    "train_tasks": _home_task,
+    "train_participants": _participant,
+    "shots": 0,
+}
+#: the columns of text (``validate_results`` reads them as plain strings)
+TEXT_COLUMNS: tuple[str, ...] = (
+    "algorithm",
+    "train_participants",
+    "train_tasks",
+    "home_task",
+    "test_task",
+    "prediction",
+    "output",
+    "metric",
+)
+#: the columns training sets added: a table without them is of one-task training
+TRAINING_COLUMNS: tuple[str, ...] = ("train_participants", "train_tasks", "shots")
+#: how ``train_tasks`` and ``train_participants`` join their members
+TRAIN_SEPARATOR = "+"
 REFERENCES: tuple[str, ...] = ("zero_delta", "same_step")
 SKILL_METRICS: tuple[str, ...] = tuple(f"skill_vs_{name}" for name in REFERENCES)
 METRICS: tuple[str, ...] = (
@@ -56,7 +110,7 @@ METRICS: tuple[str, ...] = (
     "predict_seconds",
     *SKILL_METRICS,
 )
-PREDICTIONS: tuple[str, ...] = ("direct", "rollout")
+PREDICTIONS: tuple[str, ...] = ("direct", "rollout", "adapted")
 ALL_OUTPUTS = "all"
 #: the Parquet schema metadata keys of a study's results: the sha256 of the resolved study
 #: config as the folder's config.yaml records it (``load_config(...).model_dump_json()``,
@@ -67,32 +121,34 @@ VERSION_KEY = "exogen.version"
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:
     """Check that ``table`` has the result columns and known metrics; return it typed."""
-    typed = table.copy()
-    for column, value in ADDED_COLUMNS.items():
-        if column not in typed.columns:
-            typed[column] = value
+    missing = {c: value for c, value in ADDED_COLUMNS.items() if c not in table.columns}
+    typed = table.assign(**missing)  # type: ignore[arg-type]
     missing = [c for c in RESULT_COLUMNS if c not in typed.columns]
     if missing:
         raise DataError(f"missing result column(s) {missing}", file=source, column=missing[0])
     unknown = sorted(set(typed["metric"]) - set(METRICS))
     if unknown:
         raise DataError(f"unknown metric(s) {unknown}; valid: {list(METRICS)}", file=source)
-    for column in ("participant", "fold", "horizon"):
+    for column in ("participant", "fold", "horizon", "shots"):
         typed[column] = typed[column].astype("int64")
     typed["value"] = typed["value"].astype("float64")
-    for column in ("algorithm", "home_task", "test_task", "prediction", "output", "metric"):
+    for column in TEXT_COLUMNS:
         typed[column] = typed[column].astype(str)
     return typed.loc[:, [*RESULT_COLUMNS, *(c for c in typed.columns if c not in RESULT_COLUMNS)]]
 
 
 def headline_rows(table: pd.DataFrame) -> pd.DataFrame:
     """The rows the paper's analyses read: the direct predictions (the rollouts when a
-    study has none) at the shortest horizon. For a study of one-step predictions, and a
-    table written before horizons existed, that is every row."""
+    study has none) at the shortest horizon, with no sample of the test task in the
+    training set (``shots`` 0; a few-shot study's other rows answer another question).
+    For a study of one-step predictions, and a table written before horizons existed,
+    that is every row."""
     if "horizon" not in table.columns or table.empty:
         return table
     kind = "direct" if (table["prediction"] == "direct").any() else "rollout"
     rows = table[table["prediction"] == kind]
+    if "shots" in rows.columns:
+        rows = rows[rows["shots"] == 0]
     return rows[rows["horizon"] == rows["horizon"].min()]
 
 

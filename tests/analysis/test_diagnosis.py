@@ -17,7 +17,7 @@ from exogen.analysis.diagnosis import (
     shift_table,
     shift_transfer_correlation,
 )
-from exogen.results import RESULT_COLUMNS
+from exogen.results import RESULT_COLUMNS, TRAINING_COLUMNS
 from exogen.samples import Samples
 from tests.analysis.synthetic_study import ALGORITHMS, OUTPUTS, known_matrix, results_table
 
@@ -76,7 +76,7 @@ def pair_results(r2: dict[tuple[str, str], float]) -> pd.DataFrame:
         rows.append((1, "knn", home, 0, home, 1, "direct", "all", "r2", 99.0))
     return pd.DataFrame(
         rows,
-        columns=list(RESULT_COLUMNS),
+        columns=[c for c in RESULT_COLUMNS if c not in TRAINING_COLUMNS],
     )
 
 

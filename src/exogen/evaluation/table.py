@@ -11,27 +11,43 @@ import pandas as pd
 
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS
+from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR
 
 
 def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[tuple]:
     """The results-table rows (``RESULT_COLUMNS``) of one finished fit unit: its direct
     scores at its horizon, and its rollouts' at each rollout horizon."""
     kind = "direct" if unit.forecast.direct else "rollout"
-    head = (unit.participant, unit.algorithm, unit.home_task, unit.fold)
+    head = (*training_columns(unit), unit.fold)
     outputs = record["outputs"]
-    fit = (*head, unit.home_task, unit.forecast.horizon, kind, ALL_OUTPUTS, "fit_seconds")
-    rows: list[tuple] = [(*fit, record["fit_seconds"])]
-    for task, scores in record.get("tests", {}).items():
-        where = (*head, task, unit.forecast.horizon, "direct")
-        rows += score_rows(where, outputs, scores, averaging)
+    fit_task = unit.test_tasks[0] if unit.shots else unit.home_task
+    fit = (*head, fit_task, unit.shots, unit.forecast.horizon, kind, ALL_OUTPUTS)
+    rows: list[tuple] = [(*fit, "fit_seconds", record["fit_seconds"])]
+    for prediction, entry in (("direct", "tests"), ("adapted", "adapted")):
+        for task, scores in record.get(entry, {}).items():
+            where = (*head, task, unit.shots, unit.forecast.horizon, prediction)
+            rows += score_rows(where, outputs, scores, averaging)
     for task, rollouts in record.get("rollout", {}).items():
         for horizon in unit.forecast.rollout_horizons:
-            where = (*head, task, horizon, "rollout")
+            where = (*head, task, unit.shots, horizon, "rollout")
             rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
         seconds = rollouts["predict_seconds"]
-        rows.append((*head, task, 1, "rollout", ALL_OUTPUTS, "predict_seconds", seconds))
+        rows.append(
+            (*head, task, unit.shots, 1, "rollout", ALL_OUTPUTS, "predict_seconds", seconds)
+        )
     return rows
+
+
+def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
+    """The results-table columns that name who was scored and what trained the model:
+    participant, algorithm, train_participants, train_tasks, home_task."""
+    return (
+        unit.participant,
+        unit.algorithm,
+        TRAIN_SEPARATOR.join(str(p) for p in unit.train_participants),
+        TRAIN_SEPARATOR.join(unit.train_tasks),
+        unit.home_task,
+    )
 
 
 def score_rows(
@@ -63,7 +79,7 @@ def results_table(units: Sequence[FitUnit], records: Mapping[str, Mapping], aver
     """The tidy long table of every unit, in plan order."""
     rows = [row for unit in units for row in unit_rows(unit, records[unit.key], averaging)]
     table = pd.DataFrame.from_records(rows, columns=list(RESULT_COLUMNS))
-    for column in ("participant", "fold", "horizon"):
+    for column in ("participant", "fold", "shots", "horizon"):
         table[column] = table[column].astype("int64")
     table["value"] = table["value"].astype("float64")
     return table

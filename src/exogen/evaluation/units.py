@@ -92,10 +92,17 @@ class TuneUnit(_ReadsPayload):
 
 @dataclass(frozen=True)
 class FitUnit(_ReadsPayload):
+    """One fold model: fitted on fold ``fold`` of its training set (``train_tasks`` of
+    ``train_participants``; ``home_task`` is their ``+``-joined name) and scored on
+    ``test_tasks`` of ``participant``; with ``shots`` > 0, also on the first ``shots``
+    samples of its one test task, which are then left out of that task's score."""
+
     key: str
     participant: int
     algorithm: str
     home_task: str
+    train_tasks: tuple[str, ...]
+    train_participants: tuple[int, ...]
     fold: int
     n_folds: int
     fold_mode: str
@@ -107,6 +114,7 @@ class FitUnit(_ReadsPayload):
     max_test: int | None
     description: dict[str, Any] = field(repr=False)
     forecast: Forecast = field(default_factory=Forecast)
+    shots: int = 0
 
 
 # ---- units ------------------------------------------------------------------------------
@@ -286,6 +294,8 @@ def fit_units(
                     participant=participant,
                     algorithm=algorithm,
                     home_task=home,
+                    train_tasks=(home,),
+                    train_participants=(participant,),
                     fold=fold,
                     n_folds=config.n_folds,
                     fold_mode=config.folds,
