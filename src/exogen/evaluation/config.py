@@ -76,6 +76,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "prediction",
     "rollout_stride",
     "references",
+    "training",
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
@@ -152,6 +153,75 @@ class TuningConfig(Strict):
         return grids
 
 
+TrainingKind = Literal["single", "subsets", "leave_one_task_out", "cross_participant", "few_shot"]
+#: the fields of ``TrainingConfig`` each kind reads (any other given is an error)
+TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
+    "single": (),
+    "subsets": ("sizes",),
+    "leave_one_task_out": (),
+    "cross_participant": ("tasks", "own_tasks"),
+    "few_shot": ("shots", "adapt"),
+}
+
+
+class TrainingConfig(Strict):
+    """What each model is trained on (``docs/protocol.md``, "Training sets and few-shot").
+
+    ``single`` (default): one home task of the participant, the paper's protocol.
+    ``subsets``: every subset of the participant's tasks of each size in ``sizes``, its
+    tasks pooled. ``leave_one_task_out``: the subsets of all tasks but one.
+    ``cross_participant``: the other participants' recordings of the same task (``tasks:
+    same``) or of every task (``all``), with the scored participant's own recordings of
+    ``own_tasks`` added. ``few_shot``: the home task plus the first n samples of another
+    task for each n in ``shots``, scored on that task's remaining samples; the algorithms
+    in ``adapt`` are also trained on the home task alone and then updated online
+    (``partial_fit``) on the n samples. Each fold of a training set is cut per task."""
+
+    kind: TrainingKind = "single"
+    sizes: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
+        default_factory=lambda: [1, 2, 3, 4, 5], min_length=1
+    )
+    tasks: Literal["same", "all"] = "same"
+    own_tasks: list[str] = Field(default_factory=list)
+    shots: list[Annotated[int, Field(ge=0, strict=True)]] = Field(
+        default_factory=lambda: [0, 50, 200, 1000], min_length=1
+    )
+    adapt: list[str] = Field(default_factory=lambda: ["lwpr"])
+
+    @field_validator("sizes", "shots", "own_tasks", "adapt")
+    @classmethod
+    def _distinct_values(cls, values: list[Any]) -> list[Any]:
+        if len(set(values)) != len(values):
+            raise ValueError(f"repeated values in {values}")
+        return sorted(values) if all(isinstance(v, int) for v in values) else values
+
+    @model_validator(mode="after")
+    def _fields_of_the_kind(self) -> TrainingConfig:
+        """A field another kind reads, given a value other than its default, is a mistake
+        (a config written back, ``config.yaml``, holds every field at its default)."""
+        read = TRAINING_FIELDS[self.kind]
+        stray = [
+            name
+            for name, info in TrainingConfig.model_fields.items()
+            if name not in ("kind", *read)
+            and getattr(self, name) != info.get_default(call_default_factory=True)
+        ]
+        if stray:
+            valid = ", ".join(read) or "none"
+            raise ValueError(
+                f"field 'training.{stray[0]}' is not read by kind {self.kind!r} "
+                f"(its fields: {valid})"
+            )
+        return self
+
+    def key_params(self) -> dict[str, Any]:
+        """The kind and the fields it reads (what the summary records)."""
+        return {
+            "kind": self.kind,
+            **{name: getattr(self, name) for name in TRAINING_FIELDS[self.kind]},
+        }
+
+
 class StudyConfig(Strict):
     """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
     run (workers, backend, where it writes) is ``RunOptions``: changing those never
@@ -180,6 +250,7 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    training: TrainingConfig = Field(default_factory=TrainingConfig)
 
     @field_validator("horizons", "prediction", "references")
     @classmethod

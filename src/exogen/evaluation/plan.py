@@ -18,6 +18,7 @@ from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
 from exogen.evaluation.store import canonical
+from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
     Windows,
@@ -88,10 +89,16 @@ class StudyPlan:
     #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
     grids: dict[str, dict[str, list[Any]]]
     provenance: dict[str, Any]
+    #: scored participant -> its training sets, in table order (``exogen.evaluation.training``)
+    training_sets: dict[int, list[TrainingSet]]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
         return tuple(self.params)
+
+    def reads_other_participants(self) -> bool:
+        """Whether a unit trains on recordings of participants it does not score."""
+        return any(s.participants != (p,) for p, sets in self.training_sets.items() for s in sets)
 
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
@@ -134,6 +141,12 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
+    adaptable = (
+        [name for name in params if _adapts(registry, name, params[name])]
+        if config.training.kind == "few_shot"
+        else []
+    )
+    check_training(config.training, participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -144,7 +157,16 @@ def make_plan(
         resolved_params=resolved,
         grids=grids,
         provenance=dataset.provenance(),
+        training_sets=training_sets(config.training, participants, tasks),
     )
+
+
+def _adapts(registry: ModelRegistry, name: str, params: Mapping[str, Any]) -> bool:
+    """Whether the model of ``name`` can be updated online (its last step has
+    ``partial_fit``)."""
+    model = registry.build_model(name, params)
+    last = model.steps[-1][1] if hasattr(model, "steps") else model
+    return hasattr(last, "partial_fit")
 
 
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
@@ -230,6 +252,7 @@ def study_samples(
             )
             _check_feasible(config, built)
             samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+    check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
 
 

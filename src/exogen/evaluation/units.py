@@ -29,6 +29,7 @@ from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
 from exogen.evaluation.store import unit_key
+from exogen.evaluation.training import TrainingSet
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 
@@ -61,13 +62,23 @@ class UnitData:
 
     samples: Mapping[str, Samples]
     windows: Mapping[str, Windows] = field(default_factory=dict)
+    #: (participant, task) -> samples of the other participants, for the units that
+    #: train on their recordings (training ``cross_participant``); empty otherwise
+    others: Mapping[tuple[int, str], Samples] = field(default_factory=dict)
+
+    def member(self, participant: int, member: tuple[int, str]) -> Samples:
+        """The samples of a training-set member, for a unit scoring ``participant``."""
+        owner, task = member
+        return self.samples[task] if owner == participant else self.others[member]
 
 
 class _ReadsPayload:
-    """What every unit shares: which data it reads."""
+    """What every unit shares: which data it reads, and what it trains on (the
+    members of its training set, ``exogen.evaluation.training``)."""
 
     participant: int
     forecast: Forecast
+    members: tuple[tuple[int, str], ...]
 
     @property
     def payload(self) -> tuple[int, int]:
@@ -81,6 +92,7 @@ class TuneUnit(_ReadsPayload):
     participant: int
     algorithm: str
     home_task: str
+    members: tuple[tuple[int, str], ...]
     params: dict[str, Any]
     grid: dict[str, list[Any]]
     inner_folds: int
@@ -92,10 +104,10 @@ class TuneUnit(_ReadsPayload):
 
 @dataclass(frozen=True)
 class FitUnit(_ReadsPayload):
-    """One fold model: fitted on fold ``fold`` of its training set (``train_tasks`` of
-    ``train_participants``; ``home_task`` is their ``+``-joined name) and scored on
-    ``test_tasks`` of ``participant``; with ``shots`` > 0, also on the first ``shots``
-    samples of its one test task, which are then left out of that task's score."""
+    """One fold model: fitted on fold ``fold`` of its training set (its ``members``:
+    ``train_tasks`` of ``train_participants``; ``home_task`` is the tasks' ``+``-joined
+    name) and scored on ``test_tasks`` of ``participant``. With ``shots`` > 0 its one test
+    task's first ``shots`` samples join the training set and are left out of its score."""
 
     key: str
     participant: int
@@ -103,6 +115,7 @@ class FitUnit(_ReadsPayload):
     home_task: str
     train_tasks: tuple[str, ...]
     train_participants: tuple[int, ...]
+    members: tuple[tuple[int, str], ...]
     fold: int
     n_folds: int
     fold_mode: str
@@ -115,15 +128,30 @@ class FitUnit(_ReadsPayload):
     description: dict[str, Any] = field(repr=False)
     forecast: Forecast = field(default_factory=Forecast)
     shots: int = 0
+    #: refit on the shots, and also update the home-trained model online on them
+    adapt: bool = False
 
 
 # ---- units ------------------------------------------------------------------------------
 
 
-def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: str) -> dict:
+def _base_description(plan: StudyPlan, algorithm: str, training: TrainingSet) -> dict:
     """What every unit's key holds; its ``code`` entry is left out of the unit's identity
-    (``exogen.evaluation.store.identity_key``), which finds the unit again after an upgrade."""
+    (``exogen.evaluation.store.identity_key``), which finds the unit again after an upgrade.
+    A training set other than one task of the participant adds its members (and shots), so
+    the units of a one-task training set keep the keys of a study without the field."""
     config = plan.config
+    participant, home = training.participant, training.name
+    extra: dict[str, Any] = {}
+    if not training.own:
+        extra["training_set"] = {
+            "members": [list(member) for member in training.members],
+            **(
+                {"shots": training.shots, "destination": training.destination}
+                if training.shots
+                else {}
+            ),
+        }
     return {
         "code": code_entry(),
         "dataset": {
@@ -140,6 +168,7 @@ def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: s
         "inputs": list(config.input_columns),
         "seed": config.seed,
         "max_train_samples": plan.max_train(algorithm),
+        **extra,
     }
 
 
@@ -222,20 +251,33 @@ def tuned_choice(
     return dict(tuned.get((*where, tuned_at), {}))
 
 
+def _tuned_sets(plan: StudyPlan) -> list[tuple[str, TrainingSet]]:
+    """(algorithm, training set) in table order, participant first; a few-shot set
+    shares the tuning of its home task, so only the sets without shots are tuned."""
+    return [
+        (algorithm, training)
+        for participant in plan.participants
+        for algorithm in plan.algorithms
+        for training in plan.training_sets[participant]
+        if not training.shots
+    ]
+
+
 def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
-    """One unit per participant, home task, horizon and algorithm that has parameters to
-    tune (each horizon's model is tuned on its own target)."""
+    """One unit per training set (participant and home task, for one-task training),
+    horizon and algorithm that has parameters to tune (each horizon's model is tuned on
+    its own target)."""
     units = []
     inner = plan.config.tuning.inner_folds
-    for participant, algorithm, home, horizon in itertools.product(
-        plan.participants, plan.algorithms, plan.tasks, tuning_horizons(plan)
+    for (algorithm, training), horizon in itertools.product(
+        _tuned_sets(plan), tuning_horizons(plan)
     ):
         grid = plan.grids[algorithm]
         if not grid:
             continue
         forecast = forecast_of(plan, algorithm, horizon)
         description = {
-            **_base_description(plan, participant, algorithm, home),
+            **_base_description(plan, algorithm, training),
             "kind": "tune",
             "grid": grid,
             "inner_folds": inner,
@@ -244,9 +286,10 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
         units.append(
             TuneUnit(
                 key=unit_key(description),
-                participant=participant,
+                participant=training.participant,
                 algorithm=algorithm,
-                home_task=home,
+                home_task=training.name,
+                members=training.members,
                 params=plan.params[algorithm],
                 grid=grid,
                 inner_folds=inner,
@@ -262,51 +305,69 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
 def fit_units(
     plan: StudyPlan, tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]]
 ) -> list[FitUnit]:
-    """Every fold of every (participant, algorithm, home task, horizon), in table order.
+    """Every fold of every (participant, algorithm, training set, horizon), in table order.
 
     ``tuned`` maps (participant, algorithm, home task, horizon) to the parameters chosen
     by its tuning unit; combinations without tuning are absent."""
-    config = plan.config
     units = []
-    for participant, algorithm, home, horizon in itertools.product(
-        plan.participants, plan.algorithms, plan.tasks, unit_horizons(plan)
-    ):
-        chosen = tuned_choice(plan, tuned, (participant, algorithm, home), horizon)
-        forecast = forecast_of(plan, algorithm, horizon)
-        for fold in range(config.n_folds):
-            description = {
-                **_base_description(plan, participant, algorithm, home),
-                "kind": "fit",
-                "fold": fold,
-                "n_folds": config.n_folds,
-                "folds": config.folds,
-                "tuned": chosen,
-                "test_tasks": sorted(plan.tasks),
-                **_forecast_description(plan, forecast),
-            }
-            if config.max_test_samples is not None:
-                # only when set, like the forecasting entry: an uncapped unit's
-                # description is that of a study without the field
-                description["max_test_samples"] = config.max_test_samples
-            units.append(
-                FitUnit(
-                    key=unit_key(description),
-                    participant=participant,
-                    algorithm=algorithm,
-                    home_task=home,
-                    train_tasks=(home,),
-                    train_participants=(participant,),
-                    fold=fold,
-                    n_folds=config.n_folds,
-                    fold_mode=config.folds,
-                    params=plan.params[algorithm],
-                    tuned=chosen,
-                    test_tasks=plan.tasks,
-                    seed=config.seed,
-                    max_train=plan.max_train(algorithm),
-                    max_test=config.max_test_samples,
-                    description=description,
-                    forecast=forecast,
-                )
-            )
+    for participant in plan.participants:
+        for algorithm, training, horizon in itertools.product(
+            plan.algorithms, plan.training_sets[participant], unit_horizons(plan)
+        ):
+            chosen = tuned_choice(plan, tuned, (participant, algorithm, training.name), horizon)
+            forecast = forecast_of(plan, algorithm, horizon)
+            units += [
+                _fit_unit(plan, (algorithm, training, fold), chosen, forecast)
+                for fold in range(plan.config.n_folds)
+            ]
     return units
+
+
+def _fit_unit(
+    plan: StudyPlan,
+    where: tuple[str, TrainingSet, int],
+    chosen: dict[str, Any],
+    forecast: Forecast,
+) -> FitUnit:
+    """The fit unit of fold ``fold`` of ``training`` for ``algorithm``."""
+    config = plan.config
+    algorithm, training, fold = where
+    test_tasks = (training.destination,) if training.destination else plan.tasks
+    adapt = bool(training.shots) and algorithm in config.training.adapt
+    description = {
+        **_base_description(plan, algorithm, training),
+        "kind": "fit",
+        "fold": fold,
+        "n_folds": config.n_folds,
+        "folds": config.folds,
+        "tuned": chosen,
+        "test_tasks": sorted(test_tasks),
+        **({"adapt": True} if adapt else {}),
+        **_forecast_description(plan, forecast),
+    }
+    if config.max_test_samples is not None:
+        # only when set, like the forecasting entry: an uncapped unit's
+        # description is that of a study without the field
+        description["max_test_samples"] = config.max_test_samples
+    return FitUnit(
+        key=unit_key(description),
+        participant=training.participant,
+        algorithm=algorithm,
+        home_task=training.name,
+        train_tasks=training.tasks,
+        train_participants=training.participants,
+        members=training.members,
+        fold=fold,
+        n_folds=config.n_folds,
+        fold_mode=config.folds,
+        params=plan.params[algorithm],
+        tuned=chosen,
+        test_tasks=test_tasks,
+        seed=config.seed,
+        max_train=plan.max_train(algorithm),
+        max_test=config.max_test_samples,
+        description=description,
+        forecast=forecast,
+        shots=training.shots,
+        adapt=adapt,
+    )

@@ -13,18 +13,19 @@ import time
 import warnings
 from collections import Counter
 from collections.abc import Mapping, Sequence
-from typing import Any
+from dataclasses import replace
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from exogen.errors import ExogenError
-from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.store import UnitStore, canonical
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
-from exogen.samples import Samples, Windows, subsample
+from exogen.samples import Samples, Windows, pool_samples, subsample
 
 #: how many distinct warning messages a unit keeps (with their counts)
 MAX_WARNINGS = 5
@@ -123,11 +124,13 @@ class _WarningLog:
 def run_tune_unit(
     unit: TuneUnit, data: UnitData, registry: ModelRegistry, store: UnitStore
 ) -> dict[str, Any]:
-    """Score every grid candidate by inner contiguous CV on the home task (and only on it:
-    ``data`` holds the participant's tasks, the others are never read); keep the best."""
-    home = data.samples[unit.home_task]
+    """Score every grid candidate by inner contiguous CV on the training set (and only on
+    it: ``data`` holds the participant's tasks, the others are never read), each inner
+    fold cut per member task; keep the best."""
+    members = [data.member(unit.participant, member) for member in unit.members]
+    home = pool_samples(members, participant=unit.participant, task=unit.home_task)
     X = features(home, unit.forecast)
-    inner = fold_indices(len(home), unit.inner_folds, "contiguous")
+    inner = pooled_fold_indices([len(m) for m in members], unit.inner_folds, "contiguous")
     names = list(unit.grid)
     candidates: list[dict[str, Any]] = []
     started = time.perf_counter()
@@ -161,45 +164,109 @@ def run_tune_unit(
 def run_fit_unit(
     unit: FitUnit, data: UnitData, registry: ModelRegistry, store: UnitStore
 ) -> dict[str, Any]:
-    """Fit one fold and score it on its held-out fold and on every other task (directly
-    at its horizon, and by rollout if the unit rolls out)."""
-    home = data.samples[unit.home_task]
-    train, test = fold_indices(len(home), unit.n_folds, unit.fold_mode, unit.seed)[unit.fold]
-    seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold)
-    training = restrict(home.take(train), unit.max_train, seed)
+    """Fit one fold of the training set and score it on its held-out parts and on every
+    other task (directly at its horizon, and by rollout if the unit rolls out); with
+    shots, refit on them (and update online if the unit adapts) and score the rest."""
+    training, tests, available = fold_sets(unit, data)
     record: dict[str, Any] = {"key": unit.key, "kind": "fit", "description": unit.description}
     with _WarningLog() as log:
         model = _build(registry, unit, unit.tuned)
         started = time.perf_counter()
         model.fit(features(training, unit.forecast), training.Y)
         record["fit_seconds"] = time.perf_counter() - started
-        tests = {
-            task: home.take(test) if task == unit.home_task else data.samples[task]
-            for task in unit.test_tasks
-        }
         if unit.forecast.direct:
             record["tests"] = {task: _score(unit, model, task, tests[task]) for task in tests}
+        if unit.adapt:
+            record["adapted"] = _adapted_scores(unit, (data, registry), tests)
         if unit.forecast.rollout_horizons:
-            held_out = tests[unit.home_task].row
             record["rollout"] = {
-                task: _roll_out(
-                    unit,
-                    model,
-                    data.windows[task].within(held_out)
-                    if task == unit.home_task
-                    else data.windows[task],
-                )
+                task: _roll_out(unit, model, _test_windows(data, task, tests[task]))
                 for task in tests
             }
     record |= {
-        "outputs": list(home.output_names),
+        "outputs": list(training.output_names),
         "n_train": len(training),
-        "n_train_available": len(train),
-        "unscaled_inputs": _unscaled_inputs(model, home.input_names),
+        "n_train_available": available,
+        "unscaled_inputs": _unscaled_inputs(model, training.input_names),
         "warnings": log.top(),
     }
     store.save(record)
     return canonical(record)
+
+
+def member_folds(unit: FitUnit, data: UnitData) -> list[tuple[Samples, np.ndarray, np.ndarray]]:
+    """Per member of the unit's training set: its samples and the (train, test) indices of
+    the unit's fold, cut in the member alone (no fold spans two recordings)."""
+    members = [data.member(unit.participant, member) for member in unit.members]
+    return [
+        (samples, *fold_indices(len(samples), unit.n_folds, unit.fold_mode, unit.seed)[unit.fold])
+        for samples in members
+    ]
+
+
+class FoldSets(NamedTuple):
+    """What a fit unit trains on, what it scores by task, and how many training samples
+    its fold held before ``max_train_samples``."""
+
+    training: Samples
+    tests: dict[str, Samples]
+    available: int
+
+
+def fold_sets(unit: FitUnit, data: UnitData) -> FoldSets:
+    """The unit's training samples (every member's training part of the fold, pooled,
+    restricted to ``max_train``; then its shots) and its test sets by task: the scored
+    participant's member tasks on their held-out fold, the others whole, a few-shot
+    destination after its shots."""
+    parts = member_folds(unit, data)
+    pooled = pool_samples(
+        [samples.take(train) for samples, train, _ in parts],
+        participant=unit.participant,
+        task=unit.home_task,
+    )
+    seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold)
+    training = restrict(pooled, unit.max_train, seed)
+    held_out = {
+        samples.task: samples.take(test)
+        for (owner, _), (samples, _, test) in zip(unit.members, parts, strict=True)
+        if owner == unit.participant
+    }
+    tests = {task: held_out.get(task, data.samples[task]) for task in unit.test_tasks}
+    if unit.shots:
+        shots, rest = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
+        training = pool_samples(
+            [training, shots], participant=unit.participant, task=unit.home_task
+        )
+        tests = {rest.task: rest}
+    return FoldSets(training, tests, len(pooled) + unit.shots)
+
+
+def _test_windows(data: UnitData, task: str, target: Samples) -> Windows:
+    """The rollout windows of a test set: every one of a task scored whole, those within
+    the rows of a part (a held-out fold, the samples after the shots)."""
+    windows = data.windows[task]
+    return windows if target is data.samples[task] else windows.within(target.row)
+
+
+def split_shots(samples: Samples, shots: int) -> tuple[Samples, Samples]:
+    """The first ``shots`` samples of a task (in time order) and the rest."""
+    index = np.arange(len(samples))
+    return samples.take(index[:shots]), samples.take(index[shots:])
+
+
+def _adapted_scores(
+    unit: FitUnit, context: tuple[UnitData, ModelRegistry], tests: Mapping[str, Samples]
+) -> dict[str, Any]:
+    """The scores of the model trained on the training set without the shots, then
+    updated online (``partial_fit`` of its last step, after the fitted scaling) on them."""
+    data, registry = context
+    without = replace(unit, shots=0, test_tasks=())
+    training = fold_sets(without, data).training
+    shots, _ = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
+    model = _build(registry, unit, unit.tuned)
+    model.fit(features(training, unit.forecast), training.Y)
+    model[-1].partial_fit(model[:-1].transform(features(shots, unit.forecast)), shots.Y)
+    return {task: _score(unit, model, task, target) for task, target in tests.items()}
 
 
 def _score(unit: FitUnit, model: Any, task: str, target: Samples) -> dict[str, Any]:

@@ -173,13 +173,22 @@ def _payloads(
     windows: Mapping[tuple[int, str], Windows],
 ) -> dict[tuple[int, int], UnitData]:
     """What the units of a (participant, horizon) read: that participant's tasks at that
-    horizon, and their rollout windows (only the horizon-1 units roll out)."""
+    horizon, and their rollout windows (only the horizon-1 units roll out); the other
+    participants' tasks too when a training set holds them (``cross_participant``)."""
     payloads = {}
+    others = plan.reads_other_participants()
     for participant, horizon in {(p, h) for p, _, h in samples}:
         payloads[(participant, horizon)] = UnitData(
             samples={task: samples[(participant, task, horizon)] for task in plan.tasks},
             windows={task: windows[(participant, task)] for task in plan.tasks}
             if horizon == 1 and windows
+            else {},
+            others={
+                (p, t): samples[(p, t, h)]
+                for p, t, h in samples
+                if p != participant and h == horizon
+            }
+            if others
             else {},
         )
     return payloads
@@ -312,11 +321,14 @@ def _write_tables(
 ) -> None:
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'
-    schema metadata holds the config's sha256 and exogen's version (where it came from)."""
+    schema metadata holds the config's sha256 and exogen's version (where it came from).
+    A home task is categorical only in one-task training (a pooled set's name, ``H+V``,
+    is not a task)."""
     results, tuning = tables
     task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
+    one_task = plan.config.training.kind in ("single", "few_shot")
     order = {
-        "home_task": task_order,
+        **({"home_task": task_order} if one_task else {}),
         "test_task": task_order,
         "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
     }

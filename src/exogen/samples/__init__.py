@@ -18,6 +18,7 @@ from exogen.samples.history import (
     is_difference,
     model_inputs,
 )
+from exogen.samples.pool import pool_samples
 from exogen.samples.selection import SELECTIONS, averaged_trials, subsample, trial_curves
 from exogen.samples.windows import Windows, rollout_windows
 
@@ -37,6 +38,7 @@ __all__ = [
     "history_names",
     "is_difference",
     "model_inputs",
+    "pool_samples",
     "rollout_windows",
     "rows_within_reach",
     "segment_ids",
