@@ -322,14 +322,13 @@ def _write_tables(
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'
     schema metadata holds the config's sha256 and exogen's version (where it came from).
-    A home task is categorical only in one-task training (a pooled set's name, ``H+V``,
-    is not a task)."""
+    Tasks are categorical only in one-task training: a pooled set's name (``H+V``) is not
+    a task, and it is also the ``test_task`` of its ``fit_seconds`` rows."""
     results, tuning = tables
     task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
     one_task = plan.config.training.kind in ("single", "few_shot")
     order = {
-        **({"home_task": task_order} if one_task else {}),
-        "test_task": task_order,
+        **({"home_task": task_order, "test_task": task_order} if one_task else {}),
         "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
     }
 
