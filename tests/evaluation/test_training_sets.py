@@ -219,7 +219,7 @@ def test_few_shot_adapts_online_beside_refitting(tmp_path):
     adapted = rows[rows["prediction"] == "adapted"]
     assert set(adapted["algorithm"]) == {"sgd"} and set(adapted["shots"]) == {30}
     (XA, YA), (XC, YC) = true_samples(SOURCE, 1, "A"), true_samples(SOURCE, 1, "C")
-    train, _ = list(KFold(4).split(XA))[0]
+    train, _ = next(iter(KFold(4).split(XA)))
     model = Pipeline([("s", StandardScaler()), ("m", online_sgd())]).fit(XA[train], YA[train])
     model[-1].partial_fit(model[0].transform(XC[:30]), YC[:30])
     cell = adapted[
