@@ -160,7 +160,7 @@ TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
     "subsets": ("sizes",),
     "leave_one_task_out": (),
     "cross_participant": ("tasks", "own_tasks"),
-    "few_shot": ("shots", "adapt"),
+    "few_shot": ("shots", "adapt", "target"),
 }
 
 
@@ -175,7 +175,8 @@ class TrainingConfig(Strict):
     ``own_tasks`` added. ``few_shot``: the home task plus the first n samples of another
     task for each n in ``shots``, scored on that task's remaining samples; the algorithms
     in ``adapt`` are also trained on the home task alone and then updated online
-    (``partial_fit``) on the n samples. Each fold of a training set is cut per task."""
+    (``partial_fit``) on the n samples; ``target`` is the score whose smallest n is
+    reported. Each fold of a training set is cut per task."""
 
     kind: TrainingKind = "single"
     sizes: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
@@ -187,6 +188,9 @@ class TrainingConfig(Strict):
         default_factory=lambda: [0, 50, 200, 1000], min_length=1
     )
     adapt: list[str] = Field(default_factory=lambda: ["lwpr"])
+    #: the score (R^2 in percent) a task pair's few-shot curve must reach: the analysis
+    #: ``exogen.analysis.few_shot.shots_to_reach`` reports the smallest n that does
+    target: float = 50.0
 
     @field_validator("sizes", "shots", "own_tasks", "adapt")
     @classmethod
