@@ -121,8 +121,8 @@ VERSION_KEY = "exogen.version"
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:
     """Check that ``table`` has the result columns and known metrics; return it typed."""
-    missing = {c: value for c, value in ADDED_COLUMNS.items() if c not in table.columns}
-    typed = table.assign(**missing)  # type: ignore[arg-type]
+    added = {c: value for c, value in ADDED_COLUMNS.items() if c not in table.columns}
+    typed = table.assign(**added)
     missing = [c for c in RESULT_COLUMNS if c not in typed.columns]
     if missing:
         raise DataError(f"missing result column(s) {missing}", file=source, column=missing[0])

@@ -70,5 +70,5 @@ def test_interval_is_computed_by_the_given_function_from_the_fold_scores():
 
 
 def test_a_metric_that_cannot_be_reached_is_refused():
-    with pytest.raises(ConfigError, match="'rmse'.*valid: r2"):
+    with pytest.raises(ConfigError, match=r"'rmse'.*valid: r2"):
         shots_to_reach(table(), target=1.0, metric="rmse")

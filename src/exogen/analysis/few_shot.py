@@ -69,6 +69,15 @@ def smallest_shots(scores: np.ndarray, shots: Sequence[int], target: float) -> f
     return float(shots[reached[0]]) if len(reached) else float("nan")
 
 
+def _statistic(counts: Sequence[int], target: float) -> Callable[[np.ndarray], float]:
+    """``smallest_shots`` of a fold-scores matrix, for an interval function."""
+
+    def statistic(scores: np.ndarray) -> float:
+        return smallest_shots(scores, counts, target)
+
+    return statistic
+
+
 def shots_to_reach(
     results: pd.DataFrame,
     target: float,
@@ -88,8 +97,6 @@ def shots_to_reach(
         record["shots"] = smallest_shots(matrix, counts, target)
         record["reached"] = bool(np.isfinite(record["shots"]))
         if interval is not None:
-            record["low"], record["high"] = interval(
-                matrix, lambda m, counts=counts: smallest_shots(m, counts, target)
-            )
+            record["low"], record["high"] = interval(matrix, _statistic(counts, target))
         records.append(record)
     return pd.DataFrame.from_records(records)
