@@ -168,6 +168,34 @@ def test_pooled_study_scores_equal_a_hand_run_kfold(tmp_path):
         assert cell.loc["B", "value"] == pytest.approx(100 * r2_score(YB, model.predict(XB)))
 
 
+def test_cross_participant_study_scores_the_new_participant_with_the_others_models(tmp_path):
+    training = {"kind": "cross_participant", "tasks": "same"}
+    outcome = study(tmp_path, source=TWO, algorithms=["knn", "tuned_knn"], training=training)
+    rows = r2_rows(outcome.results)
+    assert set(zip(rows["participant"], rows["train_participants"], strict=True)) == {
+        (1, "2"),
+        (2, "1"),
+    }
+    assert outcome.summary["choices"]["training"] == {
+        "kind": "cross_participant",
+        "tasks": "same",
+        "own_tasks": [],
+    }
+    (XA2, YA2), (XA1, YA1) = true_samples(TWO, 2, "A"), true_samples(TWO, 1, "A")
+    for fold, (train, _) in enumerate(KFold(4).split(XA2)):
+        model = Pipeline([("s", StandardScaler()), ("m", KNeighborsRegressor(5))])
+        model.fit(XA2[train], YA2[train])
+        cell = rows[
+            (rows["participant"] == 1)
+            & (rows["algorithm"] == "knn")
+            & (rows["home_task"] == "A")
+            & (rows["fold"] == fold)
+            & (rows["test_task"] == "A")
+        ]
+        # participant 1's A is not in the training set: scored whole
+        assert cell["value"].item() == pytest.approx(100 * r2_score(YA1, model.predict(XA1)))
+
+
 def test_pooling_a_distant_task_rescues_nearest_neighbours_on_it(tmp_path):
     single = r2_rows(study(tmp_path / "s", algorithms=["knn"]).results)
     pooled = r2_rows(

@@ -415,6 +415,8 @@ class StudyConfig(Strict):
             "max_test_samples": _describe_test_cap(self.max_test_samples),
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
             + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
+            # only beyond one home task: a one-task study's choices stay as they were
+            **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }
 
 
