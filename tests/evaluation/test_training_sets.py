@@ -180,6 +180,8 @@ def test_cross_participant_study_scores_the_new_participant_with_the_others_mode
         "kind": "cross_participant",
         "tasks": "same",
         "own_tasks": [],
+        "shots": [0],
+        "adapt": ["lwpr"],
     }
     (XA2, YA2), (XA1, YA1) = true_samples(TWO, 2, "A"), true_samples(TWO, 1, "A")
     for fold, (train, _) in enumerate(KFold(4).split(XA2)):
@@ -194,6 +196,25 @@ def test_cross_participant_study_scores_the_new_participant_with_the_others_mode
         ]
         # participant 1's A is not in the training set: scored whole
         assert cell["value"].item() == pytest.approx(100 * r2_score(YA1, model.predict(XA1)))
+
+
+def test_cross_participant_with_shots_of_the_new_participant(tmp_path):
+    training = {"kind": "cross_participant", "shots": [30]}
+    rows = r2_rows(study(tmp_path, source=TWO, algorithms=["knn"], training=training).results)
+    shot = rows[rows["shots"] == 30]
+    assert set(shot["train_participants"]) == {"1", "2"} and len(shot) == 2 * 3 * 3 * 4
+    (XA2, YA2), (XC1, YC1) = true_samples(TWO, 2, "A"), true_samples(TWO, 1, "C")
+    train, _ = list(KFold(4).split(XA2))[3]
+    X, Y = np.concatenate([XA2[train], XC1[:30]]), np.concatenate([YA2[train], YC1[:30]])
+    model = Pipeline([("s", StandardScaler()), ("m", KNeighborsRegressor(5))]).fit(X, Y)
+    cell = shot[
+        (shot["participant"] == 1)
+        & (shot["home_task"] == "A")
+        & (shot["fold"] == 3)
+        & (shot["test_task"] == "C")
+    ]
+    assert cell["train_participants"].item() == "2"
+    assert cell["value"].item() == pytest.approx(100 * r2_score(YC1[30:], model.predict(XC1[30:])))
 
 
 def test_pooling_a_distant_task_rescues_nearest_neighbours_on_it(tmp_path):
@@ -276,6 +297,7 @@ def test_few_shot_adapts_online_beside_refitting(tmp_path):
         ),
         ({"kind": "few_shot", "shots": [-1]}, SOURCE, ["training", "shots"]),
         ({"kind": "few_shot", "shots": [199]}, SOURCE, ["training.shots", "valid: 0 to 198"]),
+        ({"kind": "cross_participant", "shots": [500]}, TWO, ["training.shots", "valid: 0 to 198"]),
         (
             {"kind": "few_shot", "adapt": ["knn"]},
             SOURCE,

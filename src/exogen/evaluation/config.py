@@ -159,7 +159,7 @@ TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
     "single": (),
     "subsets": ("sizes",),
     "leave_one_task_out": (),
-    "cross_participant": ("tasks", "own_tasks"),
+    "cross_participant": ("tasks", "own_tasks", "shots", "adapt"),
     "few_shot": ("shots", "adapt", "target"),
 }
 
@@ -172,8 +172,10 @@ class TrainingConfig(Strict):
     tasks pooled. ``leave_one_task_out``: the subsets of all tasks but one.
     ``cross_participant``: the other participants' recordings of the same task (``tasks:
     same``) or of every task (``all``), with the scored participant's own recordings of
-    ``own_tasks`` added. ``few_shot``: the home task plus the first n samples of another
-    task for each n in ``shots``, scored on that task's remaining samples; the algorithms
+    ``own_tasks`` added (and, with ``shots``, each set plus the first n samples of each of
+    the participant's tasks, as in few_shot). ``few_shot``: the home task plus the first n
+    samples of another task for each n in ``shots``, scored on that task's remaining
+    samples; the algorithms
     in ``adapt`` are also trained on the home task alone and then updated online
     (``partial_fit``) on the n samples; ``target`` is the score whose smallest n is
     reported. Each fold of a training set is cut per task."""
@@ -184,9 +186,8 @@ class TrainingConfig(Strict):
     )
     tasks: Literal["same", "all"] = "same"
     own_tasks: list[str] = Field(default_factory=list)
-    shots: list[Annotated[int, Field(ge=0, strict=True)]] = Field(
-        default_factory=lambda: [0, 50, 200, 1000], min_length=1
-    )
+    #: None: ``[0, 50, 200, 1000]`` for few_shot, none for cross_participant
+    shots: list[Annotated[int, Field(ge=0, strict=True)]] | None = Field(None, min_length=1)
     adapt: list[str] = Field(default_factory=lambda: ["lwpr"])
     #: the score (R^2 in percent) a task pair's few-shot curve must reach: the analysis
     #: ``exogen.analysis.few_shot.shots_to_reach`` reports the smallest n that does
@@ -194,7 +195,9 @@ class TrainingConfig(Strict):
 
     @field_validator("sizes", "shots", "own_tasks", "adapt")
     @classmethod
-    def _distinct_values(cls, values: list[Any]) -> list[Any]:
+    def _distinct_values(cls, values: list[Any] | None) -> list[Any] | None:
+        if values is None:
+            return values
         if len(set(values)) != len(values):
             raise ValueError(f"repeated values in {values}")
         return sorted(values) if all(isinstance(v, int) for v in values) else values
@@ -218,12 +221,19 @@ class TrainingConfig(Strict):
             )
         return self
 
+    def shot_counts(self) -> list[int]:
+        """The shot counts of the study: ``shots``, or the kind's default."""
+        if self.shots is not None:
+            return self.shots
+        return [0, 50, 200, 1000] if self.kind == "few_shot" else [0]
+
     def key_params(self) -> dict[str, Any]:
-        """The kind and the fields it reads (what the summary records)."""
-        return {
-            "kind": self.kind,
-            **{name: getattr(self, name) for name in TRAINING_FIELDS[self.kind]},
-        }
+        """The kind and the fields it reads (what the summary records), the shot counts
+        resolved."""
+        values = {name: getattr(self, name) for name in TRAINING_FIELDS[self.kind]}
+        if "shots" in values:
+            values["shots"] = self.shot_counts()
+        return {"kind": self.kind, **values}
 
 
 class StudyConfig(Strict):

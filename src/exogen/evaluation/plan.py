@@ -143,7 +143,7 @@ def make_plan(
             _spec(field_name, registry, name)
     adaptable = (
         [name for name in params if _adapts(registry, name, params[name])]
-        if config.training.kind == "few_shot"
+        if config.training.kind in ("few_shot", "cross_participant")
         else []
     )
     check_training(config.training, participants, tasks, list(params), adaptable)

@@ -73,7 +73,7 @@ def _sets_of(
         return singles + [
             TrainingSet(participant, ((participant, home),), shots, destination)
             for home, destination in itertools.permutations(tasks, 2)
-            for shots in training.shots
+            for shots in training.shot_counts()
             if shots > 0
         ]
     sizes = [len(tasks) - 1] if kind == "leave_one_task_out" else training.sizes
@@ -88,7 +88,9 @@ def _cross_participant(
     training: TrainingConfig, participant: int, participants: Sequence[int], tasks: Sequence[str]
 ) -> list[TrainingSet]:
     """The other participants' recordings (of one task each, or of all), with the scored
-    participant's ``own_tasks`` added; members in the study's task order."""
+    participant's ``own_tasks`` added; members in the study's task order. With shots,
+    each set also with the first n samples of each of the participant's tasks (that are
+    not members)."""
     others = [p for p in participants if p != participant]
     groups = [[task] for task in tasks] if training.tasks == "same" else [list(tasks)]
     sets = []
@@ -98,7 +100,14 @@ def _cross_participant(
         order = {task: i for i, task in enumerate(tasks)}
         members.sort(key=lambda m: (order[m[1]], m[0]))
         sets.append(TrainingSet(participant, tuple(members)))
-    return sets
+    return sets + [
+        TrainingSet(participant, base.members, shots, destination)
+        for base in sets
+        for destination in tasks
+        if destination not in base.own_tasks()
+        for shots in training.shot_counts()
+        if shots > 0
+    ]
 
 
 def check_training(
@@ -127,7 +136,7 @@ def check_training(
         )
     if training.kind == "cross_participant":
         _check_cross_participant(training, participants, tasks)
-    if training.kind == "few_shot":
+    if training.kind in ("few_shot", "cross_participant"):
         for name in training.adapt:
             if name in algorithms and name not in adaptable:
                 valid = ", ".join(adaptable) or "none of the study's algorithms"
@@ -156,10 +165,8 @@ def _check_cross_participant(
 def check_shots(training: TrainingConfig, lengths: Mapping[tuple[int, str], int]) -> None:
     """Every shot count leaves at least two samples of every destination to score
     (``lengths``: (participant, task) -> selected samples)."""
-    if training.kind != "few_shot":
-        return
     (participant, task), smallest = min(lengths.items(), key=lambda kv: kv[1])
-    too_many = [shots for shots in training.shots if shots > smallest - 2]
+    too_many = [n for n in training.shot_counts() if n > 0 and n > smallest - 2]
     if too_many:
         raise ConfigError(
             f"field 'training.shots': {too_many[0]} leaves fewer than 2 samples of "
