@@ -152,6 +152,18 @@ def headline_rows(table: pd.DataFrame) -> pd.DataFrame:
     return rows[rows["horizon"] == rows["horizon"].min()]
 
 
+def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of models trained on one task of the participant scored, with no shots:
+    the paper's transfer matrices (a pooled or another participant's training set is not
+    a row of one: its held-out parts are not a home task's diagonal). A table without
+    the training columns is all of them."""
+    if "train_tasks" not in table.columns:
+        return table
+    own = table["train_participants"].astype(str) == table["participant"].astype(str)
+    single = ~table["train_tasks"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False)
+    return table[own & single & (table["shots"] == 0)]
+
+
 def read_results(path: str | Path) -> pd.DataFrame:
     """Read a results table written as Parquet or CSV."""
     path = Path(path)

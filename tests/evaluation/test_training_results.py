@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import pandas as pd
 
-from exogen.results import RESULT_COLUMNS, TRAINING_COLUMNS, headline_rows, validate_results
+from exogen.results import (
+    RESULT_COLUMNS,
+    TRAINING_COLUMNS,
+    headline_rows,
+    one_task_rows,
+    validate_results,
+)
 
 OLD_COLUMNS = ["participant", "algorithm", "home_task", "fold", "test_task", "output", "metric"]
 
@@ -41,3 +47,13 @@ def test_headline_rows_leave_out_few_shot_and_adapted_rows():
     headline = headline_rows(pd.concat([table, more, adapted], ignore_index=True))
     assert list(headline["value"]) == [10.0, 20.0]
     assert set(TRAINING_COLUMNS) <= set(RESULT_COLUMNS)
+
+
+def test_one_task_rows_are_the_participants_own_single_tasks_without_shots():
+    table = validate_results(old_table())
+    pooled = table.assign(train_tasks="H+V", home_task="H+V", value=1.0)
+    other = table.assign(train_participants="1", value=2.0)  # participants 2 and 3 scored
+    shots = table.assign(shots=50, value=3.0)
+    mixed = pd.concat([table, pooled, other, shots], ignore_index=True)
+    assert list(one_task_rows(mixed)["value"]) == [10.0, 20.0]
+    assert one_task_rows(old_table()).equals(old_table())

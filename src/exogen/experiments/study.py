@@ -54,7 +54,7 @@ from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.experiments.study_folder import check_writable, claim, clear, holding
 from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
-from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
+from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
 from exogen.samples import Samples, Windows
 
 PACKAGES = (
@@ -226,12 +226,13 @@ def _summary(
     quality: Mapping[str, Any],
     paths: Mapping[str, str],
 ) -> dict[str, Any]:
-    """The summary's values (its wall time is set by the caller, last)."""
+    """The summary's values (its wall time is set by the caller, last): its scores are
+    those of the one-task training sets (``exogen.results.one_task_rows``)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
     fits = computed.fits
     return build_summary(
-        results=results,
+        results=one_task_rows(results),
         label=config.label(),
         choices=config.choices(),
         restrictions=restriction_notes(
