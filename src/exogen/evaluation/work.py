@@ -265,7 +265,8 @@ def _adapted_scores(
     shots, _ = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
     model = _build(registry, unit, unit.tuned)
     model.fit(features(training, unit.forecast), training.Y)
-    model[-1].partial_fit(model[:-1].transform(features(shots, unit.forecast)), shots.Y)
+    X = features(shots, unit.forecast)
+    model[-1].partial_fit(model[:-1].transform(X) if len(model) > 1 else X, shots.Y)
     return {task: _score(unit, model, task, target) for task, target in tests.items()}
 
 
