@@ -51,17 +51,19 @@ def test_paper_preset_is_the_default_and_labelled_as_our_interpretation():
     assert options.unit_store_dir(config) == options.output_dir(config) / "units"
 
 
-def test_full_preset_restricts_gpr_and_svr_explicitly():
+def test_full_preset_cuts_nothing_and_names_its_approximations():
     config = build_config({"preset": "full"})
     assert config.selection.kind == "all"
-    assert config.max_train_samples == {"gpr": 2000, "svr": 4000, "lwpr": 2000}
+    assert config.max_train_samples == {}
+    assert config.approximations == {"svr": "svr_nystroem", "gpr": "gpr_sparse"}
     assert config.overrides() == {}
+    assert "svr_nystroem and gpr_sparse" in config.label()
 
 
 def test_explicit_values_win_over_the_preset_and_are_labelled():
-    config = build_config({"preset": "full", "max_train_samples": {}, "target": "next_all"})
-    assert config.max_train_samples == {} and config.target == "next_all"
-    assert config.overrides() == {"target": "next_all", "max_train_samples": {}}
+    config = build_config({"preset": "full", "approximations": {}, "target": "next_all"})
+    assert config.approximations == {} and config.target == "next_all"
+    assert config.overrides() == {"target": "next_all", "approximations": {}}
     assert "overridden: target=next_all" in config.label()
     partial = build_config({"selection": {"length": 100}})
     assert partial.selection.kind == "averaged_trials" and partial.selection.length == 100
@@ -187,10 +189,10 @@ def test_the_config_offers_exactly_the_targets_and_selections_of_exogen_samples(
     assert set(get_args(SelectionConfig.model_fields["kind"].annotation)) == set(SELECTIONS)
 
 
-def test_presets_differ_only_in_selection_and_restriction():
+def test_presets_differ_only_in_selection_and_approximations():
     paper, full = build_config({"preset": "paper"}), build_config({"preset": "full"})
     differing = {k for k in CHOICE_FIELDS if getattr(paper, k) != getattr(full, k)}
-    assert differing == {"selection", "max_train_samples"}
+    assert differing == {"selection", "approximations"}
     assert PRESETS["paper"] == {}  # preset paper is the StudyConfig defaults
 
 

@@ -5,7 +5,9 @@ from __future__ import annotations
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from exogen.models import GuardedStandardScaler, MultiOutputKernelSVR, WeightedKNNRegressor
+from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
+from exogen.models.scalable import NystroemSVR, SparseGPR
 
 
 @parametrize_with_checks(
@@ -15,6 +17,9 @@ from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
         MultiOutputKernelSVR(),
         ZeroDeltaRegressor(),
         SameStepRegressor(),
+        InducingKernelFeatures(n_components=20),
+        NystroemSVR(),
+        SparseGPR(n_inducing=20, n_hyperparameter_samples=20),
     ],
 )
 def test_sklearn_compatible(estimator, check):

@@ -41,8 +41,12 @@ def _one_blas_thread():
 
 
 def test_names_in_the_studys_order():
-    assert tuple(MODELS) == (*STUDY_ORDER, "zero_delta", "same_step", "ridge") == model_names()
-    assert tuple(n for n, spec in MODELS.items() if spec.kind == "regressor") == STUDY_ORDER
+    references = ("zero_delta", "same_step", "ridge")
+    twins = ("svr_nystroem", "gpr_sparse")
+    assert tuple(MODELS) == (*STUDY_ORDER, *references, *twins) == model_names()
+    exact = [n for n, spec in MODELS.items() if spec.kind == "regressor" and not spec.approximates]
+    assert tuple(exact) == STUDY_ORDER
+    assert [MODELS[name].approximates for name in twins] == ["svr", "gpr"]
 
 
 def test_display_names_are_the_papers_spelling():
@@ -203,7 +207,9 @@ def test_cli_lists_every_name_with_defaults(monkeypatch):
         assert f"{name} " in result.output
     assert "n_neighbors=5" in result.output and "epsilon=0.1" in result.output
     assert "init_D=[0.1, 0.5, 2.0, 10.0, 25.0]" in result.output
-    assert "6 regressors and 3 references" in " ".join(result.output.split())
+    text = " ".join(result.output.split())
+    assert "6 regressors, 2 scalable approximations" in text and "and 3 references" in text
+    assert "approximation of gpr" in text
     assert "x[t+h]" in result.output  # not swallowed as console markup
     for name, shown in zip(STUDY_ORDER, PAPER_NAMES, strict=True):
         assert f"{name} ({shown})" in result.output

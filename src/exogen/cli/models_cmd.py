@@ -32,10 +32,12 @@ def models(
     if as_json:
         print_json([_record(spec) for spec in MODELS.values()])
         return
-    kinds = [spec.kind for spec in MODELS.values()]
+    kinds = [_kind(spec) for spec in MODELS.values()]
+    twins = len(kinds) - kinds.count("regressor") - kinds.count("reference")
     title = (
-        f"{kinds.count('regressor')} regressors and {kinds.count('reference')} references "
-        "(what a learned model must beat; run when a study measures skill)"
+        f"{kinds.count('regressor')} regressors, {twins} scalable approximations (run when "
+        f"named or by the full preset) and {kinds.count('reference')} references (what a "
+        "learned model must beat; run when a study measures skill)"
     )
     table = Table(title=title)
     for column in ("name", "kind", "defaults", "tuned"):
@@ -43,11 +45,16 @@ def models(
     for spec in MODELS.values():
         table.add_row(
             f"{spec.name} ({spec.display_name})\n[dim]{escape(spec.summary)}[/]",
-            spec.kind,
+            _kind(spec),
             escape(_format_params(spec.defaults, "(library defaults)")),
             escape(_format_params(spec.tune_grid, "-")),
         )
     console.print(table)
+
+
+def _kind(spec: ModelSpec) -> str:
+    """A spec's kind as a reader needs it: a twin says what it approximates."""
+    return spec.kind if spec.approximates is None else f"approximation of {spec.approximates}"
 
 
 def _record(spec: ModelSpec) -> dict[str, Any]:
@@ -55,6 +62,7 @@ def _record(spec: ModelSpec) -> dict[str, Any]:
         "name": spec.name,
         "display_name": spec.display_name,
         "kind": spec.kind,
+        "approximates": spec.approximates,
         "summary": spec.summary,
         "defaults": dict(spec.defaults),
         "tuned": {key: list(values) for key, values in spec.tune_grid.items()},

@@ -5,14 +5,16 @@ evaluation choice the paper leaves open (``docs/protocol.md``) is an explicit va
 here: which samples (``selection``), what is predicted (``target``), from what
 (``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
 the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
-holds (``max_train_samples``) and on how many samples at most each test set is scored
-(``max_test_samples``). A *preset* fills in the choices a config leaves out:
+holds (``max_train_samples``), on how many samples at most each test set is scored
+(``max_test_samples``) and which exact models are replaced by a scalable twin
+(``approximations``). A *preset* fills in the choices a config leaves out:
 
 - ``paper`` (default): our interpretation of the paper's protocol: averaged trials
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
-- ``full``: every valid sample, the same choices otherwise, with GPR, SVR and LWPR trained
-  on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
-  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured);
+- ``full``: every valid sample, the same choices otherwise, no training set cut; the
+  exact GPR and SVR (O(n^3) / O(n^2) in the training samples) are replaced by their
+  scalable twins ``gpr_sparse`` and ``svr_nystroem`` (``approximations``), which report
+  under their own names;
 - ``forecast``: every valid sample, 2 steps of history, horizons 1, 5, 10 and 20 predicted
   directly and by rollout, skill against the naive references, the references run as
   algorithms, and the costly models trained (and every test set scored) on seeded
@@ -47,7 +49,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "full": {
         "selection": {"kind": "all"},
-        "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
+        "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
     },
     "forecast": {
         "selection": {"kind": "all"},
@@ -70,6 +72,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "r2_averaging",
     "max_train_samples",
     "max_test_samples",
+    "approximations",
     "history",
     "history_form",
     "horizons",
@@ -170,6 +173,8 @@ class StudyConfig(Strict):
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, int] = Field(default_factory=dict)
     max_test_samples: int | None = Field(None, ge=1)
+    #: exact algorithm -> its registered scalable twin, run in its place (under its own name)
+    approximations: dict[str, str] = Field(default_factory=dict)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
     history: int = Field(0, ge=0, strict=True)
@@ -312,8 +317,10 @@ class StudyConfig(Strict):
             )
         elif self.preset == "full":
             text = (
-                "preset 'full': every valid sample of each task (exogen's protocol, beyond "
-                "the paper); the other choices as in our interpretation of the paper"
+                "preset 'full': every valid sample of each task, no training set cut, SVR "
+                "and GPR replaced by their scalable twins svr_nystroem and gpr_sparse "
+                "(exogen's protocol, beyond the paper; docs/performance.md); the other "
+                "choices as in our interpretation of the paper"
             )
         else:
             text = (
@@ -338,6 +345,7 @@ class StudyConfig(Strict):
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
+            "approximations": dict(self.approximations),
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
             + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
         }

@@ -114,6 +114,7 @@ def make_plan(
     tasks = _subset("tasks", config.tasks, dataset.tasks())
 
     requested = config.algorithms or {name: {} for name in default_algorithms(config, registry)}
+    requested = approximated(requested, config, registry)
     params: dict[str, dict[str, Any]] = {}
     resolved: dict[str, dict[str, Any]] = {}
     grids: dict[str, dict[str, list[Any]]] = {}
@@ -148,13 +149,37 @@ def make_plan(
 
 
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
-    """Every registered regressor; the reference predictors too when the study measures
-    skill against references (a config that names its algorithms chooses itself)."""
-    return [
-        name
-        for name in registry.model_names()
-        if config.references or getattr(registry.get_spec(name), "kind", "") != "reference"
-    ]
+    """Every registered regressor that is not an approximation of another; the reference
+    predictors too when the study measures skill against references (a config that names
+    its algorithms chooses itself)."""
+    names = []
+    for name in registry.model_names():
+        spec = registry.get_spec(name)
+        if getattr(spec, "approximates", None) is not None:
+            continue
+        if config.references or getattr(spec, "kind", "") != "reference":
+            names.append(name)
+    return names
+
+
+def approximated(
+    requested: dict[str, dict[str, Any]], config: StudyConfig, registry: ModelRegistry
+) -> dict[str, dict[str, Any]]:
+    """The requested algorithms with each exact model named in ``approximations`` replaced
+    by its twin (which must be registered as approximating it), parameters kept."""
+    for exact, twin in config.approximations.items():
+        _spec("approximations", registry, exact)
+        if getattr(_spec("approximations", registry, twin), "approximates", None) != exact:
+            twins = [
+                name
+                for name in registry.model_names()
+                if getattr(registry.get_spec(name), "approximates", None) == exact
+            ]
+            raise ConfigError(
+                f"field 'approximations.{exact}': {twin!r} is not an approximation of "
+                f"{exact!r}; valid: {', '.join(twins) or 'none registered'}"
+            )
+    return {config.approximations.get(name, name): given for name, given in requested.items()}
 
 
 def _subset(field_name: str, wanted: Sequence[Any] | None, valid: Sequence[Any]) -> tuple:

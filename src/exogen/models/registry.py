@@ -32,6 +32,7 @@ from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
+from exogen.models.scalable import NystroemSVR, SparseGPR
 from exogen.models.scaling import GuardedStandardScaler
 from exogen.models.svr import MultiOutputKernelSVR
 
@@ -61,6 +62,9 @@ class ModelSpec:
     scaled: bool = True
     #: the parameter that receives the prediction horizon, if the model uses it
     horizon_param: str | None = None
+    #: the exact model this one is a scalable approximation of (run only when a study
+    #: names it, or its ``approximations`` put it in the exact model's place)
+    approximates: str | None = None
 
     def parameter_names(self) -> tuple[str, ...]:
         """Every parameter the regressor accepts (its ``get_params``), sorted."""
@@ -165,7 +169,34 @@ REFERENCES: tuple[ModelSpec, ...] = (
         kind="reference",
     ),
 )
+#: scalable twins of the exact kernel models, for every valid sample (``full`` preset)
+APPROXIMATIONS: tuple[ModelSpec, ...] = (
+    ModelSpec(
+        name="svr_nystroem",
+        display_name="SVR (Nystroem)",
+        summary="SVR's loss per output on Nystroem features of its kernel (1000 inducing points)",
+        defaults={"kernel": paper_kernel(), "C": 1.0, "epsilon": 0.1, "n_components": 1000},
+        factory=NystroemSVR,
+        seed_param="random_state",
+        approximates="svr",
+    ),
+    ModelSpec(
+        name="gpr_sparse",
+        display_name="GPR (sparse)",
+        summary="subset-of-regressors GP, 1000 inducing points, kernel learnt on 1000 samples",
+        defaults={
+            "kernel": paper_kernel(),
+            "n_inducing": 1000,
+            "n_hyperparameter_samples": 1000,
+            "normalize_y": True,
+        },
+        factory=SparseGPR,
+        seed_param="random_state",
+        approximates="gpr",
+    ),
+)
 MODELS.update({spec.name: spec for spec in REFERENCES})
+MODELS.update({spec.name: spec for spec in APPROXIMATIONS})
 NAIVE_REFERENCES = (ZeroDeltaRegressor, SameStepRegressor)
 
 
