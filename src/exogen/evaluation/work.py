@@ -44,7 +44,9 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
     return subsample(samples, limit, seed)
 
 
-def _build(registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]) -> Any:
+def build_unit_model(
+    registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]
+) -> Any:
     """The unit's model, single-threaded, with its tuned parameters and horizon."""
     model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
     values = {f"model__{name}": value for name, value in tuned.items()}
@@ -125,37 +127,51 @@ def run_tune_unit(
 ) -> dict[str, Any]:
     """Score every grid candidate by inner contiguous CV on the home task (and only on it:
     ``data`` holds the participant's tasks, the others are never read); keep the best."""
-    home = data.samples[unit.home_task]
-    X = features(home, unit.forecast)
-    inner = fold_indices(len(home), unit.inner_folds, "contiguous")
-    names = list(unit.grid)
-    candidates: list[dict[str, Any]] = []
     started = time.perf_counter()
     with _WarningLog() as log:
-        for values in itertools.product(*(unit.grid[name] for name in names)):
-            chosen = dict(zip(names, values, strict=True))
-            scores = []
-            for index, (train, test) in enumerate(inner):
-                seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
-                training = restrict(home.take(train), unit.max_train, seed)
-                model = _build(registry, unit, chosen)
-                model.fit(features(training, unit.forecast), training.Y)
-                stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
-                scores.append(stats.r2_average("uniform"))
-            candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
-    finite = [c for c in candidates if np.isfinite(c["inner_r2"])]
-    best = max(finite, key=lambda c: c["inner_r2"]) if finite else candidates[0]
+        candidates = tune_candidates(unit, data.samples[unit.home_task], registry)
     record = {
         "key": unit.key,
         "kind": "tune",
         "description": unit.description,
         "candidates": candidates,
-        "chosen": best["params"],
+        "chosen": best_candidate(candidates),
         "seconds": time.perf_counter() - started,
         "warnings": log.top(),
     }
     store.save(record)
     return canonical(record)
+
+
+def tune_candidates(
+    unit: TuneUnit, home: Samples, registry: ModelRegistry
+) -> list[dict[str, Any]]:
+    """Every candidate of the unit's grid with its mean R^2 over the inner contiguous
+    folds of ``home`` (``params``, ``inner_r2``)."""
+    X = features(home, unit.forecast)
+    inner = fold_indices(len(home), unit.inner_folds, "contiguous")
+    names = list(unit.grid)
+    candidates: list[dict[str, Any]] = []
+    for values in itertools.product(*(unit.grid[name] for name in names)):
+        chosen = dict(zip(names, values, strict=True))
+        scores = []
+        for index, (train, test) in enumerate(inner):
+            seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
+            training = restrict(home.take(train), unit.max_train, seed)
+            model = build_unit_model(registry, unit, chosen)
+            model.fit(features(training, unit.forecast), training.Y)
+            stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
+            scores.append(stats.r2_average("uniform"))
+        candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
+    return candidates
+
+
+def best_candidate(candidates: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The parameters of the candidate with the best finite inner R^2 (the first one if
+    none is finite)."""
+    finite = [c for c in candidates if np.isfinite(c["inner_r2"])]
+    best = max(finite, key=lambda c: c["inner_r2"]) if finite else candidates[0]
+    return dict(best["params"])
 
 
 def run_fit_unit(
@@ -169,7 +185,7 @@ def run_fit_unit(
     training = restrict(home.take(train), unit.max_train, seed)
     record: dict[str, Any] = {"key": unit.key, "kind": "fit", "description": unit.description}
     with _WarningLog() as log:
-        model = _build(registry, unit, unit.tuned)
+        model = build_unit_model(registry, unit, unit.tuned)
         started = time.perf_counter()
         model.fit(features(training, unit.forecast), training.Y)
         record["fit_seconds"] = time.perf_counter() - started

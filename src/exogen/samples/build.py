@@ -23,6 +23,7 @@ extrapolates, never read by a learned model unless it is among its inputs.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -205,7 +206,7 @@ def _targets(
     if target == "backward_delta":
         Y = frame.loc[:, list(BACKWARD_DELTAS)].to_numpy(dtype=np.float64)[keep]
         return Y, BACKWARD_DELTAS, None
-    outputs = STATE if target in ("forward_delta", "next_state") else INPUTS
+    outputs = output_quantities(target)
     values = frame.loc[:, list(outputs)].to_numpy(dtype=np.float64)
     ahead = values[keep + horizon]
     is_delta = target in DELTA_TARGETS
@@ -213,3 +214,72 @@ def _targets(
     suffix = "_delta" if is_delta else "_next"
     last_step = values[keep] - values[keep - 1] if is_delta and reach.before >= 1 else None
     return Y, tuple(f"{name}{suffix}" for name in outputs), last_step
+
+
+def output_quantities(target: str) -> tuple[str, ...]:
+    """The columns whose future a (forward) target predicts: the 4 states or all 12 inputs."""
+    return STATE if target in ("forward_delta", "next_state") else INPUTS
+
+
+@dataclass(frozen=True)
+class Features:
+    """What a model reads at every row of a frame that has the history it needs: the
+    inputs (with their history), and the last step of the target's quantities (what
+    constant-velocity extrapolation reads). ``row`` holds the frame rows they belong to."""
+
+    row: np.ndarray
+    X: np.ndarray
+    last_step: np.ndarray
+    input_names: tuple[str, ...]
+
+
+def build_features(
+    frame: pd.DataFrame,
+    *,
+    inputs: str | tuple[str, ...] = "paper",
+    target: str = DEFAULT_TARGET,
+    history: int = 0,
+    history_form: str = "differences",
+    before: int = 0,
+) -> Features:
+    """The features of the rows of ``frame`` with ``before`` (at least ``history``) rows
+    before them in their segment, built as ``build_samples`` builds them but without
+    targets: what a fitted model is fed to predict (no future row is needed)."""
+    if target not in TARGETS:
+        raise UnknownNameError("target", target, TARGETS)
+    input_names = resolve_inputs(inputs)
+    keep = rows_within_reach(segment_ids(frame), Reach(before=max(before, history), after=0))
+    values = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
+    quantities = frame.loc[:, list(output_quantities(target))].to_numpy(dtype=np.float64)
+    has_previous = keep >= 1
+    last_step = np.full((len(keep), quantities.shape[1]), np.nan)
+    last_step[has_previous] = quantities[keep[has_previous]] - quantities[keep[has_previous] - 1]
+    return Features(
+        row=frame[ROW].to_numpy()[keep],
+        X=model_inputs(values, keep, history, history_form),
+        last_step=last_step,
+        input_names=input_names + history_names(input_names, history, history_form),
+    )
+
+
+def pool(parts: Sequence[Samples]) -> Samples:
+    """Several tasks' samples as one training set, in the order given: each part keeps
+    its own segments (renumbered so that no two parts share one) and rows."""
+    if not parts:
+        raise ValueError("pool: no samples to pool")
+    first = parts[0]
+    names = (first.input_names, first.output_names)
+    if any((part.input_names, part.output_names) != names for part in parts):
+        raise ValueError("pool: the samples must have the same inputs and outputs")
+    offsets = np.cumsum([0] + [int(part.segment.max()) + 1 if len(part) else 0 for part in parts])
+    steps = [part.last_step for part in parts if part.last_step is not None]
+    return replace(
+        first,
+        X=np.concatenate([part.X for part in parts]),
+        Y=np.concatenate([part.Y for part in parts]),
+        segment=np.concatenate([part.segment + offsets[i] for i, part in enumerate(parts)]),
+        row=np.concatenate([part.row for part in parts]),
+        task="+".join(part.task for part in parts),
+        notes=tuple(note for part in parts for note in part.notes),
+        last_step=np.concatenate(steps) if len(steps) == len(parts) else None,
+    )

@@ -1,0 +1,278 @@
+"""Fit one model with a study's preprocessing, keep it in a file, and apply it.
+
+``fit_model`` trains what a study's fold model is, on all of one participant's chosen
+tasks instead of a fold of one: the config's dataset, inputs, history, target, selection
+and training restriction, built by the study's own code (``make_plan``, ``study_samples``,
+``forecast_of``, ``build_unit_model``), so a fitted model sees exactly the features a
+study's fold model sees. Several tasks are pooled, each selected on its own as a study
+selects it. A parameter the registry tunes and the call does not fix is chosen as a
+study chooses it, by inner contiguous cross-validation, here on the pooled samples.
+
+``FittedModel.predict`` feeds it a canonical frame (``exogen.data``) and returns one row
+per frame row: NaN and a reason where the row lacks the history the model reads.
+``save`` and ``load_model`` use ``exogen.experiments.model_file``.
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+import exogen
+from exogen.data.processed import load_processed
+from exogen.data.registry import DatasetSource
+from exogen.errors import ConfigError
+from exogen.evaluation.config import StudyConfig, build_config
+from exogen.evaluation.identity import package_versions
+from exogen.evaluation.plan import ModelRegistry, StudyPlan, make_plan, sample_horizons
+from exogen.evaluation.plan import study_samples
+from exogen.evaluation.store import canonical
+from exogen.evaluation.units import TuneUnit, forecast_of
+from exogen.evaluation.work import (
+    best_candidate,
+    build_unit_model,
+    derived_seed,
+    features,
+    restrict,
+    tune_candidates,
+)
+from exogen.experiments.model_file import read_model_file, write_model_file
+from exogen.samples import Samples, build_features, pool
+
+#: the libraries whose versions a model file records
+LIBRARIES = ("numpy", "scipy", "pandas", "scikit-learn", "xgboost", "numba", "skops")
+#: the column of ``predict``'s table that says why a row has no prediction
+REASON = "reason"
+#: the column of ``predict``'s table that names the input row
+ROW = "row"
+
+#: called with a line of what the fit is doing
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class FittedModel:
+    """A fitted pipeline and what it needs to be applied: ``metadata`` holds the inputs,
+    outputs, target, history, horizon, algorithm, parameters and training data."""
+
+    estimator: Any
+    metadata: dict[str, Any]
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return tuple(self.metadata["outputs"])
+
+    def predict(self, frame: pd.DataFrame) -> pd.DataFrame:
+        """One row per row of ``frame`` (a canonical task frame): its ``row``, a column
+        per output, and ``reason``, empty where predicted, else why the row is NaN."""
+        meta = self.metadata
+        built = build_features(
+            frame,
+            inputs=tuple(meta["inputs"]),
+            target=meta["target"],
+            history=meta["history"],
+            history_form=meta["history_form"],
+            before=meta["rows_before"],
+        )
+        values = built.last_step if meta["reads"] == "last_step" else built.X
+        table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
+        position = pd.Index(frame["row"]).get_indexer(built.row)
+        if len(position):
+            table.iloc[position, :] = np.asarray(self.estimator.predict(values))
+        reasons = np.full(len(frame), _missing_history(meta["rows_before"]), dtype=object)
+        reasons[position] = ""
+        table.insert(0, ROW, frame["row"].to_numpy())
+        table[REASON] = reasons
+        return table
+
+    def predict_file(self, path: str | Path) -> pd.DataFrame:
+        """``predict`` on a Processed-format CSV, validated as a dataset's files are."""
+        frame = load_processed(
+            path, participant=self.metadata["participant"], task=self.metadata["tasks"][0]
+        )
+        return self.predict(frame)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the model file (skops, with the metadata) atomically; its path."""
+        path = Path(path)
+        write_model_file(path, self.estimator, self.metadata)
+        return path
+
+
+def _missing_history(rows_before: int) -> str:
+    return (
+        f"incomplete history: the model reads {rows_before} earlier row(s) of the same "
+        "recording and threshold block"
+    )
+
+
+def load_model(path: str | Path) -> FittedModel:
+    """The model saved at ``path`` (refused, with a ``DataError``, if the file is not an
+    exogen model file of this format version or would build an untrusted type)."""
+    estimator, metadata = read_model_file(Path(path))
+    return FittedModel(estimator=estimator, metadata=metadata)
+
+
+def fit_model(
+    algorithm: str,
+    *,
+    participant: int,
+    tasks: Sequence[str],
+    params: Mapping[str, Any] | None = None,
+    config: StudyConfig | None = None,
+    dataset: DatasetSource | None = None,
+    horizon: int | None = None,
+    registry: ModelRegistry | None = None,
+    progress: Progress | None = None,
+) -> FittedModel:
+    """Train ``algorithm`` (with ``params`` over the registry's defaults) on the pooled
+    ``tasks`` of ``participant``, preprocessed as ``config`` (default: preset paper)
+    says, at ``horizon`` (needed when the config has several). ``dataset`` and
+    ``registry`` replace the config's (tests inject small ones); ``progress`` receives
+    a line per step. Every name and value is checked before anything is trained."""
+    report = progress if progress is not None else _silent
+    resolved = fit_config(config, algorithm, params, participant, tasks)
+    plan = make_plan(resolved, dataset=dataset, registry=registry)
+    horizon = fit_horizon(resolved, horizon)
+    report(f"loading participant {participant}, tasks {', '.join(plan.tasks)}")
+    frames = {(participant, task): plan.dataset.load_task(participant, task) for task in plan.tasks}
+    samples = study_samples(plan, frames)
+    training = pool([samples[(participant, task, horizon)] for task in plan.tasks])
+    unit = _fit_unit(plan, algorithm, horizon)
+    tuned: dict[str, Any] = {}
+    if unit.grid:
+        report(f"tuning {', '.join(unit.grid)} by inner {unit.inner_folds}-fold CV")
+        tuned = best_candidate(tune_candidates(unit, training, plan.registry))
+    seed = derived_seed(resolved.seed, participant, unit.home_task, "fit")
+    kept = restrict(training, unit.max_train, seed)
+    report(f"fitting {algorithm} on {len(kept)} samples")
+    estimator = build_unit_model(plan.registry, unit, tuned)
+    estimator.fit(features(kept, unit.forecast), kept.Y)
+    metadata = _metadata(plan, unit, tuned, (kept, len(training)), frames)
+    return FittedModel(estimator=estimator, metadata=metadata)
+
+
+def _silent(line: str) -> None:
+    """No progress wanted."""
+
+
+def fit_config(
+    config: StudyConfig | None,
+    algorithm: str,
+    params: Mapping[str, Any] | None,
+    participant: int,
+    tasks: Sequence[str],
+) -> StudyConfig:
+    """``config`` restricted to one algorithm (with ``params``), participant and tasks."""
+    base = config if config is not None else build_config()
+    if not tasks:
+        raise ConfigError("field 'tasks': name at least one task to train on")
+    raw = {
+        **base.model_dump(mode="json"),
+        "algorithms": {algorithm: dict(params or {})},
+        "participants": [participant],
+        "tasks": list(tasks),
+    }
+    return build_config(raw, source="fit")
+
+
+def fit_horizon(config: StudyConfig, horizon: int | None) -> int:
+    """The one horizon a fitted model predicts: ``horizon``, or the config's only one."""
+    valid = sample_horizons(config)
+    if horizon is None:
+        if len(config.horizons) > 1:
+            raise ConfigError(
+                f"field 'horizons': the config has horizons {config.horizons} and a fitted "
+                "model predicts one: choose one (--horizon)"
+            )
+        return config.horizons[0]
+    if horizon not in valid:
+        raise ConfigError(
+            f"field 'horizon': {horizon} is not a horizon of the config; valid: "
+            f"{', '.join(map(str, valid))}"
+        )
+    return horizon
+
+
+def _fit_unit(plan: StudyPlan, algorithm: str, horizon: int) -> TuneUnit:
+    """What the study's code needs to build, tune and feed the model: a tuning unit of
+    the pooled tasks (never stored, so it has no key)."""
+    config = plan.config
+    return TuneUnit(
+        key="",
+        participant=plan.participants[0],
+        algorithm=algorithm,
+        home_task="+".join(plan.tasks),
+        params=plan.params[algorithm],
+        grid=plan.grids[algorithm],
+        inner_folds=config.tuning.inner_folds,
+        seed=config.seed,
+        max_train=plan.max_train(algorithm),
+        description={},
+        forecast=forecast_of(plan, algorithm, horizon),
+    )
+
+
+def _metadata(
+    plan: StudyPlan,
+    unit: TuneUnit,
+    tuned: Mapping[str, Any],
+    training: tuple[Samples, int],
+    frames: Mapping[tuple[int, str], pd.DataFrame],
+) -> dict[str, Any]:
+    """What a model file says about the model (JSON values): see ``FittedModel``."""
+    config, (kept, available) = plan.config, training
+    reads = unit.forecast.features
+    return {
+        "exogen_version": exogen.__version__,
+        "libraries": package_versions(LIBRARIES),
+        "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "algorithm": unit.algorithm,
+        "params": canonical(unit.params),
+        "resolved_params": canonical({**plan.resolved_params[unit.algorithm], **tuned}),
+        "tuned": canonical(dict(tuned)),
+        "inputs": list(config.input_columns),
+        "features": list(kept.input_names) if reads == "inputs" else ["last_step"],
+        "reads": reads,
+        "outputs": list(kept.output_names),
+        "target": config.target,
+        "history": config.history,
+        "history_form": config.history_form,
+        "horizon": unit.forecast.horizon,
+        "rows_before": max(config.history, int(reads == "last_step")),
+        "participant": unit.participant,
+        "tasks": list(plan.tasks),
+        "n_train": len(kept),
+        "n_train_available": available,
+        "selection": config.selection.key_params(),
+        "seed": config.seed,
+        "dataset": {
+            "name": config.dataset.name,
+            "params": canonical(config.dataset.params),
+            "provenance": canonical(plan.provenance),
+        },
+        "training_data": [_data_entry(key, frame) for key, frame in frames.items()],
+        "config": config.model_dump(mode="json"),
+    }
+
+
+def _data_entry(key: tuple[int, str], frame: pd.DataFrame) -> dict[str, Any]:
+    """Where one training task came from: its source, the sha256 of that file when it is
+    one, and its row count."""
+    source = str(frame.attrs.get("source", ""))
+    path = Path(source)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else None
+    return {
+        "participant": key[0],
+        "task": key[1],
+        "source": source,
+        "sha256": digest,
+        "rows": len(frame),
+    }

@@ -1,0 +1,128 @@
+"""The model file: a fitted estimator written with skops, and its metadata beside it.
+
+A model file is the zip archive ``skops.io`` writes (never a plain pickle) with one more
+member, ``exogen-model.json``: the metadata (format, format version, what the model reads
+and predicts, how and on what it was trained). The metadata is read without building any
+object, so that ``exogen models show`` and the format-version check never load the
+estimator. Loading the estimator first lists the types the file would build
+(``skops.io.get_untrusted_types``) and refuses the file if any of them is not in
+``TRUSTED_TYPES``, a fixed list of the types exogen's registered models are made of: a
+file edited to build anything else (``os.system``, a class of another package) is refused
+before any of it is built.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+from typing import Any
+
+from exogen.atomic import write_atomic
+from exogen.errors import DataError
+
+#: what the ``format`` entry of every exogen model file says
+FORMAT = "exogen-model"
+#: the layout of the metadata and estimator; a file of another version is refused
+FORMAT_VERSION = 1
+#: the archive member that holds the metadata
+METADATA_MEMBER = "exogen-model.json"
+#: every type the registered models' fitted pipelines are made of, beyond those skops
+#: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
+TRUSTED_TYPES: frozenset[str] = frozenset(
+    {
+        "exogen.models.knn.WeightedKNNRegressor",
+        "exogen.models.lwpr.LWPR",
+        "exogen.models.lwpr_kernels.Fields",
+        "exogen.models.lwpr_kernels.Params",
+        "exogen.models.references.SameStepRegressor",
+        "exogen.models.references.ZeroDeltaRegressor",
+        "exogen.models.scaling.GuardedStandardScaler",
+        "exogen.models.svr.MultiOutputKernelSVR",
+        "sklearn.gaussian_process.kernels.ConstantKernel",
+        "sklearn.gaussian_process.kernels.Matern",
+        "sklearn.gaussian_process.kernels.Sum",
+        "sklearn.gaussian_process.kernels.WhiteKernel",
+        "sklearn.metrics._dist_metrics.EuclideanDistance64",
+        "sklearn.neighbors._ball_tree.BallTree",
+        "sklearn.neighbors._kd_tree.KDTree",
+        "xgboost.core.Booster",
+        "xgboost.sklearn.XGBRegressor",
+    }
+)
+
+
+def write_model_file(path: Path, estimator: Any, metadata: dict[str, Any]) -> None:
+    """Write ``estimator`` and ``metadata`` (JSON values) to ``path`` atomically."""
+    import skops.io as sio
+
+    header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
+    buffer = io.BytesIO(sio.dumps(estimator))
+    with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2, sort_keys=True))
+    write_atomic(path, buffer.getvalue())
+
+
+def read_metadata(path: Path) -> dict[str, Any]:
+    """The metadata of the model file at ``path``, after checking that it is one, of the
+    format version this exogen reads (a ``DataError`` naming the file otherwise)."""
+    return _checked_metadata(path, _read_bytes(path))
+
+
+def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
+    """The estimator and metadata of the model file at ``path``; a file that is not one,
+    of another format version, or that would build an untrusted type is refused."""
+    import skops.io as sio
+
+    data = _read_bytes(path)
+    metadata = _checked_metadata(path, data)
+    try:
+        wanted = sio.get_untrusted_types(data=data)
+    except Exception as exc:  # skops raises what its parser meets: all mean "damaged"
+        raise DataError(f"damaged model file: {exc}", file=path) from None
+    refused = sorted(set(wanted) - TRUSTED_TYPES)
+    if refused:
+        raise DataError(
+            f"refused: the model file would build untrusted type(s) {', '.join(refused)} "
+            "(exogen loads only the types its registered models are made of)",
+            file=path,
+        )
+    try:
+        return sio.loads(data, trusted=list(wanted)), metadata
+    except Exception as exc:
+        raise DataError(f"damaged model file: {exc}", file=path) from None
+
+
+def _read_bytes(path: Path) -> bytes:
+    if not path.is_file():
+        raise DataError("no such model file", file=path)
+    data = path.read_bytes()
+    if not zipfile.is_zipfile(io.BytesIO(data)):
+        raise DataError("not an exogen model file (not a skops zip archive)", file=path)
+    return data
+
+
+def _checked_metadata(path: Path, data: bytes) -> dict[str, Any]:
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            metadata = json.loads(archive.read(METADATA_MEMBER))
+    except KeyError:
+        raise DataError(
+            f"not an exogen model file (no {METADATA_MEMBER}: a skops file written "
+            "without exogen?)",
+            file=path,
+        ) from None
+    except (zipfile.BadZipFile, ValueError) as exc:
+        raise DataError(f"damaged model file: {exc}", file=path) from None
+    if not isinstance(metadata, dict) or metadata.get("format") != FORMAT:
+        raise DataError(f"not an exogen model file (its format is not {FORMAT!r})", file=path)
+    version = metadata.get("format_version")
+    if version != FORMAT_VERSION:
+        raise DataError(
+            f"model format version {version!r} (written by exogen "
+            f"{metadata.get('exogen_version', 'unknown')}); this exogen reads version "
+            f"{FORMAT_VERSION}: fit the model again with this exogen (`exogen fit`)",
+            file=path,
+        )
+    return metadata
