@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 import exogen
-from exogen.cli import data_cmd, models_cmd, report_cmd, sensitivity_cmd, study_cmd
+from exogen.cli import data_cmd, fit_cmd, models_cmd, report_cmd, sensitivity_cmd, study_cmd
 from exogen.cli.common import EXIT_STATUSES
 
 app = typer.Typer(
@@ -37,7 +37,9 @@ def main(
 
 
 app.add_typer(data_cmd.app, name="data")
-app.command("models")(models_cmd.models)
+app.add_typer(models_cmd.app, name="models")
 app.command("study")(study_cmd.study)
 app.command("report")(report_cmd.report)
 app.command("sensitivity")(sensitivity_cmd.sensitivity)
+app.command("fit")(fit_cmd.fit)
+app.command("predict")(fit_cmd.predict)

@@ -1,9 +1,11 @@
 """``exogen models``: the registered regressors and references, their defaults and what is
-tuned."""
+tuned; ``exogen models show FILE``: the metadata of a model file (``exogen fit``)."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import typer
@@ -20,13 +22,20 @@ def _format_params(params: Mapping[str, Any], empty: str) -> str:
     return "\n".join(f"{key}={value!r}" for key, value in params.items()) or empty
 
 
+app = typer.Typer(help="The registered models, and the model files of `exogen fit`.")
+
+
+@app.callback(invoke_without_command=True)
 @command()
 def models(
+    context: typer.Context,
     as_json: bool = typer.Option(False, "--json", help="Print the models as JSON."),
 ) -> None:
     """List the regressors: defaults (the paper's settings) and tuned parameters.
 
     Tuned parameters are chosen by inner cross-validation on the home task."""
+    if context.invoked_subcommand is not None:
+        return
     from exogen.models.registry import MODELS  # imports xgboost & co.: only when asked
 
     if as_json:
@@ -59,3 +68,25 @@ def _record(spec: ModelSpec) -> dict[str, Any]:
         "defaults": dict(spec.defaults),
         "tuned": {key: list(values) for key, values in spec.tune_grid.items()},
     }
+
+
+@app.command("show")
+@command()
+def show(
+    file: Path = typer.Argument(..., help="A model file written by `exogen fit`."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metadata as JSON."),
+) -> None:
+    """Print the metadata of a model file (read without loading the model)."""
+    from exogen.experiments.model_file import read_metadata
+
+    metadata = read_metadata(file)
+    if as_json:
+        print_json(metadata)
+        return
+    table = Table(title=f"model file {escape(str(file))}", show_header=False)
+    table.add_column("field")
+    table.add_column("value", overflow="fold")
+    for key, value in metadata.items():
+        shown = value if isinstance(value, str) else json.dumps(value, sort_keys=True)
+        table.add_row(key, escape(shown))
+    console.print(table)

@@ -28,7 +28,7 @@ import pandas as pd
 import exogen
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, DataError
 from exogen.evaluation.config import StudyConfig, build_config
 from exogen.evaluation.identity import package_versions
 from exogen.evaluation.plan import ModelRegistry, StudyPlan, make_plan, sample_horizons
@@ -93,10 +93,14 @@ class FittedModel:
         return table
 
     def predict_file(self, path: str | Path) -> pd.DataFrame:
-        """``predict`` on a Processed-format CSV, validated as a dataset's files are."""
-        frame = load_processed(
-            path, participant=self.metadata["participant"], task=self.metadata["tasks"][0]
-        )
+        """``predict`` on a Processed-format CSV, validated as a dataset's files are (the
+        frame is labelled with the model's participant and first task; labels are never
+        read by the model)."""
+        meta = self.metadata
+        try:
+            frame = load_processed(path, participant=meta["participant"], task=meta["tasks"][0])
+        except UnicodeDecodeError as exc:
+            raise DataError(f"not a UTF-8 text CSV ({exc.reason})", file=path) from None
         return self.predict(frame)
 
     def save(self, path: str | Path) -> Path:

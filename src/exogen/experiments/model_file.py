@@ -60,7 +60,7 @@ def write_model_file(path: Path, estimator: Any, metadata: dict[str, Any]) -> No
     header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
     buffer = io.BytesIO(sio.dumps(estimator))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
-        archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2, sort_keys=True))
+        archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2))
     write_atomic(path, buffer.getvalue())
 
 

@@ -1,0 +1,152 @@
+"""``exogen fit`` and ``exogen predict``: train one model with a study's preprocessing,
+keep it in a model file, and apply it to a Processed-format CSV."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import typer
+
+from exogen.cli import common as flags
+from exogen.cli.common import command, console, err_console, is_quiet, split_list
+from exogen.errors import ConfigError
+
+PARAMS_FLAG = typer.Option(
+    None,
+    "--params",
+    help='Model parameters: a JSON object (\'{"n_neighbors": 3}\') or key=value (the value '
+    "read as JSON when it is, e.g. n_neighbors=3); repeatable.",
+)
+
+
+@command()
+def fit(
+    algorithm: str = typer.Option(..., "--algorithm", "-a", help="The algorithm to train."),
+    participant: int = typer.Option(..., "--participant", "-p", help="The participant."),
+    tasks: list[str] = typer.Option(
+        ..., "--tasks", "-t", help="Tasks to train on (pooled), comma-separated or repeated."
+    ),
+    out: Path = typer.Option(..., "--out", "-o", help="The model file to write (.skops)."),
+    params: list[str] | None = PARAMS_FLAG,
+    dataset: str | None = flags.DATASET_FLAG,
+    data: Path | None = typer.Option(
+        None, "--data", help="A folder dataset (instead of --dataset)."
+    ),
+    config: Path | None = typer.Option(
+        None, "--config", "-c", help="Study config whose preprocessing the model uses."
+    ),
+    horizon: int | None = typer.Option(
+        None, "--horizon", help="Steps ahead (needed when the config has several horizons)."
+    ),
+) -> None:
+    """Train one model on a participant's tasks, preprocessed as the study config says,
+    and write it with its metadata (see `exogen models show`)."""
+    from exogen.evaluation.config import build_config, load_config
+    from exogen.experiments.fitted import fit_model
+
+    if out.is_dir():
+        raise ConfigError(f"--out: {out} is a folder; name the model file to write")
+    overrides = _dataset_override(dataset, data)
+    resolved = (
+        load_config(config, overrides)
+        if config is not None
+        else build_config(overrides, source="command line")
+    )
+    model = fit_model(
+        algorithm,
+        participant=participant,
+        tasks=split_list(tasks) or [],
+        params=parse_params(params),
+        config=resolved,
+        horizon=horizon,
+        progress=None if is_quiet() else _progress_line,
+    )
+    model.save(out)
+    meta = model.metadata
+    console.print(
+        f"{out}: {meta['algorithm']} on participant {meta['participant']}, tasks "
+        f"{', '.join(meta['tasks'])} ({meta['n_train']} samples), predicts "
+        f"{', '.join(meta['outputs'])}",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+def _progress_line(line: str) -> None:
+    err_console.print(line, highlight=False, soft_wrap=True)
+
+
+def _dataset_override(dataset: str | None, data: Path | None) -> dict[str, Any]:
+    """The config's dataset as the flags name it (``--data DIR``: dataset ``folder``)."""
+    if dataset is not None and data is not None:
+        raise ConfigError("--dataset and --data name the data twice: give one of them")
+    if data is not None:
+        return {"dataset": {"name": "folder", "params": {"path": str(data)}}}
+    return {} if dataset is None else {"dataset": {"name": dataset}}
+
+
+def parse_params(values: list[str] | None) -> dict[str, Any]:
+    """``--params`` values as one mapping: JSON objects and ``key=value`` pairs, later
+    ones winning; anything else is a usage error naming the flag."""
+    params: dict[str, Any] = {}
+    for value in values or []:
+        text = value.strip()
+        if text.startswith("{"):
+            try:
+                parsed = json.loads(text)
+            except json.JSONDecodeError as exc:
+                raise ConfigError(f"--params: {text!r} is not a JSON object: {exc}") from None
+            if not isinstance(parsed, dict):
+                raise ConfigError(f"--params: {text!r} is not a JSON object")
+            params.update(parsed)
+            continue
+        key, equals, raw = text.partition("=")
+        if not equals or not key.strip():
+            raise ConfigError(f"--params: {text!r} is neither a JSON object nor key=value")
+        params[key.strip()] = _json_or_text(raw.strip())
+    return params
+
+
+def _json_or_text(raw: str) -> Any:
+    try:
+        return json.loads(raw)
+    except json.JSONDecodeError:
+        return raw
+
+
+@command()
+def predict(
+    model: Path = typer.Argument(..., help="A model file written by `exogen fit`."),
+    input_csv: Path = typer.Argument(
+        ..., metavar="INPUT", help="A Processed-format CSV to predict."
+    ),
+    out: Path = typer.Option(..., "--out", "-o", help="The predictions CSV to write."),
+) -> None:
+    """Predict every row of INPUT: one output row per input row, NaN and a reason where
+    the row lacks the history the model reads."""
+    from exogen.atomic import write_atomic
+    from exogen.experiments.fitted import load_model
+
+    _check_out(out, (model, input_csv))
+    fitted = load_model(model)
+    table = fitted.predict_file(input_csv)
+    write_atomic(out, table.to_csv(index=False).encode("utf-8"))
+    missing = int((table["reason"] != "").sum())
+    console.print(
+        f"{out}: {len(table)} rows, {len(table) - missing} predicted, {missing} without the "
+        "history the model reads",
+        highlight=False,
+        soft_wrap=True,
+    )
+
+
+def _check_out(out: Path, inputs: tuple[Path, ...]) -> None:
+    """Refuse an output that is a folder or would replace one of the inputs."""
+    if out.is_dir():
+        raise ConfigError(f"--out: {out} is a folder; name the CSV file to write")
+    for given in inputs:
+        if out.exists() and given.exists() and os.path.samefile(out, given):
+            raise ConfigError(f"--out: {out} is an input of the command; name another file")
