@@ -43,7 +43,12 @@ from exogen.evaluation.work import (
     restrict,
     tune_candidates,
 )
-from exogen.experiments.model_file import read_model_file, write_model_file
+from exogen.experiments.model_file import (
+    FORMAT,
+    FORMAT_VERSION,
+    read_model_file,
+    write_model_file,
+)
 from exogen.samples import Samples, build_features, pool
 
 #: the libraries whose versions a model file records
@@ -235,6 +240,8 @@ def _metadata(
     config, (kept, available) = plan.config, training
     reads = unit.forecast.features
     return {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
         "exogen_version": exogen.__version__,
         "libraries": package_versions(LIBRARIES),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
