@@ -1,0 +1,176 @@
+"""``exogen fit``, ``exogen predict`` and ``exogen models show``: the files they write and
+the one-line errors (exit 2 for usage, 3 for an unusable file) that leave every file as
+it was."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from exogen.cli.main import app
+from exogen.data.registry import resolve_dataset
+from exogen.experiments.fitted import load_model
+
+runner = CliRunner()
+#: 2 threshold blocks of 60 rows per task
+SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
+
+
+@pytest.fixture
+def config(tmp_path) -> Path:
+    """A study config on the small synthetic MyoPro: every sample, one step of history."""
+    path = tmp_path / "fit.yaml"
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "dataset": {"name": "synthetic", "params": SMALL},
+                "selection": {"kind": "all"},
+                "history": 1,
+            }
+        )
+    )
+    return path
+
+
+@pytest.fixture
+def recording(tmp_path) -> Path:
+    """Task E of the same synthetic wearer, as a Processed-format CSV."""
+    path = tmp_path / "Processed_data_E.csv"
+    resolve_dataset("synthetic", SMALL).processed_frame(1, "E").to_csv(path)
+    return path
+
+
+def fit(config: Path, out: Path, *extra: str):
+    arguments = ["fit", "-a", "knn", "-p", "1", "-t", "H,V", "-c", str(config), "-o", str(out)]
+    return runner.invoke(app, [*arguments, *extra])
+
+
+def one_error_line(result) -> str:
+    assert "Traceback" not in result.output
+    (line,) = [line for line in result.stderr.splitlines() if line.strip()]
+    assert line.startswith("error:")
+    return line
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_fit_show_and_predict(tmp_path, config, recording):
+    model = tmp_path / "knn.skops"
+    result = fit(config, model, "--params", "n_neighbors=3", "--params", '{"weight_power": 2}')
+    assert result.exit_code == 0, result.output
+    shown = runner.invoke(app, ["models", "show", str(model), "--json"])
+    assert shown.exit_code == 0, shown.output
+    meta = json.loads(shown.stdout)
+    assert meta["params"] == {"n_neighbors": 3, "weight_power": 2}
+    assert (meta["algorithm"], meta["tasks"], meta["history"]) == ("knn", ["H", "V"], 1)
+    table = runner.invoke(app, ["models", "show", str(model)], env={"COLUMNS": "200"})
+    assert table.exit_code == 0 and "forward_delta" in table.stdout
+
+    out = tmp_path / "predictions.csv"
+    before = digest(recording)
+    result = runner.invoke(app, ["predict", str(model), str(recording), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    assert digest(recording) == before
+    written = pd.read_csv(out, keep_default_na=False, na_values=[""])
+    expected = load_model(model).predict_file(recording)
+    assert len(written) == len(pd.read_csv(recording)) == 120
+    assert written["row"].tolist() == list(range(120))
+    outputs = [c for c in expected.columns if c.endswith("_delta")]
+    np.testing.assert_allclose(written[outputs].to_numpy(), expected[outputs].to_numpy())
+    # one step of history: the first row of each threshold block (rows 0 and 60) has none
+    missing = np.flatnonzero(written[outputs].isna().all(axis=1).to_numpy())
+    assert missing.tolist() == [0, 60]
+    reasons = written["reason"].fillna("")
+    assert np.flatnonzero(reasons != "").tolist() == [0, 60]
+
+
+def test_models_without_a_subcommand_still_lists_the_registry():
+    result = runner.invoke(app, ["models"], env={"COLUMNS": "200"})
+    assert result.exit_code == 0, result.output
+    assert "lwpr (LWPR)" in result.stdout and "ridge (Ridge)" in result.stdout
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--params", "n_neighbors"], "--params"),
+        (["--params", "{not json"], "--params"),
+        (["--params", "n_neighbours=3"], "unknown parameter"),
+        (["--data", "somewhere", "--dataset", "synthetic"], "--dataset and --data"),
+        (["--horizon", "3"], "field 'horizon'"),
+    ],
+)
+def test_a_bad_fit_request_is_one_line_exit_2_and_writes_nothing(tmp_path, config, extra, message):
+    model = tmp_path / "knn.skops"
+    result = fit(config, model, *extra)
+    assert result.exit_code == 2
+    assert message in one_error_line(result)
+    assert not model.exists()
+
+
+def test_an_unknown_algorithm_names_the_field(tmp_path, config):
+    model = tmp_path / "nope.skops"
+    arguments = ["fit", "-a", "nope", "-p", "1", "-t", "H", "-c", str(config), "-o", str(model)]
+    result = runner.invoke(app, arguments)
+    assert result.exit_code == 2
+    assert "field 'algorithms'" in one_error_line(result)
+    assert not model.exists()
+
+
+@pytest.fixture
+def model(tmp_path, config) -> Path:
+    path = tmp_path / "model.skops"
+    assert fit(config, path).exit_code == 0
+    return path
+
+
+def test_an_input_without_a_column_is_one_line_exit_3(tmp_path, model, recording):
+    broken = tmp_path / "broken.csv"
+    pd.read_csv(recording, index_col=0).drop(columns=["Bi_cl_effort"]).to_csv(broken)
+    before = digest(broken)
+    out = tmp_path / "predictions.csv"
+    result = runner.invoke(app, ["predict", str(model), str(broken), "--out", str(out)])
+    assert result.exit_code == 3
+    line = one_error_line(result)
+    assert "broken.csv" in line and "Bi_cl_effort" in line
+    assert not out.exists()
+    assert digest(broken) == before
+
+
+def test_a_model_file_as_input_is_one_line_exit_3(tmp_path, model):
+    out = tmp_path / "predictions.csv"
+    result = runner.invoke(app, ["predict", str(model), str(model), "--out", str(out)])
+    assert result.exit_code == 3
+    assert "not a UTF-8 text CSV" in one_error_line(result)
+    assert not out.exists()
+
+
+def test_a_csv_as_model_is_one_line_exit_3(tmp_path, recording):
+    out = tmp_path / "predictions.csv"
+    result = runner.invoke(app, ["predict", str(recording), str(recording), "--out", str(out)])
+    assert result.exit_code == 3
+    assert "not an exogen model file" in one_error_line(result)
+    assert not out.exists()
+
+
+def test_predictions_never_replace_the_input(model, recording):
+    before = digest(recording)
+    result = runner.invoke(app, ["predict", str(model), str(recording), "--out", str(recording)])
+    assert result.exit_code == 2
+    assert "is an input of the command" in one_error_line(result)
+    assert digest(recording) == before
+
+
+def test_models_show_refuses_a_file_that_is_not_a_model(recording):
+    result = runner.invoke(app, ["models", "show", str(recording)])
+    assert result.exit_code == 3
+    assert "not an exogen model file" in one_error_line(result)
