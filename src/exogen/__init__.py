@@ -31,6 +31,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     ),
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
     "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
+    "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.data.registry": ("get_dataset", "dataset_names"),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
@@ -65,6 +66,7 @@ if TYPE_CHECKING:
         load_config,
         load_run_options,
     )
+    from exogen.experiments.fitted import FittedModel, fit_model, load_model
     from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
