@@ -74,8 +74,9 @@ STATE_DELTAS = tuple(f"{name}_delta" for name in STATE)
 
 def test_the_metadata_says_what_the_model_reads_and_predicts(tmp_path):
     config = small_config(selection={"kind": "all"}, history=1, seed=3)
-    fitted = fit_model("knn", participant=1, tasks=["H", "V"], params={"n_neighbors": 3},
-                       config=config)
+    fitted = fit_model(
+        "knn", participant=1, tasks=["H", "V"], params={"n_neighbors": 3}, config=config
+    )
     meta = read_metadata(fitted.save(tmp_path / "knn.skops"))
     assert meta["format"] == "exogen-model"
     assert meta["algorithm"] == "knn"
@@ -111,8 +112,9 @@ def hand_made(frame: pd.DataFrame, inputs: list[str]) -> tuple[pd.DataFrame, pd.
 
 def test_history_features_and_targets_match_a_hand_made_least_squares_fit():
     config = small_config(selection={"kind": "all"}, history=1, inputs=[*STATE, *EFFORTS])
-    fitted = fit_model("ridge", participant=1, tasks=["H", "V"], params={"alpha": 1e-9},
-                       config=config)
+    fitted = fit_model(
+        "ridge", participant=1, tasks=["H", "V"], params={"alpha": 1e-9}, config=config
+    )
     inputs = [*STATE, *EFFORTS]
     parts = [hand_made(small_frame(task), inputs) for task in ("H", "V")]
     X = pd.concat([p[0] for p in parts])
@@ -262,3 +264,9 @@ def test_a_pearl_model_records_the_published_checksums_of_its_files(pearl):
     assert recorded == {task: CHECKSUMS[processed_path(1, task)] for task in ("H", "RL")}
     assert fitted.metadata["dataset"]["name"] == "pearl-myopro-2023"
     assert fitted.metadata["n_train"] == 2 * 250
+
+
+def test_predict_names_the_columns_a_frame_lacks(saved):
+    frame = small_frame("E").drop(columns=["biceps_effort", "block"])
+    with pytest.raises(DataError, match=r"missing column\(s\) \['biceps_effort', 'block'\]"):
+        load_model(saved).predict(frame)

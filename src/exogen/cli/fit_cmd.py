@@ -17,7 +17,7 @@ from exogen.errors import ConfigError
 PARAMS_FLAG = typer.Option(
     None,
     "--params",
-    help='Model parameters: a JSON object (\'{"n_neighbors": 3}\') or key=value (the value '
+    help="Model parameters: a JSON object ('{\"n_neighbors\": 3}') or key=value (the value "
     "read as JSON when it is, e.g. n_neighbors=3); repeatable.",
 )
 

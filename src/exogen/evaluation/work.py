@@ -143,9 +143,7 @@ def run_tune_unit(
     return canonical(record)
 
 
-def tune_candidates(
-    unit: TuneUnit, home: Samples, registry: ModelRegistry
-) -> list[dict[str, Any]]:
+def tune_candidates(unit: TuneUnit, home: Samples, registry: ModelRegistry) -> list[dict[str, Any]]:
     """Every candidate of the unit's grid with its mean R^2 over the inner contiguous
     folds of ``home`` (``params``, ``inner_r2``)."""
     X = features(home, unit.forecast)

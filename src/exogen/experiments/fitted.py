@@ -28,11 +28,17 @@ import pandas as pd
 import exogen
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
+from exogen.data.schema import BLOCK, RECORDING, ROW
 from exogen.errors import ConfigError, DataError
 from exogen.evaluation.config import StudyConfig, build_config
 from exogen.evaluation.identity import package_versions
-from exogen.evaluation.plan import ModelRegistry, StudyPlan, make_plan, sample_horizons
-from exogen.evaluation.plan import study_samples
+from exogen.evaluation.plan import (
+    ModelRegistry,
+    StudyPlan,
+    make_plan,
+    sample_horizons,
+    study_samples,
+)
 from exogen.evaluation.store import canonical
 from exogen.evaluation.units import TuneUnit, forecast_of
 from exogen.evaluation.work import (
@@ -49,14 +55,12 @@ from exogen.experiments.model_file import (
     read_model_file,
     write_model_file,
 )
-from exogen.samples import Samples, build_features, pool
+from exogen.samples import Samples, build_features, output_quantities, pool
 
 #: the libraries whose versions a model file records
 LIBRARIES = ("numpy", "scipy", "pandas", "scikit-learn", "xgboost", "numba", "skops")
 #: the column of ``predict``'s table that says why a row has no prediction
 REASON = "reason"
-#: the column of ``predict``'s table that names the input row
-ROW = "row"
 
 #: called with a line of what the fit is doing
 Progress = Callable[[str], None]
@@ -78,6 +82,7 @@ class FittedModel:
         """One row per row of ``frame`` (a canonical task frame): its ``row``, a column
         per output, and ``reason``, empty where predicted, else why the row is NaN."""
         meta = self.metadata
+        _check_columns(frame, [*meta["inputs"], *output_quantities(meta["target"])])
         built = build_features(
             frame,
             inputs=tuple(meta["inputs"]),
@@ -88,12 +93,12 @@ class FittedModel:
         )
         values = built.last_step if meta["reads"] == "last_step" else built.X
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
-        position = pd.Index(frame["row"]).get_indexer(built.row)
+        position = pd.Index(frame[ROW]).get_indexer(built.row)
         if len(position):
             table.iloc[position, :] = np.asarray(self.estimator.predict(values))
         reasons = np.full(len(frame), _missing_history(meta["rows_before"]), dtype=object)
         reasons[position] = ""
-        table.insert(0, ROW, frame["row"].to_numpy())
+        table.insert(0, ROW, frame[ROW].to_numpy())
         table[REASON] = reasons
         return table
 
@@ -113,6 +118,18 @@ class FittedModel:
         path = Path(path)
         write_model_file(path, self.estimator, self.metadata)
         return path
+
+
+def _check_columns(frame: pd.DataFrame, signals: Sequence[str]) -> None:
+    """A frame the model cannot read is a ``DataError`` naming its missing columns."""
+    wanted = dict.fromkeys([*signals, RECORDING, BLOCK, ROW])
+    missing = [name for name in wanted if name not in frame.columns]
+    if missing:
+        raise DataError(
+            f"missing column(s) {missing}: predict reads a canonical task frame "
+            "(as a dataset's load_task gives it)",
+            file=frame.attrs.get("source"),
+        )
 
 
 def _missing_history(rows_before: int) -> str:

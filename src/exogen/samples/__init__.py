@@ -28,11 +28,11 @@ from exogen.samples.windows import Windows, rollout_windows
 __all__ = [
     "DEFAULT_TARGET",
     "DELTA_TARGETS",
-    "Features",
     "HISTORY_FORMS",
     "SELECTIONS",
     "STEPS_PER_SECOND",
     "TARGETS",
+    "Features",
     "Reach",
     "Samples",
     "Windows",
