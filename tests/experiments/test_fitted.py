@@ -270,3 +270,22 @@ def test_predict_names_the_columns_a_frame_lacks(saved):
     frame = small_frame("E").drop(columns=["biceps_effort", "block"])
     with pytest.raises(DataError, match=r"missing column\(s\) \['biceps_effort', 'block'\]"):
         load_model(saved).predict(frame)
+
+
+def test_on_one_task_the_tuning_is_the_studys(tmp_path):
+    """A model fitted on one home task is tuned on the samples the study tunes on: every
+    candidate scores the study's inner R^2, and the same one is chosen."""
+    from exogen.evaluation.config import RunOptions
+    from exogen.experiments.study import run_study
+
+    config = small_config(algorithms=["ridge"], tasks=["V"], participants=[1])
+    outcome = run_study(config, RunOptions(out=tmp_path / "study", n_jobs=1))
+    study = {row.params: row.inner_r2 for row in outcome.tuning.itertuples()}
+    fitted = fit_model("ridge", participant=1, tasks=["V"], config=config)
+    mine = {
+        json.dumps(c["params"], sort_keys=True): c["inner_r2"] for c in fitted.metadata["tuning"]
+    }
+    assert mine == study
+    assert len(set(study.values())) == 6  # six alphas, six different scores
+    (chosen,) = outcome.tuning.loc[outcome.tuning["chosen"], "params"]
+    assert fitted.metadata["tuned"] == json.loads(chosen)

@@ -172,16 +172,17 @@ def fit_model(
     samples = study_samples(plan, frames)
     training = pool([samples[(participant, task, horizon)] for task in plan.tasks])
     unit = _fit_unit(plan, algorithm, horizon)
-    tuned: dict[str, Any] = {}
+    candidates: list[dict[str, Any]] = []
     if unit.grid:
         report(f"tuning {', '.join(unit.grid)} by inner {unit.inner_folds}-fold CV")
-        tuned = best_candidate(tune_candidates(unit, training, plan.registry))
+        candidates = tune_candidates(unit, training, plan.registry)
+    tuned = best_candidate(candidates) if candidates else {}
     seed = derived_seed(resolved.seed, participant, unit.home_task, "fit")
     kept = restrict(training, unit.max_train, seed)
     report(f"fitting {algorithm} on {len(kept)} samples")
     estimator = build_unit_model(plan.registry, unit, tuned)
     estimator.fit(features(kept, unit.forecast), kept.Y)
-    metadata = _metadata(plan, unit, tuned, (kept, len(training)), frames)
+    metadata = _metadata(plan, unit, candidates, (kept, len(training)), frames)
     return FittedModel(estimator=estimator, metadata=metadata)
 
 
@@ -249,13 +250,14 @@ def _fit_unit(plan: StudyPlan, algorithm: str, horizon: int) -> TuneUnit:
 def _metadata(
     plan: StudyPlan,
     unit: TuneUnit,
-    tuned: Mapping[str, Any],
+    candidates: Sequence[Mapping[str, Any]],
     training: tuple[Samples, int],
     frames: Mapping[tuple[int, str], pd.DataFrame],
 ) -> dict[str, Any]:
     """What a model file says about the model (JSON values): see ``FittedModel``."""
     config, (kept, available) = plan.config, training
     reads = unit.forecast.features
+    tuned = best_candidate(candidates) if candidates else {}
     return {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -265,7 +267,8 @@ def _metadata(
         "algorithm": unit.algorithm,
         "params": canonical(unit.params),
         "resolved_params": canonical({**plan.resolved_params[unit.algorithm], **tuned}),
-        "tuned": canonical(dict(tuned)),
+        "tuned": canonical(tuned),
+        "tuning": canonical(list(candidates)),
         "inputs": list(config.input_columns),
         "features": list(kept.input_names) if reads == "inputs" else ["last_step"],
         "reads": reads,
