@@ -8,6 +8,8 @@ The Python face of what the ``exogen`` command does::
     outcome = exogen.run_study(config, exogen.RunOptions(out="runs/paper", n_jobs=2))
     outcome.results                                           # the tidy results table
     exogen.write_report(outcome.out)                          # runs/paper/report/index.html
+    model = exogen.fit_model("knn", participant=1, tasks=["H", "RL"], config=config)
+    model.save("knn.skops")                                   # exogen.load_model("knn.skops")
 
 Names are imported on first use, so that ``import exogen`` (and the command line's start)
 stays fast.

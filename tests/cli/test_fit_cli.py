@@ -174,3 +174,17 @@ def test_models_show_refuses_a_file_that_is_not_a_model(recording):
     result = runner.invoke(app, ["models", "show", str(recording)])
     assert result.exit_code == 3
     assert "not an exogen model file" in one_error_line(result)
+
+
+def test_fit_never_replaces_a_file_that_is_not_a_model(tmp_path, config, recording):
+    before = digest(recording)
+    result = fit(config, recording)
+    assert result.exit_code == 2
+    assert "is not an exogen model file" in one_error_line(result)
+    assert digest(recording) == before
+
+
+def test_fit_replaces_its_own_model_file(tmp_path, config, model):
+    result = fit(config, model, "--params", "n_neighbors=2")
+    assert result.exit_code == 0, result.output
+    assert load_model(model).metadata["params"] == {"n_neighbors": 2}

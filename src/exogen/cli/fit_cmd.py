@@ -47,8 +47,7 @@ def fit(
     from exogen.evaluation.config import build_config, load_config
     from exogen.experiments.fitted import fit_model
 
-    if out.is_dir():
-        raise ConfigError(f"--out: {out} is a folder; name the model file to write")
+    _check_model_out(out)
     overrides = _dataset_override(dataset, data)
     resolved = (
         load_config(config, overrides)
@@ -73,6 +72,17 @@ def fit(
         highlight=False,
         soft_wrap=True,
     )
+
+
+def _check_model_out(out: Path) -> None:
+    """Refuse, before training, an output that is a folder or a file other than a model
+    file (a recording named by mistake is never replaced)."""
+    from exogen.experiments.model_file import is_model_file
+
+    if out.is_dir():
+        raise ConfigError(f"--out: {out} is a folder; name the model file to write")
+    if out.exists() and not is_model_file(out):
+        raise ConfigError(f"--out: {out} exists and is not an exogen model file; not replaced")
 
 
 def _progress_line(line: str) -> None:

@@ -285,7 +285,7 @@ def _metadata(
         "selection": config.selection.key_params(),
         "seed": config.seed,
         "dataset": {
-            "name": config.dataset.name,
+            "name": plan.dataset.name,
             "params": canonical(config.dataset.params),
             "provenance": canonical(plan.provenance),
         },

@@ -94,6 +94,17 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
         raise DataError(f"damaged model file: {exc}", file=path) from None
 
 
+def is_model_file(path: Path) -> bool:
+    """Whether ``path`` is an exogen model file, of any format version (what ``exogen
+    fit`` may replace)."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            metadata = json.loads(archive.read(METADATA_MEMBER))
+    except (OSError, KeyError, zipfile.BadZipFile, ValueError):
+        return False
+    return isinstance(metadata, dict) and metadata.get("format") == FORMAT
+
+
 def _read_bytes(path: Path) -> bytes:
     if not path.is_file():
         raise DataError("no such model file", file=path)
