@@ -29,6 +29,7 @@ from exogen.samples import averaged_trials, build_samples
 
 #: a synthetic MyoPro small enough to fit every model in a second: 2 blocks of 60 rows
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
+STATE_DELTAS = tuple(f"{name}_delta" for name in STATE)
 EFFORTS = ["biceps_effort", "triceps_effort", "hand_close_effort", "hand_open_effort"]
 
 
@@ -67,9 +68,6 @@ def test_a_saved_model_predicts_what_the_fitted_one_does(tmp_path, algorithm):
     assert len(got) == len(test)
     assert got[list(STATE_DELTAS)].notna().any().all()
     assert loaded.metadata == json.loads(json.dumps(fitted.metadata))
-
-
-STATE_DELTAS = tuple(f"{name}_delta" for name in STATE)
 
 
 def test_the_metadata_says_what_the_model_reads_and_predicts(tmp_path):
