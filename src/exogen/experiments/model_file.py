@@ -32,12 +32,15 @@ METADATA_MEMBER = "exogen-model.json"
 #: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
 TRUSTED_TYPES: frozenset[str] = frozenset(
     {
+        "exogen.models.inducing.InducingKernelFeatures",
         "exogen.models.knn.WeightedKNNRegressor",
         "exogen.models.lwpr.LWPR",
         "exogen.models.lwpr_kernels.Fields",
         "exogen.models.lwpr_kernels.Params",
         "exogen.models.references.SameStepRegressor",
         "exogen.models.references.ZeroDeltaRegressor",
+        "exogen.models.scalable.NystroemSVR",
+        "exogen.models.scalable.SparseGPR",
         "exogen.models.scaling.GuardedStandardScaler",
         "exogen.models.svr.MultiOutputKernelSVR",
         "sklearn.gaussian_process.kernels.ConstantKernel",
