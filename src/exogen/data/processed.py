@@ -15,6 +15,7 @@ names the file, the column and the row.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ from exogen.data.schema import (
     task,
 )
 from exogen.data.validation import require_exact_columns
-from exogen.errors import DataError
+from exogen.errors import DataError, UnknownNameError
 
 INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
 
@@ -67,14 +68,21 @@ def load_processed(path: str | Path, *, participant: int, task: str) -> pd.DataF
 
 
 def canonical_from_processed(
-    raw: pd.DataFrame, *, source: str | Path, participant: int, task: str
+    raw: pd.DataFrame,
+    *,
+    source: str | Path,
+    participant: int,
+    task: str,
+    task_codes: Sequence[str] | None = None,
 ) -> pd.DataFrame:
     """Validate a frame with the published Processed columns and make it canonical.
 
     ``source`` names the file (or generator) in error messages. Every dataset, real or
     synthetic, passes through here, so every frame downstream meets the same checks.
+    ``task_codes`` are the dataset's own task codes (default: PeARL's six), so that a
+    user's dataset may name its tasks as it likes.
     """
-    task_code = _checked_task(task, source)
+    task_code = _checked_task(task, source, task_codes)
     _check_columns(raw, source)
     signals = pd.DataFrame(
         {PROCESSED_TO_CANONICAL[c]: _numeric_column(raw, c, source) for c in PROCESSED_COLUMNS}
@@ -92,7 +100,11 @@ def canonical_from_processed(
     return frame
 
 
-def _checked_task(code: str, source: str | Path) -> str:
+def _checked_task(code: str, source: str | Path, task_codes: Sequence[str] | None) -> str:
+    if task_codes is not None:
+        if code not in task_codes:
+            raise DataError(str(UnknownNameError("task", code, tuple(task_codes))), file=source)
+        return code
     try:
         return task(code).code
     except KeyError as exc:

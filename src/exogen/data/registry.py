@@ -9,6 +9,7 @@ quality report and ``exogen data info`` only ever see this interface.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import pandas as pd
@@ -33,6 +34,14 @@ class DatasetSource(Protocol):
         ...
 
 
+def participant_provenance(source: DatasetSource, participant: int) -> dict[str, Any]:
+    """What identifies one participant's data: the dataset's ``participant_provenance``
+    (optional: a folder dataset names only that participant's files, so that editing one
+    file recomputes only its participant's units), else its whole provenance."""
+    own = getattr(source, "participant_provenance", None)
+    return own(participant) if callable(own) else source.provenance()
+
+
 DatasetFactory = Callable[..., DatasetSource]
 DATASETS: dict[str, DatasetFactory] = {}
 
@@ -50,7 +59,7 @@ def register_dataset(name: str) -> Callable[[DatasetFactory], DatasetFactory]:
 def _load_builtin_datasets() -> None:
     # Importing the modules fills DATASETS; kept here so that the registry has one
     # entry point and no import cycles.
-    from exogen.data import pearl, synthetic  # noqa: F401
+    from exogen.data import folder, pearl, synthetic  # noqa: F401
 
 
 def dataset_names() -> tuple[str, ...]:
@@ -80,3 +89,11 @@ def resolve_dataset(
 def get_dataset(name: str, **params: Any) -> DatasetSource:
     """``resolve_dataset`` with the parameters as keywords and the default field."""
     return resolve_dataset(name, params)
+
+
+def open_dataset(name_or_path: str | Path, **params: Any) -> DatasetSource:
+    """A dataset by name or by folder: an existing directory is read as a folder dataset
+    (``exogen.data.folder``, docs/datasets.md), anything else is a registered name."""
+    if Path(name_or_path).is_dir():
+        return resolve_dataset("folder", {**params, "path": str(name_or_path)}, field="path")
+    return resolve_dataset(str(name_or_path), params, field="name_or_path")

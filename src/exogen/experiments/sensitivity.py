@@ -56,7 +56,7 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.data.registry import DatasetSource, resolve_dataset
+from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
@@ -341,6 +341,9 @@ class CachedSource:
 
     def provenance(self) -> dict[str, Any]:
         return self.source.provenance()
+
+    def participant_provenance(self, participant: int) -> dict[str, Any]:
+        return participant_provenance(self.source, participant)
 
 
 @dataclass(frozen=True)
