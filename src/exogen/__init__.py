@@ -32,6 +32,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
     "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
     "exogen.data.registry": ("get_dataset", "dataset_names"),
+    "exogen.preprocess.folder_models": ("load_dataset",),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
     "exogen.layout": ("StudyDir",),
@@ -69,5 +70,6 @@ if TYPE_CHECKING:
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
     from exogen.models.registry import build_model, model_names
+    from exogen.preprocess.folder_models import load_dataset
     from exogen.report import write_report
     from exogen.results import read_results

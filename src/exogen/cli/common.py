@@ -9,6 +9,7 @@ import json
 import logging
 import sys
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -134,6 +135,11 @@ def split_ints(values: Sequence[str] | None, flag: str) -> list[int] | None:
 
 _LIST = "comma-separated or repeated"
 DATASET_FLAG = typer.Option(None, "--dataset", "-d", help="Dataset name.")
+DATA_FLAG = typer.Option(
+    None,
+    "--data",
+    help="A folder of your own recordings (instead of --dataset); see docs/datasets.md.",
+)
 ALGORITHMS_FLAG = typer.Option(
     None, "--algorithms", "-a", help=f"Algorithms, {_LIST} (default: all available)."
 )
@@ -144,19 +150,40 @@ TASKS_FLAG = typer.Option(None, "--tasks", "-t", help=f"Task codes, {_LIST} (def
 N_JOBS_FLAG = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all).")
 
 
+def dataset_choice(dataset: str | None, data: Path | None) -> dict[str, Any] | None:
+    """The ``dataset`` config field that ``--dataset NAME`` or ``--data DIR`` chooses (None:
+    neither given); both at once is a usage error."""
+    if dataset is not None and data is not None:
+        raise ConfigError("--data and --dataset are mutually exclusive: give one of them")
+    if data is not None:
+        return {"name": "folder", "params": {"path": str(data.expanduser().absolute())}}
+    return None if dataset is None else {"name": dataset}
+
+
+def open_chosen_dataset(dataset: str | None, data: Path | None, default: str) -> Any:
+    """The dataset ``--dataset`` or ``--data`` chooses (``default`` if neither), able to
+    read Model files."""
+    import exogen.preprocess.folder_models  # noqa: F401  (registers the Model converter)
+    from exogen.data.registry import resolve_dataset
+
+    choice = dataset_choice(dataset, data) or {"name": default}
+    return resolve_dataset(choice["name"], choice.get("params"), field="--dataset")
+
+
 def study_overrides(
     *,
     dataset: str | None,
     algorithms: list[str] | None,
     participants: list[str] | None,
     tasks: list[str] | None,
+    data: Path | None = None,
     **values: Any,
 ) -> dict[str, Any]:
     """Config overrides from the shared flags (list flags split) and other flag ``values``;
     a flag left out (None) overrides nothing."""
     overrides: dict[str, Any] = {
         **values,
-        "dataset": None if dataset is None else {"name": dataset},
+        "dataset": dataset_choice(dataset, data),
         "algorithms": split_list(algorithms),
         "participants": split_list(participants),
         "tasks": split_list(tasks),

@@ -5,13 +5,17 @@ from __future__ import annotations
 import typer
 from rich.table import Table
 
-from exogen.cli.common import command, console, print_json
-from exogen.data.registry import get_dataset
+from pathlib import Path
+
+from exogen.cli.common import DATA_FLAG, command, console, open_chosen_dataset, print_json
 from exogen.data.summary import task_summary
 
 app = typer.Typer(help="Fetch, describe and check datasets.", no_args_is_help=True)
 
-DATASET_OPTION = typer.Option("pearl-myopro-2023", "--dataset", "-d", help="Dataset name.")
+DEFAULT_DATASET = "pearl-myopro-2023"
+DATASET_OPTION = typer.Option(
+    None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
+)
 
 
 @app.command()
@@ -27,11 +31,12 @@ def fetch() -> None:
 @app.command()
 @command()
 def info(
-    dataset: str = DATASET_OPTION,
+    dataset: str | None = DATASET_OPTION,
+    data: Path | None = DATA_FLAG,
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON records."),
 ) -> None:
     """A table per participant and task: rows, recordings, threshold blocks, NaN rows."""
-    source = get_dataset(dataset)
+    source = open_chosen_dataset(dataset, data, DEFAULT_DATASET)
     summary = task_summary(source)
     if as_json:
         print_json(summary.to_dict(orient="records"))

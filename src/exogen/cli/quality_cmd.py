@@ -15,7 +15,15 @@ import typer
 from rich.console import JustifyMethod
 from rich.table import Table
 
-from exogen.cli.common import EXIT_CHECK_FAILED, command, console, split_ints, split_list
+from exogen.cli.common import (
+    DATA_FLAG,
+    EXIT_CHECK_FAILED,
+    command,
+    console,
+    open_chosen_dataset,
+    split_ints,
+    split_list,
+)
 from exogen.data.quality import (
     Finding,
     QualityLimits,
@@ -25,7 +33,6 @@ from exogen.data.quality import (
     findings_to_json,
     worst_severity,
 )
-from exogen.data.registry import get_dataset
 from exogen.errors import ConfigError
 
 DEFAULT_DATASET = "pearl-myopro-2023"
@@ -41,6 +48,7 @@ def quality(
     dataset: str | None = typer.Option(
         None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
     ),
+    data: Path | None = DATA_FLAG,
     participant: list[str] | None = typer.Option(
         None,
         "--participants",
@@ -66,12 +74,12 @@ def quality(
     threshold sweeps, time gaps and interpolated IMU rows, per file and per participant."""
     limits = QualityLimits(min_std=min_std, max_mode_fraction=max_mode_fraction)
     if files:
-        if dataset is not None or participant or task:
-            raise ConfigError("give files or --dataset/--participant/--task, not both")
+        if dataset is not None or data is not None or participant or task:
+            raise ConfigError("give files or --dataset/--data/--participant/--task, not both")
         findings = assess_files(files, limits)
         title = f"{len(files)} file(s)"
     else:
-        source = get_dataset(dataset or DEFAULT_DATASET)
+        source = open_chosen_dataset(dataset, data, DEFAULT_DATASET)
         findings = assess_dataset(
             source, split_ints(participant, "--participants"), split_list(task), limits
         )

@@ -26,6 +26,7 @@ def sensitivity(
         "docs/sensitivity.md.",
     ),
     dataset: str | None = flags.DATASET_FLAG,
+    data: Path | None = flags.DATA_FLAG,
     algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
@@ -43,6 +44,7 @@ def sensitivity(
 
     overrides = study_overrides(
         dataset=dataset,
+        data=data,
         algorithms=algorithms,
         participants=participants,
         tasks=tasks,

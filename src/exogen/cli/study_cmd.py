@@ -35,6 +35,7 @@ def study(
     out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
+    data: Path | None = flags.DATA_FLAG,
     algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
@@ -67,6 +68,7 @@ def study(
 
     overrides = study_overrides(
         dataset=dataset,
+        data=data,
         algorithms=algorithms,
         participants=participants,
         tasks=tasks,

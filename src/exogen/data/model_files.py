@@ -125,8 +125,9 @@ class ModelRecording:
         return self.path.name
 
 
-def parse_file_name(path: str | Path) -> tuple[str, str]:
-    """``(stamp, task code)`` from a Model file name; a ``DataError`` if it is not one."""
+def parse_file_name(path: str | Path, task: str | None = None) -> tuple[str, str]:
+    """``(stamp, task code)`` from a Model file name; a ``DataError`` if it is not one.
+    A ``task`` given (a folder dataset's own code) is used instead of the name's word."""
     path = Path(path)
     match = FILE_NAME.fullmatch(path.name)
     if match is None:
@@ -135,7 +136,7 @@ def parse_file_name(path: str | Path) -> tuple[str, str]:
             file=path,
         )
     try:
-        code = task_from_file_word(match["word"]).code
+        code = task if task is not None else task_from_file_word(match["word"]).code
     except KeyError as exc:
         raise DataError(str(exc), file=path) from None
     try:
@@ -151,10 +152,11 @@ def participant_from_path(path: str | Path) -> int | None:
     return int(match[1]) if match else None
 
 
-def load_model_file(path: str | Path) -> ModelRecording:
-    """Read and validate one Model file (see the module docstring for every check)."""
+def load_model_file(path: str | Path, task: str | None = None) -> ModelRecording:
+    """Read and validate one Model file (see the module docstring for every check);
+    ``task`` as in ``parse_file_name``."""
     path = Path(path)
-    stamp, code = parse_file_name(path)
+    stamp, code = parse_file_name(path, task)
     header, lines = _read_lines(path)
     _check_header(header, path)
     _check_field_counts(header, lines, path)

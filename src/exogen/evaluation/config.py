@@ -449,7 +449,7 @@ def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
     """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
-    raw = read_config_file(path)
+    raw = dataset_path_from(read_config_file(path), Path(path))
     return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
 
 
@@ -457,6 +457,18 @@ def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = Non
     """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win."""
     raw = read_config_file(path)
     return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
+def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, Any]:
+    """``raw`` with a relative ``dataset.params.path`` (a folder dataset) made relative to
+    the config file's folder, not to where the command runs (docs/datasets.md)."""
+    dataset = raw.get("dataset")
+    params = dataset.get("params") if isinstance(dataset, Mapping) else None
+    path = params.get("path") if isinstance(params, Mapping) else None
+    if not isinstance(path, str) or Path(path).expanduser().is_absolute():
+        return dict(raw)
+    resolved = str(config_file.absolute().parent / path)
+    return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:

@@ -14,8 +14,9 @@ from typing import Any, Protocol
 
 import pandas as pd
 
+import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
-from exogen.errors import ConfigError, ExogenError, UnknownNameError
+from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
 from exogen.evaluation.store import canonical
 from exogen.samples import (
@@ -228,12 +229,14 @@ def study_samples(
                 horizon=horizon,
                 reach=reach,
             )
-            _check_feasible(config, built)
+            _check_feasible(config, built, frame.attrs.get("source"))
             samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
     return samples
 
 
-def _check_feasible(config: StudyConfig, samples: Samples) -> None:
+def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
+    """A task with no sample, or fewer than folds: an error naming the fields that
+    decide it, and the file (a ``DataError``) when the task comes from one."""
     reach = config.reach()
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
@@ -242,10 +245,13 @@ def _check_feasible(config: StudyConfig, samples: Samples) -> None:
             f"before and {reach.after} after it within one threshold block"
         )
     if len(samples) < config.n_folds:
-        raise ConfigError(
+        message = (
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
         )
+        if source is not None:
+            raise DataError(f"too few rows: {message}", file=source)
+        raise ConfigError(message)
 
 
 def study_windows(

@@ -66,6 +66,7 @@ from exogen.evaluation.config import (
     Target,
     build_config,
     build_run_options,
+    dataset_path_from,
     read_config_file,
 )
 from exogen.evaluation.execute import ProgressCallback
@@ -186,10 +187,12 @@ def build_sensitivity_config(
 def load_sensitivity_config(
     path: str | Path, base_overrides: Mapping[str, Any] | None = None
 ) -> SensitivityConfig:
-    """Read a YAML or TOML sensitivity config (fields ``base``, ``grid``, ``restrictions``)."""
-    return build_sensitivity_config(
-        read_config_file(path), base_overrides, source=f"config file {path}"
-    )
+    """Read a YAML or TOML sensitivity config (fields ``base``, ``grid``, ``restrictions``);
+    a relative dataset path in ``base`` is relative to the config file."""
+    raw = read_config_file(path)
+    if isinstance(raw.get("base"), Mapping):
+        raw["base"] = dataset_path_from(raw["base"], Path(path))
+    return build_sensitivity_config(raw, base_overrides, source=f"config file {path}")
 
 
 def _describe(exc: ValidationError) -> list[str]:
