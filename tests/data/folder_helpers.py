@@ -1,0 +1,58 @@
+"""Small folders of crafted recordings for the folder-dataset tests."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from exogen.data.schema import PROCESSED_COLUMNS
+
+THRESHOLDS = ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T")
+DELTAS = ("del_psi_gyro_E", "del_gyro_z_deg_E", "del_psi_gyro_H", "del_gyro_z_deg_H")
+
+
+def processed_frame(n_rows: int = 12, seed: int = 0) -> pd.DataFrame:
+    """A valid Processed-schema frame: random signals, thresholds 50 then 45, NaN deltas
+    on row 0 only (one recording)."""
+    rng = np.random.default_rng(seed)
+    raw = pd.DataFrame({c: rng.normal(scale=10.0, size=n_rows) for c in PROCESSED_COLUMNS})
+    for column in THRESHOLDS:
+        raw[column] = np.where(np.arange(n_rows) < n_rows // 2, 50, 45)
+    raw.loc[0, list(DELTAS)] = np.nan
+    return raw
+
+
+def write_csv(raw: pd.DataFrame, path: Path, **options) -> Path:
+    """``raw`` as a CSV with the unnamed row-index column, as published."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    raw.to_csv(path, **options)
+    return path
+
+
+def processed_folder(root: Path, participants=(1, 2), tasks=("H", "V"), n_rows=12) -> Path:
+    """``root/participant<N>/Processed_data_<TASK>.csv`` of crafted frames."""
+    for i, participant in enumerate(participants):
+        for j, task in enumerate(tasks):
+            path = root / f"participant{participant}" / f"Processed_data_{task}.csv"
+            write_csv(processed_frame(n_rows, seed=10 * i + j), path)
+    return root
+
+
+def describe(root: Path, description: dict) -> Path:
+    """Write ``root/exogen-dataset.yaml``."""
+    path = root / "exogen-dataset.yaml"
+    path.write_text(yaml.safe_dump(description, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def hashes(root: Path) -> dict[str, str]:
+    """sha256 of every file under ``root`` (to check that nothing was modified)."""
+    return {
+        p.relative_to(root).as_posix(): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
