@@ -42,6 +42,13 @@ def participant_provenance(source: DatasetSource, participant: int) -> dict[str,
     return own(participant) if callable(own) else source.provenance()
 
 
+def key_params(source: DatasetSource, params: Mapping[str, Any]) -> dict[str, Any]:
+    """The dataset parameters a unit key holds: none for a dataset whose provenance alone
+    identifies its data (``identified_by_content``: a folder's checksums, wherever the
+    folder is), else all of them."""
+    return {} if getattr(source, "identified_by_content", False) else dict(params)
+
+
 DatasetFactory = Callable[..., DatasetSource]
 DATASETS: dict[str, DatasetFactory] = {}
 

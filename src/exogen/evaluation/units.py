@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from exogen.data.registry import participant_provenance
+from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
@@ -121,7 +121,7 @@ def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: s
         "code": code_entry(),
         "dataset": {
             "name": config.dataset.name,
-            "params": config.dataset.params,
+            "params": key_params(plan.dataset, config.dataset.params),
             "provenance": unit_key(participant_provenance(plan.dataset, participant)),
         },
         "participant": participant,

@@ -331,6 +331,7 @@ class CachedSource:
     def __init__(self, source: DatasetSource) -> None:
         self.source = source
         self.name = source.name
+        self.identified_by_content = getattr(source, "identified_by_content", False)
         self._load = cache(source.load_task)
 
     def participants(self) -> tuple[int, ...]:

@@ -48,6 +48,9 @@ def register_model_converter(converter: ModelConverter) -> ModelConverter:
 class FolderDataset:
     """The recordings in ``path`` (see the module docstring and docs/datasets.md)."""
 
+    #: the checksums identify the data: a moved or copied folder reuses its units
+    identified_by_content = True
+
     def __init__(self, path: str | Path, *, model_converter: ModelConverter | None = None):
         self.root = Path(path).expanduser().absolute()
         self.layout = discover(self.root)
