@@ -7,6 +7,7 @@ import functools
 import inspect
 import json
 import logging
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -156,7 +157,7 @@ def dataset_choice(dataset: str | None, data: Path | None) -> dict[str, Any] | N
     if dataset is not None and data is not None:
         raise ConfigError("--data and --dataset are mutually exclusive: give one of them")
     if data is not None:
-        return {"name": "folder", "params": {"path": str(data.expanduser().absolute())}}
+        return {"name": "folder", "params": {"path": os.path.abspath(data.expanduser())}}
     return None if dataset is None else {"name": dataset}
 
 

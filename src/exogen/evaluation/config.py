@@ -27,6 +27,7 @@ field, what was given and what is valid (``ConfigError``).
 from __future__ import annotations
 
 import textwrap
+import os
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -467,7 +468,7 @@ def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, An
     path = params.get("path") if isinstance(params, Mapping) else None
     if not isinstance(path, str) or Path(path).expanduser().is_absolute():
         return dict(raw)
-    resolved = str(config_file.absolute().parent / path)
+    resolved = os.path.abspath(config_file.absolute().parent / path)
     return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
 
 

@@ -16,6 +16,7 @@ participant. A file that changes after its checksum was taken is refused when re
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -52,7 +53,7 @@ class FolderDataset:
     identified_by_content = True
 
     def __init__(self, path: str | Path, *, model_converter: ModelConverter | None = None):
-        self.root = Path(path).expanduser().absolute()
+        self.root = Path(os.path.abspath(Path(path).expanduser()))
         self.layout = discover(self.root)
         self.name = self.layout.description.name
         self._columns = self.layout.description.column_entries()
