@@ -86,7 +86,8 @@ def test_a_relative_folder_in_a_config_is_relative_to_the_config_file(tmp_path, 
 def test_a_relative_folder_in_a_sensitivity_base_is_relative_to_its_file(tmp_path):
     config = tmp_path / "configs" / "grid.yaml"
     config.parent.mkdir()
-    config.write_text(yaml.safe_dump({"base": {"dataset": {"name": "folder",
-                                                           "params": {"path": "../lab"}}}}))
+    config.write_text(
+        yaml.safe_dump({"base": {"dataset": {"name": "folder", "params": {"path": "../lab"}}}})
+    )
     resolved = load_sensitivity_config(config)
     assert resolved.base.dataset.params["path"] == str(tmp_path / "lab")

@@ -141,7 +141,7 @@ def test_open_dataset_takes_a_folder_or_a_name(tmp_path, monkeypatch):
         open_dataset("no-such-thing")
     with pytest.raises(ConfigError, match="does not exist"):
         FolderDataset(tmp_path / "missing")
-    with pytest.raises(DataError, match="no participant<N>/Processed_data_<TASK>.csv"):
+    with pytest.raises(DataError, match=r"no participant<N>/Processed_data_<TASK>\.csv"):
         FolderDataset(tmp_path)
 
 
@@ -151,8 +151,11 @@ def test_checksums_are_cached_by_path_size_and_mtime(tmp_path, cache_dir, monkey
     truth = hashlib.sha256(path.read_bytes()).hexdigest()
     assert file_checksums([path]) == {path: truth}
     entry = json.loads((cache_dir / CACHE_FILE).read_text())[str(path.resolve())]
-    assert entry == {"size": path.stat().st_size, "mtime_ns": path.stat().st_mtime_ns,
-                     "sha256": truth}
+    assert entry == {
+        "size": path.stat().st_size,
+        "mtime_ns": path.stat().st_mtime_ns,
+        "sha256": truth,
+    }
     import exogen.data.folder.checksums as checksums
 
     monkeypatch.setattr(checksums, "sha256_of", lambda p: pytest.fail("hashed again"))
@@ -221,7 +224,18 @@ def test_model_files_without_the_pipeline_are_a_clear_error(tmp_path, monkeypatc
     root = tmp_path / "lab"
     (root / "Model_data_20240101-000000_X.csv").parent.mkdir(parents=True)
     (root / "Model_data_20240101-000000_X.csv").write_text("x\n1\n")
-    describe(root, {"files": [{"participant": 1, "task": "X", "path":
-                               "Model_data_20240101-000000_X.csv", "format": "model"}]})
+    describe(
+        root,
+        {
+            "files": [
+                {
+                    "participant": 1,
+                    "task": "X",
+                    "path": "Model_data_20240101-000000_X.csv",
+                    "format": "model",
+                }
+            ]
+        },
+    )
     with pytest.raises(ConfigError, match="Model files need the preprocessing pipeline"):
         FolderDataset(root).load_task(1, "X")

@@ -43,8 +43,7 @@ def cache_env():
 
 def study(dataset: dict, participants: list[int], out: Path, store: Path):
     config = build_config(
-        {"dataset": dataset, "participants": participants, "tasks": TASKS,
-         "algorithms": ALGORITHMS}
+        {"dataset": dataset, "participants": participants, "tasks": TASKS, "algorithms": ALGORITHMS}
     )
     options = RunOptions(out=out, unit_store=store, n_jobs=1)
     return run_study(config, options)
@@ -140,8 +139,11 @@ def test_a_file_in_radians_gives_pearls_numbers_to_rounding(folder_study, tmp_pa
     root, store, outcome = copied(folder_study, tmp_path)
     path = root / "subject-9" / "rl.csv"
     raw = pd.read_csv(path)
-    radians = {"psi_gyro_H": "wrist_rad", "filtered_gyro_z_H": "wrist_rate_rad",
-               "del_psi_gyro_H": "d_wrist_rad"}
+    radians = {
+        "psi_gyro_H": "wrist_rad",
+        "filtered_gyro_z_H": "wrist_rate_rad",
+        "del_psi_gyro_H": "d_wrist_rad",
+    }
     for degrees in radians:
         raw[degrees] = np.deg2rad(raw[degrees])
     raw.rename(columns=radians).to_csv(path, index=False)

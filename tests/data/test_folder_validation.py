@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
@@ -68,12 +67,13 @@ def frame_with(**changes):
     return raw
 
 
-@pytest.mark.parametrize(("sep", "named", "setting"), [(";", "';'", '";"'), (" ", "spaces",
-                                                      "whitespace")])
+@pytest.mark.parametrize(
+    ("sep", "named", "setting"), [(";", "';'", '";"'), (" ", "spaces", "whitespace")]
+)
 def test_another_delimiter_is_named_with_the_setting_to_use(tmp_path, sep, named, setting):
     root, bad = folder_with(tmp_path, lambda p: processed_frame(12).to_csv(p, sep=sep))
     assert_data_error(
-        root, bad, column=None, row=None, words=f"every column is missing: the header reads as"
+        root, bad, column=None, row=None, words="every column is missing: the header reads as"
     )
     with pytest.raises(DataError, match=f"looks separated by {named}.*delimiter: {setting}"):
         FolderDataset(root).load_task(1, "H")
@@ -151,8 +151,12 @@ def test_errors_name_the_column_as_the_file_names_it(tmp_path):
     root, bad = folder_with(
         tmp_path,
         lambda p: write_csv(renamed, p),
-        {"columns": {"EMG biceps": "biceps_effort", "wrist": {"column": "wrist_angle",
-                                                               "unit": "rad"}}},
+        {
+            "columns": {
+                "EMG biceps": "biceps_effort",
+                "wrist": {"column": "wrist_angle", "unit": "rad"},
+            }
+        },
     )
     assert_data_error(root, bad, column="wrist", row=2, words="non-finite value nan")
 
@@ -162,12 +166,26 @@ def test_errors_name_the_column_as_the_file_names_it(tmp_path):
     [
         (lambda p: p.write_text(""), None, None, "empty file"),
         (lambda p: write_csv(processed_frame(12).iloc[:0], p), None, None, "header only"),
-        (lambda p: write_csv(processed_frame(12).drop(columns="Tr_op_E_T"), p),
-         "triceps_threshold", None, "missing column(s) ['triceps_threshold']"),
-        (lambda p: write_csv(processed_frame(12).assign(extra=1.0), p), "extra", None,
-         "unexpected column(s) ['extra']"),
-        (lambda p: p.write_text(write_csv(processed_frame(4), p).read_text() + "1,2,3" * 9 + "\n"),
-         None, 4, "not a well-formed table"),
+        (
+            lambda p: write_csv(processed_frame(12).drop(columns="Tr_op_E_T"), p),
+            "triceps_threshold",
+            None,
+            "missing column(s) ['triceps_threshold']",
+        ),
+        (
+            lambda p: write_csv(processed_frame(12).assign(extra=1.0), p),
+            "extra",
+            None,
+            "unexpected column(s) ['extra']",
+        ),
+        (
+            lambda p: p.write_text(
+                write_csv(processed_frame(4), p).read_text() + "1,2,3" * 9 + "\n"
+            ),
+            None,
+            4,
+            "not a well-formed table",
+        ),
     ],
 )
 def test_a_file_of_the_wrong_shape_is_named(tmp_path, write, column, row, words):
@@ -180,8 +198,22 @@ def test_too_few_rows_for_the_folds_names_the_file(tmp_path):
     before = hashes(root)
     result = runner.invoke(
         app,
-        ["study", "--data", str(root), "-a", "ridge", "--preset", "full", "-p", "1", "-t", "H",
-         "--out", str(tmp_path / "run"), "--no-progress"],
+        [
+            "study",
+            "--data",
+            str(root),
+            "-a",
+            "ridge",
+            "--preset",
+            "full",
+            "-p",
+            "1",
+            "-t",
+            "H",
+            "--out",
+            str(tmp_path / "run"),
+            "--no-progress",
+        ],
     )
     assert result.exit_code == 3, result.output
     line = result.output.strip()
@@ -201,7 +233,9 @@ def test_one_bad_file_never_stops_the_others_being_assessed(tmp_path):
     failed = [f for f in findings if f["check"] == "load_failed"]
     assert [(f["file"], f["column"], f["row"]) for f in failed] == [(str(bad), "Cl_cl_E_T", 2)]
     assessed = {f["file"] for f in findings if f["check"] != "load_failed" and f["file"]}
-    good = {str(root / "participant1" / "Processed_data_V.csv"),
-            str(root / "participant2" / "Processed_data_H.csv"),
-            str(root / "participant2" / "Processed_data_V.csv")}
+    good = {
+        str(root / "participant1" / "Processed_data_V.csv"),
+        str(root / "participant2" / "Processed_data_H.csv"),
+        str(root / "participant2" / "Processed_data_V.csv"),
+    }
     assert good <= assessed

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import typer
 from rich.table import Table
-
-from pathlib import Path
 
 from exogen.cli.common import DATA_FLAG, command, console, open_chosen_dataset, print_json
 from exogen.data.summary import task_summary

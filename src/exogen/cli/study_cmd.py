@@ -58,12 +58,6 @@ def study(
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
     A study that was interrupted resumes where it stopped when run again."""
-    from exogen.evaluation.config import (
-        build_config,
-        build_run_options,
-        load_config,
-        load_run_options,
-    )
     from exogen.experiments.study import run_study
 
     overrides = study_overrides(
@@ -80,16 +74,29 @@ def study(
         csv=True if csv else None,
         force=True if force else None,
     )
-    if config is not None:
-        resolved, options = load_config(config, overrides), load_run_options(config, overrides)
-    else:
-        resolved = build_config(overrides, source="command line")
-        options = build_run_options(overrides, source="command line")
+    resolved, options = _study_config(config, overrides)
     if verify_units:
         raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
     with ProgressBars(err_console, progress) as bars:
         outcome = run_study(resolved, options, progress=bars)
     _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
+
+
+def _study_config(config: Path | None, overrides: dict[str, Any]) -> tuple[Any, Any]:
+    """The study config and run options: from the file (flags winning), else the flags."""
+    from exogen.evaluation.config import (
+        build_config,
+        build_run_options,
+        load_config,
+        load_run_options,
+    )
+
+    if config is not None:
+        return load_config(config, overrides), load_run_options(config, overrides)
+    return (
+        build_config(overrides, source="command line"),
+        build_run_options(overrides, source="command line"),
+    )
 
 
 def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, report: bool) -> None:

@@ -26,8 +26,8 @@ field, what was given and what is valid (``ConfigError``).
 
 from __future__ import annotations
 
-import textwrap
 import os
+import textwrap
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
@@ -468,6 +468,7 @@ def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, An
     path = params.get("path") if isinstance(params, Mapping) else None
     if not isinstance(path, str) or Path(path).expanduser().is_absolute():
         return dict(raw)
+    assert isinstance(dataset, Mapping) and isinstance(params, Mapping)  # path came from them
     resolved = os.path.abspath(config_file.absolute().parent / path)
     return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
 

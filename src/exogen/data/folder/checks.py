@@ -31,15 +31,33 @@ def check_recorded_values(
     ``file_names`` maps a canonical column to the file's own name for it (messages use
     the file's names)."""
     values = frame.loc[:, list(SIGNALS)].to_numpy(dtype=np.float64)
-    _first_bad(np.abs(values) > ABSURD_MAGNITUDE, values, SIGNALS, source, file_names,
-               f"absurd value {{value:g}}: no recorded signal exceeds {ABSURD_MAGNITUDE:g} in "
-               "magnitude (a unit or export mistake?)")
+    _first_bad(
+        np.abs(values) > ABSURD_MAGNITUDE,
+        values,
+        SIGNALS,
+        source,
+        file_names,
+        f"absurd value {{value:g}}: no recorded signal exceeds {ABSURD_MAGNITUDE:g} in "
+        "magnitude (a unit or export mistake?)",
+    )
     thresholds = frame.loc[:, list(ROBOT_ACTION)].to_numpy(dtype=np.float64)
-    _first_bad(thresholds != np.round(thresholds), thresholds, ROBOT_ACTION, source, file_names,
-               "fractional threshold {value!r}: the device's thresholds are whole effort units")
+    _first_bad(
+        thresholds != np.round(thresholds),
+        thresholds,
+        ROBOT_ACTION,
+        source,
+        file_names,
+        "fractional threshold {value!r}: the device's thresholds are whole effort units",
+    )
     low, high = THRESHOLD_RANGE
-    _first_bad((thresholds < low) | (thresholds > high), thresholds, ROBOT_ACTION, source,
-               file_names, f"threshold {{value:g}} outside the device's range {low}..{high}")
+    _first_bad(
+        (thresholds < low) | (thresholds > high),
+        thresholds,
+        ROBOT_ACTION,
+        source,
+        file_names,
+        f"threshold {{value:g}} outside the device's range {low}..{high}",
+    )
     _check_duplicated_rows(frame, source)
 
 
@@ -54,8 +72,10 @@ def check_time_column(raw: pd.DataFrame, column: str, source: str | Path) -> Non
     if len(bad):
         row = int(bad[0])
         raise DataError(
-            f"time stamp {raw[column].iloc[row]!r} is not a finite number", file=source,
-            column=column, row=row,
+            f"time stamp {raw[column].iloc[row]!r} is not a finite number",
+            file=source,
+            column=column,
+            row=row,
         )
     steps = np.flatnonzero(np.diff(times) <= 0)
     if len(steps):
@@ -63,7 +83,10 @@ def check_time_column(raw: pd.DataFrame, column: str, source: str | Path) -> Non
         kind = "duplicated" if times[row] == times[row - 1] else "decreasing"
         raise DataError(
             f"{kind} time stamp {times[row]:g} (row {row - 1} has {times[row - 1]:g}): time "
-            "stamps must increase", file=source, column=column, row=row,
+            "stamps must increase",
+            file=source,
+            column=column,
+            row=row,
         )
 
 

@@ -72,6 +72,7 @@ class FolderDataset:
 
     def load_task(self, participant: int, task: str) -> pd.DataFrame:
         entry = self.layout.entry(participant, task)
+        file_names: dict[str, str]
         if entry.format == "model":
             raw, file_names = self._processed_from_model_files(entry), {}
         else:
@@ -110,8 +111,9 @@ class FolderDataset:
     def participant_provenance(self, participant: int) -> dict[str, Any]:
         """What identifies one participant's data: its files and the description."""
         checksums = self.checksums()
-        mine = [p for (who, _), e in self.layout.files.items() if who == participant
-                for p in e.paths]
+        mine = [
+            p for (who, _), e in self.layout.files.items() if who == participant for p in e.paths
+        ]
         if self.layout.description_file is not None:
             mine.append(self.layout.description_file.name)
         return {"dataset": NAME, "sha256": {r: checksums[r] for r in sorted(mine)}}
@@ -161,8 +163,7 @@ class FolderDataset:
             raise DataError(f"cannot read: {exc.strerror or exc}", file=path) from None
         if hashlib.sha256(data).hexdigest() != self.checksums()[relative]:
             raise DataError(
-                "the file changed after its checksum was taken (edited during the run?); "
-                "run again",
+                "the file changed after its checksum was taken (edited during the run?); run again",
                 file=path,
             )
         return data

@@ -115,8 +115,7 @@ def _task_names(description: DatasetDescription, used: set[str], where: Path) ->
     unknown = sorted(used - set(names))
     if unknown:
         raise ConfigError(
-            f"{where}: field 'files': task {unknown[0]!r} is not in field 'tasks' "
-            f"({list(names)})"
+            f"{where}: field 'files': task {unknown[0]!r} is not in field 'tasks' ({list(names)})"
         )
     return names
 
