@@ -51,6 +51,16 @@ def test_data_quality_assesses_a_folder(tmp_path):
     assert files == {str(root / "participant1" / "Processed_data_H.csv")}
 
 
+def test_data_quality_of_files_takes_any_task_code(tmp_path):
+    root = processed_folder(tmp_path / "lab", participants=(3,), tasks=("CUP",), n_rows=30)
+    path = root / "participant3" / "Processed_data_CUP.csv"
+    result = runner.invoke(app, ["data", "quality", str(path), "--json"])
+    assert result.exit_code in (0, 4), result.output
+    findings = json.loads(result.stdout)
+    assert findings and {(f["participant"], f["task"]) for f in findings} == {(3, "CUP")}
+    assert "load_failed" not in {f["check"] for f in findings}
+
+
 def test_a_missing_folder_is_a_usage_error(tmp_path):
     result = runner.invoke(app, ["data", "info", "--data", str(tmp_path / "nope")])
     assert result.exit_code == 2

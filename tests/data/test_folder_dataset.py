@@ -108,6 +108,10 @@ def test_radians_are_converted_to_degrees(tmp_path):
     ("description", "words"),
     [
         ({"colour": "red"}, "field 'colour' is not a field; valid at the top level: name,"),
+        (
+            {"files": [{"participant": 1, "task": "H", "path": "a.csv", "kind": "x"}]},
+            "field 'files.0.kind' is not a field; valid in files: participant, task, path, format",
+        ),
         ({"sampling_rate": 100}, "field 'sampling_rate': 100 Hz; exogen's study runs at 20 Hz"),
         ({"delimiter": ":"}, "field 'delimiter'"),
         ({"columns": {"a": "elbow"}}, "field 'columns.a': unknown canonical column 'elbow'"),

@@ -60,10 +60,17 @@ def read_processed_csv(path: str | Path) -> pd.DataFrame:
     return raw
 
 
-def load_processed(path: str | Path, *, participant: int, task: str) -> pd.DataFrame:
-    """Load and validate one Processed file as a canonical frame (see module docstring)."""
+def load_processed(
+    path: str | Path, *, participant: int, task: str, task_codes: Sequence[str] | None = None
+) -> pd.DataFrame:
+    """Load and validate one Processed file as a canonical frame (see module docstring);
+    ``task_codes`` as in ``canonical_from_processed``."""
     return canonical_from_processed(
-        read_processed_csv(path), source=path, participant=participant, task=task
+        read_processed_csv(path),
+        source=path,
+        participant=participant,
+        task=task,
+        task_codes=task_codes,
     )
 
 

@@ -92,6 +92,14 @@ class DatasetDescription(_Strict):
         }
 
 
+#: the model of each list or mapping field's entries (to list their valid fields)
+_NESTED: dict[str, type[BaseModel]] = {
+    "tasks": TaskEntry,
+    "files": FileEntry,
+    "columns": ColumnEntry,
+}
+
+
 def read_description(path: Path) -> DatasetDescription:
     """The validated description in ``path``; every problem is one ``ConfigError`` line."""
     try:
@@ -115,8 +123,10 @@ def _phrases(exc: ValidationError) -> list[str]:
     for error in exc.errors():
         field = ".".join(str(part) for part in error["loc"]) or "description"
         if error["type"] == "extra_forbidden":
-            valid = ", ".join(DatasetDescription.model_fields)
-            phrases.append(f"field {field!r} is not a field; valid at the top level: {valid}")
+            model = _NESTED.get(str(error["loc"][0]), DatasetDescription)
+            where = "at the top level" if len(error["loc"]) == 1 else f"in {error['loc'][0]}"
+            valid = ", ".join(model.model_fields)
+            phrases.append(f"field {field!r} is not a field; valid {where}: {valid}")
             continue
         reason = error["msg"].removeprefix("Value error, ")
         phrases.append(f"field {field!r}: {reason} (got {error.get('input')!r})")

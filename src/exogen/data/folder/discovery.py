@@ -22,7 +22,8 @@ from exogen.data.schema import task as pearl_task
 from exogen.errors import ConfigError, DataError
 
 _PARTICIPANT_FOLDER = re.compile(r"participant(\d+)")
-_PROCESSED_FILE = re.compile(r"Processed_data_([A-Za-z0-9-]+)\.csv")
+#: a Processed file's name, its task code (letters, digits, dashes) as group ``task``
+PROCESSED_FILE = re.compile(r"Processed_data_(?P<task>[A-Za-z0-9-]+)\.csv")
 
 
 @dataclass(frozen=True)
@@ -73,10 +74,12 @@ def discover(root: str | Path) -> FolderLayout:
 
 def _files_by_layout(root: Path) -> list[FileEntry]:
     files = [
-        FileEntry(participant=int(folder[1]), task=name[1], path=path.relative_to(root).as_posix())
+        FileEntry(
+            participant=int(folder[1]), task=name["task"], path=path.relative_to(root).as_posix()
+        )
         for path in sorted(root.glob("participant*/Processed_data_*.csv"))
         if (folder := _PARTICIPANT_FOLDER.fullmatch(path.parent.name))
-        and (name := _PROCESSED_FILE.fullmatch(path.name))
+        and (name := PROCESSED_FILE.fullmatch(path.name))
     ]
     if not files:
         raise DataError(

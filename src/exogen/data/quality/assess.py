@@ -16,12 +16,12 @@ in about the time it takes to load it.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import pandas as pd
 
+from exogen.data.folder.discovery import PROCESSED_FILE
 from exogen.data.model_files import load_model_file, participant_from_path
 from exogen.data.processed import load_processed
 from exogen.data.quality.checks import FRAME_CHECKS, participant_checks, where_of
@@ -121,18 +121,18 @@ def _subset(kind: str, requested, available: tuple):
 
 
 MODEL_PREFIX = "Model_data_"
-_PROCESSED_NAME = re.compile(r"Processed_data_(?P<task>.+)\.csv")
 
 
 def identify_processed(path: Path) -> tuple[int, str]:
     """Participant and task of a Processed file named as published:
-    ``participant<N>/Processed_data_<task>.csv``; a ``DataError`` otherwise."""
-    name = _PROCESSED_NAME.fullmatch(path.name)
-    if name is None or name["task"] not in TASK_CODES:
-        found = "no task" if name is None else f"task {name['task']!r}"
+    ``participant<N>/Processed_data_<TASK>.csv``, any task code (a folder dataset's);
+    a ``DataError`` otherwise."""
+    name = PROCESSED_FILE.fullmatch(path.name)
+    if name is None:
         raise DataError(
-            f"{found} in the file name; a Processed file of the study is named "
-            f"Processed_data_<task>.csv with a task of {list(TASK_CODES)}",
+            "no task in the file name; a Processed file is named Processed_data_<TASK>.csv "
+            "(TASK: letters, digits and dashes, e.g. one of PeARL's "
+            f"{', '.join(TASK_CODES)})",
             file=path,
         )
     participant = participant_from_path(path)
@@ -188,7 +188,7 @@ def assess_files(
                 continue
             participant, task = identify_processed(path)
             where = Where(participant=participant, task=task, file=where.file)
-            frame = load_processed(path, participant=participant, task=task)
+            frame = load_processed(path, participant=participant, task=task, task_codes=(task,))
         except DataError as error:
             findings.append(load_failure(error, where))
             continue
