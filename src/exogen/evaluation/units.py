@@ -9,7 +9,8 @@ like the home task. A *tuning unit* comes first where a model's registry entry h
 home task by inner contiguous cross-validation on the home task only, and the fit units
 of that home task use the choice for every fold and test task.
 
-A unit's key hashes everything that decides its numbers (dataset provenance, participant,
+A unit's key hashes everything that decides its numbers (the provenance of its
+participant's data, ``exogen.data.registry.participant_provenance``; participant,
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
 seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
 code that computes it: exogen's version and source and the numerical libraries' versions,
