@@ -101,3 +101,15 @@ def test_a_relative_folder_in_a_sensitivity_base_is_relative_to_its_file(tmp_pat
     )
     resolved = load_sensitivity_config(config)
     assert resolved.base.dataset.params["path"] == str(tmp_path / "lab")
+
+
+def test_data_on_the_command_line_is_relative_to_the_current_folder(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from exogen.cli.common import study_overrides
+
+    monkeypatch.chdir(tmp_path)
+    overrides = study_overrides(
+        dataset=None, data=Path("lab"), algorithms=None, participants=None, tasks=None
+    )
+    assert overrides == {"dataset": {"name": "folder", "params": {"path": str(tmp_path / "lab")}}}

@@ -243,3 +243,20 @@ def test_model_files_without_the_pipeline_are_a_clear_error(tmp_path, monkeypatc
     )
     with pytest.raises(ConfigError, match="Model files need the preprocessing pipeline"):
         FolderDataset(root).load_task(1, "X")
+
+
+def test_exogen_load_dataset_reads_a_folder_with_model_files(tmp_path, pearl_root):
+    import exogen
+
+    name = "Model_data_20231212-114813_LeftFootRightEye.csv"
+    copy = tmp_path / "lab" / name
+    copy.parent.mkdir(parents=True)
+    copy.write_bytes((pearl_root / "participant1" / name).read_bytes())
+    describe(
+        tmp_path / "lab",
+        {"files": [{"participant": 1, "task": "LR", "path": name, "format": "model"}]},
+    )
+    dataset = exogen.load_dataset(tmp_path / "lab")
+    assert isinstance(dataset, FolderDataset)
+    assert len(dataset.load_task(1, "LR")) > 0
+    assert isinstance(exogen.load_dataset("pearl-myopro-2023"), PearlDataset)
