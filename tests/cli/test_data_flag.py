@@ -78,6 +78,7 @@ def test_a_relative_folder_in_a_config_is_relative_to_the_config_file(tmp_path, 
                 "preset": "full",
                 "dataset": {"name": "folder", "params": {"path": "lab"}},
                 "algorithms": ["ridge"],
+                "n_jobs": 1,
                 "out": str(tmp_path / "run"),
             }
         )
