@@ -222,6 +222,46 @@ def test_too_few_rows_for_the_folds_names_the_file(tmp_path):
     assert hashes(root) == before
 
 
+def test_too_few_rows_for_the_averaged_trials_names_the_file(tmp_path):
+    # 8 rows in two threshold blocks of 4: 3 forward-delta samples each, 6 in all: enough
+    # for 5 folds, not for 4 trials of at least 2 samples
+    root, bad = folder_with(tmp_path, lambda p: write_csv(processed_frame(8), p))
+    result = runner.invoke(
+        app,
+        [
+            "study",
+            "--data",
+            str(root),
+            "-a",
+            "ridge",
+            "-p",
+            "1",
+            "-t",
+            "H",
+            "-j",
+            "1",
+            "--out",
+            str(tmp_path / "run"),
+            "--no-progress",
+        ],
+    )
+    assert result.exit_code == 3, result.output
+    line = result.output.strip()
+    assert "\n" not in line and f"file {bad}" in line
+    assert "field 'selection.n_trials'" in line and "6 sample(s), fewer than 2 per trial" in line
+
+
+def test_two_columns_for_one_canonical_column_are_an_error(tmp_path):
+    raw = processed_frame(12)
+    raw["elbow"] = raw["psi_gyro_E"]
+    root, bad = folder_with(
+        tmp_path, lambda p: write_csv(raw, p), {"columns": {"elbow": "elbow_angle"}}
+    )
+    assert_data_error(
+        root, bad, column="elbow", row=None, words="column 'psi_gyro_E' is already 'elbow_angle'"
+    )
+
+
 def test_one_bad_file_never_stops_the_others_being_assessed(tmp_path):
     def write(path):
         write_csv(frame_with(Cl_cl_E_T=(2, 47.5)), path)

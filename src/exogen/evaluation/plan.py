@@ -260,8 +260,9 @@ def study_samples(
 
 
 def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
-    """A task with no sample, or fewer than folds: an error naming the fields that
-    decide it, and the file (a ``DataError``) when the task comes from one."""
+    """A task with no sample, fewer than folds, or too few for its averaged trials: an
+    error naming the fields that decide it, and the file (a ``DataError``) when the task
+    comes from one."""
     reach = config.reach()
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
@@ -269,14 +270,22 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
             f"fields 'history', 'horizons': {where} has no row with {reach.before} row(s) "
             f"before and {reach.after} after it within one threshold block"
         )
+    selection = config.selection
     if len(samples) < config.n_folds:
         message = (
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
         )
-        if source is not None:
-            raise DataError(f"too few rows: {message}", file=source)
-        raise ConfigError(message)
+    elif selection.kind == "averaged_trials" and len(samples) < 2 * selection.n_trials:
+        message = (
+            f"field 'selection.n_trials': {where} has {len(samples)} sample(s), fewer than "
+            f"2 per trial for {selection.n_trials} trials"
+        )
+    else:
+        return
+    if source is not None:
+        raise DataError(f"too few rows: {message}", file=source)
+    raise ConfigError(message)
 
 
 def study_windows(

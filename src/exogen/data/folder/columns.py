@@ -24,7 +24,7 @@ from exogen.data.schema import (
     USER_ACTION,
 )
 from exogen.data.validation import require_exact_columns
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, DataError
 
 _ANGLES = ("elbow_angle", "wrist_angle")
 _RATES = ("elbow_velocity", "wrist_velocity")
@@ -72,6 +72,7 @@ def to_processed_columns(
     that lacks a column, or has one no rule names, is a ``DataError`` naming it."""
     names = {column: _canonical_name(column, entries) for column in raw.columns}
     kept = [c for c in raw.columns if c not in ignored]
+    _check_one_column_each(kept, names, source)
     require_exact_columns(
         [names[c] for c in kept],
         SIGNALS,
@@ -90,6 +91,22 @@ def to_processed_columns(
             np.rad2deg(values) if factor != 1.0 and numeric else values
         )
     return pd.DataFrame(converted)
+
+
+def _check_one_column_each(kept: list[str], names: Mapping[str, str], source: str | Path) -> None:
+    """Two file columns that would both be one canonical column (``psi_gyro_E`` and a
+    column mapped to ``elbow_angle``): an error, never one silently dropped."""
+    first: dict[str, str] = {}
+    for column in kept:
+        canonical = names[column]
+        if canonical in first:
+            raise DataError(
+                f"column {first[canonical]!r} is already {canonical!r}; a file holds each "
+                "canonical column once",
+                file=source,
+                column=column,
+            )
+        first[canonical] = column
 
 
 def _canonical_name(column: str, entries: Mapping[str, ColumnEntry]) -> str:

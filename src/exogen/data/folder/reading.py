@@ -34,9 +34,10 @@ def read_table(path: Path, data: bytes, delimiter: Delimiter) -> pd.DataFrame:
     if not header.strip():
         raise DataError("empty file (no header, no rows)", file=path)
     _check_delimiter(path, header, delimiter)
-    sep = r"\s+" if delimiter == "whitespace" else delimiter
+    # whitespace: the C parser's own mode; one character: the C parser, types per column
+    options = {"sep": r"\s+"} if delimiter == "whitespace" else {"sep": delimiter}
     try:
-        raw = pd.read_csv(io.StringIO(text), sep=sep, engine="c" if len(sep) == 1 else "python")
+        raw = pd.read_csv(io.StringIO(text), low_memory=False, **options)
     except pd.errors.EmptyDataError:
         raise DataError("empty file (no header, no rows)", file=path) from None
     except pd.errors.ParserError as exc:
@@ -58,16 +59,23 @@ def _decoded(path: Path, data: bytes, delimiter: Delimiter) -> str:
     except UnicodeDecodeError as exc:
         line_start = data.rfind(b"\n", 0, exc.start) + 1
         line = data.count(b"\n", 0, exc.start)
-        sep = b"," if delimiter == "whitespace" else delimiter.encode()
-        field = data.count(sep, line_start, exc.start)
-        header = data.split(b"\n", 1)[0].decode("utf-8", errors="replace").rstrip("\r")
-        names = header.split() if delimiter == "whitespace" else header.split(delimiter)
         raise DataError(
             f"byte {data[exc.start]:#04x} is not UTF-8 (save the file as UTF-8)",
             file=path,
             row=None if line == 0 else line - 1,
-            column=names[field] if line and field < len(names) else None,
+            column=_column_at(data, line_start, exc.start, delimiter) if line else None,
         ) from None
+
+
+def _column_at(data: bytes, line_start: int, position: int, delimiter: Delimiter) -> str | None:
+    """The header's name for the field of ``position`` (None with whitespace, where a
+    field's number cannot be told from bytes that are not text)."""
+    if delimiter == "whitespace":
+        return None
+    field = data.count(delimiter.encode(), line_start, position)
+    header = data.split(b"\n", 1)[0].decode("utf-8", errors="replace").rstrip("\r")
+    names = header.split(delimiter)
+    return names[field] if field < len(names) else None
 
 
 def _check_delimiter(path: Path, header: str, delimiter: Delimiter) -> None:
