@@ -260,3 +260,14 @@ def test_exogen_load_dataset_reads_a_folder_with_model_files(tmp_path, pearl_roo
     assert isinstance(dataset, FolderDataset)
     assert len(dataset.load_task(1, "LR")) > 0
     assert isinstance(exogen.load_dataset("pearl-myopro-2023"), PearlDataset)
+
+
+def test_concurrent_writers_of_the_cache_lose_no_entry(tmp_path, cache_dir):
+    from concurrent.futures import ThreadPoolExecutor
+
+    root = processed_folder(tmp_path / "data", participants=tuple(range(1, 9)), tasks=("H",))
+    paths = sorted(root.glob("participant*/Processed_data_H.csv"))
+    with ThreadPoolExecutor(8) as pool:
+        list(pool.map(lambda path: file_checksums([path]), paths))
+    entries = json.loads((cache_dir / CACHE_FILE).read_text())
+    assert {str(p.resolve()) for p in paths} <= set(entries)
