@@ -35,6 +35,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.data.registry": ("get_dataset", "dataset_names"),
+    "exogen.preprocess.folder_models": ("load_dataset",),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
     "exogen.layout": ("StudyDir",),
@@ -73,5 +74,6 @@ if TYPE_CHECKING:
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
     from exogen.models.registry import build_model, model_names
+    from exogen.preprocess.folder_models import load_dataset
     from exogen.report import write_report
     from exogen.results import read_results

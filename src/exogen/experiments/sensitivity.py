@@ -56,7 +56,7 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.data.registry import DatasetSource, resolve_dataset
+from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
@@ -66,6 +66,7 @@ from exogen.evaluation.config import (
     Target,
     build_config,
     build_run_options,
+    dataset_path_from,
     read_config_file,
 )
 from exogen.evaluation.execute import ProgressCallback
@@ -186,10 +187,12 @@ def build_sensitivity_config(
 def load_sensitivity_config(
     path: str | Path, base_overrides: Mapping[str, Any] | None = None
 ) -> SensitivityConfig:
-    """Read a YAML or TOML sensitivity config (fields ``base``, ``grid``, ``restrictions``)."""
-    return build_sensitivity_config(
-        read_config_file(path), base_overrides, source=f"config file {path}"
-    )
+    """Read a YAML or TOML sensitivity config (fields ``base``, ``grid``, ``restrictions``);
+    a relative dataset path in ``base`` is relative to the config file."""
+    raw = read_config_file(path)
+    if isinstance(raw.get("base"), Mapping):
+        raw["base"] = dataset_path_from(raw["base"], Path(path))
+    return build_sensitivity_config(raw, base_overrides, source=f"config file {path}")
 
 
 def _describe(exc: ValidationError) -> list[str]:
@@ -328,6 +331,7 @@ class CachedSource:
     def __init__(self, source: DatasetSource) -> None:
         self.source = source
         self.name = source.name
+        self.identified_by_content = getattr(source, "identified_by_content", False)
         self._load = cache(source.load_task)
 
     def participants(self) -> tuple[int, ...]:
@@ -341,6 +345,9 @@ class CachedSource:
 
     def provenance(self) -> dict[str, Any]:
         return self.source.provenance()
+
+    def participant_provenance(self, participant: int) -> dict[str, Any]:
+        return participant_provenance(self.source, participant)
 
 
 @dataclass(frozen=True)
