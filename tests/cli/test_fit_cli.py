@@ -188,3 +188,31 @@ def test_fit_replaces_its_own_model_file(tmp_path, config, model):
     result = fit(config, model, "--params", "n_neighbors=2")
     assert result.exit_code == 0, result.output
     assert load_model(model).metadata["params"] == {"n_neighbors": 2}
+
+
+def test_a_model_of_a_folder_dataset_with_its_own_task_codes_predicts_its_files(
+    tmp_path, monkeypatch
+):
+    # the synthetic wearer's H and E written as a user's folder with tasks REACH and CUP
+    monkeypatch.setenv("EXOGEN_CACHE_DIR", str(tmp_path / "cache"))
+    source = resolve_dataset("synthetic", SMALL)
+    lab = tmp_path / "lab"
+    for task, code in (("H", "REACH"), ("E", "CUP")):
+        path = lab / "participant1" / f"Processed_data_{code}.csv"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        source.processed_frame(1, task).to_csv(path)
+    model, out = tmp_path / "reach.skops", tmp_path / "cup.csv"
+    arguments = ["fit", "-a", "ridge", "--data", str(lab), "-p", "1", "-t", "REACH", "-o"]
+    fitted = runner.invoke(app, [*arguments, str(model)])
+    assert fitted.exit_code == 0, fitted.output
+    recording = lab / "participant1" / "Processed_data_CUP.csv"
+    result = runner.invoke(app, ["predict", str(model), str(recording), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    predictions = pd.read_csv(out)
+    expected = load_model(model).predict_file(recording)
+    assert len(predictions) == len(pd.read_csv(recording))
+    np.testing.assert_allclose(
+        predictions.drop(columns=["row", "reason"]).to_numpy(),
+        expected.drop(columns=["row", "reason"], errors="ignore").to_numpy(),
+        equal_nan=True,
+    )

@@ -108,7 +108,12 @@ class FittedModel:
         read by the model)."""
         meta = self.metadata
         try:
-            frame = load_processed(path, participant=meta["participant"], task=meta["tasks"][0])
+            frame = load_processed(
+                path,
+                participant=meta["participant"],
+                task=meta["tasks"][0],
+                task_codes=meta["tasks"],
+            )
         except UnicodeDecodeError as exc:
             raise DataError(f"not a UTF-8 text CSV ({exc.reason})", file=path) from None
         return self.predict(frame)

@@ -39,7 +39,7 @@ class _MultiOutputTags:
     """Both twins predict several outputs at once, like the exact models."""
 
     def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()  # type: ignore[misc]
+        tags = super().__sklearn_tags__()
         tags.target_tags.multi_output = True
         return tags
 
