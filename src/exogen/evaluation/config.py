@@ -83,6 +83,7 @@ Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "d
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
 HistoryForm = Literal["differences", "lagged"]
+Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
 
 
@@ -152,6 +153,18 @@ class TuningConfig(Strict):
         return grids
 
 
+class StatisticsConfig(Strict):
+    """How the uncertainty of the headline numbers is estimated (``docs/protocol.md``
+    section 6.5): ``bootstrap`` resamples, percentile intervals at ``confidence``, drawn
+    with the study seed. ``resample`` says what is redrawn: participants, then the folds
+    of each drawn participant (default: both sources of variation), only the folds (the
+    participants taken as fixed), or only the participants. None of it changes a unit."""
+
+    bootstrap: int = Field(1000, ge=1, strict=True)
+    confidence: float = Field(0.95, gt=0, lt=1)
+    resample: Resample = "participants_then_folds"
+
+
 class StudyConfig(Strict):
     """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
     run (workers, backend, where it writes) is ``RunOptions``: changing those never
@@ -180,6 +193,7 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
 
     @field_validator("horizons", "prediction", "references")
     @classmethod
