@@ -20,6 +20,13 @@ from exogen.analysis.matrices import (
     transfer_matrix,
 )
 from exogen.analysis.published import THRESHOLD
+from exogen.analysis.uncertainty import (
+    Resampling,
+    Statistic,
+    cell_bootstrap,
+    participant_averaged_mean,
+    participant_averaged_median,
+)
 
 
 def rank_descending(values: pd.Series) -> pd.Series:
@@ -51,12 +58,14 @@ def algorithm_scores(results: pd.DataFrame, participant: int | None = None) -> p
     return scores_of_graphs(generalizability_graphs(results, participant))
 
 
-def headline_scores(results: pd.DataFrame) -> pd.DataFrame:
+def headline_scores(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
     """The headline numbers of each algorithm (paper order), from the participant-averaged
     transfer matrix: ``within_task_r2`` (mean of its diagonal: held-out folds of the home
     task), ``cross_task_r2`` (mean of its off-diagonal cells, the paper's graph score),
     ``cross_task_median_r2`` (a few very negative cells can pull the mean far down),
-    ``cross_task_cells`` and ``rank`` (1: best cross-task score)."""
+    ``cross_task_cells`` and ``rank`` (1: best cross-task score). With ``resampling``,
+    each of the three scores also has its bootstrap interval (``<score>_low``,
+    ``<score>_high``; ``exogen.analysis.uncertainty``)."""
     records = []
     for algorithm in algorithms(results):
         matrix = transfer_matrix(results, algorithm).to_numpy(float)
@@ -74,7 +83,9 @@ def headline_scores(results: pd.DataFrame) -> pd.DataFrame:
         )
     table = pd.DataFrame.from_records(records, columns=HEADLINE_COLUMNS[:-1])
     table["rank"] = rank_descending(table["cross_task_r2"])
-    return table
+    if resampling is None:
+        return table
+    return table.join(headline_intervals(results, resampling), on="algorithm")
 
 
 HEADLINE_COLUMNS = (
@@ -85,6 +96,31 @@ HEADLINE_COLUMNS = (
     "cross_task_cells",
     "rank",
 )
+#: each headline score with an interval, and the statistic of the cells that gives it
+#: (diagonal or off-diagonal cells of the participant-averaged matrix)
+HEADLINE_STATISTICS: dict[str, tuple[bool, Statistic]] = {
+    "within_task_r2": (True, participant_averaged_mean),
+    "cross_task_r2": (False, participant_averaged_mean),
+    "cross_task_median_r2": (False, participant_averaged_median),
+}
+
+
+def headline_intervals(results: pd.DataFrame, resampling: Resampling) -> pd.DataFrame:
+    """Per algorithm (index): ``<score>_low`` and ``<score>_high`` for each headline score,
+    every algorithm on the same resamples of participants and folds."""
+    observations = select(results, "r2")
+    boot = cell_bootstrap(
+        observations, ["algorithm", "home_task", "test_task"], ["home_task"], resampling
+    )
+    diagonal = (boot.cells["home_task"] == boot.cells["test_task"]).to_numpy()
+    columns: dict[str, dict[str, float]] = {}
+    for algorithm in algorithms(results):
+        own = (boot.cells["algorithm"] == algorithm).to_numpy()
+        for score, (on_diagonal, statistic) in HEADLINE_STATISTICS.items():
+            interval = boot.interval(statistic, own & (diagonal == on_diagonal))
+            columns.setdefault(f"{score}_low", {})[algorithm] = interval.low
+            columns.setdefault(f"{score}_high", {})[algorithm] = interval.high
+    return pd.DataFrame(columns).rename_axis("algorithm")
 
 
 def _mean(values: np.ndarray) -> float:
