@@ -16,6 +16,14 @@ from __future__ import annotations
 import pandas as pd
 
 from exogen.analysis.matrices import algorithms
+from exogen.analysis.uncertainty import (
+    CellBootstrap,
+    Resampling,
+    Statistic,
+    cell_bootstrap,
+    pooled_mean,
+    pooled_median,
+)
 from exogen.models.registry import display_name
 from exogen.results import ALL_OUTPUTS
 
@@ -71,7 +79,7 @@ def skill_cells(results: pd.DataFrame, reference: str) -> pd.DataFrame:
     return cells.reset_index()
 
 
-def skill_table(results: pd.DataFrame) -> pd.DataFrame:
+def skill_table(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
     """Per (algorithm, prediction, horizon, reference): the skill of the diagonal cells
     (``within_*``) and of the off-diagonal cells (``cross_*``), and how many cells each.
 
@@ -82,14 +90,16 @@ def skill_table(results: pd.DataFrame) -> pd.DataFrame:
     although the model beats the reference almost everywhere. The mean says how bad the
     worst destinations are, the median and the share how often the model helps.
     Algorithms in the order of ``matrices.algorithms``; no rows (with the columns) when
-    the table holds no skill metric.
+    the table holds no skill metric. With ``resampling``, each mean and median also has
+    its bootstrap interval (``INTERVAL_COLUMNS``: ``<column>_low``, ``<column>_high``).
     """
     frames = [
         skill_cells(results, reference).assign(reference=reference) for reference in REFERENCES
     ]
     frames = [frame for frame in frames if not frame.empty]  # an empty one would spoil dtypes
     if not frames:
-        return pd.DataFrame(columns=SKILL_TABLE_COLUMNS)
+        extra = INTERVAL_COLUMNS if resampling is not None else []
+        return pd.DataFrame(columns=[*SKILL_TABLE_COLUMNS, *extra])
     cells = pd.concat(frames, ignore_index=True)
     diagonal = cells["home_task"] == cells["test_task"]
     within = (
@@ -108,7 +118,56 @@ def skill_table(results: pd.DataFrame) -> pd.DataFrame:
     table = within.join(cross, how="outer").reset_index()
     for count in ("within_cells", "cross_cells"):
         table[count] = table[count].fillna(0).astype("int64")
-    return _sorted(table, algorithms(cells))[SKILL_TABLE_COLUMNS]
+    table = _sorted(table, algorithms(cells))[SKILL_TABLE_COLUMNS]
+    if resampling is None:
+        return table
+    return table.join(skill_intervals(results, resampling), on=TABLE_KEYS)
+
+
+#: the skill-table columns with an interval, and the statistic of the (participant)
+#: cells that gives each: within (diagonal) or cross-task (off-diagonal) cells
+INTERVAL_STATISTICS: dict[str, tuple[bool, Statistic]] = {
+    "within_mean": (True, pooled_mean),
+    "within_median": (True, pooled_median),
+    "cross_mean": (False, pooled_mean),
+    "cross_median": (False, pooled_median),
+}
+INTERVAL_COLUMNS = [f"{name}_{end}" for name in INTERVAL_STATISTICS for end in ("low", "high")]
+
+
+def skill_intervals(results: pd.DataFrame, resampling: Resampling) -> pd.DataFrame:
+    """Per (algorithm, prediction, horizon, reference) (the index): the bootstrap interval
+    of each mean and median of ``skill_table``, the algorithms of one prediction kind,
+    horizon and reference on the same resamples of participants and folds."""
+    records = []
+    for reference in REFERENCES:
+        rows = results[
+            (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
+        ]
+        for (prediction, horizon), group in rows.groupby(["prediction", "horizon"]):
+            boot = cell_bootstrap(
+                group, ["algorithm", "home_task", "test_task"], ["home_task"], resampling
+            )
+            records += _algorithm_intervals(boot, prediction, int(horizon), reference)
+    table = pd.DataFrame.from_records(records, columns=[*TABLE_KEYS, *INTERVAL_COLUMNS])
+    return table.set_index(TABLE_KEYS)
+
+
+def _algorithm_intervals(
+    boot: CellBootstrap, prediction: str, horizon: int, reference: str
+) -> list[dict[str, object]]:
+    """One record per algorithm of ``boot``: the interval of each skill-table statistic."""
+    diagonal = (boot.cells["home_task"] == boot.cells["test_task"]).to_numpy()
+    records = []
+    for algorithm in boot.cells["algorithm"].unique():
+        own = (boot.cells["algorithm"] == algorithm).to_numpy()
+        record: dict[str, object] = {"algorithm": algorithm, "prediction": prediction}
+        record |= {"horizon": horizon, "reference": reference}
+        for name, (on_diagonal, statistic) in INTERVAL_STATISTICS.items():
+            interval = boot.interval(statistic, own & (diagonal == on_diagonal))
+            record |= {f"{name}_low": interval.low, f"{name}_high": interval.high}
+        records.append(record)
+    return records
 
 
 def _rank(values: pd.Series, order: list[str] | tuple[str, ...]) -> pd.Series:
