@@ -17,14 +17,15 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.forecast import skill_table
-from exogen.analysis.scores import headline_scores
+from exogen.analysis.scores import HEADLINE_STATISTICS, headline_scores
+from exogen.analysis.uncertainty import Resampling
 from exogen.results import headline_rows
 
 
-def algorithm_summary(results: pd.DataFrame) -> pd.DataFrame:
-    """One row per algorithm: the headline scores and the mean seconds per fit and per
-    prediction of a test set."""
-    table = headline_scores(results).set_index("algorithm")
+def algorithm_summary(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
+    """One row per algorithm: the headline scores (with their bootstrap intervals given
+    ``resampling``) and the mean seconds per fit and per prediction of a test set."""
+    table = headline_scores(results, resampling).set_index("algorithm")
     results = headline_rows(results)
     for metric, column in (("fit_seconds", "fit_seconds"), ("predict_seconds", "predict_seconds")):
         rows = results[results["metric"] == metric].groupby("algorithm")["value"]
@@ -79,14 +80,18 @@ def build_summary(
     paths: Mapping[str, str],
     units: Mapping[str, Any],
     wall_seconds: float,
+    resampling: Resampling | None = None,
 ) -> dict[str, Any]:
-    """The summary as plain values (written to ``summary.json``)."""
-    scores = algorithm_summary(results)
-    skills = skill_table(results)
+    """The summary as plain values (written to ``summary.json``); with ``resampling``, each
+    headline score and skill has ``<name>_low`` and ``<name>_high`` beside it, and
+    ``statistics`` says how they were computed."""
+    scores = algorithm_summary(results, resampling)
+    skills = skill_table(results, resampling)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
     return {
         "label": label,
         "choices": dict(choices),
+        **({"statistics": statistics_record(resampling)} if resampling else {}),
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
         "skill": [_plain(record) for record in skills.to_dict(orient="records")],
         "restricted": list(restrictions),
@@ -107,6 +112,17 @@ def build_summary(
         "units": dict(units),
         "wall_seconds": wall_seconds,
         "paths": dict(paths),
+    }
+
+
+def statistics_record(resampling: Resampling) -> dict[str, Any]:
+    """How the summary's intervals were computed, in words and as values."""
+    return {
+        "method": resampling.describe(),
+        "bootstrap": resampling.resamples,
+        "confidence": resampling.confidence,
+        "resample": resampling.scheme,
+        "seed": resampling.seed,
     }
 
 
@@ -151,6 +167,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     """The notes printed under the table: how to read the numbers."""
     lines = [f"Label: {summary['label']}"]
     lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
+    lines += interval_lines(summary)
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
     lines += _tuning_lines(summary["tuned"])
     lines += skill_lines(summary.get("skill", []))
@@ -167,6 +184,31 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines.append(units_line(summary["units"], summary["wall_seconds"]))
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
     return lines
+
+
+INTERVAL_NAMES = {
+    "within_task_r2": "within-task",
+    "cross_task_r2": "cross-task mean",
+    "cross_task_median_r2": "cross-task median",
+}
+
+
+def _with_interval(row: Mapping[str, Any], key: str) -> str:
+    """``77.00 [74.04, 79.94]``, or the number alone when the row has no interval."""
+    if f"{key}_low" not in row:
+        return _number(row[key])
+    return f"{_number(row[key])} [{_number(row[f'{key}_low'])}, {_number(row[f'{key}_high'])}]"
+
+
+def interval_lines(summary: Mapping[str, Any]) -> list[str]:
+    """Per algorithm, each headline R^2 with its interval (none without ``statistics``)."""
+    if "statistics" not in summary:
+        return []
+    return [f"Intervals: {summary['statistics']['method']}"] + [
+        f"R² % of {row['algorithm']}: "
+        + "; ".join(f"{INTERVAL_NAMES[key]} {_with_interval(row, key)}" for key in HEADLINE_STATISTICS)
+        for row in summary["algorithms"]
+    ]
 
 
 def units_line(units: Mapping[str, Any], wall_seconds: float) -> str:
@@ -194,7 +236,7 @@ def skill_lines(skill: Sequence[Mapping[str, Any]]) -> list[str]:
     for row in skill:
         cells = groups.setdefault((row["prediction"], row["reference"]), {})
         share = row["cross_positive_share"]
-        text = f"h{row['horizon']} {_number(row['cross_median'])}"
+        text = f"h{row['horizon']} {_with_interval(row, 'cross_median')}"
         text += f" ({_number(None if share is None else 100 * share, 0)}% > 0)"
         cells.setdefault(row["algorithm"], []).append(text)
     for (prediction, reference), by_algorithm in groups.items():

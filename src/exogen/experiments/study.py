@@ -33,6 +33,7 @@ import pyarrow.parquet as pq
 import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
+from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
@@ -236,6 +237,7 @@ def _summary(
         paths=paths,
         units=computed.counts,
         wall_seconds=0.0,
+        resampling=Resampling.of(config),
     )
 
 
