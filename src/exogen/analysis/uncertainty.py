@@ -154,15 +154,21 @@ def _layout(observations: pd.DataFrame, cell_keys: list[str], fold_group: list[s
         raise DataError(f"missing column(s) {missing}", file="observations", column=missing[0])
     if not set(fold_group) <= set(cell_keys):
         raise ValueError(f"fold_group {fold_group} must be among the cell keys {cell_keys}")
-    rows = observations.groupby(["participant", *cell_keys, "fold"], sort=True)["value"].mean()
-    rows = rows.reset_index()
-    participant = pd.factorize(rows["participant"], sort=True)[0]
-    cell, cells = _codes(rows, cell_keys)
-    group = _codes(rows, fold_group)[0]
-    slot = rows.groupby([participant, group])["fold"].rank(method="dense").to_numpy(int) - 1
-    n_participants, n_groups = participant.max() + 1, group.max() + 1
-    values = np.full((n_participants, len(cells), slot.max() + 1), np.nan)
-    values[participant, cell, slot] = rows["value"].to_numpy(float)
+    participant = _codes(observations, ["participant"])[0]
+    cell, cells = _codes(observations, cell_keys)
+    group = _codes(observations, fold_group)[0]
+    fold = _codes(observations, ["fold"])[0]
+    # a fold's slot: its position among the folds its participant has in its group
+    triples, where = np.unique(np.stack([participant, group, fold]), axis=1, return_inverse=True)
+    _, first, pair = np.unique(triples[:2], axis=1, return_index=True, return_inverse=True)
+    slot = (np.arange(triples.shape[1]) - first[pair.ravel()])[where.ravel()]
+    n_participants, n_groups, slots = participant.max() + 1, group.max() + 1, slot.max() + 1
+    total = np.zeros((n_participants, len(cells), slots))
+    count = np.zeros_like(total)
+    np.add.at(total, (participant, cell, slot), observations["value"].to_numpy(float))
+    np.add.at(count, (participant, cell, slot), 1.0)
+    with np.errstate(invalid="ignore"):
+        values = np.where(count > 0, total / count, np.nan)  # a repeated row: its mean
     folds = np.zeros((n_participants, n_groups), dtype=int)
     np.maximum.at(folds, (participant, group), slot + 1)
     group_of_cell = np.zeros(len(cells), dtype=int)
@@ -171,10 +177,15 @@ def _layout(observations: pd.DataFrame, cell_keys: list[str], fold_group: list[s
 
 
 def _codes(rows: pd.DataFrame, keys: list[str]) -> tuple[np.ndarray, pd.DataFrame]:
-    """Each row's index among the distinct combinations of ``keys`` (in sorted order)."""
-    codes = rows.groupby(keys, sort=True).ngroup().to_numpy()
-    uniques = rows[keys].drop_duplicates().sort_values(keys).reset_index(drop=True)
-    return codes, uniques
+    """Each row's index among the distinct combinations of ``keys`` (in sorted order),
+    and those combinations."""
+    columns = [pd.factorize(rows[key], sort=True) for key in keys]
+    stacked = np.stack([codes for codes, _ in columns])
+    combos, inverse = np.unique(stacked, axis=1, return_inverse=True)
+    uniques = pd.DataFrame(
+        {key: np.asarray(labels)[combos[i]] for i, (key, (_, labels)) in enumerate(zip(keys, columns))}
+    )
+    return inverse.ravel(), uniques
 
 
 def _draws(layout: _Layout, resampling: Resampling) -> tuple[np.ndarray, np.ndarray]:
