@@ -33,9 +33,6 @@ import pandas as pd
 from exogen.errors import DataError
 from exogen.evaluation.config import Resample, StatisticsConfig, StudyConfig
 
-#: the largest resamples x participants x cells x folds block held in memory at once
-CHUNK_ELEMENTS = 4_000_000
-
 #: a statistic: (resamples, participants, cells) fold means -> one value per resample
 Statistic = Callable[[np.ndarray], np.ndarray]
 
@@ -209,12 +206,24 @@ def _draws(layout: _Layout, resampling: Resampling) -> tuple[np.ndarray, np.ndar
     return who, onehot.sum(axis=3).astype(float)
 
 
-def _fold_means(values: np.ndarray, counts: np.ndarray) -> np.ndarray:
-    """Weighted fold means per cell: (r, participants, cells, slots) -> (r, participants,
-    cells); NaN where no drawn fold has a score."""
-    present = ~np.isnan(values)
-    total = np.sum(counts * np.where(present, values, 0.0), axis=3)
-    weight = np.sum(counts * present, axis=3)
+def _fold_means(layout: _Layout, who: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """Per resample, drawn participant and cell, the mean of the drawn folds' scores,
+    each counted as often as it was drawn: (r, participants, cells), NaN where no drawn
+    fold has a score. One matrix product per participant and fold group."""
+    present = ~np.isnan(layout.values)
+    filled = np.where(present, layout.values, 0.0)
+    total = np.zeros((*who.shape, len(layout.cells)))
+    weight = np.zeros_like(total)
+    for participant in range(layout.values.shape[0]):
+        chosen = who == participant
+        drawn = counts[chosen]  # (draws of this participant, groups, slots)
+        block_total = np.zeros((len(drawn), len(layout.cells)))
+        block_weight = np.zeros_like(block_total)
+        for group in range(layout.folds.shape[1]):
+            cells = layout.group_of_cell == group
+            block_total[:, cells] = drawn[:, group, :] @ filled[participant, cells, :].T
+            block_weight[:, cells] = drawn[:, group, :] @ present[participant, cells, :].T
+        total[chosen], weight[chosen] = block_total, block_weight
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(weight > 0, total / weight, np.nan)
 
@@ -235,17 +244,8 @@ def cell_bootstrap(
         raise ValueError(f"resamples must be >= 1, got {resampling.resamples}")
     layout = _layout(observations, list(cell_keys), list(fold_group))
     who, counts = _draws(layout, resampling)
-    n_participants, n_cells, slots = layout.values.shape
-    step = max(1, CHUNK_ELEMENTS // (n_participants * n_cells * slots))
-    draws = np.concatenate(
-        [
-            _fold_means(
-                layout.values[who[start : start + step]],
-                counts[start : start + step][:, :, layout.group_of_cell, :],
-            )
-            for start in range(0, resampling.resamples, step)
-        ]
-    )
+    draws = _fold_means(layout, who, counts)
+    n_participants, _, slots = layout.values.shape
     every_fold = (np.arange(slots) < layout.folds[:, :, None]).astype(float)
-    point = _fold_means(layout.values[None], every_fold[None][:, :, layout.group_of_cell, :])[0]
+    point = _fold_means(layout, np.arange(n_participants)[None], every_fold[None])[0]
     return CellBootstrap(layout.cells, point, draws, resampling.confidence)
