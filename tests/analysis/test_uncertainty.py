@@ -3,6 +3,8 @@ checked draw by draw, the headline and skill intervals, and the config's bad val
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -64,7 +66,9 @@ def test_fold_resampling_of_one_participant_has_the_plug_in_standard_error():
     """One participant, folds only: the bootstrap mean has variance sigma_hat^2 / n, with
     sigma_hat^2 the mean squared deviation of the n fold scores (the plug-in variance)."""
     scores = np.array([[1.0, 4.0, 2.0, 8.0, 5.0]])
-    boot = cell_bootstrap(observations(scores), KEYS, ["home_task"], Resampling(20000, scheme="folds"))
+    boot = cell_bootstrap(
+        observations(scores), KEYS, ["home_task"], Resampling(20000, scheme="folds")
+    )
     replicates = participant_averaged_mean(boot.draws)
     expected = np.sqrt(np.mean((scores - scores.mean()) ** 2) / scores.size)  # sqrt(5.2 / 5)
     assert replicates.std() == pytest.approx(expected, rel=0.03)
@@ -143,9 +147,8 @@ def test_headline_intervals_leave_the_scores_unchanged_and_pair_the_algorithms(r
         gap = 95.0 - (85.0 - 8.0 * ALGORITHMS.index(row.algorithm))
         assert row.cross_task_r2_low == pytest.approx(row.within_task_r2_low - gap)
         assert row.cross_task_r2_high == pytest.approx(row.within_task_r2_high - gap)
-        assert row.cross_task_median_r2_low <= row.cross_task_median_r2 <= (
-            row.cross_task_median_r2_high
-        ), a
+        low, high = row.cross_task_median_r2_low, row.cross_task_median_r2_high
+        assert low <= row.cross_task_median_r2 <= high, a
 
 
 def test_skill_intervals_surround_the_skill_table_and_keep_its_columns():
@@ -198,14 +201,14 @@ def test_the_summary_gains_intervals_and_keeps_every_key(results):
 
 @pytest.mark.parametrize("value", [0, -3, 1.5, "many"])
 def test_a_bootstrap_count_below_one_is_a_one_line_config_error(value):
-    with pytest.raises(ConfigError, match="field 'statistics.bootstrap'"):
+    with pytest.raises(ConfigError, match=re.escape("field 'statistics.bootstrap'")):
         build_config({"statistics": {"bootstrap": value}})
 
 
 def test_config_statistics_defaults_and_the_study_seed():
     config = build_config({"seed": 7, "statistics": {"bootstrap": 50}})
     assert Resampling.of(config) == Resampling(50, 0.95, "participants_then_folds", 7)
-    with pytest.raises(ConfigError, match="field 'statistics.confidence'"):
+    with pytest.raises(ConfigError, match=re.escape("field 'statistics.confidence'")):
         build_config({"statistics": {"confidence": 1.0}})
 
 

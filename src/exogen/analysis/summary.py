@@ -17,7 +17,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.forecast import skill_table
-from exogen.analysis.scores import HEADLINE_STATISTICS, headline_scores
+from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
 from exogen.results import headline_rows
 
@@ -186,6 +186,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+#: the headline scores with an interval (``scores.HEADLINE_STATISTICS``), as the lines name them
 INTERVAL_NAMES = {
     "within_task_r2": "within-task",
     "cross_task_r2": "cross-task mean",
@@ -206,7 +207,7 @@ def interval_lines(summary: Mapping[str, Any]) -> list[str]:
         return []
     return [f"Intervals: {summary['statistics']['method']}"] + [
         f"R² % of {row['algorithm']}: "
-        + "; ".join(f"{INTERVAL_NAMES[key]} {_with_interval(row, key)}" for key in HEADLINE_STATISTICS)
+        + "; ".join(f"{name} {_with_interval(row, key)}" for key, name in INTERVAL_NAMES.items())
         for row in summary["algorithms"]
     ]
 

@@ -179,10 +179,9 @@ def _codes(rows: pd.DataFrame, keys: list[str]) -> tuple[np.ndarray, pd.DataFram
     columns = [pd.factorize(rows[key], sort=True) for key in keys]
     stacked = np.stack([codes for codes, _ in columns])
     combos, inverse = np.unique(stacked, axis=1, return_inverse=True)
-    uniques = pd.DataFrame(
-        {key: np.asarray(labels)[combos[i]] for i, (key, (_, labels)) in enumerate(zip(keys, columns))}
-    )
-    return inverse.ravel(), uniques
+    labels = [np.asarray(uniques) for _, uniques in columns]
+    table = pd.DataFrame({key: labels[i][combos[i]] for i, key in enumerate(keys)})
+    return inverse.ravel(), table
 
 
 def _draws(layout: _Layout, resampling: Resampling) -> tuple[np.ndarray, np.ndarray]:

@@ -48,7 +48,7 @@ def critical_difference_figure(test: RankTest) -> Figure:
     names = [label(name) for name in test.mean_ranks.index]
     ranks = test.mean_ranks.to_numpy(float)
     k = len(names)
-    text = 0.3 + CHAR_WIDTH * (max(len(name) for name in names) + len(' (0.00)'))
+    text = 0.3 + CHAR_WIDTH * (max(len(name) for name in names) + len(" (0.00)"))
     cliques = test.cliques()
     first_row = 0.35 + CLIQUE_STEP * len(cliques)
     bottom = first_row + NAME_STEP * (math.ceil(k / 2) - 1) + 0.15
