@@ -15,6 +15,7 @@ from exogen.analysis.ranking_tests import (
     critical_difference,
     friedman_nemenyi,
     nemenyi_q,
+    rank_test_record,
 )
 from exogen.errors import DataError
 from tests.analysis.synthetic_study import ALGORITHMS, PARTICIPANTS, TASKS, results_table
@@ -126,3 +127,15 @@ def test_the_study_cells_are_the_blocks():
     pd.testing.assert_series_equal(rmse.mean_ranks, test.mean_ranks)
     within = block_scores(results, cells="within")
     assert len(within) == len(PARTICIPANTS) * len(TASKS)
+
+
+def test_the_summary_record_holds_the_test_or_nothing():
+    results = results_table()
+    record = rank_test_record(results)
+    assert record is not None
+    assert record["blocks"] == 90 and record["friedman_chi2"] == pytest.approx(450.0)
+    assert list(record["mean_ranks"]) == list(ALGORITHMS) and record["cliques"] == []
+    assert record["critical_difference"] == pytest.approx(2.850 * math.sqrt(42 / 540), abs=1e-3)
+    assert rank_test_record(results[results["algorithm"].isin(["knn", "svr"])]) is None
+    one_task = results[(results["home_task"] == "H") & (results["test_task"] == "H")]
+    assert rank_test_record(one_task) is None

@@ -195,6 +195,8 @@ def test_the_summary_gains_intervals_and_keeps_every_key(results):
     assert summary["statistics"]["bootstrap"] == 100 and summary["statistics"]["seed"] == 4
     lines = summary_lines(summary)
     assert any(line.startswith("Intervals: 95% percentile bootstrap") for line in lines)
+    assert summary["rank_test"]["blocks"] == 90
+    assert any(line.startswith("Mean ranks over 90 cross-task cells (r2") for line in lines)
     knn = next(line for line in lines if line.startswith("R² % of knn"))
     assert "within-task 95.00 [" in knn and "cross-task mean 77.00 [" in knn
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -147,3 +147,28 @@ def algorithm_rank_test(
     return friedman_nemenyi(
         block_scores(results, metric, cells), alpha, higher_is_better=not lower_is_better
     )
+
+
+def rank_test_record(
+    results: pd.DataFrame, metric: str = "r2", cells: Cells = "cross", alpha: float = 0.05
+) -> dict[str, Any] | None:
+    """The rank test as plain values (for ``summary.json``); None when the table has
+    fewer than 3 algorithms or 2 blocks with a score for every algorithm."""
+    scores = block_scores(results, metric, cells)
+    if scores.shape[1] < 3 or len(scores.dropna()) < 2:
+        return None
+    test = algorithm_rank_test(results, metric, cells, alpha)
+    return {
+        "metric": metric,
+        "cells": cells,
+        "blocks": test.blocks,
+        "dropped_blocks": test.dropped_blocks,
+        "mean_ranks": {name: float(rank) for name, rank in test.mean_ranks.items()},
+        "friedman_chi2": test.friedman_statistic,
+        "friedman_p": test.friedman_p,
+        "iman_davenport_f": test.iman_davenport_statistic,
+        "iman_davenport_p": test.iman_davenport_p,
+        "alpha": test.alpha,
+        "critical_difference": test.critical_difference,
+        "cliques": [list(clique) for clique in test.cliques()],
+    }

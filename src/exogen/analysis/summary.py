@@ -17,6 +17,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.forecast import skill_table
+from exogen.analysis.ranking_tests import rank_test_record
 from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
 from exogen.results import headline_rows
@@ -94,6 +95,7 @@ def build_summary(
         **({"statistics": statistics_record(resampling)} if resampling else {}),
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
         "skill": [_plain(record) for record in skills.to_dict(orient="records")],
+        "rank_test": rank_test_record(results),
         "restricted": list(restrictions),
         "tuned": [
             {
@@ -168,6 +170,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines = [f"Label: {summary['label']}"]
     lines += [f"{name}: {value}" for name, value in summary["choices"].items()]
     lines += interval_lines(summary)
+    lines += rank_test_lines(summary.get("rank_test"))
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
     lines += _tuning_lines(summary["tuned"])
     lines += skill_lines(summary.get("skill", []))
@@ -209,6 +212,21 @@ def interval_lines(summary: Mapping[str, Any]) -> list[str]:
         f"R² % of {row['algorithm']}: "
         + "; ".join(f"{name} {_with_interval(row, key)}" for key, name in INTERVAL_NAMES.items())
         for row in summary["algorithms"]
+    ]
+
+
+def rank_test_lines(record: Mapping[str, Any] | None) -> list[str]:
+    """The Friedman test and the Nemenyi groups in one line (none without a test)."""
+    if record is None:
+        return []
+    ranks = ", ".join(f"{name} {rank:.2f}" for name, rank in record["mean_ranks"].items())
+    groups = "; ".join(", ".join(clique) for clique in record["cliques"]) or "none"
+    return [
+        f"Mean ranks over {record['blocks']} {record['cells']}-task cells ({record['metric']}, "
+        f"1 = best): {ranks}; Friedman chi2 {record['friedman_chi2']:.2f} "
+        f"(p = {record['friedman_p']:.2g}); Nemenyi critical difference "
+        f"{record['critical_difference']:.2f} at alpha {record['alpha']:g}; not told apart: "
+        f"{groups}"
     ]
 
 
