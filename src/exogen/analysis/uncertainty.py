@@ -15,6 +15,13 @@ The draws depend only on the seed and the shape of the data (participants, fold 
 folds per group), not on the values: two statistics of the same study (two algorithms,
 two horizons) are computed on the same resamples, so their intervals are paired.
 
+Any number computed from such cells can use it, for example the mean score of one
+training set over the tasks it did not record::
+
+    boot = cell_bootstrap(rows, ["train_tasks", "test_task"], ["train_tasks"],
+                          Resampling.of(config))
+    boot.interval(participant_averaged_mean, where=unrecorded_mask)  # Interval(...)
+
 With three participants, as in PeARL, a participant resample takes one of only ten
 distinct multisets of people; the interval then says how much the numbers move with the
 people at hand and is no population claim. ``StatisticsConfig.resample`` can fix the
