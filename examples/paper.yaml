@@ -42,6 +42,11 @@ tuning:
   inner_folds: 3              # contiguous inner folds on the home task only
   grids: {}                   # algorithm -> parameter -> candidates (replaces the registry's)
 
+statistics:                   # the intervals of summary.json (docs/protocol.md section 6.5)
+  bootstrap: 1000             # resamples, >= 1
+  confidence: 0.95
+  resample: participants_then_folds   # | folds | participants
+
 # ---- running --------------------------------------------------------------------------
 seed: 0                       # every random choice (shuffled folds, subsamples, models)
 n_jobs: -1                    # parallel workers; -1: one per CPU
