@@ -19,6 +19,7 @@ from exogen.analysis.uncertainty import (
     Resampling,
     cell_bootstrap,
     participant_averaged_mean,
+    percentile_interval,
     pooled_mean,
     pooled_median,
 )
@@ -223,3 +224,15 @@ def test_cli_refuses_a_bootstrap_count_of_zero_before_writing_anything(tmp_path)
     assert "field 'statistics.bootstrap'" in result.output and "Traceback" not in result.output
     assert len(result.output.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_the_interval_is_made_of_order_statistics_and_keeps_infinities():
+    """Of 1..1000 the central 95% runs from the 25th to the 975th value (the smallest
+    values with at least 2.5% and 97.5% of the resamples at or below them);
+    a minus-infinite resample stays one; NaN resamples are left out."""
+    values = np.arange(1.0, 1001.0)
+    assert percentile_interval(values, 0.95) == (25.0, 975.0)
+    with_infinity = np.concatenate([[-np.inf] * 30, values[30:]])
+    assert percentile_interval(with_infinity, 0.95)[0] == -np.inf
+    assert percentile_interval(np.concatenate([values, [np.nan] * 5]), 0.95) == (25.0, 975.0)
+    assert np.isnan(percentile_interval(np.array([np.nan]), 0.95)).all()

@@ -105,12 +105,15 @@ class CellBootstrap:
 
 
 def percentile_interval(values: np.ndarray, confidence: float) -> tuple[float, float]:
-    """The central ``confidence`` share of the finite resampled values (NaN if none)."""
-    finite = values[np.isfinite(values)]
-    if not len(finite):
+    """The central ``confidence`` share of the resampled values: order statistics (no
+    interpolation, so an infinite value stays infinite rather than turning into NaN).
+    A resample whose statistic is undefined (NaN: none of its cells has a score) is left
+    out; NaN if every one is."""
+    defined = values[~np.isnan(values)]
+    if not len(defined):
         return float("nan"), float("nan")
-    tail = 100 * (1 - confidence) / 2
-    low, high = np.percentile(finite, [tail, 100 - tail])
+    tail = round((1 - confidence) / 2, 12)  # 0.025, not 0.025000000000000022
+    low, high = np.quantile(defined, [tail, 1 - tail], method="inverted_cdf")
     return float(low), float(high)
 
 
