@@ -8,6 +8,8 @@ The Python face of what the ``exogen`` command does::
     outcome = exogen.run_study(config, exogen.RunOptions(out="runs/paper", n_jobs=2))
     outcome.results                                           # the tidy results table
     exogen.write_report(outcome.out)                          # runs/paper/report/index.html
+    model = exogen.fit_model("knn", participant=1, tasks=["H", "RL"], config=config)
+    model.save("knn.skops")                                   # exogen.load_model("knn.skops")
 
 Names are imported on first use, so that ``import exogen`` (and the command line's start)
 stays fast.
@@ -31,7 +33,9 @@ _MODULES: dict[str, tuple[str, ...]] = {
     ),
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
     "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
+    "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.data.registry": ("get_dataset", "dataset_names"),
+    "exogen.preprocess.folder_models": ("load_dataset",),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
     "exogen.layout": ("StudyDir",),
@@ -65,9 +69,11 @@ if TYPE_CHECKING:
         load_config,
         load_run_options,
     )
+    from exogen.experiments.fitted import FittedModel, fit_model, load_model
     from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
     from exogen.models.registry import build_model, model_names
+    from exogen.preprocess.folder_models import load_dataset
     from exogen.report import write_report
     from exogen.results import read_results

@@ -9,7 +9,8 @@ like the home task. A *tuning unit* comes first where a model's registry entry h
 home task by inner contiguous cross-validation on the home task only, and the fit units
 of that home task use the choice for every fold and test task.
 
-A unit's key hashes everything that decides its numbers (dataset provenance, participant,
+A unit's key hashes everything that decides its numbers (the provenance of its
+participant's data, ``exogen.data.registry.participant_provenance``; participant,
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
 seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
 code that computes it: exogen's version and source and the numerical libraries' versions,
@@ -25,6 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
@@ -92,7 +94,6 @@ class TuneUnit(_ReadsPayload):
     participant: int
     algorithm: str
     home_task: str
-    members: tuple[tuple[int, str], ...]
     params: dict[str, Any]
     grid: dict[str, list[Any]]
     inner_folds: int
@@ -100,6 +101,9 @@ class TuneUnit(_ReadsPayload):
     max_train: int | None
     description: dict[str, Any] = field(repr=False)
     forecast: Forecast = field(default_factory=Forecast)
+    #: the training set tuned on; empty: the participant's home task (a unit built
+    #: outside a study, ``exogen.experiments.fitted``, tunes on the samples it is given)
+    members: tuple[tuple[int, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -156,8 +160,8 @@ def _base_description(plan: StudyPlan, algorithm: str, training: TrainingSet) ->
         "code": code_entry(),
         "dataset": {
             "name": config.dataset.name,
-            "params": config.dataset.params,
-            "provenance": unit_key(plan.provenance),
+            "params": key_params(plan.dataset, config.dataset.params),
+            "provenance": unit_key(participant_provenance(plan.dataset, participant)),
         },
         "participant": participant,
         "algorithm": algorithm,

@@ -25,7 +25,7 @@ from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.store import UnitStore, canonical
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
-from exogen.samples import Samples, Windows, pool_samples, subsample
+from exogen.samples import Samples, Windows, pool, subsample
 
 #: how many distinct warning messages a unit keeps (with their counts)
 MAX_WARNINGS = 5
@@ -45,7 +45,9 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
     return subsample(samples, limit, seed)
 
 
-def _build(registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]) -> Any:
+def build_unit_model(
+    registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]
+) -> Any:
     """The unit's model, single-threaded, with its tuned parameters and horizon."""
     model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
     values = {f"model__{name}": value for name, value in tuned.items()}
@@ -127,38 +129,54 @@ def run_tune_unit(
     """Score every grid candidate by inner contiguous CV on the training set (and only on
     it: ``data`` holds the participant's tasks, the others are never read), each inner
     fold cut per member task; keep the best."""
-    members = [data.member(unit.participant, member) for member in unit.members]
-    home = pool_samples(members, participant=unit.participant, task=unit.home_task)
-    X = features(home, unit.forecast)
-    inner = pooled_fold_indices([len(m) for m in members], unit.inner_folds, "contiguous")
-    names = list(unit.grid)
-    candidates: list[dict[str, Any]] = []
+    members = unit.members or ((unit.participant, unit.home_task),)
+    parts = [data.member(unit.participant, member) for member in members]
     started = time.perf_counter()
     with _WarningLog() as log:
-        for values in itertools.product(*(unit.grid[name] for name in names)):
-            chosen = dict(zip(names, values, strict=True))
-            scores = []
-            for index, (train, test) in enumerate(inner):
-                seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
-                training = restrict(home.take(train), unit.max_train, seed)
-                model = _build(registry, unit, chosen)
-                model.fit(features(training, unit.forecast), training.Y)
-                stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
-                scores.append(stats.r2_average("uniform"))
-            candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
-    finite = [c for c in candidates if np.isfinite(c["inner_r2"])]
-    best = max(finite, key=lambda c: c["inner_r2"]) if finite else candidates[0]
+        candidates = tune_candidates(unit, pool(parts), registry, [len(p) for p in parts])
     record = {
         "key": unit.key,
         "kind": "tune",
         "description": unit.description,
         "candidates": candidates,
-        "chosen": best["params"],
+        "chosen": best_candidate(candidates),
         "seconds": time.perf_counter() - started,
         "warnings": log.top(),
     }
     store.save(record)
     return canonical(record)
+
+
+def tune_candidates(
+    unit: TuneUnit, home: Samples, registry: ModelRegistry, lengths: Sequence[int] | None = None
+) -> list[dict[str, Any]]:
+    """Every candidate of the unit's grid with its mean R^2 over the inner contiguous
+    folds of ``home`` (``params``, ``inner_r2``), each fold cut per part of ``lengths``
+    samples when ``home`` pools several tasks (None: one block)."""
+    X = features(home, unit.forecast)
+    inner = pooled_fold_indices(lengths or [len(home)], unit.inner_folds, "contiguous")
+    names = list(unit.grid)
+    candidates: list[dict[str, Any]] = []
+    for values in itertools.product(*(unit.grid[name] for name in names)):
+        chosen = dict(zip(names, values, strict=True))
+        scores = []
+        for index, (train, test) in enumerate(inner):
+            seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
+            training = restrict(home.take(train), unit.max_train, seed)
+            model = build_unit_model(registry, unit, chosen)
+            model.fit(features(training, unit.forecast), training.Y)
+            stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
+            scores.append(stats.r2_average("uniform"))
+        candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
+    return candidates
+
+
+def best_candidate(candidates: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The parameters of the candidate with the best finite inner R^2 (the first one if
+    none is finite)."""
+    finite = [c for c in candidates if np.isfinite(c["inner_r2"])]
+    best = max(finite, key=lambda c: c["inner_r2"]) if finite else candidates[0]
+    return dict(best["params"])
 
 
 def run_fit_unit(
@@ -170,7 +188,7 @@ def run_fit_unit(
     training, tests, available = fold_sets(unit, data)
     record: dict[str, Any] = {"key": unit.key, "kind": "fit", "description": unit.description}
     with _WarningLog() as log:
-        model = _build(registry, unit, unit.tuned)
+        model = build_unit_model(registry, unit, unit.tuned)
         started = time.perf_counter()
         model.fit(features(training, unit.forecast), training.Y)
         record["fit_seconds"] = time.perf_counter() - started
@@ -219,11 +237,7 @@ def fold_sets(unit: FitUnit, data: UnitData) -> FoldSets:
     participant's member tasks on their held-out fold, the others whole, a few-shot
     destination after its shots."""
     parts = member_folds(unit, data)
-    pooled = pool_samples(
-        [samples.take(train) for samples, train, _ in parts],
-        participant=unit.participant,
-        task=unit.home_task,
-    )
+    pooled = _named(unit, pool([samples.take(train) for samples, train, _ in parts]))
     seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold)
     training = restrict(pooled, unit.max_train, seed)
     held_out = {
@@ -234,11 +248,15 @@ def fold_sets(unit: FitUnit, data: UnitData) -> FoldSets:
     tests = {task: held_out.get(task, data.samples[task]) for task in unit.test_tasks}
     if unit.shots:
         shots, rest = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
-        training = pool_samples(
-            [training, shots], participant=unit.participant, task=unit.home_task
-        )
+        training = _named(unit, pool([training, shots]))
         tests = {rest.task: rest}
     return FoldSets(training, tests, len(pooled) + unit.shots)
+
+
+def _named(unit: FitUnit, samples: Samples) -> Samples:
+    """Pooled samples named as the unit's training set (for messages): the participant
+    scored and the training set's name."""
+    return replace(samples, participant=unit.participant, task=unit.home_task)
 
 
 def _test_windows(data: UnitData, task: str, target: Samples) -> Windows:
@@ -263,7 +281,7 @@ def _adapted_scores(
     without = replace(unit, shots=0, test_tasks=())
     training = fold_sets(without, data).training
     shots, _ = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
-    model = _build(registry, unit, unit.tuned)
+    model = build_unit_model(registry, unit, unit.tuned)
     model.fit(features(training, unit.forecast), training.Y)
     X = features(shots, unit.forecast)
     model[-1].partial_fit(model[:-1].transform(X) if len(model) > 1 else X, shots.Y)

@@ -33,6 +33,7 @@ import pyarrow.parquet as pq
 import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
+from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
@@ -227,12 +228,14 @@ def _summary(
     paths: Mapping[str, str],
 ) -> dict[str, Any]:
     """The summary's values (its wall time is set by the caller, last): its scores are
-    those of the one-task training sets (``exogen.results.one_task_rows``)."""
+    those of the one-task training sets (``exogen.results.one_task_rows``; none, and no
+    intervals, when every training set pools tasks or participants)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
+    scored = one_task_rows(results)
     fits = computed.fits
     return build_summary(
-        results=one_task_rows(results),
+        results=scored,
         label=config.label(),
         choices=config.choices(),
         restrictions=restriction_notes(
@@ -246,6 +249,7 @@ def _summary(
         paths=paths,
         units=computed.counts,
         wall_seconds=0.0,
+        resampling=Resampling.of(config) if len(scored) else None,
     )
 
 

@@ -4,10 +4,14 @@ from exogen.samples.build import (
     DEFAULT_TARGET,
     DELTA_TARGETS,
     TARGETS,
+    Features,
     Reach,
     Samples,
+    build_features,
     build_samples,
     default_reach,
+    output_quantities,
+    pool,
     rows_within_reach,
     segment_ids,
 )
@@ -18,7 +22,6 @@ from exogen.samples.history import (
     is_difference,
     model_inputs,
 )
-from exogen.samples.pool import pool_samples
 from exogen.samples.selection import SELECTIONS, averaged_trials, subsample, trial_curves
 from exogen.samples.windows import Windows, rollout_windows
 
@@ -29,16 +32,19 @@ __all__ = [
     "SELECTIONS",
     "STEPS_PER_SECOND",
     "TARGETS",
+    "Features",
     "Reach",
     "Samples",
     "Windows",
     "averaged_trials",
+    "build_features",
     "build_samples",
     "default_reach",
     "history_names",
     "is_difference",
     "model_inputs",
-    "pool_samples",
+    "output_quantities",
+    "pool",
     "rollout_windows",
     "rows_within_reach",
     "segment_ids",
