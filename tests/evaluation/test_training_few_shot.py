@@ -8,7 +8,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exogen.analysis.few_shot import few_shot_curve, shots_to_reach, smallest_shots
+from exogen.analysis.few_shot import (
+    few_shot_curve,
+    fold_bootstrap,
+    shots_to_reach,
+    smallest_shots,
+)
+from exogen.analysis.uncertainty import Resampling
 from exogen.errors import ConfigError
 from exogen.results import validate_results
 
@@ -72,3 +78,16 @@ def test_interval_is_computed_by_the_given_function_from_the_fold_scores():
 def test_a_metric_that_cannot_be_reached_is_refused():
     with pytest.raises(ConfigError, match=r"'rmse'.*valid: r2"):
         shots_to_reach(table(), target=1.0, metric="rmse")
+
+
+def test_fold_bootstrap_interval_of_the_smallest_n():
+    """Two folds: a resample is {0, 0}, {1, 1} (a quarter each) or one of each (a half).
+    Target 60: fold 0 reaches it at 200, fold 1 at 50, their mean (58) at 200, so only
+    {1, 1} gives 50: the 95% interval is [50, 200]. Target 88: only {1, 1} reaches it
+    (at 200, score 90), the other three quarters never do (inf)."""
+    interval = fold_bootstrap(Resampling(resamples=2000, confidence=0.95, seed=0))
+    direct = shots_to_reach(table(), 60.0, interval=interval).set_index("prediction").loc["direct"]
+    assert (direct["shots"], direct["low"], direct["high"]) == (200, 50, 200)
+    never = shots_to_reach(table(), 88.0, interval=interval).set_index("prediction").loc["direct"]
+    assert math.isnan(never["shots"])
+    assert (never["low"], never["high"]) == (200, math.inf)

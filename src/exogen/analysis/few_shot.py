@@ -9,7 +9,9 @@ one: the same model before any update).
 
 ``few_shot_curve`` is the score against n per task pair (the mean over folds);
 ``shots_to_reach`` the smallest n whose score reaches a target, with an interval when the
-caller passes one (``IntervalFunction``: for instance a bootstrap over the folds).
+caller passes one (``IntervalFunction``); ``fold_bootstrap`` makes the usual one, a
+percentile bootstrap over the folds (each fold model is one draw of the home task's
+held-out stretch, as in ``exogen.analysis.uncertainty``).
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pandas as pd
 
+from exogen.analysis.uncertainty import Resampling, percentile_interval
 from exogen.errors import ConfigError
 from exogen.results import ALL_OUTPUTS, SKILL_METRICS, headline_rows
 
@@ -100,3 +103,25 @@ def shots_to_reach(
             record["low"], record["high"] = interval(matrix, _statistic(counts, target))
         records.append(record)
     return pd.DataFrame.from_records(records)
+
+
+def fold_bootstrap(resampling: Resampling) -> IntervalFunction:
+    """An interval function that redraws the folds (rows of the scores) with replacement,
+    ``resampling.resamples`` times from ``resampling.seed``, and takes the percentile
+    interval at ``resampling.confidence``. A resample that never reaches the target
+    counts as infinitely many shots: ``high`` is inf when more than the upper tail of the
+    resamples does not reach it with the study's shot counts."""
+
+    def interval(
+        scores: np.ndarray, statistic: Callable[[np.ndarray], float]
+    ) -> tuple[float, float]:
+        rng = np.random.default_rng(resampling.seed)
+        n = len(scores)
+        values = np.array(
+            [statistic(scores[rng.integers(0, n, n)]) for _ in range(resampling.resamples)]
+        )
+        return percentile_interval(
+            np.where(np.isnan(values), np.inf, values), resampling.confidence
+        )
+
+    return interval
