@@ -25,6 +25,7 @@ from exogen.evaluation.plan import make_plan, study_samples
 from exogen.evaluation.units import UnitData, fit_units
 from exogen.evaluation.work import fold_sets
 from exogen.experiments.study import run_study
+from exogen.models.registry import build_model
 from tests.evaluation.study_fakes import SPECS, FakeRegistry, FakeSpec, PairsSource, true_samples
 
 SOURCE = PairsSource(n_pairs=200)
@@ -315,3 +316,26 @@ def test_bad_training_config_is_one_line_naming_the_field(tmp_path, training, so
     for word in words:
         assert word in message
     assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_lwpr_adapts_online_like_a_hand_run_partial_fit(tmp_path):
+    """The registry's LWPR (init_D given, so not tuned): trained on A's fold, updated
+    online on C's first 20 samples through its fitted scaling, scored on the rest of C."""
+    source = PairsSource(n_pairs=80)
+    training = {"kind": "few_shot", "shots": [20], "adapt": ["lwpr"]}
+    raw = {"selection": {"kind": "all"}, "n_folds": 2, "n_jobs": 1, "out": tmp_path}
+    raw |= {"algorithms": {"lwpr": {"init_D": 25.0}}, "training": training}
+    results = run_study(build_config(raw), build_run_options(raw), dataset=source).results
+    rows = r2_rows(results)
+    cell = rows[
+        (rows["prediction"] == "adapted")
+        & (rows["home_task"] == "A")
+        & (rows["test_task"] == "C")
+        & (rows["fold"] == 1)
+    ]
+    (XA, YA), (XC, YC) = true_samples(source, 1, "A"), true_samples(source, 1, "C")
+    train, _ = list(KFold(2).split(XA))[1]
+    model = build_model("lwpr", {"init_D": 25.0}, n_threads=1, random_state=0)
+    model.fit(XA[train], YA[train])
+    model[-1].partial_fit(model[:-1].transform(XC[:20]), YC[:20])
+    assert cell["value"].item() == pytest.approx(100 * r2_score(YC[20:], model.predict(XC[20:])))
