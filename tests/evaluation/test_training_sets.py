@@ -143,6 +143,30 @@ def test_cross_participant_trains_on_the_others_only():
     assert all(tests[t] is data[1].samples[t] for t in "ABC")  # the new participant, whole
 
 
+class EditedSource(PairsSource):
+    """Two participants whose files are identified one by one (like a folder dataset):
+    ``edited`` changes the identity of participant 2's data only."""
+
+    def __init__(self, edited: bool):
+        super().__init__(n_pairs=200, participants=(1, 2))
+        self.edited = edited
+
+    def participant_provenance(self, participant: int) -> dict:
+        return {"participant": participant, "edited": self.edited and participant == 2}
+
+
+def test_a_unit_trained_on_another_participant_is_keyed_by_that_participants_data():
+    cfg = config(algorithms=["knn"], training={"kind": "cross_participant"})
+    before, _ = units_and_data(cfg, EditedSource(False))
+    after, _ = units_and_data(cfg, EditedSource(True))
+    scoring_1 = [(b.key, a.key) for b, a in zip(before, after, strict=True) if b.participant == 1]
+    assert all(b != a for b, a in scoring_1)  # trained on participant 2's edited data
+    single_before, _ = units_and_data(config(algorithms=["knn"]), EditedSource(False))
+    single_after, _ = units_and_data(config(algorithms=["knn"]), EditedSource(True))
+    same = [b.key == a.key for b, a in zip(single_before, single_after, strict=True)]
+    assert same == [u.participant == 1 for u in single_before]
+
+
 # ---- the study's numbers ----------------------------------------------------------------
 
 

@@ -142,14 +142,19 @@ class FitUnit(_ReadsPayload):
 def _base_description(plan: StudyPlan, algorithm: str, training: TrainingSet) -> dict:
     """What every unit's key holds; its ``code`` entry is left out of the unit's identity
     (``exogen.evaluation.store.identity_key``), which finds the unit again after an upgrade.
-    A training set other than one task of the participant adds its members (and shots), so
-    the units of a one-task training set keep the keys of a study without the field."""
+    A training set other than one task of the participant adds its members (and shots)
+    and the provenance of every other participant it reads, so the units of a one-task
+    training set keep the keys of a study without the field."""
     config = plan.config
     participant, home = training.participant, training.name
     extra: dict[str, Any] = {}
     if not training.own:
+        others = [q for q in training.participants if q != participant]
         extra["training_set"] = {
             "members": [list(member) for member in training.members],
+            "provenance": {
+                str(q): unit_key(participant_provenance(plan.dataset, q)) for q in others
+            },
             **(
                 {"shots": training.shots, "destination": training.destination}
                 if training.shots
