@@ -180,10 +180,9 @@ class TrainingConfig(Strict):
     ``own_tasks`` added (and, with ``shots``, each set plus the first n samples of each of
     the participant's tasks, as in few_shot). ``few_shot``: the home task plus the first n
     samples of another task for each n in ``shots``, scored on that task's remaining
-    samples; the algorithms
-    in ``adapt`` are also trained on the home task alone and then updated online
-    (``partial_fit``) on the n samples; ``target`` is the score whose smallest n is
-    reported. Each fold of a training set is cut per task."""
+    samples; the algorithms in ``adapt`` are also trained on the home task alone and then
+    updated online (``partial_fit``) on the n samples; ``target`` is the score whose
+    smallest n is reported. Each fold of a training set is cut per task."""
 
     kind: TrainingKind = "single"
     sizes: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
