@@ -121,7 +121,7 @@ def horizon_rows(results: pd.DataFrame, horizon: int) -> pd.DataFrame:
     study whose step is h rows, so its
     h-step direct rows take the place of those (a table without ``horizon`` or
     ``prediction`` columns holds horizon 1, direct). Rollout rows are never scored here."""
-    missing = {c: v for c, v in ADDED_COLUMNS.items() if c not in results.columns}
+    missing = {c: ADDED_COLUMNS[c] for c in ("horizon", "prediction") if c not in results.columns}
     typed = results.assign(**missing)
     rows = typed[(typed["horizon"] == horizon) & (typed["prediction"] == "direct")]
     return rows.assign(horizon=1)
