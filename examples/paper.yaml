@@ -47,6 +47,9 @@ statistics:                   # the intervals of summary.json (docs/protocol.md 
   confidence: 0.95
   resample: participants_then_folds   # | folds | participants
 
+training:                     # what each model trains on (docs/protocol.md section 5.5)
+  kind: single                # | subsets (sizes) | leave_one_task_out | cross_participant | few_shot
+
 # ---- running --------------------------------------------------------------------------
 seed: 0                       # every random choice (shuffled folds, subsamples, models)
 n_jobs: -1                    # parallel workers; -1: one per CPU
