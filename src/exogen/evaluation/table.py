@@ -16,7 +16,9 @@ from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR
 
 def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[tuple]:
     """The results-table rows (``RESULT_COLUMNS``) of one finished fit unit: its direct
-    scores at its horizon, and its rollouts' at each rollout horizon."""
+    scores at its horizon (and its online-updated model's, ``adapted``, with shots), and
+    its rollouts' at each rollout horizon. A few-shot unit's ``fit_seconds`` row names its
+    destination as ``test_task`` (one row per unit)."""
     kind = "direct" if unit.forecast.direct else "rollout"
     head = (*training_columns(unit), unit.fold)
     outputs = record["outputs"]
