@@ -305,6 +305,17 @@ def test_few_shot_adapts_online_beside_refitting(tmp_path):
 # ---- bad input ------------------------------------------------------------------------
 
 
+def test_pooling_needs_two_tasks(tmp_path):
+    with pytest.raises(ConfigError, match=r"'leave_one_task_out' needs at least 2 tasks"):
+        study(
+            tmp_path / "out",
+            algorithms=["knn"],
+            tasks=["A"],
+            training={"kind": "leave_one_task_out"},
+        )
+    assert not (tmp_path / "out").exists()
+
+
 @pytest.mark.parametrize(
     ("training", "source", "words"),
     [
@@ -329,6 +340,11 @@ def test_few_shot_adapts_online_beside_refitting(tmp_path):
             ["training.adapt", "partial_fit", "valid: sgd"],
         ),
         ({"kind": "single", "sizes": [1]}, SOURCE, ["training.sizes", "not read by kind 'single'"]),
+        (
+            {"kind": "few_shot", "adapt": ["lwrp"]},
+            SOURCE,
+            ["training.adapt", "lwrp", "valid: ridge"],
+        ),
         ({"kind": "pooled"}, SOURCE, ["training", "kind"]),
     ],
 )

@@ -169,6 +169,10 @@ TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: the algorithms a few-shot study also updates online, unless ``adapt`` says otherwise
+DEFAULT_ADAPT: tuple[str, ...] = ("lwpr",)
+
+
 class TrainingConfig(Strict):
     """What each model is trained on (``docs/protocol.md``, "Training sets and few-shot").
 
@@ -192,7 +196,7 @@ class TrainingConfig(Strict):
     own_tasks: list[str] = Field(default_factory=list)
     #: None: ``[0, 50, 200, 1000]`` for few_shot, none for cross_participant
     shots: list[Annotated[int, Field(ge=0, strict=True)]] | None = Field(None, min_length=1)
-    adapt: list[str] = Field(default_factory=lambda: ["lwpr"])
+    adapt: list[str] = Field(default_factory=lambda: list(DEFAULT_ADAPT))
     #: the score (R^2 in percent) a task pair's few-shot curve must reach: the analysis
     #: ``exogen.analysis.few_shot.shots_to_reach`` reports the smallest n that does
     target: float = 50.0

@@ -17,7 +17,7 @@ import pandas as pd
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.evaluation.config import DEFAULT_ADAPT, SelectionConfig, StudyConfig
 from exogen.evaluation.store import canonical
 from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
@@ -143,11 +143,11 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
-    adaptable = (
-        [name for name in params if _adapts(registry, name, params[name])]
-        if config.training.kind in ("few_shot", "cross_participant")
-        else []
-    )
+    adaptable = []
+    if config.training.kind in ("few_shot", "cross_participant"):
+        for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
+            _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
+        adaptable = [name for name in params if _adapts(registry, name, params[name])]
     check_training(config.training, participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
