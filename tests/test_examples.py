@@ -15,7 +15,8 @@ def test_the_paper_example_is_the_default_study():
     example, default = load_config(EXAMPLES / "paper.yaml"), build_config({})
     for field in (*CHOICE_FIELDS, "preset", "dataset", "tuning", "seed"):
         assert getattr(example, field) == getattr(default, field), field
-    assert list(example.algorithms or {}) == [n for n, s in MODELS.items() if s.kind == "regressor"]
+    exact = [n for n, s in MODELS.items() if s.kind == "regressor" and not s.approximates]
+    assert list(example.algorithms or {}) == exact
 
 
 def test_the_forecast_grid_has_every_inputs_history_and_horizon_once():
