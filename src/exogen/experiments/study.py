@@ -82,6 +82,12 @@ class StudyOutcome:
     summary: dict[str, Any]
     out: Path
 
+    def _repr_html_(self) -> str:
+        """In a notebook: what the study found and the headline figure (from ``out``)."""
+        from exogen.report.notebook import findings_html  # the report only when shown
+
+        return findings_html(self.out)
+
 
 @dataclass(frozen=True)
 class _Computed:

@@ -10,34 +10,20 @@ and tables and said so in the text.
 from __future__ import annotations
 
 import shutil
-from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 from exogen import __version__
 from exogen.analysis.published import PAPER, THRESHOLD
 from exogen.atomic import write_atomic
 from exogen.layout import StudyDir
+from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
-from exogen.report.document import Document, Section
+from exogen.report.document import Document, Finding, Section
 from exogen.report.figures.files import FIGURES_DIR
 from exogen.report.html import render_html
 from exogen.report.markdown import render_markdown
-from exogen.report.sections import (
-    caveats,
-    comparison,
-    configuration,
-    forecasting,
-    graphs,
-    matrices,
-    overview,
-    paper_tables,
-    quality,
-    ranking,
-    sensitivity,
-    threshold,
-    timing,
-    trials,
-)
+from exogen.report.sections import caveats, findings
 from exogen.report.study import StudyOutputs, load_study
 from exogen.report.tables import TABLES_DIR
 from exogen.report.writer import ReportWriter
@@ -45,34 +31,31 @@ from exogen.report.writer import ReportWriter
 HTML_FILE = "index.html"
 MARKDOWN_FILE = "report.md"
 
-#: the sections in reading order; a builder returns None when it has nothing to show
-SECTIONS: tuple[Callable[[ReportContext], Section | None], ...] = (
-    overview.build,
-    configuration.build,
-    graphs.build,
-    matrices.build,
-    threshold.build,
-    ranking.build,
-    trials.build,
-    timing.build,  # None without fit times
-    comparison.build,
-    sensitivity.build,  # None without `exogen sensitivity`
-    forecasting.build,  # None without skill metrics
-    paper_tables.build,
-    caveats.build,
-    quality.build,
-)
+
+def build_sections(context: ReportContext) -> list[Section]:
+    """The findings, then every section of ``contents.SECTIONS`` the study holds, each in
+    its part; a section's findings are asked for only when the section exists, so every
+    finding links to a section of the document."""
+    built = [(spec, s) for spec in SECTIONS if (s := spec.build(context)) is not None]
+    found = [
+        Finding(text, section.anchor, section.title)
+        for spec, section in built
+        for text in spec.findings(context)
+        if text is not None
+    ]
+    shown = {section.anchor: section for _, section in built}
+    lead = findings.build(context, found, shown.get(caveats.ANCHOR))
+    return [lead, *(replace(section, part=spec.part) for spec, section in built)]
 
 
 def build_document(study: StudyOutputs, report_dir: Path, threshold: float) -> Document:
     """Every section, in reading order; figures and tables are written as they are made."""
     context = ReportContext(study, ReportWriter(report_dir), threshold)
-    sections = [section for build in SECTIONS if (section := build(context)) is not None]
     return Document(
         "exogen study report",
-        f"Study directory `{study.directory}`; exogen {__version__}. Reproduces the analyses of "
-        f"{PAPER}.",
-        sections,
+        f"exogen {__version__}; study folder `{study.directory}`; reproduces the analyses "
+        f"of {PAPER}.",
+        build_sections(context),
     )
 
 

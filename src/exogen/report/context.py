@@ -1,7 +1,8 @@
 """What the sections of one report share: the study, the writer, the threshold, and the
 analyses that several sections show (the graphs and their scores feed the graphs
-section and the comparison with the paper; G feeds the threshold and ranking sections
-and the comparison), each computed once, when a section first asks for it."""
+section, the findings and the comparison with the paper; G feeds the threshold and
+ranking sections and the comparison), each computed once, when a section first asks for
+it."""
 
 from __future__ import annotations
 
@@ -11,13 +12,18 @@ from functools import cached_property
 import networkx as nx
 import pandas as pd
 
+from exogen.analysis.comparison import Comparison, compare_algorithm_scores
+from exogen.analysis.forecast import skill_table
 from exogen.analysis.graphs import generalizability_graphs
+from exogen.analysis.matrices import algorithms, transfer_matrix
 from exogen.analysis.scores import (
+    headline_scores,
     scores_of_graphs,
     task_generalizability,
     task_ranking,
     timings,
 )
+from exogen.report.sensitivity_data import SensitivityOutputs, load_sensitivity
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
 
@@ -62,3 +68,28 @@ class ReportContext:
     def fit_times(self) -> pd.DataFrame | None:
         """Seconds per fit per algorithm, or None when the results record no fit time."""
         return timings(self.results, "fit_seconds") if self.has("fit_seconds") else None
+
+    @cached_property
+    def headline(self) -> pd.DataFrame:
+        """Within-task and cross-task R^2 per algorithm (``scores.headline_scores``)."""
+        return headline_scores(self.results)
+
+    @cached_property
+    def paper_scores(self) -> Comparison:
+        """Our algorithm scores beside the published ones."""
+        return compare_algorithm_scores(self.scores)
+
+    @cached_property
+    def matrices(self) -> dict[str, pd.DataFrame]:
+        """The participant-averaged transfer matrix (R^2) of every algorithm."""
+        return {a: transfer_matrix(self.results, a) for a in algorithms(self.results)}
+
+    @cached_property
+    def sensitivity(self) -> SensitivityOutputs | None:
+        """The outputs of ``exogen sensitivity`` in the study folder, or None."""
+        return load_sensitivity(self.study.directory)
+
+    @cached_property
+    def skill(self) -> pd.DataFrame:
+        """The skill against the naive references (empty without skill rows)."""
+        return skill_table(self.results)

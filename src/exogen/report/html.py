@@ -1,8 +1,11 @@
 """Render a report ``Document`` as one self-contained HTML page.
 
-Figures are embedded as base64 PNG, the style sheet is inline, and there is no script and
-no external address: the page renders offline from the file alone (the SVG and table
-files beside it are linked for download only).
+The style sheet is inline (``html_style``) and there is no script and no external
+address: the page renders offline from the file alone (the table and figure files beside
+it are linked for download). Each figure is embedded in the smaller of two forms: its SVG
+inline (ids prefixed per figure, so that two figures never share one) or its palette PNG
+as base64. The findings stand beside the headline figure; the appendix's sections are
+folded (``<details>``).
 """
 
 from __future__ import annotations
@@ -12,31 +15,26 @@ import html
 import re
 from pathlib import Path
 
-import pandas as pd
-
-from exogen.report.document import Bullets, Code, Document, FigureBlock, Paragraph, Table
+from exogen.report.document import (
+    PART_TITLES,
+    Block,
+    Bullets,
+    Code,
+    Document,
+    FigureBlock,
+    Finding,
+    Findings,
+    Paragraph,
+    Section,
+    Table,
+)
+from exogen.report.html_style import STYLE
 from exogen.report.tables import MISSING, table_rows
 
-STYLE = """
-body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto;
-       max-width: 1200px; padding: 1.5em; color: #111; line-height: 1.45; }
-h1 { font-size: 1.7em; } h2 { border-bottom: 2px solid #444; padding-bottom: 0.2em;
-     margin-top: 2em; }
-nav ol { columns: 2; }
-table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.85em; }
-th, td { border-bottom: 1px solid #bbb; padding: 0.2em 0.6em; text-align: right; }
-th { border-bottom: 2px solid #444; background: #f2f2f2; }
-td.key, th.key { text-align: left; }
-.scroll { overflow-x: auto; }
-figure { margin: 1em 0 2em; } figure img { max-width: 100%; height: auto;
-                                           border: 1px solid #ddd; }
-figcaption { font-size: 0.9em; color: #333; }
-pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
-code { background: #f1f1f1; padding: 0 0.2em; }
-.files { font-size: 0.85em; color: #444; }
-"""
-
 _CODE_SPAN = re.compile(r"`([^`]*)`")
+#: the parts of an SVG file that an inline copy must not carry
+_SVG_PROLOGUE = re.compile(r"<\?xml.*?\?>|<!DOCTYPE.*?>|<metadata>.*?</metadata>", re.DOTALL)
+_SVG_ID = re.compile(r'(\bid="|href="#|url\(#)([^")]+)')
 
 
 def inline(text: str) -> str:
@@ -48,75 +46,171 @@ def _numeric(cell: str) -> bool:
     try:
         float(cell)
     except ValueError:
-        return cell == MISSING
+        return cell == MISSING or cell.startswith("< ")
     return True
 
 
-def table_html(text: pd.DataFrame, index: bool = True) -> str:
-    """A table whose index levels and text columns are left-aligned, numbers right-aligned."""
-    header, body = table_rows(text, index)
-    keys = text.index.nlevels if index else 0
+def table_html(table: Table) -> str:
+    """A table whose index levels and text columns are left-aligned, numbers right-aligned;
+    a cell shown bounded (``< -1000``) carries its exact value as a tooltip."""
+    header, body = table_rows(table.text, table.index)
+    keys = table.text.index.nlevels if table.index else 0
     left = [i < keys or not all(_numeric(row[i]) for row in body) for i in range(len(header))]
 
-    def cells(row: list[str], tag: str) -> str:
-        return "".join(
-            f"<{tag}{' class=key' if left[i] else ''}>{html.escape(c)}</{tag}>"
-            for i, c in enumerate(row)
+    def cell(tag: str, row: int, column: int, text: str) -> str:
+        exact = table.exact.get((row, column - keys)) if row >= 0 else None
+        attributes = (" class=key" if left[column] else "") + (
+            f' title="exact value: {exact}"' if exact else ""
         )
+        return f"<{tag}{attributes}>{html.escape(text)}</{tag}>"
 
-    rows = "".join(f"<tr>{cells(r, 'td')}</tr>" for r in body)
+    head = "".join(cell("th", -1, j, c) for j, c in enumerate(header))
+    rows = "".join(
+        "<tr>" + "".join(cell("td", i, j, c) for j, c in enumerate(r)) + "</tr>"
+        for i, r in enumerate(body)
+    )
     return (
-        f'<div class="scroll"><table><thead><tr>{cells(header, "th")}</tr></thead>'
-        f"<tbody>{rows}</tbody></table></div>"
+        f'<h3>{html.escape(table.title)}</h3><div class="scroll"><table><thead><tr>{head}'
+        f"</tr></thead><tbody>{rows}</tbody></table></div>{_table_footer(table)}"
     )
 
 
-def _figure(block: FigureBlock, report_dir: Path) -> str:
-    data = base64.b64encode((report_dir / block.files.png).read_bytes()).decode("ascii")
-    title = html.escape(block.title)
+def _table_footer(table: Table) -> str:
+    """The quiet line under a table: the study file it comes from, its downloads."""
+    parts = []
+    if table.source is not None:
+        parts.append(
+            f'From <a href="../{html.escape(table.source)}">{html.escape(table.source)}</a>'
+        )
+    if table.files is not None:
+        links = (
+            ("CSV", table.files.csv),
+            ("Markdown", table.files.markdown),
+            ("LaTeX", table.files.latex),
+        )
+        parts.append(
+            "download: "
+            + ", ".join(f'<a href="{html.escape(p.as_posix())}">{name}</a>' for name, p in links)
+        )
+    return f'<p class="files">{"; ".join(parts)}</p>' if parts else ""
+
+
+def inline_svg(svg: str, prefix: str, alt: str) -> str:
+    """An SVG file as markup to inline: no prologue or metadata, every id prefixed, and
+    ``role="img"`` with the alt text as its label and title."""
+    body = _SVG_PROLOGUE.sub("", svg).strip()
+    body = _SVG_ID.sub(lambda m: f"{m.group(1)}{prefix}-{m.group(2)}", body)
+    label = html.escape(alt)
+    return re.sub(
+        r"<svg\b([^>]*)>",
+        lambda m: f'<svg{m.group(1)} role="img" aria-label="{label}"><title>{label}</title>',
+        body,
+        count=1,
+    )
+
+
+def figure_html(block: FigureBlock, report_dir: Path) -> str:
+    """The figure in the smaller of its two embeddings, with its caption and downloads."""
+    png = base64.b64encode((report_dir / block.files.png).read_bytes()).decode("ascii")
+    svg = inline_svg(
+        (report_dir / block.files.svg).read_text(encoding="utf-8"), block.files.svg.stem, block.alt
+    )
+    image = (
+        svg
+        if len(svg) < len(png)
+        else (f'<img alt="{html.escape(block.alt)}" src="data:image/png;base64,{png}">')
+    )
+    downloads = ", ".join(
+        f'<a href="{html.escape(p.as_posix())}">{name}</a>'
+        for name, p in (("SVG", block.files.svg), ("PNG", block.files.png))
+    )
     return (
-        f'<figure><img alt="{title}" src="data:image/png;base64,{data}">'
-        f"<figcaption><b>{title}.</b> {inline(block.caption)} "
-        f'<a href="{html.escape(block.files.svg.as_posix())}">SVG</a></figcaption></figure>'
+        f"<figure>{image}<figcaption><b>{html.escape(block.title)}.</b> "
+        f'{inline(block.caption)} <span class="files">Download: {downloads}</span>'
+        "</figcaption></figure>"
+    )
+
+
+def finding_html(finding: Finding) -> str:
+    """A finding and its link (none without an anchor: a finding shown outside a report)."""
+    if not finding.anchor:
+        return inline(finding.text)
+    return (
+        f'{inline(finding.text)} <a class="to" href="#{html.escape(finding.anchor)}">'
+        f"&rarr; {html.escape(finding.section)}</a>"
+    )
+
+
+def block_html(block: Block, report_dir: Path) -> str:
+    match block:
+        case Paragraph(text):
+            return f"<p>{inline(text)}</p>"
+        case Bullets(items):
+            return "<ul>" + "".join(f"<li>{inline(i)}</li>" for i in items) + "</ul>"
+        case Finding():
+            return f"<p>{finding_html(block)}</p>"
+        case Findings(items):
+            return "<ul>" + "".join(f"<li>{finding_html(f)}</li>" for f in items) + "</ul>"
+        case Code(text, _):
+            return f"<pre><code>{html.escape(text)}</code></pre>"
+        case Table():
+            return table_html(block)
+        case FigureBlock():
+            return figure_html(block, report_dir)
+    raise TypeError(f"not a report block: {block!r}")
+
+
+def section_html(section: Section, report_dir: Path) -> str:
+    """A section: the findings beside the headline figure; an appendix section folded."""
+    heading = f"<h2>{html.escape(section.title)}</h2>"
+    if section.part == "findings":
+        text = [b for b in section.blocks if not isinstance(b, FigureBlock | Table)]
+        shown = [b for b in section.blocks if isinstance(b, FigureBlock | Table)]
+        columns = "".join(
+            "<div>" + "".join(block_html(b, report_dir) for b in part) + "</div>"
+            for part in (text, shown)
+        )
+        return (
+            f'<section id="{section.anchor}">{heading}<div class="lead">{columns}</div></section>'
+        )
+    body = "".join(block_html(b, report_dir) for b in section.blocks)
+    if section.part == "appendix":
+        return (
+            f'<details class="appendix" id="{section.anchor}"><summary>{heading}</summary>'
+            f"{body}</details>"
+        )
+    return f'<section id="{section.anchor}">{heading}{body}</section>'
+
+
+def toc_html(document: Document) -> str:
+    """The table of contents, by part."""
+    parts = [
+        f"<p>{html.escape(PART_TITLES[part])}</p><ol>"
+        + "".join(f'<li><a href="#{s.anchor}">{html.escape(s.title)}</a></li>' for s in sections)
+        + "</ol>"
+        for part, sections in document.parts()
+    ]
+    return (
+        '<nav class="toc" aria-label="Contents"><p class="toc-title">Contents</p>'
+        + "".join(parts)
+        + "</nav>"
     )
 
 
 def render_html(document: Document, report_dir: Path) -> str:
-    """The page; ``report_dir`` is where the figures' PNG files are read from."""
+    """The page; ``report_dir`` is where the figures' files are read from."""
     parts = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
         '<meta name="viewport" content="width=device-width, initial-scale=1">',
         f"<title>{html.escape(document.title)}</title><style>{STYLE}</style></head><body>",
-        f"<h1>{html.escape(document.title)}</h1><p>{inline(document.subtitle)}</p>",
-        "<nav><h2>Contents</h2><ol>",
-        *(f'<li><a href="#{s.anchor}">{html.escape(s.title)}</a></li>' for s in document.sections),
-        "</ol></nav>",
+        toc_html(document),
+        f"<main><h1>{html.escape(document.title)}</h1>",
+        f'<p class="subtitle">{inline(document.subtitle)}</p>',
     ]
-    for section in document.sections:
-        parts.append(f'<section id="{section.anchor}"><h2>{html.escape(section.title)}</h2>')
-        for block in section.blocks:
-            match block:
-                case Paragraph(text):
-                    parts.append(f"<p>{inline(text)}</p>")
-                case Bullets(items):
-                    parts.append("<ul>" + "".join(f"<li>{inline(i)}</li>" for i in items) + "</ul>")
-                case Code(text, _):
-                    parts.append(f"<pre><code>{html.escape(text)}</code></pre>")
-                case Table(title, text, files, index):
-                    parts.append(f"<h3>{html.escape(title)}</h3>{table_html(text, index)}")
-                    if files is not None:
-                        links = ", ".join(
-                            f'<a href="{html.escape(p.as_posix())}">{name}</a>'
-                            for name, p in (
-                                ("Markdown", files.markdown),
-                                ("LaTeX", files.latex),
-                                ("CSV", files.csv),
-                            )
-                        )
-                        parts.append(f'<p class="files">Files: {links}</p>')
-                case FigureBlock():
-                    parts.append(_figure(block, report_dir))
-        parts.append("</section>")
-    parts.append("</body></html>")
+    for part, sections in document.parts():
+        if part != "findings":
+            parts.append(f'<p class="part-name">{html.escape(PART_TITLES[part])}</p>')
+        parts += [section_html(section, report_dir) for section in sections]
+    parts.append("</main></body></html>")
     return "\n".join(parts) + "\n"

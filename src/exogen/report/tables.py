@@ -2,7 +2,10 @@
 renderings of any table the report shows.
 
 A table is kept twice: its numbers (written to CSV, full precision) and their text (what
-Markdown, LaTeX and HTML show), so every rendering shows the same digits.
+Markdown, LaTeX and HTML show), so every rendering shows the same digits. A percentage
+below ``FLOOR`` is shown as ``< -1000`` (its digits would only say "hopeless" at great
+width); the CSV keeps it exact and the HTML shows it in a tooltip. Column headers are
+shown as people read them, with their unit (``COLUMN_LABELS``); the CSV keeps the names.
 """
 
 from __future__ import annotations
@@ -18,9 +21,54 @@ from exogen.analysis.matrices import cell_means, participants, tasks
 from exogen.atomic import write_atomic
 
 PAPER_TABLE_METRICS: tuple[str, ...] = ("r2", "rmse", "mae")
-METRIC_LABELS = {"r2": "R2 (%)", "rmse": "RMSE", "mae": "MAE"}
+METRIC_LABELS = {"r2": "R² (%)", "rmse": "RMSE", "mae": "MAE"}
+#: how a column (or index level) is headed when shown, unit included; others as they are
+COLUMN_LABELS: dict[str, str] = {
+    **METRIC_LABELS,
+    "score": "score (%)",
+    "edges": "transfers",
+    "within_task_r2": "within-task R² (%)",
+    "cross_task_r2": "cross-task score (%)",
+    "cross_task_median_r2": "median transfer R² (%)",
+    "cross_task_cells": "transfers",
+    "ours": "ours (%)",
+    "paper": "paper (%)",
+    "difference": "difference (points)",
+    "our_rank": "our rank",
+    "paper_rank": "paper's rank",
+    "our_mean_G": "our mean G (%)",
+    "mean_G": "mean G (%)",
+    "ours_s": "ours (s)",
+    "paper_s": "paper (s)",
+    "ratio": "ours / paper",
+    "out_mean": "out-mean R² (%)",
+    "in_mean": "in-mean R² (%)",
+    "home_task": "home task",
+    "test_task": "test task",
+    "inner_r2": "inner-fold R² (%)",
+    "horizon": "horizon (steps of 50 ms)",
+    "within_mean": "within-task mean skill",
+    "within_median": "within-task median skill",
+    "within_cells": "within-task cells",
+    "cross_mean": "cross-task mean skill",
+    "cross_median": "cross-task median skill",
+    "cross_positive_share": "cross-task cells with skill > 0",
+    "cross_cells": "cross-task cells",
+    "best_algorithm": "best algorithm",
+    "best_cross_task_r2": "best cross-task score (%)",
+    "mean_within_task_r2": "mean within-task R² (%)",
+    "below_zero": "algorithms below 0",
+    "median_below_zero": "below 0 by median",
+    "kendall_tau": "Kendall tau",
+    "kendall_p": "p (tau)",
+    "mean_abs_difference": "mean |difference| from the paper (points)",
+    "algorithms_compared": "algorithms the paper scores",
+}
 MISSING = "n/a"
 TABLES_DIR = "tables"
+#: percentages below this are shown as ``< FLOOR`` (exact in the CSV and the tooltip)
+FLOOR = -1000.0
+BELOW_FLOOR = f"< {FLOOR:g}"
 
 Formatter = Callable[[object], str]
 
@@ -40,7 +88,29 @@ def number(spec: str) -> Formatter:
     return format_value
 
 
-PERCENT = number(".2f")
+def percent(spec: str) -> Formatter:
+    """A formatter for percentages (or points of them): below ``FLOOR``, ``< -1000``."""
+    exact = number(spec)
+
+    def format_value(value: object) -> str:
+        if isinstance(value, int | float) and not isinstance(value, bool) and value < FLOOR:
+            return BELOW_FLOOR
+        return exact(value)
+
+    return format_value
+
+
+def bounded_cells(values: pd.DataFrame, text: pd.DataFrame) -> dict[tuple[int, int], str]:
+    """The (row, column) positions of the cells shown as ``< -1000``, with their exact
+    values (what the HTML tooltip shows)."""
+    rows, columns = (text.to_numpy() == BELOW_FLOOR).nonzero()
+    numbers = values.to_numpy()
+    return {
+        (int(i), int(j)): f"{float(numbers[i, j]):.2f}" for i, j in zip(rows, columns, strict=True)
+    }
+
+
+PERCENT = percent(".2f")
 GENERAL = number(".4g")
 METRIC_FORMATS: dict[str, Formatter] = {"r2": PERCENT, "rmse": GENERAL, "mae": GENERAL}
 
@@ -83,14 +153,14 @@ def format_frame(
 
 def _header(column: object) -> str:
     if isinstance(column, tuple):
-        return " ".join(METRIC_LABELS.get(str(c), str(c)) for c in column)
-    return METRIC_LABELS.get(str(column), str(column))
+        return " ".join(COLUMN_LABELS.get(str(c), str(c)) for c in column)
+    return COLUMN_LABELS.get(str(column), str(column))
 
 
 def table_rows(text: pd.DataFrame, index: bool) -> tuple[list[str], list[list[str]]]:
     """Header and body cells, the index levels (if shown) as leading columns."""
     names = [str(n) for n in text.index.names] if index else []
-    header = [n if n != "None" else "" for n in names] + [_header(c) for c in text.columns]
+    header = [_header(n) if n != "None" else "" for n in names] + [_header(c) for c in text.columns]
     body = []
     for key, values in zip(text.index, text.itertuples(index=False), strict=True):
         keys = list(key) if isinstance(key, tuple) else [key]
@@ -120,6 +190,7 @@ _LATEX_SPECIAL = {
     "}": r"\}",
     "~": r"\textasciitilde{}",
     "^": r"\textasciicircum{}",
+    "²": r"\textsuperscript{2}",
 }
 
 

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 from exogen.report.document import FigureBlock, Table
 from exogen.report.figures.files import save_figure
-from exogen.report.tables import GENERAL, Formatter, format_frame, write_table
+from exogen.report.tables import GENERAL, Formatter, bounded_cells, format_frame, write_table
 
 
 def flatten(value: Any, prefix: str = "") -> list[tuple[str, Any]]:
@@ -39,11 +39,6 @@ def key_values(value: Any) -> pd.DataFrame:
     return pd.DataFrame(flatten(value), columns=["key", "value"])
 
 
-def _is_records(value: Any) -> bool:
-    """A non-empty list of mappings: shown as a table with a column per key."""
-    return isinstance(value, list) and bool(value) and all(isinstance(v, Mapping) for v in value)
-
-
 class ReportWriter:
     """Writes each table and figure of the report under its directory."""
 
@@ -58,29 +53,30 @@ class ReportWriter:
         formats: Mapping[str, Formatter] | None = None,
         default: Formatter = GENERAL,
         index: bool = True,
+        *,
+        source: str | None = None,
+        headers: Mapping[str, str] | None = None,
     ) -> Table:
+        """Write the table's files and return its block. ``source`` is the study file the
+        numbers come from; ``headers`` rename columns for display only (with units, when
+        the global labels of ``tables.COLUMN_LABELS`` would be ambiguous)."""
         text = format_frame(values, formats, default)
+        exact = bounded_cells(values, text)
+        text = text.rename(columns=dict(headers or {}))
         files = write_table(values, text, self.report_dir, name, title, index)
-        return Table(title, text, files, index)
+        return Table(title, text, files, index, source, exact)
 
-    def mapping_tables(self, name: str, title: str, mapping: Mapping[str, Any]) -> list[Table]:
-        """A JSON object as tables: its scalars in one key/value table, each nested object
-        as a key/value table and each list of objects as a table of records."""
-        scalars = {
-            k: v for k, v in mapping.items() if not isinstance(v, Mapping) and not _is_records(v)
-        }
-        blocks = []
-        if scalars:
-            blocks.append(self.table(name, title, key_values(scalars), index=False))
-        for key, value in mapping.items():
-            if isinstance(value, Mapping) and value:
-                blocks.append(
-                    self.table(f"{name}_{key}", f"{title}: {key}", key_values(value), index=False)
-                )
-            elif _is_records(value):
-                records = pd.DataFrame.from_records([dict(flatten(v)) for v in value])
-                blocks.append(self.table(f"{name}_{key}", f"{title}: {key}", records, index=False))
-        return blocks
+    def mapping_table(self, name: str, title: str, mapping: Any, source: str) -> Table:
+        """A JSON-like value as one key/value table (nested keys joined by dots)."""
+        return self.table(name, title, key_values(mapping), index=False, source=source)
 
-    def figure(self, name: str, title: str, caption: str, figure: Figure) -> FigureBlock:
-        return FigureBlock(title, caption, save_figure(figure, self.report_dir, name))
+    def records_table(self, name: str, title: str, records: list, source: str) -> Table:
+        """A list of JSON objects as a table with a column per key."""
+        frame = pd.DataFrame.from_records([dict(flatten(v)) for v in records])
+        return self.table(name, title, frame, index=False, source=source)
+
+    def figure(self, name: str, title: str, caption: str, figure: Figure, alt: str) -> FigureBlock:
+        """Write the figure's files and return its block; ``alt`` says what it shows."""
+        if not alt.strip():
+            raise ValueError(f"figure {name!r} needs an alt text")
+        return FigureBlock(title, caption, save_figure(figure, self.report_dir, name), alt)

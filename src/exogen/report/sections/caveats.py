@@ -7,13 +7,16 @@ from exogen.report.caveats import CAVEATS
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 
+TITLE = "Data caveats: what the recordings are"
+ANCHOR = "caveats"
+
 
 def build(context: ReportContext) -> Section:
-    section = Section("Data caveats", "caveats")
+    section = Section(TITLE, ANCHOR)
     section.add(
         Paragraph(
             "What the recordings are, measured on the PeARL files; read before "
-            "trusting any number above."
+            "trusting any number of this report."
         )
     )
     for title, text in CAVEATS:

@@ -19,7 +19,7 @@ from exogen.report.context import ReportContext
 from exogen.report.document import Block, Bullets, Paragraph, Section
 from exogen.report.figures.comparison import comparison_figure
 from exogen.report.study import StudyOutputs
-from exogen.report.tables import PERCENT, Formatter, number
+from exogen.report.tables import PERCENT, Formatter, number, percent
 from exogen.report.writer import key_values
 
 #: keys of provenance.json that may hold the evaluation choices, in order of preference
@@ -27,14 +27,14 @@ EVALUATION_KEYS = ("evaluation", "evaluation_choices", "choices")
 COMPARISON_FORMATS: dict[str, Formatter] = {
     "ours": PERCENT,
     "paper": PERCENT,
-    "difference": number("+.2f"),
+    "difference": percent("+.2f"),
     "our_mean_G": PERCENT,
     "ratio": number(".2f"),
 }
 
 
 def build(context: ReportContext) -> Section:
-    section = Section("Comparison with the paper", "comparison")
+    section = Section("How our numbers compare with the paper's", "comparison")
     section.add(
         Paragraph(
             f"Our numbers beside those published in {PAPER}. Every difference is stated; "
@@ -50,12 +50,20 @@ def build(context: ReportContext) -> Section:
     ]
     if context.fit_times is not None:
         comparisons.append(compare_fit_times(context.fit_times))
+        times = comparisons[-1].table
         section.add(
             context.writer.figure(
                 "comparison_with_paper",
-                "Our scores and fit times beside the paper's",
-                "Hatched: ours; light: the paper's.",
-                comparison_figure(comparisons[0].table, comparisons[-1].table),
+                "Our fit times beside the paper's",
+                "Mean seconds per fit of each algorithm, log scale. Hatched: ours; light: the "
+                "paper's. Our scores beside the paper's are the headline figure of the "
+                "findings.",
+                comparison_figure(times),
+                f"Bar chart on a log scale of the mean fit time per model of "
+                f"{len(times.dropna(subset=['ours_s']))} algorithms, ours beside the paper's; "
+                f"ours from {times['ours_s'].min():.3g} s to {times['ours_s'].max():.3g} s, "
+                f"the paper's from {times['paper_s'].min():.3g} s to "
+                f"{times['paper_s'].max():.3g} s.",
             )
         )
     for position, comparison in enumerate(comparisons, start=1):
@@ -73,6 +81,7 @@ def _comparison_blocks(
             comparison.table,
             COMPARISON_FORMATS,
             index=False,
+            source="results.parquet",
         ),
         Bullets(tuple(comparison.statements)),
         Paragraph(f"Source: {comparison.source}."),
@@ -89,9 +98,10 @@ def _choices_block(context: ReportContext) -> Block:
     where, frame = choices
     return context.writer.table(
         "evaluation_choices",
-        f"Evaluation choices that produced our numbers ({where})",
+        "Evaluation choices that produced our numbers",
         frame,
         index=False,
+        source=where,
     )
 
 
@@ -100,7 +110,7 @@ def evaluation_choices(study: StudyOutputs) -> tuple[str, pd.DataFrame] | None:
     if study.provenance is not None:
         for key in EVALUATION_KEYS:
             if isinstance(study.provenance.get(key), Mapping):
-                return f"provenance.json, entry {key!r}", key_values(study.provenance[key])
+                return "provenance.json", key_values(study.provenance[key])
     if study.config is not None:
-        return "config.yaml (provenance.json records no evaluation entry)", key_values(study.config)
+        return "config.yaml", key_values(study.config)
     return None

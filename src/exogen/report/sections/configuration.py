@@ -1,5 +1,4 @@
-"""Configuration and provenance: the resolved config verbatim, and provenance.json
-(dataset checksums, package versions, evaluation choices) as tables."""
+"""The resolved configuration, verbatim (config.yaml)."""
 
 from __future__ import annotations
 
@@ -8,22 +7,10 @@ from exogen.report.document import Code, Paragraph, Section
 
 
 def build(context: ReportContext) -> Section:
-    study = context.study
-    section = Section("Configuration and provenance", "configuration")
-    if study.config_text is not None:
-        section.add(
-            Paragraph("The resolved configuration (`config.yaml`):"),
-            Code(study.config_text, "yaml"),
-        )
-    else:
-        section.add(Paragraph("No config.yaml was recorded."))
-    if study.provenance is None:
-        return section.add(Paragraph("No provenance.json was recorded."))
-    section.add(
-        Paragraph(
-            "Dataset checksums, package versions and evaluation choices, as recorded in "
-            "`provenance.json`:"
-        ),
-        *context.writer.mapping_tables("provenance", "Provenance", study.provenance),
+    section = Section("Configuration", "configuration")
+    if context.study.config_text is None:
+        return section.add(Paragraph("No config.yaml was recorded."))
+    return section.add(
+        Paragraph("The resolved configuration (`config.yaml`), every field the study used:"),
+        Code(context.study.config_text, "yaml"),
     )
-    return section

@@ -43,6 +43,7 @@ def build(context: ReportContext) -> Section | None:
             "with filled markers, the references dashed with hollow markers; values below "
             f"{SKILL_FLOOR:g} are drawn at {SKILL_FLOOR:g}, the table keeps them.",
             skill_figure(table),
+            _alt(table),
         ),
         writer.table(
             "forecast_skill",
@@ -51,6 +52,7 @@ def build(context: ReportContext) -> Section | None:
             TABLE_FORMATS,
             default=SKILL,
             index=False,
+            source="results.parquet",
         ),
         Paragraph("Conclusion, every sentence computed from the table above:"),
         Bullets(tuple(forecast_conclusion(table))),
@@ -72,6 +74,25 @@ def _introduction(table: pd.DataFrame) -> str:
         "beside the means because a destination whose output barely varies has a tiny "
         "reference error and can give one cell a skill of -10^4, which dominates a mean."
     )
+
+
+def _alt(table: pd.DataFrame) -> str:
+    horizons = ", ".join(str(int(h)) for h in sorted(table["horizon"].unique()))
+    references = " and ".join(REFERENCE_NAMES[r] for r in pd.unique(table["reference"]))
+    text = (
+        f"Line charts of the median skill of {table['algorithm'].nunique()} algorithms "
+        f"against the horizon ({horizons} steps), within the home task and across tasks, one "
+        f"row of panels per reference ({references})"
+    )
+    cross = table.dropna(subset=["cross_median"])
+    if not cross.empty:
+        best = cross.loc[cross["cross_median"].idxmax()]
+        text += (
+            f"; the highest median cross-task skill is {best['cross_median']:+.2f} "
+            f"({label(str(best['algorithm']))}, horizon {int(best['horizon'])}, against "
+            f"{REFERENCE_NAMES[str(best['reference'])]})"
+        )
+    return text + "."
 
 
 def _shown(table: pd.DataFrame) -> pd.DataFrame:

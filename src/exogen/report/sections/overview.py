@@ -1,5 +1,6 @@
-"""Overview: what the study is, what its results hold (participants, algorithms, tasks,
-metrics, cells and folds), what is absent, and the study's own summary."""
+"""What the results hold: the study's label, its participants, algorithms, tasks,
+metrics, cells and folds, what is absent (an appendix section; the findings say what the
+numbers mean)."""
 
 from __future__ import annotations
 
@@ -14,18 +15,11 @@ from exogen.report.labels import label
 
 def build(context: ReportContext) -> Section:
     study = context.study
-    section = Section("Overview", "overview")
+    section = Section("What the results hold", "contents")
     labels = [r["label"] for r in (study.provenance or {}, study.summary or {}) if "label" in r]
     if labels:
         section.add(Paragraph(f"What this study is: {labels[0]}."))
-    section.add(Bullets(tuple(_facts(context))))
-    if study.summary is not None:
-        section.add(
-            *context.writer.mapping_tables("summary", "Study summary (summary.json)", study.summary)
-        )
-    else:
-        section.add(Paragraph("No summary.json was recorded."))
-    return section
+    return section.add(Bullets(tuple(_facts(context))))
 
 
 def _facts(context: ReportContext) -> list[str]:
@@ -41,7 +35,7 @@ def _facts(context: ReportContext) -> list[str]:
         f"Metrics: {', '.join(sorted(set(results['metric'])))}.",
         f"R2 cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
         f"folds per cell: {_span(counts['folds'])}.",
-        f"Threshold of the threshold analysis: {context.threshold:g}% R2.",
+        f"Threshold of the threshold analysis: {context.threshold:g}% R².",
     ]
     if absent:
         facts.append(

@@ -11,7 +11,7 @@ from exogen.report.tables import PERCENT, number
 
 def build(context: ReportContext) -> Section:
     ranking, threshold = context.ranking, context.threshold
-    return Section("Task ranking (Fig. 6)", "ranking").add(
+    return Section("Which task to train on: task ranking (Fig. 6)", "ranking").add(
         Paragraph(
             "The algorithm-agnostic task generalizability: the mean of G over the "
             "algorithms present."
@@ -21,8 +21,17 @@ def build(context: ReportContext) -> Section:
             "Algorithm-agnostic task generalizability",
             "Mean G over the algorithms, most generalizable task first.",
             task_ranking_figure(ranking, threshold),
+            "Bar chart of the mean G (%) over the algorithms per task, best first: "
+            + ", ".join(f"{r.task} {r.mean_G:.2f}%" for r in ranking.itertuples())
+            + ".",
         ),
         context.writer.table(
-            "task_ranking", "Task ranking", ranking, {"mean_G": PERCENT}, number("d"), index=False
+            "task_ranking",
+            "Task ranking",
+            ranking,
+            {"mean_G": PERCENT},
+            number("d"),
+            index=False,
+            source="results.parquet",
         ),
     )

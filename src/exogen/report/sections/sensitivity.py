@@ -20,6 +20,8 @@ from exogen.report.tables import PERCENT, Formatter, number
 from exogen.report.writer import ReportWriter
 
 TITLE = "Does the published result hold?"
+#: where the tables of the section come from (the grid's folder in the study folder)
+SOURCE = "sensitivity/"
 ANCHOR = "sensitivity"
 VARIANT_FORMATS = {
     "best_cross_task_r2": PERCENT,
@@ -62,6 +64,11 @@ def build(context: ReportContext) -> Section | None:
             "paper's graph score), the paper's published scores in the first row. Negative "
             "cells are hatched; labels keep the true values.",
             scores_figure(data.table),
+            f"Two heat-maps, within-task R² and cross-task score (%) per variant "
+            f"({len(data.variants)} rows) and algorithm ({data.table['algorithm'].nunique()} "
+            f"columns), the paper's scores in the first row; cross-task scores from "
+            f"{data.table['cross_task_r2'].min():.2f}% to "
+            f"{data.table['cross_task_r2'].max():.2f}%.",
         ),
         *_score_tables(data, writer),
         *_output_blocks(data, context),
@@ -79,18 +86,21 @@ def _score_tables(data: SensitivityOutputs, writer: ReportWriter) -> list[Block]
             summary,
             VARIANT_FORMATS,
             index=False,
+            source=SOURCE,
         ),
         writer.table(
             "sensitivity_cross_task",
             "Cross-task score per variant and algorithm (%)",
             score_matrix(data.table, "cross_task_r2"),
             default=PERCENT,
+            source=SOURCE,
         ),
         writer.table(
             "sensitivity_within_task",
             "Within-task R² per variant and algorithm (%)",
             score_matrix(data.table, "within_task_r2"),
             default=PERCENT,
+            source=SOURCE,
         ),
         writer.table(
             "sensitivity_axis_effects",
@@ -99,6 +109,7 @@ def _score_tables(data: SensitivityOutputs, writer: ReportWriter) -> list[Block]
             EFFECT_FORMATS,
             default=number("+.2f"),
             index=False,
+            source=SOURCE,
         ),
     ]
 
@@ -126,6 +137,7 @@ def _output_blocks(data: SensitivityOutputs, context: ReportContext) -> list[Blo
             "R² per output, default variant (%): within-task and cross-task",
             wide,
             default=PERCENT,
+            source=SOURCE,
         ),
     ]
 
@@ -156,6 +168,10 @@ def _shift_blocks(
             "default variant, its out-of-range fraction (over the inputs its models use) "
             "against the transfer R² of each algorithm.",
             shift_figure(shift, study.results, _default_inputs(study, shift), rho),
+            "Left: bar chart of the mean fraction of destination samples outside the home "
+            f"task's range, per input ({shift['input'].nunique()} inputs). Right: scatter "
+            "of each participant and task pair's out-of-range fraction against its transfer "
+            "R², one marker per algorithm.",
         ),
         writer.table(
             "sensitivity_shift",
@@ -170,6 +186,7 @@ def _shift_blocks(
             rho.assign(algorithm=rho["algorithm"].map(label)).drop(columns="variant"),
             {"rho": number(".3f"), "p_value": number(".3g"), "pairs": number("d")},
             index=False,
+            source=SOURCE,
         ),
     ]
 

@@ -3,6 +3,8 @@ algorithm, where only the edges at or above the threshold count."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from exogen.analysis.graphs import WEIGHT
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
@@ -14,8 +16,8 @@ from exogen.report.tables import PERCENT
 def build(context: ReportContext) -> Section:
     g, threshold = context.generalizability, context.threshold
     formula = (
-        f"G(home) = (1/(T-1)) * sum over dest != home of R2(home->dest) * "
-        f"[R2(home->dest) >= {threshold:g}], with T = {len(g.columns)} tasks."
+        f"G(home) = (1/(T-1)) * sum over dest != home of R²(home->dest) * "
+        f"[R²(home->dest) >= {threshold:g}], with T = {len(g.columns)} tasks."
     )
     reached = {
         label(a): sum(w >= threshold for _, _, w in graph.edges(data=WEIGHT))
@@ -24,7 +26,9 @@ def build(context: ReportContext) -> Section:
     counts = "; ".join(
         f"{a} {n} of {len(g.columns) * (len(g.columns) - 1)}" for a, n in reached.items()
     )
-    return Section("Threshold analysis (Fig. 5)", "threshold").add(
+    return Section(
+        f"Which transfers reach {threshold:g}% R²: threshold analysis (Fig. 5)", "threshold"
+    ).add(
         Paragraph(formula),
         Paragraph(f"Edges at or above {threshold:g}% (they alone count in G): {counts}."),
         context.writer.figure(
@@ -32,11 +36,15 @@ def build(context: ReportContext) -> Section:
             "Task generalizability within each algorithm",
             f"G per home task for each algorithm at the {threshold:g}% threshold.",
             threshold_figure(g, threshold),
+            f"Bar charts of G (%) per home task, one panel per algorithm ({len(g)}), at the "
+            f"{threshold:g}% threshold; G from {np.nanmin(g.to_numpy(float)):.2f}% to "
+            f"{np.nanmax(g.to_numpy(float)):.2f}%.",
         ),
         context.writer.table(
             "threshold_G",
             f"G per algorithm and task (%), threshold {threshold:g}%",
             g.rename(index=label),
             default=PERCENT,
+            source="results.parquet",
         ),
     )

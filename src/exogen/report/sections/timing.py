@@ -9,12 +9,15 @@ from exogen.report.document import Paragraph, Section
 from exogen.report.labels import label
 from exogen.report.tables import number
 
+#: the spread columns of ``scores.timings``, all in seconds
+SECONDS = {c: f"{c} (s)" for c in ("mean", "std", "median", "min", "max")}
+
 
 def build(context: ReportContext) -> Section | None:
     fit = context.fit_times
     if fit is None:
         return None
-    section = Section("Fit and prediction times", "timing")
+    section = Section("How long models take to fit and predict", "timing")
     section.add(
         Paragraph(
             "Seconds per fit, over every fit (folds, home tasks, participants): mean and spread."
@@ -25,6 +28,8 @@ def build(context: ReportContext) -> Section | None:
             fit.assign(algorithm=fit["algorithm"].map(label)),
             {"fits": number("d")},
             index=False,
+            source="results.parquet",
+            headers=SECONDS,
         ),
     )
     if context.has("predict_seconds"):
@@ -36,6 +41,8 @@ def build(context: ReportContext) -> Section | None:
                 predict.assign(algorithm=predict["algorithm"].map(label)),
                 {"models": number("d")},
                 index=False,
+                source="results.parquet",
+                headers=SECONDS,
             )
         )
     return section

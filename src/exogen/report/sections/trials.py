@@ -8,7 +8,7 @@ from exogen.report.figures.trials import trials_figure
 
 
 def build(context: ReportContext) -> Section:
-    section = Section("Elbow angle and velocity per task (Fig. 3)", "trials")
+    section = Section("The motions: elbow angle and velocity per task (Fig. 3)", "trials")
     trials = context.study.trials
     if trials is None:
         return section.add(Paragraph("No trials.parquet was recorded, so this figure is absent."))
@@ -20,5 +20,8 @@ def build(context: ReportContext) -> Section:
             "trials), per participant. The trials are those of the study's selection; see the "
             "data caveats for what a trial is here.",
             trials_figure(trials),
+            f"Line charts of the mean elbow angle (deg) and angular velocity (deg/s) over "
+            f"normalised time, one line per task ({trials['task'].nunique()}) with its 99% "
+            f"band, one column of panels per participant ({trials['participant'].nunique()}).",
         )
     )

@@ -1,0 +1,201 @@
+"""The sentences of a report's "What this study found", each computed from an analysis
+table, so that none can contradict the numbers it summarizes.
+
+Each function takes the table its part of the study produces (the headline scores, the
+comparison with the paper, the transfer matrices, the variants of a sensitivity grid, the
+skill table of a forecasting study) and returns its sentence; the report asks only for the
+parts the study holds, so a sentence about a part that was not run is never written.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from exogen.analysis.comparison import Comparison
+from exogen.analysis.forecast import REFERENCE_NAMES, is_learned, reference_order
+from exogen.analysis.published import TASK_ORDER, paper_name
+from exogen.analysis.sensitivity import closest_variant
+from exogen.models.registry import display_name
+
+
+#: a percentage below this is written "below -1000%" (the tables keep the exact value)
+FLOOR = -1000.0
+
+
+def percent(value: float, sign: bool = False) -> str:
+    """A percentage (or points of one) for a sentence: two decimals, or ``below -1000``."""
+    if value < FLOOR:
+        return f"below {FLOOR:g}"
+    return f"{value:+.2f}" if sign else f"{value:.2f}"
+
+
+def names(values: Sequence[str]) -> str:
+    """``A``, ``A and B``, ``A, B and C`` (display names)."""
+    shown = [display_name(str(v)) for v in values]
+    return shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " and " + shown[-1]
+
+
+def _best(table: pd.DataFrame, column: str) -> tuple[str, float]:
+    """The algorithms with the largest value of ``column`` (ties all named) and the value."""
+    top = float(table[column].max())
+    return names(list(table.loc[table[column] == top, "algorithm"])), top
+
+
+def cross_task_finding(headline: pd.DataFrame) -> str | None:
+    """The best algorithm across tasks (``scores.headline_scores``: the paper's graph
+    score), and whether even the best is below zero; None without a cross-task score."""
+    scored = headline.dropna(subset=["cross_task_r2"])
+    if scored.empty:
+        return None
+    best, score = _best(scored, "cross_task_r2")
+    below = int((scored["cross_task_r2"] < 0).sum())
+    sentence = (
+        f"Across tasks (a model tested on the tasks it never saw), the best algorithm is "
+        f"{best} with a score of {percent(score)}% (mean R² of its "
+        f"{int(scored['cross_task_cells'].max())} task transfers); "
+        f"{below} of {len(scored)} algorithms score below zero"
+    )
+    if score < 0:
+        sentence += ", every one worse than predicting each test task's mean"
+    return sentence + "."
+
+
+def within_task_finding(headline: pd.DataFrame) -> str | None:
+    """The best algorithm on held-out folds of its own task, and the range of all of them."""
+    scored = headline.dropna(subset=["within_task_r2"])
+    if scored.empty:
+        return None
+    best, score = _best(scored, "within_task_r2")
+    low = float(scored["within_task_r2"].min())
+    gap = score - float(scored.loc[scored["within_task_r2"] == score, "cross_task_r2"].max())
+    return (
+        f"Within the task a model was trained on (held-out folds), the best algorithm is "
+        f"{best} at {percent(score)}% R² (all algorithms from {percent(low)}% to "
+        f"{percent(score)}%), {percent(gap)} points above its own cross-task score."
+    )
+
+
+def paper_finding(comparison: Comparison) -> str:
+    """Our scores against the published ones (``comparison.compare_algorithm_scores``)."""
+    table = comparison.table.dropna(subset=["ours", "paper"])
+    if table.empty:
+        return "None of the paper's algorithms is in the results: no comparison is possible."
+    lower = int((table["difference"] < 0).sum())
+    paper_best = table.loc[table["paper"].idxmax()]
+    differences = table["difference"]
+    spread = (
+        f"{percent(differences.iloc[0], True)} points"
+        if len(table) == 1
+        else f"from {percent(differences.min(), True)} to {percent(differences.max(), True)} "
+        "points"
+    )
+    agreement = comparison.agreement.describe() if comparison.agreement else "not computable"
+    return (
+        f"Against the published scores, ours are lower for {lower} of the {len(table)} "
+        f"algorithms both contain ({spread}); the paper's best, {paper_best['algorithm']} at "
+        f"{paper_best['paper']:.2f}%, scores {percent(paper_best['ours'])}% here (rank "
+        f"{paper_best['our_rank']} of {len(table)}); ranking agreement: {agreement}."
+    )
+
+
+def threshold_finding(
+    matrices: Mapping[str, pd.DataFrame], ranking: pd.DataFrame, threshold: float
+) -> str:
+    """How many transfers (participant-averaged cells) reach the threshold, against the
+    held-out scores, and the most generalizable task (``scores.task_ranking``)."""
+    reached, cells, held, held_cells = {}, 0, 0, 0
+    for algorithm, matrix in matrices.items():
+        values = matrix.to_numpy(float)
+        diagonal = np.eye(len(values), dtype=bool)
+        off, own = values[~diagonal], values[diagonal]
+        reached[algorithm] = int((off[~np.isnan(off)] >= threshold).sum())
+        cells += int((~np.isnan(off)).sum())
+        held += int((own[~np.isnan(own)] >= threshold).sum())
+        held_cells += int((~np.isnan(own)).sum())
+    total = sum(reached.values())
+    sentence = (
+        f"At the {threshold:g}% threshold, {total} of {cells} task transfers (every algorithm "
+        f"and task pair, averaged over participants) reach it, against {held} of "
+        f"{held_cells} held-out scores on the training task"
+    )
+    if total:
+        most = max(reached.values())
+        top = [a for a, n in reached.items() if n == most]
+        sentence += f"; most often for {names(top)} ({most})"
+    return sentence + "; " + _task_clause(ranking) + "."
+
+
+def _task_clause(ranking: pd.DataFrame) -> str:
+    """The most generalizable task by mean G, beside the paper's."""
+    paper = f"the paper's is {TASK_ORDER[0]}"
+    if ranking.empty or not (ranking["mean_G"] > 0).any():
+        return f"so G is 0 for every task and no task is the most generalizable ({paper})"
+    best = ranking[ranking["rank"] == 1]
+    tasks = " and ".join(best["task"])
+    return (
+        f"the most generalizable task to train on is {tasks} (mean G "
+        f"{float(best['mean_G'].iloc[0]):.2f}%; {paper})"
+    )
+
+
+def sensitivity_finding(variants: pd.DataFrame) -> str | None:
+    """The verdict of a sensitivity grid (``sensitivity.variant_summary``): in how many
+    variants most algorithms score below zero, the best score of any, the closest to the
+    paper; None for an empty grid."""
+    if variants.empty:
+        return None
+    mostly = int((variants["below_zero"] > variants["algorithms"] / 2).sum())
+    top = variants.loc[variants["best_cross_task_r2"].idxmax()]
+    sentence = (
+        f"Over the {len(variants)} variants of the evaluation choices the paper leaves open, "
+        f"most algorithms score below zero across tasks in {mostly}; the best cross-task "
+        f"score of any variant is {percent(top['best_cross_task_r2'])}% "
+        f"({display_name(str(top['best_algorithm']))}, {top['variant']})"
+    )
+    if variants["mean_abs_difference"].notna().any():
+        closest = closest_variant(variants)
+        sentence += (
+            f"; the closest to the published scores is {closest['variant']}, "
+            f"{closest['mean_abs_difference']:.2f} points from them on average"
+        )
+    return sentence + "."
+
+
+def skill_finding(skill: pd.DataFrame) -> str | None:
+    """The verdict of the skill against naive references (``forecast.skill_table``): per
+    reference, at how many horizons a learned model beats it on most cross-task cells,
+    and the best median cross-task skill against the hardest; None without learned rows."""
+    learned = skill[skill["algorithm"].map(is_learned)].dropna(subset=["cross_median"])
+    if learned.empty:
+        return None
+    horizons = sorted(int(h) for h in learned["horizon"].unique())
+    parts = []
+    for reference in reference_order(learned):
+        rows = learned[learned["reference"] == reference]
+        won = rows.loc[rows["cross_positive_share"] > 0.5, "horizon"].nunique()
+        parts.append(f"{REFERENCE_NAMES[reference]} at {won} of {len(horizons)}")
+    hardest = learned[learned["reference"] == reference_order(learned)[0]]
+    best = hardest.loc[hardest["cross_median"].idxmax()]
+    return (
+        "Across tasks, a learned model beats the naive references on most cells at these "
+        f"numbers of the tested horizons ({', '.join(map(str, horizons))} steps): "
+        + "; ".join(parts)
+        + f"; the best median cross-task skill against "
+        f"{REFERENCE_NAMES[str(best['reference'])]} is {best['cross_median']:+.2f} "
+        f"({display_name(str(best['algorithm']))}, horizon {int(best['horizon'])}, "
+        f"{best['prediction']})."
+    )
+
+
+def headline_table(headline: pd.DataFrame, comparison: Comparison) -> pd.DataFrame:
+    """The findings' small table: per algorithm (our order), within-task R^2, cross-task
+    score, the paper's score and the difference (NaN where the paper has none)."""
+    paper = comparison.table.set_index("algorithm")["paper"]
+    table = headline[["algorithm", "within_task_r2", "cross_task_r2"]].copy()
+    published = table["algorithm"].map(lambda name: paper.get(paper_name(name), np.nan))
+    table["paper"] = published.astype(float)
+    table["difference"] = table["cross_task_r2"] - table["paper"]
+    return table.assign(algorithm=table["algorithm"].map(display_name))

@@ -1,0 +1,106 @@
+"""What the report holds and in which order: every section with its part of the document
+and the sentences it contributes to "What this study found".
+
+The order follows a reader's questions: what was found (the findings section, built from
+the sentences below once every other section exists), how it compares with the paper and
+the paper's own analyses, the extended analyses (present when the study holds them), the
+full tables, and the appendix (configuration, provenance, data quality, warnings, work
+units), folded in HTML. Adding a section is a module in ``sections`` and one
+``SectionSpec`` here; a section that contributes findings names a function of
+``exogen.analysis.findings`` through its ``findings``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from exogen.analysis.findings import (
+    cross_task_finding,
+    paper_finding,
+    sensitivity_finding,
+    skill_finding,
+    threshold_finding,
+    within_task_finding,
+)
+from exogen.report.context import ReportContext
+from exogen.report.document import Part, Section
+from exogen.report.sections import (
+    caveats,
+    comparison,
+    configuration,
+    forecasting,
+    graphs,
+    matrices,
+    overview,
+    paper_tables,
+    provenance,
+    quality,
+    ranking,
+    run,
+    sensitivity,
+    threshold,
+    timing,
+    trials,
+    tuning,
+)
+
+FindingsOf = Callable[[ReportContext], list[str | None]]
+
+
+def no_findings(context: ReportContext) -> list[str | None]:
+    """A section that only shows (most of them): no sentence of its own."""
+    return []
+
+
+@dataclass(frozen=True)
+class SectionSpec:
+    """One section: its builder (None when the study holds nothing for it), its part, and
+    the findings it contributes (asked only when the section was built)."""
+
+    build: Callable[[ReportContext], Section | None]
+    part: Part
+    findings: FindingsOf = no_findings
+
+
+def _paper(context: ReportContext) -> list[str | None]:
+    return [paper_finding(context.paper_scores)]
+
+
+def _scores(context: ReportContext) -> list[str | None]:
+    return [cross_task_finding(context.headline), within_task_finding(context.headline)]
+
+
+def _threshold(context: ReportContext) -> list[str | None]:
+    return [threshold_finding(context.matrices, context.ranking, context.threshold)]
+
+
+def _sensitivity(context: ReportContext) -> list[str | None]:
+    data = context.sensitivity
+    return [sensitivity_finding(data.variants)] if data is not None else []
+
+
+def _skill(context: ReportContext) -> list[str | None]:
+    return [skill_finding(context.skill)]
+
+
+#: every section after the findings, in reading order
+SECTIONS: tuple[SectionSpec, ...] = (
+    SectionSpec(comparison.build, "paper", _paper),
+    SectionSpec(graphs.build, "paper", _scores),
+    SectionSpec(matrices.build, "paper"),
+    SectionSpec(threshold.build, "paper", _threshold),
+    SectionSpec(ranking.build, "paper"),
+    SectionSpec(trials.build, "paper"),
+    SectionSpec(timing.build, "paper"),  # None without fit times
+    SectionSpec(sensitivity.build, "extended", _sensitivity),  # None without the grid
+    SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
+    SectionSpec(paper_tables.build, "tables"),
+    SectionSpec(caveats.build, "appendix"),
+    SectionSpec(overview.build, "appendix"),
+    SectionSpec(run.build, "appendix"),
+    SectionSpec(tuning.build, "appendix"),  # None without tuned parameters
+    SectionSpec(configuration.build, "appendix"),
+    SectionSpec(provenance.build, "appendix"),
+    SectionSpec(quality.build, "appendix"),
+)
