@@ -4,6 +4,7 @@ without colour), the skill table and the conclusion of ``analysis.forecast``."""
 
 from __future__ import annotations
 
+import html
 from pathlib import Path
 
 import matplotlib.image
@@ -13,7 +14,7 @@ import pytest
 
 from exogen.analysis.forecast import forecast_conclusion, skill_table
 from exogen.report import build_report
-from exogen.report.build import SECTIONS
+from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
 from exogen.report.document import Bullets, Document, FigureBlock, Section, Table
 from exogen.report.figures.forecasting import skill_figure
@@ -39,8 +40,10 @@ def built(tmp_path_factory: pytest.TempPathFactory) -> tuple[Section, Path]:
     return section, report_dir
 
 
-def test_the_section_follows_the_sensitivity_section():
-    assert SECTIONS.index(forecasting.build) == SECTIONS.index(sensitivity.build) + 1
+def test_the_section_follows_the_sensitivity_section_among_the_extended_analyses():
+    builds = [spec.build for spec in SECTIONS]
+    assert builds.index(forecasting.build) == builds.index(sensitivity.build) + 1
+    assert SECTIONS[builds.index(forecasting.build)].part == "extended"
 
 
 def test_absent_without_skill_metrics(tmp_path: Path, small_study: Path):
@@ -57,7 +60,8 @@ def test_figure_written_and_described(built):
     assert np.std(image[..., :3]) > 0.05  # drawn, not blank
     assert (report_dir / figures[0].files.svg).stat().st_size > 10_000
     page = render_html(Document("t", "s", [section]), report_dir)
-    assert f'alt="{figures[0].title}"' in page
+    assert figures[0].alt.startswith("Line charts of the median skill of 3 algorithms")
+    assert html.escape(figures[0].alt) in page  # as the image's alt or the SVG's label
     assert f"## {TITLE}" in render_markdown(Document("t", "s", [section]))
 
 

@@ -16,7 +16,7 @@ def test_report_command_writes_the_report(small_study: Path) -> None:
     assert result.exit_code == 0, result.output
     index = small_study / "report" / "index.html"
     assert "report written" in result.output
-    assert "Threshold of the threshold analysis: 75% R2." in index.read_text(encoding="utf-8")
+    assert "Threshold of the threshold analysis: 75% R²." in index.read_text(encoding="utf-8")
     assert (small_study / "report" / "report.md").is_file()
 
 

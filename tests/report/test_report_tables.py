@@ -42,7 +42,7 @@ def test_markdown_has_a_row_per_participant_and_training_task(knn_table: pd.Data
     text = markdown_table(format_frame(knn_table, METRIC_FORMATS))
     lines = text.strip().splitlines()
     assert len(lines) == 2 + 18
-    assert lines[0].startswith("| participant | training task | R2 (%) H |")
+    assert lines[0].startswith("| participant | training task | R² (%) H |")
     assert lines[2].split(" | ")[:4] == ["| 1", "H", "92.00", "79.00"]
 
 
@@ -51,7 +51,7 @@ def test_latex_is_booktabs_with_grouped_metric_headers(knn_table: pd.DataFrame) 
     assert r"\begin{tabular}{ll" + "r" * 18 + "}" in text
     for command in (r"\toprule", r"\midrule", r"\bottomrule"):
         assert command in text
-    assert r"\multicolumn{6}{c}{R2 (\%)} & \multicolumn{6}{c}{RMSE}" in text
+    assert r"\multicolumn{6}{c}{R\textsuperscript{2} (\%)} & \multicolumn{6}{c}{RMSE}" in text
     assert r"\cmidrule(lr){3-8} \cmidrule(lr){9-14} \cmidrule(lr){15-20}" in text
     rows = [line for line in text.splitlines() if line.endswith(r"\\") and "&" in line]
     assert len(rows) == 2 + 18  # two header rows
