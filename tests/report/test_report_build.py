@@ -15,21 +15,27 @@ from exogen.report import build_report
 from exogen.report.caveats import CAVEATS
 from tests.analysis.synthetic_study import QUALITY
 
+#: the sections of the full study's report, in reading order
 SECTIONS = (
-    "Overview",
-    "Configuration and provenance",
-    "Generalizability graphs (Fig. 4)",
-    "Transfer matrices",
-    "Threshold analysis (Fig. 5)",
-    "Task ranking (Fig. 6)",
-    "Elbow angle and velocity per task (Fig. 3)",
-    "Fit and prediction times",
-    "Comparison with the paper",
-    "Tables I-VI: per algorithm, participant and task pair",
-    "Data caveats",
-    "Data quality",
+    "What this study found",
+    "How our numbers compare with the paper&#x27;s",
+    "How far each model reaches: generalizability graphs (Fig. 4)",
+    "Every pair of tasks: transfer matrices",
+    "Which transfers reach 80% R²: threshold analysis (Fig. 5)",
+    "Which task to train on: task ranking (Fig. 6)",
+    "The motions: elbow angle and velocity per task (Fig. 3)",
+    "How long models take to fit and predict",
+    "Tables I-VI: R², RMSE and MAE per algorithm, participant and task pair",
+    "Data caveats: what the recordings are",
+    "What the results hold",
+    "Warnings, restrictions and work units",
+    "Tuned hyper-parameters",
+    "Configuration",
+    "Provenance: data checksums, parameters and versions",
+    "Data quality findings",
 )
 FIGURES = (
+    "headline_scores",
     "fig3_trials",
     "fig4_graphs",
     "fig5_threshold",
@@ -49,10 +55,10 @@ def markdown(full_report: Path) -> str:
     return (full_report.parent / "report.md").read_text(encoding="utf-8")
 
 
-def test_every_section_in_html_and_markdown(page: str, markdown: str) -> None:
-    for title in SECTIONS:
-        assert f"<h2>{title}</h2>" in page
-        assert f"\n## {title}\n" in markdown
+def test_every_section_in_html_and_markdown_in_reading_order(page: str, markdown: str) -> None:
+    assert re.findall(r"<h2>(.*?)</h2>", page) == list(SECTIONS)
+    shown = [html.escape(t, quote=True) for t in re.findall(r"^## (.*)$", markdown, re.M)]
+    assert [t.replace("\\", "") for t in shown] == list(SECTIONS)
 
 
 def test_every_figure_written_and_embedded(full_report: Path, page: str, markdown: str) -> None:
@@ -60,8 +66,9 @@ def test_every_figure_written_and_embedded(full_report: Path, page: str, markdow
     assert sorted(p.name for p in folder.iterdir()) == sorted(
         f"{name}.{ext}" for name in FIGURES for ext in ("png", "svg")
     )
-    images = re.findall(r'<img alt="[^"]*" src="([^"]*)"', page)
-    assert len(images) == len(FIGURES)
+    images = re.findall(r'<img alt="[^"]+" src="([^"]*)"', page)
+    inline = re.findall(r'<svg[^>]* role="img" aria-label="[^"]+"><title>', page)
+    assert len(images) + len(inline) == len(FIGURES) == page.count("<figure>")
     for source in images:
         prefix = "data:image/png;base64,"
         assert source.startswith(prefix)
@@ -74,7 +81,7 @@ def test_page_is_self_contained(page: str) -> None:
     assert "<script" not in page
     assert "<link" not in page
     assert not re.search(r'(src|href)="(https?:)?//', page)
-    assert "@import" not in page and "url(" not in page
+    assert "@import" not in page and not re.search(r"url\((?!#)", page)
 
 
 def test_tables_in_three_formats(full_report: Path, page: str) -> None:
@@ -85,7 +92,7 @@ def test_tables_in_three_formats(full_report: Path, page: str) -> None:
     for name in names:
         for ext in ("md", "tex", "csv"):
             assert (folder / f"{name}.{ext}").stat().st_size > 0
-    assert "<h3>XGBoost: R2 / RMSE / MAE</h3>" in page
+    assert "<h3>XGBoost: R² / RMSE / MAE</h3>" in page
     assert "<h3>Fit time per model (s)</h3>" in page
 
 
@@ -99,13 +106,19 @@ def test_comparison_with_the_paper_states_differences(page: str) -> None:
     assert "KNN: ours 0.02 s, paper 0.034 s, ratio 0.59x." in page
     assert "G(H) for XGBoost: ours 0.00%, paper 86.90%, difference -86.90 points." in page
     # the evaluation choices come from provenance.json
-    choices = "Evaluation choices that produced our numbers (provenance.json, entry &#x27;choices"
+    choices = "<h3>Evaluation choices that produced our numbers</h3>"
     assert choices in page
+    footer = page[page.index(choices) :]
+    assert footer[footer.index('<p class="files">') :].startswith(
+        '<p class="files">From <a href="../provenance.json">provenance.json</a>'
+    )
     assert "5 contiguous folds" in page
 
 
 def test_config_provenance_caveats_and_quality(page: str, markdown: str) -> None:
     assert "selection: {kind: averaged_trials, trials: 4, points: 250}" in page
+    assert "<h3>LWPR&#x27;s tuned init_D per home task</h3>" in page
+    assert "<h3>Warnings raised while fitting, and how often</h3>" in page
     assert "ab" * 32 in page  # the dataset checksum
     assert "scikit-learn" in page
     assert "OUR INTERPRETATION" in page
@@ -128,7 +141,7 @@ def test_missing_inputs_are_said(small_study: Path) -> None:
     assert "No trials.parquet was recorded, so this figure is absent." in page
     assert "No data-quality findings were recorded for this study (no quality.json)." in page
     assert "Not in our results (no comparison possible): LWPR, XGBoost, MLP, GPR." in page
-    assert "Threshold of the threshold analysis: 70% R2." in page
+    assert "Threshold of the threshold analysis: 70% R²." in page
     # knn rows 82, 80, 78, 76, 74, 72 at threshold 70: every edge counts
     assert "<h3>G per algorithm and task (%), threshold 70%</h3>" in page
     assert not (index.parent / "figures" / "fig3_trials.png").exists()

@@ -168,7 +168,10 @@ def skill_finding(skill: pd.DataFrame) -> str | None:
     """The verdict of the skill against naive references (``forecast.skill_table``): per
     reference, at how many horizons a learned model beats it on most cross-task cells,
     and the best median cross-task skill against the hardest; None without learned rows."""
-    learned = skill[skill["algorithm"].map(is_learned)].dropna(subset=["cross_median"])
+    if skill.empty:
+        return None
+    learned = skill[skill["algorithm"].map(is_learned).astype(bool)]
+    learned = learned.dropna(subset=["cross_median"])
     if learned.empty:
         return None
     horizons = sorted(int(h) for h in learned["horizon"].unique())

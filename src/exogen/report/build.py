@@ -30,6 +30,8 @@ from exogen.report.writer import ReportWriter
 
 HTML_FILE = "index.html"
 MARKDOWN_FILE = "report.md"
+#: the most bytes the HTML page of the paper preset's report may take (docs/report.md)
+SIZE_BUDGET = 1_500_000
 
 
 def build_sections(context: ReportContext) -> list[Section]:
