@@ -60,7 +60,7 @@ def test_figure_written_and_described(built):
     assert np.std(image[..., :3]) > 0.05  # drawn, not blank
     assert (report_dir / figures[0].files.svg).stat().st_size > 10_000
     page = render_html(Document("t", "s", [section]), report_dir)
-    assert figures[0].alt.startswith("Line charts of the median skill of 3 algorithms")
+    assert figures[0].alt.startswith("Line charts of the median skill of 4 algorithms")
     assert html.escape(figures[0].alt) in page  # as the image's alt or the SVG's label
     assert f"## {TITLE}" in render_markdown(Document("t", "s", [section]))
 
@@ -104,3 +104,7 @@ def test_whole_report_with_skill_rows(tmp_path: Path):
     assert f"## {TITLE}" in (report / "report.md").read_text("utf-8")
     assert (report / "figures" / "forecast_skill.png").is_file()
     assert len(pd.read_csv(report / "tables" / "forecast_skill.csv")) == 9
+    page = (report / "index.html").read_text("utf-8")
+    findings = page[page.index('<section id="findings">') : page.index('<p class="part-name">')]
+    assert "Across tasks, a learned model beats the naive references on most cells" in findings
+    assert '<a class="to" href="#forecasting">' in findings

@@ -89,3 +89,16 @@ def test_history_and_horizon_axes_are_shown(tmp_path):
     # an axis value is shown as it is, not as a change in points
     effects = (report / "tables" / "sensitivity_axis_effects.md").read_text(encoding="utf-8")
     assert "| history | 1 | 0 |" in effects.replace("\\", "")
+
+
+def test_the_findings_state_the_grid_verdict_and_link_to_it(report):
+    page = (report / "index.html").read_text(encoding="utf-8")
+    findings = page[page.index('<section id="findings">') : page.index('<p class="part-name">')]
+    variants = pd.read_csv(StudyDir(report.parent).sensitivity.variants_csv)
+    mostly = int((variants["below_zero"] > variants["algorithms"] / 2).sum())
+    sentence = (
+        f"Over the {len(variants)} variants of the evaluation choices the paper leaves open, "
+        f"most algorithms score below zero across tasks in {mostly};"
+    )
+    assert sentence in findings.replace("&#x27;", "'")
+    assert '<a class="to" href="#sensitivity">' in findings
