@@ -20,8 +20,12 @@ from exogen.analysis.findings import (
     within_task_finding,
 )
 from exogen.analysis.matrices import algorithms, transfer_matrix
-from exogen.analysis.scores import algorithm_scores, headline_scores, task_generalizability
-from exogen.analysis.scores import task_ranking
+from exogen.analysis.scores import (
+    algorithm_scores,
+    headline_scores,
+    task_generalizability,
+    task_ranking,
+)
 from tests.analysis.synthetic_study import results_table
 
 

@@ -96,7 +96,8 @@ def test_report_renders_without_console_messages(
 MEASURE = """
 window.addEventListener("load", () => {
   const box = (el) => (el ? el.getBoundingClientRect().toJSON() : null);
-  const internal = [...document.querySelectorAll('a[href^="#"]')].map((a) => a.getAttribute("href"));
+  const internal = [...document.querySelectorAll('a[href^="#"]')].map(
+    (a) => a.getAttribute("href"));
   const out = document.createElement("pre");
   out.id = "measured";
   out.textContent = JSON.stringify({
@@ -109,7 +110,8 @@ window.addEventListener("load", () => {
     headline: box(document.querySelector("#findings figure img, #findings figure svg")),
     toc: box(document.querySelector("nav.toc")),
     images: [...document.querySelectorAll("img")].map((i) => i.getAttribute("alt") || ""),
-    svgs: [...document.querySelectorAll("figure svg")].map((s) => s.getAttribute("aria-label") || ""),
+    svgs: [...document.querySelectorAll("figure svg")].map(
+      (s) => s.getAttribute("aria-label") || ""),
     figures: document.querySelectorAll("figure").length,
   });
   document.body.appendChild(out);
@@ -170,8 +172,8 @@ def test_the_first_screen_holds_the_findings_and_the_headline_figure(layout: dic
     assert (layout["innerWidth"], layout["innerHeight"]) == VIEWPORT
     findings, headline = layout["findings"], layout["headline"]
     assert findings is not None and headline is not None
-    assert 0 <= findings["top"] and findings["bottom"] <= VIEWPORT[1]
-    assert 0 <= headline["top"] and headline["bottom"] <= VIEWPORT[1]
+    assert findings["top"] >= 0 and findings["bottom"] <= VIEWPORT[1]
+    assert headline["top"] >= 0 and headline["bottom"] <= VIEWPORT[1]
     assert headline["width"] > 300  # a figure one can read, not a thumbnail
     assert layout["toc"]["left"] < findings["left"]  # the contents beside the text
 

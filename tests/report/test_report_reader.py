@@ -93,7 +93,10 @@ def test_a_percentage_below_minus_1000_is_bounded_with_its_exact_value(tmp_path:
 
 def test_a_figure_is_embedded_in_its_smaller_form(tmp_path: Path) -> None:
     png = b"\x89PNG\r\n\x1a\n" + bytes(600)
-    small = '<?xml version="1.0"?><svg viewBox="0 0 1 1"><defs><path id="g"/></defs><use xlink:href="#g"/></svg>'
+    small = (
+        '<?xml version="1.0"?><svg viewBox="0 0 1 1"><defs><path id="g"/></defs>'
+        '<use xlink:href="#g"/></svg>'
+    )
     (tmp_path / "a.png").write_bytes(png)
     (tmp_path / "a.svg").write_text(small)
     files = FigureFiles(Path("a.png"), Path("a.svg"))

@@ -20,7 +20,6 @@ from exogen.analysis.published import TASK_ORDER, paper_name
 from exogen.analysis.sensitivity import closest_variant
 from exogen.models.registry import display_name
 
-
 #: a percentage below this is written "below -1000%" (the tables keep the exact value)
 FLOOR = -1000.0
 
@@ -89,8 +88,7 @@ def paper_finding(comparison: Comparison) -> str:
     spread = (
         f"{percent(differences.iloc[0], True)} points"
         if len(table) == 1
-        else f"from {percent(differences.min(), True)} to {percent(differences.max(), True)} "
-        "points"
+        else f"from {percent(differences.min(), True)} to {percent(differences.max(), True)} points"
     )
     agreement = comparison.agreement.describe() if comparison.agreement else "not computable"
     return (

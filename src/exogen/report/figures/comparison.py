@@ -4,6 +4,7 @@ the paper's are the headline figure, ``headline``)."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -19,7 +20,7 @@ def comparison_figure(fit_times: pd.DataFrame) -> Figure:
     axis = figure.subplots()
     x = np.arange(len(fit_times))
     ours = fit_times["ours_s"].to_numpy(float)
-    style = {"edgecolor": "black", "linewidth": 0.6}
+    style: dict[str, Any] = {"edgecolor": "black", "linewidth": 0.6}
     axis.bar(x - 0.2, ours, 0.4, label="ours", color=OURS_COLOUR, hatch="///", **style)
     axis.bar(
         x + 0.2,

@@ -9,6 +9,7 @@ negative score does not flatten the others; its label keeps the true value.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -26,7 +27,7 @@ def headline_figure(table: pd.DataFrame) -> Figure:
     y = np.arange(len(table))
     ours = table["cross_task_r2"].to_numpy(float)
     shown = np.maximum(ours, -R2_LIMIT)
-    style = {"height": 0.38, "edgecolor": "black", "linewidth": 0.6}
+    style: dict[str, Any] = {"height": 0.38, "edgecolor": "black", "linewidth": 0.6}
     axis.barh(y - 0.2, shown, color=OURS_COLOUR, hatch="///", label="ours", **style)
     axis.barh(y + 0.2, table["paper"].to_numpy(float), color=PAPER_COLOUR, label="paper", **style)
     for k, value in enumerate(ours):

@@ -53,7 +53,8 @@ def _warnings(context: ReportContext, warnings: Mapping[str, Any]) -> list[Block
 
 
 def _units(context: ReportContext, summary: Mapping[str, Any]) -> list[Block]:
-    units, blocks = summary.get("units") or {}, []
+    units = summary.get("units") or {}
+    blocks: list[Block] = []
     wall = summary.get("wall_seconds")
     if wall is not None:
         blocks.append(Paragraph(f"Wall time of the last run: {float(wall):.1f} s."))
