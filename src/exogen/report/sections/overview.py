@@ -33,7 +33,7 @@ def _facts(context: ReportContext) -> list[str]:
         f"Algorithms in the results: {_labels(present)}.",
         f"Tasks: {', '.join(tasks(results))}.",
         f"Metrics: {', '.join(sorted(set(results['metric'])))}.",
-        f"R2 cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
+        f"R² cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
         f"folds per cell: {_span(counts['folds'])}.",
         f"Threshold of the threshold analysis: {context.threshold:g}% R².",
     ]
