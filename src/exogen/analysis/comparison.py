@@ -114,7 +114,7 @@ def compare_algorithm_scores(scores: pd.DataFrame) -> Comparison:
     statements.append(f"Algorithm ranking agreement: {agreement.describe()}.")
     statements += _missing(ours)
     return Comparison(
-        "Algorithm scores (mean off-diagonal R^2, %)",
+        "Algorithm scores (mean off-diagonal R², %)",
         table.rename_axis("algorithm").reset_index(),
         agreement,
         statements,

@@ -112,7 +112,9 @@ def bounded_cells(values: pd.DataFrame, text: pd.DataFrame) -> dict[tuple[int, i
 
 PERCENT = percent(".2f")
 GENERAL = number(".4g")
-METRIC_FORMATS: dict[str, Formatter] = {"r2": PERCENT, "rmse": GENERAL, "mae": GENERAL}
+#: errors in the outputs' units, every one with four decimals (one column, one precision)
+ERROR = number(".4f")
+METRIC_FORMATS: dict[str, Formatter] = {"r2": PERCENT, "rmse": ERROR, "mae": ERROR}
 
 
 def paper_table(results: pd.DataFrame, algorithm: str) -> pd.DataFrame:
