@@ -12,6 +12,7 @@ from exogen.analysis.scores import task_generalizability, task_ranking
 from exogen.report.figures.bars import task_ranking_figure, threshold_figure
 from exogen.report.figures.files import save_figure
 from exogen.report.figures.graphs import graphs_figure
+from exogen.report.figures.headline import headline_figure
 from exogen.report.figures.matrices import heatmaps_figure
 from exogen.report.figures.style import task_styles
 from exogen.report.figures.trials import trials_figure
@@ -119,3 +120,21 @@ def test_save_figure_writes_png_and_svg(tmp_path, results) -> None:
     assert (tmp_path / files.png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     svg = (tmp_path / files.svg).read_text()
     assert "<svg" in svg and len(svg) > 10_000
+
+
+def test_headline_bars_told_apart_in_greyscale_and_clipped_with_true_labels() -> None:
+    table = pd.DataFrame(
+        {"algorithm": ["KNN", "MLP"], "cross_task_r2": [-13.7, -91057.46], "paper": [76.79, 55.65]}
+    )
+    (axis,) = headline_figure(table).axes
+    bars = [p for p in axis.patches if isinstance(p, Rectangle)]
+    ours, paper = bars[:2], bars[2:]
+    assert [round(b.get_width(), 6) for b in ours] == [-13.7, -100.0]  # clipped at -100
+    assert [t.get_text() for t in axis.texts] == ["-13.7", "-91057"]  # the true values
+    assert all(b.get_hatch() for b in ours) and not any(b.get_hatch() for b in paper)
+
+    def grey(bar: Rectangle) -> float:  # Rec. 709 luma of the fill
+        r, g, b, _ = bar.get_facecolor()
+        return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+    assert grey(paper[0]) - grey(ours[0]) > 0.2

@@ -8,6 +8,7 @@ from __future__ import annotations
 import pandas as pd
 
 from exogen.analysis.findings import headline_table
+from exogen.analysis.findings import percent as percent_text
 from exogen.analysis.matrices import algorithms, participants, tasks
 from exogen.report.context import ReportContext
 from exogen.report.document import Finding, Findings, Paragraph, Section
@@ -27,7 +28,7 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
     if caveats is not None:
         section.add(
             Finding(
-                "Read the data caveats before trusting any number:", caveats.anchor, caveats.title
+                "Before trusting any number, read the data caveats.", caveats.anchor, caveats.title
             )
         )
     return section.add(
@@ -73,8 +74,8 @@ def _alt(table: pd.DataFrame) -> str:
     def span(frame: pd.DataFrame, column: str) -> str:
         low, high = frame.loc[frame[column].idxmin()], frame.loc[frame[column].idxmax()]
         return (
-            f"from {low[column]:.2f}% ({low['algorithm']}) to {high[column]:.2f}% "
-            f"({high['algorithm']})"
+            f"from {percent_text(low[column])}% ({low['algorithm']}) to "
+            f"{percent_text(high[column])}% ({high['algorithm']})"
         )
 
     text = "Horizontal bar chart of each algorithm's cross-task score, ours beside the paper's"
