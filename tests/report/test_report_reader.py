@@ -123,4 +123,5 @@ def test_a_study_outcome_shows_its_findings_in_a_notebook(full_study: Path) -> N
     assert "the best algorithm is LWPR with a score of 85.00%" in shown
     assert re.search(r'(<img alt="[^"]+"|role="img" aria-label="[^"]+")', shown)
     assert 'href="#' not in shown  # no link to a section the notebook does not show
+    assert "download" not in shown.lower() and "results.parquet" not in shown  # no dead file link
     assert sorted(p.relative_to(full_study) for p in full_study.rglob("*")) == before

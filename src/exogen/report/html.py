@@ -50,9 +50,10 @@ def _numeric(cell: str) -> bool:
     return True
 
 
-def table_html(table: Table) -> str:
+def table_html(table: Table, files: bool = True) -> str:
     """A table whose index levels and text columns are left-aligned, numbers right-aligned;
-    a cell shown bounded (``< -1000``) carries its exact value as a tooltip."""
+    a cell shown bounded (``< -1000``) carries its exact value as a tooltip. ``files``:
+    the footer with its source file and downloads (not outside a report folder)."""
     header, body = table_rows(table.text, table.index)
     keys = table.text.index.nlevels if table.index else 0
     left = [i < keys or not all(_numeric(row[i]) for row in body) for i in range(len(header))]
@@ -71,7 +72,7 @@ def table_html(table: Table) -> str:
     )
     return (
         f'<h3>{html.escape(table.title)}</h3><div class="scroll"><table><thead><tr>{head}'
-        f"</tr></thead><tbody>{rows}</tbody></table></div>{_table_footer(table)}"
+        f"</tr></thead><tbody>{rows}</tbody></table></div>{_table_footer(table) if files else ''}"
     )
 
 
@@ -109,8 +110,9 @@ def inline_svg(svg: str, prefix: str, alt: str) -> str:
     )
 
 
-def figure_html(block: FigureBlock, report_dir: Path) -> str:
-    """The figure in the smaller of its two embeddings, with its caption and downloads."""
+def figure_html(block: FigureBlock, report_dir: Path, files: bool = True) -> str:
+    """The figure in the smaller of its two embeddings, with its caption and (``files``)
+    its downloads."""
     png = base64.b64encode((report_dir / block.files.png).read_bytes()).decode("ascii")
     svg = inline_svg(
         (report_dir / block.files.svg).read_text(encoding="utf-8"), block.files.svg.stem, block.alt
@@ -124,10 +126,10 @@ def figure_html(block: FigureBlock, report_dir: Path) -> str:
         f'<a href="{html.escape(p.as_posix())}">{name}</a>'
         for name, p in (("SVG", block.files.svg), ("PNG", block.files.png))
     )
+    footer = f' <span class="files">Download: {downloads}</span>' if files else ""
     return (
         f"<figure>{image}<figcaption><b>{html.escape(block.title)}.</b> "
-        f'{inline(block.caption)} <span class="files">Download: {downloads}</span>'
-        "</figcaption></figure>"
+        f"{inline(block.caption)}{footer}</figcaption></figure>"
     )
 
 
@@ -141,7 +143,7 @@ def finding_html(finding: Finding) -> str:
     )
 
 
-def block_html(block: Block, report_dir: Path) -> str:
+def block_html(block: Block, report_dir: Path, files: bool = True) -> str:
     match block:
         case Paragraph(text):
             return f"<p>{inline(text)}</p>"
@@ -154,26 +156,27 @@ def block_html(block: Block, report_dir: Path) -> str:
         case Code(text, _):
             return f"<pre><code>{html.escape(text)}</code></pre>"
         case Table():
-            return table_html(block)
+            return table_html(block, files)
         case FigureBlock():
-            return figure_html(block, report_dir)
+            return figure_html(block, report_dir, files)
     raise TypeError(f"not a report block: {block!r}")
 
 
-def section_html(section: Section, report_dir: Path) -> str:
-    """A section: the findings beside the headline figure; an appendix section folded."""
+def section_html(section: Section, report_dir: Path, files: bool = True) -> str:
+    """A section: the findings beside the headline figure; an appendix section folded.
+    ``files``: the links to the files beside the report (none outside its folder)."""
     heading = f"<h2>{html.escape(section.title)}</h2>"
     if section.part == "findings":
         text = [b for b in section.blocks if not isinstance(b, FigureBlock | Table)]
         shown = [b for b in section.blocks if isinstance(b, FigureBlock | Table)]
         columns = "".join(
-            "<div>" + "".join(block_html(b, report_dir) for b in part) + "</div>"
+            "<div>" + "".join(block_html(b, report_dir, files) for b in part) + "</div>"
             for part in (text, shown)
         )
         return (
             f'<section id="{section.anchor}">{heading}<div class="lead">{columns}</div></section>'
         )
-    body = "".join(block_html(b, report_dir) for b in section.blocks)
+    body = "".join(block_html(b, report_dir, files) for b in section.blocks)
     if section.part == "appendix":
         return (
             f'<details class="appendix" id="{section.anchor}"><summary>{heading}</summary>'

@@ -21,6 +21,8 @@ from exogen.report.writer import ReportWriter
 STYLE = (
     "<style>.exogen-findings .lead{display:grid;grid-template-columns:minmax(0,1.1fr) "
     "minmax(0,1fr);gap:1.2em;align-items:start}.exogen-findings img{max-width:100%}"
+    ".exogen-findings td,.exogen-findings th{text-align:right;padding:0 .5em}"
+    ".exogen-findings td.key,.exogen-findings th.key{text-align:left}"
     ".exogen-findings .files{font-size:.8em;color:#555}</style>"
 )
 
@@ -38,7 +40,7 @@ def findings_html(study_dir: str | Path, threshold: float = THRESHOLD) -> str:
             for text in spec.findings(context)
             if text is not None
         ]
-        body = section_html(findings.build(context, found, None), Path(scratch))
+        body = section_html(findings.build(context, found, None), Path(scratch), files=False)
     link = (
         f'<p class="files">Full report: <a href="{report.resolve().as_uri()}">'
         f"{inline(str(report))}</a></p>"
