@@ -14,6 +14,7 @@ from exogen.analysis.findings import (
     headline_table,
     paper_finding,
     percent,
+    reaching,
     sensitivity_finding,
     skill_finding,
     threshold_finding,
@@ -169,3 +170,14 @@ def test_headline_table_and_bounded_percentages(results):
     assert table.loc[5, "difference"] == pytest.approx(38.4 - 82.31)
     assert percent(-1000.0) == "-1000.00" and percent(-1000.01) == "below -1000"
     assert percent(12.345, sign=True) == "+12.35"
+
+
+def test_reaching_counts_per_algorithm_and_skips_missing_cells():
+    matrix = pd.DataFrame(
+        [[95.0, 80.0, 79.9], [81.0, 70.0, float("nan")], [10.0, 90.0, 85.0]],
+        index=list("ABC"),
+        columns=list("ABC"),
+    )
+    counts = reaching({"knn": matrix}, 80.0).iloc[0]
+    # off-diagonal 80.0, 79.9, 81.0, (NaN), 10.0, 90.0: three of five at or above 80
+    assert counts.tolist() == ["knn", 3, 5, 2, 3]

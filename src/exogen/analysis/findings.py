@@ -99,30 +99,48 @@ def paper_finding(comparison: Comparison) -> str:
     )
 
 
+def reaching(matrices: Mapping[str, pd.DataFrame], threshold: float) -> pd.DataFrame:
+    """Per algorithm: how many of its task transfers (off-diagonal cells of its
+    participant-averaged matrix) and of its held-out scores (the diagonal) reach the
+    threshold, and how many there are (a missing cell is not counted)."""
+    records = []
+    for algorithm, matrix in matrices.items():
+        values = matrix.to_numpy(float)
+        diagonal = np.eye(len(values), dtype=bool)
+        off, own = values[~diagonal], values[diagonal]
+        off, own = off[~np.isnan(off)], own[~np.isnan(own)]
+        records.append(
+            {
+                "algorithm": algorithm,
+                "reached": int((off >= threshold).sum()),
+                "transfers": len(off),
+                "held_out_reached": int((own >= threshold).sum()),
+                "held_out": len(own),
+            }
+        )
+    return pd.DataFrame.from_records(records, columns=REACHING_COLUMNS)
+
+
+REACHING_COLUMNS = ["algorithm", "reached", "transfers", "held_out_reached", "held_out"]
+
+
 def threshold_finding(
     matrices: Mapping[str, pd.DataFrame], ranking: pd.DataFrame, threshold: float
 ) -> str:
     """How many transfers (participant-averaged cells) reach the threshold, against the
     held-out scores, and the most generalizable task (``scores.task_ranking``)."""
-    reached, cells, held, held_cells = {}, 0, 0, 0
-    for algorithm, matrix in matrices.items():
-        values = matrix.to_numpy(float)
-        diagonal = np.eye(len(values), dtype=bool)
-        off, own = values[~diagonal], values[diagonal]
-        reached[algorithm] = int((off[~np.isnan(off)] >= threshold).sum())
-        cells += int((~np.isnan(off)).sum())
-        held += int((own[~np.isnan(own)] >= threshold).sum())
-        held_cells += int((~np.isnan(own)).sum())
-    total = sum(reached.values())
+    counts = reaching(matrices, threshold)
+    total = int(counts["reached"].sum())
     sentence = (
-        f"At the {threshold:g}% threshold, {total} of {cells} task transfers (every algorithm "
-        f"and task pair, averaged over participants) reach it, against {held} of "
-        f"{held_cells} held-out scores on the training task"
+        f"At the {threshold:g}% threshold, {total} of {int(counts['transfers'].sum())} task "
+        "transfers (every algorithm and task pair, averaged over participants) reach it, "
+        f"against {int(counts['held_out_reached'].sum())} of {int(counts['held_out'].sum())} "
+        "held-out scores on the training task"
     )
     if total:
-        most = max(reached.values())
-        top = [a for a, n in reached.items() if n == most]
-        sentence += f"; most often for {names(top)} ({most})"
+        most = int(counts["reached"].max())
+        top = counts.loc[counts["reached"] == most, "algorithm"]
+        sentence += f"; most often for {names(list(top))} ({most})"
     return sentence + "; " + _task_clause(ranking) + "."
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from exogen.analysis.graphs import WEIGHT
+from exogen.analysis.findings import reaching
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 from exogen.report.figures.bars import threshold_figure
@@ -19,12 +19,9 @@ def build(context: ReportContext) -> Section:
         f"G(home) = (1/(T-1)) * sum over dest != home of R²(home->dest) * "
         f"[R²(home->dest) >= {threshold:g}], with T = {len(g.columns)} tasks."
     )
-    reached = {
-        label(a): sum(w >= threshold for _, _, w in graph.edges(data=WEIGHT))
-        for a, graph in context.graphs.items()
-    }
     counts = "; ".join(
-        f"{a} {n} of {len(g.columns) * (len(g.columns) - 1)}" for a, n in reached.items()
+        f"{label(r.algorithm)} {r.reached} of {r.transfers}"
+        for r in reaching(context.matrices, threshold).itertuples()
     )
     return Section(
         f"Which transfers reach {threshold:g}% R²: threshold analysis (Fig. 5)", "threshold"
