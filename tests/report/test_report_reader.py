@@ -52,6 +52,8 @@ def test_the_page_opens_with_the_findings_and_their_links(page: str) -> None:
     for anchor in ("comparison", "graphs", "threshold", "caveats"):
         assert f'<a class="to" href="#{anchor}">' in findings
     assert findings.count("<figure>") == 1 and "Scores per algorithm (%)" in findings
+    # the threshold section counts the same transfers
+    assert "(they alone count in G): LWPR 30 of 30; KNN 10 of 30; SVR 0 of 30;" in page
     # the parts absent from this study say nothing
     assert "variants of the evaluation choices" not in page
     assert "naive references" not in findings
