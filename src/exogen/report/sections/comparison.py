@@ -55,8 +55,8 @@ def build(context: ReportContext) -> Section:
             context.writer.figure(
                 "comparison_with_paper",
                 "Our fit times beside the paper's",
-                "Mean seconds per fit of each algorithm, log scale. Hatched: ours; light: the "
-                "paper's. Our scores beside the paper's are the headline figure of the "
+                "Mean seconds per fit of each algorithm, log scale. Ours blue and hatched, the "
+                "paper's orange. Our scores beside the paper's are the headline figure of the "
                 "findings.",
                 comparison_figure(times),
                 f"Bar chart on a log scale of the mean fit time per model of "
