@@ -96,6 +96,13 @@ def test_report_renders_without_console_messages(
 MEASURE = """
 window.addEventListener("load", () => {
   const box = (el) => (el ? el.getBoundingClientRect().toJSON() : null);
+  const scrolledToc = () => {  // half-way down the page, where is the contents?
+    window.scrollTo(0, document.documentElement.scrollHeight / 2);
+    const toc = box(document.querySelector("nav.toc"));
+    const found = { scrolled: window.scrollY, tocAfterScroll: toc };
+    window.scrollTo(0, 0);
+    return found;
+  };
   const internal = [...document.querySelectorAll('a[href^="#"]')].map(
     (a) => a.getAttribute("href"));
   const out = document.createElement("pre");
@@ -113,6 +120,7 @@ window.addEventListener("load", () => {
     svgs: [...document.querySelectorAll("figure svg")].map(
       (s) => s.getAttribute("aria-label") || ""),
     figures: document.querySelectorAll("figure").length,
+    ...scrolledToc(),
   });
   document.body.appendChild(out);
 });
@@ -176,6 +184,12 @@ def test_the_first_screen_holds_the_findings_and_the_headline_figure(layout: dic
     assert headline["top"] >= 0 and headline["bottom"] <= VIEWPORT[1]
     assert headline["width"] > 300  # a figure one can read, not a thumbnail
     assert layout["toc"]["left"] < findings["left"]  # the contents beside the text
+
+
+def test_the_contents_stay_visible_when_scrolling(layout: dict) -> None:
+    assert layout["scrolled"] > 2 * VIEWPORT[1]
+    toc = layout["tocAfterScroll"]
+    assert 0 <= toc["top"] < 50 and toc["bottom"] > 0  # sticky at the top of the window
 
 
 def test_no_horizontal_overflow(layout: dict) -> None:
