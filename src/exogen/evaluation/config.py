@@ -5,14 +5,16 @@ evaluation choice the paper leaves open (``docs/protocol.md``) is an explicit va
 here: which samples (``selection``), what is predicted (``target``), from what
 (``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
 the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
-holds (``max_train_samples``) and on how many samples at most each test set is scored
-(``max_test_samples``). A *preset* fills in the choices a config leaves out:
+holds (``max_train_samples``), on how many samples at most each test set is scored
+(``max_test_samples``) and which exact models are replaced by a scalable twin
+(``approximations``). A *preset* fills in the choices a config leaves out:
 
 - ``paper`` (default): our interpretation of the paper's protocol: averaged trials
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
-- ``full``: every valid sample, the same choices otherwise, with GPR, SVR and LWPR trained
-  on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
-  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured);
+- ``full``: every valid sample, the same choices otherwise, no training set cut; the
+  exact GPR and SVR (O(n^3) / O(n^2) in the training samples) are replaced by their
+  scalable twins ``gpr_sparse`` and ``svr_nystroem`` (``approximations``), which report
+  under their own names;
 - ``forecast``: every valid sample, 2 steps of history, horizons 1, 5, 10 and 20 predicted
   directly and by rollout, skill against the naive references, the references run as
   algorithms, and the costly models trained (and every test set scored) on seeded
@@ -26,6 +28,7 @@ field, what was given and what is valid (``ConfigError``).
 
 from __future__ import annotations
 
+import os
 import textwrap
 import tomllib
 from collections.abc import Mapping
@@ -47,7 +50,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "full": {
         "selection": {"kind": "all"},
-        "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
+        "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
     },
     "forecast": {
         "selection": {"kind": "all"},
@@ -70,6 +73,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "r2_averaging",
     "max_train_samples",
     "max_test_samples",
+    "approximations",
     "history",
     "history_form",
     "horizons",
@@ -83,6 +87,7 @@ Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "d
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
 HistoryForm = Literal["differences", "lagged"]
+Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
 
 
@@ -152,6 +157,18 @@ class TuningConfig(Strict):
         return grids
 
 
+class StatisticsConfig(Strict):
+    """How the uncertainty of the headline numbers is estimated (``docs/protocol.md``
+    section 6.5): ``bootstrap`` resamples, percentile intervals at ``confidence``, drawn
+    with the study seed. ``resample`` says what is redrawn: participants, then the folds
+    of each drawn participant (default: both sources of variation), only the folds (the
+    participants taken as fixed), or only the participants. None of it changes a unit."""
+
+    bootstrap: int = Field(1000, ge=1, strict=True)
+    confidence: float = Field(0.95, gt=0, lt=1)
+    resample: Resample = "participants_then_folds"
+
+
 class StudyConfig(Strict):
     """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
     run (workers, backend, where it writes) is ``RunOptions``: changing those never
@@ -170,6 +187,8 @@ class StudyConfig(Strict):
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, int] = Field(default_factory=dict)
     max_test_samples: int | None = Field(None, ge=1)
+    #: exact algorithm -> its registered scalable twin, run in its place (under its own name)
+    approximations: dict[str, str] = Field(default_factory=dict)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
     history: int = Field(0, ge=0, strict=True)
@@ -180,6 +199,7 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
 
     @field_validator("horizons", "prediction", "references")
     @classmethod
@@ -312,8 +332,10 @@ class StudyConfig(Strict):
             )
         elif self.preset == "full":
             text = (
-                "preset 'full': every valid sample of each task (exogen's protocol, beyond "
-                "the paper); the other choices as in our interpretation of the paper"
+                "preset 'full': every valid sample of each task, no training set cut, SVR "
+                "and GPR replaced by their scalable twins svr_nystroem and gpr_sparse "
+                "(exogen's protocol, beyond the paper; docs/performance.md); the other "
+                "choices as in our interpretation of the paper"
             )
         else:
             text = (
@@ -338,6 +360,7 @@ class StudyConfig(Strict):
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
+            "approximations": dict(self.approximations),
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
             + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
         }
@@ -449,7 +472,7 @@ def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
     """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
-    raw = read_config_file(path)
+    raw = dataset_path_from(read_config_file(path), Path(path))
     return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
 
 
@@ -457,6 +480,19 @@ def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = Non
     """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win."""
     raw = read_config_file(path)
     return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
+def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, Any]:
+    """``raw`` with a relative ``dataset.params.path`` (a folder dataset) made relative to
+    the config file's folder, not to where the command runs (docs/datasets.md)."""
+    dataset = raw.get("dataset")
+    params = dataset.get("params") if isinstance(dataset, Mapping) else None
+    path = params.get("path") if isinstance(params, Mapping) else None
+    if not isinstance(path, str) or Path(path).expanduser().is_absolute():
+        return dict(raw)
+    assert isinstance(dataset, Mapping) and isinstance(params, Mapping)  # path came from them
+    resolved = os.path.abspath(config_file.absolute().parent / path)
+    return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:

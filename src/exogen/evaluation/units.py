@@ -9,7 +9,8 @@ like the home task. A *tuning unit* comes first where a model's registry entry h
 home task by inner contiguous cross-validation on the home task only, and the fit units
 of that home task use the choice for every fold and test task.
 
-A unit's key hashes everything that decides its numbers (dataset provenance, participant,
+A unit's key hashes everything that decides its numbers (the provenance of its
+participant's data, ``exogen.data.registry.participant_provenance``; participant,
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
 seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
 code that computes it: exogen's version and source and the numerical libraries' versions,
@@ -25,6 +26,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
@@ -120,8 +122,8 @@ def _base_description(plan: StudyPlan, participant: int, algorithm: str, home: s
         "code": code_entry(),
         "dataset": {
             "name": config.dataset.name,
-            "params": config.dataset.params,
-            "provenance": unit_key(plan.provenance),
+            "params": key_params(plan.dataset, config.dataset.params),
+            "provenance": unit_key(participant_provenance(plan.dataset, participant)),
         },
         "participant": participant,
         "algorithm": algorithm,
