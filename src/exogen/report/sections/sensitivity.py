@@ -179,6 +179,7 @@ def _shift_blocks(
             _shift_per_input(shift),
             {"smd_mean": number(".2f"), "abs_smd_mean": number(".2f")},
             default=number(".3f"),
+            source=SOURCE,
         ),
         writer.table(
             "sensitivity_shift_correlation",
