@@ -82,6 +82,7 @@ def test_headings_are_human_and_files_sit_in_the_footer(page: str) -> None:
     assert not [h for h in headings if re.search(r"\.(json|parquet|yaml|csv)\b|summary", h)]
     assert '<p class="files">From <a href="../summary.json">summary.json</a>' in page
     assert "<th>within-task R² (%)</th>" in page and "<th>mean (s)</th>" in page
+    assert "<th>participant 1</th><th>participant 2</th><th>participant 3</th>" in page
 
 
 def test_a_percentage_below_minus_1000_is_bounded_with_its_exact_value(tmp_path: Path) -> None:

@@ -11,6 +11,7 @@ shown as people read them, with their unit (``COLUMN_LABELS``); the CSV keeps th
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -153,16 +154,22 @@ def format_frame(
     return text
 
 
-def _header(column: object) -> str:
+def _header(column: object, axis: object = None) -> str:
+    """A column's header: its label (``COLUMN_LABELS``), or, for a number in a named
+    column axis, the axis and the number (``participant 1``, not ``1``)."""
     if isinstance(column, tuple):
         return " ".join(COLUMN_LABELS.get(str(c), str(c)) for c in column)
+    if axis is not None and isinstance(column, numbers.Real) and not isinstance(column, bool):
+        return f"{axis} {column}"
     return COLUMN_LABELS.get(str(column), str(column))
 
 
 def table_rows(text: pd.DataFrame, index: bool) -> tuple[list[str], list[list[str]]]:
     """Header and body cells, the index levels (if shown) as leading columns."""
     names = [str(n) for n in text.index.names] if index else []
-    header = [_header(n) if n != "None" else "" for n in names] + [_header(c) for c in text.columns]
+    header = [_header(n) if n != "None" else "" for n in names] + [
+        _header(c, text.columns.name) for c in text.columns
+    ]
     body = []
     for key, values in zip(text.index, text.itertuples(index=False), strict=True):
         keys = list(key) if isinstance(key, tuple) else [key]
