@@ -16,6 +16,7 @@ from exogen.analysis.findings import (
     percent,
     reaching,
     sensitivity_finding,
+    significance_finding,
     skill_finding,
     threshold_finding,
     within_task_finding,
@@ -181,3 +182,30 @@ def test_reaching_counts_per_algorithm_and_skips_missing_cells():
     counts = reaching({"knn": matrix}, 80.0).iloc[0]
     # off-diagonal 80.0, 79.9, 81.0, (NaN), 10.0, 90.0: three of five at or above 80
     assert counts.tolist() == ["knn", 3, 5, 2, 3]
+
+
+def _rank_test(p: float, cliques: list[list[str]]) -> dict:
+    return {
+        "metric": "r2",
+        "cells": "cross",
+        "blocks": 90,
+        "mean_ranks": {"gpr": 2.21, "xgboost": 2.76, "svr": 3.16},
+        "friedman_p": p,
+        "alpha": 0.05,
+        "critical_difference": 0.79,
+        "cliques": cliques,
+    }
+
+
+def test_significance_finding_names_who_the_best_ranked_cannot_be_told_from():
+    sentence = significance_finding(_rank_test(1e-9, [["gpr", "xgboost"], ["xgboost", "svr"]]))
+    assert "the best-ranked, GPR (mean rank 2.21)" in sentence
+    assert "not told apart from XGBoost by Nemenyi" in sentence and "SVR" not in sentence
+    alone = significance_finding(_rank_test(1e-9, [["xgboost", "svr"]]))
+    assert "significantly ahead of every other algorithm" in alone
+
+
+def test_significance_finding_says_when_no_ordering_is_significant():
+    sentence = significance_finding(_rank_test(0.2, []))
+    assert "does not reject equal ranks" in sentence and "p = 0.2" in sentence
+    assert significance_finding(None) is None

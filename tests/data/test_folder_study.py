@@ -53,6 +53,9 @@ def numbers(results: pd.DataFrame) -> pd.DataFrame:
     """The results without timings, participants as PeARL numbers them, in one order."""
     table = results[~results["metric"].isin(TIMINGS)].copy()
     table["participant"] = table["participant"].map(lambda p: RENAMED.get(p, p))
+    table["train_participants"] = table["train_participants"].map(
+        lambda joined: "+".join(str(RENAMED.get(int(p), p)) for p in str(joined).split("+"))
+    )
     for column in ("algorithm", "home_task", "test_task"):
         table[column] = table[column].astype(str)
     keys = [c for c in table.columns if c != "value"]

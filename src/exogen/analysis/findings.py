@@ -10,6 +10,7 @@ parts the study holds, so a sentence about a part that was not run is never writ
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -218,3 +219,34 @@ def headline_table(headline: pd.DataFrame, comparison: Comparison) -> pd.DataFra
     table["paper"] = published.astype(float)
     table["difference"] = table["cross_task_r2"] - table["paper"]
     return table.assign(algorithm=table["algorithm"].map(display_name))
+
+
+def significance_finding(rank_test: Mapping[str, Any] | None) -> str | None:
+    """The verdict of the Friedman test and Nemenyi's post-hoc groups
+    (``ranking_tests.rank_test_record``): whether the algorithms' ranks differ at all, and
+    which algorithms the best-ranked one cannot be told apart from; None without a test."""
+    if rank_test is None:
+        return None
+    ranks = rank_test["mean_ranks"]
+    best = min(ranks, key=ranks.get)
+    cells = f"{rank_test['blocks']} {rank_test['cells']}-task cells"
+    if rank_test["friedman_p"] >= rank_test["alpha"]:
+        return (
+            f"Over {cells}, the Friedman test does not reject equal ranks of the algorithms "
+            f"(p = {rank_test['friedman_p']:.2g}): no ordering of them is significant."
+        )
+    peers = sorted(
+        {name for clique in rank_test["cliques"] if best in clique for name in clique} - {best},
+        key=ranks.get,
+    )
+    beside = (
+        f"not told apart from {names(peers)}"
+        if peers
+        else "significantly ahead of every other algorithm"
+    )
+    return (
+        f"Over {cells}, the algorithms' ranks differ (Friedman p = "
+        f"{rank_test['friedman_p']:.2g}); the best-ranked, {display_name(best)} (mean rank "
+        f"{ranks[best]:.2f}), is {beside} by Nemenyi's test (critical difference "
+        f"{rank_test['critical_difference']:.2f})."
+    )

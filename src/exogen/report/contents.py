@@ -19,6 +19,7 @@ from exogen.analysis.findings import (
     cross_task_finding,
     paper_finding,
     sensitivity_finding,
+    significance_finding,
     skill_finding,
     threshold_finding,
     within_task_finding,
@@ -39,6 +40,7 @@ from exogen.report.sections import (
     ranking,
     run,
     sensitivity,
+    significance,
     threshold,
     timing,
     trials,
@@ -80,6 +82,10 @@ def _sensitivity(context: ReportContext) -> list[str | None]:
     return [sensitivity_finding(data.variants)] if data is not None else []
 
 
+def _significance(context: ReportContext) -> list[str | None]:
+    return [significance_finding((context.study.summary or {}).get("rank_test"))]
+
+
 def _skill(context: ReportContext) -> list[str | None]:
     return [skill_finding(context.skill)]
 
@@ -93,6 +99,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(ranking.build, "paper"),
     SectionSpec(trials.build, "paper"),
     SectionSpec(timing.build, "paper"),  # None without fit times
+    SectionSpec(significance.build, "extended", _significance),  # None without either
     SectionSpec(sensitivity.build, "extended", _sensitivity),  # None without the grid
     SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
     SectionSpec(paper_tables.build, "tables"),
