@@ -30,6 +30,7 @@ from exogen.report.sections import (
     caveats,
     comparison,
     configuration,
+    few_shot,
     forecasting,
     graphs,
     matrices,
@@ -102,6 +103,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(significance.build, "extended", _significance),  # None without either
     SectionSpec(sensitivity.build, "extended", _sensitivity),  # None without the grid
     SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
+    SectionSpec(few_shot.build, "extended"),  # None without shots
     SectionSpec(paper_tables.build, "tables"),
     SectionSpec(caveats.build, "appendix"),
     SectionSpec(overview.build, "appendix"),
