@@ -17,6 +17,7 @@ import pandas as pd
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
 from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.evaluation.param_check import check_model_params
 from exogen.evaluation.store import canonical
 from exogen.samples import (
     Samples,
@@ -121,7 +122,7 @@ def make_plan(
         spec = _spec("algorithms", registry, name)
         grid = dict(config.tuning.grids.get(name, spec.tune_grid))
         grid = {param: list(values) for param, values in grid.items() if param not in given}
-        _check_params(registry, name, given, grid)
+        _check_params(registry, spec, name, given, grid)
         params[name] = dict(given)
         resolved[name] = {**dict(spec.defaults), **given}
         # the unit keys describe these exactly: a value that cannot be fails now
@@ -179,9 +180,14 @@ def _spec(field_name: str, registry: ModelRegistry, name: str) -> Any:
 
 
 def _check_params(
-    registry: ModelRegistry, name: str, given: Mapping[str, Any], grid: Mapping[str, list]
+    registry: ModelRegistry,
+    spec: Any,
+    name: str,
+    given: Mapping[str, Any],
+    grid: Mapping[str, list],
 ) -> None:
-    """Build the model once so that a bad parameter fails now, naming its field."""
+    """Build the model once, and check every given value and tuning candidate against
+    what the regressor accepts, so that a bad parameter fails now, naming its field."""
     try:
         model = registry.build_model(name, given)
         if grid:
@@ -190,6 +196,7 @@ def _check_params(
         raise ConfigError(f"field 'algorithms.{name}': {exc}") from None
     except ValueError as exc:  # set_params on an unknown tuned parameter
         raise ConfigError(f"field 'tuning.grids.{name}': {exc}") from None
+    check_model_params(name, spec, model[-1], given, grid)
 
 
 def select(samples: Samples, selection: SelectionConfig, seed: int) -> Samples:

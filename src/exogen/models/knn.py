@@ -10,9 +10,13 @@ the standardized inputs.
 
 from __future__ import annotations
 
+from numbers import Integral, Real
+from typing import Any, ClassVar
+
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.neighbors import NearestNeighbors
+from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 
@@ -30,6 +34,14 @@ class WeightedKNNRegressor(RegressorMixin, BaseEstimator):
 
     Works with 1-D targets (predictions are 1-D) and 2-D targets (one column per output).
     """
+
+    #: what each parameter accepts (scikit-learn's constraint language), checked when a
+    #: study config is read
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "n_neighbors": [Interval(Integral, 1, None, closed="left")],
+        "weight_power": [Interval(Real, None, None, closed="neither")],
+        "n_jobs": [Integral, None],
+    }
 
     def __init__(
         self, n_neighbors: int = 5, weight_power: float = 1.0, n_jobs: int | None = None

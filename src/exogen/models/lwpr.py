@@ -17,11 +17,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from numbers import Integral, Real
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from exogen.errors import ConfigError
@@ -114,6 +115,33 @@ class LWPR(RegressorMixin, BaseEstimator):
     output), ``n_pruned_``, ``n_data_`` (samples seen), ``norm_in_``, ``norm_out_``,
     ``n_outputs_``, ``n_features_in_``.
     """
+
+    #: what each parameter accepts (scikit-learn's constraint language), checked when a
+    #: study config is read; ``fit`` checks the same ranges (and the shapes of arrays)
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "init_D": [Interval(Real, 0, None, closed="neither"), "array-like"],
+        "init_alpha": [Interval(Real, 0, None, closed="neither"), "array-like"],
+        "w_gen": [Interval(Real, 0, 1, closed="neither")],
+        "w_prune": [Interval(Real, 0, None, closed="neither")],
+        "penalty": [Interval(Real, 0, None, closed="left")],
+        **{
+            name: [Interval(Real, 0, 1, closed="right")]
+            for name in ("init_lambda", "final_lambda", "tau_lambda")
+        },
+        "add_threshold": [Interval(Real, 0, None, closed="neither")],
+        "init_S2": [Interval(Real, 0, None, closed="neither")],
+        "diag_only": ["boolean"],
+        "update_D": ["boolean"],
+        "meta": ["boolean"],
+        "meta_rate": [Interval(Real, 0, None, closed="left")],
+        "kernel": [StrOptions(set(KERNELS))],
+        "norm_in": [StrOptions({"std"}), Interval(Real, 0, None, closed="neither"), "array-like"],
+        "norm_out": [StrOptions({"std"}), Interval(Real, 0, None, closed="neither"), "array-like"],
+        "cutoff": [Interval(Real, 0, 1, closed="left")],
+        "n_passes": [Interval(Integral, 1, None, closed="left")],
+        "shuffle": ["boolean"],
+        "random_state": ["random_state"],
+    }
 
     def __init__(
         self,

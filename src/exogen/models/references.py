@@ -14,15 +14,19 @@ study reports skill against them (``docs/forecasting.md``).
 
 from __future__ import annotations
 
-from typing import Any
+from numbers import Integral
+from typing import Any, ClassVar
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 
 class _NaiveRegressor(RegressorMixin, BaseEstimator):
     """What both references share: they learn only the output width from ``y``."""
+
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {}
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> _NaiveRegressor:
         X, y = validate_data(self, X, y, multi_output=True, y_numeric=True)
@@ -52,6 +56,10 @@ class ZeroDeltaRegressor(_NaiveRegressor):
 class SameStepRegressor(_NaiveRegressor):
     """Constant velocity: ``horizon`` times the last step, read from the first
     ``n_outputs_`` columns of ``X`` (the last step of each output, in output order)."""
+
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "horizon": [Interval(Integral, 1, None, closed="left")]
+    }
 
     def __init__(self, horizon: int = 1) -> None:
         self.horizon = horizon

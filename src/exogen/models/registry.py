@@ -28,6 +28,7 @@ from sklearn.pipeline import Pipeline
 from xgboost import XGBRegressor
 
 from exogen.errors import ConfigError, UnknownNameError
+from exogen.models.constraints import XGBOOST_CONSTRAINTS
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
@@ -61,6 +62,9 @@ class ModelSpec:
     scaled: bool = True
     #: the parameter that receives the prediction horizon, if the model uses it
     horizon_param: str | None = None
+    #: what each parameter accepts, for a library estimator that declares no
+    #: ``_parameter_constraints`` of its own (``exogen.models.constraints``)
+    constraints: Mapping[str, Sequence[Any]] | None = None
 
     def parameter_names(self) -> tuple[str, ...]:
         """Every parameter the regressor accepts (its ``get_params``), sorted."""
@@ -103,6 +107,7 @@ MODELS: dict[str, ModelSpec] = {
             factory=XGBRegressor,
             thread_param="n_jobs",
             seed_param="random_state",
+            constraints=XGBOOST_CONSTRAINTS,
         ),
         ModelSpec(
             name="mlp",

@@ -15,8 +15,11 @@ kernel therefore has no effect on the SVR; it matters only for GPR.
 
 from __future__ import annotations
 
+from typing import Any, ClassVar
+
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin, clone
+from sklearn.gaussian_process.kernels import Kernel
 from sklearn.svm import SVR
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -42,6 +45,15 @@ class MultiOutputKernelSVR(RegressorMixin, BaseEstimator):
     n_iter_ : ndarray of int, the solver iterations of each output
     X_fit_ : the training inputs, needed for the cross-kernel at predict time
     """
+
+    #: what each parameter accepts: ``SVR``'s own declarations, and a kernel object
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "kernel": [Kernel, None],
+        **{
+            name: SVR._parameter_constraints[name]
+            for name in ("C", "epsilon", "tol", "cache_size", "max_iter")
+        },
+    }
 
     def __init__(
         self,
