@@ -112,7 +112,7 @@ def test_run_options_are_not_part_of_the_science():
         ({"inputs": ["elbow_angle", "knee"]}, "unknown input column 'knee'; valid: elbow_angle"),
         ({"preset": "fast"}, "field 'preset': unknown preset 'fast'; valid: paper, full"),
         ({"n_folds": 1}, "field 'n_folds'"),
-        ({"max_train_samples": {"gpr": 0}}, "field 'max_train_samples'.*at least 1"),
+        ({"max_train_samples": {"gpr": 1}}, "field 'max_train_samples'.*at least 2 samples, got 1"),
         ({"seeds": 1}, "field 'seeds' is not a config field; valid: preset, dataset,"),
         ({"selection": {"size": 3}}, "field 'selection.size'.*valid: kind, n_trials, length, n"),
         ({"tuning": {"grids": {"lwpr": {"init_D": []}}}}, "field 'tuning.grids'.*no candidate"),

@@ -158,7 +158,7 @@ def study_overrides(
         **values,
         "dataset": None if dataset is None else {"name": dataset},
         "algorithms": split_list(algorithms),
-        "participants": split_list(participants),
+        "participants": split_ints(participants, "--participants"),
         "tasks": split_list(tasks),
     }
     return {key: value for key, value in overrides.items() if value is not None}

@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, StrictInt, ValidationError, field_validator, model_validator
 
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
@@ -41,6 +41,11 @@ from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 from exogen.samples import DELTA_TARGETS, Reach, default_reach
 
 DEFAULT_DATASET = "pearl-myopro-2023"
+#: the fewest samples a set can be scored on (R^2 compares errors with the spread about
+#: the mean) or trained on
+MIN_SCORED = 2
+#: the largest seed numpy's RandomState (and so scikit-learn's random_state) accepts
+SEED_MAX = 2**32 - 1
 
 #: what each preset changes from the ``StudyConfig`` defaults (which are preset ``paper``)
 PRESETS: dict[str, dict[str, Any]] = {
@@ -101,9 +106,9 @@ class SelectionConfig(Strict):
     """
 
     kind: SelectionKind = "averaged_trials"
-    n_trials: int = Field(4, ge=1)
-    length: int = Field(250, ge=2)
-    n: int | None = Field(None, ge=1)
+    n_trials: int = Field(4, ge=1, strict=True)
+    length: int = Field(250, ge=2, strict=True)
+    n: int | None = Field(None, ge=2, strict=True)
 
     @model_validator(mode="after")
     def _subsample_needs_n(self) -> SelectionConfig:
@@ -136,7 +141,7 @@ class TuningConfig(Strict):
     ``grids`` replaces a registered grid (algorithm -> parameter -> candidates). A
     parameter given explicitly under ``algorithms`` is fixed and not tuned."""
 
-    inner_folds: int = Field(3, ge=2)
+    inner_folds: int = Field(3, ge=2, strict=True)
     grids: dict[str, dict[str, list[Any]]] = Field(default_factory=dict)
     #: tune each horizon's model on its own target (True), or tune once, on the shortest
     #: horizon's, and use that choice at every horizon (False: one tuning per home task)
@@ -159,19 +164,20 @@ class StudyConfig(Strict):
 
     preset: Literal["paper", "full", "forecast"] = "paper"
     dataset: DatasetConfig = Field(default_factory=DatasetConfig)
-    participants: list[int] | None = None
+    participants: list[StrictInt] | None = None
     tasks: list[str] | None = None
     algorithms: dict[str, dict[str, Any]] | None = None
     selection: SelectionConfig = Field(default_factory=SelectionConfig)
     target: Target = "forward_delta"
     inputs: str | list[str] = "paper"
     folds: Literal["contiguous", "shuffled"] = "contiguous"
-    n_folds: int = Field(5, ge=2)
+    n_folds: int = Field(5, ge=2, strict=True)
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
-    max_train_samples: dict[str, int] = Field(default_factory=dict)
-    max_test_samples: int | None = Field(None, ge=1)
+    max_train_samples: dict[str, StrictInt] = Field(default_factory=dict)
+    max_test_samples: int | None = Field(None, strict=True)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
-    seed: int = 0
+    #: numpy's (and scikit-learn's random_state) range: the models receive it as it is
+    seed: int = Field(0, ge=0, le=SEED_MAX, strict=True)
     history: int = Field(0, ge=0, strict=True)
     history_form: HistoryForm = "differences"
     horizons: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
@@ -250,10 +256,22 @@ class StudyConfig(Strict):
 
     @field_validator("max_train_samples")
     @classmethod
-    def _positive(cls, value: dict[str, int]) -> dict[str, int]:
+    def _trainable(cls, value: dict[str, int]) -> dict[str, int]:
         for algorithm, n in value.items():
-            if n < 1:
-                raise ValueError(f"{algorithm}: a training set needs at least 1 sample, got {n}")
+            if n < MIN_SCORED:
+                raise ValueError(
+                    f"{algorithm}: a training set needs at least {MIN_SCORED} samples, got {n}"
+                )
+        return value
+
+    @field_validator("max_test_samples")
+    @classmethod
+    def _scorable(cls, value: int | None) -> int | None:
+        if value is not None and value < MIN_SCORED:
+            raise ValueError(
+                f"a test set of fewer than {MIN_SCORED} samples has no spread to score R^2 "
+                f"against; valid: an integer >= {MIN_SCORED}, or null (no cap)"
+            )
         return value
 
     # ---- derived values -------------------------------------------------------------
@@ -346,7 +364,7 @@ class StudyConfig(Strict):
 class RunOptions(Strict):
     """How a study runs and where it writes; none of it is in a unit key."""
 
-    n_jobs: int = -1
+    n_jobs: int = Field(-1, strict=True)
     backend: Literal["joblib", "dask"] = "joblib"
     dask_address: str | None = None
     out: Path | None = None
@@ -384,10 +402,11 @@ class RunOptions(Strict):
 RUN_FIELDS: tuple[str, ...] = tuple(RunOptions.model_fields)
 
 
-def config_yaml(config: StudyConfig, options: RunOptions) -> str:
-    """The config and run options as one YAML file, headed by the label (comment lines);
-    ``load_config`` and ``load_run_options`` read it back."""
-    header = "".join(f"# {line}\n" for line in textwrap.wrap(config.label(), 88))
+def config_yaml(config: StudyConfig, options: RunOptions, label: str | None = None) -> str:
+    """The config and run options as one YAML file, headed by the label (comment lines;
+    ``label``, or the config's); ``load_config`` and ``load_run_options`` read it back."""
+    text = config.label() if label is None else label
+    header = "".join(f"# {line}\n" for line in textwrap.wrap(text, 88))
     values = {**config.model_dump(mode="json"), **options.model_dump(mode="json")}
     return header + yaml.safe_dump(values, sort_keys=False)
 

@@ -16,7 +16,7 @@ import pandas as pd
 
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, ExogenError, UnknownNameError
-from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.evaluation.config import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.evaluation.param_check import check_model_params
 from exogen.evaluation.store import canonical
 from exogen.samples import (
@@ -236,7 +236,9 @@ def study_samples(
                 reach=reach,
             )
             _check_feasible(config, built)
-            samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+            selected = select(built, config.selection, config.seed)
+            _check_scorable(config, selected, bool(any(plan.grids.values())))
+            samples[(participant, task, horizon)] = selected
     return samples
 
 
@@ -253,6 +255,32 @@ def _check_feasible(config: StudyConfig, samples: Samples) -> None:
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
         )
+    selection = config.selection
+    if selection.kind == "averaged_trials" and len(samples) // selection.n_trials < MIN_SCORED:
+        raise ConfigError(
+            f"field 'selection.n_trials': {where} has {len(samples)} sample(s), too few for "
+            f"{selection.n_trials} trials of at least {MIN_SCORED} samples"
+        )
+
+
+def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
+    """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
+    samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
+    folds = max(config.n_folds, config.tuning.inner_folds if tuned else 0)
+    needed = MIN_SCORED * folds
+    if len(samples) >= needed:
+        return
+    selection = config.selection
+    field = {"averaged_trials": "selection.length", "subsample": "selection.n"}.get(
+        selection.kind, "n_folds"
+    )
+    if selection.kind == "subsample" and selection.n is not None and selection.n > len(samples):
+        field = "n_folds"  # the whole task is used: the folds ask too much of it
+    raise ConfigError(
+        f"field {field!r}: participant {samples.participant}, task {samples.task} gives "
+        f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
+        f"samples each; valid: at least {needed}"
+    )
 
 
 def study_windows(
@@ -267,3 +295,33 @@ def study_windows(
         key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()
     }
+
+
+def size_notes(config: StudyConfig, samples: Mapping[tuple[int, str, int], Samples]) -> list[str]:
+    """What the study's sizes did not do, for its label: a subsample or cap at least as
+    large as a task leaves it whole, and a study must not read as if it had been cut."""
+    sizes = {(p, t): len(s) for (p, t, _), s in samples.items()}
+    largest = max(sizes.values(), default=0)
+    notes = []
+    n = config.selection.n
+    if config.selection.kind == "subsample" and n is not None:
+        whole = sorted(key for key, size in sizes.items() if size < n)
+        if whole:
+            shown = ", ".join(f"participant {p} task {t} ({sizes[(p, t)]})" for p, t in whole[:3])
+            notes.append(
+                f"selection n={n} is larger than {len(whole)} of {len(sizes)} tasks, used "
+                f"whole (every valid sample): {shown}" + (", ..." if len(whole) > 3 else "")
+            )
+    cap = config.max_test_samples
+    if cap is not None and cap >= largest:
+        notes.append(
+            f"max_test_samples={cap} is at least every test set (the largest task has "
+            f"{largest} samples): no test set was cut"
+        )
+    uncut = sorted(name for name, limit in config.max_train_samples.items() if limit >= largest)
+    if uncut:
+        notes.append(
+            f"max_train_samples of {', '.join(uncut)} at least every task ({largest} samples): "
+            "no training set was cut"
+        )
+    return notes

@@ -43,6 +43,7 @@ from exogen.evaluation.plan import (
     ModelRegistry,
     StudyPlan,
     make_plan,
+    size_notes,
     study_samples,
     study_windows,
 )
@@ -122,7 +123,9 @@ def run_study(
         for participant in plan.participants
         for task in plan.tasks
     }
-    payloads = _payloads(plan, study_samples(plan, frames), study_windows(plan, frames))
+    samples = study_samples(plan, frames)
+    label = "; ".join([config.label(), *size_notes(config, samples)])
+    payloads = _payloads(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     claim(folder, _resolved(plan), options.force)
@@ -134,6 +137,7 @@ def run_study(
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
         summary = _summary(plan, computed, (results, tuning), _counts(quality, folder), paths)
+        summary["label"] = label  # the config's, and what its sizes did not do to the data
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
@@ -259,7 +263,7 @@ def _write_folder(
     """Write every file of the folder, each atomically: first the config (from then on
     the folder names this study), the results table last (its presence means complete)."""
     folder = StudyDir(outcome.out)
-    _write_start(plan, options, folder)
+    _write_start(plan, options, folder, outcome.summary["label"])
     write_atomic(folder.quality, quality.encode("utf-8"))
     replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
     summary = outcome.summary
@@ -268,15 +272,15 @@ def _write_folder(
     _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
 
 
-def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> None:
-    """Record the resolved config and the provenance."""
+def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir, label: str) -> None:
+    """Record the resolved config and the provenance, each headed by the label."""
     config = plan.config
     run = options.model_copy(
         update={"out": folder.path, "unit_store": options.unit_store_dir(config)}
     )
-    write_atomic(folder.config, config_yaml(_resolved(plan), run).encode("utf-8"))
+    write_atomic(folder.config, config_yaml(_resolved(plan), run, label).encode("utf-8"))
     provenance = {
-        "label": config.label(),
+        "label": label,
         "choices": config.choices(),
         "dataset": plan.provenance,
         "algorithms": {
