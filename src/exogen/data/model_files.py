@@ -6,8 +6,10 @@ Processed files were computed from the ``E`` lines (docs/protocol.md section 2.7
 keeps those and checks everything the pipeline relies on. Each problem is a ``DataError``
 naming the file, and the column and 0-based data row (header not counted) where known:
 
-- no file, empty file, header only, a required column missing;
-- a line with fewer or more fields than the header (a truncated or garbled line);
+- what every recording's text is checked for (``exogen.data.csv_text``): no file, empty
+  file, header only, not UTF-8, a last line cut while written, another delimiter, a line
+  with fewer or more fields than the header (a truncated or garbled line);
+- a required column missing;
 - a ``device_type`` other than ``E`` *before* the last ``E`` line (a malformed line in the
   middle of a recording: the published files show none, so none is silently dropped);
 - a value that is empty, non-numeric or not finite in a numeric column; a ``device_type_H``
@@ -23,7 +25,6 @@ stopped mid-write (participant 1, 115301 RightFootLeftEye: a last line starting
 
 from __future__ import annotations
 
-import csv
 import re
 from dataclasses import dataclass
 from datetime import datetime
@@ -32,8 +33,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exogen.data.csv_text import read_csv_text
 from exogen.data.schema import task_from_file_word
-from exogen.data.validation import require_exact_columns
+from exogen.data.validation import check_magnitude, require_exact_columns
 from exogen.errors import DataError
 
 ELBOW_DEVICE = "E"
@@ -155,9 +157,9 @@ def load_model_file(path: str | Path) -> ModelRecording:
     """Read and validate one Model file (see the module docstring for every check)."""
     path = Path(path)
     stamp, code = parse_file_name(path)
-    header, lines = _read_lines(path)
+    checked = read_csv_text(path)
+    header, lines = checked.header, checked.lines()
     _check_header(header, path)
-    _check_field_counts(header, lines, path)
     device = header.index(DEVICE_TYPE)
     kept, dropped = _split_trailing(lines, device, path)
     raw = pd.DataFrame(kept, columns=header)
@@ -175,36 +177,8 @@ def load_model_file(path: str | Path) -> ModelRecording:
     )
 
 
-def _read_lines(path: Path) -> tuple[list[str], list[list[str]]]:
-    if not path.is_file():
-        raise DataError("no such file", file=path)
-    with open(path, newline="") as handle:
-        rows = list(csv.reader(handle))
-    if not rows or not any(field.strip() for field in rows[0]):
-        raise DataError("empty file (no header, no rows)", file=path)
-    header = [field.strip() for field in rows[0]]
-    lines = [row for row in rows[1:] if row]  # a blank line (e.g. the final newline) is no row
-    if not lines:
-        raise DataError("header only: the file has no data rows", file=path)
-    return header, lines
-
-
 def _check_header(header: list[str], path: Path) -> None:
     require_exact_columns(header, REQUIRED_COLUMNS, kind="a Model file", source=path)
-
-
-def _check_field_counts(header: list[str], lines: list[list[str]], path: Path) -> None:
-    expected = len(header)
-    for row, line in enumerate(lines):
-        if len(line) != expected:
-            kind = "truncated line" if len(line) < expected else "line with extra fields"
-            column = header[len(line)] if len(line) < expected else None
-            raise DataError(
-                f"{kind}: {len(line)} fields, the header has {expected}",
-                file=path,
-                column=column,
-                row=row,
-            )
 
 
 def _split_trailing(
@@ -261,6 +235,7 @@ def _numeric(raw: pd.DataFrame, column: str, path: Path) -> np.ndarray:
         shown = text.iloc[row]
         what = "empty value" if not shown.strip() else f"non-numeric or non-finite value {shown!r}"
         raise DataError(f"{what} ({len(bad)} such row(s))", file=path, column=column, row=row)
+    check_magnitude(values[:, np.newaxis], [column], path)
     if column in THRESHOLD_COLUMNS:
         fractional = np.flatnonzero(values != np.round(values))
         if len(fractional):

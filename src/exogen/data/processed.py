@@ -15,11 +15,13 @@ names the file, the column and the row.
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from exogen.data.csv_text import read_csv_text
 from exogen.data.schema import (
     BACKWARD_DELTAS,
     BLOCK,
@@ -34,29 +36,58 @@ from exogen.data.schema import (
     TASK,
     task,
 )
-from exogen.data.validation import require_exact_columns
+from exogen.data.validation import check_magnitude, require_exact_columns
 from exogen.errors import DataError
 
 INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
 
 
 def read_processed_csv(path: str | Path) -> pd.DataFrame:
-    """Read a Processed CSV as published (original column names), checking its shape."""
+    """Read a Processed CSV as published (original column names), checking its text
+    (``exogen.data.csv_text``), its row index and that no line is there twice."""
     path = Path(path)
-    if not path.is_file():
-        raise DataError("no such file", file=path)
-    if path.stat().st_size == 0:
-        raise DataError("empty file (no header, no rows)", file=path)
+    checked = read_csv_text(path)
     try:
-        raw = pd.read_csv(path, low_memory=False)
-    except pd.errors.EmptyDataError:
-        raise DataError("empty file (no header, no rows)", file=path) from None
+        raw = pd.read_csv(io.StringIO(checked.text), low_memory=False)
     except pd.errors.ParserError as exc:
-        raise DataError(f"not a well-formed CSV: {exc}", file=path) from None
+        raise DataError(f"not a well-formed CSV: {' '.join(str(exc).split())}", file=path) from None
     raw = raw.rename(columns=lambda c: INDEX_COLUMN if str(c).startswith("Unnamed: 0") else c)
-    if raw.empty:
-        raise DataError("header only: the file has no data rows", file=path)
+    _check_row_index(raw, path)
+    _check_no_repeated_line(raw, path)
     return raw
+
+
+def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
+    """The published files' unnamed first column numbers the rows 0, 1, 2, ...; a value
+    that does not increase is a line written twice, or lines out of order."""
+    if INDEX_COLUMN not in raw.columns:
+        return
+    index = pd.to_numeric(raw[INDEX_COLUMN], errors="coerce").to_numpy(dtype=np.float64)
+    bad = np.flatnonzero(~(np.diff(index) > 0))  # NaN compares false: caught too
+    if len(bad):
+        row = int(bad[0]) + 1
+        raise DataError(
+            f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
+            " the index must increase (a line written twice, or lines out of order)",
+            file=path,
+            column="(row index)",
+            row=row,
+        )
+
+
+def _check_no_repeated_line(raw: pd.DataFrame, path: Path) -> None:
+    """No two lines may agree in every signal: sensor noise makes that impossible in a
+    recording (none of the published files has one), so it is a line written twice."""
+    signals = raw.drop(columns=[INDEX_COLUMN], errors="ignore")
+    repeated = np.flatnonzero(signals.duplicated(keep="first").to_numpy())
+    if len(repeated):
+        row = int(repeated[0])
+        first = int(np.flatnonzero((signals == signals.iloc[row]).all(axis=1).to_numpy())[0])
+        raise DataError(
+            f"the line repeats row {first} in every column (a line written twice)",
+            file=path,
+            row=row,
+        )
 
 
 def load_processed(path: str | Path, *, participant: int, task: str) -> pd.DataFrame:
@@ -156,6 +187,7 @@ def _check_finite(signals: pd.DataFrame, starts: np.ndarray, source: str | Path)
             column=_published(signals.columns[col]),
             row=row,
         )
+    check_magnitude(values, [_published(c) for c in signals.columns], source)
 
 
 def _block_index(frame: pd.DataFrame, starts: np.ndarray) -> np.ndarray:

@@ -6,7 +6,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from exogen.errors import DataError
+
+#: the largest magnitude a recorded value may have: exogen sums squares of every column
+#: (standardizing, R^2), and a value above about 1e154 overflows its square to infinity;
+#: 1e150 leaves room for sums over millions of rows. No sensor reads anywhere near it.
+MAX_MAGNITUDE = 1e150
 
 
 def require_exact_columns(
@@ -28,4 +35,21 @@ def require_exact_columns(
             f"unexpected column(s) {unexpected}; {kind} has exactly {list(expected)}",
             file=source,
             column=unexpected[0],
+        )
+
+
+def check_magnitude(values: np.ndarray, columns: Sequence[str], source: str | Path) -> None:
+    """Raise a ``DataError`` naming the first row (and its column) of ``values`` (rows x
+    ``columns``) whose magnitude exceeds ``MAX_MAGNITUDE``: a finite value that would
+    still make every sum of squares infinite (``1e308``). NaN is left to the caller."""
+    with np.errstate(invalid="ignore"):
+        rows, cols = np.nonzero(np.abs(values) > MAX_MAGNITUDE)
+    if len(rows):
+        row, col = int(rows[0]), int(cols[0])
+        raise DataError(
+            f"value {values[row, col]:g} is too large to compute with (magnitude above "
+            f"{MAX_MAGNITUDE:g}: its square overflows)",
+            file=source,
+            column=columns[col],
+            row=row,
         )
