@@ -11,6 +11,8 @@ import uuid
 from collections.abc import Callable
 from pathlib import Path
 
+from exogen.errors import OutputError
+
 
 def write_atomic(target: Path, data: bytes, *, durable: bool = True) -> None:
     """Write ``data`` to ``target`` atomically (see ``replace_atomically``)."""
@@ -24,16 +26,20 @@ def replace_atomically(
     with ``os.replace``: a reader sees the old file or all of the new one, whenever the
     writing process is killed. ``durable`` also flushes the file to disk first (against a
     machine crash); unit files skip that, since a damaged unit file reads as missing and
-    is recomputed."""
-    target.parent.mkdir(parents=True, exist_ok=True)
+    is recomputed. A write the system refuses (``ENOSPC``: the disk is full) is an
+    ``OutputError`` naming ``target``, and ``target`` is as it was."""
     # a fresh name per writer (uuid), created with the user's umask like any other file
     temporary = target.parent / f".{target.name}.{uuid.uuid4().hex}.tmp"
     try:
+        target.parent.mkdir(parents=True, exist_ok=True)
         write(temporary)
         if durable:
             with open(temporary, "rb") as handle:
                 os.fsync(handle.fileno())
         os.replace(temporary, target)
-    except BaseException:
+    except BaseException as exc:
         temporary.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            reason = exc.strerror or " ".join(str(exc).split())
+            raise OutputError(f"cannot write {target}: {reason}") from exc
         raise

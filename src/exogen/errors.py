@@ -44,6 +44,11 @@ class DataError(ExogenError):
         super().__init__(f"{prefix}: {message}" if prefix else message)
 
 
+class OutputError(ExogenError):
+    """A file could not be written (a full disk, a folder that refuses writing): the
+    message names the file and the reason. What was there before is left as it was."""
+
+
 class ConfigError(ExogenError):
     """A configuration value is invalid: the message names the field and the valid values."""
 

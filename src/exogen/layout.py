@@ -129,7 +129,7 @@ class StudyDir:
         """The config file's text and its parsed mapping."""
         if not self.config.is_file():
             return None
-        text = self.config.read_text(encoding="utf-8")
+        text = read_text(self.config)
         try:
             parsed = yaml.safe_load(text) or {}
         except yaml.YAMLError as exc:
@@ -237,10 +237,18 @@ class SensitivityDir:
         return _read_mapping(self.record)
 
 
+def read_text(path: Path) -> str:
+    """A file's UTF-8 text; bytes that are not (a damaged file) are a ``DataError``."""
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise DataError(f"not UTF-8 text (byte offset {exc.start})", file=path) from None
+
+
 def read_json(path: Path) -> Any:
     """A JSON file's value; broken JSON is a ``DataError`` naming the file and line."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        return json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise DataError(f"not valid JSON ({exc.msg}, line {exc.lineno})", file=path) from None
 

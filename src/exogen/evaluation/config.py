@@ -27,7 +27,6 @@ field, what was given and what is valid (``ConfigError``).
 from __future__ import annotations
 
 import textwrap
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -37,6 +36,7 @@ from pydantic import Field, StrictInt, ValidationError, field_validator, model_v
 
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
+from exogen.evaluation.config_text import parse_config_text
 from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 from exogen.samples import DELTA_TARGETS, Reach, default_reach
 
@@ -484,16 +484,7 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"config file {path} does not exist")
-    text = path.read_text(encoding="utf-8")
-    try:
-        if path.suffix in (".yaml", ".yml"):
-            raw = yaml.safe_load(text)
-        elif path.suffix == ".toml":
-            raw = tomllib.loads(text)
-        else:
-            raise ConfigError(f"config file {path}: unknown format; valid: .yaml, .yml, .toml")
-    except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError(f"config file {path} is not well-formed: {exc}") from None
+    raw = parse_config_text(path)
     if raw is None:
         raw = {}
     if not isinstance(raw, Mapping):

@@ -128,10 +128,12 @@ def run_study(
     payloads = _payloads(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
-    claim(folder, _resolved(plan), options.force)
+    store_dir = options.unit_store_dir(config)
+    claim(folder, _resolved(plan), options.force, store_dir)
     with holding(folder):
-        replaces = claim(folder, _resolved(plan), options.force)  # again, as the only writer
-        store = UnitStore(options.unit_store_dir(config), writer=_writer())
+        # again, as the only writer
+        replaces = claim(folder, _resolved(plan), options.force, store_dir)
+        store = UnitStore(store_dir, writer=_writer())
         computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)

@@ -6,7 +6,9 @@ cannot be written. For the whole run, ``holding`` keeps a lock on the folder
 study into the same folder waits a few seconds and is then refused. ``other_study`` says
 whether the folder already holds a study of another config (compared as ``StudyConfig``,
 never the run options): the study refuses it unless ``force`` is set, in which case
-``clear`` removes the old tables and the old report just before the new ones are written.
+``clear`` removes the old tables, the old report and the old sensitivity grid just before
+the new ones are written. A folder that holds files but no study is refused even with
+``force`` (``foreign_entries``): a study writes only into an empty folder or its own.
 """
 
 from __future__ import annotations
@@ -96,10 +98,19 @@ def other_study(folder: StudyDir, config: StudyConfig) -> str | None:
     return f"its config.yaml differs in field {changed[0]!r}" if changed else None
 
 
-def claim(folder: StudyDir, config: StudyConfig, force: bool) -> bool:
+def claim(folder: StudyDir, config: StudyConfig, force: bool, store: Path) -> bool:
     """Whether a study of ``config`` replaces another study in ``folder`` (with
-    ``force``); without ``force`` such a folder is a ``ConfigError``. Run before the lock
-    too, so that a refused study does not even create the lock file."""
+    ``force``); without ``force`` such a folder is a ``ConfigError``, and so is, even
+    with it, a folder that holds files but no study (``store``, the unit store, may be
+    in it). Run before the lock too, so that a refused study does not even create the
+    lock file."""
+    foreign = foreign_entries(folder, store)
+    if foreign:
+        more = f" and {len(foreign) - 1} more" if len(foreign) > 1 else ""
+        raise ConfigError(
+            f"field 'out': {folder.path} is not empty and holds no study (it has "
+            f"{foreign[0]!r}{more}, but no config.yaml); use an empty or new folder"
+        )
     reason = other_study(folder, config)
     if reason is not None and not force:
         raise ConfigError(
@@ -109,8 +120,27 @@ def claim(folder: StudyDir, config: StudyConfig, force: bool) -> bool:
     return reason is not None
 
 
+def foreign_entries(folder: StudyDir, store: Path) -> list[str]:
+    """The names in a folder without a study (no ``config.yaml``, no results table) that
+    exogen did not put there: what a study must not write beside. Exogen's own are the
+    unit store, the lock and its pid file, an atomic write's stray ``.*.tmp`` file, and
+    the ``sensitivity`` folder a grid creates before its default variant has run."""
+    if not folder.path.is_dir() or folder.config.is_file() or folder.results.is_file():
+        return []
+    own = {LOCK_NAME, LOCK_NAME + ".pid", folder.sensitivity.path.name}
+    return sorted(
+        entry.name
+        for entry in folder.path.iterdir()
+        if entry.name not in own
+        and not (entry.name.startswith(".") and entry.name.endswith(".tmp"))
+        and entry.resolve() != store.resolve()
+    )
+
+
 def clear(folder: StudyDir) -> None:
-    """Remove the tables and the report of the study a forced run replaces."""
+    """Remove the tables, the report and the sensitivity grid (variants of the old study,
+    their tables) of the study a forced run replaces."""
     for path in folder.derived():
         path.unlink(missing_ok=True)
     shutil.rmtree(folder.report, ignore_errors=True)
+    shutil.rmtree(folder.sensitivity.path, ignore_errors=True)
