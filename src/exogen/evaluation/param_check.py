@@ -22,6 +22,7 @@ from typing import Any
 
 from sklearn.utils._param_validation import (
     InvalidParameterError,
+    Options,
     make_constraint,
     validate_parameter_constraints,
 )
@@ -77,8 +78,15 @@ def _check_value(field: str, constraints: Sequence[Any] | None, value: Any, call
 
 def describe(constraints: Sequence[Any]) -> str:
     """The valid values in words, as scikit-learn spells them ("an int in the range [1,
-    inf)"), leaving out the constraints it hides from users."""
-    shown = [str(c) for c in map(make_constraint, constraints) if not c.hidden]
+    inf)"), leaving out the constraints it hides from users; a set of options sorted
+    (scikit-learn shows it in the set's order, which changes from run to run)."""
+    shown = [_phrase(c) for c in map(make_constraint, constraints) if not c.hidden]
     if len(shown) <= 1:
         return "".join(shown)
     return f"{', '.join(shown[:-1])} or {shown[-1]}"
+
+
+def _phrase(constraint: Any) -> str:
+    if isinstance(constraint, Options):
+        return f"one of {', '.join(map(repr, sorted(constraint.options, key=str)))}"
+    return str(constraint)
