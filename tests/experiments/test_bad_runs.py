@@ -92,10 +92,8 @@ def test_a_full_unit_store_names_the_unit_file_and_leaves_no_partial_file(tmp_pa
 def test_the_cli_reports_a_full_disk_in_one_line_exit_2(tmp_path, monkeypatch):
     out = tmp_path / "out"
     monkeypatch.setattr(os, "fsync", disk_full)
-    result = runner.invoke(
-        app,
-        [*"study -d synthetic -p 1 -t H,V -a ridge -j 1 --no-progress".split(), "-o", str(out)],
-    )
+    flags = ["-d", "synthetic", "-p", "1", "-t", "H,V", "-a", "ridge", "-j", "1", "-o", str(out)]
+    result = runner.invoke(app, ["study", *flags, "--no-progress"])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert result.stderr == f"error: cannot write {out / 'config.yaml'}: No space left on device\n"
     assert not (out / "results.parquet").exists()
