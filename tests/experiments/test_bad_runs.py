@@ -241,3 +241,28 @@ def test_two_studies_sharing_a_store_at_once_give_the_results_of_one(tmp_path):
         table = scores(read_results(tmp_path / name / "results.parquet"))
         pd.testing.assert_frame_equal(table, reference)
     assert UnitStore(store).verify() == []
+
+
+# ---- damaged files of a study -----------------------------------------------------------
+
+
+@pytest.mark.parametrize("content", [b"", b"\xff\xfe{}", b'{"key": "\xe9"}'])
+def test_a_unit_file_that_is_empty_or_not_utf8_is_recomputed(tmp_path, content):
+    first = study(tmp_path / "study")
+    store = UnitStore(first.out / "units")
+    victim = store.path(sorted(store.finished())[0])
+    victim.write_bytes(content)
+    rerun = study(tmp_path / "study")
+    assert rerun.summary["store"]["rejected_first"][0]["path"] == str(victim)
+    assert rerun.summary["units"]["computed"] == 1
+    pd.testing.assert_frame_equal(scores(rerun.results), scores(first.results))
+
+
+def test_a_study_folder_whose_config_is_not_utf8_is_refused_unchanged(tmp_path):
+    out = tmp_path / "study"
+    study(out)
+    (out / "config.yaml").write_bytes(b"seed: 0\n# \xff\n")
+    before = hashes(out)
+    with pytest.raises(ConfigError, match=r"holds another study \(its config\.yaml is not a"):
+        study(out)
+    assert hashes(out) == before
