@@ -8,7 +8,7 @@ frame:
 - no file; an empty file; a header without data rows;
 - bytes that are not UTF-8 (a UTF-8 byte-order mark is allowed, and dropped);
 - a last line without its line end: the file was cut while it was written, and a number
-  cut short still parses (``-0.5646798`` read as ``-0.56``). Every published recording
+  cut short still parses (``-0.53417`` read as ``-0.53``). Every published recording
   ends with a line end;
 - a header of one field that holds ``;`` or a tab: another delimiter than the comma;
 - a line with fewer or more fields than the header (a truncated or garbled line).
