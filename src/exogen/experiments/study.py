@@ -138,8 +138,8 @@ def run_study(
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
-        summary = _summary(plan, computed, (results, tuning), _counts(quality, folder), paths)
-        summary["label"] = label  # the config's, and what its sizes did not do to the data
+        tables = (results, tuning)
+        summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
@@ -222,14 +222,16 @@ def _summary(
     tables: tuple[pd.DataFrame, pd.DataFrame],
     quality: Mapping[str, Any],
     paths: Mapping[str, str],
+    label: str,
 ) -> dict[str, Any]:
-    """The summary's values (its wall time is set by the caller, last)."""
+    """The summary's values (its wall time is set by the caller, last); ``label`` is the
+    config's, with what its sizes did not do to the data (``size_notes``)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
     fits = computed.fits
     return build_summary(
         results=results,
-        label=config.label(),
+        label=label,
         choices=config.choices(),
         restrictions=restriction_notes(
             config.max_train_samples, config.seed, [(u.algorithm, records[u.key]) for u in fits]
