@@ -234,3 +234,10 @@ def test_a_selection_too_small_to_score_every_fold_is_refused_before_any_fit(
 )
 def test_bad_flags_are_refused_the_same_way(tmp_path, flags, expected):
     assert expected in refused(tmp_path, BASE, *flags)
+
+
+def test_a_training_cap_below_a_models_neighbours_is_refused(tmp_path):
+    body = "algorithms: {knn: {n_neighbors: 5}}\nmax_train_samples: {knn: 3}\n"
+    assert "field 'max_train_samples': knn: 3 training samples are fewer than n_neighbors=5" in (
+        refused(tmp_path, BASE + body)
+    )

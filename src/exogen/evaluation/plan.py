@@ -135,6 +135,7 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
+    _check_neighbours(config, resolved, grids)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -197,6 +198,26 @@ def _check_params(
     except ValueError as exc:  # set_params on an unknown tuned parameter
         raise ConfigError(f"field 'tuning.grids.{name}': {exc}") from None
     check_model_params(name, spec, model[-1], given, grid)
+
+
+def _check_neighbours(
+    config: StudyConfig,
+    resolved: Mapping[str, Mapping[str, Any]],
+    grids: Mapping[str, Mapping[str, list[Any]]],
+) -> None:
+    """A nearest-neighbour model cannot average more neighbours than it was trained on:
+    ``max_train_samples`` below its ``n_neighbors`` (or a tuning candidate's) would fail
+    in every fit."""
+    for name, limit in config.max_train_samples.items():
+        if name not in resolved:
+            continue
+        wanted = [resolved[name].get("n_neighbors"), *grids[name].get("n_neighbors", [])]
+        most = max((k for k in wanted if isinstance(k, int)), default=0)
+        if limit < most:
+            raise ConfigError(
+                f"field 'max_train_samples': {name}: {limit} training samples are fewer than "
+                f"n_neighbors={most}; valid: at least {most}"
+            )
 
 
 def select(samples: Samples, selection: SelectionConfig, seed: int) -> Samples:

@@ -133,7 +133,7 @@ def foreign_entries(folder: StudyDir, store: Path) -> list[str]:
         for entry in folder.path.iterdir()
         if entry.name not in own
         and not (entry.name.startswith(".") and entry.name.endswith(".tmp"))
-        and entry.resolve() != store.resolve()
+        and not entry.resolve().is_relative_to(store.resolve())  # the store, or in it
     )
 
 
