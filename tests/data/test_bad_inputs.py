@@ -1,12 +1,14 @@
 """Bad recordings, as a user might hand them over: every one is a ``DataError`` whose
-one-line message names the file, the row and the column where there is one, the CLI exits
-3 with that line, and the file itself is never changed (compared by sha256). The good
+one-line message names the file, the row and the column where there is one, the CLI
+reports it (``data process`` exits 3 with that line, ``data quality`` exits 4 with it as
+a finding), and the file itself is never changed (compared by sha256). The good
 files behind each case are made up here (``crafted``, ``synthetic_lines``), never real
 data."""
 
 from __future__ import annotations
 
 import hashlib
+import json
 from collections.abc import Callable
 from pathlib import Path
 
@@ -164,6 +166,11 @@ def test_a_bad_processed_file_is_one_line_naming_file_row_and_column(
     assert (error.file, error.row, error.column) == (str(path), row, column)
     assert words in str(error)
     assert "\n" not in str(error)
+    result = runner.invoke(app, ["data", "quality", "--json", str(path)])
+    assert result.exit_code == 4  # a failed check: the file is unusable
+    (finding,) = [f for f in json.loads(result.stdout) if f["check"] == "load_failed"]
+    assert (finding["file"], finding["row"], finding["column"]) == (str(path), row, column)
+    assert finding["message"] == f"unusable: {error.reason}"
     assert sha256(path) == before
 
 
@@ -184,17 +191,6 @@ def test_harmless_variants_load_to_the_same_frame(tmp_path, make):
     expected = load_processed(good, participant=1, task="H").drop(columns="row")
     loaded = load_processed(variant, participant=1, task="H").drop(columns="row")
     assert loaded.equals(expected)
-
-
-def test_the_quality_command_names_the_bad_processed_file_and_exits_4(tmp_path):
-    path = tmp_path / "participant1" / "Processed_data_H.csv"
-    path.parent.mkdir()
-    path.write_text(processed_text()[:-3], encoding="utf-8")  # cut inside its last number
-    before = sha256(path)
-    result = runner.invoke(app, ["data", "quality", "--json", str(path)])
-    assert result.exit_code == 4  # a failed check: the file is unusable
-    assert "the last line has no line end" in result.stdout and "Traceback" not in result.output
-    assert sha256(path) == before
 
 
 # ---- Model files (the raw recordings) ----------------------------------------------------
