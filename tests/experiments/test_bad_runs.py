@@ -20,9 +20,12 @@ from exogen.cli.main import app
 from exogen.data import pearl
 from exogen.errors import ConfigError, OutputError
 from exogen.evaluation.store import UnitStore
+from exogen.experiments.sensitivity import run_sensitivity
 from exogen.layout import StudyDir
 from exogen.report.sensitivity_data import load_sensitivity
 from exogen.results import read_results
+from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+from tests.evaluation.study_fakes import FakeRegistry
 from tests.experiments.test_safe_folders import N_UNITS, REPO, hashes, scores, study
 
 runner = CliRunner()
@@ -265,4 +268,16 @@ def test_a_study_folder_whose_config_is_not_utf8_is_refused_unchanged(tmp_path):
     before = hashes(out)
     with pytest.raises(ConfigError, match=r"holds another study \(its config\.yaml is not a"):
         study(out)
+    assert hashes(out) == before
+
+
+def test_a_grid_with_a_bad_model_parameter_changes_nothing(tmp_path):
+    out = tmp_path / "out"
+    grid = StudyDir(out).sensitivity
+    grid.path.mkdir(parents=True)
+    grid.record.write_text('{"variants": []}')  # what an earlier grid left
+    before = hashes(out)
+    config = small_config(out, {"algorithms": {"ridge": {}, "knn": {"n_neighbors": 0}}})
+    with pytest.raises(ConfigError, match=r"^variant \S+: field 'algorithms.knn.n_neighbors'"):
+        run_sensitivity(config, dataset=DriftSource(), registry=FakeRegistry())
     assert hashes(out) == before

@@ -69,7 +69,7 @@ from exogen.evaluation.config import (
     read_config_file,
 )
 from exogen.evaluation.execute import ProgressCallback
-from exogen.evaluation.plan import ModelRegistry, select
+from exogen.evaluation.plan import ModelRegistry, make_plan, select
 from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
@@ -379,10 +379,6 @@ def run_sensitivity(
     ``progress`` is called after every unit, its ``stage`` naming the variant."""
     started = time.perf_counter()
     grid = variants(config)
-    folder = base_folder(config).sensitivity
-    folder.path.mkdir(parents=True, exist_ok=True)
-    for path in folder.derived():
-        path.unlink(missing_ok=True)
     source = CachedSource(
         dataset
         if dataset is not None
@@ -390,6 +386,11 @@ def run_sensitivity(
             config.base.dataset.name, config.base.dataset.params, field="base.dataset.name"
         )
     )
+    _check_plans(grid, source, registry)
+    folder = base_folder(config).sensitivity
+    folder.path.mkdir(parents=True, exist_ok=True)
+    for path in folder.derived():
+        path.unlink(missing_ok=True)
     collected = _Collected()
     for number, variant in enumerate(grid, start=1):
         stage = f"variant {number}/{len(grid)}: {variant.name}" + (
@@ -405,6 +406,19 @@ def run_sensitivity(
         )
         _collect(collected, variant, outcome, source)
     return _finish(config, collected, folder, time.perf_counter() - started)
+
+
+def _check_plans(
+    grid: list[Variant], source: DatasetSource, registry: ModelRegistry | None
+) -> None:
+    """Resolve every variant (names, model parameters) before the grid folder is touched:
+    a bad value fails at once, not after the variants before it ran and the old grid's
+    tables were removed."""
+    for variant in grid:
+        try:
+            make_plan(variant.config, dataset=source, registry=registry)
+        except ConfigError as exc:
+            raise ConfigError(f"variant {variant.name}: {exc}") from None
 
 
 def _collect(
