@@ -14,13 +14,22 @@ from exogen.models import registry
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
+from exogen.models.scalable import NystroemSVR, SparseGPR
 from exogen.models.svr import MultiOutputKernelSVR
 from tests.evaluation.study_fakes import SPECS
 
 
 @pytest.mark.parametrize(
     "estimator",
-    [LWPR, WeightedKNNRegressor, MultiOutputKernelSVR, SameStepRegressor, ZeroDeltaRegressor],
+    [
+        LWPR,
+        WeightedKNNRegressor,
+        MultiOutputKernelSVR,
+        SameStepRegressor,
+        ZeroDeltaRegressor,
+        NystroemSVR,
+        SparseGPR,
+    ],
 )
 def test_our_estimators_declare_exactly_their_parameters(estimator):
     assert set(estimator._parameter_constraints) == set(estimator().get_params(deep=False))

@@ -1,9 +1,11 @@
 """``exogen models``: the registered regressors and references, their defaults and what is
-tuned."""
+tuned; ``exogen models show FILE``: the metadata of a model file (``exogen fit``)."""
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import typer
@@ -20,22 +22,31 @@ def _format_params(params: Mapping[str, Any], empty: str) -> str:
     return "\n".join(f"{key}={value!r}" for key, value in params.items()) or empty
 
 
+app = typer.Typer(help="The registered models, and the model files of `exogen fit`.")
+
+
+@app.callback(invoke_without_command=True)
 @command()
 def models(
+    context: typer.Context,
     as_json: bool = typer.Option(False, "--json", help="Print the models as JSON."),
 ) -> None:
     """List the regressors: defaults (the paper's settings) and tuned parameters.
 
     Tuned parameters are chosen by inner cross-validation on the home task."""
+    if context.invoked_subcommand is not None:
+        return
     from exogen.models.registry import MODELS  # imports xgboost & co.: only when asked
 
     if as_json:
         print_json([_record(spec) for spec in MODELS.values()])
         return
-    kinds = [spec.kind for spec in MODELS.values()]
+    kinds = [_kind(spec) for spec in MODELS.values()]
+    twins = len(kinds) - kinds.count("regressor") - kinds.count("reference")
     title = (
-        f"{kinds.count('regressor')} regressors and {kinds.count('reference')} references "
-        "(what a learned model must beat; run when a study measures skill)"
+        f"{kinds.count('regressor')} regressors, {twins} scalable approximations (run when "
+        f"named or by the full preset) and {kinds.count('reference')} references (what a "
+        "learned model must beat; run when a study measures skill)"
     )
     table = Table(title=title)
     for column in ("name", "kind", "defaults", "tuned"):
@@ -43,11 +54,16 @@ def models(
     for spec in MODELS.values():
         table.add_row(
             f"{spec.name} ({spec.display_name})\n[dim]{escape(spec.summary)}[/]",
-            spec.kind,
+            _kind(spec),
             escape(_format_params(spec.defaults, "(library defaults)")),
             escape(_format_params(spec.tune_grid, "-")),
         )
     console.print(table)
+
+
+def _kind(spec: ModelSpec) -> str:
+    """A spec's kind as a reader needs it: a twin says what it approximates."""
+    return spec.kind if spec.approximates is None else f"approximation of {spec.approximates}"
 
 
 def _record(spec: ModelSpec) -> dict[str, Any]:
@@ -55,7 +71,30 @@ def _record(spec: ModelSpec) -> dict[str, Any]:
         "name": spec.name,
         "display_name": spec.display_name,
         "kind": spec.kind,
+        "approximates": spec.approximates,
         "summary": spec.summary,
         "defaults": dict(spec.defaults),
         "tuned": {key: list(values) for key, values in spec.tune_grid.items()},
     }
+
+
+@app.command("show")
+@command()
+def show(
+    file: Path = typer.Argument(..., help="A model file written by `exogen fit`."),
+    as_json: bool = typer.Option(False, "--json", help="Print the metadata as JSON."),
+) -> None:
+    """Print the metadata of a model file (read without loading the model)."""
+    from exogen.experiments.model_file import read_metadata
+
+    metadata = read_metadata(file)
+    if as_json:
+        print_json(metadata)
+        return
+    table = Table(title=f"model file {escape(str(file))}", show_header=False)
+    table.add_column("field")
+    table.add_column("value", overflow="fold")
+    for key, value in metadata.items():
+        shown = value if isinstance(value, str) else json.dumps(value, sort_keys=True)
+        table.add_row(key, escape(shown))
+    console.print(table)

@@ -14,8 +14,9 @@ from typing import Any, Protocol
 
 import pandas as pd
 
+import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
-from exogen.errors import ConfigError, ExogenError, UnknownNameError
+from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.config import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.evaluation.param_check import check_model_params
 from exogen.evaluation.store import canonical
@@ -115,6 +116,7 @@ def make_plan(
     tasks = _subset("tasks", config.tasks, dataset.tasks())
 
     requested = config.algorithms or {name: {} for name in default_algorithms(config, registry)}
+    requested = approximated(requested, config, registry)
     params: dict[str, dict[str, Any]] = {}
     resolved: dict[str, dict[str, Any]] = {}
     grids: dict[str, dict[str, list[Any]]] = {}
@@ -150,13 +152,37 @@ def make_plan(
 
 
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
-    """Every registered regressor; the reference predictors too when the study measures
-    skill against references (a config that names its algorithms chooses itself)."""
-    return [
-        name
-        for name in registry.model_names()
-        if config.references or getattr(registry.get_spec(name), "kind", "") != "reference"
-    ]
+    """Every registered regressor that is not an approximation of another; the reference
+    predictors too when the study measures skill against references (a config that names
+    its algorithms chooses itself)."""
+    names = []
+    for name in registry.model_names():
+        spec = registry.get_spec(name)
+        if getattr(spec, "approximates", None) is not None:
+            continue
+        if config.references or getattr(spec, "kind", "") != "reference":
+            names.append(name)
+    return names
+
+
+def approximated(
+    requested: dict[str, dict[str, Any]], config: StudyConfig, registry: ModelRegistry
+) -> dict[str, dict[str, Any]]:
+    """The requested algorithms with each exact model named in ``approximations`` replaced
+    by its twin (which must be registered as approximating it), parameters kept."""
+    for exact, twin in config.approximations.items():
+        _spec("approximations", registry, exact)
+        if getattr(_spec("approximations", registry, twin), "approximates", None) != exact:
+            twins = [
+                name
+                for name in registry.model_names()
+                if getattr(registry.get_spec(name), "approximates", None) == exact
+            ]
+            raise ConfigError(
+                f"field 'approximations.{exact}': {twin!r} is not an approximation of "
+                f"{exact!r}; valid: {', '.join(twins) or 'none registered'}"
+            )
+    return {config.approximations.get(name, name): given for name, given in requested.items()}
 
 
 def _subset(field_name: str, wanted: Sequence[Any] | None, valid: Sequence[Any]) -> tuple:
@@ -256,14 +282,17 @@ def study_samples(
                 horizon=horizon,
                 reach=reach,
             )
-            _check_feasible(config, built)
+            _check_feasible(config, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
             samples[(participant, task, horizon)] = selected
     return samples
 
 
-def _check_feasible(config: StudyConfig, samples: Samples) -> None:
+def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
+    """A task with no sample, fewer than folds, or too few for its averaged trials: an
+    error naming the fields that decide it, and the file (a ``DataError``) when the task
+    comes from one."""
     reach = config.reach()
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
@@ -271,17 +300,22 @@ def _check_feasible(config: StudyConfig, samples: Samples) -> None:
             f"fields 'history', 'horizons': {where} has no row with {reach.before} row(s) "
             f"before and {reach.after} after it within one threshold block"
         )
+    selection = config.selection
     if len(samples) < config.n_folds:
-        raise ConfigError(
+        message = (
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
         )
-    selection = config.selection
-    if selection.kind == "averaged_trials" and len(samples) // selection.n_trials < MIN_SCORED:
-        raise ConfigError(
-            f"field 'selection.n_trials': {where} has {len(samples)} sample(s), too few for "
-            f"{selection.n_trials} trials of at least {MIN_SCORED} samples"
+    elif selection.kind == "averaged_trials" and len(samples) < 2 * selection.n_trials:
+        message = (
+            f"field 'selection.n_trials': {where} has {len(samples)} sample(s), fewer than "
+            f"2 per trial for {selection.n_trials} trials"
         )
+    else:
+        return
+    if source is not None:
+        raise DataError(f"too few rows: {message}", file=source)
+    raise ConfigError(message)
 
 
 def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
