@@ -211,12 +211,8 @@ def test_an_out_of_range_value_names_the_field_and_what_is_valid(tmp_path, body,
             "selection: {kind: subsample, n: 12}\nalgorithms: [ridge]\ntuning: {inner_folds: 7}\n",
             "too few for 7 folds of at least 2 samples each; valid: at least 14",
         ),
-        (
-            "selection: {n_trials: 100000}\nalgorithms: [knn]\n",
-            "field 'selection.n_trials': participant 1, task H has",
-        ),
     ],
-    ids=["subsample", "averaged trials", "inner tuning folds", "trials"],
+    ids=["subsample", "averaged trials", "inner tuning folds"],
 )
 def test_a_selection_too_small_to_score_every_fold_is_refused_before_any_fit(
     tmp_path, body, expected

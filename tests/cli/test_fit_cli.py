@@ -150,7 +150,7 @@ def test_a_model_file_as_input_is_one_line_exit_3(tmp_path, model):
     out = tmp_path / "predictions.csv"
     result = runner.invoke(app, ["predict", str(model), str(model), "--out", str(out)])
     assert result.exit_code == 3
-    assert "not a UTF-8 text CSV" in one_error_line(result)
+    assert "not UTF-8 text" in one_error_line(result)
     assert not out.exists()
 
 

@@ -95,14 +95,18 @@ def load_processed(
     path: str | Path, *, participant: int, task: str, task_codes: Sequence[str] | None = None
 ) -> pd.DataFrame:
     """Load and validate one Processed file as a canonical frame (see module docstring);
-    ``task_codes`` as in ``canonical_from_processed``."""
-    return canonical_from_processed(
+    ``task_codes`` as in ``canonical_from_processed``. A value too large to compute with
+    is refused here, for every file (a folder dataset refuses far smaller ones itself)."""
+    frame = canonical_from_processed(
         read_processed_csv(path),
         source=path,
         participant=participant,
         task=task,
         task_codes=task_codes,
     )
+    signals = list(SIGNALS)
+    check_magnitude(frame.loc[:, signals].to_numpy(), [_published(c) for c in signals], path)
+    return frame
 
 
 def canonical_from_processed(
@@ -206,7 +210,6 @@ def _check_finite(signals: pd.DataFrame, starts: np.ndarray, source: str | Path)
             column=_published(signals.columns[col]),
             row=row,
         )
-    check_magnitude(values, [_published(c) for c in signals.columns], source)
 
 
 def _block_index(frame: pd.DataFrame, starts: np.ndarray) -> np.ndarray:

@@ -107,15 +107,12 @@ class FittedModel:
         frame is labelled with the model's participant and first task; labels are never
         read by the model)."""
         meta = self.metadata
-        try:
-            frame = load_processed(
-                path,
-                participant=meta["participant"],
-                task=meta["tasks"][0],
-                task_codes=meta["tasks"],
-            )
-        except UnicodeDecodeError as exc:
-            raise DataError(f"not a UTF-8 text CSV ({exc.reason})", file=path) from None
+        frame = load_processed(
+            path,
+            participant=meta["participant"],
+            task=meta["tasks"][0],
+            task_codes=meta["tasks"],
+        )  # a file that is not UTF-8 text is a DataError of the loader (exogen.data.csv_text)
         return self.predict(frame)
 
     def save(self, path: str | Path) -> Path:
