@@ -153,7 +153,10 @@ def rank_test_record(
     results: pd.DataFrame, metric: str = "r2", cells: Cells = "cross", alpha: float = 0.05
 ) -> dict[str, Any] | None:
     """The rank test as plain values (for ``summary.json``); None when the table has
-    fewer than 3 algorithms or 2 blocks with a score for every algorithm."""
+    fewer than 3 algorithms or 2 blocks with a score for every algorithm (or no row: a
+    study whose training sets all pool tasks or participants has no transfer matrix)."""
+    if results.empty:
+        return None
     scores = block_scores(results, metric, cells)
     if scores.shape[1] < 3 or len(scores.dropna()) < 2:
         return None

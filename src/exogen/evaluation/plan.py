@@ -17,9 +17,10 @@ import pandas as pd
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.config import MIN_SCORED, SelectionConfig, StudyConfig
+from exogen.evaluation.config import DEFAULT_ADAPT, MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.evaluation.param_check import check_model_params
 from exogen.evaluation.store import canonical
+from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
     Windows,
@@ -90,10 +91,16 @@ class StudyPlan:
     #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
     grids: dict[str, dict[str, list[Any]]]
     provenance: dict[str, Any]
+    #: scored participant -> its training sets, in table order (``exogen.evaluation.training``)
+    training_sets: dict[int, list[TrainingSet]]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
         return tuple(self.params)
+
+    def reads_other_participants(self) -> bool:
+        """Whether a unit trains on recordings of participants it does not score."""
+        return any(s.participants != (p,) for p, sets in self.training_sets.items() for s in sets)
 
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
@@ -138,6 +145,12 @@ def make_plan(
         for name in names:
             _spec(field_name, registry, name)
     _check_neighbours(config, resolved, grids)
+    adaptable = []
+    if config.training.kind in ("few_shot", "cross_participant"):
+        for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
+            _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
+        adaptable = [name for name in params if _adapts(registry, name, params[name])]
+    check_training(config.training, participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -148,7 +161,16 @@ def make_plan(
         resolved_params=resolved,
         grids=grids,
         provenance=dataset.provenance(),
+        training_sets=training_sets(config.training, participants, tasks),
     )
+
+
+def _adapts(registry: ModelRegistry, name: str, params: Mapping[str, Any]) -> bool:
+    """Whether the model of ``name`` can be updated online (its last step has
+    ``partial_fit``)."""
+    model = registry.build_model(name, params)
+    last = model.steps[-1][1] if hasattr(model, "steps") else model
+    return hasattr(last, "partial_fit")
 
 
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
@@ -286,6 +308,7 @@ def study_samples(
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
             samples[(participant, task, horizon)] = selected
+    check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
 
 
