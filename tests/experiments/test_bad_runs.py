@@ -261,16 +261,6 @@ def test_a_unit_file_that_is_empty_or_not_utf8_is_recomputed(tmp_path, content):
     pd.testing.assert_frame_equal(scores(rerun.results), scores(first.results))
 
 
-def test_a_study_folder_whose_config_is_not_utf8_is_refused_unchanged(tmp_path):
-    out = tmp_path / "study"
-    study(out)
-    (out / "config.yaml").write_bytes(b"seed: 0\n# \xff\n")
-    before = hashes(out)
-    with pytest.raises(ConfigError, match=r"holds another study \(its config\.yaml is not a"):
-        study(out)
-    assert hashes(out) == before
-
-
 def test_a_grid_with_a_bad_model_parameter_changes_nothing(tmp_path):
     out = tmp_path / "out"
     grid = StudyDir(out).sensitivity

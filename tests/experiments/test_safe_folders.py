@@ -98,10 +98,13 @@ def test_a_rerun_with_another_config_is_refused_and_the_folder_is_unchanged(tmp_
     assert hashes(out) == before
 
 
-def test_a_folder_with_a_foreign_config_yaml_is_refused(tmp_path):
+@pytest.mark.parametrize(
+    "content", [b"database: {host: localhost}\n", b"seed: 0\n# \xff\n"], ids=["other", "not UTF-8"]
+)
+def test_a_folder_with_a_foreign_config_yaml_is_refused(tmp_path, content):
     out = tmp_path / "project"
     out.mkdir()
-    (out / "config.yaml").write_text("database: {host: localhost}\n")
+    (out / "config.yaml").write_bytes(content)
     before = hashes(out)
     with pytest.raises(ConfigError, match=r"its config\.yaml is not a study config"):
         study(out)
