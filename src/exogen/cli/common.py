@@ -29,7 +29,8 @@ EXIT_DATA = 3
 EXIT_CHECK_FAILED = 4
 EXIT_INTERRUPTED = 130
 EXIT_STATUSES = (
-    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name); "
+    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name, an "
+    "output folder that is not a study's, or a write the system refused: a full disk); "
     "3 data error (an unusable recording or results file); 4 a check failed "
     "(`exogen data quality` found an unusable file, `exogen data check-processing` a column "
     "over tolerance); 130 interrupted (Ctrl-C; a study or sensitivity run resumes where it "
