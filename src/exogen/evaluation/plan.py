@@ -17,7 +17,8 @@ import pandas as pd
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.config import DEFAULT_ADAPT, SelectionConfig, StudyConfig
+from exogen.evaluation.config import DEFAULT_ADAPT, MIN_SCORED, SelectionConfig, StudyConfig
+from exogen.evaluation.param_check import check_model_params
 from exogen.evaluation.store import canonical
 from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
@@ -130,7 +131,7 @@ def make_plan(
         spec = _spec("algorithms", registry, name)
         grid = dict(config.tuning.grids.get(name, spec.tune_grid))
         grid = {param: list(values) for param, values in grid.items() if param not in given}
-        _check_params(registry, name, given, grid)
+        _check_params(registry, spec, name, given, grid)
         params[name] = dict(given)
         resolved[name] = {**dict(spec.defaults), **given}
         # the unit keys describe these exactly: a value that cannot be fails now
@@ -143,6 +144,7 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
+    _check_neighbours(config, resolved, grids)
     adaptable = []
     if config.training.kind in ("few_shot", "cross_participant"):
         for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
@@ -227,9 +229,14 @@ def _spec(field_name: str, registry: ModelRegistry, name: str) -> Any:
 
 
 def _check_params(
-    registry: ModelRegistry, name: str, given: Mapping[str, Any], grid: Mapping[str, list]
+    registry: ModelRegistry,
+    spec: Any,
+    name: str,
+    given: Mapping[str, Any],
+    grid: Mapping[str, list],
 ) -> None:
-    """Build the model once so that a bad parameter fails now, naming its field."""
+    """Build the model once, and check every given value and tuning candidate against
+    what the regressor accepts, so that a bad parameter fails now, naming its field."""
     try:
         model = registry.build_model(name, given)
         if grid:
@@ -238,6 +245,27 @@ def _check_params(
         raise ConfigError(f"field 'algorithms.{name}': {exc}") from None
     except ValueError as exc:  # set_params on an unknown tuned parameter
         raise ConfigError(f"field 'tuning.grids.{name}': {exc}") from None
+    check_model_params(name, spec, model[-1], given, grid)
+
+
+def _check_neighbours(
+    config: StudyConfig,
+    resolved: Mapping[str, Mapping[str, Any]],
+    grids: Mapping[str, Mapping[str, list[Any]]],
+) -> None:
+    """A nearest-neighbour model cannot average more neighbours than it was trained on:
+    ``max_train_samples`` below its ``n_neighbors`` (or a tuning candidate's) would fail
+    in every fit."""
+    for name, limit in config.max_train_samples.items():
+        if name not in resolved:
+            continue
+        wanted = [resolved[name].get("n_neighbors"), *grids[name].get("n_neighbors", [])]
+        most = max((k for k in wanted if isinstance(k, int)), default=0)
+        if limit < most:
+            raise ConfigError(
+                f"field 'max_train_samples': {name}: {limit} training samples are fewer than "
+                f"n_neighbors={most}; valid: at least {most}"
+            )
 
 
 def select(samples: Samples, selection: SelectionConfig, seed: int) -> Samples:
@@ -277,7 +305,9 @@ def study_samples(
                 reach=reach,
             )
             _check_feasible(config, built, frame.attrs.get("source"))
-            samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+            selected = select(built, config.selection, config.seed)
+            _check_scorable(config, selected, bool(any(plan.grids.values())))
+            samples[(participant, task, horizon)] = selected
     check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
 
@@ -311,6 +341,26 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
     raise ConfigError(message)
 
 
+def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
+    """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
+    samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
+    folds = max(config.n_folds, config.tuning.inner_folds if tuned else 0)
+    needed = MIN_SCORED * folds
+    if len(samples) >= needed:
+        return
+    selection = config.selection
+    field = {"averaged_trials": "selection.length", "subsample": "selection.n"}.get(
+        selection.kind, "n_folds"
+    )
+    if selection.kind == "subsample" and selection.n is not None and selection.n > len(samples):
+        field = "n_folds"  # the whole task is used: the folds ask too much of it
+    raise ConfigError(
+        f"field {field!r}: participant {samples.participant}, task {samples.task} gives "
+        f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
+        f"samples each; valid: at least {needed}"
+    )
+
+
 def study_windows(
     plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]
 ) -> dict[tuple[int, str], Windows]:
@@ -323,3 +373,33 @@ def study_windows(
         key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()
     }
+
+
+def size_notes(config: StudyConfig, samples: Mapping[tuple[int, str, int], Samples]) -> list[str]:
+    """What the study's sizes did not do, for its label: a subsample or cap at least as
+    large as a task leaves it whole, and a study must not read as if it had been cut."""
+    sizes = {(p, t): len(s) for (p, t, _), s in samples.items()}
+    largest = max(sizes.values(), default=0)
+    notes = []
+    n = config.selection.n
+    if config.selection.kind == "subsample" and n is not None:
+        whole = sorted(key for key, size in sizes.items() if size < n)
+        if whole:
+            shown = ", ".join(f"participant {p} task {t} ({sizes[(p, t)]})" for p, t in whole[:3])
+            notes.append(
+                f"selection n={n} is larger than {len(whole)} of {len(sizes)} tasks, used "
+                f"whole (every valid sample): {shown}" + (", ..." if len(whole) > 3 else "")
+            )
+    cap = config.max_test_samples
+    if cap is not None and cap >= largest:
+        notes.append(
+            f"max_test_samples={cap} is at least every test set (the largest task has "
+            f"{largest} samples): no test set was cut"
+        )
+    uncut = sorted(name for name, limit in config.max_train_samples.items() if limit >= largest)
+    if uncut:
+        notes.append(
+            f"max_train_samples of {', '.join(uncut)} at least every task ({largest} samples): "
+            "no training set was cut"
+        )
+    return notes

@@ -44,6 +44,7 @@ from exogen.evaluation.plan import (
     ModelRegistry,
     StudyPlan,
     make_plan,
+    size_notes,
     study_samples,
     study_windows,
 )
@@ -129,18 +130,23 @@ def run_study(
         for participant in plan.participants
         for task in plan.tasks
     }
-    payloads = _payloads(plan, study_samples(plan, frames), study_windows(plan, frames))
+    samples = study_samples(plan, frames)
+    label = "; ".join([config.label(), *size_notes(config, samples)])
+    payloads = _payloads(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
-    claim(folder, _resolved(plan), options.force)
+    store_dir = options.unit_store_dir(config)
+    claim(folder, _resolved(plan), options.force, store_dir)
     with holding(folder):
-        replaces = claim(folder, _resolved(plan), options.force)  # again, as the only writer
-        store = UnitStore(options.unit_store_dir(config), writer=_writer())
+        # again, as the only writer
+        replaces = claim(folder, _resolved(plan), options.force, store_dir)
+        store = UnitStore(store_dir, writer=_writer())
         computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
-        summary = _summary(plan, computed, (results, tuning), _counts(quality, folder), paths)
+        tables = (results, tuning)
+        summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
@@ -232,17 +238,19 @@ def _summary(
     tables: tuple[pd.DataFrame, pd.DataFrame],
     quality: Mapping[str, Any],
     paths: Mapping[str, str],
+    label: str,
 ) -> dict[str, Any]:
     """The summary's values (its wall time is set by the caller, last): its scores are
     those of the one-task training sets (``exogen.results.one_task_rows``; none, and no
-    intervals, when every training set pools tasks or participants)."""
+    intervals, when every training set pools tasks or participants). ``label`` is the
+    config's, with what its sizes did not do to the data (``size_notes``)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
     scored = one_task_rows(results)
     fits = computed.fits
     return build_summary(
         results=scored,
-        label=config.label(),
+        label=label,
         choices=config.choices(),
         restrictions=restriction_notes(
             config.max_train_samples, config.seed, [(u.algorithm, records[u.key]) for u in fits]
@@ -279,7 +287,7 @@ def _write_folder(
     """Write every file of the folder, each atomically: first the config (from then on
     the folder names this study), the results table last (its presence means complete)."""
     folder = StudyDir(outcome.out)
-    _write_start(plan, options, folder)
+    _write_start(plan, options, folder, outcome.summary["label"])
     write_atomic(folder.quality, quality.encode("utf-8"))
     replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
     summary = outcome.summary
@@ -288,15 +296,15 @@ def _write_folder(
     _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
 
 
-def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir) -> None:
-    """Record the resolved config and the provenance."""
+def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir, label: str) -> None:
+    """Record the resolved config and the provenance, each headed by the label."""
     config = plan.config
     run = options.model_copy(
         update={"out": folder.path, "unit_store": options.unit_store_dir(config)}
     )
-    write_atomic(folder.config, config_yaml(_resolved(plan), run).encode("utf-8"))
+    write_atomic(folder.config, config_yaml(_resolved(plan), run, label).encode("utf-8"))
     provenance = {
-        "label": config.label(),
+        "label": label,
         "choices": config.choices(),
         "dataset": plan.provenance,
         "algorithms": {
