@@ -245,7 +245,7 @@ def local_prediction(f: Fields, k: int, s: np.ndarray) -> float:
     return y
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def init_field(
     f: Fields,
     x: np.ndarray,
@@ -298,7 +298,7 @@ def init_field(
     f.size[0] = k + 1
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[float, float]:
     """Incremental weighted PLS step of field k on the centred sample in ws.xmz, ws.ytarget[0].
 
@@ -366,7 +366,7 @@ def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[floa
     return ws.e_cv[n_reg - 1], e
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _update_metric(
     f: Fields,
     k: int,
@@ -462,7 +462,7 @@ def _update_metric(
             f.r[k, r] = lam * f.r[k, r] + (w * w * e_cv * e_cv / (1.0 - h)) * ws.s[r] ** 2 * tm
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _second_derivative_J1(
     f: Fields,
     k: int,
@@ -491,7 +491,7 @@ def _second_derivative_J1(
     return -e_cv * e_cv / (W * W) + 2.0 * E / W**3 - A / (W * W) + dA / W
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _metric_from_cholesky(f: Fields, k: int, diag_only: bool) -> None:
     """D = M'M for field k (its diagonal only with diag_only)."""
     n = f.M.shape[1]
@@ -510,7 +510,7 @@ def _metric_from_cholesky(f: Fields, k: int, diag_only: bool) -> None:
         f.Ddiag[k, i] = f.D[k, i, i]
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def _maybe_add_projection(f: Fields, k: int, p: Params) -> None:
     """Add a PLS projection when the last one cut the CV error by enough, on enough data."""
     n = f.c.shape[1]
@@ -542,7 +542,7 @@ def _maybe_add_projection(f: Fields, k: int, p: Params) -> None:
         f.n_reg[k] = n_reg + 1
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def update_field(
     f: Fields,
     k: int,
@@ -584,7 +584,7 @@ def update_field(
     return yp
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def update_sample(
     f: Fields,
     x: np.ndarray,
