@@ -279,17 +279,18 @@ class LWPR(RegressorMixin, BaseEstimator):
             diag_only=bool(self.diag_only),
             update_D=bool(self.update_D),
             meta=bool(self.meta),
+            q_negligible=K.negligible_distance(self.w_gen, self.w_prune, KERNELS[self.kernel]),
         )
 
     def _train(self, X: np.ndarray, Y: np.ndarray) -> None:
         """One pass in the given order; outputs are independent, so one output at a time."""
         Xn = np.ascontiguousarray(X / self.norm_in_)
         Yn = Y / self.norm_out_
-        ws = K.workspace(X.shape[1])
         for j in range(self.n_outputs_):
             yj = np.ascontiguousarray(Yn[:, j])
             start = 0
             while True:
+                ws = K.workspace(X.shape[1], self.fields_[j].c.shape[0])
                 status, start, prune = K.train(
                     self.fields_[j],
                     Xn,
@@ -322,8 +323,8 @@ class LWPR(RegressorMixin, BaseEstimator):
         y, conf, max_w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
         n_active = np.zeros(shape, dtype=np.int64)
         outs = (np.zeros(len(X)), np.zeros(len(X)), np.zeros(len(X)), np.zeros(len(X), np.int64))
-        ws = K.workspace(X.shape[1])
         for j, fields in enumerate(self.fields_):
+            ws = K.workspace(X.shape[1], fields.c.shape[0])
             K.predict(
                 fields,
                 Xn,

@@ -96,6 +96,9 @@ class Params(NamedTuple):
     diag_only: bool
     update_D: bool
     meta: bool
+    #: squared distance from which a field is too weakly activated to be updated, to
+    #: generate a field from or to be pruned (:func:`negligible_distance`)
+    q_negligible: float
 
 
 class Workspace(NamedTuple):
@@ -112,6 +115,8 @@ class Workspace(NamedTuple):
     Ps: np.ndarray  # (R,) s / SSs2, zero where the projection lacks data
     Md: np.ndarray  # (N,) M d
     dM: np.ndarray  # (N, N) step of M
+    near: np.ndarray  # (K,) int64: the fields within the distance bound, in index order
+    q_near: np.ndarray  # (K,) their squared distances
 
 
 def empty_fields(capacity: int, n_in: int) -> Fields:
@@ -171,10 +176,28 @@ def remove_field(fields: Fields, k: int) -> None:
     fields.size[0] = last
 
 
-def workspace(n_in: int) -> Workspace:
+def workspace(n_in: int, capacity: int) -> Workspace:
+    """Scratch for fields of ``n_in`` inputs and storage for ``capacity`` of them."""
     n = n_in
-    vectors = {name: np.zeros(n) for name in Workspace._fields if name not in ("xres", "dM")}
-    return Workspace(xres=np.zeros((n, n)), dM=np.zeros((n, n)), **vectors)
+    sized = ("xres", "dM", "near", "q_near")
+    vectors = {name: np.zeros(n) for name in Workspace._fields if name not in sized}
+    return Workspace(
+        xres=np.zeros((n, n)),
+        dM=np.zeros((n, n)),
+        near=np.zeros(capacity, dtype=np.int64),
+        q_near=np.zeros(capacity),
+        **vectors,
+    )
+
+
+def negligible_distance(w_gen: float, w_prune: float, kernel: int) -> float:
+    """Squared distance from which on a field plays no part in an update.
+
+    Such a field is not updated (w <= UPDATE_MIN_W), cannot be the template of a new
+    field (w <= 0.1 w_gen) and is not one of two fields above w_prune; skipping it, and
+    its exp, changes no number.
+    """
+    return float(distance_bound(min(UPDATE_MIN_W, 0.1 * w_gen, w_prune), kernel))
 
 
 # ----------------------------------------------------------------------------- kernels
@@ -212,6 +235,45 @@ def distance(f: Fields, k: int, x: np.ndarray, diag_only: bool) -> float:
             row += f.D[k, i, j] * (x[j] - f.c[k, j])
         q += di * row
     return q
+
+
+@njit(**_JIT)
+def distance_bound(w: float, kernel: int) -> float:
+    """A squared distance q from which on the activation is at most w (w in [0, 1)).
+
+    The margin (1e-9 in q) is far above the rounding of exp, so no activation above w
+    is ever skipped.
+    """
+    if kernel == BISQUARE:
+        return 4.0 * (1.0 - math.sqrt(w)) + 1e-9 if w > 0.0 else 4.0
+    return -2.0 * math.log(w) + 1e-9 if w > 0.0 else np.inf
+
+
+@njit(inline="always", **_JIT)
+def near_fields(f: Fields, x: np.ndarray, diag_only: bool, q_bound: float, ws: Workspace) -> int:
+    """Collect the fields closer to x than q_bound into ws.near / ws.q_near; their count.
+
+    One tight pass that reads only the centres and metrics. With a diagonal metric the
+    sum stops as soon as it reaches the bound; a field that is kept has the very q of
+    :func:`distance` (same terms, same order).
+    """
+    n = x.shape[0]
+    count = 0
+    for k in range(f.size[0]):
+        if diag_only:
+            q = 0.0
+            for i in range(n):
+                d = x[i] - f.c[k, i]
+                q += f.Ddiag[k, i] * d * d
+                if q >= q_bound:
+                    break
+        else:
+            q = distance(f, k, x, False)
+        if q < q_bound:
+            ws.near[count] = k
+            ws.q_near[count] = q
+            count += 1
+    return count
 
 
 @njit(inline="always", **_JIT)
@@ -599,15 +661,16 @@ def update_sample(
 
     Returns (prediction for x from the trustworthy fields after their update, index of a
     field to prune or -1). A new field is centred on x when no activation exceeds w_gen.
+    Fields beyond p.q_negligible are skipped: they would change nothing.
     """
-    n_fields = f.size[0]
-    if n_fields == 0:
+    if f.size[0] == 0:
         init_field(f, x, y, -1, p, init_M, init_D, init_alpha)
         return 0.0, -1
     w_max, k_max, w_2nd, k_2nd = 0.0, -1, 0.0, -1
     yp, sum_w = 0.0, 0.0
-    for k in range(n_fields):
-        w, dwdq, d2wdq2 = activation(distance(f, k, x, p.diag_only), p.kernel)
+    for j in range(near_fields(f, x, p.diag_only, p.q_negligible, ws)):
+        k = ws.near[j]
+        w, dwdq, d2wdq2 = activation(ws.q_near[j], p.kernel)
         if w > w_max:
             w_2nd, k_2nd = w_max, k_max
             w_max, k_max = w, k
@@ -680,19 +743,14 @@ def predict(
     """
     n_rows, n = X.shape
     s, z, xmz = ws.s, ws.z, ws.xmz
-    if kernel == BISQUARE:
-        q_cut = 4.0 * (1.0 - math.sqrt(cutoff)) + 1e-9 if cutoff > 0.0 else 4.0
-    else:
-        q_cut = -2.0 * math.log(cutoff) + 1e-9 if cutoff > 0.0 else np.inf
+    q_cut = distance_bound(cutoff, kernel)
     for t in range(n_rows):
         x = X[t]
         yp, sum_w, sum_conf, sum_wyy, best = 0.0, 0.0, 0.0, 0.0, 0.0
         active = 0
-        for k in range(f.size[0]):
-            q = distance(f, k, x, diag_only)
-            if q >= q_cut:
-                continue
-            w = activation(q, kernel)[0]
+        for j in range(near_fields(f, x, diag_only, q_cut, ws)):
+            k = ws.near[j]
+            w = activation(ws.q_near[j], kernel)[0]
             best = max(best, w)
             if not (w > cutoff and f.trustworthy[k]):
                 continue
