@@ -48,36 +48,48 @@ PRUNE = 2
 
 
 class Fields(NamedTuple):
-    """Receptive fields of one output dimension (first axis: field; see module docstring)."""
+    """Receptive fields of one output dimension (first axis: field; see module docstring).
+
+    Every float quantity of field k lives in one row ``buf[k]``, side by side like a C
+    struct, and the kernels read it there (:func:`at`): one base pointer per field
+    instead of 25 arrays keeps the compiled update in registers. The named arrays below
+    are views of ``buf`` for Python (tests, inspection); they pickle through ``buf``.
+    """
 
     size: np.ndarray  # int64[1]: number of fields in use
-    c: np.ndarray  # (K, N) centre
+    n_reg: np.ndarray  # (K,) int64: projections in use
+    trustworthy: np.ndarray  # (K,) bool: has seen more than 2 N (discounted) samples
+    buf: np.ndarray  # (K, row_length(N)): the quantities below, field by field
     M: np.ndarray  # (K, N, N) upper-triangular Cholesky factor of D
     D: np.ndarray  # (K, N, N) distance metric (diagonal only with diag_only)
-    Ddiag: np.ndarray  # (K, N) diagonal of D, for the cheap distance and the trace
     alpha: np.ndarray  # (K, N, N) learning rates of M
     b: np.ndarray  # (K, N, N) log learning rates (meta learning)
     hm: np.ndarray  # (K, N, N) IDBD memory traces (meta learning)
-    mean_x: np.ndarray  # (K, N) weighted mean of the inputs seen
-    var_x: np.ndarray  # (K, N) weighted variance of the inputs seen
-    beta0: np.ndarray  # (K,) intercept: weighted mean of the outputs seen
-    n_reg: np.ndarray  # (K,) int64: projections in use
-    trustworthy: np.ndarray  # (K,) bool: has seen more than 2 N (discounted) samples
-    beta: np.ndarray  # (K, R) regression coefficients on the projections
     SXresYres: np.ndarray  # (K, R, N) statistics of the projection directions U
-    SSs2: np.ndarray  # (K, R) weighted sum of squared projections
-    SSYres: np.ndarray  # (K, R) weighted sum of projection x residual target
     SSXres: np.ndarray  # (K, R, N) statistics of the input-reduction directions P
     U: np.ndarray  # (K, R, N) unit projection directions
     P: np.ndarray  # (K, R, N) input-reduction (loading) directions
+    c: np.ndarray  # (K, N) centre
+    Ddiag: np.ndarray  # (K, N) diagonal of D, for the cheap distance and the trace
+    mean_x: np.ndarray  # (K, N) weighted mean of the inputs seen
+    var_x: np.ndarray  # (K, N) weighted variance of the inputs seen
+    beta: np.ndarray  # (K, R) regression coefficients on the projections
+    SSs2: np.ndarray  # (K, R) weighted sum of squared projections
+    SSYres: np.ndarray  # (K, R) weighted sum of projection x residual target
     H: np.ndarray  # (K, R) memory term of the metric gradient
     r: np.ndarray  # (K, R) memory term of the metric gradient
     sum_w: np.ndarray  # (K, R) discounted sum of activations
     sum_e_cv2: np.ndarray  # (K, R) discounted leave-one-out error per projection stage
-    sum_e2: np.ndarray  # (K,) discounted training error (transient multiplier)
     n_data: np.ndarray  # (K, R) discounted number of samples
     lam: np.ndarray  # (K, R) forgetting factor
+    beta0: np.ndarray  # (K,) intercept: weighted mean of the outputs seen
+    sum_e2: np.ndarray  # (K,) discounted training error (transient multiplier)
     SSp: np.ndarray  # (K,) statistics of the confidence bounds
+
+    def __reduce__(self) -> tuple:
+        """Pickle (and deep-copy) through ``buf``, so that the views stay views."""
+        used = int(self.size[0])
+        return (_rebuild, (self.buf, self.n_reg, self.trustworthy, self.c.shape[1], used))
 
 
 class Params(NamedTuple):
@@ -119,50 +131,77 @@ class Workspace(NamedTuple):
     q_near: np.ndarray  # (K,) their squared distances
 
 
+#: the float quantities of a field, in the order they sit in its row of ``Fields.buf``
+MATRICES = ("M", "D", "alpha", "b", "hm", "SXresYres", "SSXres", "U", "P")  # (N, N) each
+VECTORS = (
+    "c",
+    "Ddiag",
+    "mean_x",
+    "var_x",
+    "beta",
+    "SSs2",
+    "SSYres",
+    "H",
+    "r",
+    "sum_w",
+    "sum_e_cv2",
+    "n_data",
+    "lam",
+)  # (N,) each
+SCALARS = ("beta0", "sum_e2", "SSp")
+# slot numbers of the quantities above, for :func:`at` in the kernels
+(_M, _D, _alpha, _b, _hm, _SXresYres, _SSXres, _U, _P) = range(9)
+(_c, _Ddiag, _mean_x, _var_x, _beta, _SSs2, _SSYres) = range(9, 16)
+(_H, _r, _sum_w, _sum_e_cv2, _n_data, _lam) = range(16, 22)
+(_beta0, _sum_e2, _SSp) = range(22, 25)
+
+
+def row_length(n_in: int) -> int:
+    """Floats per field in ``Fields.buf``."""
+    return len(MATRICES) * n_in * n_in + len(VECTORS) * n_in + len(SCALARS)
+
+
 def empty_fields(capacity: int, n_in: int) -> Fields:
     """Storage for ``capacity`` fields of ``n_in`` inputs, none in use."""
-    k, n = capacity, n_in
-    return Fields(
-        size=np.zeros(1, dtype=np.int64),
-        c=np.zeros((k, n)),
-        M=np.zeros((k, n, n)),
-        D=np.zeros((k, n, n)),
-        Ddiag=np.zeros((k, n)),
-        alpha=np.zeros((k, n, n)),
-        b=np.zeros((k, n, n)),
-        hm=np.zeros((k, n, n)),
-        mean_x=np.zeros((k, n)),
-        var_x=np.zeros((k, n)),
-        beta0=np.zeros(k),
-        n_reg=np.zeros(k, dtype=np.int64),
-        trustworthy=np.zeros(k, dtype=np.bool_),
-        beta=np.zeros((k, n)),
-        SXresYres=np.zeros((k, n, n)),
-        SSs2=np.zeros((k, n)),
-        SSYres=np.zeros((k, n)),
-        SSXres=np.zeros((k, n, n)),
-        U=np.zeros((k, n, n)),
-        P=np.zeros((k, n, n)),
-        H=np.zeros((k, n)),
-        r=np.zeros((k, n)),
-        sum_w=np.zeros((k, n)),
-        sum_e_cv2=np.zeros((k, n)),
-        sum_e2=np.zeros(k),
-        n_data=np.zeros((k, n)),
-        lam=np.zeros((k, n)),
-        SSp=np.zeros(k),
+    return fields_over(
+        np.zeros((capacity, row_length(n_in))),
+        np.zeros(capacity, dtype=np.int64),
+        np.zeros(capacity, dtype=np.bool_),
+        n_in,
+        0,
     )
+
+
+def fields_over(
+    buf: np.ndarray, n_reg: np.ndarray, trustworthy: np.ndarray, n_in: int, used: int
+) -> Fields:
+    """Fields whose named arrays are views of the rows of ``buf`` (see :class:`Fields`)."""
+    k, n = buf.shape[0], n_in
+    views: dict[str, np.ndarray] = {}
+    offset = 0
+    for names, shape in ((MATRICES, (n, n)), (VECTORS, (n,)), (SCALARS, ())):
+        step = int(np.prod(shape))
+        for name in names:
+            block = buf[:, offset : offset + step]
+            views[name] = block.reshape((k, *shape))
+            offset += step
+    size = np.array([used], dtype=np.int64)
+    return Fields(size=size, n_reg=n_reg, trustworthy=trustworthy, buf=buf, **views)
+
+
+def _rebuild(
+    buf: np.ndarray, n_reg: np.ndarray, trustworthy: np.ndarray, n_in: int, used: int
+) -> Fields:
+    return fields_over(buf, n_reg, trustworthy, n_in, used)
 
 
 def resized(fields: Fields, capacity: int) -> Fields:
     """A copy of ``fields`` with room for ``capacity`` fields (at least the ones in use)."""
     used = int(fields.size[0])
     fresh = empty_fields(max(capacity, used), fields.c.shape[1])
-    for name in Fields._fields:
-        if name == "size":
-            fresh.size[0] = used
-        else:
-            getattr(fresh, name)[:used] = getattr(fields, name)[:used]
+    fresh.size[0] = used
+    for name in ("buf", "n_reg", "trustworthy"):
+        getattr(fresh, name)[:used] = getattr(fields, name)[:used]
     return fresh
 
 
@@ -170,7 +209,7 @@ def remove_field(fields: Fields, k: int) -> None:
     """Remove field ``k`` in place (the last field takes its slot)."""
     last = int(fields.size[0]) - 1
     if k != last:
-        for name in Fields._fields[1:]:
+        for name in ("buf", "n_reg", "trustworthy"):
             array = getattr(fields, name)
             array[k] = array[last]
     fields.size[0] = last
@@ -203,6 +242,17 @@ def negligible_distance(w_gen: float, w_prune: float, kernel: int) -> float:
 # ----------------------------------------------------------------------------- kernels
 
 
+@njit(**_JIT)
+def at(slot: int, n: int) -> int:
+    """Offset of quantity ``slot`` (``_M`` .. ``_SSp``) in a field's row of ``Fields.buf``."""
+    n_mat, n_vec = len(MATRICES), len(VECTORS)
+    if slot < n_mat:
+        return slot * n * n
+    if slot < n_mat + n_vec:
+        return n_mat * n * n + (slot - n_mat) * n
+    return n_mat * n * n + n_vec * n + slot - n_mat - n_vec
+
+
 @njit(inline="always", **_JIT)
 def activation(q: float, kernel: int) -> tuple[float, float, float]:
     """Activation w at squared distance q = d'Dd, and dw/dq, d2w/dq2.
@@ -225,14 +275,14 @@ def distance(f: Fields, k: int, x: np.ndarray, diag_only: bool) -> float:
     q = 0.0
     if diag_only:
         for i in range(n):
-            d = x[i] - f.c[k, i]
-            q += f.Ddiag[k, i] * d * d
+            d = x[i] - f.buf[k, at(_c, n) + i]
+            q += f.buf[k, at(_Ddiag, n) + i] * d * d
         return q
     for i in range(n):
-        di = x[i] - f.c[k, i]
+        di = x[i] - f.buf[k, at(_c, n) + i]
         row = 0.0
         for j in range(n):
-            row += f.D[k, i, j] * (x[j] - f.c[k, j])
+            row += f.buf[k, at(_D, n) + i * n + j] * (x[j] - f.buf[k, at(_c, n) + j])
         q += di * row
     return q
 
@@ -263,8 +313,8 @@ def near_fields(f: Fields, x: np.ndarray, diag_only: bool, q_bound: float, ws: W
         if diag_only:
             q = 0.0
             for i in range(n):
-                d = x[i] - f.c[k, i]
-                q += f.Ddiag[k, i] * d * d
+                d = x[i] - f.buf[k, at(_c, n) + i]
+                q += f.buf[k, at(_Ddiag, n) + i] * d * d
                 if q >= q_bound:
                     break
         else:
@@ -290,20 +340,21 @@ def project(f: Fields, k: int, xmz: np.ndarray, s: np.ndarray, z: np.ndarray) ->
     for r in range(n_reg):
         sr = 0.0
         for i in range(n):
-            sr += f.U[k, r, i] * z[i]
+            sr += f.buf[k, at(_U, n) + r * n + i] * z[i]
         s[r] = sr
         for i in range(n):
-            z[i] -= f.P[k, r, i] * sr
-    if f.n_data[k, n_reg - 1] <= 2 * n:
+            z[i] -= f.buf[k, at(_P, n) + r * n + i] * sr
+    if f.buf[k, at(_n_data, n) + n_reg - 1] <= 2 * n:
         s[n_reg - 1] = 0.0
 
 
 @njit(inline="always", **_JIT)
 def local_prediction(f: Fields, k: int, s: np.ndarray) -> float:
     """Output of field k's local linear model from its projections s."""
-    y = f.beta0[k]
+    n = f.c.shape[1]
+    y = f.buf[k, at(_beta0, n)]
     for r in range(f.n_reg[k]):
-        y += f.beta[k, r] * s[r]
+        y += f.buf[k, at(_beta, n) + r] * s[r]
     return y
 
 
@@ -325,38 +376,40 @@ def init_field(
     for i in range(n):
         for j in range(n):
             if template >= 0:
-                f.M[k, i, j] = f.M[template, i, j]
-                f.D[k, i, j] = f.D[template, i, j]
-                f.alpha[k, i, j] = f.alpha[template, i, j]
+                f.buf[k, at(_M, n) + i * n + j] = f.buf[template, at(_M, n) + i * n + j]
+                f.buf[k, at(_D, n) + i * n + j] = f.buf[template, at(_D, n) + i * n + j]
+                f.buf[k, at(_alpha, n) + i * n + j] = f.buf[template, at(_alpha, n) + i * n + j]
             else:
-                f.M[k, i, j] = init_M[i, j]
-                f.D[k, i, j] = init_D[i, j]
-                f.alpha[k, i, j] = init_alpha[i, j]
+                f.buf[k, at(_M, n) + i * n + j] = init_M[i, j]
+                f.buf[k, at(_D, n) + i * n + j] = init_D[i, j]
+                f.buf[k, at(_alpha, n) + i * n + j] = init_alpha[i, j]
             upper = j >= i and (j == i or not p.diag_only)
-            f.b[k, i, j] = math.log(f.alpha[k, i, j] + 1e-10) if upper else 0.0
-            f.hm[k, i, j] = 0.0
-            f.SXresYres[k, i, j] = 0.0
-            f.SSXres[k, i, j] = 0.0
-            f.U[k, i, j] = 1.0 if i == j and i < n_reg else 0.0
-            f.P[k, i, j] = f.U[k, i, j]
-        f.Ddiag[k, i] = f.D[k, i, i]
-        f.c[k, i] = x[i]
-        f.mean_x[k, i] = 0.0
-        f.var_x[k, i] = 0.0
-        f.beta[k, i] = 0.0
-        f.SSs2[k, i] = p.init_S2
-        f.SSYres[k, i] = 0.0
-        f.H[k, i] = 0.0
-        f.r[k, i] = 0.0
-        f.sum_w[k, i] = 1e-10
-        f.sum_e_cv2[k, i] = 0.0
-        f.n_data[k, i] = 1e-10
-        f.lam[k, i] = p.init_lambda
-    f.beta0[k] = y
+            f.buf[k, at(_b, n) + i * n + j] = (
+                math.log(f.buf[k, at(_alpha, n) + i * n + j] + 1e-10) if upper else 0.0
+            )
+            f.buf[k, at(_hm, n) + i * n + j] = 0.0
+            f.buf[k, at(_SXresYres, n) + i * n + j] = 0.0
+            f.buf[k, at(_SSXres, n) + i * n + j] = 0.0
+            f.buf[k, at(_U, n) + i * n + j] = 1.0 if i == j and i < n_reg else 0.0
+            f.buf[k, at(_P, n) + i * n + j] = f.buf[k, at(_U, n) + i * n + j]
+        f.buf[k, at(_Ddiag, n) + i] = f.buf[k, at(_D, n) + i * n + i]
+        f.buf[k, at(_c, n) + i] = x[i]
+        f.buf[k, at(_mean_x, n) + i] = 0.0
+        f.buf[k, at(_var_x, n) + i] = 0.0
+        f.buf[k, at(_beta, n) + i] = 0.0
+        f.buf[k, at(_SSs2, n) + i] = p.init_S2
+        f.buf[k, at(_SSYres, n) + i] = 0.0
+        f.buf[k, at(_H, n) + i] = 0.0
+        f.buf[k, at(_r, n) + i] = 0.0
+        f.buf[k, at(_sum_w, n) + i] = 1e-10
+        f.buf[k, at(_sum_e_cv2, n) + i] = 0.0
+        f.buf[k, at(_n_data, n) + i] = 1e-10
+        f.buf[k, at(_lam, n) + i] = p.init_lambda
+    f.buf[k, at(_beta0, n)] = y
     f.n_reg[k] = n_reg
     f.trustworthy[k] = False
-    f.sum_e2[k] = 0.0
-    f.SSp[k] = 0.0
+    f.buf[k, at(_sum_e2, n)] = 0.0
+    f.buf[k, at(_SSp, n)] = 0.0
     f.size[0] = k + 1
 
 
@@ -376,24 +429,24 @@ def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[floa
         sr = 0.0
         for i in range(n):
             ws.xres[r, i] = ws.z[i]
-            sr += f.U[k, r, i] * ws.z[i]
+            sr += f.buf[k, at(_U, n) + r * n + i] * ws.z[i]
         ws.s[r] = sr
         for i in range(n):
-            ws.z[i] -= f.P[k, r, i] * sr
+            ws.z[i] -= f.buf[k, at(_P, n) + r * n + i] * sr
     # residual targets: ytarget[r] enters stage r, e_cv[r] leaves it
     res = ws.ytarget[0]
     for r in range(n_reg):
         ws.ytarget[r] = res
-        res -= f.beta[k, r] * ws.s[r]
+        res -= f.buf[k, at(_beta, n) + r] * ws.s[r]
         ws.e_cv[r] = res
     # projection directions: U is SXresYres normalised, forgotten more slowly
     all_long = True
     for r in range(n_reg):
-        slow = 0.9 + 0.1 * f.lam[k, r]
+        slow = 0.9 + 0.1 * f.buf[k, at(_lam, n) + r]
         norm2 = 0.0
         for i in range(n):
-            v = slow * f.SXresYres[k, r, i] + w * ws.ytarget[r] * ws.xres[r, i]
-            f.SXresYres[k, r, i] = v
+            v = slow * f.buf[k, at(_SXresYres, n) + r * n + i] + w * ws.ytarget[r] * ws.xres[r, i]
+            f.buf[k, at(_SXresYres, n) + r * n + i] = v
             norm2 += v * v
         ws.unorm[r] = math.sqrt(norm2)
         if ws.unorm[r] <= 1e-12:
@@ -401,29 +454,39 @@ def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[floa
     if all_long:
         for r in range(n_reg):
             for i in range(n):
-                f.U[k, r, i] = f.SXresYres[k, r, i] / ws.unorm[r]
+                f.buf[k, at(_U, n) + r * n + i] = (
+                    f.buf[k, at(_SXresYres, n) + r * n + i] / ws.unorm[r]
+                )
     # univariate regressions on the projections, and the input reductions
     sum_p = 0.0
     for r in range(n_reg):
-        lam = f.lam[k, r]
+        lam = f.buf[k, at(_lam, n) + r]
         sr = ws.s[r]
-        f.SSs2[k, r] = lam * f.SSs2[k, r] + w * sr * sr
-        f.SSYres[k, r] = lam * f.SSYres[k, r] + w * ws.ytarget[r] * sr
-        inv = 1.0 / f.SSs2[k, r]
-        f.beta[k, r] = f.SSYres[k, r] * inv
+        f.buf[k, at(_SSs2, n) + r] = lam * f.buf[k, at(_SSs2, n) + r] + w * sr * sr
+        f.buf[k, at(_SSYres, n) + r] = lam * f.buf[k, at(_SSYres, n) + r] + w * ws.ytarget[r] * sr
+        inv = 1.0 / f.buf[k, at(_SSs2, n) + r]
+        f.buf[k, at(_beta, n) + r] = f.buf[k, at(_SSYres, n) + r] * inv
         for i in range(n):
-            f.SSXres[k, r, i] = lam * f.SSXres[k, r, i] + w * sr * ws.xres[r, i]
-            f.P[k, r, i] = f.SSXres[k, r, i] * inv
+            f.buf[k, at(_SSXres, n) + r * n + i] = (
+                lam * f.buf[k, at(_SSXres, n) + r * n + i] + w * sr * ws.xres[r, i]
+            )
+            f.buf[k, at(_P, n) + r * n + i] = f.buf[k, at(_SSXres, n) + r * n + i] * inv
         sum_p += sr * sr * inv
-    f.SSp[k] = f.lam[k, n_reg - 1] * f.SSp[k] + w * w * sum_p
+    f.buf[k, at(_SSp, n)] = (
+        f.buf[k, at(_lam, n) + n_reg - 1] * f.buf[k, at(_SSp, n)] + w * w * sum_p
+    )
     # fitted residual with the updated model
     project(f, k, ws.xmz, ws.s, ws.z)
-    e = ws.ytarget[0] - (local_prediction(f, k, ws.s) - f.beta0[k])
-    if f.n_data[k, 0] * (1.0 - f.lam[k, 0]) > 0.1:
+    e = ws.ytarget[0] - (local_prediction(f, k, ws.s) - f.buf[k, at(_beta0, n)])
+    if f.buf[k, at(_n_data, n)] * (1.0 - f.buf[k, at(_lam, n)]) > 0.1:
         for r in range(n_reg):
-            f.sum_e_cv2[k, r] = f.lam[k, r] * f.sum_e_cv2[k, r] + w * ws.e_cv[r] ** 2
-        f.sum_e2[k] = f.sum_e2[k] * f.lam[k, n_reg - 1] + w * e * e
-    if f.n_data[k, 0] > 2 * n:
+            f.buf[k, at(_sum_e_cv2, n) + r] = (
+                f.buf[k, at(_lam, n) + r] * f.buf[k, at(_sum_e_cv2, n) + r] + w * ws.e_cv[r] ** 2
+            )
+        f.buf[k, at(_sum_e2, n)] = (
+            f.buf[k, at(_sum_e2, n)] * f.buf[k, at(_lam, n) + n_reg - 1] + w * e * e
+        )
+    if f.buf[k, at(_n_data, n)] > 2 * n:
         f.trustworthy[k] = True
     return ws.e_cv[n_reg - 1], e
 
@@ -448,22 +511,25 @@ def _update_metric(
     """
     n = ws.d.shape[0]
     n_reg = f.n_reg[k]
-    if not f.n_data[k, 0] * (1.0 - f.lam[k, 0]) > 0.1:
+    if not f.buf[k, at(_n_data, n)] * (1.0 - f.buf[k, at(_lam, n)]) > 0.1:
         return
     h = 0.0
     for r in range(n_reg):
-        if f.n_data[k, r] * (1.0 - f.lam[k, r]) > 0.1:
-            ws.Ps[r] = ws.s[r] / f.SSs2[k, r]
+        if f.buf[k, at(_n_data, n) + r] * (1.0 - f.buf[k, at(_lam, n) + r]) > 0.1:
+            ws.Ps[r] = ws.s[r] / f.buf[k, at(_SSs2, n) + r]
             h += ws.Ps[r] * ws.s[r]
         else:
             ws.Ps[r] = 0.0
     h *= w
-    W = f.sum_w[k, 0] * f.lam[k, 0] + w
-    E = f.sum_e_cv2[k, n_reg - 1]
-    tm = min(1.0, (f.sum_e2[k] / (E + 1e-10)) ** 4)  # transient multiplier
+    W = f.buf[k, at(_sum_w, n)] * f.buf[k, at(_lam, n)] + w
+    E = f.buf[k, at(_sum_e_cv2, n) + n_reg - 1]
+    tm = min(1.0, (f.buf[k, at(_sum_e2, n)] / (E + 1e-10)) ** 4)  # transient multiplier
     A = e_cv * e_cv
     for r in range(n_reg):
-        A -= 2.0 * ws.Ps[r] * e * f.H[k, r] + 2.0 * ws.Ps[r] ** 2 * f.r[k, r]
+        A -= (
+            2.0 * ws.Ps[r] * e * f.buf[k, at(_H, n) + r]
+            + 2.0 * ws.Ps[r] ** 2 * f.buf[k, at(_r, n) + r]
+        )
     dJ1dw = -E / (W * W) + A / W
     d2J1dw2 = 0.0
     if p.meta:
@@ -475,8 +541,8 @@ def _update_metric(
         for i in range(a, n):
             if p.diag_only and i != a:
                 continue
-            md += f.M[k, a, i] * ws.d[i]
-            max_m = max(max_m, abs(f.M[k, a, i]))
+            md += f.buf[k, at(_M, n) + a * n + i] * ws.d[i]
+            max_m = max(max_m, abs(f.buf[k, at(_M, n) + a * n + i]))
         ws.Md[a] = md
     ratio = w / W
     for a in range(n):
@@ -486,42 +552,56 @@ def _update_metric(
             dq = 2.0 * ws.Md[a] * ws.d[m]  # dq/dM_am
             MD = 0.0  # (M D)_am; dJ2/dM_am = 4 penalty (M D)_am
             if p.diag_only:
-                MD = f.M[k, a, a] * f.Ddiag[k, a]
+                MD = f.buf[k, at(_M, n) + a * n + a] * f.buf[k, at(_Ddiag, n) + a]
             else:
                 for i in range(a, n):
-                    MD += f.M[k, a, i] * f.D[k, i, m]
+                    MD += f.buf[k, at(_M, n) + a * n + i] * f.buf[k, at(_D, n) + i * n + m]
             grad = dwdq * dq * dJ1dw + ratio * 4.0 * p.penalty * MD
             if p.meta:
                 row2 = 0.0
                 for i in range(a, n):
                     if not p.diag_only or i == a:
-                        row2 += f.M[k, a, i] ** 2
-                d2J2 = 4.0 * p.penalty * (f.Ddiag[k, m] + row2 + f.M[k, a, m] ** 2)
+                        row2 += f.buf[k, at(_M, n) + a * n + i] ** 2
+                d2J2 = (
+                    4.0
+                    * p.penalty
+                    * (f.buf[k, at(_Ddiag, n) + m] + row2 + f.buf[k, at(_M, n) + a * n + m] ** 2)
+                )
                 d2w = d2wdq2 * dq * dq + dwdq * 2.0 * ws.d[m] ** 2
                 curv = d2w * dJ1dw + (dwdq * dq) ** 2 * d2J1dw2 + ratio * d2J2
-                step = p.meta_rate * tm * grad * f.hm[k, a, m]
+                step = p.meta_rate * tm * grad * f.buf[k, at(_hm, n) + a * n + m]
                 step = min(0.1, max(-0.1, step))
-                f.b[k, a, m] = min(10.0, max(-10.0, f.b[k, a, m] - step))
-                f.alpha[k, a, m] = math.exp(f.b[k, a, m])
-                decay = max(0.0, 1.0 - f.alpha[k, a, m] * curv * tm)
-                f.hm[k, a, m] = f.hm[k, a, m] * decay - f.alpha[k, a, m] * grad * tm
-            delta = f.alpha[k, a, m] * grad * tm
+                f.buf[k, at(_b, n) + a * n + m] = min(
+                    10.0, max(-10.0, f.buf[k, at(_b, n) + a * n + m] - step)
+                )
+                f.buf[k, at(_alpha, n) + a * n + m] = math.exp(f.buf[k, at(_b, n) + a * n + m])
+                decay = max(0.0, 1.0 - f.buf[k, at(_alpha, n) + a * n + m] * curv * tm)
+                f.buf[k, at(_hm, n) + a * n + m] = (
+                    f.buf[k, at(_hm, n) + a * n + m] * decay
+                    - f.buf[k, at(_alpha, n) + a * n + m] * grad * tm
+                )
+            delta = f.buf[k, at(_alpha, n) + a * n + m] * grad * tm
             if delta > 0.1 * max_m:  # too large a widening step: halve the rate, skip
-                f.alpha[k, a, m] *= 0.5
-                f.b[k, a, m] -= math.log(2.0)
+                f.buf[k, at(_alpha, n) + a * n + m] *= 0.5
+                f.buf[k, at(_b, n) + a * n + m] -= math.log(2.0)
                 delta = 0.0
             ws.dM[a, m] = delta
     for a in range(n):
         for m in range(a, n):
             if not p.diag_only or m == a:
-                f.M[k, a, m] -= ws.dM[a, m]
+                f.buf[k, at(_M, n) + a * n + m] -= ws.dM[a, m]
     _metric_from_cholesky(f, k, p.diag_only)
     # memory terms of the gradient, for the projections with enough data
     for r in range(n_reg):
-        if f.n_data[k, r] * (1.0 - f.lam[k, r]) > 0.1:
-            lam = f.lam[k, r]
-            f.H[k, r] = lam * f.H[k, r] + (w / (1.0 - h)) * ws.s[r] * e_cv * tm
-            f.r[k, r] = lam * f.r[k, r] + (w * w * e_cv * e_cv / (1.0 - h)) * ws.s[r] ** 2 * tm
+        if f.buf[k, at(_n_data, n) + r] * (1.0 - f.buf[k, at(_lam, n) + r]) > 0.1:
+            lam = f.buf[k, at(_lam, n) + r]
+            f.buf[k, at(_H, n) + r] = (
+                lam * f.buf[k, at(_H, n) + r] + (w / (1.0 - h)) * ws.s[r] * e_cv * tm
+            )
+            f.buf[k, at(_r, n) + r] = (
+                lam * f.buf[k, at(_r, n) + r]
+                + (w * w * e_cv * e_cv / (1.0 - h)) * ws.s[r] ** 2 * tm
+            )
 
 
 @njit(inline="always", **_JIT)
@@ -542,6 +622,7 @@ def _second_derivative_J1(
     Our own derivation, holding the memory terms H, r and e_cv fixed: dW/dw = 1,
     dE/dw = e_cv^2, d(s/SSs2)/dw = -(s/SSs2)^2 s, de/dw = -(h/w) e.
     """
+    n = f.c.shape[1]
     n_reg = f.n_reg[k]
     h_over_w = h / w if w > 0.0 else 0.0
     dA = 0.0
@@ -549,27 +630,27 @@ def _second_derivative_J1(
         ps = ws.Ps[r]
         dps = -ps * ps * ws.s[r]
         d_pse = dps * e - ps * h_over_w * e
-        dA -= 2.0 * f.H[k, r] * d_pse + 4.0 * f.r[k, r] * ps * dps
+        dA -= 2.0 * f.buf[k, at(_H, n) + r] * d_pse + 4.0 * f.buf[k, at(_r, n) + r] * ps * dps
     return -e_cv * e_cv / (W * W) + 2.0 * E / W**3 - A / (W * W) + dA / W
 
 
 @njit(inline="always", **_JIT)
 def _metric_from_cholesky(f: Fields, k: int, diag_only: bool) -> None:
     """D = M'M for field k (its diagonal only with diag_only)."""
-    n = f.M.shape[1]
+    n = f.c.shape[1]
     if diag_only:
         for i in range(n):
-            f.D[k, i, i] = f.M[k, i, i] ** 2
-            f.Ddiag[k, i] = f.D[k, i, i]
+            f.buf[k, at(_D, n) + i * n + i] = f.buf[k, at(_M, n) + i * n + i] ** 2
+            f.buf[k, at(_Ddiag, n) + i] = f.buf[k, at(_D, n) + i * n + i]
         return
     for i in range(n):
         for j in range(i, n):
             v = 0.0
             for a in range(i + 1):  # M upper triangular: M_ai = 0 for a > i
-                v += f.M[k, a, i] * f.M[k, a, j]
-            f.D[k, i, j] = v
-            f.D[k, j, i] = v
-        f.Ddiag[k, i] = f.D[k, i, i]
+                v += f.buf[k, at(_M, n) + a * n + i] * f.buf[k, at(_M, n) + a * n + j]
+            f.buf[k, at(_D, n) + i * n + j] = v
+            f.buf[k, at(_D, n) + j * n + i] = v
+        f.buf[k, at(_Ddiag, n) + i] = f.buf[k, at(_D, n) + i * n + i]
 
 
 @njit(inline="always", **_JIT)
@@ -579,28 +660,28 @@ def _maybe_add_projection(f: Fields, k: int, p: Params) -> None:
     n_reg = f.n_reg[k]
     if n_reg >= n:
         return
-    mse_last = f.sum_e_cv2[k, n_reg - 1] / f.sum_w[k, n_reg - 1] + 1e-10
-    mse_prev = f.sum_e_cv2[k, n_reg - 2] / f.sum_w[k, n_reg - 2] + 1e-10
+    mse_last = f.buf[k, at(_sum_e_cv2, n) + n_reg - 1] / f.buf[k, at(_sum_w, n) + n_reg - 1] + 1e-10
+    mse_prev = f.buf[k, at(_sum_e_cv2, n) + n_reg - 2] / f.buf[k, at(_sum_w, n) + n_reg - 2] + 1e-10
     if (
         mse_last / mse_prev < p.add_threshold
-        and f.n_data[k, n_reg - 1] / f.n_data[k, 0] > 0.99
-        and f.n_data[k, n_reg - 1] * (1.0 - f.lam[k, n_reg - 1]) > 0.5
+        and f.buf[k, at(_n_data, n) + n_reg - 1] / f.buf[k, at(_n_data, n)] > 0.99
+        and f.buf[k, at(_n_data, n) + n_reg - 1] * (1.0 - f.buf[k, at(_lam, n) + n_reg - 1]) > 0.5
     ):
-        f.beta[k, n_reg] = 0.0
-        f.SSs2[k, n_reg] = p.init_S2
-        f.SSYres[k, n_reg] = 0.0
+        f.buf[k, at(_beta, n) + n_reg] = 0.0
+        f.buf[k, at(_SSs2, n) + n_reg] = p.init_S2
+        f.buf[k, at(_SSYres, n) + n_reg] = 0.0
         for i in range(n):
-            f.SXresYres[k, n_reg, i] = 0.0
-            f.SSXres[k, n_reg, i] = 0.0
-            f.U[k, n_reg, i] = 1.0 if i == n_reg else 0.0
-            f.P[k, n_reg, i] = f.U[k, n_reg, i]
-        f.H[k, n_reg] = 0.0
-        f.r[k, n_reg] = 0.0
-        f.sum_w[k, n_reg] = 1e-10
-        f.sum_e_cv2[k, n_reg] = 0.0
-        f.n_data[k, n_reg] = 0.0
-        f.lam[k, n_reg] = p.init_lambda
-        f.SSp[k] = 0.0
+            f.buf[k, at(_SXresYres, n) + n_reg * n + i] = 0.0
+            f.buf[k, at(_SSXres, n) + n_reg * n + i] = 0.0
+            f.buf[k, at(_U, n) + n_reg * n + i] = 1.0 if i == n_reg else 0.0
+            f.buf[k, at(_P, n) + n_reg * n + i] = f.buf[k, at(_U, n) + n_reg * n + i]
+        f.buf[k, at(_H, n) + n_reg] = 0.0
+        f.buf[k, at(_r, n) + n_reg] = 0.0
+        f.buf[k, at(_sum_w, n) + n_reg] = 1e-10
+        f.buf[k, at(_sum_e_cv2, n) + n_reg] = 0.0
+        f.buf[k, at(_n_data, n) + n_reg] = 0.0
+        f.buf[k, at(_lam, n) + n_reg] = p.init_lambda
+        f.buf[k, at(_SSp, n)] = 0.0
         f.n_reg[k] = n_reg + 1
 
 
@@ -623,26 +704,26 @@ def update_field(
     Returns the field's prediction for x after the update.
     """
     n = x.shape[0]
-    swl = f.sum_w[k, 0] * f.lam[k, 0]
+    swl = f.buf[k, at(_sum_w, n)] * f.buf[k, at(_lam, n)]
     total = swl + w
     for i in range(n):
-        f.mean_x[k, i] = (swl * f.mean_x[k, i] + w * x[i]) / total
-        dx = x[i] - f.mean_x[k, i]
-        f.var_x[k, i] = (swl * f.var_x[k, i] + w * dx * dx) / total
+        f.buf[k, at(_mean_x, n) + i] = (swl * f.buf[k, at(_mean_x, n) + i] + w * x[i]) / total
+        dx = x[i] - f.buf[k, at(_mean_x, n) + i]
+        f.buf[k, at(_var_x, n) + i] = (swl * f.buf[k, at(_var_x, n) + i] + w * dx * dx) / total
         ws.xmz[i] = dx
-        ws.d[i] = x[i] - f.c[k, i]
-    f.beta0[k] = (swl * f.beta0[k] + w * y) / total
-    ws.ytarget[0] = y - f.beta0[k]
+        ws.d[i] = x[i] - f.buf[k, at(_c, n) + i]
+    f.buf[k, at(_beta0, n)] = (swl * f.buf[k, at(_beta0, n)] + w * y) / total
+    ws.ytarget[0] = y - f.buf[k, at(_beta0, n)]
     e_cv, e = _update_regression(f, k, w, ws)
     yp = local_prediction(f, k, ws.s)
     if p.update_D:
         _update_metric(f, k, w, dwdq, d2wdq2, e_cv, e, p, ws)
     _maybe_add_projection(f, k, p)
     for r in range(f.n_reg[k]):
-        lam = f.lam[k, r]
-        f.sum_w[k, r] = f.sum_w[k, r] * lam + w
-        f.n_data[k, r] = f.n_data[k, r] * lam + 1.0
-        f.lam[k, r] = p.tau_lambda * lam + p.final_lambda * (1.0 - p.tau_lambda)
+        lam = f.buf[k, at(_lam, n) + r]
+        f.buf[k, at(_sum_w, n) + r] = f.buf[k, at(_sum_w, n) + r] * lam + w
+        f.buf[k, at(_n_data, n) + r] = f.buf[k, at(_n_data, n) + r] * lam + 1.0
+        f.buf[k, at(_lam, n) + r] = p.tau_lambda * lam + p.final_lambda * (1.0 - p.tau_lambda)
     return yp
 
 
@@ -687,9 +768,10 @@ def update_sample(
     prune = -1
     if w_2nd > p.w_prune:  # remove the narrower of the two: the larger trace of D
         trace_max, trace_2nd = 0.0, 0.0
-        for i in range(x.shape[0]):
-            trace_max += f.Ddiag[k_max, i]
-            trace_2nd += f.Ddiag[k_2nd, i]
+        n = x.shape[0]
+        for i in range(n):
+            trace_max += f.buf[k_max, at(_Ddiag, n) + i]
+            trace_2nd += f.buf[k_2nd, at(_Ddiag, n) + i]
         prune = k_2nd if trace_2nd > trace_max else k_max
     return (yp / sum_w if sum_w > 0.0 else 0.0), prune
 
@@ -755,7 +837,7 @@ def predict(
             if not (w > cutoff and f.trustworthy[k]):
                 continue
             for i in range(n):
-                xmz[i] = x[i] - f.mean_x[k, i]
+                xmz[i] = x[i] - f.buf[k, at(_mean_x, n) + i]
             project(f, k, xmz, s, z)
             yk = local_prediction(f, k, s)
             yp += w * yk
@@ -765,8 +847,10 @@ def predict(
                 n_reg = f.n_reg[k]
                 spread = 0.0
                 for r in range(n_reg):
-                    spread += s[r] * s[r] / f.SSs2[k, r]
-                sigma2 = f.sum_e_cv2[k, n_reg - 1] / (f.sum_w[k, n_reg - 1] - f.SSp[k])
+                    spread += s[r] * s[r] / f.buf[k, at(_SSs2, n) + r]
+                sigma2 = f.buf[k, at(_sum_e_cv2, n) + n_reg - 1] / (
+                    f.buf[k, at(_sum_w, n) + n_reg - 1] - f.buf[k, at(_SSp, n)]
+                )
                 sum_conf += w * sigma2 * (1.0 + w * spread)
                 sum_wyy += w * yk * yk
         max_w[t] = best if best > cutoff else 0.0
