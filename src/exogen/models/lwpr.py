@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils import assert_all_finite, check_random_state
+from sklearn.utils.validation import check_consistent_length, check_is_fitted, validate_data
 
 from exogen.errors import ConfigError
 from exogen.models import lwpr_kernels as K
@@ -166,7 +166,7 @@ class LWPR(RegressorMixin, BaseEstimator):
 
     def fit(self, X: Any, y: Any) -> LWPR:
         """Train afresh: n_passes over (X, y), reshuffled before each pass if shuffle."""
-        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True, dtype=np.float64)
+        X, y = self._validate(X, y, reset=True)
         passes = self.n_passes
         if not isinstance(passes, Integral) or isinstance(passes, bool) or passes < 1:
             raise ConfigError(f"LWPR parameter n_passes={passes!r}: must be an int >= 1")
@@ -180,9 +180,7 @@ class LWPR(RegressorMixin, BaseEstimator):
     def partial_fit(self, X: Any, y: Any) -> LWPR:
         """Continue training online on (X, y), once, in the given order."""
         first = not hasattr(self, "fields_")
-        X, y = validate_data(
-            self, X, y, reset=first, multi_output=True, y_numeric=True, dtype=np.float64
-        )
+        X, y = self._validate(X, y, reset=first)
         if first:
             Y = self._start(X, y)
         else:
@@ -227,6 +225,25 @@ class LWPR(RegressorMixin, BaseEstimator):
         return state
 
     # ------------------------------------------------------------------ internals
+
+    def _validate(self, X: Any, y: Any, *, reset: bool) -> tuple[np.ndarray, np.ndarray]:
+        """scikit-learn's validation of (X, y), with a cheaper route for plain arrays.
+
+        For non-empty float64 ndarrays of the right dimensions, check_array would return
+        them unchanged after checks that cost about 0.2 ms a call (most of it looking for
+        dataframes), a fifth of an online partial_fit of 1000 samples; there, the same
+        checks are made one by one with scikit-learn's own functions. Anything else
+        goes through validate_data, which converts it or raises its usual errors.
+        """
+        if _plain(X, (2,)) and _plain(y, (1, 2)):
+            validate_data(self, X, y, reset=reset, skip_check_array=True)
+            assert_all_finite(X, input_name="X")
+            assert_all_finite(y, input_name="y")
+            check_consistent_length(X, y)
+            return X, y
+        return validate_data(  # type: ignore[no-any-return]
+            self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64
+        )
 
     def _start(self, X: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Fresh model state for data like (X, y); returns y as a 2-D array."""
@@ -341,6 +358,16 @@ class LWPR(RegressorMixin, BaseEstimator):
         if self._y_1d:
             y, conf, max_w, n_active = y[:, 0], conf[:, 0], max_w[:, 0], n_active[:, 0]
         return LWPRPrediction(y=y, conf=conf, max_activation=max_w, n_active=n_active)
+
+
+def _plain(array: Any, ndims: tuple[int, ...]) -> bool:
+    """A float64 ndarray (not a subclass) with one of ``ndims`` dimensions, none empty."""
+    return (
+        type(array) is np.ndarray
+        and array.dtype == np.float64
+        and array.ndim in ndims
+        and all(array.shape)
+    )
 
 
 def _check_range(
