@@ -535,20 +535,17 @@ def _update_metric(
     if p.meta:
         d2J1dw2 = _second_derivative_J1(f, k, w, h, e_cv, e, E, W, A, ws)
     # M d and the largest |M| (for the step-size guard), from the metric before the step
+    # the upper triangle of row a, or its diagonal element alone with diag_only
     max_m = 0.0
     for a in range(n):
         md = 0.0
-        for i in range(a, n):
-            if p.diag_only and i != a:
-                continue
+        for i in range(a, a + 1 if p.diag_only else n):
             md += f.buf[k, at(_M, n) + a * n + i] * ws.d[i]
             max_m = max(max_m, abs(f.buf[k, at(_M, n) + a * n + i]))
         ws.Md[a] = md
     ratio = w / W
     for a in range(n):
-        for m in range(a, n):
-            if p.diag_only and m != a:
-                continue
+        for m in range(a, a + 1 if p.diag_only else n):
             dq = 2.0 * ws.Md[a] * ws.d[m]  # dq/dM_am
             MD = 0.0  # (M D)_am; dJ2/dM_am = 4 penalty (M D)_am
             if p.diag_only:
@@ -559,9 +556,8 @@ def _update_metric(
             grad = dwdq * dq * dJ1dw + ratio * 4.0 * p.penalty * MD
             if p.meta:
                 row2 = 0.0
-                for i in range(a, n):
-                    if not p.diag_only or i == a:
-                        row2 += f.buf[k, at(_M, n) + a * n + i] ** 2
+                for i in range(a, a + 1 if p.diag_only else n):
+                    row2 += f.buf[k, at(_M, n) + a * n + i] ** 2
                 d2J2 = (
                     4.0
                     * p.penalty
@@ -587,9 +583,8 @@ def _update_metric(
                 delta = 0.0
             ws.dM[a, m] = delta
     for a in range(n):
-        for m in range(a, n):
-            if not p.diag_only or m == a:
-                f.buf[k, at(_M, n) + a * n + m] -= ws.dM[a, m]
+        for m in range(a, a + 1 if p.diag_only else n):
+            f.buf[k, at(_M, n) + a * n + m] -= ws.dM[a, m]
     _metric_from_cholesky(f, k, p.diag_only)
     # memory terms of the gradient, for the projections with enough data
     for r in range(n_reg):
