@@ -241,7 +241,7 @@ class LWPR(RegressorMixin, BaseEstimator):
             assert_all_finite(y, input_name="y")
             check_consistent_length(X, y)
             return X, y
-        return validate_data(  # type: ignore[no-any-return]
+        return validate_data(
             self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64
         )
 
