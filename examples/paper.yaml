@@ -42,6 +42,14 @@ tuning:
   inner_folds: 3              # contiguous inner folds on the home task only
   grids: {}                   # algorithm -> parameter -> candidates (replaces the registry's)
 
+statistics:                   # the intervals of summary.json (docs/protocol.md section 6.5)
+  bootstrap: 1000             # resamples, >= 1
+  confidence: 0.95
+  resample: participants_then_folds   # | folds | participants
+
+training:                     # what each model trains on (docs/protocol.md section 5.5)
+  kind: single                # | subsets (sizes) | leave_one_task_out | cross_participant | few_shot
+
 # ---- running --------------------------------------------------------------------------
 seed: 0                       # every random choice (shuffled folds, subsamples, models)
 n_jobs: -1                    # parallel workers; -1: one per CPU

@@ -5,14 +5,16 @@ evaluation choice the paper leaves open (``docs/protocol.md``) is an explicit va
 here: which samples (``selection``), what is predicted (``target``), from what
 (``inputs``), how the home task is cut (``folds``, ``n_folds``), how R^2 is averaged over
 the outputs (``r2_averaging``) and which algorithms train on fewer samples than the fold
-holds (``max_train_samples``) and on how many samples at most each test set is scored
-(``max_test_samples``). A *preset* fills in the choices a config leaves out:
+holds (``max_train_samples``), on how many samples at most each test set is scored
+(``max_test_samples``) and which exact models are replaced by a scalable twin
+(``approximations``). A *preset* fills in the choices a config leaves out:
 
 - ``paper`` (default): our interpretation of the paper's protocol: averaged trials
   (K=4, L=250), forward-delta targets, contiguous folds, uniform R^2, the 12 inputs;
-- ``full``: every valid sample, the same choices otherwise, with GPR, SVR and LWPR trained
-  on a seeded subsample of each training fold (exact GPR/SVR are O(n^3)/O(n^2); LWPR's
-  inner-CV tuning on ~10k 12-D samples took minutes per home task, measured);
+- ``full``: every valid sample, the same choices otherwise, no training set cut; the
+  exact GPR and SVR (O(n^3) / O(n^2) in the training samples) are replaced by their
+  scalable twins ``gpr_sparse`` and ``svr_nystroem`` (``approximations``), which report
+  under their own names;
 - ``forecast``: every valid sample, 2 steps of history, horizons 1, 5, 10 and 20 predicted
   directly and by rollout, skill against the naive references, the references run as
   algorithms, and the costly models trained (and every test set scored) on seeded
@@ -26,6 +28,7 @@ field, what was given and what is valid (``ConfigError``).
 
 from __future__ import annotations
 
+import os
 import textwrap
 import tomllib
 from collections.abc import Mapping
@@ -47,7 +50,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "paper": {},
     "full": {
         "selection": {"kind": "all"},
-        "max_train_samples": {"gpr": 2000, "svr": 4000, "lwpr": 2000},
+        "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
     },
     "forecast": {
         "selection": {"kind": "all"},
@@ -70,12 +73,14 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "r2_averaging",
     "max_train_samples",
     "max_test_samples",
+    "approximations",
     "history",
     "history_form",
     "horizons",
     "prediction",
     "rollout_stride",
     "references",
+    "training",
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
@@ -83,6 +88,7 @@ Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "d
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
 HistoryForm = Literal["differences", "lagged"]
+Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
 
 
@@ -152,6 +158,104 @@ class TuningConfig(Strict):
         return grids
 
 
+TrainingKind = Literal["single", "subsets", "leave_one_task_out", "cross_participant", "few_shot"]
+#: the fields of ``TrainingConfig`` each kind reads (any other given is an error)
+TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
+    "single": (),
+    "subsets": ("sizes",),
+    "leave_one_task_out": (),
+    "cross_participant": ("tasks", "own_tasks", "shots", "adapt"),
+    "few_shot": ("shots", "adapt", "target"),
+}
+
+
+#: the algorithms a few-shot study also updates online, unless ``adapt`` says otherwise
+DEFAULT_ADAPT: tuple[str, ...] = ("lwpr",)
+
+
+class TrainingConfig(Strict):
+    """What each model is trained on (``docs/protocol.md``, "Training sets and few-shot").
+
+    ``single`` (default): one home task of the participant, the paper's protocol.
+    ``subsets``: every subset of the participant's tasks of each size in ``sizes``, its
+    tasks pooled. ``leave_one_task_out``: the subsets of all tasks but one.
+    ``cross_participant``: the other participants' recordings of the same task (``tasks:
+    same``) or of every task (``all``), with the scored participant's own recordings of
+    ``own_tasks`` added (and, with ``shots``, each set plus the first n samples of each of
+    the participant's tasks, as in few_shot). ``few_shot``: the home task plus the first n
+    samples of another task for each n in ``shots``, scored on that task's remaining
+    samples; the algorithms in ``adapt`` are also trained on the home task alone and then
+    updated online (``partial_fit``) on the n samples; ``target`` is the score whose
+    smallest n is reported. Each fold of a training set is cut per task."""
+
+    kind: TrainingKind = "single"
+    sizes: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
+        default_factory=lambda: [1, 2, 3, 4, 5], min_length=1
+    )
+    tasks: Literal["same", "all"] = "same"
+    own_tasks: list[str] = Field(default_factory=list)
+    #: None: ``[0, 50, 200, 1000]`` for few_shot, none for cross_participant
+    shots: list[Annotated[int, Field(ge=0, strict=True)]] | None = Field(None, min_length=1)
+    adapt: list[str] = Field(default_factory=lambda: list(DEFAULT_ADAPT))
+    #: the score (R^2 in percent) a task pair's few-shot curve must reach: the analysis
+    #: ``exogen.analysis.few_shot.shots_to_reach`` reports the smallest n that does
+    target: float = 50.0
+
+    @field_validator("sizes", "shots", "own_tasks", "adapt")
+    @classmethod
+    def _distinct_values(cls, values: list[Any] | None) -> list[Any] | None:
+        if values is None:
+            return values
+        if len(set(values)) != len(values):
+            raise ValueError(f"repeated values in {values}")
+        return sorted(values) if all(isinstance(v, int) for v in values) else values
+
+    @model_validator(mode="after")
+    def _fields_of_the_kind(self) -> TrainingConfig:
+        """A field another kind reads, given a value other than its default, is a mistake
+        (a config written back, ``config.yaml``, holds every field at its default)."""
+        read = TRAINING_FIELDS[self.kind]
+        stray = [
+            name
+            for name, info in TrainingConfig.model_fields.items()
+            if name not in ("kind", *read)
+            and getattr(self, name) != info.get_default(call_default_factory=True)
+        ]
+        if stray:
+            valid = ", ".join(read) or "none"
+            raise ValueError(
+                f"field 'training.{stray[0]}' is not read by kind {self.kind!r} "
+                f"(its fields: {valid})"
+            )
+        return self
+
+    def shot_counts(self) -> list[int]:
+        """The shot counts of the study: ``shots``, or the kind's default."""
+        if self.shots is not None:
+            return self.shots
+        return [0, 50, 200, 1000] if self.kind == "few_shot" else [0]
+
+    def key_params(self) -> dict[str, Any]:
+        """The kind and the fields it reads (what the summary records), the shot counts
+        resolved."""
+        values = {name: getattr(self, name) for name in TRAINING_FIELDS[self.kind]}
+        if "shots" in values:
+            values["shots"] = self.shot_counts()
+        return {"kind": self.kind, **values}
+
+
+class StatisticsConfig(Strict):
+    """How the uncertainty of the headline numbers is estimated (``docs/protocol.md``
+    section 6.5): ``bootstrap`` resamples, percentile intervals at ``confidence``, drawn
+    with the study seed. ``resample`` says what is redrawn: participants, then the folds
+    of each drawn participant (default: both sources of variation), only the folds (the
+    participants taken as fixed), or only the participants. None of it changes a unit."""
+
+    bootstrap: int = Field(1000, ge=1, strict=True)
+    confidence: float = Field(0.95, gt=0, lt=1)
+    resample: Resample = "participants_then_folds"
+
+
 class StudyConfig(Strict):
     """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
     run (workers, backend, where it writes) is ``RunOptions``: changing those never
@@ -170,6 +274,8 @@ class StudyConfig(Strict):
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, int] = Field(default_factory=dict)
     max_test_samples: int | None = Field(None, ge=1)
+    #: exact algorithm -> its registered scalable twin, run in its place (under its own name)
+    approximations: dict[str, str] = Field(default_factory=dict)
     tuning: TuningConfig = Field(default_factory=TuningConfig)
     seed: int = 0
     history: int = Field(0, ge=0, strict=True)
@@ -180,6 +286,8 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    training: TrainingConfig = Field(default_factory=TrainingConfig)
+    statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
 
     @field_validator("horizons", "prediction", "references")
     @classmethod
@@ -312,8 +420,10 @@ class StudyConfig(Strict):
             )
         elif self.preset == "full":
             text = (
-                "preset 'full': every valid sample of each task (exogen's protocol, beyond "
-                "the paper); the other choices as in our interpretation of the paper"
+                "preset 'full': every valid sample of each task, no training set cut, SVR "
+                "and GPR replaced by their scalable twins svr_nystroem and gpr_sparse "
+                "(exogen's protocol, beyond the paper; docs/performance.md); the other "
+                "choices as in our interpretation of the paper"
             )
         else:
             text = (
@@ -338,8 +448,11 @@ class StudyConfig(Strict):
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
+            "approximations": dict(self.approximations),
             "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
             + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
+            # only beyond one home task: a one-task study's choices stay as they were
+            **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }
 
 
@@ -449,7 +562,7 @@ def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
     """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
-    raw = read_config_file(path)
+    raw = dataset_path_from(read_config_file(path), Path(path))
     return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
 
 
@@ -457,6 +570,19 @@ def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = Non
     """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win."""
     raw = read_config_file(path)
     return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
+
+
+def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, Any]:
+    """``raw`` with a relative ``dataset.params.path`` (a folder dataset) made relative to
+    the config file's folder, not to where the command runs (docs/datasets.md)."""
+    dataset = raw.get("dataset")
+    params = dataset.get("params") if isinstance(dataset, Mapping) else None
+    path = params.get("path") if isinstance(params, Mapping) else None
+    if not isinstance(path, str) or Path(path).expanduser().is_absolute():
+        return dict(raw)
+    assert isinstance(dataset, Mapping) and isinstance(params, Mapping)  # path came from them
+    resolved = os.path.abspath(config_file.absolute().parent / path)
+    return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
 
 
 def read_config_file(path: str | Path) -> dict[str, Any]:

@@ -14,10 +14,12 @@ from typing import Any, Protocol
 
 import pandas as pd
 
+import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
-from exogen.errors import ConfigError, ExogenError, UnknownNameError
-from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
+from exogen.evaluation.config import DEFAULT_ADAPT, SelectionConfig, StudyConfig
 from exogen.evaluation.store import canonical
+from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
     Windows,
@@ -88,10 +90,16 @@ class StudyPlan:
     #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
     grids: dict[str, dict[str, list[Any]]]
     provenance: dict[str, Any]
+    #: scored participant -> its training sets, in table order (``exogen.evaluation.training``)
+    training_sets: dict[int, list[TrainingSet]]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
         return tuple(self.params)
+
+    def reads_other_participants(self) -> bool:
+        """Whether a unit trains on recordings of participants it does not score."""
+        return any(s.participants != (p,) for p, sets in self.training_sets.items() for s in sets)
 
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
@@ -114,6 +122,7 @@ def make_plan(
     tasks = _subset("tasks", config.tasks, dataset.tasks())
 
     requested = config.algorithms or {name: {} for name in default_algorithms(config, registry)}
+    requested = approximated(requested, config, registry)
     params: dict[str, dict[str, Any]] = {}
     resolved: dict[str, dict[str, Any]] = {}
     grids: dict[str, dict[str, list[Any]]] = {}
@@ -134,6 +143,12 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
+    adaptable = []
+    if config.training.kind in ("few_shot", "cross_participant"):
+        for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
+            _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
+        adaptable = [name for name in params if _adapts(registry, name, params[name])]
+    check_training(config.training, participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -144,17 +159,50 @@ def make_plan(
         resolved_params=resolved,
         grids=grids,
         provenance=dataset.provenance(),
+        training_sets=training_sets(config.training, participants, tasks),
     )
 
 
+def _adapts(registry: ModelRegistry, name: str, params: Mapping[str, Any]) -> bool:
+    """Whether the model of ``name`` can be updated online (its last step has
+    ``partial_fit``)."""
+    model = registry.build_model(name, params)
+    last = model.steps[-1][1] if hasattr(model, "steps") else model
+    return hasattr(last, "partial_fit")
+
+
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
-    """Every registered regressor; the reference predictors too when the study measures
-    skill against references (a config that names its algorithms chooses itself)."""
-    return [
-        name
-        for name in registry.model_names()
-        if config.references or getattr(registry.get_spec(name), "kind", "") != "reference"
-    ]
+    """Every registered regressor that is not an approximation of another; the reference
+    predictors too when the study measures skill against references (a config that names
+    its algorithms chooses itself)."""
+    names = []
+    for name in registry.model_names():
+        spec = registry.get_spec(name)
+        if getattr(spec, "approximates", None) is not None:
+            continue
+        if config.references or getattr(spec, "kind", "") != "reference":
+            names.append(name)
+    return names
+
+
+def approximated(
+    requested: dict[str, dict[str, Any]], config: StudyConfig, registry: ModelRegistry
+) -> dict[str, dict[str, Any]]:
+    """The requested algorithms with each exact model named in ``approximations`` replaced
+    by its twin (which must be registered as approximating it), parameters kept."""
+    for exact, twin in config.approximations.items():
+        _spec("approximations", registry, exact)
+        if getattr(_spec("approximations", registry, twin), "approximates", None) != exact:
+            twins = [
+                name
+                for name in registry.model_names()
+                if getattr(registry.get_spec(name), "approximates", None) == exact
+            ]
+            raise ConfigError(
+                f"field 'approximations.{exact}': {twin!r} is not an approximation of "
+                f"{exact!r}; valid: {', '.join(twins) or 'none registered'}"
+            )
+    return {config.approximations.get(name, name): given for name, given in requested.items()}
 
 
 def _subset(field_name: str, wanted: Sequence[Any] | None, valid: Sequence[Any]) -> tuple:
@@ -228,12 +276,16 @@ def study_samples(
                 horizon=horizon,
                 reach=reach,
             )
-            _check_feasible(config, built)
+            _check_feasible(config, built, frame.attrs.get("source"))
             samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+    check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
 
 
-def _check_feasible(config: StudyConfig, samples: Samples) -> None:
+def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
+    """A task with no sample, fewer than folds, or too few for its averaged trials: an
+    error naming the fields that decide it, and the file (a ``DataError``) when the task
+    comes from one."""
     reach = config.reach()
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
@@ -241,11 +293,22 @@ def _check_feasible(config: StudyConfig, samples: Samples) -> None:
             f"fields 'history', 'horizons': {where} has no row with {reach.before} row(s) "
             f"before and {reach.after} after it within one threshold block"
         )
+    selection = config.selection
     if len(samples) < config.n_folds:
-        raise ConfigError(
+        message = (
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
         )
+    elif selection.kind == "averaged_trials" and len(samples) < 2 * selection.n_trials:
+        message = (
+            f"field 'selection.n_trials': {where} has {len(samples)} sample(s), fewer than "
+            f"2 per trial for {selection.n_trials} trials"
+        )
+    else:
+        return
+    if source is not None:
+        raise DataError(f"too few rows: {message}", file=source)
+    raise ConfigError(message)
 
 
 def study_windows(

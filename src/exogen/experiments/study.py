@@ -33,6 +33,7 @@ import pyarrow.parquet as pq
 import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
+from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
@@ -54,7 +55,7 @@ from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.experiments.study_folder import check_writable, claim, clear, holding
 from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
-from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
+from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
 from exogen.samples import Samples, Windows
 
 PACKAGES = (
@@ -81,6 +82,12 @@ class StudyOutcome:
     tuning: pd.DataFrame
     summary: dict[str, Any]
     out: Path
+
+    def _repr_html_(self) -> str:
+        """In a notebook: what the study found and the headline figure (from ``out``)."""
+        from exogen.report.notebook import findings_html  # the report only when shown
+
+        return findings_html(self.out)
 
 
 @dataclass(frozen=True)
@@ -173,13 +180,22 @@ def _payloads(
     windows: Mapping[tuple[int, str], Windows],
 ) -> dict[tuple[int, int], UnitData]:
     """What the units of a (participant, horizon) read: that participant's tasks at that
-    horizon, and their rollout windows (only the horizon-1 units roll out)."""
+    horizon, and their rollout windows (only the horizon-1 units roll out); the other
+    participants' tasks too when a training set holds them (``cross_participant``)."""
     payloads = {}
+    others = plan.reads_other_participants()
     for participant, horizon in {(p, h) for p, _, h in samples}:
         payloads[(participant, horizon)] = UnitData(
             samples={task: samples[(participant, task, horizon)] for task in plan.tasks},
             windows={task: windows[(participant, task)] for task in plan.tasks}
             if horizon == 1 and windows
+            else {},
+            others={
+                (p, t): samples[(p, t, h)]
+                for p, t, h in samples
+                if p != participant and h == horizon
+            }
+            if others
             else {},
         )
     return payloads
@@ -217,12 +233,15 @@ def _summary(
     quality: Mapping[str, Any],
     paths: Mapping[str, str],
 ) -> dict[str, Any]:
-    """The summary's values (its wall time is set by the caller, last)."""
+    """The summary's values (its wall time is set by the caller, last): its scores are
+    those of the one-task training sets (``exogen.results.one_task_rows``; none, and no
+    intervals, when every training set pools tasks or participants)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
+    scored = one_task_rows(results)
     fits = computed.fits
     return build_summary(
-        results=results,
+        results=scored,
         label=config.label(),
         choices=config.choices(),
         restrictions=restriction_notes(
@@ -236,6 +255,7 @@ def _summary(
         paths=paths,
         units=computed.counts,
         wall_seconds=0.0,
+        resampling=Resampling.of(config) if len(scored) else None,
     )
 
 
@@ -312,12 +332,14 @@ def _write_tables(
 ) -> None:
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'
-    schema metadata holds the config's sha256 and exogen's version (where it came from)."""
+    schema metadata holds the config's sha256 and exogen's version (where it came from).
+    Tasks are categorical only in one-task training: a pooled set's name (``H+V``) is not
+    a task, and it is also the ``test_task`` of its ``fit_seconds`` rows."""
     results, tuning = tables
     task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
+    one_task = plan.config.training.kind in ("single", "few_shot")
     order = {
-        "home_task": task_order,
-        "test_task": task_order,
+        **({"home_task": task_order, "test_task": task_order} if one_task else {}),
         "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
     }
 
