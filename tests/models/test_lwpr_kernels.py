@@ -105,3 +105,20 @@ def test_cheap_validation_route_checks_features_and_lengths() -> None:
         model.partial_fit(np.column_stack([X, X]), y)
     with pytest.raises(ValueError, match="inconsistent numbers of samples"):
         model.partial_fit(X, y[:-1])
+
+
+def test_a_skops_round_trip_keeps_the_views_tied_and_the_model_exact() -> None:
+    sio = pytest.importorskip("skops.io")
+    X, y = _stream()
+    model = LWPR(init_D=10.0, random_state=0).fit(X, y)
+    data = sio.dumps(model)
+    loaded = sio.loads(data, trusted=sio.get_untrusted_types(data=data))
+    assert np.shares_memory(loaded.fields_[0].c, loaded.fields_[0].buf)
+    np.testing.assert_array_equal(loaded.predict(X), model.predict(X))
+    loaded.partial_fit(X[:100], y[:100])
+    model.partial_fit(X[:100], y[:100])
+    for name in ("buf", "c", "M", "beta0"):
+        np.testing.assert_array_equal(
+            getattr(loaded.fields_[0], name)[: loaded.n_receptive_fields_[0]],
+            getattr(model.fields_[0], name)[: model.n_receptive_fields_[0]],
+        )

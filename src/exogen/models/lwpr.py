@@ -224,6 +224,16 @@ class LWPR(RegressorMixin, BaseEstimator):
             state["fields_"] = [K.resized(f, int(f.size[0])) for f in state["fields_"]]
         return state
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Tie the named arrays of the fields to their rows again.
+
+        skops rebuilds a Fields tuple member by member, so its views come back as
+        copies; the kernels read ``buf`` alone, but the named arrays would go stale.
+        """
+        if "fields_" in state:
+            state = {**state, "fields_": [_tied(f) for f in state["fields_"]]}
+        super().__setstate__(state)
+
     # ------------------------------------------------------------------ internals
 
     def _validate(self, X: Any, y: Any, *, reset: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -358,6 +368,12 @@ class LWPR(RegressorMixin, BaseEstimator):
         if self._y_1d:
             y, conf, max_w, n_active = y[:, 0], conf[:, 0], max_w[:, 0], n_active[:, 0]
         return LWPRPrediction(y=y, conf=conf, max_activation=max_w, n_active=n_active)
+
+
+def _tied(fields: K.Fields) -> K.Fields:
+    """``fields`` with its named arrays made views of its ``buf`` again (buf not copied)."""
+    n_in, used = fields.c.shape[1], int(fields.size[0])
+    return K.fields_over(fields.buf, fields.n_reg, fields.trustworthy, n_in, used)
 
 
 def _plain(array: Any, ndims: tuple[int, ...]) -> bool:
