@@ -25,7 +25,8 @@ from exogen.errors import DataError
 #: what the ``format`` entry of every exogen model file says
 FORMAT = "exogen-model"
 #: the layout of the metadata and estimator; a file of another version is refused
-FORMAT_VERSION = 1
+#: (2: LWPR keeps every float of a field in one row of ``Fields.buf``)
+FORMAT_VERSION = 2
 #: the archive member that holds the metadata
 METADATA_MEMBER = "exogen-model.json"
 #: every type the registered models' fitted pipelines are made of, beyond those skops
