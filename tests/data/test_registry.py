@@ -10,7 +10,7 @@ from exogen.data.registry import get_dataset, resolve_dataset
 from exogen.data.synthetic import SyntheticDataset
 from exogen.errors import ConfigError
 
-BUILT_IN = ("pearl-myopro-2023", "synthetic")
+BUILT_IN = ("folder", "pearl-myopro-2023", "synthetic")
 
 
 def test_unknown_name_names_the_field_and_every_valid_name():
