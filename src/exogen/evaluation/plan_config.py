@@ -1,0 +1,166 @@
+"""The config of ``exogen plan``: which tasks should a new patient record?
+
+A plan config is a study config (dataset, participants, tasks, algorithms, preset and
+every evaluation choice, as in ``exogen study``) plus the planner's own fields: the
+``metric`` it maximizes and its ``horizon``, the ``budget`` (how many tasks a patient
+records), the subset ``search`` and its ``max_exhaustive`` threshold, and the
+``bootstrap`` resamples and ``confidence`` of the intervals. One file holds all three
+kinds of fields (plan, study, run options); ``build_plan_config`` splits them, and every
+error is one line naming the field and the valid values (``ConfigError``), raised before
+anything is written.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, ValidationError, field_validator
+
+from exogen.errors import ConfigError
+from exogen.evaluation.config import (
+    RunOptions,
+    StudyConfig,
+    build_config,
+    build_run_options,
+    read_config_file,
+)
+from exogen.evaluation.strict import Strict, describe_errors, nested_fields
+
+#: the scores a planner may maximize: the paper's R^2 (percent) or the skill against
+#: constant-velocity extrapolation (a fraction; needs the study's ``same_step`` reference)
+PLAN_METRICS: tuple[str, ...] = ("r2", "skill_vs_same_step")
+PlanMetric = Literal["r2", "skill_vs_same_step"]
+Search = Literal["exhaustive", "greedy", "auto"]
+#: what ``auto`` enumerates at most per budget before it searches greedily
+DEFAULT_MAX_EXHAUSTIVE = 200
+
+
+@dataclass(frozen=True)
+class PlanQuestion:
+    """What the planner analysis needs (``exogen.analysis.planner``), free of the study."""
+
+    metric: str
+    horizon: int
+    budgets: tuple[int, ...]
+    search: str = "auto"
+    max_exhaustive: int = DEFAULT_MAX_EXHAUSTIVE
+    bootstrap: int = 1000
+    confidence: float = 0.95
+    seed: int = 0
+
+
+class PlanFields(Strict):
+    """The planner's own fields of a plan config (``docs/plan.md``)."""
+
+    metric: PlanMetric = "r2"
+    #: steps ahead the metric is read at; None: the study's shortest horizon
+    horizon: Annotated[int, Field(ge=1, strict=True)] | None = None
+    budget: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
+        default_factory=lambda: [1, 2, 3, 4, 5], min_length=1
+    )
+    search: Search = "auto"
+    max_exhaustive: int = Field(DEFAULT_MAX_EXHAUSTIVE, ge=1, strict=True)
+    bootstrap: int = Field(1000, ge=1, strict=True)
+    confidence: float = Field(0.95, gt=0.0, lt=1.0)
+
+    @field_validator("budget")
+    @classmethod
+    def _distinct(cls, values: list[int]) -> list[int]:
+        if len(set(values)) != len(values):
+            raise ValueError(f"repeated budgets in {values}")
+        return sorted(values)
+
+
+PLAN_FIELDS: tuple[str, ...] = tuple(PlanFields.model_fields)
+
+
+class PlanConfig(Strict):
+    """A resolved plan: the planner's fields, the study it runs and how it runs."""
+
+    plan: PlanFields = Field(default_factory=PlanFields)
+    study: StudyConfig = Field(default_factory=lambda: build_config({}))
+    run: RunOptions = Field(default_factory=RunOptions)
+
+    @property
+    def horizon(self) -> int:
+        return self.plan.horizon if self.plan.horizon is not None else min(self.study.horizons)
+
+    def question(self, n_tasks: int) -> PlanQuestion:
+        """The analysis's question for a study of ``n_tasks`` tasks (budgets checked)."""
+        check_budget(self.plan.budget, n_tasks)
+        return PlanQuestion(
+            metric=self.plan.metric,
+            horizon=self.horizon,
+            budgets=tuple(self.plan.budget),
+            search=self.plan.search,
+            max_exhaustive=self.plan.max_exhaustive,
+            bootstrap=self.plan.bootstrap,
+            confidence=self.plan.confidence,
+            seed=self.study.seed,
+        )
+
+
+def check_budget(budgets: list[int] | tuple[int, ...], n_tasks: int) -> None:
+    """A budget records at least one task and leaves at least one unrecorded to score."""
+    wrong = [k for k in budgets if not 1 <= k < n_tasks]
+    if wrong:
+        valid = f"1 to {n_tasks - 1}" if n_tasks > 1 else "none (the study has one task)"
+        raise ConfigError(
+            f"field 'budget': {wrong} out of range for {n_tasks} tasks (a budget records "
+            f"at least 1 task and leaves at least 1 unrecorded); valid: {valid}"
+        )
+
+
+def build_plan_config(
+    raw: Mapping[str, Any] | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    *,
+    source: str = "plan config",
+) -> PlanConfig:
+    """A validated plan config from one flat mapping of plan, study and run fields;
+    ``overrides`` (command-line flags) win. A skill metric adds the ``same_step``
+    reference and a horizon the study's ``horizons`` when the config sets neither."""
+    merged = {**(raw or {}), **(overrides or {})}
+    plan_raw = {k: v for k, v in merged.items() if k in PLAN_FIELDS}
+    rest = {k: v for k, v in merged.items() if k not in PLAN_FIELDS}
+    try:
+        plan = PlanFields(**plan_raw)
+    except ValidationError as exc:
+        messages = describe_errors(exc, lambda loc: nested_fields(PlanFields, loc))
+        raise ConfigError(f"{source}: " + "; ".join(messages)) from None
+    if plan.metric.startswith("skill_vs_") and "references" not in rest:
+        rest["references"] = [plan.metric.removeprefix("skill_vs_")]
+    if plan.horizon is not None and "horizons" not in rest:
+        rest["horizons"] = [plan.horizon]
+    study = build_config(rest, source=source)
+    config = PlanConfig(plan=plan, study=study, run=build_run_options(rest, source=source))
+    _check_study(config, source)
+    return config
+
+
+def _check_study(config: PlanConfig, source: str) -> None:
+    """The study must score the metric at the horizon, and its tasks fit the budget."""
+    study = config.study
+    if config.horizon not in study.horizons:
+        raise ConfigError(
+            f"{source}: field 'horizon': {config.horizon} is not a horizon of the study; "
+            f"valid: {', '.join(map(str, study.horizons))}"
+        )
+    reference = config.plan.metric.removeprefix("skill_vs_")
+    if config.plan.metric != "r2" and reference not in study.references:
+        raise ConfigError(
+            f"{source}: field 'metric': {config.plan.metric!r} needs reference "
+            f"{reference!r} in field 'references' (got {study.references})"
+        )
+    if study.tasks is not None:
+        try:
+            check_budget(config.plan.budget, len(study.tasks))
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+
+
+def load_plan_config(path: str, overrides: Mapping[str, Any] | None = None) -> PlanConfig:
+    """Read a YAML or TOML plan config; ``overrides`` win."""
+    return build_plan_config(read_config_file(path), overrides, source=f"config file {path}")
