@@ -1,8 +1,9 @@
-"""The folders exogen writes: every file name of a study and a sensitivity grid, and
-how each file is read back.
+"""The folders exogen writes: every file name of a study, a sensitivity grid and a task
+plan, and how each file is read back.
 
-Writers (the study runner, the sensitivity grid) and readers (the report, the CLI) name
-files only through ``StudyDir`` and ``SensitivityDir``, so that they cannot drift apart.
+Writers (the study runner, the sensitivity grid, the planner) and readers (the report,
+the CLI) name files only through ``StudyDir``, ``SensitivityDir`` and ``PlanDir``, so
+that they cannot drift apart.
 Only the results table is required of a study folder; a reader of the optional files
 gets ``None`` when one is absent and a ``DataError`` naming the file when one is broken.
 """
@@ -22,6 +23,22 @@ from exogen.results import read_results
 
 TRIAL_COLUMNS = ("participant", "task", "trial", "point", "column", "value")
 QUALITY_FIELDS = ("severity", "file", "column", "check", "message")
+#: the columns of a plan table (``exogen.analysis.planner.plan_table``)
+PLAN_COLUMNS = (
+    "algorithm",
+    "objective",
+    "budget",
+    "scope",
+    "participant",
+    "search",
+    "chosen",
+    "chosen_on",
+    "score",
+    "low",
+    "high",
+    "models",
+    "oracle",
+)
 
 
 @dataclass(frozen=True)
@@ -94,6 +111,11 @@ class StudyDir:
     def sensitivity(self) -> SensitivityDir:
         """The sensitivity grid run around this study as its default variant."""
         return SensitivityDir(self.path / "sensitivity")
+
+    @property
+    def plan(self) -> PlanDir:
+        """The task plan computed from this study (``exogen plan``)."""
+        return PlanDir(self.path / "plan")
 
     def derived(self) -> tuple[Path, ...]:
         """The files computed from the units: replaced together by a new run."""
@@ -235,6 +257,58 @@ class SensitivityDir:
 
     def read_record(self) -> dict[str, Any] | None:
         return _read_mapping(self.record)
+
+
+@dataclass(frozen=True)
+class PlanDir:
+    """``DIR/plan/`` of ``exogen plan --out DIR`` (``DIR`` is the study it plans from):
+    which tasks a new patient should record, per budget and algorithm."""
+
+    path: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))
+
+    @property
+    def record(self) -> Path:
+        """Per budget: the chosen tasks, the expected score with its interval, the
+        held-out participants' scores; the question and the cost. Written last."""
+        return self.path / "plan.json"
+
+    @property
+    def table(self) -> Path:
+        """Every choice (pooled, per participant, held out) with its score and interval."""
+        return self.path / "plan.parquet"
+
+    @property
+    def table_csv(self) -> Path:
+        return self.path / "plan.csv"
+
+    @property
+    def figure_name(self) -> str:
+        """The score-against-budget figure: ``figures/<name>.png`` and ``.svg`` here."""
+        return "plan_scores"
+
+    def derived(self) -> tuple[Path, ...]:
+        """The files a plan run replaces together (the record last)."""
+        return (self.table, self.table_csv, self.record)
+
+    def read_record(self) -> dict[str, Any] | None:
+        return _read_mapping(self.record)
+
+    def read_table(self) -> pd.DataFrame | None:
+        """The plan table, with its columns checked."""
+        if not self.table.is_file():
+            return None
+        table = pd.read_parquet(self.table)
+        missing = [c for c in PLAN_COLUMNS if c not in table.columns]
+        if missing:
+            raise DataError(
+                f"missing plan column(s) {missing}; expected {list(PLAN_COLUMNS)}",
+                file=self.table,
+                column=missing[0],
+            )
+        return table
 
 
 def read_json(path: Path) -> Any:

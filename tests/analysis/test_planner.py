@@ -87,14 +87,16 @@ def test_held_out_choice_ignores_the_held_out_participant():
     after = plan_table(subsets_table(mixed), TASKS, QUESTION)
     key = {"scope": "held_out", "participant": 3, "objective": "mean"}
     assert list(rows(after, **key)["chosen"]) == list(rows(before, **key)["chosen"])
-    assert rows(after, **key, budget=1)["score"].iloc[0] != rows(before, **key, budget=1)[
-        "score"
-    ].iloc[0]
+    assert (
+        rows(after, **key, budget=1)["score"].iloc[0]
+        != rows(before, **key, budget=1)["score"].iloc[0]
+    )
     own = {"scope": "participant", "participant": 3, "objective": "mean", "budget": 1}
     assert rows(after, **own)["chosen"].iloc[0] == "C"
-    assert rows(after, **key, budget=1)["oracle"].iloc[0] > rows(after, **key, budget=1)[
-        "score"
-    ].iloc[0]
+    assert (
+        rows(after, **key, budget=1)["oracle"].iloc[0]
+        > rows(after, **key, budget=1)["score"].iloc[0]
+    )
 
 
 def test_exhaustive_and_greedy_agree_when_growing_is_optimal():
@@ -136,7 +138,5 @@ def test_a_missing_subset_a_short_model_and_a_single_task_table_are_data_errors(
 
 
 def test_one_participant_has_no_held_out_rows():
-    table = plan_table(
-        subsets_table(coverage_score(COVERS), participants=(2,)), TASKS, QUESTION
-    )
+    table = plan_table(subsets_table(coverage_score(COVERS), participants=(2,)), TASKS, QUESTION)
     assert set(table["scope"]) == {"pooled", "participant"}

@@ -35,26 +35,12 @@ from scipy import stats
 
 from exogen.errors import DataError
 from exogen.evaluation.plan_config import PlanQuestion
+from exogen.layout import PLAN_COLUMNS
 from exogen.results import ALL_OUTPUTS
 
 OBJECTIVES: tuple[str, ...] = ("mean", "worst")
 SCOPES: tuple[str, ...] = ("pooled", "participant", "held_out", "held_out_pooled")
 TRAIN_TASKS = "train_tasks"
-PLAN_COLUMNS: tuple[str, ...] = (
-    "algorithm",
-    "objective",
-    "budget",
-    "scope",
-    "participant",
-    "search",
-    "chosen",
-    "chosen_on",
-    "score",
-    "low",
-    "high",
-    "models",
-    "oracle",
-)
 #: a fold model's objective per (participant, algorithm, train_tasks, fold)
 Objectives = pd.Series
 Subset = tuple[str, ...]
@@ -81,8 +67,13 @@ def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.Dat
         & (results["prediction"] == "direct")
         & (results["horizon"] == horizon)
     ]
+    rows = _own_recordings(rows)
     if rows.empty:
-        raise DataError(f"no direct {metric!r} rows at horizon {horizon}", column="metric")
+        raise DataError(
+            f"no direct {metric!r} rows at horizon {horizon} of models trained on the "
+            "participant's own recordings",
+            column="metric",
+        )
     recorded = rows[TRAIN_TASKS].str.split("+")
     outside = [test not in train for test, train in zip(rows["test_task"], recorded, strict=True)]
     rows = rows[outside]
@@ -101,6 +92,16 @@ def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.Dat
             column="test_task",
         )
     return table
+
+
+def _own_recordings(rows: pd.DataFrame) -> pd.DataFrame:
+    """The models trained on the scored participant's own recordings alone: no sample of
+    the test task added (``shots`` 0) and no other participant's data."""
+    if "shots" in rows.columns:
+        rows = rows[rows["shots"] == 0]
+    if "train_participants" in rows.columns:
+        rows = rows[rows["train_participants"] == rows["participant"].astype(str)]
+    return rows
 
 
 class SubsetScores:
@@ -173,9 +174,7 @@ def interval(values: np.ndarray, question: PlanQuestion) -> tuple[float, float]:
     return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
-def plan_table(
-    results: pd.DataFrame, tasks: Sequence[str], question: PlanQuestion
-) -> pd.DataFrame:
+def plan_table(results: pd.DataFrame, tasks: Sequence[str], question: PlanQuestion) -> pd.DataFrame:
     """Per algorithm, objective and budget: the chosen subset in sample (pooled over the
     participants, and per participant) and held out (per held-out participant, and pooled
     over them), with scores, intervals and the search used (columns ``PLAN_COLUMNS``)."""

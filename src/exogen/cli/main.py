@@ -5,7 +5,7 @@ from __future__ import annotations
 import typer
 
 import exogen
-from exogen.cli import data_cmd, models_cmd, report_cmd, sensitivity_cmd, study_cmd
+from exogen.cli import data_cmd, models_cmd, plan_cmd, report_cmd, sensitivity_cmd, study_cmd
 from exogen.cli.common import EXIT_STATUSES
 
 app = typer.Typer(
@@ -41,3 +41,4 @@ app.command("models")(models_cmd.models)
 app.command("study")(study_cmd.study)
 app.command("report")(report_cmd.report)
 app.command("sensitivity")(sensitivity_cmd.sensitivity)
+app.command("plan")(plan_cmd.plan)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator
@@ -35,6 +36,8 @@ PlanMetric = Literal["r2", "skill_vs_same_step"]
 Search = Literal["exhaustive", "greedy", "auto"]
 #: what ``auto`` enumerates at most per budget before it searches greedily
 DEFAULT_MAX_EXHAUSTIVE = 200
+#: where a plan (and its study) is written when the config names no ``out``
+DEFAULT_OUT = Path("runs/plan")
 
 
 @dataclass(frozen=True)
@@ -123,6 +126,11 @@ def build_plan_config(
     ``overrides`` (command-line flags) win. A skill metric adds the ``same_step``
     reference and a horizon the study's ``horizons`` when the config sets neither."""
     merged = {**(raw or {}), **(overrides or {})}
+    if "training" in merged:
+        raise ConfigError(
+            f"{source}: field 'training': the planner sets the training sets itself (every "
+            "subset of the sizes its budgets need); leave it out of a plan config"
+        )
     plan_raw = {k: v for k, v in merged.items() if k in PLAN_FIELDS}
     rest = {k: v for k, v in merged.items() if k not in PLAN_FIELDS}
     try:
@@ -135,7 +143,10 @@ def build_plan_config(
     if plan.horizon is not None and "horizons" not in rest:
         rest["horizons"] = [plan.horizon]
     study = build_config(rest, source=source)
-    config = PlanConfig(plan=plan, study=study, run=build_run_options(rest, source=source))
+    run = build_run_options(rest, source=source)
+    if run.out is None:
+        run = run.model_copy(update={"out": DEFAULT_OUT})
+    config = PlanConfig(plan=plan, study=study, run=run)
     _check_study(config, source)
     return config
 

@@ -1,0 +1,156 @@
+"""What a plan table (``exogen.analysis.planner.plan_table``) says: its JSON record, the
+curves of score against the number of recorded tasks, and a conclusion computed from
+the numbers.
+
+The conclusion is about the honest (held-out) scores: a subset chosen and scored on the
+same participants is the best of many on that data, so its in-sample score is
+optimistic; the gap between the two is reported as measured.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pandas as pd
+
+from exogen.evaluation.plan_config import PlanQuestion
+
+#: how each metric's values read (R^2 is in percent, skill a fraction)
+UNITS = {
+    "r2": ("R²", "{:.1f}%", "{:.1f} points"),
+    "skill_vs_same_step": ("skill", "{:+.3f}", "{:.3f}"),
+}
+CURVE_SCOPES = {"pooled": "in sample", "held_out_pooled": "held out"}
+
+
+def _number(value: float) -> float | None:
+    """A JSON number (None for NaN, which JSON lacks)."""
+    return None if value is None or math.isnan(value) else float(value)
+
+
+def _interval(row: Any) -> list[float | None]:
+    return [_number(row.low), _number(row.high)]
+
+
+def plan_record(table: pd.DataFrame, question: PlanQuestion, tasks: list[str]) -> dict[str, Any]:
+    """``plan.json``'s content: the question, and per algorithm, objective and budget the
+    in-sample choice with its interval, the held-out evaluation (per held-out
+    participant: the subset chosen without them, its score there and their best possible)
+    and each participant's own choice."""
+    entries = []
+    keys = ["algorithm", "objective", "budget"]
+    for (algorithm, objective, budget), rows in table.groupby(keys, sort=False):
+        by_scope = {scope: rows[rows["scope"] == scope] for scope in pd.unique(rows["scope"])}
+        pooled = next(by_scope["pooled"].itertuples())
+        entry: dict[str, Any] = {
+            "algorithm": algorithm,
+            "objective": objective,
+            "budget": int(budget),
+            "search": pooled.search,
+            "chosen": pooled.chosen.split("+"),
+            "expected_score": _number(pooled.score),
+            "interval": _interval(pooled),
+            "per_participant": [_participant(row) for row in by_scope["participant"].itertuples()],
+        }
+        if "held_out_pooled" in by_scope:
+            summary = next(by_scope["held_out_pooled"].itertuples())
+            entry["held_out"] = {
+                "score": _number(summary.score),
+                "interval": _interval(summary),
+                "oracle": _number(summary.oracle),
+                "participants": [
+                    {**_participant(row), "oracle": _number(row.oracle)}
+                    for row in by_scope["held_out"].itertuples()
+                ],
+            }
+        entries.append(entry)
+    return {
+        "metric": question.metric,
+        "horizon": question.horizon,
+        "tasks": list(tasks),
+        "budgets": list(question.budgets),
+        "bootstrap": {"resamples": question.bootstrap, "confidence": question.confidence},
+        "plans": entries,
+    }
+
+
+def _participant(row: Any) -> dict[str, Any]:
+    return {
+        "participant": int(row.participant),
+        "chosen": row.chosen.split("+"),
+        "score": _number(row.score),
+        "interval": _interval(row),
+    }
+
+
+def plan_curves(table: pd.DataFrame, objective: str = "mean") -> pd.DataFrame:
+    """Score with its interval against the budget, per algorithm, in sample and held out
+    (columns algorithm, scope, budget, chosen, score, low, high)."""
+    rows = table[(table["objective"] == objective) & table["scope"].isin(list(CURVE_SCOPES))]
+    columns = ["algorithm", "scope", "budget", "chosen", "score", "low", "high"]
+    return rows.loc[:, columns].reset_index(drop=True)
+
+
+def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
+    """Sentences computed from the plan table (objective ``mean``): the best held-out plan
+    at the smallest and the largest budget, whether recording more helps, how optimistic
+    the in-sample score is, and how stable the choice is across held-out participants."""
+    name, fmt, gap = UNITS[metric]
+    curves = plan_curves(table)
+    held = curves[curves["scope"] == "held_out_pooled"]
+    if held.empty:
+        return [
+            "With one participant there is no held-out evaluation: every score below is "
+            "chosen and measured on the same data, so it is optimistic."
+        ]
+    ends = sorted({int(held["budget"].min()), int(held["budget"].max())})
+    sentences = [_best(held, budget, name, fmt) for budget in ends]
+    sentences.append(_trend(held))
+    sentences.append(_optimism(curves, gap))
+    sentences.append(_stability(table))
+    return sentences
+
+
+def _best(held: pd.DataFrame, budget: int, name: str, fmt: str) -> str:
+    rows = held[held["budget"] == budget]
+    best = rows.loc[rows["score"].idxmax()]
+    return (
+        f"Recording {budget} task(s), the best held-out plan is {best['algorithm']} trained "
+        f"on {best['chosen']}: mean {name} on the unrecorded tasks {fmt.format(best['score'])} "
+        f"(interval {fmt.format(best['low'])} to {fmt.format(best['high'])})."
+    )
+
+
+def _trend(held: pd.DataFrame) -> str:
+    lowest, highest = held["budget"].min(), held["budget"].max()
+    if lowest == highest:
+        return f"Only one budget ({lowest}) was planned, so no trend with the budget is measured."
+    scores = held.pivot_table(index="algorithm", columns="budget", values="score", sort=False)
+    rises = [a for a in scores.index if scores.loc[a, highest] > scores.loc[a, lowest]]
+    return (
+        f"From {lowest} to {highest} recorded tasks the held-out score rises for "
+        f"{len(rises)} of {len(scores)} algorithms" + (f" ({', '.join(rises)})." if rises else ".")
+    )
+
+
+def _optimism(curves: pd.DataFrame, gap_format: str) -> str:
+    keys = ["algorithm", "budget"]
+    both = curves.pivot_table(index=keys, columns="scope", values="score")
+    gap = float((both["pooled"] - both["held_out_pooled"]).mean())
+    return (
+        "Chosen and scored on the same participants, the in-sample score exceeds the "
+        f"held-out one by {gap_format.format(gap)} on average over algorithms and budgets "
+        "(a negative value: it falls short)."
+    )
+
+
+def _stability(table: pd.DataFrame) -> str:
+    rows = table[(table["objective"] == "mean")]
+    pooled = rows[rows["scope"] == "pooled"].set_index(["algorithm", "budget"])["chosen"]
+    held = rows[rows["scope"] == "held_out"]
+    same = sum(pooled[(row.algorithm, row.budget)] == row.chosen for row in held.itertuples())
+    return (
+        f"The subset chosen without a participant equals the one chosen on everyone in "
+        f"{same} of {len(held)} (algorithm, budget, held-out participant) cases."
+    )

@@ -1,0 +1,109 @@
+"""``exogen plan``: which tasks should a new patient record?
+
+Runs the study of the plan config with training subsets of the sizes the search needs
+(``training: {kind: subsets, sizes: [...]}``; a normal study, sharing its unit store, so
+a rerun or another plan computes only what is missing), then the planner analysis
+(``exogen.analysis.planner``) on its results table, and writes ``OUT/plan/``
+(``exogen.layout.PlanDir``): the plan table as Parquet and CSV, the figure of score
+against the number of recorded tasks, and ``plan.json`` last (its presence: complete).
+``OUT`` itself is the study's folder, so ``exogen report OUT`` shows the plan beside the
+study. Every config value is checked, the budget against the study's tasks included,
+before anything is written.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import pandas as pd
+
+from exogen.analysis.plan_summary import plan_conclusion, plan_record
+from exogen.analysis.planner import plan_table, search_used
+from exogen.atomic import replace_atomically, write_atomic
+from exogen.data.registry import DatasetSource
+from exogen.evaluation.config import StudyConfig
+from exogen.evaluation.execute import ProgressCallback
+from exogen.evaluation.plan import ModelRegistry, make_plan
+from exogen.evaluation.plan_config import PlanConfig, PlanQuestion
+from exogen.experiments.study import run_study
+from exogen.layout import PlanDir, StudyDir
+from exogen.report.figures.files import save_figure
+from exogen.report.figures.planning import plan_figure
+
+
+@dataclass(frozen=True)
+class PlanOutcome:
+    """What a finished plan produced (also on disk in ``OUT/plan``)."""
+
+    table: pd.DataFrame
+    record: dict[str, Any]
+    conclusion: list[str]
+    folder: PlanDir
+
+
+def subset_sizes(question: PlanQuestion, n_tasks: int) -> list[int]:
+    """The training-set sizes the search visits: each budget enumerated, and every size
+    up to a budget searched greedily (which grows its set one task at a time)."""
+    sizes: set[int] = set()
+    for budget in question.budgets:
+        search = search_used(question.search, n_tasks, budget, question.max_exhaustive)
+        sizes |= {budget} if search == "exhaustive" else set(range(1, budget + 1))
+    return sorted(sizes)
+
+
+def study_config(config: PlanConfig, sizes: list[int]) -> StudyConfig:
+    """The plan's study, trained on every subset of ``sizes`` tasks."""
+    values = config.study.model_dump()
+    values["training"] = {"kind": "subsets", "sizes": sizes}
+    return StudyConfig(**values)
+
+
+def run_plan(
+    config: PlanConfig,
+    *,
+    dataset: DatasetSource | None = None,
+    registry: ModelRegistry | None = None,
+    progress: ProgressCallback | None = None,
+) -> PlanOutcome:
+    """Run (or finish) the study the plan needs, then plan and write ``OUT/plan``."""
+    started = time.perf_counter()
+    resolved = make_plan(config.study, dataset=dataset, registry=registry)
+    tasks = list(resolved.tasks)
+    question = config.question(len(tasks))
+    study = study_config(config, subset_sizes(question, len(tasks)))
+    outcome = run_study(
+        study,
+        config.run,
+        dataset=resolved.dataset,
+        registry=registry,
+        progress=progress,
+        stage="plan: study of the training subsets",
+    )
+    table = plan_table(outcome.results, tasks, question)
+    record = plan_record(table, question, tasks)
+    conclusion = plan_conclusion(table, question.metric)
+    record |= {
+        "label": study.label(),
+        "study": str(outcome.out),
+        "participants": list(resolved.participants),
+        "held_out": len(resolved.participants) >= 2,
+        "conclusion": conclusion,
+        "units": outcome.summary["units"],
+        "wall_seconds": time.perf_counter() - started,
+    }
+    folder = StudyDir(outcome.out).plan
+    write_plan(folder, table, record)
+    return PlanOutcome(table, record, conclusion, folder)
+
+
+def write_plan(folder: PlanDir, table: pd.DataFrame, record: dict[str, Any]) -> None:
+    """The plan's files, each atomically, the record last."""
+    folder.path.mkdir(parents=True, exist_ok=True)
+    folder.record.unlink(missing_ok=True)  # absent until the new plan is complete
+    replace_atomically(folder.table, lambda path: table.to_parquet(path, index=False))
+    replace_atomically(folder.table_csv, lambda path: table.to_csv(path, index=False))
+    save_figure(plan_figure(table, str(record["metric"])), folder.path, folder.figure_name)
+    write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))

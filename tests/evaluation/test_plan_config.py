@@ -1,0 +1,61 @@
+"""The plan config: one-line errors naming the field and the valid values."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from exogen.errors import ConfigError
+from exogen.evaluation.plan_config import build_plan_config, check_budget
+
+
+def test_defaults_plan_r2_at_the_shortest_horizon_into_runs_plan():
+    config = build_plan_config({})
+    assert config.plan.metric == "r2"
+    assert config.horizon == 1
+    assert config.plan.budget == [1, 2, 3, 4, 5]
+    assert config.run.out == Path("runs/plan")
+    assert config.question(6).budgets == (1, 2, 3, 4, 5)
+
+
+def test_a_skill_metric_adds_its_reference_and_the_horizon_the_study_horizons():
+    config = build_plan_config(
+        {"metric": "skill_vs_same_step", "horizon": 5, "selection": {"kind": "all"}}
+    )
+    assert config.study.references == ["same_step"]
+    assert config.study.horizons == [5]
+    assert config.question(6).horizon == 5
+
+
+@pytest.mark.parametrize(
+    ("raw", "expected"),
+    [
+        ({"metric": "mse"}, r"field 'metric'.*'r2'.*'skill_vs_same_step'.*\(got 'mse'\)"),
+        ({"budget": [0, 2]}, r"field 'budget\.0'.*greater than or equal to 1"),
+        ({"budget": [2, 6], "tasks": list("ABCDEF")}, r"field 'budget': \[6\].*valid: 1 to 5"),
+        ({"bootstrap": 0}, r"field 'bootstrap'.*greater than or equal to 1"),
+        ({"search": "random"}, r"field 'search'.*'exhaustive', 'greedy' or 'auto'"),
+        ({"horizon": 5, "horizons": [1, 10]}, r"field 'horizon': 5 .*valid: 1, 10"),
+        ({"training": {"kind": "single"}}, r"field 'training': the planner sets"),
+        ({"budgets": [1]}, r"field 'budgets' is not a config field"),
+        (
+            {"metric": "skill_vs_same_step", "references": []},
+            r"field 'metric'.*needs reference 'same_step'",
+        ),
+    ],
+)
+def test_bad_values_are_one_line_config_errors(raw, expected):
+    with pytest.raises(ConfigError, match=expected) as caught:
+        build_plan_config(raw, source="plan.yaml")
+    message = str(caught.value)
+    assert "\n" not in message
+    assert message.startswith("plan.yaml")
+
+
+def test_the_budget_must_leave_a_task_unrecorded():
+    check_budget([1, 5], 6)
+    with pytest.raises(ConfigError, match=r"\[6\].*valid: 1 to 5"):
+        check_budget([6], 6)
+    with pytest.raises(ConfigError, match="valid: none"):
+        check_budget([1], 1)
