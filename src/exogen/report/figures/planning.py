@@ -6,17 +6,20 @@ level as well as colour, so the figure reads in greyscale."""
 
 from __future__ import annotations
 
+from typing import Literal
+
 import matplotlib
 import pandas as pd
 from matplotlib.artist import Artist
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from exogen.analysis.plan_summary import CURVE_SCOPES, UNITS, plan_curves
 from exogen.report.figures.style import MARKERS
 from exogen.report.labels import label
 
 OBJECTIVE_TITLES = {"mean": "mean over the unrecorded tasks", "worst": "worst unrecorded task"}
-LINESTYLES = {"pooled": "-", "held_out_pooled": "--"}
+LINESTYLES: dict[str, Literal["-", "--"]] = {"pooled": "-", "held_out_pooled": "--"}
 
 
 def plan_figure(table: pd.DataFrame, metric: str) -> Figure:
@@ -43,19 +46,15 @@ def plan_figure(table: pd.DataFrame, metric: str) -> Figure:
                 markersize=5,
                 linewidth=1.2,
             )
-            axis.fill_between(
-                budgets, rows["low"].to_numpy(float), rows["high"].to_numpy(float),
-                color=colour, alpha=0.15, linewidth=0,
-            )  # fmt: skip
+            low, high = rows["low"].to_numpy(float), rows["high"].to_numpy(float)
+            axis.fill_between(budgets, low, high, color=colour, alpha=0.15, linewidth=0)
             handles.setdefault(label(str(algorithm)), line)
         axis.set_title(OBJECTIVE_TITLES[objective], fontsize=9)
         axis.set_xlabel("number of recorded tasks", fontsize=8)
         axis.set_xticks(sorted(int(b) for b in table["budget"].unique()))
         axis.grid(alpha=0.3)
     axes[0].set_ylabel(f"{UNITS[metric][0]} on the unrecorded tasks", fontsize=8)
-    scopes = [
-        matplotlib.lines.Line2D([], [], color="grey", linestyle=LINESTYLES[s]) for s in CURVE_SCOPES
-    ]
+    scopes = [Line2D([], [], color="grey", linestyle=LINESTYLES[s]) for s in CURVE_SCOPES]
     figure.legend(
         [*handles.values(), *scopes],
         [*handles, *CURVE_SCOPES.values()],

@@ -54,7 +54,9 @@ def build(context: ReportContext) -> Section | None:
             index=False,
         ),
         Paragraph("Conclusion, every sentence computed from the table above:"),
-        Bullets(tuple(plan_conclusion(table, metric))),
+        Bullets(
+            tuple(plan_conclusion(table.assign(algorithm=table["algorithm"].map(label)), metric))
+        ),
     )
 
 

@@ -1,0 +1,65 @@
+"""The plan's record and conclusion, on a hand-made table whose answers follow by hand."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from exogen.analysis.plan_summary import plan_conclusion, plan_curves, plan_record
+from exogen.analysis.planner import plan_table
+from exogen.evaluation.plan_config import PlanQuestion
+from tests.analysis.planner_tables import COVERS, TASKS, coverage_score, subsets_table
+
+QUESTION = PlanQuestion(metric="r2", horizon=1, budgets=(1, 2, 3), bootstrap=100)
+
+
+def covering_plan(**kwargs):
+    return plan_table(subsets_table(coverage_score(COVERS), **kwargs), TASKS, QUESTION)
+
+
+def test_the_record_names_the_choice_its_interval_and_the_held_out_scores():
+    record = plan_record(covering_plan(), QUESTION, list(TASKS))
+    json.dumps(record, allow_nan=False)  # plain JSON: no NaN
+    first = record["plans"][0]
+    assert (first["algorithm"], first["objective"], first["budget"]) == ("knn", "mean", 1)
+    assert first["chosen"] == ["A"]
+    assert first["search"] == "exhaustive"
+    assert first["expected_score"] == pytest.approx(190 / 3)
+    low, high = first["interval"]
+    assert low < first["expected_score"] < high
+    held = first["held_out"]
+    assert [p["participant"] for p in held["participants"]] == [1, 2, 3]
+    assert all(p["chosen"] == ["A"] for p in held["participants"])
+    assert held["score"] == pytest.approx(190 / 3)
+    assert [p["participant"] for p in first["per_participant"]] == [1, 2, 3]
+    assert len(record["plans"]) == 2 * 3  # objectives x budgets
+
+
+def test_curves_hold_both_scopes_per_budget():
+    curves = plan_curves(covering_plan())
+    assert set(curves["scope"]) == {"pooled", "held_out_pooled"}
+    assert len(curves) == 2 * 3
+
+
+def test_the_conclusion_is_computed_from_the_table():
+    sentences = plan_conclusion(covering_plan(), "r2")
+    assert sentences[0].startswith(
+        "Recording 1 task(s), the best held-out plan is knn trained on A"
+    )
+    assert "63.3%" in sentences[0]
+    assert "Recording 3 task(s)" in sentences[1]
+    assert "rises for 1 of 1 algorithms (knn)" in sentences[2]
+    # every participant scores alike: choosing without one costs nothing
+    assert "by 0.0 points" in sentences[3]
+    assert "in 9 of 9" in sentences[4]
+
+
+def test_one_participant_concludes_that_there_is_no_held_out_evaluation():
+    sentences = plan_conclusion(covering_plan(participants=(1,)), "r2")
+    assert len(sentences) == 1
+    assert "no held-out evaluation" in sentences[0]
+    record = plan_record(covering_plan(participants=(1,)), QUESTION, list(TASKS))
+    assert "held_out" not in record["plans"][0]
+    assert not any(math.isnan(v) for v in record["plans"][0]["interval"] if v is not None)
