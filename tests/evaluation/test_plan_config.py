@@ -59,3 +59,12 @@ def test_the_budget_must_leave_a_task_unrecorded():
         check_budget([6], 6)
     with pytest.raises(ConfigError, match="valid: none"):
         check_budget([1], 1)
+
+
+def test_the_example_plan_is_the_default_plan_for_two_algorithms():
+    from exogen.evaluation.plan_config import load_plan_config
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "plan.yaml"
+    config = load_plan_config(str(example))
+    default = build_plan_config({"algorithms": ["knn", "xgboost"]})
+    assert config == default
