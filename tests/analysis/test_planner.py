@@ -137,6 +137,14 @@ def test_a_missing_subset_a_short_model_and_a_single_task_table_are_data_errors(
         model_objectives(table, "skill_vs_same_step", 1)
 
 
+def test_a_missing_score_is_a_data_error_naming_the_model():
+    table = subsets_table(coverage_score(COVERS), sizes=(1,))
+    cell = (table["train_tasks"] == "C") & (table["test_task"] == "D") & (table["fold"] == 2)
+    table.loc[cell & (table["participant"] == 2), "value"] = float("nan")
+    with pytest.raises(DataError, match="participant 2, knn, training set C, fold 2, test task D"):
+        model_objectives(table, "r2", 1)
+
+
 def test_one_participant_has_no_held_out_rows():
     table = plan_table(subsets_table(coverage_score(COVERS), participants=(2,)), TASKS, QUESTION)
     assert set(table["scope"]) == {"pooled", "participant"}

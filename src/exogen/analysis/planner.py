@@ -39,10 +39,7 @@ from exogen.layout import PLAN_COLUMNS
 from exogen.results import ALL_OUTPUTS
 
 OBJECTIVES: tuple[str, ...] = ("mean", "worst")
-SCOPES: tuple[str, ...] = ("pooled", "participant", "held_out", "held_out_pooled")
 TRAIN_TASKS = "train_tasks"
-#: a fold model's objective per (participant, algorithm, train_tasks, fold)
-Objectives = pd.Series
 Subset = tuple[str, ...]
 
 
@@ -78,6 +75,7 @@ def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.Dat
     outside = [test not in train for test, train in zip(rows["test_task"], recorded, strict=True)]
     rows = rows[outside]
     keys = ["participant", "algorithm", TRAIN_TASKS, "fold"]
+    _check_finite(rows, metric)
     grouped = rows.groupby(keys, sort=False)["value"]
     table = grouped.agg(mean="mean", worst="min", tasks="count").reset_index()
     table["size"] = table[TRAIN_TASKS].str.count(r"\+") + 1
@@ -92,6 +90,19 @@ def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.Dat
             column="test_task",
         )
     return table
+
+
+def _check_finite(rows: pd.DataFrame, metric: str) -> None:
+    """A missing score would make every comparison with it false and the choice arbitrary."""
+    bad = rows[~np.isfinite(rows["value"].to_numpy(dtype=float))]
+    if not bad.empty:
+        first = bad.iloc[0]
+        raise DataError(
+            f"participant {first['participant']}, {first['algorithm']}, training set "
+            f"{first[TRAIN_TASKS]}, fold {first['fold']}, test task {first['test_task']}: "
+            f"{metric} is {first['value']}; the planner needs a finite score of every model",
+            column="value",
+        )
 
 
 def _own_recordings(rows: pd.DataFrame) -> pd.DataFrame:
