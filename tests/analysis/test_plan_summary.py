@@ -56,6 +56,25 @@ def test_the_conclusion_is_computed_from_the_table():
     assert "in 9 of 9" in sentences[4]
 
 
+def test_differing_held_out_choices_are_named_as_such():
+    """For participant 3 alone C covers every other task. By hand, at k = 1 (mean over the
+    three unrecorded tasks): usually A 63.3, B 36.7, C and D 10; for participant 3 C 90,
+    the others 10. Without participant 1 (or 2): A (63.3 + 10) / 2 = 36.7 < C (10 + 90)
+    / 2 = 50, so C; without participant 3: A."""
+    upside_down = {"A": set(), "B": set(), "C": {"A", "B", "D"}, "D": set()}
+    usual, theirs = coverage_score(COVERS), coverage_score(upside_down)
+
+    def mixed(participant, subset, test, fold):
+        return (theirs if participant == 3 else usual)(participant, subset, test, fold)
+
+    table = plan_table(subsets_table(mixed), TASKS, QUESTION)
+    mean = table[(table["objective"] == "mean") & (table["budget"] == 1)]
+    assert list(mean[mean["scope"] == "held_out"]["chosen"]) == ["C", "C", "A"]
+    assert mean[mean["scope"] == "held_out_pooled"]["chosen"].iloc[0] == "C | A"
+    first = plan_conclusion(table, "r2")[0]
+    assert "the subsets chosen without each held-out participant (C | A)" in first
+
+
 def test_one_participant_concludes_that_there_is_no_held_out_evaluation():
     sentences = plan_conclusion(covering_plan(participants=(1,)), "r2")
     assert len(sentences) == 1

@@ -14,6 +14,7 @@ from typing import Any
 
 import pandas as pd
 
+from exogen.analysis.planner import HELD_OUT_CHOICES
 from exogen.evaluation.plan_config import PlanQuestion
 
 #: how each metric's values read (R^2 is in percent, skill a fraction)
@@ -115,9 +116,15 @@ def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
 def _best(held: pd.DataFrame, budget: int, name: str, fmt: str) -> str:
     rows = held[held["budget"] == budget]
     best = rows.loc[rows["score"].idxmax()]
+    chosen = str(best["chosen"])
+    what = (
+        f"trained on {chosen}"
+        if HELD_OUT_CHOICES not in chosen
+        else f"trained on the subsets chosen without each held-out participant ({chosen})"
+    )
     return (
-        f"Recording {budget} task(s), the best held-out plan is {best['algorithm']} trained "
-        f"on {best['chosen']}: mean {name} on the unrecorded tasks {fmt.format(best['score'])} "
+        f"Recording {budget} task(s), the best held-out plan is {best['algorithm']} {what}: "
+        f"mean {name} on the unrecorded tasks {fmt.format(best['score'])} "
         f"(interval {fmt.format(best['low'])} to {fmt.format(best['high'])})."
     )
 

@@ -40,6 +40,8 @@ from exogen.results import ALL_OUTPUTS
 
 OBJECTIVES: tuple[str, ...] = ("mean", "worst")
 TRAIN_TASKS = "train_tasks"
+#: joins the differing choices made without each held-out participant
+HELD_OUT_CHOICES = " | "
 Subset = tuple[str, ...]
 
 
@@ -247,7 +249,7 @@ def _held_out_pooled(held: list[_Choice]) -> _Choice:
     return _Choice(
         "held_out_pooled",
         None,
-        " | ".join(dict.fromkeys(choice.chosen for choice in held)),
+        HELD_OUT_CHOICES.join(dict.fromkeys(choice.chosen for choice in held)),
         "all but the held-out participant",
         np.concatenate([choice.values for choice in held]),
         float(np.mean([choice.oracle for choice in held])),
