@@ -17,8 +17,9 @@ import pandas as pd
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.config import SelectionConfig, StudyConfig
+from exogen.evaluation.config import DEFAULT_ADAPT, SelectionConfig, StudyConfig
 from exogen.evaluation.store import canonical
+from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
     Windows,
@@ -89,10 +90,16 @@ class StudyPlan:
     #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
     grids: dict[str, dict[str, list[Any]]]
     provenance: dict[str, Any]
+    #: scored participant -> its training sets, in table order (``exogen.evaluation.training``)
+    training_sets: dict[int, list[TrainingSet]]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
         return tuple(self.params)
+
+    def reads_other_participants(self) -> bool:
+        """Whether a unit trains on recordings of participants it does not score."""
+        return any(s.participants != (p,) for p, sets in self.training_sets.items() for s in sets)
 
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
@@ -136,6 +143,12 @@ def make_plan(
     ):
         for name in names:
             _spec(field_name, registry, name)
+    adaptable = []
+    if config.training.kind in ("few_shot", "cross_participant"):
+        for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
+            _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
+        adaptable = [name for name in params if _adapts(registry, name, params[name])]
+    check_training(config.training, participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -146,7 +159,16 @@ def make_plan(
         resolved_params=resolved,
         grids=grids,
         provenance=dataset.provenance(),
+        training_sets=training_sets(config.training, participants, tasks),
     )
+
+
+def _adapts(registry: ModelRegistry, name: str, params: Mapping[str, Any]) -> bool:
+    """Whether the model of ``name`` can be updated online (its last step has
+    ``partial_fit``)."""
+    model = registry.build_model(name, params)
+    last = model.steps[-1][1] if hasattr(model, "steps") else model
+    return hasattr(last, "partial_fit")
 
 
 def default_algorithms(config: StudyConfig, registry: ModelRegistry) -> list[str]:
@@ -256,6 +278,7 @@ def study_samples(
             )
             _check_feasible(config, built, frame.attrs.get("source"))
             samples[(participant, task, horizon)] = select(built, config.selection, config.seed)
+    check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
 
 
