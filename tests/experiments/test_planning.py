@@ -9,14 +9,10 @@ import json
 
 import pytest
 
-from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.plan_config import PlanQuestion, build_plan_config
 from exogen.experiments.planning import run_plan, subset_sizes
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
-pytestmark = pytest.mark.skipif(
-    "training" not in StudyConfig.model_fields, reason="needs the training branch (subsets)"
-)
 SOURCE = PairsSource(n_pairs=150, participants=(1, 2))
 
 

@@ -16,6 +16,7 @@ import pandas as pd
 
 from exogen.analysis.planner import HELD_OUT_CHOICES
 from exogen.evaluation.plan_config import PlanQuestion
+from exogen.results import TRAIN_SEPARATOR
 
 #: how each metric's values read (R^2 is in percent, skill a fraction)
 UNITS = {
@@ -49,7 +50,7 @@ def plan_record(table: pd.DataFrame, question: PlanQuestion, tasks: list[str]) -
             "objective": objective,
             "budget": int(budget),
             "search": pooled.search,
-            "chosen": pooled.chosen.split("+"),
+            "chosen": pooled.chosen.split(TRAIN_SEPARATOR),
             "expected_score": _number(pooled.score),
             "interval": _interval(pooled),
             "per_participant": [_participant(row) for row in by_scope["participant"].itertuples()],
@@ -79,7 +80,7 @@ def plan_record(table: pd.DataFrame, question: PlanQuestion, tasks: list[str]) -
 def _participant(row: Any) -> dict[str, Any]:
     return {
         "participant": int(row.participant),
-        "chosen": row.chosen.split("+"),
+        "chosen": row.chosen.split(TRAIN_SEPARATOR),
         "score": _number(row.score),
         "interval": _interval(row),
     }

@@ -36,7 +36,7 @@ from scipy import stats
 from exogen.errors import DataError
 from exogen.evaluation.plan_config import PlanQuestion
 from exogen.layout import PLAN_COLUMNS
-from exogen.results import ALL_OUTPUTS
+from exogen.results import ALL_OUTPUTS, TRAIN_SEPARATOR
 
 OBJECTIVES: tuple[str, ...] = ("mean", "worst")
 TRAIN_TASKS = "train_tasks"
@@ -47,7 +47,7 @@ Subset = tuple[str, ...]
 
 def subset_name(subset: Sequence[str], tasks: Sequence[str]) -> str:
     """``train_tasks`` of a subset: its codes joined by ``+`` in the study's task order."""
-    return "+".join(task for task in tasks if task in subset)
+    return TRAIN_SEPARATOR.join(task for task in tasks if task in subset)
 
 
 def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.DataFrame:
@@ -73,14 +73,14 @@ def model_objectives(results: pd.DataFrame, metric: str, horizon: int) -> pd.Dat
             "participant's own recordings",
             column="metric",
         )
-    recorded = rows[TRAIN_TASKS].str.split("+")
+    recorded = rows[TRAIN_TASKS].str.split(TRAIN_SEPARATOR, regex=False)
     outside = [test not in train for test, train in zip(rows["test_task"], recorded, strict=True)]
     rows = rows[outside]
     keys = ["participant", "algorithm", TRAIN_TASKS, "fold"]
     _check_finite(rows, metric)
     grouped = rows.groupby(keys, sort=False)["value"]
     table = grouped.agg(mean="mean", worst="min", tasks="count").reset_index()
-    table["size"] = table[TRAIN_TASKS].str.count(r"\+") + 1
+    table["size"] = table[TRAIN_TASKS].str.split(TRAIN_SEPARATOR, regex=False).str.len()
     expected = table.groupby(["participant", "size"])["tasks"].transform("max")
     short = table[table["tasks"] < expected]
     if not short.empty:
