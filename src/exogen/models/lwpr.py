@@ -17,12 +17,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from numbers import Integral, Real
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils import assert_all_finite, check_random_state
+from sklearn.utils._param_validation import Interval, StrOptions
+from sklearn.utils.validation import check_consistent_length, check_is_fitted, validate_data
 
 from exogen.errors import ConfigError
 from exogen.models import lwpr_kernels as K
@@ -115,6 +116,33 @@ class LWPR(RegressorMixin, BaseEstimator):
     ``n_outputs_``, ``n_features_in_``.
     """
 
+    #: what each parameter accepts (scikit-learn's constraint language), checked when a
+    #: study config is read; ``fit`` checks the same ranges (and the shapes of arrays)
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "init_D": [Interval(Real, 0, None, closed="neither"), "array-like"],
+        "init_alpha": [Interval(Real, 0, None, closed="neither"), "array-like"],
+        "w_gen": [Interval(Real, 0, 1, closed="neither")],
+        "w_prune": [Interval(Real, 0, None, closed="neither")],
+        "penalty": [Interval(Real, 0, None, closed="left")],
+        **{
+            name: [Interval(Real, 0, 1, closed="right")]
+            for name in ("init_lambda", "final_lambda", "tau_lambda")
+        },
+        "add_threshold": [Interval(Real, 0, None, closed="neither")],
+        "init_S2": [Interval(Real, 0, None, closed="neither")],
+        "diag_only": ["boolean"],
+        "update_D": ["boolean"],
+        "meta": ["boolean"],
+        "meta_rate": [Interval(Real, 0, None, closed="left")],
+        "kernel": [StrOptions(set(KERNELS))],
+        "norm_in": [StrOptions({"std"}), Interval(Real, 0, None, closed="neither"), "array-like"],
+        "norm_out": [StrOptions({"std"}), Interval(Real, 0, None, closed="neither"), "array-like"],
+        "cutoff": [Interval(Real, 0, 1, closed="left")],
+        "n_passes": [Interval(Integral, 1, None, closed="left")],
+        "shuffle": ["boolean"],
+        "random_state": ["random_state"],
+    }
+
     def __init__(
         self,
         *,
@@ -166,7 +194,7 @@ class LWPR(RegressorMixin, BaseEstimator):
 
     def fit(self, X: Any, y: Any) -> LWPR:
         """Train afresh: n_passes over (X, y), reshuffled before each pass if shuffle."""
-        X, y = validate_data(self, X, y, multi_output=True, y_numeric=True, dtype=np.float64)
+        X, y = self._validate(X, y, reset=True)
         passes = self.n_passes
         if not isinstance(passes, Integral) or isinstance(passes, bool) or passes < 1:
             raise ConfigError(f"LWPR parameter n_passes={passes!r}: must be an int >= 1")
@@ -180,9 +208,7 @@ class LWPR(RegressorMixin, BaseEstimator):
     def partial_fit(self, X: Any, y: Any) -> LWPR:
         """Continue training online on (X, y), once, in the given order."""
         first = not hasattr(self, "fields_")
-        X, y = validate_data(
-            self, X, y, reset=first, multi_output=True, y_numeric=True, dtype=np.float64
-        )
+        X, y = self._validate(X, y, reset=first)
         if first:
             Y = self._start(X, y)
         else:
@@ -226,7 +252,36 @@ class LWPR(RegressorMixin, BaseEstimator):
             state["fields_"] = [K.resized(f, int(f.size[0])) for f in state["fields_"]]
         return state
 
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Tie the named arrays of the fields to their rows again.
+
+        skops rebuilds a Fields tuple member by member, so its views come back as
+        copies; the kernels read ``buf`` alone, but the named arrays would go stale.
+        """
+        if "fields_" in state:
+            state = {**state, "fields_": [_tied(f) for f in state["fields_"]]}
+        super().__setstate__(state)
+
     # ------------------------------------------------------------------ internals
+
+    def _validate(self, X: Any, y: Any, *, reset: bool) -> tuple[np.ndarray, np.ndarray]:
+        """scikit-learn's validation of (X, y), with a cheaper route for plain arrays.
+
+        For non-empty float64 ndarrays of the right dimensions, check_array would return
+        them unchanged after checks that cost about 0.2 ms a call (most of it looking for
+        dataframes), a fifth of an online partial_fit of 1000 samples; there, the same
+        checks are made one by one with scikit-learn's own functions. Anything else
+        goes through validate_data, which converts it or raises its usual errors.
+        """
+        if _plain(X, (2,)) and _plain(y, (1, 2)):
+            validate_data(self, X, y, reset=reset, skip_check_array=True)
+            assert_all_finite(X, input_name="X")
+            assert_all_finite(y, input_name="y")
+            check_consistent_length(X, y)
+            return X, y
+        return validate_data(
+            self, X, y, reset=reset, multi_output=True, y_numeric=True, dtype=np.float64
+        )
 
     def _start(self, X: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Fresh model state for data like (X, y); returns y as a 2-D array."""
@@ -279,17 +334,18 @@ class LWPR(RegressorMixin, BaseEstimator):
             diag_only=bool(self.diag_only),
             update_D=bool(self.update_D),
             meta=bool(self.meta),
+            q_negligible=K.negligible_distance(self.w_gen, self.w_prune, KERNELS[self.kernel]),
         )
 
     def _train(self, X: np.ndarray, Y: np.ndarray) -> None:
         """One pass in the given order; outputs are independent, so one output at a time."""
         Xn = np.ascontiguousarray(X / self.norm_in_)
         Yn = Y / self.norm_out_
-        ws = K.workspace(X.shape[1])
         for j in range(self.n_outputs_):
             yj = np.ascontiguousarray(Yn[:, j])
             start = 0
             while True:
+                ws = K.workspace(X.shape[1], self.fields_[j].c.shape[0])
                 status, start, prune = K.train(
                     self.fields_[j],
                     Xn,
@@ -322,8 +378,8 @@ class LWPR(RegressorMixin, BaseEstimator):
         y, conf, max_w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
         n_active = np.zeros(shape, dtype=np.int64)
         outs = (np.zeros(len(X)), np.zeros(len(X)), np.zeros(len(X)), np.zeros(len(X), np.int64))
-        ws = K.workspace(X.shape[1])
         for j, fields in enumerate(self.fields_):
+            ws = K.workspace(X.shape[1], fields.c.shape[0])
             K.predict(
                 fields,
                 Xn,
@@ -340,6 +396,22 @@ class LWPR(RegressorMixin, BaseEstimator):
         if self._y_1d:
             y, conf, max_w, n_active = y[:, 0], conf[:, 0], max_w[:, 0], n_active[:, 0]
         return LWPRPrediction(y=y, conf=conf, max_activation=max_w, n_active=n_active)
+
+
+def _tied(fields: K.Fields) -> K.Fields:
+    """``fields`` with its named arrays made views of its ``buf`` again (buf not copied)."""
+    n_in, used = fields.c.shape[1], int(fields.size[0])
+    return K.fields_over(fields.buf, fields.n_reg, fields.trustworthy, n_in, used)
+
+
+def _plain(array: Any, ndims: tuple[int, ...]) -> bool:
+    """A float64 ndarray (not a subclass) with one of ``ndims`` dimensions, none empty."""
+    return (
+        type(array) is np.ndarray
+        and array.dtype == np.float64
+        and array.ndim in ndims
+        and all(array.shape)
+    )
 
 
 def _check_range(

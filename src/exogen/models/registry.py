@@ -28,6 +28,7 @@ from sklearn.pipeline import Pipeline
 from xgboost import XGBRegressor
 
 from exogen.errors import ConfigError, UnknownNameError
+from exogen.models.constraints import XGBOOST_CONSTRAINTS
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
@@ -62,6 +63,9 @@ class ModelSpec:
     scaled: bool = True
     #: the parameter that receives the prediction horizon, if the model uses it
     horizon_param: str | None = None
+    #: what each parameter accepts, for a library estimator that declares no
+    #: ``_parameter_constraints`` of its own (``exogen.models.constraints``)
+    constraints: Mapping[str, Sequence[Any]] | None = None
     #: the exact model this one is a scalable approximation of (run only when a study
     #: names it, or its ``approximations`` put it in the exact model's place)
     approximates: str | None = None
@@ -107,6 +111,7 @@ MODELS: dict[str, ModelSpec] = {
             factory=XGBRegressor,
             thread_param="n_jobs",
             seed_param="random_state",
+            constraints=XGBOOST_CONSTRAINTS,
         ),
         ModelSpec(
             name="mlp",

@@ -23,16 +23,23 @@ the exact model's.
 
 from __future__ import annotations
 
+from numbers import Integral
+from typing import Any, ClassVar
+
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import Kernel
 from sklearn.linear_model import Ridge
-from sklearn.svm import LinearSVR
+from sklearn.svm import SVR, LinearSVR
 from sklearn.utils import check_random_state
+from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.kernels import paper_kernel
+
+_AT_LEAST_ONE = Interval(Integral, 1, None, closed="left")
 
 
 class _MultiOutputTags:
@@ -66,6 +73,18 @@ class NystroemSVR(_MultiOutputTags, RegressorMixin, BaseEstimator):
     features_ : the fitted ``InducingKernelFeatures``
     estimators_ : one fitted ``LinearSVR`` per output;  n_iter_ : their iterations
     """
+
+    #: what each parameter accepts (``SVR``'s and ``LinearSVR``'s own declarations),
+    #: checked when a study config is read
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "kernel": [Kernel, None],
+        "C": SVR._parameter_constraints["C"],
+        "epsilon": SVR._parameter_constraints["epsilon"],
+        "n_components": [_AT_LEAST_ONE],
+        "tol": LinearSVR._parameter_constraints["tol"],
+        "max_iter": LinearSVR._parameter_constraints["max_iter"],
+        "random_state": ["random_state"],
+    }
 
     def __init__(
         self,
@@ -134,6 +153,15 @@ class SparseGPR(_MultiOutputTags, RegressorMixin, BaseEstimator):
     ----------
     kernel_ : the learnt kernel;  noise_ : its White noise level s^2 (in normalized units)
     """
+
+    #: what each parameter accepts, checked when a study config is read
+    _parameter_constraints: ClassVar[dict[str, list[Any]]] = {
+        "kernel": [Kernel, None],
+        "n_inducing": [_AT_LEAST_ONE],
+        "n_hyperparameter_samples": [_AT_LEAST_ONE],
+        "normalize_y": ["boolean"],
+        "random_state": ["random_state"],
+    }
 
     def __init__(
         self,
