@@ -61,6 +61,7 @@ def test_the_section_shows_the_figure_table_and_conclusion(tmp_path):
     assert section is not None and section.title == "Which tasks to record?"
     figure = next(b for b in section.blocks if isinstance(b, FigureBlock))
     assert (tmp_path / "report" / figure.files.png).is_file()
+    assert "the highest mean held out is 90, KNN recording 2 task(s)" in figure.alt
     shown = next(b for b in section.blocks if isinstance(b, Table)).text
     assert len(shown) == 2 * 3  # algorithms x budgets
     assert list(shown["chosen"][:2]) == ["A", "A+B"]

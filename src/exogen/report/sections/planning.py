@@ -44,6 +44,7 @@ def build(context: ReportContext) -> Section | None:
             f"bootstrap intervals ({record['bootstrap']['resamples']} resamples of the fold "
             "models).",
             plan_figure(table, metric),
+            _alt(table, name),
         ),
         writer.table(
             "plan",
@@ -52,6 +53,7 @@ def build(context: ReportContext) -> Section | None:
             {"budget": number("d")},
             default=score,
             index=False,
+            source="plan/plan.parquet",
         ),
         Paragraph("Conclusion, every sentence computed from the table above:"),
         Bullets(
@@ -85,6 +87,26 @@ def budget_table(table: pd.DataFrame) -> pd.DataFrame:
         )
     shown = shown.reset_index()
     return shown.assign(algorithm=shown["algorithm"].map(label))
+
+
+def _alt(table: pd.DataFrame, name: str) -> str:
+    """What the figure shows, with its highest held-out (else in-sample) point."""
+    budgets = ", ".join(str(int(b)) for b in sorted(table["budget"].unique()))
+    text = (
+        f"Line charts of the {name} on the unrecorded tasks of "
+        f"{table['algorithm'].nunique()} algorithms against the number of recorded tasks "
+        f"({budgets}), in sample solid and held out dashed, one panel for the mean and one "
+        "for the worst unrecorded task"
+    )
+    mean = table[table["objective"] == "mean"]
+    scope = "held_out_pooled" if (mean["scope"] == "held_out_pooled").any() else "pooled"
+    rows = mean[mean["scope"] == scope]
+    best = rows.loc[rows["score"].idxmax()]
+    where = "held out" if scope == "held_out_pooled" else "in sample"
+    return text + (
+        f"; the highest mean {where} is {best['score']:.3g}, {label(str(best['algorithm']))} "
+        f"recording {int(best['budget'])} task(s)."
+    )
 
 
 def _introduction(record: dict[str, Any]) -> str:
