@@ -5,7 +5,15 @@ from __future__ import annotations
 import typer
 
 import exogen
-from exogen.cli import data_cmd, fit_cmd, models_cmd, report_cmd, sensitivity_cmd, study_cmd
+from exogen.cli import (
+    data_cmd,
+    fit_cmd,
+    models_cmd,
+    plan_cmd,
+    report_cmd,
+    sensitivity_cmd,
+    study_cmd,
+)
 from exogen.cli.common import EXIT_STATUSES
 
 app = typer.Typer(
@@ -43,3 +51,4 @@ app.command("report")(report_cmd.report)
 app.command("sensitivity")(sensitivity_cmd.sensitivity)
 app.command("fit")(fit_cmd.fit)
 app.command("predict")(fit_cmd.predict)
+app.command("plan")(plan_cmd.plan)
