@@ -67,7 +67,11 @@ def test_the_section_shows_the_figure_table_and_conclusion(tmp_path):
     assert list(shown["chosen"][:2]) == ["A", "A+B"]
     bullets = next(b for b in section.blocks if isinstance(b, Bullets))
     assert "the best held-out plan is KNN trained on A" in bullets.items[0]
+    (finding,) = planning.findings(context(tmp_path))
+    assert finding.startswith("Which tasks to record: ")
+    assert bullets.items[0] in finding and bullets.items[2] in finding
 
 
 def test_no_plan_no_section(tmp_path):
     assert planning.build(context(tmp_path)) is None
+    assert planning.findings(context(tmp_path)) == []

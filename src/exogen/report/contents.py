@@ -36,6 +36,7 @@ from exogen.report.sections import (
     matrices,
     overview,
     paper_tables,
+    planning,
     provenance,
     quality,
     ranking,
@@ -104,6 +105,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(sensitivity.build, "extended", _sensitivity),  # None without the grid
     SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
     SectionSpec(few_shot.build, "extended"),  # None without shots
+    SectionSpec(planning.build, "extended", planning.findings),  # None without exogen plan's output
     SectionSpec(paper_tables.build, "tables"),
     SectionSpec(caveats.build, "appendix"),
     SectionSpec(overview.build, "appendix"),

@@ -56,9 +56,7 @@ def build(context: ReportContext) -> Section | None:
             source="plan/plan.parquet",
         ),
         Paragraph("Conclusion, every sentence computed from the table above:"),
-        Bullets(
-            tuple(plan_conclusion(table.assign(algorithm=table["algorithm"].map(label)), metric))
-        ),
+        Bullets(tuple(conclusion(table, metric))),
     )
 
 
@@ -107,6 +105,21 @@ def _alt(table: pd.DataFrame, name: str) -> str:
         f"; the highest mean {where} is {best['score']:.3g}, {label(str(best['algorithm']))} "
         f"recording {int(best['budget'])} task(s)."
     )
+
+
+def conclusion(table: pd.DataFrame, metric: str) -> list[str]:
+    """The plan's conclusion, algorithms named for people."""
+    return plan_conclusion(table.assign(algorithm=table["algorithm"].map(label)), metric)
+
+
+def findings(context: ReportContext) -> list[str | None]:
+    """For "What this study found": the held-out plans at the smallest and the largest
+    budget and whether recording more tasks helps (none without a plan)."""
+    folder = StudyDir(context.study.directory).plan
+    record, table = folder.read_record(), folder.read_table()
+    if record is None or table is None:
+        return []
+    return ["Which tasks to record: " + " ".join(conclusion(table, str(record["metric"]))[:3])]
 
 
 def _introduction(record: dict[str, Any]) -> str:
