@@ -11,6 +11,7 @@ gets ``None`` when one is absent and a ``DataError`` naming the file when one is
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -135,17 +136,7 @@ class StudyDir:
 
     def read_trials(self) -> pd.DataFrame | None:
         """The Fig. 3 long table, with its columns checked."""
-        if not self.trials.is_file():
-            return None
-        trials = pd.read_parquet(self.trials)
-        missing = [c for c in TRIAL_COLUMNS if c not in trials.columns]
-        if missing:
-            raise DataError(
-                f"missing trial column(s) {missing}; expected {list(TRIAL_COLUMNS)}",
-                file=self.trials,
-                column=missing[0],
-            )
-        return trials
+        return _read_checked_parquet(self.trials, TRIAL_COLUMNS, "trial")
 
     def read_config(self) -> tuple[str, dict[str, Any]] | None:
         """The config file's text and its parsed mapping."""
@@ -298,17 +289,7 @@ class PlanDir:
 
     def read_table(self) -> pd.DataFrame | None:
         """The plan table, with its columns checked."""
-        if not self.table.is_file():
-            return None
-        table = pd.read_parquet(self.table)
-        missing = [c for c in PLAN_COLUMNS if c not in table.columns]
-        if missing:
-            raise DataError(
-                f"missing plan column(s) {missing}; expected {list(PLAN_COLUMNS)}",
-                file=self.table,
-                column=missing[0],
-            )
-        return table
+        return _read_checked_parquet(self.table, PLAN_COLUMNS, "plan")
 
 
 def read_text(path: Path) -> str:
@@ -337,3 +318,19 @@ def _mapping(path: Path, value: Any) -> dict[str, Any]:
             f"expected a mapping at the top level, found {type(value).__name__}", file=path
         )
     return value
+
+
+def _read_checked_parquet(path: Path, columns: Sequence[str], what: str) -> pd.DataFrame | None:
+    """A Parquet table that must hold ``columns`` (a ``DataError`` naming the first
+    missing one), or None when the file does not exist."""
+    if not path.is_file():
+        return None
+    table = pd.read_parquet(path)
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise DataError(
+            f"missing {what} column(s) {missing}; expected {list(columns)}",
+            file=path,
+            column=missing[0],
+        )
+    return table
