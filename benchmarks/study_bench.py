@@ -5,7 +5,10 @@ Prints three figures:
 1. overhead ratio: the runner's wall time with ``n_jobs=1`` against the sum of the fit
    and predict seconds it measured (goal <= 1.1; the rest is loading, selection,
    scoring, unit files and the output tables);
-2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store);
+2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store), for each
+   parallel backend (``--backends``, default ``processes`` then ``joblib``, each paying
+   its own worker start-up), with where the time outside the units goes: from the start
+   until the first unit is done, and from the last unit to the end;
 3. the time to rerun the finished study (every unit skipped).
 
 Run: ``python benchmarks/study_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the directory
@@ -21,6 +24,7 @@ import argparse
 import tempfile
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from exogen.data.registry import dataset_names
 from exogen.evaluation.config import build_config, build_run_options
@@ -28,10 +32,26 @@ from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
 
 
-def timed_study(raw: dict) -> tuple[float, StudyOutcome]:
+class Timed(NamedTuple):
+    """A study's wall time, its outcome, and when its first and last units finished
+    (seconds from its start)."""
+
+    wall: float
+    outcome: StudyOutcome
+    first_unit: float
+    last_unit: float
+
+
+def timed_study(raw: dict) -> Timed:
+    finished: list[float] = []
     started = time.perf_counter()
-    outcome = run_study(build_config(raw), build_run_options(raw))
-    return time.perf_counter() - started, outcome
+    outcome = run_study(
+        build_config(raw),
+        build_run_options(raw),
+        progress=lambda _: finished.append(time.perf_counter() - started),
+    )
+    wall = time.perf_counter() - started
+    return Timed(wall, outcome, finished[0] if finished else 0.0, finished[-1] if finished else 0.0)
 
 
 def measured_seconds(outcome: StudyOutcome) -> float:
@@ -45,6 +65,7 @@ def main() -> None:
     parser.add_argument("--participant", type=int, default=1)
     parser.add_argument("--algorithms", default="knn,svr,xgboost,mlp")
     parser.add_argument("--tasks", default="H,V,LR,RL,E,P")
+    parser.add_argument("--backends", default="processes,joblib")
     args = parser.parse_args()
     # import the dataset and model modules once, so that the timings measure the runner
     dataset_names()
@@ -56,21 +77,37 @@ def main() -> None:
             "algorithms": args.algorithms.split(","),
             "tasks": args.tasks.split(","),
         }
-        serial_wall, serial = timed_study({**base, "n_jobs": 1, "out": str(root / "one")})
-        parallel_wall, parallel = timed_study({**base, "n_jobs": 2, "out": str(root / "two")})
-        rerun_wall, rerun = timed_study({**base, "n_jobs": 2, "out": str(root / "two")})
+        serial = timed_study({**base, "n_jobs": 1, "out": str(root / "one")})
+        parallel = {
+            backend: timed_study(
+                {**base, "n_jobs": 2, "backend": backend, "out": str(root / backend)}
+            )
+            for backend in args.backends.split(",")
+        }
+        last = args.backends.split(",")[-1]
+        rerun = timed_study({**base, "n_jobs": 2, "backend": last, "out": str(root / last)})
 
-    units = serial.summary["units"]["computed"]
-    work = measured_seconds(serial)
+    work = measured_seconds(serial.outcome)
     print(f"study: participant {args.participant}, tasks {args.tasks}, {args.algorithms}")
-    print(f"units: {units} fits (preset paper)")
-    print(f"n_jobs=1: wall {serial_wall:.2f} s, fits + predictions {work:.2f} s")
-    print(f"overhead ratio (wall / fit+predict, n_jobs=1): {serial_wall / work:.3f} (goal <= 1.1)")
-    parallel_work = measured_seconds(parallel)
-    print(f"n_jobs=2: wall {parallel_wall:.2f} s, fits + predictions {parallel_work:.2f} s")
-    print(f"speed-up n_jobs=2 vs 1: {serial_wall / parallel_wall:.2f}x")
-    reused = rerun.summary["units"]["reused"]
-    print(f"rerun of the finished study: {rerun_wall:.2f} s ({reused} units skipped)")
+    print(f"units: {serial.outcome.summary['units']['computed']} fits (preset paper)")
+    print(f"n_jobs=1: wall {serial.wall:.2f} s, fits + predictions {work:.2f} s")
+    print(f"overhead ratio (wall / fit+predict, n_jobs=1): {serial.wall / work:.3f} (goal <= 1.1)")
+    print(f"  {outside_units(serial)}")
+    for backend, timed in parallel.items():
+        print(
+            f"n_jobs=2, backend {backend}: wall {timed.wall:.2f} s, fits + predictions "
+            f"{measured_seconds(timed.outcome):.2f} s, speed-up {serial.wall / timed.wall:.2f}x"
+        )
+        print(f"  {outside_units(timed)}")
+    reused = rerun.outcome.summary["units"]["reused"]
+    print(f"rerun of the finished study: {rerun.wall:.2f} s ({reused} units skipped)")
+
+
+def outside_units(timed: Timed) -> str:
+    return (
+        f"first unit done at {timed.first_unit:.2f} s, "
+        f"{timed.wall - timed.last_unit:.2f} s from the last unit to the end"
+    )
 
 
 if __name__ == "__main__":

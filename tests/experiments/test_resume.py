@@ -114,8 +114,12 @@ def test_same_config_and_seed_give_identical_numbers_with_any_number_of_workers(
     }
     one = in_process(write_config(tmp_path / "a.yaml", tmp_path / "a", n_jobs=1, **fields))
     two = in_process(write_config(tmp_path / "b.yaml", tmp_path / "b", n_jobs=2, **fields))
+    loky = in_process(
+        write_config(tmp_path / "l.yaml", tmp_path / "l", n_jobs=2, backend="joblib", **fields)
+    )
     assert one.summary["units"]["computed"] == two.summary["units"]["computed"] == N_UNITS
     pd.testing.assert_frame_equal(scores(one.results), scores(two.results))
+    pd.testing.assert_frame_equal(scores(one.results), scores(loky.results))
     other_seed = in_process(
         write_config(tmp_path / "c.yaml", tmp_path / "c", n_jobs=1, **{**fields, "seed": 12})
     )

@@ -478,7 +478,7 @@ class RunOptions(Strict):
     """How a study runs and where it writes; none of it is in a unit key."""
 
     n_jobs: int = Field(-1, strict=True)
-    backend: Literal["joblib", "dask"] = "joblib"
+    backend: Literal["processes", "joblib", "dask"] = "processes"
     dask_address: str | None = None
     out: Path | None = None
     unit_store: Path | None = None

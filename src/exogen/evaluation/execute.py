@@ -1,9 +1,11 @@
 """Compute the missing work units, in this process or in parallel workers.
 
-Units run with joblib (``backend: joblib``, processes, ``n_jobs`` workers) or on a
-dask.distributed cluster (``backend: dask``, optional extra ``cluster``). Every fit is
-single-threaded (``n_threads=1`` to the model, BLAS limited by threadpoolctl in the
-worker), so that ``n_jobs`` workers use ``n_jobs`` cores and timings are comparable.
+Units run in ``n_jobs`` worker processes forked from a warm fork server (``backend:
+processes``, the default, ``exogen.evaluation.pool``), in joblib's loky workers
+(``backend: joblib``) or on a dask.distributed cluster (``backend: dask``, optional extra
+``cluster``). Every fit is single-threaded (``n_threads=1`` to the model, BLAS limited by
+threadpoolctl in the worker), so that ``n_jobs`` workers use ``n_jobs`` cores and timings
+are comparable.
 A worker writes its unit to the store as soon as it is done, so a run killed at any
 moment loses only the units in flight.
 """
@@ -15,13 +17,14 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from joblib import Parallel, delayed
+from joblib import Parallel, cpu_count, delayed
 from threadpoolctl import threadpool_limits
 
 from exogen.errors import ConfigError
 from exogen.evaluation.config import RunOptions
 from exogen.evaluation.identity import change_reason
 from exogen.evaluation.plan import ModelRegistry
+from exogen.evaluation.pool import run_units
 from exogen.evaluation.store import UnitStore
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
 
@@ -98,7 +101,7 @@ def execute(
             tally(True)
     if not missing:
         return records
-    run = _dask_map if options.backend == "dask" else _joblib_map
+    run = {"processes": _process_map, "joblib": _joblib_map, "dask": _dask_map}[options.backend]
     for record in run(_Batch(work, missing, payloads, registry, store), options):
         records[record["key"]] = record
         tally(False)
@@ -128,13 +131,27 @@ def _single_threaded(work: Work, *args: Any) -> dict[str, Any]:
     return work(*args)
 
 
-def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+def _in_this_process(batch: _Batch) -> Iterator[dict[str, Any]]:
+    """No pickling, no workers, tracebacks as they are (``n_jobs`` 1)."""
     work, units, payloads, registry, store = batch
-    if options.n_jobs == 1:  # in this process: no pickling, tracebacks as they are
-        with threadpool_limits(limits=1):
-            for unit in units:
-                yield work(unit, payloads[unit.payload], registry, store)
+    with threadpool_limits(limits=1):
+        for unit in units:
+            yield work(unit, payloads[unit.payload], registry, store)
+
+
+def _process_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+    if options.n_jobs == 1:
+        return _in_this_process(batch)
+    work, units, payloads, registry, store = batch
+    workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
+    return run_units(work, units, payloads, (registry, store), min(workers, len(units)))
+
+
+def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+    if options.n_jobs == 1:
+        yield from _in_this_process(batch)
         return
+    work, units, payloads, registry, store = batch
     parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
     yield from parallel(
         delayed(_single_threaded)(work, u, payloads[u.payload], registry, store) for u in units
@@ -148,7 +165,7 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     except ImportError:
         raise ConfigError(
             "field 'backend': 'dask' needs dask.distributed, which is not installed; "
-            "install the extra: pip install 'exogen[cluster]' (or use backend: joblib)"
+            "install the extra: pip install 'exogen[cluster]' (or use backend: processes)"
         ) from None
     if options.dask_address:
         client = Client(options.dask_address)

@@ -1,0 +1,98 @@
+"""Worker processes for the units of a study on this machine (``backend: processes``).
+
+Why not joblib's loky workers (``backend: joblib``): each loky worker is a fresh
+interpreter that imports scikit-learn, xgboost and exogen itself (about 2 s of CPU on
+the reference machine) before its first unit, and every unit ships its participant's
+samples to the worker again. On 2 cores that start-up costs as much as a dozen small
+units, and it is paid in every study. Here the workers are forked from a *fork server*
+(the standard library's ``forkserver`` start method) that imported those modules once, so
+a new worker starts in milliseconds, already warm, and the process that forks it never
+ran a model (forking a process that did, with its OpenMP and BLAS threads, can hang).
+Each worker receives the study's payloads (``UnitData``) once, when it starts; a unit is
+then sent as its description alone. Where the fork server does not exist (Windows), the
+workers are spawned, which is what loky does.
+
+A worker limits its BLAS/OpenMP pools to one thread, so that ``n_jobs`` workers use
+``n_jobs`` cores and the timings stay comparable.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any
+
+from threadpoolctl import threadpool_limits
+
+#: what a worker imports before its first unit: the fork server imports it once, and
+#: every worker forked from it starts with it imported
+PRELOAD = ("__main__", "exogen.evaluation.work", "exogen.models.registry")
+
+#: what a worker holds for the life of the pool: the work function and what every unit
+#: reads (set by ``_start_worker``)
+_WORKER: dict[str, Any] = {}
+
+
+def start_method() -> str:
+    """``forkserver`` where the platform has it, else ``spawn``."""
+    return "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+
+
+def _context() -> Any:
+    context = multiprocessing.get_context(start_method())
+    if start_method() == "forkserver":
+        # only read when the fork server starts: a server already running keeps its own
+        context.set_forkserver_preload(list(PRELOAD))
+    return context
+
+
+def _start_worker(work: Callable[..., dict[str, Any]], shared: tuple[Any, ...]) -> None:
+    """Keep the work function and the shared arguments; one BLAS/OpenMP thread."""
+    _WORKER["work"] = work
+    _WORKER["shared"] = shared
+    _WORKER["limits"] = threadpool_limits(limits=1)
+
+
+def _run_unit(unit: Any) -> dict[str, Any]:
+    payloads, *rest = _WORKER["shared"]
+    return _WORKER["work"](unit, payloads[unit.payload], *rest)
+
+
+def run_units(
+    work: Callable[..., dict[str, Any]],
+    units: Sequence[Any],
+    payloads: Mapping[Any, Any],
+    rest: tuple[Any, ...],
+    n_workers: int,
+) -> Iterator[dict[str, Any]]:
+    """``work(unit, payloads[unit.payload], *rest)`` for every unit in ``n_workers``
+    processes, yielded as each finishes.
+
+    At most ``2 * n_workers`` units are queued at a time, in the order given, so that the
+    store's units are computed roughly in table order and a stopped run has no backlog.
+    If the caller stops early (an error, an interrupt), the queued units are dropped and
+    the ones running are left to finish and store themselves."""
+    executor = ProcessPoolExecutor(
+        max_workers=n_workers,
+        mp_context=_context(),
+        initializer=_start_worker,
+        initargs=(work, (dict(payloads), *rest)),
+    )
+    finished = False
+    try:
+        waiting = iter(units)
+        running: set[Future[dict[str, Any]]] = set()
+        while True:
+            for unit in waiting:
+                running.add(executor.submit(_run_unit, unit))
+                if len(running) >= 2 * n_workers:
+                    break
+            if not running:
+                break
+            done, running = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield future.result()
+        finished = True
+    finally:
+        executor.shutdown(wait=finished, cancel_futures=True)
