@@ -18,7 +18,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "atomic", "results", "layout", "kalman"),
+    ("errors", "atomic", "parquet", "results", "layout", "kalman"),
     ("data",),
     ("preprocess",),
     ("samples",),

@@ -20,6 +20,7 @@ import pandas as pd
 import yaml
 
 from exogen.errors import DataError
+from exogen.parquet import read_parquet
 from exogen.results import read_results
 
 TRIAL_COLUMNS = ("participant", "task", "trial", "point", "column", "value")
@@ -325,7 +326,7 @@ def _read_checked_parquet(path: Path, columns: Sequence[str], what: str) -> pd.D
     missing one), or None when the file does not exist."""
     if not path.is_file():
         return None
-    table = pd.read_parquet(path)
+    table = read_parquet(path)
     missing = [c for c in columns if c not in table.columns]
     if missing:
         raise DataError(

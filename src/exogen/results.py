@@ -14,7 +14,7 @@ analysis is computed from this table alone.
 
 The study writes ``results.parquet`` with ``home_task``, ``test_task`` and ``algorithm`` as
 ordered categoricals in the study's order, and the config's sha256 and exogen's version in
-the Parquet schema metadata (``results_metadata`` reads them back). ``read_results`` turns
+the Parquet file's key-value metadata (``results_metadata`` reads them back). ``read_results`` turns
 the categoricals into plain strings, so that old and new files read as the same table.
 
 A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
@@ -44,9 +44,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
-import pyarrow.parquet as pq
 
 from exogen.errors import DataError
+from exogen.parquet import parquet_metadata, read_parquet
 
 RESULT_COLUMNS: tuple[str, ...] = (
     "participant",
@@ -112,7 +112,7 @@ METRICS: tuple[str, ...] = (
 )
 PREDICTIONS: tuple[str, ...] = ("direct", "rollout", "adapted")
 ALL_OUTPUTS = "all"
-#: the Parquet schema metadata keys of a study's results: the sha256 of the resolved study
+#: the Parquet key-value metadata keys of a study's results: the sha256 of the resolved study
 #: config as the folder's config.yaml records it (``load_config(...).model_dump_json()``,
 #: run options left out) and the exogen version that wrote the table
 CONFIG_SHA256_KEY = "exogen.config_sha256"
@@ -169,7 +169,7 @@ def read_results(path: str | Path) -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise DataError("no results table here", file=path)
-    table = pd.read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
+    table = read_parquet(path) if path.suffix == ".parquet" else pd.read_csv(path)
     return validate_results(table, path)
 
 
@@ -180,8 +180,8 @@ def results_metadata(path: str | Path) -> dict[str, object]:
     path = Path(path)
     if not path.is_file():
         raise DataError("no results table here", file=path)
-    stored = pq.read_schema(path).metadata or {}
-    columns = pd.read_parquet(path, columns=["home_task", "algorithm"])
+    stored = parquet_metadata(path)
+    columns = read_parquet(path, columns=["home_task", "algorithm"])
     order = {
         key: list(columns[column].cat.categories)
         if isinstance(columns[column].dtype, pd.CategoricalDtype)
@@ -189,11 +189,7 @@ def results_metadata(path: str | Path) -> dict[str, object]:
         for key, column in (("tasks", "home_task"), ("algorithms", "algorithm"))
     }
     return {
-        "config_sha256": _text(stored.get(CONFIG_SHA256_KEY.encode())),
-        "exogen_version": _text(stored.get(VERSION_KEY.encode())),
+        "config_sha256": stored.get(CONFIG_SHA256_KEY),
+        "exogen_version": stored.get(VERSION_KEY),
         **order,
     }
-
-
-def _text(value: bytes | None) -> str | None:
-    return None if value is None else value.decode("utf-8")

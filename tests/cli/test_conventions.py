@@ -29,6 +29,7 @@ from exogen.evaluation.config import load_config
 from exogen.kalman import unscented_kalman
 from exogen.layout import StudyDir
 from exogen.models.registry import model_names
+from exogen.parquet import read_parquet
 from exogen.results import read_results, results_metadata
 
 REPO = Path(__file__).resolve().parents[2]
@@ -244,11 +245,11 @@ def test_study_json_is_the_summary_file(small_study):
 
 def test_results_hold_tasks_and_algorithms_in_the_studys_order(small_study):
     folder, _ = small_study
-    raw = pd.read_parquet(folder.results)
+    raw = read_parquet(folder.results)
     for column, order in (("home_task", ["LR", "H"]), ("test_task", ["LR", "H"])):
         assert raw[column].dtype == pd.CategoricalDtype(order, ordered=True)
     assert raw["algorithm"].dtype == pd.CategoricalDtype(["ridge", "knn"], ordered=True)
-    tuning = pd.read_parquet(folder.tuning_parquet)
+    tuning = read_parquet(folder.tuning_parquet)
     assert list(tuning["home_task"].cat.categories) == ["LR", "H"]
     csv = pd.read_csv(folder.tuning)
     pd.testing.assert_frame_equal(
@@ -272,7 +273,7 @@ def test_results_record_the_config_hash_and_version(small_study):
 def test_read_results_gives_the_same_table_for_old_and_new_files(small_study, tmp_path):
     folder, _ = small_study
     new = read_results(folder.results)
-    old_style = pd.read_parquet(folder.results).astype(
+    old_style = read_parquet(folder.results).astype(
         {"home_task": str, "test_task": str, "algorithm": str}
     )
     old_style.to_parquet(tmp_path / "old.parquet", index=False)

@@ -43,6 +43,7 @@ from exogen.experiments.sensitivity import (
 )
 from exogen.experiments.study import run_study
 from exogen.layout import StudyDir
+from exogen.parquet import read_parquet
 from exogen.results import read_results
 from exogen.samples import build_samples, subsample
 from tests.analysis.synthetic_study import ALGORITHMS, known_matrix, results_table
@@ -125,7 +126,7 @@ def test_a_second_run_computes_nothing_and_writes_the_same_tables(first):
     again = run(small_config(first.out))
     assert again.record["units"] == {"computed": 0, "reused": computed}
     pd.testing.assert_frame_equal(again.table, first.table)
-    stored = pd.read_parquet(StudyDir(first.out).sensitivity.table)
+    stored = read_parquet(StudyDir(first.out).sensitivity.table)
     pd.testing.assert_frame_equal(stored, first.table)
 
 
@@ -146,7 +147,7 @@ def test_restricted_variants_say_how(first):
 
 def test_diagnosis_files_hold_the_shift_of_the_study_samples(first):
     folder = StudyDir(first.out).sensitivity
-    shift = pd.read_parquet(folder.shift)
+    shift = read_parquet(folder.shift)
     rows = shift[(shift["selection"] == "all") & (shift["home_task"] == "A")]
     home = build_samples(SOURCE.load_task(1, "A"))
     dest = build_samples(SOURCE.load_task(1, "B"))

@@ -17,6 +17,7 @@ from exogen.evaluation.store import UnitStore
 from exogen.evaluation.trials import TRIAL_COLUMNS
 from exogen.experiments.study import run_study
 from exogen.models.registry import build_model
+from exogen.parquet import read_parquet
 from exogen.results import RESULT_COLUMNS, read_results
 from exogen.samples import averaged_trials, build_samples, trial_curves
 
@@ -80,7 +81,7 @@ def test_diagonal_fold_equals_a_hand_fit_on_averaged_trials(outcome, pearl):
 
 
 def test_trial_curves_are_written_for_fig_3(outcome, pearl):
-    trials = pd.read_parquet(outcome.out / "trials.parquet")
+    trials = read_parquet(outcome.out / "trials.parquet")
     assert tuple(trials.columns) == TRIAL_COLUMNS
     assert len(trials) == 1 * 2 * 4 * 250 * 2
     curves, _ = trial_curves(build_samples(pearl.load_task(1, "H")), 4, 250)

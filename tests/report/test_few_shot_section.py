@@ -8,6 +8,7 @@ import pytest
 
 from exogen.evaluation.config import build_config, build_run_options
 from exogen.experiments.study import run_study
+from exogen.parquet import read_parquet
 from exogen.report import build_report
 
 SYNTHETIC = {"participants": 1, "blocks": 4, "seed": 0}
@@ -42,7 +43,7 @@ def test_a_few_shot_study_has_the_section_with_a_row_per_task_pair(few_shot):
     assert f"## {HEADING}" in markdown
     reach = pd.read_csv(folder / "report" / "tables" / "shots_to_reach.csv")
     assert len(reach) == 3 * 2  # 3 home tasks x 2 other tasks, one participant, knn
-    results = pd.read_parquet(folder / "results.parquet")
+    results = read_parquet(folder / "results.parquet")
     r2 = results[(results["metric"] == "r2") & (results["output"] == "all")]
     transfer = r2[r2["test_task"] != r2["home_task"]]
     means = transfer.groupby(["home_task", "test_task", "shots"])["value"].mean()

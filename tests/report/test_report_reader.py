@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 from exogen.experiments.study import StudyOutcome
+from exogen.parquet import read_parquet
 from exogen.report.build import SIZE_BUDGET
 from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
@@ -120,7 +121,7 @@ def test_the_full_report_is_within_the_size_budget(full_report: Path) -> None:
 def test_a_study_outcome_shows_its_findings_in_a_notebook(full_study: Path) -> None:
     before = sorted(p.relative_to(full_study) for p in full_study.rglob("*"))
     outcome = StudyOutcome(
-        pd.read_parquet(full_study / "results.parquet"), pd.DataFrame(), {}, full_study
+        read_parquet(full_study / "results.parquet"), pd.DataFrame(), {}, full_study
     )
     shown = outcome._repr_html_()
     assert "the best algorithm is LWPR with a score of 85.00%" in shown

@@ -12,6 +12,7 @@ import pytest
 
 from exogen.experiments.sensitivity import run_sensitivity
 from exogen.layout import StudyDir
+from exogen.parquet import read_parquet
 from exogen.report import build_report
 from exogen.report.sections.sensitivity import TITLE
 from tests.analysis.synthetic_study import results_table, write_study
@@ -51,7 +52,7 @@ def test_section_has_its_figures_and_tables(report):
 
 def test_conclusion_is_computed_from_the_table(report):
     text = markdown(report).replace("\\", "")  # Markdown escapes of _ and <
-    table = pd.read_parquet(StudyDir(report.parent).sensitivity.table)
+    table = read_parquet(StudyDir(report.parent).sensitivity.table)
     per_variant = table.groupby("variant", sort=False)
     below = per_variant["cross_task_r2"].apply(lambda s: (s < 0).sum() > len(s) / 2)
     assert f"In {int(below.sum())} of {len(below)} variants most algorithms score below zero" in (

@@ -30,6 +30,7 @@ from exogen.evaluation.plan import ModelRegistry, make_plan
 from exogen.evaluation.plan_config import PlanConfig, PlanQuestion
 from exogen.experiments.study import run_study
 from exogen.layout import PlanDir, StudyDir
+from exogen.parquet import write_parquet
 from exogen.report.figures.files import save_figure
 from exogen.report.figures.planning import plan_figure
 
@@ -103,7 +104,7 @@ def write_plan(folder: PlanDir, table: pd.DataFrame, record: dict[str, Any]) -> 
     """The plan's files, each atomically, the record last."""
     folder.path.mkdir(parents=True, exist_ok=True)
     folder.record.unlink(missing_ok=True)  # absent until the new plan is complete
-    replace_atomically(folder.table, lambda path: table.to_parquet(path, index=False))
+    replace_atomically(folder.table, lambda path: write_parquet(table, path))
     replace_atomically(folder.table_csv, lambda path: table.to_csv(path, index=False))
     save_figure(plan_figure(table, str(record["metric"])), folder.path, folder.figure_name)
     write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))

@@ -74,6 +74,7 @@ from exogen.evaluation.plan import ModelRegistry, make_plan, select
 from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
+from exogen.parquet import write_parquet
 from exogen.samples import build_samples
 
 FoldMode = Literal["contiguous", "shuffled"]
@@ -513,6 +514,6 @@ def _shift(
 
 def _write(path: Path, frame: pd.DataFrame) -> None:
     if path.suffix == ".parquet":
-        replace_atomically(path, lambda target: frame.to_parquet(target, index=False))
+        replace_atomically(path, lambda target: write_parquet(frame, target))
     else:
         replace_atomically(path, lambda target: frame.to_csv(target, index=False))

@@ -27,8 +27,6 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
@@ -56,6 +54,7 @@ from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.experiments.study_folder import check_writable, claim, clear, holding
 from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
+from exogen.parquet import write_parquet
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
 from exogen.samples import Samples, Windows
 
@@ -64,7 +63,7 @@ PACKAGES = (
     "numpy",
     "scipy",
     "pandas",
-    "pyarrow",
+    "fastparquet",
     "scikit-learn",
     "xgboost",
     "joblib",
@@ -289,7 +288,7 @@ def _write_folder(
     folder = StudyDir(outcome.out)
     _write_start(plan, options, folder, outcome.summary["label"])
     write_atomic(folder.quality, quality.encode("utf-8"))
-    replace_atomically(folder.trials, lambda path: trials.to_parquet(path, index=False))
+    replace_atomically(folder.trials, lambda path: write_parquet(trials, path))
     summary = outcome.summary
     write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
     write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
@@ -340,7 +339,7 @@ def _write_tables(
 ) -> None:
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'
-    schema metadata holds the config's sha256 and exogen's version (where it came from).
+    key-value metadata holds the config's sha256 and exogen's version (where it came from).
     Tasks are categorical only in one-task training: a pooled set's name (``H+V``) is not
     a task, and it is also the ``test_task`` of its ``fit_seconds`` rows."""
     results, tuning = tables
@@ -351,13 +350,11 @@ def _write_tables(
         "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
     }
 
-    def parquet(frame: pd.DataFrame, metadata: dict[str, str]) -> pa.Table:
+    def ordered(frame: pd.DataFrame) -> pd.DataFrame:
         dtypes = {column: order[column] for column in frame.columns if column in order}
         outside = {c: set(frame[c]) - set(dtype.categories) for c, dtype in dtypes.items()}
         assert not any(outside.values()), f"not in the plan (would be lost): {outside}"
-        table = pa.Table.from_pandas(frame.astype(dtypes), preserve_index=False)
-        extra = {key.encode(): value.encode() for key, value in metadata.items()}
-        return table.replace_schema_metadata({**(table.schema.metadata or {}), **extra})
+        return frame.astype(dtypes)
 
     origin = {
         # the resolved config, as config.yaml records it (run options left out)
@@ -367,11 +364,11 @@ def _write_tables(
         VERSION_KEY: exogen.__version__,
     }
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
-    replace_atomically(folder.tuning_parquet, lambda p: pq.write_table(parquet(tuning, {}), p))
+    replace_atomically(folder.tuning_parquet, lambda p: write_parquet(ordered(tuning), p))
     if csv:
         replace_atomically(folder.results_csv, lambda path: results.to_csv(path, index=False))
     # last: its presence means the study is complete
-    replace_atomically(folder.results, lambda p: pq.write_table(parquet(results, origin), p))
+    replace_atomically(folder.results, lambda p: write_parquet(ordered(results), p, origin))
 
 
 def _warning_counts(records: list[Mapping[str, Any]]) -> dict[str, int]:

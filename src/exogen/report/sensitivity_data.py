@@ -13,6 +13,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.layout import StudyDir
+from exogen.parquet import read_parquet
 from exogen.report.labels import label
 
 
@@ -42,11 +43,11 @@ def load_sensitivity(study_dir: Path) -> SensitivityOutputs | None:
     if record is None:
         return None
     return SensitivityOutputs(
-        table=pd.read_parquet(folder.table),
+        table=read_parquet(folder.table),
         variants=pd.read_csv(folder.variants_csv),
         effects=pd.read_csv(folder.effects_csv),
         output_r2=pd.read_csv(folder.output_summary_csv),
-        shift=pd.read_parquet(folder.shift),
+        shift=read_parquet(folder.shift),
         correlation=pd.read_csv(folder.correlation_csv),
         record=record,
     )
