@@ -14,8 +14,9 @@ analysis is computed from this table alone.
 
 The study writes ``results.parquet`` with ``home_task``, ``test_task`` and ``algorithm`` as
 ordered categoricals in the study's order, and the config's sha256 and exogen's version in
-the Parquet file's key-value metadata (``results_metadata`` reads them back). ``read_results`` turns
-the categoricals into plain strings, so that old and new files read as the same table.
+the Parquet file's key-value metadata (``results_metadata`` reads them back).
+``read_results`` turns the categoricals into plain strings, so that old and new files read
+as the same table.
 
 A table written before horizons existed (no ``horizon`` or ``prediction`` column) reads
 as horizon 1, direct: what it holds. ``headline_rows`` selects the rows the paper's
