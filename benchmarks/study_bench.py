@@ -8,7 +8,9 @@ Prints three figures:
 2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store), for each
    parallel backend (``--backends``, default ``processes`` then ``joblib``, each paying
    its own worker start-up), with where the time outside the units goes: from the start
-   until the first unit is done, and from the last unit to the end;
+   until the first unit is done, and from the last unit to the end. The studies run in
+   ``--rounds`` rounds (serial, then each backend) and the medians of the rounds' figures
+   are printed, since a shared virtual machine's speed drifts within minutes;
 3. the time to rerun the finished study (every unit skipped).
 
 Run: ``python benchmarks/study_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the directory
@@ -24,6 +26,7 @@ import argparse
 import tempfile
 import time
 from pathlib import Path
+from statistics import median
 from typing import NamedTuple
 
 from exogen.data.registry import dataset_names
@@ -66,39 +69,45 @@ def main() -> None:
     parser.add_argument("--algorithms", default="knn,svr,xgboost,mlp")
     parser.add_argument("--tasks", default="H,V,LR,RL,E,P")
     parser.add_argument("--backends", default="processes,joblib")
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
     # import the dataset and model modules once, so that the timings measure the runner
     dataset_names()
     model_names()
+    backends = args.backends.split(",")
+    base = {
+        "participants": [args.participant],
+        "algorithms": args.algorithms.split(","),
+        "tasks": args.tasks.split(","),
+    }
+    print(f"study: participant {args.participant}, tasks {args.tasks}, {args.algorithms}")
+    speed_ups: dict[str, list[float]] = {backend: [] for backend in backends}
+    overheads = []
     with tempfile.TemporaryDirectory() as scratch:
         root = Path(scratch)
-        base = {
-            "participants": [args.participant],
-            "algorithms": args.algorithms.split(","),
-            "tasks": args.tasks.split(","),
-        }
-        serial = timed_study({**base, "n_jobs": 1, "out": str(root / "one")})
-        parallel = {
-            backend: timed_study(
-                {**base, "n_jobs": 2, "backend": backend, "out": str(root / backend)}
+        for round_ in range(1, args.rounds + 1):
+            serial = timed_study({**base, "n_jobs": 1, "out": str(root / f"one{round_}")})
+            work = measured_seconds(serial.outcome)
+            overheads.append(serial.wall / work)
+            print(
+                f"round {round_}: n_jobs=1 wall {serial.wall:.2f} s, fits + predictions "
+                f"{work:.2f} s, overhead ratio {overheads[-1]:.3f}; {outside_units(serial)}"
             )
-            for backend in args.backends.split(",")
-        }
-        last = args.backends.split(",")[-1]
-        rerun = timed_study({**base, "n_jobs": 2, "backend": last, "out": str(root / last)})
-
-    work = measured_seconds(serial.outcome)
-    print(f"study: participant {args.participant}, tasks {args.tasks}, {args.algorithms}")
-    print(f"units: {serial.outcome.summary['units']['computed']} fits (preset paper)")
-    print(f"n_jobs=1: wall {serial.wall:.2f} s, fits + predictions {work:.2f} s")
-    print(f"overhead ratio (wall / fit+predict, n_jobs=1): {serial.wall / work:.3f} (goal <= 1.1)")
-    print(f"  {outside_units(serial)}")
-    for backend, timed in parallel.items():
-        print(
-            f"n_jobs=2, backend {backend}: wall {timed.wall:.2f} s, fits + predictions "
-            f"{measured_seconds(timed.outcome):.2f} s, speed-up {serial.wall / timed.wall:.2f}x"
-        )
-        print(f"  {outside_units(timed)}")
+            for backend in backends:
+                out = str(root / f"{backend}{round_}")
+                timed = timed_study({**base, "n_jobs": 2, "backend": backend, "out": out})
+                speed_ups[backend].append(serial.wall / timed.wall)
+                print(
+                    f"  n_jobs=2 {backend}: wall {timed.wall:.2f} s, fits + predictions "
+                    f"{measured_seconds(timed.outcome):.2f} s, speed-up "
+                    f"{speed_ups[backend][-1]:.2f}x; {outside_units(timed)}"
+                )
+        units = serial.outcome.summary["units"]["computed"]
+        rerun = timed_study({**base, "n_jobs": 2, "backend": backends[-1], "out": out})
+    print(f"units: {units} fits (preset paper), {args.rounds} rounds, medians:")
+    print(f"overhead ratio (wall / fit+predict, n_jobs=1): {median(overheads):.3f} (goal <= 1.1)")
+    for backend, values in speed_ups.items():
+        print(f"speed-up n_jobs=2 vs 1, backend {backend}: {median(values):.2f}x (goal >= 1.8x)")
     reused = rerun.outcome.summary["units"]["reused"]
     print(f"rerun of the finished study: {rerun.wall:.2f} s ({reused} units skipped)")
 

@@ -19,6 +19,7 @@ A worker limits its BLAS/OpenMP pools to one thread, so that ``n_jobs`` workers 
 from __future__ import annotations
 
 import multiprocessing
+import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
@@ -45,6 +46,26 @@ def _context() -> Any:
         # only read when the fork server starts: a server already running keeps its own
         context.set_forkserver_preload(list(PRELOAD))
     return context
+
+
+def prestart() -> None:
+    """Start the fork server in the background, so that its imports overlap what the
+    study does before its first unit (loading the data, building the samples); a server
+    already running is left as it is."""
+    if start_method() == "forkserver":
+        threading.Thread(target=_start_server, name="exogen-forkserver", daemon=True).start()
+
+
+def _start_server() -> None:
+    # starting any process of the context starts the server first (the standard
+    # library's only public way to start it)
+    process = _context().Process(target=_nothing)
+    process.start()
+    process.join()
+
+
+def _nothing() -> None:
+    """The work of the process that starts the fork server."""
 
 
 def _start_worker(work: Callable[..., dict[str, Any]], shared: tuple[Any, ...]) -> None:

@@ -46,6 +46,7 @@ from exogen.evaluation.plan import (
     study_samples,
     study_windows,
 )
+from exogen.evaluation.pool import prestart
 from exogen.evaluation.store import Rejected, UnitStore
 from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
@@ -124,6 +125,8 @@ def run_study(
     check_writable(folder.path, "out")
     check_writable(options.unit_store_dir(config), "unit_store")
     plan = make_plan(config, dataset=dataset, registry=registry)
+    if options.backend == "processes" and options.n_jobs != 1:
+        prestart()
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)
         for participant in plan.participants
