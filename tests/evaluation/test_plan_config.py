@@ -19,6 +19,16 @@ def test_defaults_plan_r2_at_the_shortest_horizon_into_runs_plan():
     assert config.question(6).budgets == (1, 2, 3, 4, 5)
 
 
+def test_a_plan_runs_the_scalable_twins_of_svr_and_gpr_unless_told_otherwise():
+    assert build_plan_config({}).study.approximations == {
+        "svr": "svr_nystroem",
+        "gpr": "gpr_sparse",
+    }
+    assert build_plan_config({"approximations": {}}).study.approximations == {}
+    only_gpr = build_plan_config({"approximations": {"gpr": "gpr_sparse"}})
+    assert only_gpr.study.approximations == {"gpr": "gpr_sparse"}
+
+
 def test_a_skill_metric_adds_its_reference_and_the_horizon_the_study_horizons():
     config = build_plan_config(
         {"metric": "skill_vs_same_step", "horizon": 5, "selection": {"kind": "all"}}
