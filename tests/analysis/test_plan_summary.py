@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 import math
 
+import pandas as pd
 import pytest
 
-from exogen.analysis.plan_summary import plan_conclusion, plan_curves, plan_record
+from exogen.analysis.plan_summary import _optimism, plan_conclusion, plan_curves, plan_record
 from exogen.analysis.planner import plan_table
 from exogen.evaluation.plan_config import PlanQuestion
 from tests.analysis.planner_tables import COVERS, TASKS, coverage_score, subsets_table
@@ -54,6 +55,26 @@ def test_the_conclusion_is_computed_from_the_table():
     # every participant scores alike: choosing without one costs nothing
     assert "by 0.0 points" in sentences[3]
     assert "in 9 of 9" in sentences[4]
+
+
+@pytest.mark.parametrize(
+    ("pooled", "held_out", "expected"),
+    [
+        ([30.0, 10.0], [20.0, 0.0], "exceeds the held-out one by 10.0 points"),
+        ([10.0, 0.0], [14.0, 2.0], "falls short of the held-out one by 3.0 points"),
+    ],
+)
+def test_the_optimism_sentence_names_the_direction_of_the_gap(pooled, held_out, expected):
+    """Gaps by hand: (30 - 20 + 10 - 0) / 2 = 10; (10 - 14 + 0 - 2) / 2 = -3."""
+    curves = pd.DataFrame(
+        {
+            "algorithm": ["knn"] * 4,
+            "budget": [1, 2, 1, 2],
+            "scope": ["pooled", "pooled", "held_out_pooled", "held_out_pooled"],
+            "score": pooled + held_out,
+        }
+    )
+    assert expected in _optimism(curves, "{:.1f} points")
 
 
 def test_differing_held_out_choices_are_named_as_such():

@@ -146,10 +146,10 @@ def _optimism(curves: pd.DataFrame, gap_format: str) -> str:
     keys = ["algorithm", "budget"]
     both = curves.pivot_table(index=keys, columns="scope", values="score")
     gap = float((both["pooled"] - both["held_out_pooled"]).mean())
+    relation = "exceeds" if gap >= 0 else "falls short of"
     return (
-        "Chosen and scored on the same participants, the in-sample score exceeds the "
-        f"held-out one by {gap_format.format(gap)} on average over algorithms and budgets "
-        "(a negative value: it falls short)."
+        f"Chosen and scored on the same participants, the in-sample score {relation} the "
+        f"held-out one by {gap_format.format(abs(gap))} on average over algorithms and budgets."
     )
 
 
