@@ -93,14 +93,14 @@ def run_units(
     At most ``2 * n_workers`` units are queued at a time, in the order given, so that the
     store's units are computed roughly in table order and a stopped run has no backlog.
     If the caller stops early (an error, an interrupt), the queued units are dropped and
-    the ones running are left to finish and store themselves."""
+    the ones running finish and store themselves before the error goes on (a Ctrl-C
+    reaches the workers too, and ends them at once)."""
     executor = ProcessPoolExecutor(
         max_workers=n_workers,
         mp_context=_context(),
         initializer=_start_worker,
         initargs=(work, (dict(payloads), *rest)),
     )
-    finished = False
     try:
         waiting = iter(units)
         running: set[Future[dict[str, Any]]] = set()
@@ -114,6 +114,5 @@ def run_units(
             done, running = wait(running, return_when=FIRST_COMPLETED)
             for future in done:
                 yield future.result()
-        finished = True
     finally:
-        executor.shutdown(wait=finished, cancel_futures=True)
+        executor.shutdown(wait=True, cancel_futures=True)
