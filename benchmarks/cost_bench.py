@@ -37,6 +37,7 @@ from exogen.data.registry import dataset_names
 from exogen.evaluation.config import build_config, build_run_options
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
+from study_bench import measured_seconds  # the script's folder is on sys.path
 
 SCORES = ["r2", "rmse", "mae"]
 _RUNS = count()
@@ -48,11 +49,6 @@ def study(root: Path, raw: dict) -> tuple[float, StudyOutcome]:
     started = time.perf_counter()
     outcome = run_study(build_config(raw), build_run_options(raw))
     return time.perf_counter() - started, outcome
-
-
-def work_seconds(outcome: StudyOutcome) -> float:
-    table = outcome.results
-    return float(table[table["metric"].isin(["fit_seconds", "predict_seconds"])]["value"].sum())
 
 
 def power_law(sizes: list[float], walls: list[float]) -> tuple[float, float]:
@@ -74,7 +70,7 @@ def axis(root: Path, name: str, values: list, base: dict, field) -> None:
         units = outcome.summary["units"]["computed"]
         print(
             f"  {name} {sizes[-1]:g}: wall {wall:.1f} s, {units} units, "
-            f"fits + predictions {work_seconds(outcome):.1f} s"
+            f"fits + predictions {measured_seconds(outcome):.1f} s"
         )
     exponent, error = power_law(sizes, walls)
     print(f"  wall ~ {name}^{exponent:.2f} (largest relative error of the fit {error:.1%})")

@@ -101,8 +101,7 @@ def execute(
             tally(True)
     if not missing:
         return records
-    run = {"processes": _process_map, "joblib": _joblib_map, "dask": _dask_map}[options.backend]
-    for record in run(_Batch(work, missing, payloads, registry, store), options):
+    for record in _records(_Batch(work, missing, payloads, registry, store), options):
         records[record["key"]] = record
         tally(False)
     return records
@@ -139,18 +138,23 @@ def _in_this_process(batch: _Batch) -> Iterator[dict[str, Any]]:
             yield work(unit, payloads[unit.payload], registry, store)
 
 
-def _process_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
+    """The batch's records as they finish: on the dask cluster, else in this process
+    (``n_jobs`` 1) or in the backend's worker processes."""
+    if options.backend == "dask":
+        return _dask_map(batch, options)
     if options.n_jobs == 1:
         return _in_this_process(batch)
+    return {"processes": _process_map, "joblib": _joblib_map}[options.backend](batch, options)
+
+
+def _process_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, payloads, registry, store = batch
     workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
     return run_units(work, units, payloads, (registry, store), min(workers, len(units)))
 
 
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
-    if options.n_jobs == 1:
-        yield from _in_this_process(batch)
-        return
     work, units, payloads, registry, store = batch
     parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
     yield from parallel(
