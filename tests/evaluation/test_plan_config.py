@@ -19,12 +19,11 @@ def test_defaults_plan_r2_at_the_shortest_horizon_into_runs_plan():
     assert config.question(6).budgets == (1, 2, 3, 4, 5)
 
 
-def test_a_plan_runs_the_scalable_twins_of_svr_and_gpr_unless_told_otherwise():
-    assert build_plan_config({}).study.approximations == {
-        "svr": "svr_nystroem",
-        "gpr": "gpr_sparse",
-    }
-    assert build_plan_config({"approximations": {}}).study.approximations == {}
+def test_a_plan_runs_the_models_its_preset_names():
+    # paper's averaged trials: at most 5 x 200 training samples, where the exact models fit
+    assert build_plan_config({}).study.approximations == {}
+    full = build_plan_config({"preset": "full"})
+    assert full.study.approximations == {"svr": "svr_nystroem", "gpr": "gpr_sparse"}
     only_gpr = build_plan_config({"approximations": {"gpr": "gpr_sparse"}})
     assert only_gpr.study.approximations == {"gpr": "gpr_sparse"}
 

@@ -20,8 +20,6 @@ def plan_config(out, **fields):
     return build_plan_config(
         {
             "algorithms": ["knn"],
-            # the fake registry has no SVR or GPR to replace by their twins
-            "approximations": {},
             "selection": {"kind": "all"},
             "budget": [1, 2],
             "bootstrap": 100,

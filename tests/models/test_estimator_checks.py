@@ -5,6 +5,7 @@ from __future__ import annotations
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from exogen.models import GuardedStandardScaler, MultiOutputKernelSVR, WeightedKNNRegressor
+from exogen.models.gpr import GaussianProcess
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
 from exogen.models.scalable import NystroemSVR, SparseGPR
@@ -20,6 +21,7 @@ from exogen.models.scalable import NystroemSVR, SparseGPR
         InducingKernelFeatures(n_components=20),
         NystroemSVR(),
         SparseGPR(n_inducing=20, n_hyperparameter_samples=20),
+        GaussianProcess(),
     ],
 )
 def test_sklearn_compatible(estimator, check):

@@ -21,7 +21,6 @@ from pydantic import Field, ValidationError, field_validator
 
 from exogen.errors import ConfigError
 from exogen.evaluation.config import (
-    PRESETS,
     RunOptions,
     StudyConfig,
     build_config,
@@ -39,11 +38,6 @@ Search = Literal["exhaustive", "greedy", "auto"]
 DEFAULT_MAX_EXHAUSTIVE = 200
 #: where a plan (and its study) is written when the config names no ``out``
 DEFAULT_OUT = Path("runs/plan")
-#: the scalable twins a plan runs instead of the exact SVR and GPR unless the config sets
-#: ``approximations`` (``{}``: the exact ones). A plan's training sets pool up to five
-#: tasks (4,000 averaged samples per fold on PeARL), where the exact GPR's O(n^3) fit
-#: would take hours per budget; the twins report under their own names (``full`` preset's)
-PLAN_APPROXIMATIONS: dict[str, str] = PRESETS["full"]["approximations"]
 
 
 @dataclass(frozen=True)
@@ -130,9 +124,7 @@ def build_plan_config(
 ) -> PlanConfig:
     """A validated plan config from one flat mapping of plan, study and run fields;
     ``overrides`` (command-line flags) win. A skill metric adds the ``same_step``
-    reference and a horizon the study's ``horizons`` when the config sets neither, and
-    the scalable twins of SVR and GPR (``PLAN_APPROXIMATIONS``) unless it sets
-    ``approximations``."""
+    reference and a horizon the study's ``horizons`` when the config sets neither."""
     merged = {**(raw or {}), **(overrides or {})}
     if "training" in merged:
         raise ConfigError(
@@ -150,7 +142,6 @@ def build_plan_config(
         rest["references"] = [plan.metric.removeprefix("skill_vs_")]
     if plan.horizon is not None and "horizons" not in rest:
         rest["horizons"] = [plan.horizon]
-    rest.setdefault("approximations", dict(PLAN_APPROXIMATIONS))
     study = build_config(rest, source=source)
     run = build_run_options(rest, source=source)
     if run.out is None:

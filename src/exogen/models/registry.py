@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from sklearn.base import BaseEstimator
-from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.linear_model import Ridge
 from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
@@ -29,6 +28,7 @@ from xgboost import XGBRegressor
 
 from exogen.errors import ConfigError, UnknownNameError
 from exogen.models.constraints import XGBOOST_CONSTRAINTS
+from exogen.models.gpr import GaussianProcess
 from exogen.models.kernels import paper_kernel
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR
@@ -136,7 +136,7 @@ MODELS: dict[str, ModelSpec] = {
             # values (signal 1, noise 1) fit every output. Predictions and standard
             # deviations are returned in the original units.
             defaults={"kernel": paper_kernel(), "normalize_y": True, "n_restarts_optimizer": 0},
-            factory=GaussianProcessRegressor,
+            factory=GaussianProcess,
             seed_param="random_state",
         ),
     )

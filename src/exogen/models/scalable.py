@@ -13,7 +13,7 @@ the exact model's.
   C as the exact SVR) per output on the shared features: the primal of the kernel SVR with
   the kernel replaced by its Nystroem approximation.
 - ``SparseGPR``: the subset-of-regressors (SoR) Gaussian process. The kernel's
-  hyperparameters are learnt by scikit-learn's ``GaussianProcessRegressor`` (marginal
+  hyperparameters are learnt as the exact GPR learns them (``exogen.models.gpr``, marginal
   likelihood) on a seeded subset of ``n_hyperparameter_samples`` rows; the predictive mean
   is then ``k(x, Z) (K_ZX K_XZ + s^2 K_ZZ)^{-1} K_ZX y`` over every row, which is exactly
   ``sklearn.linear_model.Ridge(alpha=s^2)`` on the Nystroem features (s^2: the learnt
@@ -28,7 +28,6 @@ from typing import Any, ClassVar
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin, clone
-from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import Kernel
 from sklearn.linear_model import Ridge
 from sklearn.svm import SVR, LinearSVR
@@ -36,6 +35,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from exogen.models.gpr import GaussianProcess
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.kernels import paper_kernel
 
@@ -201,7 +201,7 @@ class SparseGPR(_MultiOutputTags, RegressorMixin, BaseEstimator):
         rows = np.sort(rng.choice(len(X), size=size, replace=False))
         kernel = paper_kernel() if self.kernel is None else clone(self.kernel)
         targets = Y[rows, 0] if Y.shape[1] == 1 else Y[rows]
-        gpr = GaussianProcessRegressor(
+        gpr = GaussianProcess(
             kernel, normalize_y=self.normalize_y, random_state=rng.randint(2**31 - 1)
         )
         return gpr.fit(X[rows], targets).kernel_
