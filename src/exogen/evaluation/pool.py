@@ -14,6 +14,11 @@ workers are spawned, which is what loky does.
 
 A worker limits its BLAS/OpenMP pools to one thread, so that ``n_jobs`` workers use
 ``n_jobs`` cores and the timings stay comparable.
+
+A cold fork server spends seconds importing before the first worker exists; until one
+has started, the study's own process computes the next units itself (one thread, as a
+worker would), so that its core does not wait with the others. It stops as soon as a
+worker reports that it started, after the unit in hand.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ import multiprocessing
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from typing import Any
+from typing import Any, Protocol
 
 from threadpoolctl import threadpool_limits
 
@@ -33,6 +38,17 @@ PRELOAD = ("__main__", "exogen.evaluation.work", "exogen.models.registry")
 #: what a worker holds for the life of the pool: the work function and what every unit
 #: reads (set by ``_start_worker``)
 _WORKER: dict[str, Any] = {}
+#: how long the study's process waits for a worker to start before computing a unit
+#: itself: a warm fork server starts one well within it
+WORKER_START_SECONDS = 0.25
+
+
+class _Started(Protocol):
+    """Set by the first worker that starts (a ``multiprocessing`` event)."""
+
+    def wait(self, timeout: float | None = None) -> bool: ...
+
+    def set(self) -> None: ...
 
 
 def start_method() -> str:
@@ -68,11 +84,14 @@ def _nothing() -> None:
     """The work of the process that starts the fork server."""
 
 
-def _start_worker(work: Callable[..., dict[str, Any]], shared: tuple[Any, ...]) -> None:
-    """Keep the work function and the shared arguments; one BLAS/OpenMP thread."""
+def _start_worker(
+    work: Callable[..., dict[str, Any]], shared: tuple[Any, ...], started: _Started
+) -> None:
+    """Keep the work function and the shared arguments; one BLAS/OpenMP thread; say so."""
     _WORKER["work"] = work
     _WORKER["shared"] = shared
     _WORKER["limits"] = threadpool_limits(limits=1)
+    started.set()
 
 
 def _run_unit(unit: Any) -> dict[str, Any]:
@@ -88,31 +107,58 @@ def run_units(
     n_workers: int,
 ) -> Iterator[dict[str, Any]]:
     """``work(unit, payloads[unit.payload], *rest)`` for every unit in ``n_workers``
-    processes, yielded as each finishes.
+    processes (and in this one until the first of them has started), yielded as each
+    finishes.
 
     At most ``2 * n_workers`` units are queued at a time, in the order given, so that the
     store's units are computed roughly in table order and a stopped run has no backlog.
     If the caller stops early (an error, an interrupt), the queued units are dropped and
     the ones running finish and store themselves before the error goes on (a Ctrl-C
     reaches the workers too, and ends them at once)."""
+    context = _context()
+    started = context.Event()
     executor = ProcessPoolExecutor(
         max_workers=n_workers,
-        mp_context=_context(),
+        mp_context=context,
         initializer=_start_worker,
-        initargs=(work, (dict(payloads), *rest)),
+        initargs=(work, (dict(payloads), *rest), started),
     )
+
+    def here(unit: Any) -> dict[str, Any]:
+        with threadpool_limits(limits=1):
+            return work(unit, payloads[unit.payload], *rest)
+
     try:
-        waiting = iter(units)
-        running: set[Future[dict[str, Any]]] = set()
-        while True:
-            for unit in waiting:
-                running.add(executor.submit(_run_unit, unit))
-                if len(running) >= 2 * n_workers:
-                    break
-            if not running:
-                break
-            done, running = wait(running, return_when=FIRST_COMPLETED)
-            for future in done:
-                yield future.result()
+        yield from schedule(iter(units), executor.submit, here, started, 2 * n_workers)
     finally:
         executor.shutdown(wait=True, cancel_futures=True)
+
+
+def schedule(
+    waiting: Iterator[Any],
+    submit: Callable[[Callable[[Any], dict[str, Any]], Any], Future[dict[str, Any]]],
+    here: Callable[[Any], dict[str, Any]],
+    started: _Started,
+    queued: int,
+) -> Iterator[dict[str, Any]]:
+    """Every unit's record, once: submitted (``submit(_run_unit, unit)``) up to ``queued``
+    at a time, and computed ``here`` one by one while ``started`` stays unset and no
+    submitted unit has ended (a pool whose workers cannot start fails its units at once:
+    that error is not held back behind the whole study)."""
+    running: set[Future[dict[str, Any]]] = set()
+    helping = True
+    while True:
+        while len(running) < queued and (unit := next(waiting, None)) is not None:
+            running.add(submit(_run_unit, unit))
+        helping = helping and not any(future.done() for future in running)
+        if helping and not started.wait(WORKER_START_SECONDS):
+            unit = next(waiting, None)
+            if unit is not None:
+                yield here(unit)
+                continue
+        helping = False
+        if not running:
+            break
+        done, running = wait(running, return_when=FIRST_COMPLETED)
+        for future in done:
+            yield future.result()
