@@ -33,6 +33,7 @@ METADATA_MEMBER = "exogen-model.json"
 #: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
 TRUSTED_TYPES: frozenset[str] = frozenset(
     {
+        "exogen.models.gpr.GaussianProcess",
         "exogen.models.inducing.InducingKernelFeatures",
         "exogen.models.knn.WeightedKNNRegressor",
         "exogen.models.lwpr.LWPR",
