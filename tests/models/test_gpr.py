@@ -113,3 +113,15 @@ def test_any_other_kernel_gets_scikit_learns_likelihood_and_gradient(name):
     got_value, got_gradient = ours.log_marginal_likelihood(theta, eval_gradient=True)
     assert got_value == pytest.approx(value, rel=1e-11)
     np.testing.assert_allclose(got_gradient, gradient, rtol=1e-10, atol=1e-12 * abs(value))
+
+
+def test_a_refit_on_other_rows_of_the_same_count_reads_its_own_distances():
+    X, Y = _smooth(100, 2, seed=4)
+    other_X, other_Y = _smooth(100, 2, seed=5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        reused = GaussianProcess(paper_kernel(), normalize_y=True).fit(X, Y)
+        reused.log_marginal_likelihood(reused.kernel_.theta, eval_gradient=True)
+        reused.fit(other_X, other_Y)
+        fresh = GaussianProcessRegressor(paper_kernel(), normalize_y=True).fit(other_X, other_Y)
+    np.testing.assert_allclose(reused.kernel_.theta, fresh.kernel_.theta, rtol=1e-9)

@@ -36,10 +36,12 @@ class GaussianProcess(GaussianProcessRegressor):
     likelihood's gradient computed without three-index tensors (module docstring)."""
 
     def fit(self, X, y):
+        # the distances of the rows being fitted, computed at the first step; only the
+        # optimisation reads them, and a fitted model does not carry them
+        self.__dict__.pop("_distances", None)
         try:
             return super().fit(X, y)
         finally:
-            # only the optimisation reads them; a fitted model does not carry them
             self.__dict__.pop("_distances", None)
 
     def log_marginal_likelihood(self, theta=None, eval_gradient=False, clone_kernel=True):
@@ -76,10 +78,11 @@ class GaussianProcess(GaussianProcessRegressor):
     def _paper_kernel(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The paper kernel's ``K`` on the training rows (noise included) and its
         derivative in ``log l``, at ``values = (c, l, w)``."""
-        if getattr(self, "_distances", None) is None or len(self._distances) != len(self.X_train_):
-            self._distances = squareform(pdist(self.X_train_))
+        distances: np.ndarray | None = self.__dict__.get("_distances")
+        if distances is None or len(distances) != len(self.X_train_):
+            distances = self._distances = squareform(pdist(self.X_train_))
         constant, length_scale, noise = values
-        r = self._distances * (np.sqrt(3.0) / length_scale)
+        r = distances * (np.sqrt(3.0) / length_scale)
         decay = np.exp(-r)
         K = r + 1.0
         K *= decay
