@@ -15,10 +15,10 @@ workers are spawned, which is what loky does.
 A worker limits its BLAS/OpenMP pools to one thread, so that ``n_jobs`` workers use
 ``n_jobs`` cores and the timings stay comparable.
 
-A cold fork server spends seconds importing before the first worker exists; until one
-has started, the study's own process computes the next units itself (one thread, as a
-worker would), so that its core does not wait with the others. It stops as soon as a
-worker reports that it started, after the unit in hand.
+A cold fork server spends seconds importing before it can fork the first worker; until
+it is ready, the study's own process computes the next units itself (one thread, as a
+worker would), so that its core does not wait, and creates the workers after the unit in
+hand.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ import multiprocessing
 import threading
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from typing import Any, Protocol
+from typing import Any
 
 from threadpoolctl import threadpool_limits
 
@@ -38,17 +38,15 @@ PRELOAD = ("__main__", "exogen.evaluation.work", "exogen.models.registry")
 #: what a worker holds for the life of the pool: the work function and what every unit
 #: reads (set by ``_start_worker``)
 _WORKER: dict[str, Any] = {}
-#: how long the study's process waits for a worker to start before computing a unit
-#: itself: a warm fork server starts one well within it
-WORKER_START_SECONDS = 0.25
-
-
-class _Started(Protocol):
-    """Set by the first worker that starts (a ``multiprocessing`` event)."""
-
-    def wait(self, timeout: float | None = None) -> bool: ...
-
-    def set(self) -> None: ...
+#: how long the study's process waits for the fork server before computing a unit
+#: itself
+SERVER_WAIT_SECONDS = 0.25
+#: set once the fork server ``prestart`` started can fork workers (and while none was
+#: started: the pool then starts the server itself, waiting for it)
+_SERVER_READY = threading.Event()
+_SERVER_READY.set()
+#: whether ``prestart`` started the server already
+_PRESTARTED = False
 
 
 def start_method() -> str:
@@ -67,31 +65,35 @@ def _context() -> Any:
 def prestart() -> None:
     """Start the fork server in the background, so that its imports overlap what the
     study does before its first unit (loading the data, building the samples); a server
-    already running is left as it is."""
-    if start_method() == "forkserver":
+    this process started before is left as it is."""
+    global _PRESTARTED
+    if start_method() == "forkserver" and not _PRESTARTED:
+        _PRESTARTED = True
+        _SERVER_READY.clear()
         threading.Thread(target=_start_server, name="exogen-forkserver", daemon=True).start()
 
 
 def _start_server() -> None:
     # starting any process of the context starts the server first (the standard
-    # library's only public way to start it)
-    process = _context().Process(target=_nothing)
-    process.start()
-    process.join()
+    # library's only public way to start it); the process starts once the server has
+    # imported what it preloads
+    try:
+        process = _context().Process(target=_nothing)
+        process.start()
+        process.join()
+    finally:
+        _SERVER_READY.set()
 
 
 def _nothing() -> None:
     """The work of the process that starts the fork server."""
 
 
-def _start_worker(
-    work: Callable[..., dict[str, Any]], shared: tuple[Any, ...], started: _Started
-) -> None:
-    """Keep the work function and the shared arguments; one BLAS/OpenMP thread; say so."""
+def _start_worker(work: Callable[..., dict[str, Any]], shared: tuple[Any, ...]) -> None:
+    """Keep the work function and the shared arguments; one BLAS/OpenMP thread."""
     _WORKER["work"] = work
     _WORKER["shared"] = shared
     _WORKER["limits"] = threadpool_limits(limits=1)
-    started.set()
 
 
 def _run_unit(unit: Any) -> dict[str, Any]:
@@ -107,7 +109,7 @@ def run_units(
     n_workers: int,
 ) -> Iterator[dict[str, Any]]:
     """``work(unit, payloads[unit.payload], *rest)`` for every unit in ``n_workers``
-    processes (and in this one until the first of them has started), yielded as each
+    processes (and in this one while the fork server gets ready), yielded as each
     finishes.
 
     At most ``2 * n_workers`` units are queued at a time, in the order given, so that the
@@ -115,50 +117,50 @@ def run_units(
     If the caller stops early (an error, an interrupt), the queued units are dropped and
     the ones running finish and store themselves before the error goes on (a Ctrl-C
     reaches the workers too, and ends them at once)."""
-    context = _context()
-    started = context.Event()
-    executor = ProcessPoolExecutor(
-        max_workers=n_workers,
-        mp_context=context,
-        initializer=_start_worker,
-        initargs=(work, (dict(payloads), *rest), started),
-    )
 
     def here(unit: Any) -> dict[str, Any]:
         with threadpool_limits(limits=1):
             return work(unit, payloads[unit.payload], *rest)
 
+    waiting = iter(units)
+    yield from while_server_starts(waiting, here, _SERVER_READY)
+    executor = ProcessPoolExecutor(
+        max_workers=n_workers,
+        mp_context=_context(),
+        initializer=_start_worker,
+        initargs=(work, (dict(payloads), *rest)),
+    )
     try:
-        yield from schedule(iter(units), executor.submit, here, started, 2 * n_workers)
+        yield from queued(waiting, executor.submit, 2 * n_workers)
     finally:
         executor.shutdown(wait=True, cancel_futures=True)
 
 
-def schedule(
+def while_server_starts(
+    waiting: Iterator[Any], here: Callable[[Any], dict[str, Any]], ready: threading.Event
+) -> Iterator[dict[str, Any]]:
+    """The records of units computed ``here``, one by one, until ``ready`` is set (each
+    after waiting ``SERVER_WAIT_SECONDS`` for it) or no unit is left."""
+    while not ready.wait(SERVER_WAIT_SECONDS):
+        unit = next(waiting, None)
+        if unit is None:
+            return
+        yield here(unit)
+
+
+def queued(
     waiting: Iterator[Any],
     submit: Callable[[Callable[[Any], dict[str, Any]], Any], Future[dict[str, Any]]],
-    here: Callable[[Any], dict[str, Any]],
-    started: _Started,
-    queued: int,
+    most: int,
 ) -> Iterator[dict[str, Any]]:
-    """Every unit's record, once: submitted (``submit(_run_unit, unit)``) up to ``queued``
-    at a time, and computed ``here`` one by one while ``started`` stays unset and no
-    submitted unit has ended (a pool whose workers cannot start fails its units at once:
-    that error is not held back behind the whole study)."""
+    """The records of the units ``submit(_run_unit, unit)`` computes, at most ``most``
+    submitted at a time, yielded as each finishes."""
     running: set[Future[dict[str, Any]]] = set()
-    helping = True
     while True:
-        while len(running) < queued and (unit := next(waiting, None)) is not None:
+        while len(running) < most and (unit := next(waiting, None)) is not None:
             running.add(submit(_run_unit, unit))
-        helping = helping and not any(future.done() for future in running)
-        if helping and not started.wait(WORKER_START_SECONDS):
-            unit = next(waiting, None)
-            if unit is not None:
-                yield here(unit)
-                continue
-        helping = False
         if not running:
-            break
+            return
         done, running = wait(running, return_when=FIRST_COMPLETED)
         for future in done:
             yield future.result()
