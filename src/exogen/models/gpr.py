@@ -79,7 +79,7 @@ class GaussianProcess(GaussianProcessRegressor):
         """The paper kernel's ``K`` on the training rows (noise included) and its
         derivative in ``log l``, at ``values = (c, l, w)``."""
         distances: np.ndarray | None = self.__dict__.get("_distances")
-        if distances is None or len(distances) != len(self.X_train_):
+        if distances is None:  # fit drops them, so they are always the rows being fitted
             distances = self._distances = squareform(pdist(self.X_train_))
         constant, length_scale, noise = values
         r = distances * (np.sqrt(3.0) / length_scale)
