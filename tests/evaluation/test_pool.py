@@ -1,11 +1,18 @@
 """While the fork server gets ready, the study's process computes units itself; then the
-workers take the rest, and every unit is computed once."""
+workers take the rest, and every unit is computed once. The workers are kept for the
+next call, which they compute with its own arguments, and end when idle."""
 
 from __future__ import annotations
 
+import os
+import time
 from concurrent.futures import Future
+from typing import NamedTuple
 
-from exogen.evaluation.pool import queued, while_server_starts
+import pytest
+
+from exogen.evaluation import pool
+from exogen.evaluation.pool import queued, run_units, while_server_starts
 
 
 class ReadyAfter:
@@ -15,6 +22,9 @@ class ReadyAfter:
         self.checks = checks
 
     def wait(self, timeout=None) -> bool:
+        return self.is_set()
+
+    def is_set(self) -> bool:
         self.checks -= 1
         return self.checks < 0
 
@@ -36,7 +46,8 @@ def _both(n_units: int, checks: int) -> list[dict]:
 
 
 def test_units_run_here_until_the_server_is_ready_then_in_the_workers():
-    records = _both(12, checks=3)
+    # the first look is the wait, each later one comes before a unit here
+    records = _both(12, checks=4)
     assert sorted(r["unit"] for r in records) == list(range(12))
     assert [r["unit"] for r in records if r["where"] == "here"] == [0, 1, 2]
 
@@ -64,3 +75,63 @@ def test_at_most_the_queue_is_submitted_and_not_yet_yielded():
     for record in queued(iter(range(10)), submit, 3):
         yielded.append(record)
     assert sorted(r["unit"] for r in yielded) == list(range(10))
+
+
+class Unit(NamedTuple):
+    number: int
+    payload: str
+
+
+def _record(unit: Unit, payload: int, offset: int) -> dict:
+    return {"value": unit.number * payload + offset, "pid": os.getpid()}
+
+
+def _run(payload: int, offset: int, n_workers: int = 2) -> list[dict]:
+    units = [Unit(number, "p") for number in range(8)]
+    return list(run_units(_record, units, {"p": payload}, (offset,), n_workers))
+
+
+def _gone(pids: set[int]) -> bool:
+    for _ in range(100):
+        alive = set()
+        for pid in pids:
+            try:
+                os.kill(pid, 0)
+                alive.add(pid)
+            except ProcessLookupError:
+                pass
+        if not alive:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_the_next_call_reuses_the_workers_with_its_own_arguments():
+    first = _run(payload=3, offset=1)
+    second = _run(payload=10, offset=5)
+    assert sorted(r["value"] for r in first) == [3 * n + 1 for n in range(8)]
+    assert sorted(r["value"] for r in second) == [10 * n + 5 for n in range(8)]
+    assert {r["pid"] for r in second} <= {r["pid"] for r in first}
+    assert os.getpid() not in {r["pid"] for r in first + second}
+
+
+def test_idle_workers_end(monkeypatch: pytest.MonkeyPatch):
+    monkeypatch.setattr(pool, "IDLE_SECONDS", 0.1)
+    pids = {r["pid"] for r in _run(payload=1, offset=0)}
+    assert _gone(pids)
+    assert not pool._KEPT
+
+
+def test_another_number_of_workers_ends_the_kept_ones():
+    pids = {r["pid"] for r in _run(payload=1, offset=0, n_workers=2)}
+    again = {r["pid"] for r in _run(payload=1, offset=0, n_workers=1)}
+    assert not pids & again
+    assert _gone(pids)
+
+
+def test_a_failing_call_ends_its_workers():
+    pids = {r["pid"] for r in _run(payload=1, offset=0)}
+    with pytest.raises(TypeError):
+        _run(payload=None, offset=0)  # None * 0 in a worker
+    assert _gone(pids)
+    assert not pool._KEPT

@@ -19,15 +19,27 @@ A cold fork server spends seconds importing before it can fork the first worker;
 it is ready, the study's own process computes the next units itself (one thread, as a
 worker would), so that its core does not wait, and creates the workers after the unit in
 hand.
+
+The workers outlive the study: the next study of the same process (a grid's next
+variant, a plan's, a notebook's next cell) reuses them, as joblib reuses loky's, and they
+end after ``IDLE_SECONDS`` without work. So each study's shared arguments go to them
+through a temporary file, read once per worker and study, rather than when the worker
+starts.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import pickle
+import tempfile
 import threading
+import uuid
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from typing import Any
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, NamedTuple
 
 from threadpoolctl import threadpool_limits
 
@@ -35,9 +47,11 @@ from threadpoolctl import threadpool_limits
 #: every worker forked from it starts with it imported
 PRELOAD = ("__main__", "exogen.evaluation.work", "exogen.models.registry")
 
-#: what a worker holds for the life of the pool: the work function and what every unit
-#: reads (set by ``_start_worker``)
+#: what a worker holds: its thread limits, and the work function and what every unit
+#: reads for the study whose file it read last
 _WORKER: dict[str, Any] = {}
+#: how long workers wait for the next study before they end (loky's default too)
+IDLE_SECONDS = 300.0
 #: how long the study's process waits for the fork server before computing a unit
 #: itself
 SERVER_WAIT_SECONDS = 0.25
@@ -47,6 +61,19 @@ _SERVER_READY = threading.Event()
 _SERVER_READY.set()
 #: whether ``prestart`` started the server already
 _PRESTARTED = False
+
+
+class _Kept(NamedTuple):
+    """The workers kept for the next study, and the timer that ends them."""
+
+    executor: ProcessPoolExecutor
+    n_workers: int
+    timer: threading.Timer
+
+
+#: the kept workers (at most one pool), under ``_KEPT_LOCK``
+_KEPT: list[_Kept] = []
+_KEPT_LOCK = threading.Lock()
 
 
 def start_method() -> str:
@@ -89,16 +116,20 @@ def _nothing() -> None:
     """The work of the process that starts the fork server."""
 
 
-def _start_worker(work: Callable[..., dict[str, Any]], shared: tuple[Any, ...]) -> None:
-    """Keep the work function and the shared arguments; one BLAS/OpenMP thread."""
-    _WORKER["work"] = work
-    _WORKER["shared"] = shared
+def _start_worker() -> None:
+    """One BLAS/OpenMP thread for the life of the worker."""
     _WORKER["limits"] = threadpool_limits(limits=1)
 
 
-def _run_unit(unit: Any) -> dict[str, Any]:
-    payloads, *rest = _WORKER["shared"]
-    return _WORKER["work"](unit, payloads[unit.payload], *rest)
+def _run_unit(shared: str, unit: Any) -> dict[str, Any]:
+    """The unit's record; ``shared`` names the file of the study's work function and
+    shared arguments, read at the worker's first unit of that study."""
+    if _WORKER.get("file") != shared:
+        _WORKER.pop("shared", None)  # the previous study's, before reading the next
+        _WORKER["shared"] = pickle.loads(Path(shared).read_bytes())
+        _WORKER["file"] = shared
+    work, payloads, *rest = _WORKER["shared"]
+    return work(unit, payloads[unit.payload], *rest)
 
 
 def run_units(
@@ -114,34 +145,88 @@ def run_units(
 
     At most ``2 * n_workers`` units are queued at a time, in the order given, so that the
     store's units are computed roughly in table order and a stopped run has no backlog.
-    If the caller stops early (an error, an interrupt), the queued units are dropped and
-    the ones running finish and store themselves before the error goes on (a Ctrl-C
-    reaches the workers too, and ends them at once)."""
+    If the caller stops early (an error, an interrupt), the queued units are dropped, the
+    ones running finish and store themselves before the error goes on (a Ctrl-C reaches
+    the workers too, and ends them at once), and the workers end; otherwise they are kept
+    for the next call."""
 
     def here(unit: Any) -> dict[str, Any]:
         with threadpool_limits(limits=1):
             return work(unit, payloads[unit.payload], *rest)
 
     waiting = iter(units)
-    yield from while_server_starts(waiting, here, _SERVER_READY)
-    executor = ProcessPoolExecutor(
-        max_workers=n_workers,
-        mp_context=_context(),
-        initializer=_start_worker,
-        initargs=(work, (dict(payloads), *rest)),
-    )
+    executor = _take_kept(n_workers)
+    if executor is None:
+        yield from while_server_starts(waiting, here, _SERVER_READY)
+        executor = ProcessPoolExecutor(
+            max_workers=n_workers, mp_context=_context(), initializer=_start_worker
+        )
+    with _shared_file((work, dict(payloads), *rest)) as shared:
+
+        def submit(function: Callable[..., dict[str, Any]], unit: Any) -> Future[dict[str, Any]]:
+            return executor.submit(function, shared, unit)
+
+        try:
+            yield from queued(waiting, submit, 2 * n_workers)
+        except BaseException:
+            executor.shutdown(wait=True, cancel_futures=True)
+            raise
+    _keep(executor, n_workers)
+
+
+@contextmanager
+def _shared_file(shared: tuple[Any, ...]) -> Iterator[str]:
+    """A private temporary file holding ``shared``, removed when the study is done; its
+    name is never reused (a worker takes a name it read before for the same study)."""
+    descriptor, name = tempfile.mkstemp(prefix=f"exogen-study-{uuid.uuid4().hex}-")
     try:
-        yield from queued(waiting, executor.submit, 2 * n_workers)
+        with os.fdopen(descriptor, "wb") as file:
+            pickle.dump(shared, file, protocol=pickle.HIGHEST_PROTOCOL)
+        yield name
     finally:
-        executor.shutdown(wait=True, cancel_futures=True)
+        Path(name).unlink(missing_ok=True)
+
+
+def _take_kept(n_workers: int) -> ProcessPoolExecutor | None:
+    """The kept workers if there are ``n_workers`` of them (others end); none kept, none."""
+    with _KEPT_LOCK:
+        kept = _KEPT.pop() if _KEPT else None
+    if kept is None:
+        return None
+    kept.timer.cancel()
+    if kept.n_workers == n_workers:
+        return kept.executor
+    kept.executor.shutdown(wait=True)
+    return None
+
+
+def _keep(executor: ProcessPoolExecutor, n_workers: int) -> None:
+    """Keep the workers for the next study; they end after ``IDLE_SECONDS`` without one."""
+    timer = threading.Timer(IDLE_SECONDS, _end_kept, args=(executor,))
+    timer.daemon = True
+    with _KEPT_LOCK:
+        _KEPT.append(_Kept(executor, n_workers, timer))
+    timer.start()
+
+
+def _end_kept(executor: ProcessPoolExecutor) -> None:
+    """End the kept workers, unless a study took them in the meantime."""
+    with _KEPT_LOCK:
+        if not (_KEPT and _KEPT[0].executor is executor):
+            return
+        _KEPT.clear()
+    executor.shutdown(wait=True)
 
 
 def while_server_starts(
     waiting: Iterator[Any], here: Callable[[Any], dict[str, Any]], ready: threading.Event
 ) -> Iterator[dict[str, Any]]:
-    """The records of units computed ``here``, one by one, until ``ready`` is set (each
-    after waiting ``SERVER_WAIT_SECONDS`` for it) or no unit is left."""
-    while not ready.wait(SERVER_WAIT_SECONDS):
+    """The records of units computed ``here``, one by one, until ``ready`` is set or no
+    unit is left; after waiting ``SERVER_WAIT_SECONDS`` for it once, not between units,
+    so that this core never idles."""
+    if ready.wait(SERVER_WAIT_SECONDS):
+        return
+    while not ready.is_set():
         unit = next(waiting, None)
         if unit is None:
             return
