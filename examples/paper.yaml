@@ -41,6 +41,7 @@ max_test_samples: null        # N: seeded subsample of each test set larger than
 tuning:
   inner_folds: 3              # contiguous inner folds on the home task only
   grids: {}                   # algorithm -> parameter -> candidates (replaces the registry's)
+  max_train_samples: null     # N: seeded subsample of each inner training fold (full: 2000)
 
 statistics:                   # the intervals of summary.json (docs/protocol.md section 6.5)
   bootstrap: 1000             # resamples, >= 1

@@ -237,3 +237,13 @@ def test_a_training_cap_below_a_models_neighbours_is_refused(tmp_path):
     assert "field 'max_train_samples': knn: 3 training samples are fewer than n_neighbors=5" in (
         refused(tmp_path, BASE + body)
     )
+
+
+def test_a_tuning_cap_below_a_tuned_candidates_neighbours_is_refused(tmp_path):
+    body = (
+        "algorithms: [knn]\ntuning: {grids: {knn: {n_neighbors: [3, 9]}}, max_train_samples: 4}\n"
+    )
+    expected = (
+        "field 'tuning.max_train_samples': knn: 4 training samples are fewer than n_neighbors=9"
+    )
+    assert expected in refused(tmp_path, BASE + body)

@@ -83,10 +83,14 @@ class Unit(NamedTuple):
 
 
 def _record(unit: Unit, payload: int, offset: int) -> dict:
+    time.sleep(0.05)  # long enough for every worker to take units
     return {"value": unit.number * payload + offset, "pid": os.getpid()}
 
 
 def _run(payload: int, offset: int, n_workers: int = 2) -> list[dict]:
+    # a fork server an earlier test started may still be starting: these tests are
+    # about the workers, not about the units run here meanwhile
+    assert pool._SERVER_READY.wait(120)
     units = [Unit(number, "p") for number in range(8)]
     return list(run_units(_record, units, {"p": payload}, (offset,), n_workers))
 

@@ -285,3 +285,28 @@ def test_training_restriction_is_a_seeded_subsample_and_the_summary_says_so(tmp_
     cell = table[(table["fold"] == 0) & (table["output"] == "all") & (table["metric"] == "r2")]
     expected = 100 * r2_score(every.Y[test], model.predict(every.X[test]))
     assert cell["value"].iloc[0] == pytest.approx(expected)
+
+
+def test_tuning_cap_compares_the_candidates_on_seeded_subsamples_of_the_inner_folds(tmp_path):
+    """``tuning.max_train_samples``: each inner training fold is cut to a seeded
+    subsample in time order, the inner test fold stays whole, and the chosen parameter is
+    then fitted on the whole outer training fold."""
+    grid, cap = [1, 8, 40], 60
+    outcome = study(
+        tmp_path, algorithms=["tuned_knn"], tasks=["A"], tuning={"max_train_samples": cap}
+    )
+    every = build_samples(SOURCE.load_task(1, "A"))
+    means = []
+    for k in grid:
+        scores = []
+        for index, (train, test) in enumerate(KFold(3, shuffle=False).split(every.X)):
+            inner = subsample(every.take(train), cap, derived_seed(0, 1, "A", "inner", index))
+            model = REGISTRY.build_model("knn", {"n_neighbors": k}).fit(inner.X, inner.Y)
+            scores.append(100 * r2_score(every.Y[test], model.predict(every.X[test])))
+        means.append(np.mean(scores))
+    (tuned,) = outcome.summary["tuned"]
+    assert tuned["params"] == {"n_neighbors": grid[int(np.argmax(means))]}
+    assert tuned["inner_r2"] == pytest.approx(max(means))
+    assert "at most 60 training samples per inner fold" in outcome.summary["choices"]["tuning"]
+    # the outer folds' fits are whole
+    assert outcome.summary["restricted"] == ["nothing: every fit used its whole training fold"]

@@ -56,6 +56,7 @@ PRESETS: dict[str, dict[str, Any]] = {
     "full": {
         "selection": {"kind": "all"},
         "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
+        "tuning": {"max_train_samples": 2000},
     },
     "forecast": {
         "selection": {"kind": "all"},
@@ -152,6 +153,20 @@ class TuningConfig(Strict):
     #: tune each horizon's model on its own target (True), or tune once, on the shortest
     #: horizon's, and use that choice at every horizon (False: one tuning per home task)
     per_horizon: bool = True
+    #: the most training samples of an inner fold (a seeded subsample in time order, as
+    #: ``max_train_samples``, which also applies; the inner test fold stays whole): the
+    #: candidates are compared on fewer samples than the model is then fitted on, for
+    #: speed (preset ``full``: 2000). None: every sample of the inner fold
+    max_train_samples: int | None = Field(None, ge=MIN_SCORED, strict=True)
+
+    def describe(self) -> str:
+        """The tuning in words, for the label and the summary's choices."""
+        cap = self.max_train_samples
+        return (
+            f"inner {self.inner_folds}-fold contiguous CV on the home task"
+            + ("" if self.per_horizon else ", once (shortest horizon) for every horizon")
+            + ("" if cap is None else f", at most {cap} training samples per inner fold")
+        )
 
     @field_validator("grids")
     @classmethod
@@ -467,8 +482,7 @@ class StudyConfig(Strict):
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
             "approximations": dict(self.approximations),
-            "tuning": f"inner {self.tuning.inner_folds}-fold contiguous CV on the home task"
-            + ("" if self.tuning.per_horizon else ", once (shortest horizon) for every horizon"),
+            "tuning": self.tuning.describe(),
             # only beyond one home task: a one-task study's choices stay as they were
             **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }

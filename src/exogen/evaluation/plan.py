@@ -254,16 +254,20 @@ def _check_neighbours(
     grids: Mapping[str, Mapping[str, list[Any]]],
 ) -> None:
     """A nearest-neighbour model cannot average more neighbours than it was trained on:
-    ``max_train_samples`` below its ``n_neighbors`` (or a tuning candidate's) would fail
-    in every fit."""
-    for name, limit in config.max_train_samples.items():
+    ``max_train_samples`` (or ``tuning.max_train_samples``, for a tuned model) below its
+    ``n_neighbors`` (or a tuning candidate's) would fail in every fit."""
+    inner = config.tuning.max_train_samples
+    limits = [("max_train_samples", name, n) for name, n in config.max_train_samples.items()]
+    if inner is not None:
+        limits += [("tuning.max_train_samples", name, inner) for name in grids if grids[name]]
+    for field, name, limit in limits:
         if name not in resolved:
             continue
         wanted = [resolved[name].get("n_neighbors"), *grids[name].get("n_neighbors", [])]
         most = max((k for k in wanted if isinstance(k, int)), default=0)
         if limit < most:
             raise ConfigError(
-                f"field 'max_train_samples': {name}: {limit} training samples are fewer than "
+                f"field '{field}': {name}: {limit} training samples are fewer than "
                 f"n_neighbors={most}; valid: at least {most}"
             )
 

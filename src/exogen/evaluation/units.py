@@ -278,6 +278,7 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
     its own target)."""
     units = []
     inner = plan.config.tuning.inner_folds
+    inner_cap = plan.config.tuning.max_train_samples
     for (algorithm, training), horizon in itertools.product(
         _tuned_sets(plan), tuning_horizons(plan)
     ):
@@ -290,6 +291,8 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
             "kind": "tune",
             "grid": grid,
             "inner_folds": inner,
+            # only when set: the units of a study without it keep their keys
+            **({} if inner_cap is None else {"inner_max_train_samples": inner_cap}),
             **_forecast_description(plan, replace(forecast, direct=True, rollout_horizons=())),
         }
         units.append(
@@ -303,12 +306,17 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
                 grid=grid,
                 inner_folds=inner,
                 seed=plan.config.seed,
-                max_train=plan.max_train(algorithm),
+                max_train=_smallest(plan.max_train(algorithm), inner_cap),
                 description=description,
                 forecast=forecast,
             )
         )
     return units
+
+
+def _smallest(*limits: int | None) -> int | None:
+    """The tightest of several sample limits (None: no limit)."""
+    return min((limit for limit in limits if limit is not None), default=None)
 
 
 def fit_units(
