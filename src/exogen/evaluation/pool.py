@@ -4,13 +4,13 @@ Why not joblib's loky workers (``backend: joblib``): each loky worker is a fresh
 interpreter that imports scikit-learn, xgboost and exogen itself (about 2 s of CPU on
 the reference machine) before its first unit, and every unit ships its participant's
 samples to the worker again. On 2 cores that start-up costs as much as a dozen small
-units, and it is paid in every study. Here the workers are forked from a *fork server*
-(the standard library's ``forkserver`` start method) that imported those modules once, so
-a new worker starts in milliseconds, already warm, and the process that forks it never
-ran a model (forking a process that did, with its OpenMP and BLAS threads, can hang).
-Each worker receives the study's payloads (``UnitData``) once, when it starts; a unit is
-then sent as its description alone. Where the fork server does not exist (Windows), the
-workers are spawned, which is what loky does.
+units, and every process that runs a study pays it. Here the workers are forked from a
+*fork server* (the standard library's ``forkserver`` start method) that imported those
+modules once, so a new worker starts in milliseconds, already warm, and the process that
+forks it never ran a model (forking a process that did, with its OpenMP and BLAS
+threads, can hang). Each worker reads the study's payloads (``UnitData``) once; a unit
+is then sent as its description alone. Where the fork server does not exist (Windows),
+the workers are spawned, which is what loky does.
 
 A worker limits its BLAS/OpenMP pools to one thread, so that ``n_jobs`` workers use
 ``n_jobs`` cores and the timings stay comparable.
@@ -126,7 +126,8 @@ def _run_unit(shared: str, unit: Any) -> dict[str, Any]:
     shared arguments, read at the worker's first unit of that study."""
     if _WORKER.get("file") != shared:
         _WORKER.pop("shared", None)  # the previous study's, before reading the next
-        _WORKER["shared"] = pickle.loads(Path(shared).read_bytes())
+        with open(shared, "rb") as file:
+            _WORKER["shared"] = pickle.load(file)
         _WORKER["file"] = shared
     work, payloads, *rest = _WORKER["shared"]
     return work(unit, payloads[unit.payload], *rest)
