@@ -33,7 +33,7 @@ def _here(unit: int) -> dict:
     return {"unit": unit, "where": "here"}
 
 
-def _submit(_function, unit: int) -> Future:
+def _submit(unit: int) -> Future:
     future: Future = Future()
     future.set_result({"unit": unit, "where": "worker"})
     return future
@@ -67,10 +67,10 @@ def test_at_most_the_queue_is_submitted_and_not_yet_yielded():
     submitted: list[int] = []
     yielded: list[dict] = []
 
-    def submit(function, unit: int) -> Future:
+    def submit(unit: int) -> Future:
         assert len(submitted) - len(yielded) < 3
         submitted.append(unit)
-        return _submit(function, unit)
+        return _submit(unit)
 
     for record in queued(iter(range(10)), submit, 3):
         yielded.append(record)

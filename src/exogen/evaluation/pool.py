@@ -164,8 +164,8 @@ def run_units(
         )
     with _shared_file((work, dict(payloads), *rest)) as shared:
 
-        def submit(function: Callable[..., dict[str, Any]], unit: Any) -> Future[dict[str, Any]]:
-            return executor.submit(function, shared, unit)
+        def submit(unit: Any) -> Future[dict[str, Any]]:
+            return executor.submit(_run_unit, shared, unit)
 
         try:
             yield from queued(waiting, submit, 2 * n_workers)
@@ -236,15 +236,15 @@ def while_server_starts(
 
 def queued(
     waiting: Iterator[Any],
-    submit: Callable[[Callable[[Any], dict[str, Any]], Any], Future[dict[str, Any]]],
+    submit: Callable[[Any], Future[dict[str, Any]]],
     most: int,
 ) -> Iterator[dict[str, Any]]:
-    """The records of the units ``submit(_run_unit, unit)`` computes, at most ``most``
-    submitted at a time, yielded as each finishes."""
+    """The records of the units ``submit(unit)`` computes, at most ``most`` submitted at a
+    time, yielded as each finishes."""
     running: set[Future[dict[str, Any]]] = set()
     while True:
         while len(running) < most and (unit := next(waiting, None)) is not None:
-            running.add(submit(_run_unit, unit))
+            running.add(submit(unit))
         if not running:
             return
         done, running = wait(running, return_when=FIRST_COMPLETED)
