@@ -14,8 +14,9 @@ example, and exogen's figures on one PeARL task.
    predictions/s (one ``lwpr_predict`` per grid point), all wall-clock. exogen trains on
    the very same samples (the driver's ``drand48`` stream, reproduced here), one
    ``partial_fit`` per epoch, and predicts 200,000 points in one batch. The two run in
-   turns, ``--rounds`` times (default 3); the ratios are taken within each round and
-   their median is reported, because other processes share the machine.
+   turns, ``--rounds`` times (default 7: a round takes seconds, and the machine's speed
+   drifts within a round by as much as the ratios differ from 1); the ratios are taken
+   within each round and their median is reported.
 2. PeARL, participant 1, task H (12 inputs -> 4 forward deltas), contiguous 80/20 split:
    R^2 per output and fields per output for shuffled passes and for one time-ordered pass
    (reference: about +0.44 best test R^2, shuffled, init_D = 0.1 I; about -0.7 in time
@@ -241,7 +242,7 @@ def pearl_benchmark(repeats: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--rounds", type=int, default=3, help="cross 2-D rounds (default 3)")
+    parser.add_argument("--rounds", type=int, default=7, help="cross 2-D rounds (default 7)")
     parser.add_argument("--reference", type=Path, default=REFERENCE, help="C sources")
     parser.add_argument("--repeats", type=int, default=3, help="PeARL shuffled runs (default 3)")
     parser.add_argument("--no-pearl", action="store_true", help="skip the PeARL task")
