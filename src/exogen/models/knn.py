@@ -62,8 +62,11 @@ class WeightedKNNRegressor(RegressorMixin, BaseEstimator):
             )
         if not np.isfinite(self.weight_power):
             raise ValueError(f"weight_power must be finite, got {self.weight_power!r}")
+        # brute force (blocked distance matrices through BLAS) rather than the k-d tree
+        # scikit-learn's "auto" picks for 12 inputs: on PeARL's 12,500 training rows and
+        # 78,744 queries, 3.6 s against 6.2 s on one thread, with the same neighbours
         self.neighbors_ = NearestNeighbors(
-            n_neighbors=self.n_neighbors, metric="euclidean", n_jobs=self.n_jobs
+            n_neighbors=self.n_neighbors, metric="euclidean", algorithm="brute", n_jobs=self.n_jobs
         ).fit(X)
         self.y_ = np.asarray(y, dtype=np.float64)
         return self
