@@ -29,6 +29,7 @@ starts.
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import pickle
@@ -159,6 +160,10 @@ def run_units(
     executor = _take_kept(n_workers)
     if executor is None:
         yield from while_server_starts(waiting, here, _SERVER_READY)
+        first = next(waiting, None)
+        if first is None:  # all done here: no workers, no file
+            return
+        waiting = itertools.chain([first], waiting)
         executor = ProcessPoolExecutor(
             max_workers=n_workers, mp_context=_context(), initializer=_start_worker
         )
