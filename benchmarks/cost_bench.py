@@ -33,8 +33,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exogen.config.study import build_config, build_run_options
 from exogen.data.registry import dataset_names
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
 from study_bench import measured_seconds  # the script's folder is on sys.path

@@ -23,7 +23,7 @@ from pathlib import Path
 import pandas as pd
 
 from exogen.analysis.scores import headline_scores
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 
 PAIRS = {"svr": "svr_nystroem", "gpr": "gpr_sparse"}

@@ -93,8 +93,8 @@ from threadpoolctl import threadpool_limits
 
 import exogen
 from exogen.analysis.forecast import skill_table
+from exogen.config.study import StudyConfig, build_config
 from exogen.data.schema import INPUTS, ROW, STATE
-from exogen.evaluation.config import StudyConfig, build_config
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets

@@ -18,12 +18,15 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "atomic", "parquet", "results", "layout", "kalman"),
+    ("errors", "atomic", "parquet", "results", "layout", "kalman", "strict"),
     ("data",),
     ("preprocess",),
     ("samples",),
+    ("config",),
     ("models",),
+    ("store",),
     ("evaluation",),
+    ("execution",),
     ("analysis",),
     ("report",),
     ("experiments",),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from exogen.evaluation.config import CHOICE_FIELDS, build_config, load_config
+from exogen.config.study import CHOICE_FIELDS, build_config, load_config
 from exogen.experiments.sensitivity import load_sensitivity_config, variants
 from exogen.models.registry import MODELS
 

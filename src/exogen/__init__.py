@@ -24,7 +24,7 @@ __version__ = "0.1.0"
 
 #: module -> the public names it defines
 _MODULES: dict[str, tuple[str, ...]] = {
-    "exogen.evaluation.config": (
+    "exogen.config.study": (
         "StudyConfig",
         "RunOptions",
         "build_config",
@@ -61,14 +61,14 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
-    from exogen.data.registry import dataset_names, get_dataset
-    from exogen.evaluation.config import (
+    from exogen.config.study import (
         RunOptions,
         StudyConfig,
         build_config,
         load_config,
         load_run_options,
     )
+    from exogen.data.registry import dataset_names, get_dataset
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
     from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study

@@ -10,7 +10,7 @@ import pytest
 
 from exogen.analysis.plan_summary import _optimism, plan_conclusion, plan_curves, plan_record
 from exogen.analysis.planner import plan_table
-from exogen.evaluation.plan_config import PlanQuestion
+from exogen.config.planning import PlanQuestion
 from tests.analysis.planner_tables import COVERS, TASKS, coverage_score, subsets_table
 
 QUESTION = PlanQuestion(metric="r2", horizon=1, budgets=(1, 2, 3), bootstrap=100)

@@ -12,8 +12,8 @@ from exogen.analysis.planner import (
     plan_table,
     search_used,
 )
+from exogen.config.planning import PlanQuestion
 from exogen.errors import DataError
-from exogen.evaluation.plan_config import PlanQuestion
 from tests.analysis.planner_tables import COVERS, TASKS, coverage_score, subsets_table
 
 QUESTION = PlanQuestion(metric="r2", horizon=1, budgets=(1, 2, 3), bootstrap=200)

@@ -24,8 +24,8 @@ from exogen.analysis.uncertainty import (
     pooled_median,
 )
 from exogen.cli.main import app
+from exogen.config.study import build_config
 from exogen.errors import ConfigError
-from exogen.evaluation.config import build_config
 from tests.analysis.synthetic_study import ALGORITHMS, NEGATIVE_CELL, results_table
 from tests.analysis.test_forecast import skill_results
 

@@ -24,8 +24,8 @@ from typer.testing import CliRunner
 import exogen.experiments.sensitivity as sensitivity_module
 import exogen.experiments.study as study_module
 from exogen.cli.main import app
+from exogen.config.study import load_config
 from exogen.errors import ExogenError
-from exogen.evaluation.config import load_config
 from exogen.kalman import unscented_kalman
 from exogen.layout import StudyDir
 from exogen.models.registry import model_names

@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from exogen.config.study import RunOptions, build_config
 from exogen.data.folder import FolderDataset
 from exogen.data.pearl import CACHE_DIR_ENV
-from exogen.evaluation.config import RunOptions, build_config
 from exogen.experiments.study import run_study
 from tests.data.folder_helpers import describe
 

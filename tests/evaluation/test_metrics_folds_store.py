@@ -13,7 +13,7 @@ from sklearn.model_selection import KFold
 from exogen.errors import ConfigError
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
-from exogen.evaluation.store import UnitStore, canonical, identity_key, unit_key
+from exogen.store.unit_store import UnitStore, canonical, identity_key, unit_key
 
 
 @pytest.fixture

@@ -13,8 +13,8 @@ import pytest
 from sklearn.metrics import mean_absolute_error, r2_score, root_mean_squared_error
 from sklearn.model_selection import KFold
 
+from exogen.config.study import build_config, build_run_options
 from exogen.data.schema import BACKWARD_DELTAS, INPUTS, INTEGRATED_ANGLES
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.evaluation.plan import make_plan, study_samples
 from exogen.evaluation.units import fit_units
 from exogen.evaluation.work import derived_seed

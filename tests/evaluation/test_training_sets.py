@@ -19,8 +19,8 @@ from sklearn.neighbors import KNeighborsRegressor
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
 
+from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.evaluation.plan import make_plan, study_samples
 from exogen.evaluation.units import UnitData, fit_units
 from exogen.evaluation.work import fold_sets

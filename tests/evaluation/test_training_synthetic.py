@@ -8,7 +8,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 
 TASKS = ("H", "V", "LR", "RL", "E", "P")

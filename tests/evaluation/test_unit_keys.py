@@ -16,14 +16,14 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 
 import exogen
 from exogen.analysis.summary import summary_lines
+from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation import identity
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.evaluation.plan import make_plan
-from exogen.evaluation.store import identity_key
 from exogen.evaluation.units import fit_units
 from exogen.experiments.study import run_study
 from exogen.models.kernels import paper_kernel
+from exogen.store import identity
+from exogen.store.unit_store import identity_key
 from tests.evaluation.study_fakes import FakeRegistry, FakeSpec, PairsSource
 
 REPO = Path(__file__).resolve().parents[2]

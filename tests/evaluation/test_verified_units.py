@@ -14,9 +14,9 @@ import pytest
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.evaluation.config import build_config, build_run_options
-from exogen.evaluation.store import Rejected, UnitStore
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
+from exogen.store.unit_store import Rejected, UnitStore
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
 #: 1 participant x 3 home tasks x 5 folds of ridge; 4 outputs

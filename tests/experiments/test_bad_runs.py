@@ -19,11 +19,11 @@ from typer.testing import CliRunner
 from exogen.cli.main import app
 from exogen.data import pearl
 from exogen.errors import ConfigError, OutputError
-from exogen.evaluation.store import UnitStore
 from exogen.experiments.sensitivity import run_sensitivity
 from exogen.layout import StudyDir
 from exogen.report.sensitivity_data import load_sensitivity
 from exogen.results import read_results
+from exogen.store.unit_store import UnitStore
 from tests.evaluation.sensitivity_fakes import DriftSource, small_config
 from tests.evaluation.study_fakes import FakeRegistry
 from tests.experiments.test_safe_folders import N_UNITS, REPO, hashes, scores, study

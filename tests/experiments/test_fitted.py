@@ -17,11 +17,11 @@ import pandas as pd
 import pytest
 from sklearn.linear_model import LinearRegression
 
+from exogen.config.study import build_config
 from exogen.data.pearl import CHECKSUMS, processed_path
 from exogen.data.registry import resolve_dataset
 from exogen.data.schema import INPUTS, STATE
 from exogen.errors import ConfigError, DataError
-from exogen.evaluation.config import build_config
 from exogen.experiments.fitted import fit_model, load_model
 from exogen.experiments.model_file import METADATA_MEMBER, read_metadata
 from exogen.models.registry import build_model, model_names
@@ -273,7 +273,7 @@ def test_predict_names_the_columns_a_frame_lacks(saved):
 def test_on_one_task_the_tuning_is_the_studys(tmp_path):
     """A model fitted on one home task is tuned on the samples the study tunes on: every
     candidate scores the study's inner R^2, and the same one is chosen."""
-    from exogen.evaluation.config import RunOptions
+    from exogen.config.study import RunOptions
     from exogen.experiments.study import run_study
 
     config = small_config(algorithms=["ridge"], tasks=["V"], participants=[1])

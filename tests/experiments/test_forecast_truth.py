@@ -27,9 +27,9 @@ import pandas as pd
 import pytest
 from sklearn.model_selection import KFold
 
+from exogen.config.study import build_config, build_run_options
 from exogen.data.schema import INPUTS, STATE
 from exogen.data.synthetic import BLOCK_ROWS, SyntheticDataset, true_dynamics
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.evaluation.plan import make_plan, study_samples
 from exogen.evaluation.rollout import roll_out
 from exogen.experiments.study import StudyOutcome, run_study

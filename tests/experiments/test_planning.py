@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from exogen.evaluation.plan_config import PlanQuestion, build_plan_config
+from exogen.config.planning import PlanQuestion, build_plan_config
 from exogen.experiments.planning import run_plan, subset_sizes
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 

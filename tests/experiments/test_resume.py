@@ -13,10 +13,10 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from exogen.evaluation.config import load_config, load_run_options
-from exogen.evaluation.store import UnitStore
+from exogen.config.study import load_config, load_run_options
 from exogen.experiments.study import run_study
 from exogen.results import read_results
+from exogen.store.unit_store import UnitStore
 from tests.conftest import require
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 
@@ -24,7 +24,7 @@ REPO = Path(__file__).resolve().parents[2]
 PARTICIPANTS = (1, 2)
 RUNNER = f"""
 import sys
-from exogen.evaluation.config import load_config, load_run_options
+from exogen.config.study import load_config, load_run_options
 from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 run_study(load_config(sys.argv[1]), load_run_options(sys.argv[1]),

@@ -19,8 +19,8 @@ import pytest
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
+from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation.config import build_config, build_run_options
 from exogen.experiments import study_folder
 from exogen.experiments.study import run_study
 from exogen.experiments.study_folder import FolderInUseError
@@ -32,7 +32,7 @@ REPO = Path(__file__).resolve().parents[2]
 N_UNITS = 15
 RUNNER = """
 import sys
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
 raw = {"algorithms": {"sleepy": {"delay": float(sys.argv[3])}}, "selection": {"kind": "all"},

@@ -28,8 +28,8 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.cli.main import app
+from exogen.config.study import RunOptions, build_config
 from exogen.errors import ConfigError
-from exogen.evaluation.config import RunOptions, build_config
 from exogen.evaluation.plan import make_plan
 from exogen.evaluation.units import fit_units
 from exogen.evaluation.work import derived_seed

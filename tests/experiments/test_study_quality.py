@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 
 

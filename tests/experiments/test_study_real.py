@@ -12,14 +12,14 @@ from sklearn.model_selection import KFold
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.evaluation.config import build_config, build_run_options, load_config
-from exogen.evaluation.store import UnitStore
+from exogen.config.study import build_config, build_run_options, load_config
 from exogen.evaluation.trials import TRIAL_COLUMNS
 from exogen.experiments.study import run_study
 from exogen.models.registry import build_model
 from exogen.parquet import read_parquet
 from exogen.results import RESULT_COLUMNS, read_results
 from exogen.samples import averaged_trials, build_samples, trial_curves
+from exogen.store.unit_store import UnitStore
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,8 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import RBF
 from sklearn.metrics import r2_score
 
+from exogen.config.study import build_config
 from exogen.errors import ConfigError
-from exogen.evaluation.config import build_config
 from exogen.evaluation.plan import DefaultRegistry, approximated, default_algorithms
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.kernels import paper_kernel

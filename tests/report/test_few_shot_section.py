@@ -6,7 +6,7 @@ from __future__ import annotations
 import pandas as pd
 import pytest
 
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 from exogen.parquet import read_parquet
 from exogen.report import build_report

@@ -6,7 +6,7 @@ import pandas as pd
 
 from exogen.analysis.plan_summary import plan_record
 from exogen.analysis.planner import plan_table
-from exogen.evaluation.plan_config import PlanQuestion
+from exogen.config.planning import PlanQuestion
 from exogen.experiments.planning import write_plan
 from exogen.layout import StudyDir
 from exogen.report.context import ReportContext

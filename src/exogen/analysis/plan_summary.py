@@ -15,7 +15,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.planner import HELD_OUT_CHOICES
-from exogen.evaluation.plan_config import PlanQuestion
+from exogen.config.planning import PlanQuestion
 from exogen.results import TRAIN_SEPARATOR
 
 #: how each metric's values read (R^2 is in percent, skill a fraction)

@@ -33,8 +33,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from exogen.config.planning import PlanQuestion
 from exogen.errors import DataError
-from exogen.evaluation.plan_config import PlanQuestion
 from exogen.layout import PLAN_COLUMNS
 from exogen.results import ALL_OUTPUTS, TRAIN_SEPARATOR
 

@@ -37,8 +37,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from exogen.config.study import Resample, StatisticsConfig, StudyConfig
 from exogen.errors import DataError
-from exogen.evaluation.config import Resample, StatisticsConfig, StudyConfig
 
 #: a statistic: (resamples, participants, cells) fold means -> one value per resample
 Statistic = Callable[[np.ndarray], np.ndarray]

@@ -44,7 +44,7 @@ def fit(
 ) -> None:
     """Train one model on a participant's tasks, preprocessed as the study config says,
     and write it with its metadata (see `exogen models show`)."""
-    from exogen.evaluation.config import build_config, load_config
+    from exogen.config.study import build_config, load_config
     from exogen.experiments.fitted import fit_model
 
     _check_model_out(out)

@@ -36,8 +36,8 @@ def plan(
     """For each budget k and algorithm: the k tasks whose recording gives the best score on
     the others, chosen on every participant and on all but one (scored on the held-out
     one). Reruns compute only what is missing. Flags override the config file."""
-    from exogen.evaluation.config import read_config_file
-    from exogen.evaluation.plan_config import build_plan_config
+    from exogen.config.planning import build_plan_config
+    from exogen.config.study import read_config_file
     from exogen.experiments.planning import run_plan
 
     overrides = study_overrides(

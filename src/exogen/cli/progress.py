@@ -17,7 +17,7 @@ from rich.progress import (
 from rich.progress import Progress as RichProgress
 
 from exogen.cli.common import is_quiet
-from exogen.evaluation.execute import Progress
+from exogen.execution.execute import Progress
 
 
 class ProgressBars:

@@ -84,7 +84,7 @@ def study(
 
 def _study_config(config: Path | None, overrides: dict[str, Any]) -> tuple[Any, Any]:
     """The study config and run options: from the file (flags winning), else the flags."""
-    from exogen.evaluation.config import (
+    from exogen.config.study import (
         build_config,
         build_run_options,
         load_config,
@@ -116,7 +116,7 @@ def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, repo
 def verify_store(directory: Path) -> int:
     """Print one line per unit file of the store that fails verification; the exit status
     (0 if none, else that of a failed check)."""
-    from exogen.evaluation.store import UnitStore
+    from exogen.store.unit_store import UnitStore
 
     bad = UnitStore(directory).verify()
     for rejected in bad:

@@ -2,7 +2,7 @@
 commands.
 
 A study's workers are forked from a fork server that imports scikit-learn, xgboost and
-exogen's models once (``exogen.evaluation.pool``); on a cold start that takes about as
+exogen's models once (``exogen.execution.pool``); on a cold start that takes about as
 long as the command's own imports (2 s for ``exogen.cli.main``). Started at the very
 beginning of a command that runs units, the two import side by side on two cores instead
 of one after the other. A run that turns out serial (``n_jobs: 1`` in its config file)
@@ -15,7 +15,7 @@ import itertools
 import sys
 from collections.abc import Sequence
 
-from exogen.evaluation.pool import prestart
+from exogen.execution.pool import prestart
 
 #: the commands that compute units in worker processes unless told to run serially
 PARALLEL_COMMANDS = frozenset({"study", "plan", "sensitivity"})

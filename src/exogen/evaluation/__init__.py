@@ -1,1 +1,3 @@
-"""What is fitted on what, scored how: config, folds, metrics, protocol, runner."""
+"""The protocol, what is computed: the resolved study (``plan``), training sets, folds,
+units and their descriptions, the work of one unit, rollouts, metrics and the results
+table built from unit records."""

@@ -15,11 +15,10 @@ from typing import Any, Protocol
 import pandas as pd
 
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
+from exogen.config.model_params import check_model_params
+from exogen.config.study import DEFAULT_ADAPT, MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.config import DEFAULT_ADAPT, MIN_SCORED, SelectionConfig, StudyConfig
-from exogen.evaluation.param_check import check_model_params
-from exogen.evaluation.store import canonical
 from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
@@ -29,6 +28,7 @@ from exogen.samples import (
     rollout_windows,
     subsample,
 )
+from exogen.store.unit_store import canonical
 
 
 class ModelRegistry(Protocol):

@@ -15,8 +15,8 @@ import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
+from exogen.config.study import TrainingConfig
 from exogen.errors import ConfigError
-from exogen.evaluation.config import TrainingConfig
 from exogen.results import TRAIN_SEPARATOR
 
 

@@ -14,7 +14,7 @@ participant's data, ``exogen.data.registry.participant_provenance``; participant
 algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
 seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
 code that computes it: exogen's version and source and the numerical libraries' versions,
-``exogen.evaluation.identity``) and nothing else: the output directory and the R^2
+``exogen.store.identity``) and nothing else: the output directory and the R^2
 averaging are not in it, since a unit stores sufficient statistics from which every score
 is computed (``exogen.evaluation.metrics``).
 """
@@ -26,14 +26,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
-from exogen.evaluation.config import StudyConfig
-from exogen.evaluation.identity import code_entry
 from exogen.evaluation.plan import StudyPlan
-from exogen.evaluation.store import unit_key
 from exogen.evaluation.training import TrainingSet
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
+from exogen.store.identity import code_entry
+from exogen.store.unit_store import unit_key
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,7 @@ class FitUnit(_ReadsPayload):
 
 def _base_description(plan: StudyPlan, algorithm: str, training: TrainingSet) -> dict:
     """What every unit's key holds; its ``code`` entry is left out of the unit's identity
-    (``exogen.evaluation.store.identity_key``), which finds the unit again after an upgrade.
+    (``exogen.store.unit_store.identity_key``), which finds the unit again after an upgrade.
     A training set other than one task of the participant adds its members (and shots)
     and the provenance of every other participant it reads, so the units of a one-task
     training set keep the keys of a study without the field."""

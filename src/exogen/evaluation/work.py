@@ -23,9 +23,9 @@ from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
-from exogen.evaluation.store import UnitStore, canonical
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
 from exogen.samples import Samples, Windows, pool, subsample
+from exogen.store.unit_store import UnitStore, canonical
 
 #: how many distinct warning messages a unit keeps (with their counts)
 MAX_WARNINGS = 5

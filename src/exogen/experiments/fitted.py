@@ -26,12 +26,11 @@ import numpy as np
 import pandas as pd
 
 import exogen
+from exogen.config.study import StudyConfig, build_config
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
 from exogen.errors import ConfigError, DataError
-from exogen.evaluation.config import StudyConfig, build_config
-from exogen.evaluation.identity import package_versions
 from exogen.evaluation.plan import (
     ModelRegistry,
     StudyPlan,
@@ -39,7 +38,6 @@ from exogen.evaluation.plan import (
     sample_horizons,
     study_samples,
 )
-from exogen.evaluation.store import canonical
 from exogen.evaluation.units import TuneUnit, forecast_of
 from exogen.evaluation.work import (
     best_candidate,
@@ -56,6 +54,8 @@ from exogen.experiments.model_file import (
     write_model_file,
 )
 from exogen.samples import Samples, build_features, output_quantities, pool
+from exogen.store.identity import package_versions
+from exogen.store.unit_store import canonical
 
 #: the libraries whose versions a model file records
 LIBRARIES = ("numpy", "scipy", "pandas", "scikit-learn", "xgboost", "numba", "skops")

@@ -23,11 +23,11 @@ import pandas as pd
 from exogen.analysis.plan_summary import plan_conclusion, plan_record
 from exogen.analysis.planner import plan_table, search_used
 from exogen.atomic import replace_atomically, write_atomic
+from exogen.config.planning import PlanConfig, PlanQuestion
+from exogen.config.study import StudyConfig
 from exogen.data.registry import DatasetSource
-from exogen.evaluation.config import StudyConfig
-from exogen.evaluation.execute import ProgressCallback
 from exogen.evaluation.plan import ModelRegistry, make_plan
-from exogen.evaluation.plan_config import PlanConfig, PlanQuestion
+from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import run_study
 from exogen.layout import PlanDir, StudyDir
 from exogen.parquet import write_parquet

@@ -56,10 +56,7 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
-from exogen.data.schema import INPUT_SETS
-from exogen.errors import ConfigError
-from exogen.evaluation.config import (
+from exogen.config.study import (
     RunOptions,
     SelectionKind,
     StudyConfig,
@@ -69,13 +66,16 @@ from exogen.evaluation.config import (
     dataset_path_from,
     read_config_file,
 )
-from exogen.evaluation.execute import ProgressCallback
+from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
+from exogen.data.schema import INPUT_SETS
+from exogen.errors import ConfigError
 from exogen.evaluation.plan import ModelRegistry, make_plan, select
-from exogen.evaluation.strict import Strict, describe_errors, nested_fields
+from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
 from exogen.parquet import write_parquet
 from exogen.samples import build_samples
+from exogen.strict import Strict, describe_errors, nested_fields
 
 FoldMode = Literal["contiguous", "shuffled"]
 History = Annotated[int, Field(ge=0, strict=True)]

@@ -4,7 +4,7 @@ The study folder (``exogen.layout.StudyDir``): ``config.yaml`` (resolved config 
 options), ``provenance.json`` (dataset checksums, package versions, label),
 ``quality.json``, ``trials.parquet``, ``tuning.csv``, ``results.parquet`` (and
 ``results.csv``), ``summary.json``, ``summary.md``. Each finished unit is stored at once
-(``exogen.evaluation.store``), so a study killed at any moment and run again computes
+(``exogen.store.unit_store``), so a study killed at any moment and run again computes
 only what is missing and ends with the same table.
 
 Only a study that will finish writing its folder changes it
@@ -33,11 +33,9 @@ from exogen.analysis.summary import build_summary, restriction_notes, summary_ma
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
+from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
-from exogen.evaluation.config import RunOptions, StudyConfig, config_yaml, load_config
-from exogen.evaluation.execute import ProgressCallback, Tally, execute
-from exogen.evaluation.identity import package_versions
 from exogen.evaluation.plan import (
     ModelRegistry,
     StudyPlan,
@@ -46,18 +44,20 @@ from exogen.evaluation.plan import (
     study_samples,
     study_windows,
 )
-from exogen.evaluation.pool import prestart
-from exogen.evaluation.store import Rejected, UnitStore
 from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
+from exogen.execution.execute import ProgressCallback, Tally, execute
+from exogen.execution.pool import prestart
 from exogen.experiments.study_folder import check_writable, claim, clear, holding
 from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
 from exogen.samples import Samples, Windows
+from exogen.store.identity import package_versions
+from exogen.store.unit_store import Rejected, UnitStore
 
 PACKAGES = (
     "exogen",

@@ -22,8 +22,8 @@ from pathlib import Path
 from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
+from exogen.config.study import RUN_FIELDS, StudyConfig, build_config
 from exogen.errors import ConfigError, ExogenError
-from exogen.evaluation.config import RUN_FIELDS, StudyConfig, build_config
 from exogen.layout import StudyDir
 
 LOCK_NAME = ".exogen.lock"

@@ -4,7 +4,7 @@ Worker processes do not always notice that the study process died (killed with S
 or SIGTERM, which ends Python without cleanup): joblib's loky workers on Linux would wait
 for work that never comes and hold memory and a CPU's share for minutes. ``WithParent``
 wraps a unit's work function; in a worker that the study started (itself, or through its
-fork server, ``exogen.evaluation.pool``), its first unit starts a daemon thread that ends
+fork server, ``exogen.execution.pool``), its first unit starts a daemon thread that ends
 the worker as soon as the study is gone. A unit cut short that way leaves at most a
 temporary file, which the store ignores. Units run in the study's own process, or on a
 dask cluster (whose workers are not the study's children, and may be on other machines),

@@ -6,7 +6,7 @@ scikit-learn estimators declare their parameters' valid values in
 scikit-learn wrapper declares nothing and checks its values only inside ``fit`` (minutes
 into a study, in a worker), so its documented ranges are declared here, for the
 parameters a study is likely to set; the registry hands them to the config check
-(``exogen.evaluation.param_check``). A parameter missing here is still passed on, and
+(``exogen.config.model_params``). A parameter missing here is still passed on, and
 XGBoost checks it when it fits.
 """
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from exogen.analysis.few_shot import few_shot_curve, fold_bootstrap, shots_to_reach
 from exogen.analysis.uncertainty import Resampling
-from exogen.evaluation.config import build_config
+from exogen.config.study import build_config
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 from exogen.report.figures.few_shot import few_shot_alt, few_shot_figure

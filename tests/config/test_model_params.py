@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from sklearn.linear_model import Ridge
 
+from exogen.config.model_params import check_model_params, declared_constraints
 from exogen.errors import ConfigError
-from exogen.evaluation.param_check import check_model_params, declared_constraints
 from exogen.models import registry
 from exogen.models.knn import WeightedKNNRegressor
 from exogen.models.lwpr import LWPR

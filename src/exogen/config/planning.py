@@ -19,15 +19,15 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator
 
-from exogen.errors import ConfigError
-from exogen.evaluation.config import (
+from exogen.config.study import (
     RunOptions,
     StudyConfig,
     build_config,
     build_run_options,
     read_config_file,
 )
-from exogen.evaluation.strict import Strict, describe_errors, nested_fields
+from exogen.errors import ConfigError
+from exogen.strict import Strict, describe_errors, nested_fields
 
 #: the scores a planner may maximize: the paper's R^2 (percent) or the skill against
 #: constant-velocity extrapolation (a fraction; needs the study's ``same_step`` reference)

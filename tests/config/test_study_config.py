@@ -10,8 +10,7 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.errors import ConfigError
-from exogen.evaluation.config import (
+from exogen.config.study import (
     CHOICE_FIELDS,
     PRESETS,
     RunOptions,
@@ -23,6 +22,7 @@ from exogen.evaluation.config import (
     load_config,
     load_run_options,
 )
+from exogen.errors import ConfigError
 from exogen.evaluation.plan import make_plan
 from exogen.experiments.study import run_study
 from exogen.samples import SELECTIONS, TARGETS

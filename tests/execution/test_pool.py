@@ -11,8 +11,8 @@ from typing import NamedTuple
 
 import pytest
 
-from exogen.evaluation import pool
-from exogen.evaluation.pool import queued, run_units, while_server_starts
+from exogen.execution import pool
+from exogen.execution.pool import queued, run_units, while_server_starts
 
 
 class ReadyAfter:

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from exogen.config.planning import build_plan_config, check_budget
 from exogen.errors import ConfigError
-from exogen.evaluation.plan_config import build_plan_config, check_budget
 
 
 def test_defaults_plan_r2_at_the_shortest_horizon_into_runs_plan():
@@ -71,7 +71,7 @@ def test_the_budget_must_leave_a_task_unrecorded():
 
 
 def test_the_example_plan_is_the_default_plan_for_two_algorithms():
-    from exogen.evaluation.plan_config import load_plan_config
+    from exogen.config.planning import load_plan_config
 
     example = Path(__file__).resolve().parents[2] / "examples" / "plan.yaml"
     config = load_plan_config(str(example))

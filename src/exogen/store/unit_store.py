@@ -7,7 +7,7 @@ twice. Each file is written to a temporary name and moved into place with ``os.r
 which is atomic: a study killed at any moment leaves only complete unit files (and
 perhaps a stray ``*.tmp`` file that is ignored), and a rerun skips what is there.
 
-The key also covers the code that computes the numbers (``exogen.evaluation.identity``).
+The key also covers the code that computes the numbers (``exogen.store.identity``).
 So that a rerun after an upgrade can say why it recomputes, the store keeps per unit an
 index entry under its *identity* (the hash of its description without the code):
 ``by-identity/<identity[:2]>/<identity>.json``, one small atomic file per unit, so two
@@ -15,7 +15,7 @@ writers never share a file and a lookup is one read however large the store.
 
 Every unit file carries the schema version it was written with and a checksum of its own
 content (``checksum``), and ``load`` verifies both and the record's shape
-(``exogen.evaluation.unit_shape``): a file that fails (damaged, edited, written by a
+(``exogen.store.shape``): a file that fails (damaged, edited, written by a
 buggy or older writer) reads as missing, so the study recomputes the unit, and the store
 keeps the file's path and the reason in ``rejected``. Writes take a lock on the store
 (``<dir>/.exogen.lock``), so that two studies sharing a store never both write a unit:
@@ -39,7 +39,7 @@ from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
 from exogen.errors import ConfigError, ExogenError
-from exogen.evaluation.unit_shape import shape_problem
+from exogen.store.shape import shape_problem
 
 #: the description's entry that names the code and library versions
 CODE = "code"

@@ -1,7 +1,7 @@
 """Compute the missing work units, in this process or in parallel workers.
 
 Units run in ``n_jobs`` worker processes forked from a warm fork server (``backend:
-processes``, the default, ``exogen.evaluation.pool``), in joblib's loky workers
+processes``, the default, ``exogen.execution.pool``), in joblib's loky workers
 (``backend: joblib``) or on a dask.distributed cluster (``backend: dask``, optional extra
 ``cluster``). Every fit is single-threaded (``n_threads=1`` to the model, BLAS limited by
 threadpoolctl in the worker), so that ``n_jobs`` workers use ``n_jobs`` cores and timings
@@ -20,13 +20,13 @@ from typing import Any, NamedTuple
 from joblib import Parallel, cpu_count, delayed
 from threadpoolctl import threadpool_limits
 
+from exogen.config.study import RunOptions
 from exogen.errors import ConfigError
-from exogen.evaluation.config import RunOptions
-from exogen.evaluation.identity import change_reason
 from exogen.evaluation.plan import ModelRegistry
-from exogen.evaluation.pool import run_units
-from exogen.evaluation.store import UnitStore
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
+from exogen.execution.pool import run_units
+from exogen.store.identity import change_reason
+from exogen.store.unit_store import UnitStore
 
 Work = Callable[..., dict[str, Any]]
 
@@ -49,7 +49,7 @@ ProgressCallback = Callable[[Progress], None]
 class Tally:
     """Counts finished units and reports each to an optional progress callback; of the
     computed ones, also those recomputed because the code that computed them changed, by
-    reason (``exogen.evaluation.identity.change_reason``)."""
+    reason (``exogen.store.identity.change_reason``)."""
 
     def __init__(self, stage: str, total: int, callback: ProgressCallback | None) -> None:
         self.stage, self.total, self.callback = stage, total, callback

@@ -37,11 +37,11 @@ from typing import Annotated, Any, Literal
 import yaml
 from pydantic import Field, StrictInt, ValidationError, field_validator, model_validator
 
+from exogen.config.text import parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
-from exogen.evaluation.config_text import parse_config_text
-from exogen.evaluation.strict import Strict, describe_errors, nested_fields
 from exogen.samples import DELTA_TARGETS, Reach, default_reach
+from exogen.strict import Strict, describe_errors, nested_fields
 
 DEFAULT_DATASET = "pearl-myopro-2023"
 #: the fewest samples a set can be scored on (R^2 compares errors with the spread about
