@@ -22,6 +22,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("data",),
     ("preprocess",),
     ("samples",),
+    ("training",),
     ("config",),
     ("models",),
     ("store",),

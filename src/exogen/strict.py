@@ -38,7 +38,10 @@ def describe_errors(
         given = error.get("input")
         reason = error["msg"].removeprefix("Value error, ")
         # a check across fields (a model validator) names its fields in its own words
-        message = f"field {field!r}: {reason}" if loc else reason
+        # (a nested model's validator may name the nested field itself)
+        message = (
+            f"field {field!r}: {reason}" if loc and not reason.startswith("field '") else reason
+        )
         if not isinstance(given, Mapping):
             message += f" (got {given!r})"
         messages.append(message)

@@ -35,13 +35,23 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import Field, StrictInt, ValidationError, field_validator, model_validator
+from pydantic import (
+    Field,
+    SerializeAsAny,
+    StrictInt,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from exogen.config.text import parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError
 from exogen.samples import DELTA_TARGETS, Reach, default_reach
 from exogen.strict import Strict, describe_errors, nested_fields
+from exogen.training.kind import TrainingKind
+from exogen.training.kinds.single import Single
+from exogen.training.registry import parse_training
 
 DEFAULT_DATASET = "pearl-myopro-2023"
 #: the fewest samples a set can be scored on (R^2 compares errors with the spread about
@@ -178,92 +188,6 @@ class TuningConfig(Strict):
         return grids
 
 
-TrainingKind = Literal["single", "subsets", "leave_one_task_out", "cross_participant", "few_shot"]
-#: the fields of ``TrainingConfig`` each kind reads (any other given is an error)
-TRAINING_FIELDS: dict[str, tuple[str, ...]] = {
-    "single": (),
-    "subsets": ("sizes",),
-    "leave_one_task_out": (),
-    "cross_participant": ("tasks", "own_tasks", "shots", "adapt"),
-    "few_shot": ("shots", "adapt", "target"),
-}
-
-
-#: the algorithms a few-shot study also updates online, unless ``adapt`` says otherwise
-DEFAULT_ADAPT: tuple[str, ...] = ("lwpr",)
-
-
-class TrainingConfig(Strict):
-    """What each model is trained on (``docs/protocol.md``, "Training sets and few-shot").
-
-    ``single`` (default): one home task of the participant, the paper's protocol.
-    ``subsets``: every subset of the participant's tasks of each size in ``sizes``, its
-    tasks pooled. ``leave_one_task_out``: the subsets of all tasks but one.
-    ``cross_participant``: the other participants' recordings of the same task (``tasks:
-    same``) or of every task (``all``), with the scored participant's own recordings of
-    ``own_tasks`` added (and, with ``shots``, each set plus the first n samples of each of
-    the participant's tasks, as in few_shot). ``few_shot``: the home task plus the first n
-    samples of another task for each n in ``shots``, scored on that task's remaining
-    samples; the algorithms in ``adapt`` are also trained on the home task alone and then
-    updated online (``partial_fit``) on the n samples; ``target`` is the score whose
-    smallest n is reported. Each fold of a training set is cut per task."""
-
-    kind: TrainingKind = "single"
-    sizes: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
-        default_factory=lambda: [1, 2, 3, 4, 5], min_length=1
-    )
-    tasks: Literal["same", "all"] = "same"
-    own_tasks: list[str] = Field(default_factory=list)
-    #: None: ``[0, 50, 200, 1000]`` for few_shot, none for cross_participant
-    shots: list[Annotated[int, Field(ge=0, strict=True)]] | None = Field(None, min_length=1)
-    adapt: list[str] = Field(default_factory=lambda: list(DEFAULT_ADAPT))
-    #: the score (R^2 in percent) a task pair's few-shot curve must reach: the analysis
-    #: ``exogen.analysis.few_shot.shots_to_reach`` reports the smallest n that does
-    target: float = 50.0
-
-    @field_validator("sizes", "shots", "own_tasks", "adapt")
-    @classmethod
-    def _distinct_values(cls, values: list[Any] | None) -> list[Any] | None:
-        if values is None:
-            return values
-        if len(set(values)) != len(values):
-            raise ValueError(f"repeated values in {values}")
-        return sorted(values) if all(isinstance(v, int) for v in values) else values
-
-    @model_validator(mode="after")
-    def _fields_of_the_kind(self) -> TrainingConfig:
-        """A field another kind reads, given a value other than its default, is a mistake
-        (a config written back, ``config.yaml``, holds every field at its default)."""
-        read = TRAINING_FIELDS[self.kind]
-        stray = [
-            name
-            for name, info in TrainingConfig.model_fields.items()
-            if name not in ("kind", *read)
-            and getattr(self, name) != info.get_default(call_default_factory=True)
-        ]
-        if stray:
-            valid = ", ".join(read) or "none"
-            raise ValueError(
-                f"field 'training.{stray[0]}' is not read by kind {self.kind!r} "
-                f"(its fields: {valid})"
-            )
-        return self
-
-    def shot_counts(self) -> list[int]:
-        """The shot counts of the study: ``shots``, or the kind's default."""
-        if self.shots is not None:
-            return self.shots
-        return [0, 50, 200, 1000] if self.kind == "few_shot" else [0]
-
-    def key_params(self) -> dict[str, Any]:
-        """The kind and the fields it reads (what the summary records), the shot counts
-        resolved."""
-        values = {name: getattr(self, name) for name in TRAINING_FIELDS[self.kind]}
-        if "shots" in values:
-            values["shots"] = self.shot_counts()
-        return {"kind": self.kind, **values}
-
-
 class StatisticsConfig(Strict):
     """How the uncertainty of the headline numbers is estimated (``docs/protocol.md``
     section 6.5): ``bootstrap`` resamples, percentile intervals at ``confidence``, drawn
@@ -307,8 +231,14 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
-    training: TrainingConfig = Field(default_factory=TrainingConfig)
+    #: the kind's own model (``exogen.training``), dumped with the kind's fields
+    training: SerializeAsAny[TrainingKind] = Field(default_factory=Single)
     statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
+
+    @field_validator("training", mode="before")
+    @classmethod
+    def _training_kind(cls, value: Any) -> Any:
+        return parse_training(value)
 
     @field_validator("horizons", "prediction", "references")
     @classmethod

@@ -16,10 +16,9 @@ import pandas as pd
 
 import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.config.model_params import check_model_params
-from exogen.config.study import DEFAULT_ADAPT, MIN_SCORED, SelectionConfig, StudyConfig
+from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.data.registry import DatasetSource, resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
-from exogen.evaluation.training import TrainingSet, check_shots, check_training, training_sets
 from exogen.samples import (
     Samples,
     Windows,
@@ -29,6 +28,8 @@ from exogen.samples import (
     subsample,
 )
 from exogen.store.unit_store import canonical
+from exogen.training.kind import DEFAULT_ADAPT, check_shots
+from exogen.training.sets import TrainingSet
 
 
 class ModelRegistry(Protocol):
@@ -91,7 +92,7 @@ class StudyPlan:
     #: algorithm -> parameter -> candidates chosen by inner CV (empty: nothing tuned)
     grids: dict[str, dict[str, list[Any]]]
     provenance: dict[str, Any]
-    #: scored participant -> its training sets, in table order (``exogen.evaluation.training``)
+    #: scored participant -> its training sets, in table order (``exogen.training``)
     training_sets: dict[int, list[TrainingSet]]
 
     @property
@@ -145,12 +146,11 @@ def make_plan(
         for name in names:
             _spec(field_name, registry, name)
     _check_neighbours(config, resolved, grids)
-    adaptable = []
-    if config.training.kind in ("few_shot", "cross_participant"):
-        for name in set(config.training.adapt) - set(DEFAULT_ADAPT):
-            _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
-        adaptable = [name for name in params if _adapts(registry, name, params[name])]
-    check_training(config.training, participants, tasks, list(params), adaptable)
+    for name in set(config.training.adapt_algorithms()) - set(DEFAULT_ADAPT):
+        _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
+    adapt = config.training.adapt_algorithms()
+    adaptable = [n for n in params if adapt and _adapts(registry, n, params[n])]
+    config.training.check(participants, tasks, list(params), adaptable)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -161,7 +161,9 @@ def make_plan(
         resolved_params=resolved,
         grids=grids,
         provenance=dataset.provenance(),
-        training_sets=training_sets(config.training, participants, tasks),
+        training_sets={
+            p: config.training.training_sets(p, participants, tasks) for p in participants
+        },
     )
 
 

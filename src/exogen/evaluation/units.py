@@ -29,11 +29,11 @@ from typing import Any
 from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.plan import StudyPlan
-from exogen.evaluation.training import TrainingSet
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 from exogen.store.identity import code_entry
 from exogen.store.unit_store import unit_key
+from exogen.training.sets import TrainingSet
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,7 @@ class UnitData:
 
 class _ReadsPayload:
     """What every unit shares: which data it reads, and what it trains on (the
-    members of its training set, ``exogen.evaluation.training``)."""
+    members of its training set, ``exogen.training``)."""
 
     participant: int
     forecast: Forecast
@@ -350,7 +350,7 @@ def _fit_unit(
     config = plan.config
     algorithm, training, fold = where
     test_tasks = (training.destination,) if training.destination else plan.tasks
-    adapt = bool(training.shots) and algorithm in config.training.adapt
+    adapt = bool(training.shots) and algorithm in config.training.adapt_algorithms()
     description = {
         **_base_description(plan, algorithm, training),
         "kind": "fit",

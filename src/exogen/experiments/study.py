@@ -347,7 +347,7 @@ def _write_tables(
     a task, and it is also the ``test_task`` of its ``fit_seconds`` rows."""
     results, tuning = tables
     task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
-    one_task = plan.config.training.kind in ("single", "few_shot")
+    one_task = plan.config.training.sets_are_tasks
     order = {
         **({"home_task": task_order, "test_task": task_order} if one_task else {}),
         "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),

@@ -12,6 +12,7 @@ from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 from exogen.report.figures.few_shot import few_shot_alt, few_shot_figure
 from exogen.report.tables import PERCENT
+from exogen.training.kinds.few_shot import DEFAULT_TARGET
 
 METRIC_LABEL = "R² (%)"
 
@@ -22,7 +23,8 @@ def build(context: ReportContext) -> Section | None:
     if "shots" not in results or not (results["shots"] > 0).any() or not context.study.config:
         return None
     config = build_config(context.study.config)
-    target = config.training.target
+    # the shots of a cross_participant study are scored against the few-shot default
+    target = getattr(config.training, "target", DEFAULT_TARGET)
     curve = few_shot_curve(results)
     reach = shots_to_reach(results, target, interval=fold_bootstrap(Resampling.of(config)))
     reached = int(reach["reached"].sum())

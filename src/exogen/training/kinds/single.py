@@ -1,0 +1,24 @@
+"""``single``: one home task of the participant, the paper's protocol (the default)."""
+
+from __future__ import annotations
+
+from typing import ClassVar, Literal
+
+from exogen.training.kind import TrainingKind
+from exogen.training.sets import TrainingSet, single_task_sets
+
+
+class Single(TrainingKind):
+    """Each task of the participant on its own: scored on its held-out folds (seen) and
+    on the participant's other tasks whole (unseen)."""
+
+    kind: Literal["single"] = "single"
+    sets_are_tasks: ClassVar[bool] = True
+
+    def training_sets(
+        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
+    ) -> list[TrainingSet]:
+        return single_task_sets(participant, tasks)
+
+
+KIND = Single
