@@ -176,11 +176,29 @@ def package_copy(tmp_path: Path) -> Path:
         ("experiments/study.py", False),
         ("cli/__init__.py", False),
         ("layout.py", False),
+        ("samples/build.py", True),
+        ("evaluation/work.py", True),
+        ("execution/pool.py", False),
+        ("execution/execute.py", False),
+        ("config/study.py", False),
+        ("store/unit_store.py", False),
+        ("training/kinds/single.py", False),
     ],
 )
 def test_the_code_identity_follows_the_number_layers_only(package_copy, edited, changes):
+    """Execution, storage and config code decide no number (the config's values are in
+    the descriptions, as resolved): editing them, a docstring included, keeps every key."""
     before = identity.code_identity(package_copy)
     assert before == identity.installed_code_identity()
     with open(package_copy / edited, "a", encoding="utf-8") as handle:
         handle.write("\n# an edit\n")
     assert (identity.code_identity(package_copy) != before) is changes
+
+
+@pytest.mark.parametrize("edited", ["execution/execute.py", "config/study.py"])
+def test_a_docstring_edit_under_execution_or_config_keeps_the_code_identity(package_copy, edited):
+    before = identity.code_identity(package_copy)
+    path = package_copy / edited
+    text = path.read_text(encoding="utf-8")
+    path.write_text(text.replace('"""', '"""An edited docstring. ', 1), encoding="utf-8")
+    assert identity.code_identity(package_copy) == before

@@ -9,22 +9,25 @@ like the home task. A *tuning unit* comes first where a model's registry entry h
 home task by inner contiguous cross-validation on the home task only, and the fit units
 of that home task use the choice for every fold and test task.
 
-A unit's key hashes everything that decides its numbers (the provenance of its
-participant's data, ``exogen.data.registry.participant_provenance``; participant,
-algorithm and resolved parameters, home task, fold, folds, selection, target, inputs,
-seed, training restriction, tuned parameters, test tasks, test-set cap if any, and the
-code that computes it: exogen's version and source and the numerical libraries' versions,
-``exogen.store.identity``) and nothing else: the output directory and the R^2
-averaging are not in it, since a unit stores sufficient statistics from which every score
-is computed (``exogen.evaluation.metrics``).
+A unit's key hashes its description, which is built from the unit's own typed fields
+(``KEY_FIELDS`` of its class: the data it reads, ``DataIdentity``; participant, algorithm
+and resolved parameters, training set, fold, folds, seed, training restriction, tuned
+parameters, test tasks, test-set cap, forecasting choices) and the code that computes it
+(exogen's source and the numerical libraries' versions, ``exogen.store.identity``), and
+nothing else. ``CONFIG_IN_KEY`` and ``CONFIG_NOT_IN_KEY`` say, for every field of the study
+config, where it enters the keys or why it cannot change a unit's numbers (the R^2
+averaging, for one: a unit stores sufficient statistics from which every score is
+computed, ``exogen.evaluation.metrics``); a test checks that together they name every
+field.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, ClassVar
 
 from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
@@ -32,8 +35,39 @@ from exogen.evaluation.plan import StudyPlan
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 from exogen.store.identity import code_entry
-from exogen.store.unit_store import unit_key
+from exogen.store.unit_store import canonical, unit_key
 from exogen.training.sets import TrainingSet
+
+#: every study config field that enters the unit keys, and the unit fields that hold it
+CONFIG_IN_KEY: dict[str, str] = {
+    "dataset": "data (dataset, dataset_params, provenance)",
+    "participants": "participant; data.provenance",
+    "tasks": "home_task, members, test_tasks",
+    "algorithms": "algorithm, resolved_params",
+    "approximations": "algorithm (the twin), resolved_params",
+    "selection": "data.selection",
+    "target": "data.target",
+    "inputs": "data.inputs, forecast.input_columns",
+    "folds": "fold_mode",
+    "n_folds": "n_folds, fold",
+    "max_train_samples": "max_train",
+    "max_test_samples": "max_test",
+    "tuning": "grid, inner_folds, max_train (tuning units); tuned (fit units)",
+    "seed": "seed",
+    "history": "forecast.history, data.reach",
+    "history_form": "forecast.history_form, forecast.scale_floor",
+    "horizons": "forecast.horizon, forecast.rollout_horizons, data.reach",
+    "prediction": "forecast.direct, forecast.rollout_horizons",
+    "rollout_stride": "forecast.rollout_stride",
+    "references": "forecast.references, data.reach",
+    "training": "members, home_task, shots, adapt, test_tasks",
+}
+#: the study config fields no unit key holds, and why they cannot change a unit's numbers
+CONFIG_NOT_IN_KEY: dict[str, str] = {
+    "preset": "only fills in the other fields, which are in the keys as resolved",
+    "r2_averaging": "a unit stores sufficient statistics; the table averages them",
+    "statistics": "the intervals are computed from the results table by the analyses",
+}
 
 
 @dataclass(frozen=True)
@@ -49,6 +83,8 @@ class Forecast:
     references: tuple[str, ...] = ()
     direct: bool = True
     rollout_horizons: tuple[int, ...] = ()
+    #: a rollout starts every ``rollout_stride`` rows (0: the unit rolls nothing out)
+    rollout_stride: int = 0
     history: int = 0
     history_form: str = "differences"
     input_columns: tuple[str, ...] = ()
@@ -74,32 +110,102 @@ class UnitData:
         return self.samples[task] if owner == participant else self.others[member]
 
 
-class _ReadsPayload:
-    """What every unit shares: which data it reads, and what it trains on (the
-    members of its training set, ``exogen.training``)."""
+@dataclass(frozen=True)
+class DataIdentity:
+    """What decides the samples a unit reads, besides its participant and horizon: the
+    dataset with the provenance of every participant read (``(participant, sha256 of its
+    provenance)``), the selection, the target, the inputs, and the rows each sample needs
+    around it in its segment (``reach``: before, after)."""
+
+    dataset: str
+    dataset_params: Mapping[str, Any]
+    provenance: tuple[tuple[int, str], ...]
+    selection: Mapping[str, Any]
+    target: str
+    inputs: tuple[str, ...]
+    reach: tuple[int, int]
+
+
+class _Unit:
+    """What every unit shares: which data it reads, what it trains on (the members of
+    its training set, ``exogen.training``), and its key.
+
+    A unit's *description* is built from its own typed fields, the ones its class names
+    in ``KEY_FIELDS`` (every other field is in ``NOT_IN_KEY`` with the reason; a test
+    checks that each field is in one of them), plus its kind and the code that computes
+    it (``exogen.store.identity``). Its key is the description's sha256, so a field that
+    ``exogen.evaluation.work`` reads is a field the key holds."""
+
+    KIND: ClassVar[str]
+    KEY_FIELDS: ClassVar[tuple[str, ...]]
+    NOT_IN_KEY: ClassVar[dict[str, str]] = {
+        "params": "the parameters as given; the key holds them resolved (resolved_params)",
+    }
+    #: fields described in a canonical order (the order of the test tasks is not a choice)
+    SORTED_IN_KEY: ClassVar[tuple[str, ...]] = ()
 
     participant: int
     forecast: Forecast
     members: tuple[tuple[int, str], ...]
 
+    def __post_init__(self) -> None:
+        # the key names the code at the unit's creation, as the store will record it
+        _ = self.key
+
     @property
-    def payload(self) -> tuple[int, int]:
-        """The data the unit reads: its participant's samples at its horizon."""
+    def data_key(self) -> tuple[int, int]:
+        """Which ``UnitData`` of the study it reads: its participant's, at its horizon."""
         return (self.participant, self.forecast.horizon)
+
+    @functools.cached_property
+    def description(self) -> dict[str, Any]:
+        """The unit as plain JSON values: what its key hashes (see the class)."""
+        values = {
+            name: sorted(getattr(self, name)) if name in self.SORTED_IN_KEY else getattr(self, name)
+            for name in self.KEY_FIELDS
+        }
+        return canonical({"kind": self.KIND, "code": code_entry(), **values})
+
+    @functools.cached_property
+    def key(self) -> str:
+        return unit_key(self.description)
+
+
+#: the fields of every unit that enter its key
+_COMMON_KEY = (
+    "data",
+    "participant",
+    "algorithm",
+    "resolved_params",
+    "home_task",
+    "members",
+    "seed",
+    "max_train",
+    "forecast",
+)
 
 
 @dataclass(frozen=True)
-class TuneUnit(_ReadsPayload):
-    key: str
+class TuneUnit(_Unit):
+    """The choice of the parameters in ``grid`` for one training set, by inner contiguous
+    cross-validation on it (``exogen.evaluation.work.run_tune_unit``). Its ``forecast``
+    is the horizon's, predicted directly (a rollout shares its one-step model's tuning)."""
+
+    KIND: ClassVar[str] = "tune"
+    KEY_FIELDS: ClassVar[tuple[str, ...]] = (*_COMMON_KEY, "grid", "inner_folds")
+
     participant: int
     algorithm: str
     home_task: str
     params: dict[str, Any]
+    resolved_params: dict[str, Any]
     grid: dict[str, list[Any]]
     inner_folds: int
     seed: int
+    #: the most training samples of an inner fold (the tighter of the algorithm's
+    #: ``max_train_samples`` and ``tuning.max_train_samples``)
     max_train: int | None
-    description: dict[str, Any] = field(repr=False)
+    data: DataIdentity | None
     forecast: Forecast = field(default_factory=Forecast)
     #: the training set tuned on; empty: the participant's home task (a unit built
     #: outside a study, ``exogen.experiments.fitted``, tunes on the samples it is given)
@@ -107,77 +213,81 @@ class TuneUnit(_ReadsPayload):
 
 
 @dataclass(frozen=True)
-class FitUnit(_ReadsPayload):
-    """One fold model: fitted on fold ``fold`` of its training set (its ``members``:
-    ``train_tasks`` of ``train_participants``; ``home_task`` is the tasks' ``+``-joined
-    name) and scored on ``test_tasks`` of ``participant``. With ``shots`` > 0 its one test
-    task's first ``shots`` samples join the training set and are left out of its score."""
+class FitUnit(_Unit):
+    """One fold model: fitted on fold ``fold`` of its training set (its ``members``;
+    ``home_task`` is their tasks' ``+``-joined name) and scored on ``test_tasks`` of
+    ``participant``. With ``shots`` > 0 its one test task's first ``shots`` samples join
+    the training set and are left out of its score."""
 
-    key: str
+    KIND: ClassVar[str] = "fit"
+    KEY_FIELDS: ClassVar[tuple[str, ...]] = (
+        *_COMMON_KEY,
+        "fold",
+        "n_folds",
+        "fold_mode",
+        "tuned",
+        "test_tasks",
+        "max_test",
+        "shots",
+        "adapt",
+    )
+    SORTED_IN_KEY: ClassVar[tuple[str, ...]] = ("test_tasks",)
+
     participant: int
     algorithm: str
     home_task: str
-    train_tasks: tuple[str, ...]
-    train_participants: tuple[int, ...]
     members: tuple[tuple[int, str], ...]
     fold: int
     n_folds: int
     fold_mode: str
     params: dict[str, Any]
+    resolved_params: dict[str, Any]
     tuned: dict[str, Any]
     test_tasks: tuple[str, ...]
     seed: int
     max_train: int | None
     max_test: int | None
-    description: dict[str, Any] = field(repr=False)
+    data: DataIdentity
     forecast: Forecast = field(default_factory=Forecast)
     shots: int = 0
     #: refit on the shots, and also update the home-trained model online on them
     adapt: bool = False
 
+    @property
+    def train_tasks(self) -> tuple[str, ...]:
+        """The members' tasks, each once, in member order."""
+        return tuple(dict.fromkeys(task for _, task in self.members))
+
+    @property
+    def train_participants(self) -> tuple[int, ...]:
+        return tuple(sorted({p for p, _ in self.members}))
+
 
 # ---- units ------------------------------------------------------------------------------
 
 
-def _base_description(plan: StudyPlan, algorithm: str, training: TrainingSet) -> dict:
-    """What every unit's key holds; its ``code`` entry is left out of the unit's identity
-    (``exogen.store.unit_store.identity_key``), which finds the unit again after an upgrade.
-    A training set other than one task of the participant adds its members (and shots)
-    and the provenance of every other participant it reads, so the units of a one-task
-    training set keep the keys of a study without the field."""
+def data_identity(plan: StudyPlan, training: TrainingSet) -> DataIdentity:
+    """What decides the samples the units of ``training`` read (see ``DataIdentity``)."""
     config = plan.config
-    participant, home = training.participant, training.name
-    extra: dict[str, Any] = {}
-    if not training.own:
-        others = [q for q in training.participants if q != participant]
-        extra["training_set"] = {
-            "members": [list(member) for member in training.members],
-            "provenance": {
-                str(q): unit_key(participant_provenance(plan.dataset, q)) for q in others
-            },
-            **(
-                {"shots": training.shots, "destination": training.destination}
-                if training.shots
-                else {}
-            ),
-        }
+    read = sorted({training.participant, *training.participants})
+    reach = config.reach()
+    return DataIdentity(
+        dataset=config.dataset.name,
+        dataset_params=key_params(plan.dataset, config.dataset.params),
+        provenance=tuple((q, unit_key(participant_provenance(plan.dataset, q))) for q in read),
+        selection=config.selection.key_params(),
+        target=config.target,
+        inputs=config.input_columns,
+        reach=(reach.before, reach.after),
+    )
+
+
+def _identities(plan: StudyPlan) -> dict[TrainingSet, DataIdentity]:
+    """``data_identity`` of every training set of the study (each computed once)."""
     return {
-        "code": code_entry(),
-        "dataset": {
-            "name": config.dataset.name,
-            "params": key_params(plan.dataset, config.dataset.params),
-            "provenance": unit_key(participant_provenance(plan.dataset, participant)),
-        },
-        "participant": participant,
-        "algorithm": algorithm,
-        "params": plan.resolved_params[algorithm],
-        "home_task": home,
-        "selection": config.selection.key_params(),
-        "target": config.target,
-        "inputs": list(config.input_columns),
-        "seed": config.seed,
-        "max_train_samples": plan.max_train(algorithm),
-        **extra,
+        training: data_identity(plan, training)
+        for sets in plan.training_sets.values()
+        for training in sets
     }
 
 
@@ -200,6 +310,7 @@ def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
         references=tuple(config.references),
         direct="direct" in config.prediction and horizon in config.horizons,
         rollout_horizons=tuple(config.horizons) if rolls_out else (),
+        rollout_stride=config.rollout_stride if rolls_out else 0,
         history=config.history,
         history_form=config.history_form,
         input_columns=config.input_columns,
@@ -218,27 +329,6 @@ def scale_floor(config: StudyConfig) -> tuple[float, ...] | None:
     )
     per_step = DEFAULT_MIN_STD / STEPS_PER_SECOND
     return tuple(per_step if is_difference(name) else DEFAULT_MIN_STD for name in names)
-
-
-def _forecast_description(plan: StudyPlan, forecast: Forecast) -> dict[str, Any]:
-    """What the forecasting choices add to a unit's key: nothing for a one-step study,
-    whose description stays that of a study without forecasting."""
-    choices = plan.config.forecasting()
-    if not choices:
-        return {}
-    reach = plan.config.reach()
-    values: dict[str, Any] = {
-        **choices,
-        "horizon": forecast.horizon,
-        "direct": forecast.direct,
-        "reach": [reach.before, reach.after],
-    }
-    if not forecast.rollout_horizons:
-        values.pop("rollout_stride", None)
-    values["rollout_horizons"] = list(forecast.rollout_horizons)
-    if forecast.scale_floor is not None:
-        values["scale_floor"] = list(forecast.scale_floor)
-    return {"forecast": values}
 
 
 def tuning_horizons(plan: StudyPlan) -> tuple[int, ...]:
@@ -277,6 +367,7 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
     horizon and algorithm that has parameters to tune (each horizon's model is tuned on
     its own target)."""
     units = []
+    data = _identities(plan)
     inner = plan.config.tuning.inner_folds
     inner_cap = plan.config.tuning.max_train_samples
     for (algorithm, training), horizon in itertools.product(
@@ -286,29 +377,20 @@ def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
         if not grid:
             continue
         forecast = forecast_of(plan, algorithm, horizon)
-        description = {
-            **_base_description(plan, algorithm, training),
-            "kind": "tune",
-            "grid": grid,
-            "inner_folds": inner,
-            # only when set: the units of a study without it keep their keys
-            **({} if inner_cap is None else {"inner_max_train_samples": inner_cap}),
-            **_forecast_description(plan, replace(forecast, direct=True, rollout_horizons=())),
-        }
         units.append(
             TuneUnit(
-                key=unit_key(description),
                 participant=training.participant,
                 algorithm=algorithm,
                 home_task=training.name,
                 members=training.members,
                 params=plan.params[algorithm],
+                resolved_params=plan.resolved_params[algorithm],
                 grid=grid,
                 inner_folds=inner,
                 seed=plan.config.seed,
                 max_train=_smallest(plan.max_train(algorithm), inner_cap),
-                description=description,
-                forecast=forecast,
+                data=data[training],
+                forecast=replace(forecast, direct=True, rollout_horizons=(), rollout_stride=0),
             )
         )
     return units
@@ -327,6 +409,7 @@ def fit_units(
     ``tuned`` maps (participant, algorithm, home task, horizon) to the parameters chosen
     by its tuning unit; combinations without tuning are absent."""
     units = []
+    data = _identities(plan)
     for participant in plan.participants:
         for algorithm, training, horizon in itertools.product(
             plan.algorithms, plan.training_sets[participant], unit_horizons(plan)
@@ -334,7 +417,7 @@ def fit_units(
             chosen = tuned_choice(plan, tuned, (participant, algorithm, training.name), horizon)
             forecast = forecast_of(plan, algorithm, horizon)
             units += [
-                _fit_unit(plan, (algorithm, training, fold), chosen, forecast)
+                _fit_unit(plan, (algorithm, training, fold), chosen, (forecast, data[training]))
                 for fold in range(plan.config.n_folds)
             ]
     return units
@@ -344,46 +427,30 @@ def _fit_unit(
     plan: StudyPlan,
     where: tuple[str, TrainingSet, int],
     chosen: dict[str, Any],
-    forecast: Forecast,
+    reads: tuple[Forecast, DataIdentity],
 ) -> FitUnit:
     """The fit unit of fold ``fold`` of ``training`` for ``algorithm``."""
     config = plan.config
+    forecast, data = reads
     algorithm, training, fold = where
     test_tasks = (training.destination,) if training.destination else plan.tasks
     adapt = bool(training.shots) and algorithm in config.training.adapt_algorithms()
-    description = {
-        **_base_description(plan, algorithm, training),
-        "kind": "fit",
-        "fold": fold,
-        "n_folds": config.n_folds,
-        "folds": config.folds,
-        "tuned": chosen,
-        "test_tasks": sorted(test_tasks),
-        **({"adapt": True} if adapt else {}),
-        **_forecast_description(plan, forecast),
-    }
-    if config.max_test_samples is not None:
-        # only when set, like the forecasting entry: an uncapped unit's
-        # description is that of a study without the field
-        description["max_test_samples"] = config.max_test_samples
     return FitUnit(
-        key=unit_key(description),
         participant=training.participant,
         algorithm=algorithm,
         home_task=training.name,
-        train_tasks=training.tasks,
-        train_participants=training.participants,
         members=training.members,
         fold=fold,
         n_folds=config.n_folds,
         fold_mode=config.folds,
         params=plan.params[algorithm],
+        resolved_params=plan.resolved_params[algorithm],
         tuned=chosen,
         test_tasks=test_tasks,
         seed=config.seed,
         max_train=plan.max_train(algorithm),
         max_test=config.max_test_samples,
-        description=description,
+        data=data,
         forecast=forecast,
         shots=training.shots,
         adapt=adapt,

@@ -78,7 +78,7 @@ class Tally:
 def execute(
     work: Work,
     units: Sequence[TuneUnit | FitUnit],
-    payloads: Mapping[tuple[int, int], UnitData],
+    unit_data: Mapping[tuple[int, int], UnitData],
     registry: ModelRegistry,
     store: UnitStore,
     options: RunOptions,
@@ -86,7 +86,7 @@ def execute(
 ) -> dict[str, dict[str, Any]]:
     """Records of ``units``: loaded from the store where done, computed otherwise.
 
-    ``payloads`` maps a unit's ``payload`` (participant, horizon) to what it reads."""
+    ``unit_data`` maps a unit's ``data_key`` (participant, horizon) to what it reads."""
     records: dict[str, dict[str, Any]] = {}
     missing = []
     for unit in units:
@@ -101,7 +101,7 @@ def execute(
             tally(True)
     if not missing:
         return records
-    for record in _records(_Batch(work, missing, payloads, registry, store), options):
+    for record in _records(_Batch(work, missing, unit_data, registry, store), options):
         records[record["key"]] = record
         tally(False)
     return records
@@ -112,7 +112,7 @@ class _Batch(NamedTuple):
 
     work: Work
     units: Sequence[Any]
-    payloads: Mapping[tuple[int, int], UnitData]
+    unit_data: Mapping[tuple[int, int], UnitData]
     registry: ModelRegistry
     store: UnitStore
 
@@ -132,10 +132,10 @@ def _single_threaded(work: Work, *args: Any) -> dict[str, Any]:
 
 def _in_this_process(batch: _Batch) -> Iterator[dict[str, Any]]:
     """No pickling, no workers, tracebacks as they are (``n_jobs`` 1)."""
-    work, units, payloads, registry, store = batch
+    work, units, unit_data, registry, store = batch
     with threadpool_limits(limits=1):
         for unit in units:
-            yield work(unit, payloads[unit.payload], registry, store)
+            yield work(unit, unit_data[unit.data_key], registry, store)
 
 
 def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
@@ -149,21 +149,21 @@ def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
 
 
 def _process_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
-    work, units, payloads, registry, store = batch
+    work, units, unit_data, registry, store = batch
     workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
-    return run_units(work, units, payloads, (registry, store), min(workers, len(units)))
+    return run_units(work, units, unit_data, (registry, store), min(workers, len(units)))
 
 
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
-    work, units, payloads, registry, store = batch
+    work, units, unit_data, registry, store = batch
     parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
     yield from parallel(
-        delayed(_single_threaded)(work, u, payloads[u.payload], registry, store) for u in units
+        delayed(_single_threaded)(work, u, unit_data[u.data_key], registry, store) for u in units
     )
 
 
 def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
-    work, units, payloads, registry, store = batch
+    work, units, unit_data, registry, store = batch
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -180,9 +180,11 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     try:
         # a list of one: scattering a mapping would name the data by its keys, and every
         # participant's tasks would share one name
-        shared = {p: client.scatter([data], broadcast=True)[0] for p, data in payloads.items()}
+        shared = {p: client.scatter([data], broadcast=True)[0] for p, data in unit_data.items()}
         futures = [
-            client.submit(_single_threaded, work, u, shared[u.payload], registry, store, pure=False)
+            client.submit(
+                _single_threaded, work, u, shared[u.data_key], registry, store, pure=False
+            )
             for u in units
         ]
         for future in as_completed(futures):

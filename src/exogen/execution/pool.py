@@ -8,7 +8,7 @@ units, and every process that runs a study pays it. Here the workers are forked 
 *fork server* (the standard library's ``forkserver`` start method) that imported those
 modules once, so a new worker starts in milliseconds, already warm, and the process that
 forks it never ran a model (forking a process that did, with its OpenMP and BLAS
-threads, can hang). Each worker reads the study's payloads (``UnitData``) once; a unit
+threads, can hang). Each worker reads the study's unit_data (``UnitData``) once; a unit
 is then sent as its description alone. Where the fork server does not exist (Windows),
 the workers are spawned, which is what loky does.
 
@@ -130,18 +130,18 @@ def _run_unit(shared: str, unit: Any) -> dict[str, Any]:
         with open(shared, "rb") as file:
             _WORKER["shared"] = pickle.load(file)
         _WORKER["file"] = shared
-    work, payloads, *rest = _WORKER["shared"]
-    return work(unit, payloads[unit.payload], *rest)
+    work, unit_data, *rest = _WORKER["shared"]
+    return work(unit, unit_data[unit.data_key], *rest)
 
 
 def run_units(
     work: Callable[..., dict[str, Any]],
     units: Sequence[Any],
-    payloads: Mapping[Any, Any],
+    unit_data: Mapping[Any, Any],
     rest: tuple[Any, ...],
     n_workers: int,
 ) -> Iterator[dict[str, Any]]:
-    """``work(unit, payloads[unit.payload], *rest)`` for every unit in ``n_workers``
+    """``work(unit, unit_data[unit.data_key], *rest)`` for every unit in ``n_workers``
     processes (and in this one while the fork server gets ready), yielded as each
     finishes.
 
@@ -154,7 +154,7 @@ def run_units(
 
     def here(unit: Any) -> dict[str, Any]:
         with threadpool_limits(limits=1):
-            return work(unit, payloads[unit.payload], *rest)
+            return work(unit, unit_data[unit.data_key], *rest)
 
     waiting = iter(units)
     executor = _take_kept(n_workers)
@@ -167,7 +167,7 @@ def run_units(
         executor = ProcessPoolExecutor(
             max_workers=n_workers, mp_context=_context(), initializer=_start_worker
         )
-    with _shared_file((work, dict(payloads), *rest)) as shared:
+    with _shared_file((work, dict(unit_data), *rest)) as shared:
 
         def submit(unit: Any) -> Future[dict[str, Any]]:
             return executor.submit(_run_unit, shared, unit)

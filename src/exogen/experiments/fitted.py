@@ -232,19 +232,19 @@ def fit_horizon(config: StudyConfig, horizon: int | None) -> int:
 
 def _fit_unit(plan: StudyPlan, algorithm: str, horizon: int) -> TuneUnit:
     """What the study's code needs to build, tune and feed the model: a tuning unit of
-    the pooled tasks (never stored, so it has no key)."""
+    the pooled tasks (never stored: its key is never asked for, and it names no data)."""
     config = plan.config
     return TuneUnit(
-        key="",
         participant=plan.participants[0],
         algorithm=algorithm,
         home_task="+".join(plan.tasks),
         params=plan.params[algorithm],
+        resolved_params=plan.resolved_params[algorithm],
         grid=plan.grids[algorithm],
         inner_folds=config.tuning.inner_folds,
         seed=config.seed,
         max_train=plan.max_train(algorithm),
-        description={},
+        data=None,
         forecast=forecast_of(plan, algorithm, horizon),
     )
 

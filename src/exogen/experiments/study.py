@@ -134,7 +134,7 @@ def run_study(
     }
     samples = study_samples(plan, frames)
     label = "; ".join([config.label(), *size_notes(config, samples)])
-    payloads = _payloads(plan, samples, study_windows(plan, frames))
+    unit_data = _unit_data(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
@@ -143,7 +143,7 @@ def run_study(
         # again, as the only writer
         replaces = claim(folder, _resolved(plan), options.force, store_dir)
         store = UnitStore(store_dir, writer=_writer())
-        computed = _compute(plan, payloads, store, options, Tally(stage, 0, progress))
+        computed = _compute(plan, unit_data, store, options, Tally(stage, 0, progress))
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
@@ -182,7 +182,7 @@ def _store_notes(store: UnitStore, warnings: dict[str, int]) -> dict[str, Any]:
     }
 
 
-def _payloads(
+def _unit_data(
     plan: StudyPlan,
     samples: Mapping[tuple[int, str, int], Samples],
     windows: Mapping[tuple[int, str], Windows],
@@ -190,10 +190,10 @@ def _payloads(
     """What the units of a (participant, horizon) read: that participant's tasks at that
     horizon, and their rollout windows (only the horizon-1 units roll out); the other
     participants' tasks too when a training set holds them (``cross_participant``)."""
-    payloads = {}
+    unit_data = {}
     others = plan.reads_other_participants()
     for participant, horizon in {(p, h) for p, _, h in samples}:
-        payloads[(participant, horizon)] = UnitData(
+        unit_data[(participant, horizon)] = UnitData(
             samples={task: samples[(participant, task, horizon)] for task in plan.tasks},
             windows={task: windows[(participant, task)] for task in plan.tasks}
             if horizon == 1 and windows
@@ -206,12 +206,12 @@ def _payloads(
             if others
             else {},
         )
-    return payloads
+    return unit_data
 
 
 def _compute(
     plan: StudyPlan,
-    payloads: Mapping[tuple[int, int], UnitData],
+    unit_data: Mapping[tuple[int, int], UnitData],
     store: UnitStore,
     options: RunOptions,
     tally: Tally,
@@ -221,7 +221,7 @@ def _compute(
     tunes = tuning_units(plan)
     tally.total = len(tunes) + len(fit_units(plan, {}))
     tune_records = execute(
-        WithParent(run_tune_unit), tunes, payloads, plan.registry, store, options, tally
+        WithParent(run_tune_unit), tunes, unit_data, plan.registry, store, options, tally
     )
     tuned = {
         (u.participant, u.algorithm, u.home_task, u.forecast.horizon): tune_records[u.key]["chosen"]
@@ -229,7 +229,7 @@ def _compute(
     }
     fits = fit_units(plan, tuned)
     fit_records = execute(
-        WithParent(run_fit_unit), fits, payloads, plan.registry, store, options, tally
+        WithParent(run_fit_unit), fits, unit_data, plan.registry, store, options, tally
     )
     return _Computed(tunes, fits, tune_records, fit_records, tally.counts())
 

@@ -25,6 +25,7 @@ twice (``computed_twice``).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import inspect
 import json
@@ -59,12 +60,15 @@ class Rejected(NamedTuple):
 
 
 def canonical(value: Any, where: str = "value") -> Any:
-    """``value`` as plain JSON types that describe it exactly: sorted mappings, tuples
-    as lists, numpy values as Python numbers (exact), objects with ``get_params``
+    """``value`` as plain JSON types that describe it exactly: sorted mappings (and
+    dataclasses as the mapping of their fields), tuples as lists, numpy values as Python
+    numbers (exact), objects with ``get_params``
     (scikit-learn estimators and kernels) as their class and parameters, module-level
     functions and classes by qualified name. Anything else (a lambda, a local function, an
     arbitrary object) is a ``ConfigError`` naming ``where``: its ``repr`` could round
     numbers or hold a memory address, and a unit key built on it would be wrong."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
     if isinstance(value, Mapping):
         return {
             str(k): canonical(v, f"{where}.{k}")

@@ -1,0 +1,105 @@
+"""One source for a unit's key: the description is built from the unit's typed fields,
+every unit field and every study config field is declared in the key or out of it (with
+the reason), and changing any field declared in the key changes the keys of the units it
+shapes, so a stale unit can never be reused for a config it does not describe."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from exogen.config.study import StudyConfig, build_config
+from exogen.evaluation.plan import make_plan
+from exogen.evaluation.units import (
+    CONFIG_IN_KEY,
+    CONFIG_NOT_IN_KEY,
+    FitUnit,
+    TuneUnit,
+    fit_units,
+    tuning_units,
+)
+
+BASE = {
+    "dataset": {"name": "synthetic", "params": {"participants": 2, "blocks": 2}},
+    "participants": [1],
+    "tasks": ["H", "V", "E"],
+    "algorithms": ["ridge", "svr"],
+    "selection": {"kind": "all"},
+    "history": 1,
+}
+#: per config field in the key: (overrides of the base, the overrides that change it)
+CHANGES: dict[str, tuple[dict, dict]] = {
+    "dataset": ({}, {"dataset": {"name": "synthetic", "params": {"participants": 2, "seed": 1}}}),
+    "participants": ({}, {"participants": [2]}),
+    "tasks": ({}, {"tasks": ["H", "V", "LR"]}),
+    "algorithms": ({}, {"algorithms": {"ridge": {"alpha": 0.5}, "svr": {}}}),
+    "approximations": ({}, {"approximations": {"svr": "svr_nystroem"}}),
+    "selection": ({}, {"selection": {"kind": "subsample", "n": 100}}),
+    "target": ({}, {"target": "next_state"}),
+    "inputs": ({}, {"inputs": "no_integrated_angles"}),
+    "folds": ({}, {"folds": "shuffled"}),
+    "n_folds": ({}, {"n_folds": 3}),
+    "max_train_samples": ({}, {"max_train_samples": {"ridge": 50}}),
+    "max_test_samples": ({}, {"max_test_samples": 50}),
+    "tuning": ({}, {"tuning": {"inner_folds": 2}}),
+    "seed": ({}, {"seed": 1}),
+    "history": ({}, {"history": 2}),
+    "history_form": ({}, {"history_form": "lagged"}),
+    "horizons": ({}, {"horizons": [5]}),
+    "prediction": ({}, {"prediction": ["direct", "rollout"]}),
+    "rollout_stride": ({"prediction": ["rollout"]}, {"rollout_stride": 7}),
+    "references": ({}, {"references": ["same_step"]}),
+    "training": ({}, {"training": {"kind": "leave_one_task_out"}}),
+}
+#: fields out of the key, and a change of each that must leave every key as it was
+UNCHANGED: dict[str, dict] = {
+    "r2_averaging": {"r2_averaging": "variance_weighted"},
+    "statistics": {"statistics": {"bootstrap": 10, "confidence": 0.5}},
+}
+
+
+def keys(raw: dict) -> set[str]:
+    plan = make_plan(build_config({**BASE, **raw}))
+    tuned = {u.key for u in tuning_units(plan)}
+    return tuned | {u.key for u in fit_units(plan, {})}
+
+
+def test_every_config_field_is_declared_in_the_key_or_out_of_it_once():
+    fields = set(StudyConfig.model_fields)
+    assert set(CONFIG_IN_KEY) | set(CONFIG_NOT_IN_KEY) == fields
+    assert not set(CONFIG_IN_KEY) & set(CONFIG_NOT_IN_KEY)
+
+
+def test_every_field_in_the_key_has_a_change_tested_here():
+    assert set(CHANGES) == set(CONFIG_IN_KEY) - {"preset"}
+    assert set(UNCHANGED) == set(CONFIG_NOT_IN_KEY) - {"preset"}
+
+
+@pytest.mark.parametrize("unit_class", [TuneUnit, FitUnit])
+def test_every_unit_field_is_in_its_description_or_declared_out_of_it(unit_class):
+    names = {f.name for f in dataclasses.fields(unit_class)}
+    assert set(unit_class.KEY_FIELDS) | set(unit_class.NOT_IN_KEY) == names
+    assert not set(unit_class.KEY_FIELDS) & set(unit_class.NOT_IN_KEY)
+
+
+@pytest.mark.parametrize("field", sorted(CHANGES))
+def test_a_change_of_a_field_in_the_key_gives_units_the_base_does_not_have(field):
+    base, changed = CHANGES[field]
+    before, after = keys(base), keys({**base, **changed})
+    assert after and not after <= before
+
+
+@pytest.mark.parametrize("field", sorted(UNCHANGED))
+def test_a_change_of_a_field_out_of_the_key_keeps_every_key(field):
+    assert keys(UNCHANGED[field]) == keys({})
+
+
+def test_the_description_holds_the_typed_fields_as_plain_values():
+    plan = make_plan(build_config(BASE))
+    unit = fit_units(plan, {})[0]
+    description = unit.description
+    assert description["kind"] == "fit" and description["fold"] == unit.fold
+    assert description["members"] == [[1, "H"]]
+    assert description["data"]["inputs"] == list(plan.config.input_columns)
+    assert description["forecast"]["history"] == 1
