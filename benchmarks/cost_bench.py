@@ -14,7 +14,7 @@ its training samples as the algorithm does (KNN about linearly, an exact GPR as 
 
 Then, when dask.distributed is installed (extra ``cluster``), the middle-size study on a
 dask ``LocalCluster`` of 1 and of 2 single-threaded workers: the speed-up, and whether
-its scores equal the ``processes`` backend's exactly.
+its scores equal the ``joblib`` backend's exactly.
 
 Run: ``python benchmarks/cost_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the directory
 that holds ``pearl-myopro-2023/``. Every figure is wall time (``time.perf_counter``);
@@ -86,7 +86,7 @@ def dask_check(root: Path, base: dict, reference: pd.DataFrame) -> None:
         same = scores(outcome.results).equals(scores(reference))
         print(
             f"  LocalCluster, {workers} worker(s): wall {walls[workers]:.1f} s, "
-            f"scores equal to backend processes: {same}"
+            f"scores equal to backend joblib: {same}"
         )
     print(f"  speed-up 2 vs 1 dask workers: {walls[1] / walls[2]:.2f}x")
 

@@ -6,8 +6,8 @@ Prints three figures:
    and predict seconds it measured (goal <= 1.1; the rest is loading, selection,
    scoring, unit files and the output tables);
 2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store), for each
-   parallel backend (``--backends``, default ``processes`` then ``joblib``, each paying
-   its own worker start-up), with where the time outside the units goes: from the start
+   parallel backend (``--backends``, default ``joblib``; ``dask`` with the cluster
+   extra; each paying its own worker start-up), with where the time outside the units goes: from the start
    until the first unit is done, and from the last unit to the end. The studies run in
    ``--rounds`` rounds (serial, then each backend) and the medians of the rounds' figures
    are printed, since a shared virtual machine's speed drifts within minutes;
@@ -68,7 +68,7 @@ def main() -> None:
     parser.add_argument("--participant", type=int, default=1)
     parser.add_argument("--algorithms", default="knn,svr,xgboost,mlp")
     parser.add_argument("--tasks", default="H,V,LR,RL,E,P")
-    parser.add_argument("--backends", default="processes,joblib")
+    parser.add_argument("--backends", default="joblib")
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
     # import the dataset and model modules once, so that the timings measure the runner

@@ -54,7 +54,7 @@ training:                     # what each model trains on (docs/protocol.md sect
 # ---- running --------------------------------------------------------------------------
 seed: 0                       # every random choice (shuffled folds, subsamples, models)
 n_jobs: -1                    # parallel workers; -1: one per CPU
-backend: processes            # processes | joblib | dask (needs the extra: pip install 'exogen[cluster]')
+backend: joblib               # joblib (loky's local workers) | dask (needs the extra: pip install 'exogen[cluster]')
 dask_address: null            # a running dask scheduler; null: a local cluster
 out: runs/paper               # output directory
 unit_store: null              # finished units; null: OUT/units (may be shared by studies)

@@ -1,5 +1,5 @@
 """``python -m exogen``: the ``exogen`` command, for when the script is not on the PATH."""
 
-from exogen.cli.warm import run
+from exogen.cli.main import run
 
 run()

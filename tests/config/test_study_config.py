@@ -129,7 +129,7 @@ def test_value_errors_name_the_field_and_what_is_valid(raw, expected):
 @pytest.mark.parametrize(
     ("raw", "expected"),
     [
-        ({"backend": "ray"}, "field 'backend': Input should be 'processes', 'joblib' or 'dask'"),
+        ({"backend": "ray"}, "field 'backend': Input should be 'joblib' or 'dask'"),
         ({"n_jobs": 0}, "field 'n_jobs'.*-1 for every CPU"),
         ({"jobs": 2}, "field 'jobs' is not a config field; valid: preset, .*, n_jobs, backend"),
     ],

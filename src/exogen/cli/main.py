@@ -52,3 +52,8 @@ app.command("sensitivity")(sensitivity_cmd.sensitivity)
 app.command("fit")(fit_cmd.fit)
 app.command("predict")(fit_cmd.predict)
 app.command("plan")(plan_cmd.plan)
+
+
+def run() -> None:
+    """``exogen`` (the console script and ``python -m exogen``)."""
+    app(prog_name="exogen")

@@ -422,7 +422,9 @@ class RunOptions(Strict):
     """How a study runs and where it writes; none of it is in a unit key."""
 
     n_jobs: int = Field(-1, strict=True)
-    backend: Literal["processes", "joblib", "dask"] = "processes"
+    #: joblib (loky's local worker processes) or a dask cluster; ``processes``, the own
+    #: pool of earlier versions, reads as joblib
+    backend: Literal["joblib", "dask"] = "joblib"
     dask_address: str | None = None
     out: Path | None = None
     unit_store: Path | None = None
@@ -437,6 +439,11 @@ class RunOptions(Strict):
         if isinstance(value, str | Path) and str(value).strip() == "":
             raise ValueError("an empty path; name a folder")
         return value
+
+    @field_validator("backend", mode="before")
+    @classmethod
+    def _former_pool(cls, value: Any) -> Any:
+        return "joblib" if value == "processes" else value
 
     @field_validator("n_jobs")
     @classmethod

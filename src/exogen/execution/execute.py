@@ -1,11 +1,15 @@
 """Compute the missing work units, in this process or in parallel workers.
 
-Units run in ``n_jobs`` worker processes forked from a warm fork server (``backend:
-processes``, the default, ``exogen.execution.pool``), in joblib's loky workers
-(``backend: joblib``) or on a dask.distributed cluster (``backend: dask``, optional extra
-``cluster``). Every fit is single-threaded (``n_threads=1`` to the model, BLAS limited by
-threadpoolctl in the worker), so that ``n_jobs`` workers use ``n_jobs`` cores and timings
-are comparable.
+Units run in this process (``n_jobs`` 1), in joblib's loky workers (``backend: joblib``,
+the default) or on a dask.distributed cluster (``backend: dask``, optional extra
+``cluster``). loky starts its workers as fresh interpreters that never run the caller's
+script, so a script without a main guard runs its top level once; they are kept for the
+next study of the process (ended after loky's idle timeout), and joblib hands large arrays
+to them through shared memory maps. An own fork-server pool was measured at 1.69x against
+loky's 1.66x median speed-up on the study bench (docs/performance.md): under the 10% that
+would justify keeping it. Every fit is single-threaded (``n_threads=1`` to the model, BLAS
+limited by threadpoolctl in the worker), so that ``n_jobs`` workers use ``n_jobs`` cores
+and timings are comparable.
 A worker writes its unit to the store as soon as it is done, so a run killed at any
 moment loses only the units in flight.
 """
@@ -24,7 +28,6 @@ from exogen.config.study import RunOptions
 from exogen.errors import ConfigError
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
-from exogen.execution.pool import run_units
 from exogen.store.identity import change_reason
 from exogen.store.unit_store import UnitStore
 
@@ -145,18 +148,13 @@ def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         return _dask_map(batch, options)
     if options.n_jobs == 1:
         return _in_this_process(batch)
-    return {"processes": _process_map, "joblib": _joblib_map}[options.backend](batch, options)
-
-
-def _process_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
-    work, units, unit_data, registry, store = batch
-    workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
-    return run_units(work, units, unit_data, (registry, store), min(workers, len(units)))
+    return _joblib_map(batch, options)
 
 
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
-    parallel = Parallel(n_jobs=options.n_jobs, return_as="generator_unordered")
+    workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
+    parallel = Parallel(n_jobs=min(workers, len(units)), return_as="generator_unordered")
     yield from parallel(
         delayed(_single_threaded)(work, u, unit_data[u.data_key], registry, store) for u in units
     )
@@ -169,7 +167,7 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     except ImportError:
         raise ConfigError(
             "field 'backend': 'dask' needs dask.distributed, which is not installed; "
-            "install the extra: pip install 'exogen[cluster]' (or use backend: processes)"
+            "install the extra: pip install 'exogen[cluster]' (or use backend: joblib)"
         ) from None
     if options.dask_address:
         client = Client(options.dask_address)

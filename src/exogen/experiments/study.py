@@ -49,9 +49,8 @@ from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.execution.execute import ProgressCallback, Tally, execute
-from exogen.execution.pool import prestart
+from exogen.execution.orphans import WithParent
 from exogen.experiments.study_folder import check_writable, claim, clear, holding
-from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
@@ -125,8 +124,6 @@ def run_study(
     check_writable(folder.path, "out")
     check_writable(options.unit_store_dir(config), "unit_store")
     plan = make_plan(config, dataset=dataset, registry=registry)
-    if options.backend == "processes" and options.n_jobs != 1:
-        prestart()
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)
         for participant in plan.participants
@@ -217,7 +214,7 @@ def _compute(
     tally: Tally,
 ) -> _Computed:
     """Tuning units first (their choices enter the fit units' keys), then fit units, each
-    in a worker that ends with this process (``WithParent``)."""
+    in this process or in workers that end with it (``WithParent``)."""
     tunes = tuning_units(plan)
     tally.total = len(tunes) + len(fit_units(plan, {}))
     tune_records = execute(
