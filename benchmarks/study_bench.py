@@ -7,10 +7,10 @@ Prints three figures:
    scoring, unit files and the output tables);
 2. speed-up of ``n_jobs=2`` over ``n_jobs=1`` (each on a fresh unit store), for each
    parallel backend (``--backends``, default ``joblib``; ``dask`` with the cluster
-   extra; each paying its own worker start-up), with where the time outside the units goes: from the start
-   until the first unit is done, and from the last unit to the end. The studies run in
-   ``--rounds`` rounds (serial, then each backend) and the medians of the rounds' figures
-   are printed, since a shared virtual machine's speed drifts within minutes;
+   extra; each paying its own worker start-up), with where the time outside the units
+   goes: from the start until the first unit is done, and from the last unit to the end.
+   The studies run in ``--rounds`` rounds (serial, then each backend) and the medians of
+   the rounds' figures are printed, since a shared virtual machine's speed drifts within minutes;
 3. the time to rerun the finished study (every unit skipped).
 
 Run: ``python benchmarks/study_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the directory
