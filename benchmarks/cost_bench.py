@@ -34,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.config.study import build_config, build_run_options
-from exogen.data.registry import dataset_names
+from exogen.datasets import dataset_names
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
 from study_bench import measured_seconds  # the script's folder is on sys.path

@@ -30,7 +30,7 @@ from statistics import median
 from typing import NamedTuple
 
 from exogen.config.study import build_config, build_run_options
-from exogen.data.registry import dataset_names
+from exogen.datasets import dataset_names
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.models.registry import model_names
 

@@ -21,6 +21,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("errors", "atomic", "parquet", "results", "layout", "kalman", "strict"),
     ("data",),
     ("preprocess",),
+    ("datasets",),
     ("samples",),
     ("training",),
     ("config",),
@@ -113,12 +114,12 @@ def test_no_leftover_of_the_external_spec_or_the_pending_models(word):
     assert hits == []
 
 
-def module_level_imports(path: Path, modules: set[str]) -> set[str]:
-    """The exogen modules a file imports when it is loaded (imports inside functions,
-    which run later, cannot form a cycle at import time); ``from pkg import submodule``
+def all_imports(path: Path, modules: set[str]) -> set[str]:
+    """The exogen modules a file imports, at its top or inside a function (a cycle hidden
+    in a function's import is still a cycle of the design); ``from pkg import submodule``
     counts as an import of the submodule."""
     names = set()
-    for node in ast.parse(path.read_text(encoding="utf-8")).body:
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             for alias in node.names:
                 submodule = f"{node.module}.{alias.name}"
@@ -133,7 +134,7 @@ def test_no_import_cycle():
     graph = nx.DiGraph()
     for name, path in modules.items():
         graph.add_node(name)
-        graph.add_edges_from((name, target) for target in module_level_imports(path, set(modules)))
+        graph.add_edges_from((name, target) for target in all_imports(path, set(modules)))
     cycles = [cycle for cycle in nx.simple_cycles(graph) if len(cycle) > 1]
     assert cycles == []
 
@@ -152,3 +153,9 @@ def test_console_output_lives_in_the_cli_only():
         if imports_rich or prints:
             talkers.append(str(path.relative_to(SRC)))
     assert talkers == []
+
+
+def test_the_cycle_checker_sees_an_import_inside_a_function(tmp_path):
+    path = tmp_path / "module.py"
+    path.write_text("def f():\n    from exogen.data import registry\n", encoding="utf-8")
+    assert all_imports(path, {"exogen.data.registry"}) == {"exogen.data.registry"}

@@ -34,8 +34,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
     "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
-    "exogen.data.registry": ("get_dataset", "dataset_names"),
-    "exogen.preprocess.folder_models": ("load_dataset",),
+    "exogen.datasets": ("get_dataset", "dataset_names", "load_dataset"),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
     "exogen.layout": ("StudyDir",),
@@ -68,12 +67,11 @@ if TYPE_CHECKING:
         load_config,
         load_run_options,
     )
-    from exogen.data.registry import dataset_names, get_dataset
+    from exogen.datasets import dataset_names, get_dataset, load_dataset
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
     from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
     from exogen.models.registry import build_model, model_names
-    from exogen.preprocess.folder_models import load_dataset
     from exogen.report import write_report
     from exogen.results import read_results

@@ -15,7 +15,7 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.data.registry import resolve_dataset
+from exogen.datasets import resolve_dataset
 from exogen.experiments.fitted import load_model
 
 runner = CliRunner()

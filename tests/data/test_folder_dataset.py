@@ -13,7 +13,8 @@ from exogen.data.folder import FolderDataset
 from exogen.data.folder.checksums import CACHE_FILE, file_checksums
 from exogen.data.pearl import CACHE_DIR_ENV, PearlDataset
 from exogen.data.processed import load_processed
-from exogen.data.registry import open_dataset, participant_provenance
+from exogen.data.registry import participant_provenance
+from exogen.datasets import get_dataset, open_dataset
 from exogen.errors import ConfigError, DataError
 from tests.data.folder_helpers import (
     describe,
@@ -202,7 +203,6 @@ def test_a_file_edited_after_its_checksum_is_refused(tmp_path):
 
 
 def test_model_files_go_through_the_preprocessing_pipeline(tmp_path, pearl_root):
-    import exogen.preprocess.folder_models  # noqa: F401  (registers the converter)
     from exogen.data.model_files import load_model_file
     from exogen.preprocess.pipeline import process_task
 
@@ -214,17 +214,16 @@ def test_model_files_go_through_the_preprocessing_pipeline(tmp_path, pearl_root)
         tmp_path / "lab",
         {"files": [{"participant": 1, "task": "LR", "path": f"p1/{name}", "format": "model"}]},
     )
-    frame = FolderDataset(tmp_path / "lab").load_task(1, "LR")
+    frame = open_dataset(tmp_path / "lab").load_task(1, "LR")
+    by_name = get_dataset("folder", path=str(tmp_path / "lab")).load_task(1, "LR")
+    pd.testing.assert_frame_equal(by_name, frame)  # the registry opens it alike
     expected = process_task([load_model_file(pearl_root / "participant1" / name)]).frame
     np.testing.assert_array_equal(frame["elbow_angle"], expected["psi_gyro_E"])
     np.testing.assert_array_equal(frame["hand_open_threshold"], expected["Op_op_E_T"])
     assert len(frame) == len(expected)
 
 
-def test_model_files_without_the_pipeline_are_a_clear_error(tmp_path, monkeypatch):
-    import exogen.data.folder.dataset as folder_dataset
-
-    monkeypatch.setattr(folder_dataset, "MODEL_CONVERTERS", {})
+def test_model_files_without_the_pipeline_are_a_clear_error(tmp_path):
     root = tmp_path / "lab"
     (root / "Model_data_20240101-000000_X.csv").parent.mkdir(parents=True)
     (root / "Model_data_20240101-000000_X.csv").write_text("x\n1\n")

@@ -6,8 +6,8 @@ import re
 
 import pytest
 
-from exogen.data.registry import get_dataset, resolve_dataset
 from exogen.data.synthetic import SyntheticDataset
+from exogen.datasets import get_dataset, resolve_dataset
 from exogen.errors import ConfigError
 
 BUILT_IN = ("folder", "pearl-myopro-2023", "synthetic")

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from exogen.cli.main import app
 from exogen.data import pearl
 from exogen.data.processed import load_processed
-from exogen.data.registry import DatasetSource, dataset_names, get_dataset
+from exogen.data.registry import DatasetSource
 from exogen.data.schema import (
     BACKWARD_DELTAS,
     BLOCK,
@@ -37,6 +37,7 @@ from exogen.data.synthetic import (
 )
 from exogen.data.synthetic.model import WARMUP, steady_state_gain
 from exogen.data.synthetic.tasks import SWEEP_BLOCKS
+from exogen.datasets import dataset_names, get_dataset
 from exogen.errors import ConfigError, UnknownNameError
 from exogen.kalman import KalmanParams, linear_kalman
 from exogen.samples import build_samples

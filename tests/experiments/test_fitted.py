@@ -19,8 +19,8 @@ from sklearn.linear_model import LinearRegression
 
 from exogen.config.study import build_config
 from exogen.data.pearl import CHECKSUMS, processed_path
-from exogen.data.registry import resolve_dataset
 from exogen.data.schema import INPUTS, STATE
+from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError
 from exogen.experiments.fitted import fit_model, load_model
 from exogen.experiments.model_file import METADATA_MEMBER, read_metadata

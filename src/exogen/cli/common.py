@@ -165,8 +165,7 @@ def dataset_choice(dataset: str | None, data: Path | None) -> dict[str, Any] | N
 def open_chosen_dataset(dataset: str | None, data: Path | None, default: str) -> Any:
     """The dataset ``--dataset`` or ``--data`` chooses (``default`` if neither), able to
     read Model files."""
-    import exogen.preprocess.folder_models  # noqa: F401  (registers the Model converter)
-    from exogen.data.registry import resolve_dataset
+    from exogen.datasets import resolve_dataset
 
     choice = dataset_choice(dataset, data) or {"name": default}
     return resolve_dataset(choice["name"], choice.get("params"), field="--dataset")

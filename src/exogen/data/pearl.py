@@ -19,7 +19,6 @@ import pandas as pd
 
 from exogen.data.pearl_files import FILES
 from exogen.data.processed import load_processed
-from exogen.data.registry import register_dataset
 from exogen.data.schema import TASK_CODES, task
 from exogen.errors import DataError, ExogenError
 
@@ -173,6 +172,5 @@ class PearlDataset:
         return {"dataset": NAME, "source": BASE_URL, "sha256": files}
 
 
-@register_dataset(NAME)
 def pearl_dataset() -> PearlDataset:
     return PearlDataset()

@@ -14,10 +14,10 @@ from typing import Any, Protocol
 
 import pandas as pd
 
-import exogen.preprocess.folder_models  # noqa: F401  (folder datasets read Model files)
 from exogen.config.model_params import check_model_params
 from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
-from exogen.data.registry import DatasetSource, resolve_dataset
+from exogen.data.registry import DatasetSource
+from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.samples import (
     Samples,

@@ -66,8 +66,9 @@ from exogen.config.study import (
     dataset_path_from,
     read_config_file,
 )
-from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
+from exogen.data.registry import DatasetSource, participant_provenance
 from exogen.data.schema import INPUT_SETS
+from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError
 from exogen.evaluation.plan import ModelRegistry, make_plan, select
 from exogen.execution.execute import ProgressCallback

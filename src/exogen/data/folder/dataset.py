@@ -5,8 +5,8 @@ The folder is laid out as ``participant<N>/Processed_data_<TASK>.csv`` or descri
 delimiter and encoding rules (``reading``), its columns mapped and converted to degrees
 (``columns``), then validated like every Processed file (``exogen.data.processed``) and
 beyond (``checks``). Model files (raw device logs) need the preprocessing pipeline, which
-lives in a layer above this one: it is given as ``model_converter``, or registered by
-``exogen.preprocess.folder_models`` when that module is imported.
+lives in a layer above this one: it is given as ``model_converter`` (``exogen.datasets``
+gives it to every folder dataset it opens).
 
 The dataset is identified by the sha256 of every file it reads (``checksums``), and each
 participant by its own files, so that editing one file recomputes only the units of its
@@ -36,14 +36,6 @@ from exogen.errors import ConfigError, DataError
 NAME = "folder"
 #: Model files of one task (in any order) and its code -> a frame of the Processed columns
 ModelConverter = Callable[[Sequence[Path], str], pd.DataFrame]
-#: the converter of Model files, once ``exogen.preprocess.folder_models`` is imported
-MODEL_CONVERTERS: dict[str, ModelConverter] = {}
-
-
-def register_model_converter(converter: ModelConverter) -> ModelConverter:
-    """Make ``converter`` the one folder datasets use for Model files."""
-    MODEL_CONVERTERS["model"] = converter
-    return converter
 
 
 class FolderDataset:
@@ -139,11 +131,11 @@ class FolderDataset:
         return raw, file_names
 
     def _processed_from_model_files(self, entry: FileEntry) -> pd.DataFrame:
-        converter = self._model_converter or MODEL_CONVERTERS.get("model")
+        converter = self._model_converter
         if converter is None:
             raise ConfigError(
                 f"participant {entry.participant}, task {entry.task!r}: Model files need the "
-                "preprocessing pipeline; import exogen.preprocess.folder_models (the CLI does)"
+                "preprocessing pipeline; open the folder with exogen.datasets.open_dataset"
             )
         for relative in entry.paths:
             self._verified_bytes(relative)

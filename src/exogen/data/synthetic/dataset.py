@@ -18,7 +18,6 @@ import pandas as pd
 
 import exogen
 from exogen.data.processed import canonical_from_processed
-from exogen.data.registry import register_dataset
 from exogen.data.schema import (
     BACKWARD_DELTAS,
     CANONICAL_TO_PROCESSED,
@@ -50,7 +49,6 @@ BLOCK_ROWS = 196
 Dynamics = Callable[[np.ndarray], np.ndarray]
 
 
-@register_dataset(NAME)
 class SyntheticDataset:
     """The synthetic MyoPro. Frames are generated on first use and kept per instance.
 
