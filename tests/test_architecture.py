@@ -18,7 +18,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "atomic", "parquet", "results", "layout", "kalman", "strict"),
+    ("errors", "atomic", "parquet", "results", "layout", "kalman", "strict", "version"),
     ("data",),
     ("preprocess",),
     ("datasets",),
@@ -159,3 +159,15 @@ def test_the_cycle_checker_sees_an_import_inside_a_function(tmp_path):
     path = tmp_path / "module.py"
     path.write_text("def f():\n    from exogen.data import registry\n", encoding="utf-8")
     assert all_imports(path, {"exogen.data.registry"}) == {"exogen.data.registry"}
+
+
+def test_no_module_imports_the_package_root():
+    """The root only names what the layers define (and imports them lazily): a module that
+    imported it would load every layer's names; the version is in the leaf ``version``."""
+    rooted = [
+        f"{path.relative_to(SRC)}:{line}"
+        for path in source_files()
+        for line, module in imported_modules(ast.parse(path.read_text(encoding="utf-8")))
+        if module == "exogen"
+    ]
+    assert rooted == []

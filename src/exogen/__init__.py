@@ -20,7 +20,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from exogen.version import __version__
 
 #: module -> the public names it defines
 _MODULES: dict[str, tuple[str, ...]] = {

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import typer
 
-import exogen
 from exogen.cli import (
     data_cmd,
     fit_cmd,
@@ -15,6 +14,7 @@ from exogen.cli import (
     study_cmd,
 )
 from exogen.cli.common import EXIT_STATUSES
+from exogen.version import __version__
 
 app = typer.Typer(
     help="exogen: learn exoskeleton dynamics models and measure how they generalize across "
@@ -27,7 +27,7 @@ app = typer.Typer(
 
 def _print_version(value: bool) -> None:
     if value:
-        typer.echo(f"exogen {exogen.__version__}")
+        typer.echo(f"exogen {__version__}")
         raise typer.Exit()
 
 

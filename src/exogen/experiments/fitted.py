@@ -25,7 +25,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-import exogen
 from exogen.config.study import StudyConfig, build_config
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
@@ -54,11 +53,9 @@ from exogen.experiments.model_file import (
     write_model_file,
 )
 from exogen.samples import Samples, build_features, output_quantities, pool
-from exogen.store.identity import package_versions
 from exogen.store.unit_store import canonical
+from exogen.version import __version__, package_versions
 
-#: the libraries whose versions a model file records
-LIBRARIES = ("numpy", "scipy", "pandas", "scikit-learn", "xgboost", "numba", "skops")
 #: the column of ``predict``'s table that says why a row has no prediction
 REASON = "reason"
 
@@ -263,8 +260,8 @@ def _metadata(
     return {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
-        "exogen_version": exogen.__version__,
-        "libraries": package_versions(LIBRARIES),
+        "exogen_version": __version__,
+        "libraries": package_versions(),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "algorithm": unit.algorithm,
         "params": canonical(unit.params),

@@ -28,7 +28,6 @@ from typing import Any
 
 import pandas as pd
 
-import exogen
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
@@ -55,21 +54,9 @@ from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
 from exogen.samples import Samples, Windows
-from exogen.store.identity import package_versions
 from exogen.store.unit_store import Rejected, UnitStore
+from exogen.version import __version__, package_versions
 
-PACKAGES = (
-    "exogen",
-    "numpy",
-    "scipy",
-    "pandas",
-    "fastparquet",
-    "scikit-learn",
-    "xgboost",
-    "joblib",
-    "threadpoolctl",
-    "pydantic",
-)
 #: how many rejected unit files the summary names
 SHOWN_REJECTED = 5
 
@@ -310,7 +297,7 @@ def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir, label: 
             name: {"params": plan.resolved_params[name], "tuned": plan.grids[name]}
             for name in plan.algorithms
         },
-        "packages": package_versions(PACKAGES),
+        "packages": package_versions(),
         "python": platform.python_version(),
         "platform": platform.platform(),
     }
@@ -361,7 +348,7 @@ def _write_tables(
         CONFIG_SHA256_KEY: hashlib.sha256(
             load_config(folder.config).model_dump_json().encode()
         ).hexdigest(),
-        VERSION_KEY: exogen.__version__,
+        VERSION_KEY: __version__,
     }
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
     replace_atomically(folder.tuning_parquet, lambda p: write_parquet(ordered(tuning), p))

@@ -13,7 +13,6 @@ import shutil
 from dataclasses import replace
 from pathlib import Path
 
-from exogen import __version__
 from exogen.analysis.published import PAPER, THRESHOLD
 from exogen.atomic import write_atomic
 from exogen.layout import StudyDir
@@ -27,6 +26,7 @@ from exogen.report.sections import caveats, findings
 from exogen.report.study import StudyOutputs, load_study
 from exogen.report.tables import TABLES_DIR
 from exogen.report.writer import ReportWriter
+from exogen.version import __version__
 
 HTML_FILE = "index.html"
 MARKDOWN_FILE = "report.md"

@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
-from collections.abc import Mapping, Sequence
-from importlib import metadata
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import exogen
+from exogen.version import NUMBER_LIBRARIES, __version__, package_versions
 
 #: modules and packages of ``exogen`` whose source decides the numbers of a unit
 NUMBER_LAYERS = (
@@ -30,8 +29,6 @@ NUMBER_LAYERS = (
     "models",
     "evaluation",
 )
-#: the libraries whose versions decide the numbers of a unit
-LIBRARIES = ("numpy", "scipy", "scikit-learn", "xgboost", "numba", "pandas")
 
 
 def code_identity(package: Path) -> str:
@@ -52,41 +49,19 @@ def code_identity(package: Path) -> str:
 @functools.cache
 def installed_code_identity() -> str:
     """``code_identity`` of the imported ``exogen`` package (computed once per process)."""
-    return code_identity(Path(exogen.__file__).resolve().parent)
+    return code_identity(Path(__file__).resolve().parents[1])
 
 
 @functools.cache
 def library_versions() -> dict[str, str]:
-    """The installed version of each of ``LIBRARIES``."""
-    return package_versions(LIBRARIES)
-
-
-def package_versions(names: Sequence[str]) -> dict[str, str]:
-    """The installed version of each package (``"not installed"`` if absent; exogen's
-    own from the package when it runs from a source tree without metadata)."""
-    versions = {}
-    for name in names:
-        versions[name] = _installed_version(name)
-    return versions
-
-
-#: packages published under more than one distribution name (the CPU-only xgboost wheel)
-ALIASES: dict[str, tuple[str, ...]] = {"xgboost": ("xgboost", "xgboost-cpu")}
-
-
-def _installed_version(name: str) -> str:
-    for distribution in ALIASES.get(name, (name,)):
-        try:
-            return metadata.version(distribution)
-        except metadata.PackageNotFoundError:
-            continue
-    return exogen.__version__ if name == "exogen" else "not installed"
+    """The installed version of each of ``NUMBER_LIBRARIES``."""
+    return package_versions(NUMBER_LIBRARIES)
 
 
 def code_entry() -> dict[str, Any]:
     """The ``code`` entry of every unit description."""
     return {
-        "exogen": exogen.__version__,
+        "exogen": __version__,
         "source": installed_code_identity(),
         "libraries": dict(library_versions()),
     }

@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-import exogen
 from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import (
     BACKWARD_DELTAS,
@@ -40,6 +39,7 @@ from exogen.data.synthetic.model import (
 from exogen.data.synthetic.tasks import SWEEP_BLOCKS, reference, threshold_sweep
 from exogen.errors import ConfigError, UnknownNameError
 from exogen.kalman import KalmanParams
+from exogen.version import __version__
 
 NAME = "synthetic"
 #: bump whenever a change makes the same parameters and seed give different data
@@ -125,7 +125,7 @@ class SyntheticDataset:
             "dataset": NAME,
             "generator": "exogen.data.synthetic",
             "generator_version": GENERATOR_VERSION,
-            "exogen_version": exogen.__version__,
+            "exogen_version": __version__,
             "seed": self.seed,
             "participants": list(self.participants()),
             "tasks": list(self._tasks),
