@@ -120,7 +120,9 @@ def test_a_duplicated_time_stamp_names_its_row(tmp_path):
     raw = processed_frame(12).assign(t=times)
     root, bad = folder_with(tmp_path, lambda p: write_csv(raw, p), {"time_column": "t"})
     # the other files have no time column: only participant 1's H is loaded here
-    assert_data_error_api_only(root, bad, column="t", row=5, words="duplicated time stamp")
+    assert_data_error_api_only(
+        root, bad, column="t", row=5, words="time not strictly increasing: duplicated value"
+    )
 
 
 def assert_data_error_api_only(root, bad, *, column, row, words):

@@ -35,7 +35,12 @@ import pandas as pd
 
 from exogen.data.csv_text import read_csv_text
 from exogen.data.schema import task_from_file_word
-from exogen.data.validation import check_magnitude, require_exact_columns
+from exogen.data.validation import (
+    check_increasing,
+    check_magnitude,
+    numeric_column,
+    require_exact_columns,
+)
 from exogen.errors import DataError
 
 ELBOW_DEVICE = "E"
@@ -168,7 +173,7 @@ def load_model_file(path: str | Path, task: str | None = None) -> ModelRecording
     _check_text_column(raw, HAND_DEVICE_TYPE, HAND_DEVICE, path)
     frame = pd.DataFrame({name: _numeric(raw, name, path) for name in NUMERIC_COLUMNS})
     for name in TIME_COLUMNS:
-        _check_increasing(frame[name].to_numpy(), name, path)
+        check_increasing(frame[name].to_numpy(), name, path, what="time")
     return ModelRecording(
         path=path,
         stamp=stamp,
@@ -230,13 +235,7 @@ def _check_text_column(raw: pd.DataFrame, column: str, expected: str, path: Path
 
 def _numeric(raw: pd.DataFrame, column: str, path: Path) -> np.ndarray:
     text = raw[column]
-    values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
-    bad = np.flatnonzero(~np.isfinite(values))
-    if len(bad):
-        row = int(bad[0])
-        shown = text.iloc[row]
-        what = "empty value" if not shown.strip() else f"non-numeric or non-finite value {shown!r}"
-        raise DataError(f"{what} ({len(bad)} such row(s))", file=path, column=column, row=row)
+    values = numeric_column(text, column, path, finite=True)
     check_magnitude(values[:, np.newaxis], [column], path)
     if column in THRESHOLD_COLUMNS:
         fractional = np.flatnonzero(values != np.round(values))
@@ -250,15 +249,3 @@ def _numeric(raw: pd.DataFrame, column: str, path: Path) -> np.ndarray:
             )
         return values.astype(np.int64)
     return values
-
-
-def _check_increasing(values: np.ndarray, column: str, path: Path) -> None:
-    bad = np.flatnonzero(np.diff(values) <= 0)
-    if len(bad):
-        row = int(bad[0]) + 1
-        raise DataError(
-            f"time not strictly increasing: {values[row]!r} after {values[row - 1]!r}",
-            file=path,
-            column=column,
-            row=row,
-        )

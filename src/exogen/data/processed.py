@@ -37,7 +37,7 @@ from exogen.data.schema import (
     TASK,
     task,
 )
-from exogen.data.validation import check_magnitude, require_exact_columns
+from exogen.data.validation import check_magnitude, numeric_column, require_exact_columns
 from exogen.errors import DataError, UnknownNameError
 
 INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
@@ -127,7 +127,10 @@ def canonical_from_processed(
     task_code = _checked_task(task, source, task_codes)
     _check_columns(raw, source)
     signals = pd.DataFrame(
-        {PROCESSED_TO_CANONICAL[c]: _numeric_column(raw, c, source) for c in PROCESSED_COLUMNS}
+        {
+            PROCESSED_TO_CANONICAL[c]: numeric_column(raw[c], c, source, finite=False)
+            for c in PROCESSED_COLUMNS
+        }
     )
     starts = _recording_starts(signals, source)
     _check_finite(signals, starts, source)
@@ -156,23 +159,6 @@ def _checked_task(code: str, source: str | Path, task_codes: Sequence[str] | Non
 def _check_columns(raw: pd.DataFrame, source: str | Path) -> None:
     present = [c for c in raw.columns if c != INDEX_COLUMN]
     require_exact_columns(present, PROCESSED_COLUMNS, kind="a Processed file", source=source)
-
-
-def _numeric_column(raw: pd.DataFrame, column: str, source: str | Path) -> np.ndarray:
-    values = raw[column]
-    if pd.api.types.is_numeric_dtype(values) and not pd.api.types.is_bool_dtype(values):
-        return values.to_numpy(dtype=np.float64)
-    converted = pd.to_numeric(values, errors="coerce")
-    bad = np.flatnonzero(converted.isna().to_numpy() & values.notna().to_numpy())
-    if len(bad):
-        row = int(bad[0])
-        raise DataError(
-            f"non-numeric value {values.iloc[row]!r} ({len(bad)} such row(s))",
-            file=source,
-            column=column,
-            row=row,
-        )
-    return converted.to_numpy(dtype=np.float64)
 
 
 def _recording_starts(signals: pd.DataFrame, source: str | Path) -> np.ndarray:

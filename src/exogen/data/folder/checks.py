@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.schema import ROBOT_ACTION, SIGNALS
+from exogen.data.validation import check_increasing, numeric_column
 from exogen.errors import DataError
 
 #: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
@@ -67,27 +68,8 @@ def check_time_column(raw: pd.DataFrame, column: str, source: str | Path) -> Non
         raise DataError(
             "missing the time column named by field 'time_column'", file=source, column=column
         )
-    times = pd.to_numeric(raw[column], errors="coerce").to_numpy(dtype=np.float64)
-    bad = np.flatnonzero(~np.isfinite(times))
-    if len(bad):
-        row = int(bad[0])
-        raise DataError(
-            f"time stamp {raw[column].iloc[row]!r} is not a finite number",
-            file=source,
-            column=column,
-            row=row,
-        )
-    steps = np.flatnonzero(np.diff(times) <= 0)
-    if len(steps):
-        row = int(steps[0]) + 1
-        kind = "duplicated" if times[row] == times[row - 1] else "decreasing"
-        raise DataError(
-            f"{kind} time stamp {times[row]:g} (row {row - 1} has {times[row - 1]:g}): time "
-            "stamps must increase",
-            file=source,
-            column=column,
-            row=row,
-        )
+    times = numeric_column(raw[column], column, source, finite=True)
+    check_increasing(times, column, source, what="time")
 
 
 def _first_bad(
