@@ -43,27 +43,56 @@ training (``train_tasks`` = ``home_task``, ``train_participants`` = ``participan
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 import pandas as pd
 
 from exogen.errors import DataError
 from exogen.parquet import parquet_metadata, read_parquet
 
-RESULT_COLUMNS: tuple[str, ...] = (
-    "participant",
-    "algorithm",
-    "train_participants",
-    "train_tasks",
-    "home_task",
-    "fold",
-    "test_task",
-    "shots",
-    "horizon",
-    "prediction",
-    "output",
-    "metric",
-    "value",
-)
+
+class ScoredSet(NamedTuple):
+    """Which test set a row scores: who was scored, what trained the model (the ``+``-joined
+    participants and tasks; ``home_task`` is the training set's name), which fold, which
+    test task with how many of its samples added to training, at which horizon, how
+    predicted."""
+
+    participant: int
+    algorithm: str
+    train_participants: str
+    train_tasks: str
+    home_task: str
+    fold: int
+    test_task: str
+    shots: int
+    horizon: int
+    prediction: str
+
+
+class ResultRow(NamedTuple):
+    """One row of the results table: a scored set's value of one metric for one output
+    (``ALL_OUTPUTS``: averaged over the outputs)."""
+
+    participant: int
+    algorithm: str
+    train_participants: str
+    train_tasks: str
+    home_task: str
+    fold: int
+    test_task: str
+    shots: int
+    horizon: int
+    prediction: str
+    output: str
+    metric: str
+    value: float
+
+    @classmethod
+    def of(cls, where: ScoredSet, output: str, metric: str, value: float) -> ResultRow:
+        return cls(*where, output, metric, value)
+
+
+RESULT_COLUMNS: tuple[str, ...] = ResultRow._fields
 
 
 def _home_task(table: pd.DataFrame) -> pd.Series:

@@ -11,31 +11,34 @@ import pandas as pd
 
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR
+from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow, ScoredSet
 
 
-def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[tuple]:
-    """The results-table rows (``RESULT_COLUMNS``) of one finished fit unit: its direct
-    scores at its horizon (and its online-updated model's, ``adapted``, with shots), and
-    its rollouts' at each rollout horizon. A few-shot unit's ``fit_seconds`` row names its
-    destination as ``test_task`` (one row per unit)."""
+def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[ResultRow]:
+    """The results-table rows of one finished fit unit: its direct scores at its horizon
+    (and its online-updated model's, ``adapted``, with shots), and its rollouts' at each
+    rollout horizon. A few-shot unit's ``fit_seconds`` row names its destination as
+    ``test_task`` (one row per unit)."""
     kind = "direct" if unit.forecast.direct else "rollout"
-    head = (*training_columns(unit), unit.fold)
+
+    def scored(task: str, horizon: int, prediction: str) -> ScoredSet:
+        return ScoredSet(*training_columns(unit), unit.fold, task, unit.shots, horizon, prediction)
+
     outputs = record["outputs"]
     fit_task = unit.test_tasks[0] if unit.shots else unit.home_task
-    fit = (*head, fit_task, unit.shots, unit.forecast.horizon, kind, ALL_OUTPUTS)
-    rows: list[tuple] = [(*fit, "fit_seconds", record["fit_seconds"])]
+    fit = scored(fit_task, unit.forecast.horizon, kind)
+    rows = [ResultRow.of(fit, ALL_OUTPUTS, "fit_seconds", record["fit_seconds"])]
     for prediction, entry in (("direct", "tests"), ("adapted", "adapted")):
         for task, scores in record.get(entry, {}).items():
-            where = (*head, task, unit.shots, unit.forecast.horizon, prediction)
+            where = scored(task, unit.forecast.horizon, prediction)
             rows += score_rows(where, outputs, scores, averaging)
     for task, rollouts in record.get("rollout", {}).items():
         for horizon in unit.forecast.rollout_horizons:
-            where = (*head, task, unit.shots, horizon, "rollout")
+            where = scored(task, horizon, "rollout")
             rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
         seconds = rollouts["predict_seconds"]
         rows.append(
-            (*head, task, unit.shots, 1, "rollout", ALL_OUTPUTS, "predict_seconds", seconds)
+            ResultRow.of(scored(task, 1, "rollout"), ALL_OUTPUTS, "predict_seconds", seconds)
         )
     return rows
 
@@ -53,8 +56,8 @@ def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
 
 
 def score_rows(
-    where: tuple, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
-) -> list[tuple]:
+    where: ScoredSet, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
+) -> list[ResultRow]:
     """The rows of one scored test set: R^2, RMSE and MAE per output and averaged, the
     skill against each reference, and the prediction time when there is one."""
     stats = ErrorStats.from_dict(scores)
@@ -70,10 +73,10 @@ def score_rows(
         averages[f"skill_vs_{reference}"] = skill_average(values)
     rows = []
     for j, output in enumerate(outputs):
-        rows += [(*where, output, name, float(values[j])) for name, values in metrics.items()]
-    rows += [(*where, ALL_OUTPUTS, name, value) for name, value in averages.items()]
+        rows += [ResultRow.of(where, output, name, float(v[j])) for name, v in metrics.items()]
+    rows += [ResultRow.of(where, ALL_OUTPUTS, name, value) for name, value in averages.items()]
     if "predict_seconds" in scores:
-        rows.append((*where, ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
+        rows.append(ResultRow.of(where, ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
     return rows
 
 
