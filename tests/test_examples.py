@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from exogen.config.sensitivity import load_sensitivity_config
 from exogen.config.study import CHOICE_FIELDS, build_config, load_config
-from exogen.experiments.sensitivity import load_sensitivity_config, variants
+from exogen.experiments.sensitivity import variants
 from exogen.models.registry import MODELS
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

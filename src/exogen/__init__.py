@@ -32,7 +32,8 @@ _MODULES: dict[str, tuple[str, ...]] = {
         "load_run_options",
     ),
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
-    "exogen.experiments.sensitivity": ("run_sensitivity", "load_sensitivity_config"),
+    "exogen.experiments.sensitivity": ("run_sensitivity",),
+    "exogen.config.sensitivity": ("load_sensitivity_config",),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.datasets": ("get_dataset", "dataset_names", "load_dataset"),
     "exogen.models.registry": ("build_model", "model_names"),
@@ -60,6 +61,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from exogen.config.sensitivity import load_sensitivity_config
     from exogen.config.study import (
         RunOptions,
         StudyConfig,
@@ -69,7 +71,7 @@ if TYPE_CHECKING:
     )
     from exogen.datasets import dataset_names, get_dataset, load_dataset
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
-    from exogen.experiments.sensitivity import load_sensitivity_config, run_sensitivity
+    from exogen.experiments.sensitivity import run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
     from exogen.models.registry import build_model, model_names

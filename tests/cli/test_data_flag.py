@@ -9,9 +9,9 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
+from exogen.config.sensitivity import load_sensitivity_config
 from exogen.config.study import load_config
 from exogen.data.pearl import CACHE_DIR_ENV
-from exogen.experiments.sensitivity import load_sensitivity_config
 from tests.data.folder_helpers import describe, processed_folder
 
 runner = CliRunner()

@@ -21,8 +21,8 @@ import numpy as np
 import pandas as pd
 from sklearn.pipeline import Pipeline
 
+from exogen.config.sensitivity import SensitivityConfig, build_sensitivity_config
 from exogen.data.schema import BACKWARD_DELTAS, BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, TASK
-from exogen.experiments.sensitivity import SensitivityConfig, build_sensitivity_config
 from exogen.models.scaling import GuardedStandardScaler
 from tests.evaluation.study_fakes import FakeRegistry
 
@@ -112,8 +112,8 @@ def small_config(
         "out": str(out),
         **(base_fields or {}),
     }
-    raw = {"base": base, "grid": GRID, "restrictions": RESTRICTIONS, **fields}
-    return build_sensitivity_config(raw)
+    block = {"grid": GRID, "restrictions": RESTRICTIONS, **fields}
+    return build_sensitivity_config({**base, "sensitivity": block})
 
 
 #: the history and horizon axes on every sample: history [0, 1] x horizon [1, 3], the

@@ -28,19 +28,18 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.cli.main import app
+from exogen.config.sensitivity import (
+    DEFAULT_RESTRICTIONS,
+    SensitivityConfig,
+    build_sensitivity_config,
+    load_sensitivity_config,
+)
 from exogen.config.study import RunOptions, build_config
 from exogen.errors import ConfigError
 from exogen.evaluation.plan import make_plan
 from exogen.evaluation.units import fit_units
 from exogen.evaluation.work import derived_seed
-from exogen.experiments.sensitivity import (
-    DEFAULT_RESTRICTIONS,
-    SensitivityConfig,
-    build_sensitivity_config,
-    load_sensitivity_config,
-    run_sensitivity,
-    variants,
-)
+from exogen.experiments.sensitivity import run_sensitivity, variants
 from exogen.experiments.study import run_study
 from exogen.layout import StudyDir
 from exogen.parquet import read_parquet
@@ -265,8 +264,10 @@ def test_config_errors_name_the_field(tmp_path):
     block = {"folds": ["contiguous"], "target": ["forward_delta"], "selection": ["all"]}
     with pytest.raises(ConfigError, match=r"unknown input set 'angles'.*no_integrated_angles"):
         build_sensitivity_config({"grid": [{**block, "inputs": ["angles"]}]})
-    with pytest.raises(ConfigError, match=r"field 'base'.*'n_folds'"):
-        build_sensitivity_config({"base": {"n_folds": 1}})
+    with pytest.raises(ConfigError, match=r"field 'n_folds'"):
+        build_sensitivity_config({"n_folds": 1})
+    with pytest.raises(ConfigError, match=r"field 'sensitivity.grids' is not a config field"):
+        build_sensitivity_config({"sensitivity": {"grids": []}})
     path = tmp_path / "grid.toml"
     path.write_text(
         '[base]\nalgorithms = ["knn"]\n[[grid]]\nfolds = ["shuffled"]\n'
@@ -419,3 +420,16 @@ def test_a_variant_its_study_refuses_fails_before_anything_is_computed(tmp_path)
     with pytest.raises(ConfigError, match=r"variant contiguous-backward_delta-all-paper-horizon3"):
         run_sensitivity(config, dataset=SOURCE, registry=GuardedRegistry())
     assert not (tmp_path / "out").exists()
+
+
+def test_a_grid_file_of_the_earlier_shape_reads_as_today_s_with_a_note():
+    grid = [{"folds": ["shuffled"], "target": ["next_all"], "selection": ["all"]}]
+    grid[0]["inputs"] = ["paper"]
+    earlier = build_sensitivity_config({"base": {"n_folds": 3}, "grid": grid, "restrictions": {}})
+    today = build_sensitivity_config(
+        {"n_folds": 3, "sensitivity": {"grid": grid, "restrictions": {}}}
+    )
+    assert earlier.model_dump(exclude={"notes"}) == today.model_dump(exclude={"notes"})
+    assert today.notes == ()
+    (note,) = earlier.notes
+    assert "field 'base' is the earlier shape of a grid file" in note and "\n" not in note

@@ -26,6 +26,7 @@ import pandas as pd
 from exogen.analysis.comparison import compare_algorithm_scores
 from exogen.analysis.published import ALGORITHM_SCORES, paper_name
 from exogen.analysis.scores import algorithm_scores, headline_scores
+from exogen.config.sensitivity import Choice
 from exogen.models.registry import display_name
 from exogen.results import ADDED_COLUMNS
 
@@ -37,7 +38,6 @@ STEP_AXES: tuple[str, ...] = ("history", "horizon")
 #: every choice a sensitivity grid varies, in the order of the table's columns
 AXES: tuple[str, ...] = (*NAMED_AXES, *STEP_AXES)
 
-Choice = str | int
 
 #: what a choice means for the numbers it produces, by (axis, value)
 IMPLICATIONS: dict[tuple[str, str], str] = {

@@ -35,12 +35,9 @@ def sensitivity(
 ) -> None:
     """Run every variant of the grid (default: the choices the paper leaves open, around
     preset paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only
-    what is missing. Flags override the config's base study."""
-    from exogen.experiments.sensitivity import (
-        build_sensitivity_config,
-        load_sensitivity_config,
-        run_sensitivity,
-    )
+    what is missing. Flags override the config's study fields."""
+    from exogen.config.sensitivity import build_sensitivity_config, load_sensitivity_config
+    from exogen.experiments.sensitivity import run_sensitivity
 
     overrides = study_overrides(
         dataset=dataset,
@@ -55,6 +52,8 @@ def sensitivity(
         resolved = load_sensitivity_config(config, overrides)
     else:
         resolved = build_sensitivity_config({}, overrides, source="command line")
+    for note in resolved.notes:
+        err_console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
     with ProgressBars(err_console, progress) as bars:
         outcome = run_sensitivity(resolved, progress=bars)
     print_outcome(outcome)

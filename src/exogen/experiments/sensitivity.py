@@ -32,10 +32,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
-from typing import Annotated, Any, Literal, cast
+from typing import Any, cast
 
 import pandas as pd
-from pydantic import Field, ValidationError, field_validator
+from pydantic import ValidationError
 
 from exogen.analysis.diagnosis import (
     output_cells,
@@ -56,18 +56,11 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_atomically, write_atomic
-from exogen.config.study import (
-    RunOptions,
-    SelectionKind,
-    StudyConfig,
-    Target,
-    build_config,
-    build_run_options,
-    dataset_path_from,
-    read_config_file,
+from exogen.config.sensitivity import (
+    SensitivityConfig,
 )
+from exogen.config.study import RunOptions, SelectionKind, StudyConfig, describe_config_errors
 from exogen.data.registry import DatasetSource, participant_provenance
-from exogen.data.schema import INPUT_SETS
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError
 from exogen.evaluation.plan import ModelRegistry, make_plan, select
@@ -76,130 +69,6 @@ from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
 from exogen.parquet import write_parquet
 from exogen.samples import build_samples
-from exogen.strict import Strict, describe_errors, nested_fields
-
-FoldMode = Literal["contiguous", "shuffled"]
-History = Annotated[int, Field(ge=0, strict=True)]
-Horizon = Annotated[int, Field(ge=1, strict=True)]
-
-
-class GridBlock(Strict):
-    """The product of these values is part of the grid; ``history`` and ``horizon`` left
-    out mean the base's (``base_choices``)."""
-
-    folds: list[FoldMode] = Field(min_length=1)
-    target: list[Target] = Field(min_length=1)
-    selection: list[SelectionKind] = Field(min_length=1)
-    inputs: list[str] = Field(min_length=1)
-    history: list[History] | None = Field(None, min_length=1)
-    horizon: list[Horizon] | None = Field(None, min_length=1)
-
-    @field_validator("inputs")
-    @classmethod
-    def _named_sets(cls, values: list[str]) -> list[str]:
-        for value in values:
-            if value not in INPUT_SETS:
-                raise ValueError(f"unknown input set {value!r}; valid: {', '.join(INPUT_SETS)}")
-        return values
-
-    def combinations(self, base: Mapping[str, Choice]) -> list[dict[str, Choice]]:
-        """Every combination of the block, ``base`` filling in history and horizon."""
-        histories = self.history if self.history is not None else [base["history"]]
-        horizons = self.horizon if self.horizon is not None else [base["horizon"]]
-        return [
-            {"folds": f, "target": t, "selection": s, "inputs": i, "history": k, "horizon": h}
-            for s in self.selection
-            for t in self.target
-            for i in self.inputs
-            for f in self.folds
-            for k in histories
-            for h in horizons
-        ]
-
-
-class Restriction(Strict):
-    """How the variants of one selection kind are cut (the study fields of the same name;
-    they update the base's ``max_train_samples`` and replace its ``max_test_samples``)."""
-
-    max_train_samples: dict[str, int] = Field(default_factory=dict)
-    max_test_samples: int | None = Field(None, ge=1)
-
-
-#: the grid of the choices the paper leaves open (docs/protocol.md): 24 variants, and
-#: the 12-feature targets with the paper's selection (8 more)
-DEFAULT_GRID: tuple[GridBlock, ...] = (
-    GridBlock(
-        folds=["contiguous", "shuffled"],
-        target=["forward_delta", "backward_delta", "next_state"],
-        selection=["averaged_trials", "all"],
-        inputs=["paper", "no_integrated_angles"],
-    ),
-    GridBlock(
-        folds=["contiguous", "shuffled"],
-        target=["next_all", "delta_all"],
-        selection=["averaged_trials"],
-        inputs=["paper", "no_integrated_angles"],
-    ),
-)
-#: what keeps the all-samples variants of the PeARL grid within 45 minutes on 2 cores
-#: (unit costs measured in docs/sensitivity.md): GPR's marginal-likelihood fit grows as
-#: n^3 and SVR/GPR/KNN predictions as n_train x n_test; KNN and XGBoost train on every
-#: sample of the fold
-DEFAULT_RESTRICTIONS: dict[SelectionKind, Restriction] = {
-    "all": Restriction(
-        max_train_samples={"gpr": 250, "svr": 500, "lwpr": 500, "mlp": 500},
-        max_test_samples=1000,
-    )
-}
-
-
-class SensitivityConfig(Strict):
-    """A base study and the grid of evaluation choices around it (``docs/sensitivity.md``)."""
-
-    base: StudyConfig = Field(default_factory=lambda: build_config({}))
-    run: RunOptions = Field(default_factory=RunOptions)
-    grid: list[GridBlock] = Field(default_factory=lambda: list(DEFAULT_GRID), min_length=1)
-    restrictions: dict[SelectionKind, Restriction] = Field(
-        default_factory=lambda: dict(DEFAULT_RESTRICTIONS)
-    )
-
-
-def build_sensitivity_config(
-    raw: Mapping[str, Any] | None = None,
-    base_overrides: Mapping[str, Any] | None = None,
-    *,
-    source: str = "sensitivity config",
-) -> SensitivityConfig:
-    """A validated config from plain values; ``base`` is a study config (preset filling in
-    what it leaves out) and ``base_overrides`` win over it (command-line flags)."""
-    raw = dict(raw or {})
-    base_raw = raw.pop("base", None) or {}
-    if not isinstance(base_raw, Mapping):
-        raise ConfigError(f"{source}: field 'base' must be a mapping (a study config)")
-    merged = {**base_raw, **(base_overrides or {})}
-    base_source = f"{source}, field 'base'"
-    base = build_config(merged, source=base_source)
-    run = build_run_options(merged, source=base_source)
-    try:
-        return SensitivityConfig(base=base, run=run, **raw)
-    except ValidationError as exc:
-        raise ConfigError(f"{source}: " + "; ".join(_describe(exc))) from None
-
-
-def load_sensitivity_config(
-    path: str | Path, base_overrides: Mapping[str, Any] | None = None
-) -> SensitivityConfig:
-    """Read a YAML or TOML sensitivity config (fields ``base``, ``grid``, ``restrictions``);
-    a relative dataset path in ``base`` is relative to the config file."""
-    raw = read_config_file(path)
-    if isinstance(raw.get("base"), Mapping):
-        raw["base"] = dataset_path_from(raw["base"], Path(path))
-    return build_sensitivity_config(raw, base_overrides, source=f"config file {path}")
-
-
-def _describe(exc: ValidationError) -> list[str]:
-    return describe_errors(exc, lambda loc: nested_fields(SensitivityConfig, loc))
-
 
 # ---- variants -------------------------------------------------------------------------
 
@@ -285,7 +154,7 @@ def variant_config(config: SensitivityConfig, choices: Mapping[str, Choice]) -> 
         return StudyConfig(**values)
     except ValidationError as exc:
         raise ConfigError(
-            f"variant {variant_name(choices, defaults)}: " + "; ".join(_describe(exc))
+            f"variant {variant_name(choices, defaults)}: " + "; ".join(describe_config_errors(exc))
         ) from None
 
 
