@@ -33,7 +33,7 @@ def test_bad_values_exit_2_with_one_line_and_write_nothing(tmp_path, flags, fiel
 
 def test_a_bootstrap_count_below_one_in_the_config_file_exits_2(tmp_path):
     config = tmp_path / "plan.yaml"
-    config.write_text("bootstrap: 0\n", encoding="utf-8")
+    config.write_text("statistics: {bootstrap: 0}\n", encoding="utf-8")
     result = runner.invoke(app, ["plan", "--config", str(config), "--out", str(tmp_path / "o")])
     assert result.exit_code == 2
-    assert f"config file {config}: field 'bootstrap'" in result.stderr
+    assert f"config file {config}: field 'statistics.bootstrap'" in result.stderr

@@ -30,7 +30,7 @@ def test_a_plan_runs_the_models_its_preset_names():
 
 def test_a_skill_metric_adds_its_reference_and_the_horizon_the_study_horizons():
     config = build_plan_config(
-        {"metric": "skill_vs_same_step", "horizon": 5, "selection": {"kind": "all"}}
+        {"plan": {"metric": "skill_vs_same_step", "horizon": 5}, "selection": {"kind": "all"}}
     )
     assert config.study.references == ["same_step"]
     assert config.study.horizons == [5]
@@ -40,16 +40,20 @@ def test_a_skill_metric_adds_its_reference_and_the_horizon_the_study_horizons():
 @pytest.mark.parametrize(
     ("raw", "expected"),
     [
-        ({"metric": "mse"}, r"field 'metric'.*'r2'.*'skill_vs_same_step'.*\(got 'mse'\)"),
-        ({"budget": [0, 2]}, r"field 'budget\.0'.*greater than or equal to 1"),
-        ({"budget": [2, 6], "tasks": list("ABCDEF")}, r"field 'budget': \[6\].*valid: 1 to 5"),
-        ({"bootstrap": 0}, r"field 'bootstrap'.*greater than or equal to 1"),
-        ({"search": "random"}, r"field 'search'.*'exhaustive', 'greedy' or 'auto'"),
-        ({"horizon": 5, "horizons": [1, 10]}, r"field 'horizon': 5 .*valid: 1, 10"),
+        ({"plan": {"metric": "mse"}}, r"field 'metric'.*'r2'.*'skill_vs_same_step'.*'mse'"),
+        ({"plan": {"budget": [0, 2]}}, r"field 'budget\.0'.*greater than or equal to 1"),
+        (
+            {"plan": {"budget": [2, 6]}, "tasks": list("ABCDEF")},
+            r"field 'budget': \[6\].*valid: 1 to 5",
+        ),
+        ({"statistics": {"bootstrap": 0}}, r"field 'statistics.bootstrap'.*greater than or"),
+        ({"plan": {"search": "random"}}, r"field 'search'.*'exhaustive', 'greedy' or 'auto'"),
+        ({"plan": {"horizon": 5}, "horizons": [1, 10]}, r"field 'horizon': 5 .*valid: 1, 10"),
+        ({"plan": [1]}, r"field 'plan' must be a mapping"),
         ({"training": {"kind": "single"}}, r"field 'training': the planner sets"),
         ({"budgets": [1]}, r"field 'budgets' is not a config field"),
         (
-            {"metric": "skill_vs_same_step", "references": []},
+            {"plan": {"metric": "skill_vs_same_step"}, "references": []},
             r"field 'metric'.*needs reference 'same_step'",
         ),
     ],
@@ -77,3 +81,20 @@ def test_the_example_plan_is_the_default_plan_for_two_algorithms():
     config = load_plan_config(str(example))
     default = build_plan_config({"algorithms": ["knn", "xgboost"]})
     assert config == default
+
+
+def test_a_plan_file_of_the_earlier_shape_reads_as_today_s_with_a_note():
+    earlier = {"budget": [1, 2], "metric": "r2", "bootstrap": 50, "confidence": 0.9}
+    today = {"plan": {"budget": [1, 2], "metric": "r2"}, "statistics": {"bootstrap": 50}}
+    today["statistics"]["confidence"] = 0.9
+    read, expected = build_plan_config(earlier), build_plan_config(today)
+    assert read.model_dump(exclude={"notes"}) == expected.model_dump(exclude={"notes"})
+    assert expected.notes == ()
+    (note,) = read.notes
+    assert "earlier shape of a plan file" in note and "\n" not in note
+    assert read.question(6).bootstrap == 50 and read.question(6).confidence == 0.9
+
+
+def test_command_line_flags_of_the_planner_override_the_plan_block():
+    config = build_plan_config({"plan": {"budget": [1, 2]}}, {"budget": [3]})
+    assert config.plan.budget == [3] and config.notes == ()

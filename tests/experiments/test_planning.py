@@ -21,8 +21,8 @@ def plan_config(out, **fields):
         {
             "algorithms": ["knn"],
             "selection": {"kind": "all"},
-            "budget": [1, 2],
-            "bootstrap": 100,
+            "plan": {"budget": [1, 2]},
+            "statistics": {"bootstrap": 100},
             "n_jobs": 1,
             "out": str(out),
             **fields,

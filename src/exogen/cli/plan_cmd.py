@@ -54,6 +54,8 @@ def plan(
     raw = read_config_file(config) if config is not None else {}
     source = f"config file {config}" if config is not None else "command line"
     resolved = build_plan_config(raw, overrides, source=source)
+    for note in resolved.notes:
+        err_console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
     with ProgressBars(err_console, progress) as bars:
         outcome = run_plan(resolved, progress=bars)
     print_plan(outcome)

@@ -1,13 +1,13 @@
 """The config of ``exogen plan``: which tasks should a new patient record?
 
-A plan config is a study config (dataset, participants, tasks, algorithms, preset and
-every evaluation choice, as in ``exogen study``) plus the planner's own fields: the
-``metric`` it maximizes and its ``horizon``, the ``budget`` (how many tasks a patient
-records), the subset ``search`` and its ``max_exhaustive`` threshold, and the
-``bootstrap`` resamples and ``confidence`` of the intervals. One file holds all three
-kinds of fields (plan, study, run options); ``build_plan_config`` splits them, and every
-error is one line naming the field and the valid values (``ConfigError``), raised before
-anything is written.
+A plan file is a study config (dataset, participants, tasks, algorithms, preset, every
+evaluation choice and the run options, as in ``exogen study``, at the top level) plus its
+``plan:`` block, the planner's own fields: the ``metric`` it maximizes and its
+``horizon``, the ``budget`` (how many tasks a patient records), the subset ``search`` and
+its ``max_exhaustive`` threshold. The intervals are the study's (``statistics``). The
+earlier shape, the planner's fields (and ``bootstrap``, ``confidence``) at the top level,
+still reads, with a one-line note (``PlanConfig.notes``). Every error is one line naming
+the field and the valid values (``ConfigError``), raised before anything is written.
 """
 
 from __future__ import annotations
@@ -65,8 +65,6 @@ class PlanFields(Strict):
     )
     search: Search = "auto"
     max_exhaustive: int = Field(DEFAULT_MAX_EXHAUSTIVE, ge=1, strict=True)
-    bootstrap: int = Field(1000, ge=1, strict=True)
-    confidence: float = Field(0.95, gt=0.0, lt=1.0)
 
     @field_validator("budget")
     @classmethod
@@ -77,6 +75,10 @@ class PlanFields(Strict):
 
 
 PLAN_FIELDS: tuple[str, ...] = tuple(PlanFields.model_fields)
+#: the block of a plan file that is not a study field
+BLOCK = "plan"
+#: the intervals' fields the earlier shape held at the top level (now ``statistics``)
+EARLIER_STATISTICS = ("bootstrap", "confidence")
 
 
 class PlanConfig(Strict):
@@ -85,6 +87,8 @@ class PlanConfig(Strict):
     plan: PlanFields = Field(default_factory=PlanFields)
     study: StudyConfig = Field(default_factory=lambda: build_config({}))
     run: RunOptions = Field(default_factory=RunOptions)
+    #: what reading the file noted (an earlier shape read as today's), one line each
+    notes: tuple[str, ...] = ()
 
     @property
     def horizon(self) -> int:
@@ -99,8 +103,8 @@ class PlanConfig(Strict):
             budgets=tuple(self.plan.budget),
             search=self.plan.search,
             max_exhaustive=self.plan.max_exhaustive,
-            bootstrap=self.plan.bootstrap,
-            confidence=self.plan.confidence,
+            bootstrap=self.study.statistics.bootstrap,
+            confidence=self.study.statistics.confidence,
             seed=self.study.seed,
         )
 
@@ -122,17 +126,19 @@ def build_plan_config(
     *,
     source: str = "plan config",
 ) -> PlanConfig:
-    """A validated plan config from one flat mapping of plan, study and run fields;
-    ``overrides`` (command-line flags) win. A skill metric adds the ``same_step``
-    reference and a horizon the study's ``horizons`` when the config sets neither."""
-    merged = {**(raw or {}), **(overrides or {})}
-    if "training" in merged:
+    """A validated plan config from a plan file's mapping (study and run fields, and the
+    ``plan`` block); ``overrides`` (command-line flags, the planner's among them at the
+    top level) win. A skill metric adds the ``same_step`` reference and a horizon the
+    study's ``horizons`` when the config sets neither."""
+    rest, plan_raw, notes = _split_shape(dict(raw or {}), source)
+    overrides = dict(overrides or {})
+    plan_raw |= {k: overrides.pop(k) for k in PLAN_FIELDS if k in overrides}
+    rest |= overrides
+    if "training" in rest:
         raise ConfigError(
             f"{source}: field 'training': the planner sets the training sets itself (every "
             "subset of the sizes its budgets need); leave it out of a plan config"
         )
-    plan_raw = {k: v for k, v in merged.items() if k in PLAN_FIELDS}
-    rest = {k: v for k, v in merged.items() if k not in PLAN_FIELDS}
     try:
         plan = PlanFields(**plan_raw)
     except ValidationError as exc:
@@ -146,9 +152,33 @@ def build_plan_config(
     run = build_run_options(rest, source=source)
     if run.out is None:
         run = run.model_copy(update={"out": DEFAULT_OUT})
-    config = PlanConfig(plan=plan, study=study, run=run)
+    config = PlanConfig(plan=plan, study=study, run=run, notes=notes)
     _check_study(config, source)
     return config
+
+
+def _split_shape(
+    raw: dict[str, Any], source: str
+) -> tuple[dict[str, Any], dict[str, Any], tuple[str, ...]]:
+    """(study and run fields, the plan block, notes) of either shape of a plan file."""
+    block = raw.pop(BLOCK, None) or {}
+    if not isinstance(block, Mapping):
+        raise ConfigError(f"{source}: field {BLOCK!r} must be a mapping of the planner's fields")
+    block = dict(block)
+    earlier = [name for name in (*PLAN_FIELDS, *EARLIER_STATISTICS) if name in raw]
+    if not earlier:
+        return raw, block, ()
+    block |= {name: raw.pop(name) for name in PLAN_FIELDS if name in raw}
+    statistics = {name: raw.pop(name) for name in EARLIER_STATISTICS if name in raw}
+    if statistics:
+        given = raw.get("statistics")
+        raw["statistics"] = {**statistics, **(given if isinstance(given, Mapping) else {})}
+    note = (
+        f"{source}: field {earlier[0]!r} at the top level is the earlier shape of a plan file, "
+        f"read as today's: the planner's fields under '{BLOCK}:', bootstrap and confidence "
+        "under 'statistics:'"
+    )
+    return raw, block, (note,)
 
 
 def _check_study(config: PlanConfig, source: str) -> None:
