@@ -34,7 +34,14 @@ def _factories() -> dict[str, DatasetFactory]:
 
 
 def dataset_names() -> tuple[str, ...]:
-    """The names a config's ``dataset.name`` may take."""
+    """The names a config's ``dataset.name`` may take.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> exogen.dataset_names()[:3]
+    ('pearl-myopro-2023', 'synthetic', 'folder')
+    """
     return tuple(_factories())
 
 
@@ -58,13 +65,43 @@ def resolve_dataset(
 
 
 def get_dataset(name: str, **params: Any) -> DatasetSource:
-    """``resolve_dataset`` with the parameters as keywords and the default field."""
+    """The dataset named ``name``, built with the keyword parameters of its factory.
+
+    Parameters
+    ----------
+    name : str
+        One of ``dataset_names()``.
+    **params
+        The factory's parameters (``docs/synthetic.md``, ``docs/datasets.md``).
+
+    Returns
+    -------
+    DatasetSource
+        ``participants()``, ``tasks()``, ``load_task(participant, task)`` (a validated
+        canonical frame) and ``provenance()``.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> source = exogen.get_dataset("synthetic", participants=1, blocks=2)
+    >>> source.participants(), source.tasks()
+    ((1,), ('H', 'V', 'LR', 'RL', 'E', 'P'))
+    >>> len(source.load_task(1, "H"))
+    392
+    """
     return resolve_dataset(name, params)
 
 
 def open_dataset(name_or_path: str | Path, **params: Any) -> DatasetSource:
     """A dataset by name or by folder: an existing directory is read as a folder dataset
-    (``exogen.data.folder``, docs/datasets.md), anything else is a name."""
+    (``exogen.data.folder``, docs/datasets.md), anything else is a name.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> exogen.load_dataset("synthetic", participants=2).participants()
+    (1, 2)
+    """
     if Path(name_or_path).is_dir():
         return resolve_dataset("folder", {**params, "path": str(name_or_path)}, field="path")
     return resolve_dataset(str(name_or_path), params, field="name_or_path")

@@ -45,7 +45,16 @@ PLAN_COLUMNS = (
 
 @dataclass(frozen=True)
 class StudyDir:
-    """The output folder of one study (``exogen study --out DIR``)."""
+    """The output folder of one study (``exogen study --out DIR``): every file name in
+    it, and how each is read back.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> folder = exogen.StudyDir("runs/paper")
+    >>> folder.results.as_posix(), folder.summary_json.name
+    ('runs/paper/results.parquet', 'summary.json')
+    """
 
     path: Path
 

@@ -195,7 +195,21 @@ def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:
 
 
 def read_results(path: str | Path) -> pd.DataFrame:
-    """Read a results table written as Parquet or CSV."""
+    """Read a results table written as Parquet or CSV (``RESULT_COLUMNS``; a table of an
+    earlier version reads with the columns it lacked filled in).
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...      "algorithms": ["ridge"], "tasks": ["H", "V"]}
+    ... )
+    >>> _ = exogen.run_study(config, exogen.RunOptions(out="runs/doc-study", n_jobs=1))
+    >>> table = exogen.read_results("runs/doc-study/results.parquet")
+    >>> sorted(table["metric"].unique())[:3]
+    ['fit_seconds', 'mae', 'predict_seconds']
+    """
     path = Path(path)
     if not path.is_file():
         raise DataError("no results table here", file=path)

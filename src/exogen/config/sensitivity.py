@@ -174,7 +174,15 @@ def _split_shape(
 def load_sensitivity_config(
     path: str | Path, base_overrides: Mapping[str, Any] | None = None
 ) -> SensitivityConfig:
-    """Read a YAML or TOML grid file; a relative dataset path is relative to the file."""
+    """Read a YAML or TOML grid file; a relative dataset path is relative to the file.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.load_sensitivity_config("examples/forecast_grid.yaml")
+    >>> config.base.preset, len(config.grid), config.notes
+    ('forecast', 1, ())
+    """
     raw = read_config_file(path)
     if isinstance(raw.get("base"), Mapping):
         raw["base"] = dataset_path_from(raw["base"], Path(path))

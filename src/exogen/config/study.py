@@ -201,9 +201,21 @@ class StatisticsConfig(Strict):
 
 
 class StudyConfig(Strict):
-    """What decides a study's numbers; see ``docs/study.md`` for each field. How it is
-    run (workers, backend, where it writes) is ``RunOptions``: changing those never
-    changes a number."""
+    """What decides a study's numbers; see ``docs/study.md`` for each field.
+
+    How it is run (workers, backend, where it writes) is ``RunOptions``: changing those
+    never changes a number. Build one with ``build_config`` (a preset fills in what is
+    left out) or ``load_config``; the model is frozen.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config({"preset": "forecast", "algorithms": ["ridge"]})
+    >>> config.history, config.horizons, config.references
+    (2, [1, 5, 10, 20], ['zero_delta', 'same_step'])
+    >>> config.training.kind
+    'single'
+    """
 
     preset: Literal["paper", "full", "forecast"] = "paper"
     dataset: DatasetConfig = Field(default_factory=DatasetConfig)
@@ -419,7 +431,15 @@ class StudyConfig(Strict):
 
 
 class RunOptions(Strict):
-    """How a study runs and where it writes; none of it is in a unit key."""
+    """How a study runs and where it writes; none of it is in a unit key.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> options = exogen.RunOptions(out="runs/quick", n_jobs=2)
+    >>> options.backend, str(options.unit_store_dir(exogen.build_config({})))
+    ('joblib', 'runs/quick/units')
+    """
 
     n_jobs: int = Field(-1, strict=True)
     #: joblib (loky's local worker processes) or a dask cluster; ``processes``, the own
@@ -488,8 +508,34 @@ def _describe_test_cap(cap: int | None) -> str:
 def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config") -> StudyConfig:
     """A validated config from plain values: the preset fills in the choices left out.
 
-    ``raw`` may also hold run options (a config file holds both); they are left to
-    ``build_run_options``."""
+    Parameters
+    ----------
+    raw : mapping, optional
+        Config fields (``docs/study.md``); may also hold run options (a config file holds
+        both), which are left to ``build_run_options``.
+    source : str
+        What the values came from, named in every error.
+
+    Returns
+    -------
+    StudyConfig
+
+    Raises
+    ------
+    ConfigError
+        One line naming the field, what was given and what is valid.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config({"algorithms": "knn,ridge", "tasks": ["H", "V"]})
+    >>> config.preset, list(config.algorithms), config.selection.kind
+    ('paper', ['knn', 'ridge'], 'averaged_trials')
+    >>> exogen.build_config({"n_folds": 1})
+    Traceback (most recent call last):
+    ...
+    exogen.errors.ConfigError: config: field 'n_folds': Input should be greater than or equal to 2 ...
+    """
     science, _ = _split(raw, source)
     preset = science.get("preset", "paper")
     if preset not in PRESETS:
@@ -531,13 +577,31 @@ def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
 
 
 def load_config(path: str | Path, overrides: Mapping[str, Any] | None = None) -> StudyConfig:
-    """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win."""
+    """Read a YAML (``.yaml``/``.yml``) or TOML (``.toml``) config; ``overrides`` win.
+
+    A relative ``dataset.params.path`` is relative to the file's folder.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.load_config("examples/paper.yaml", {"algorithms": ["knn"]})
+    >>> config.preset, list(config.algorithms)
+    ('paper', ['knn'])
+    """
     raw = dataset_path_from(read_config_file(path), Path(path))
     return build_config({**raw, **(overrides or {})}, source=f"config file {path}")
 
 
 def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = None) -> RunOptions:
-    """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win."""
+    """The run options of a config file (``n_jobs``, ``out``, ...); ``overrides`` win.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> options = exogen.load_run_options("examples/paper.yaml", {"n_jobs": 1})
+    >>> options.n_jobs, options.backend
+    (1, 'joblib')
+    """
     raw = read_config_file(path)
     return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
 

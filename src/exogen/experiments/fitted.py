@@ -66,7 +66,22 @@ Progress = Callable[[str], None]
 @dataclass(frozen=True)
 class FittedModel:
     """A fitted pipeline and what it needs to be applied: ``metadata`` holds the inputs,
-    outputs, target, history, horizon, algorithm, parameters and training data."""
+    outputs, target, history, horizon, algorithm, parameters and training data.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+    ... )
+    >>> model = exogen.fit_model(
+    ...     "knn", participant=1, tasks=["H", "V"], config=config, params={"n_neighbors": 5}
+    ... )
+    >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "E")
+    >>> predictions = model.predict(frame)  # one row per frame row
+    >>> len(predictions) == len(frame), model.metadata["outputs"][:2]
+    (True, ['elbow_angle_delta', 'elbow_velocity_delta'])
+    """
 
     estimator: Any
     metadata: dict[str, Any]
@@ -140,7 +155,22 @@ def _missing_history(rows_before: int) -> str:
 
 def load_model(path: str | Path) -> FittedModel:
     """The model saved at ``path`` (refused, with a ``DataError``, if the file is not an
-    exogen model file of this format version or would build an untrusted type)."""
+    exogen model file of this format version or would build an untrusted type).
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+    ... )
+    >>> model = exogen.fit_model(
+    ...     "knn", participant=1, tasks=["H", "V"], config=config, params={"n_neighbors": 5}
+    ... )
+    >>> model.save("runs/knn.skops")
+    PosixPath('runs/knn.skops')
+    >>> exogen.load_model("runs/knn.skops").metadata["algorithm"]
+    'knn'
+    """
     estimator, metadata = read_model_file(Path(path))
     return FittedModel(estimator=estimator, metadata=metadata)
 
@@ -161,7 +191,25 @@ def fit_model(
     ``tasks`` of ``participant``, preprocessed as ``config`` (default: preset paper)
     says, at ``horizon`` (needed when the config has several). ``dataset`` and
     ``registry`` replace the config's (tests inject small ones); ``progress`` receives
-    a line per step. Every name and value is checked before anything is trained."""
+    a line per step. Every name and value is checked before anything is trained.
+
+    Returns
+    -------
+    FittedModel
+        The fitted pipeline and its metadata; ``save`` writes the model file.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+    ... )
+    >>> model = exogen.fit_model(
+    ...     "knn", participant=1, tasks=["H", "V"], config=config, params={"n_neighbors": 5}
+    ... )
+    >>> model.metadata["algorithm"], model.metadata["tasks"]
+    ('knn', ['H', 'V'])
+    """
     report = progress if progress is not None else _silent
     resolved = fit_config(config, algorithm, params, participant, tasks)
     plan = make_plan(resolved, dataset=dataset, registry=registry)

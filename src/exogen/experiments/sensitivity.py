@@ -254,7 +254,26 @@ def run_sensitivity(
 ) -> SensitivityOutcome:
     """Run every variant (finishing what a previous run left), then write the tables.
 
-    ``progress`` is called after every unit, its ``stage`` naming the variant."""
+    ``progress`` is called after every unit, its ``stage`` naming the variant.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> from exogen.config.sensitivity import build_sensitivity_config
+    >>> grid = {"folds": ["contiguous", "shuffled"], "target": ["forward_delta"],
+    ...         "selection": ["all"], "inputs": ["paper"]}
+    >>> config = build_sensitivity_config(
+    ...     {
+    ...         "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...         "algorithms": ["knn"], "tasks": ["H", "V"], "selection": {"kind": "all"},
+    ...         "n_jobs": 1, "out": "runs/doc-grid",
+    ...         "sensitivity": {"grid": [grid], "restrictions": {}},
+    ...     }
+    ... )
+    >>> outcome = exogen.run_sensitivity(config)
+    >>> sorted(outcome.table["variant"].unique())
+    ['contiguous-forward_delta-all-paper', 'shuffled-forward_delta-all-paper']
+    """
     started = time.perf_counter()
     grid = variants(config)
     source = CachedSource(

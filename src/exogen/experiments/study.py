@@ -63,7 +63,24 @@ SHOWN_REJECTED = 5
 
 @dataclass(frozen=True)
 class StudyOutcome:
-    """What a finished study produced (also on disk in ``out``)."""
+    """What a finished study produced (also on disk in ``out``): the tidy ``results``
+    table (``exogen.results``), the ``tuning`` table, the ``summary`` (as
+    ``summary.json``) and the folder.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {
+    ...         "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...         "algorithms": ["ridge"],
+    ...         "tasks": ["H", "V"],
+    ...     }
+    ... )
+    >>> outcome = exogen.run_study(config, exogen.RunOptions(out="runs/doc-study", n_jobs=1))
+    >>> list(outcome.results.columns[:3]), outcome.out.name
+    (['participant', 'algorithm', 'train_participants'], 'doc-study')
+    """
 
     results: pd.DataFrame
     tuning: pd.DataFrame
@@ -104,7 +121,30 @@ def run_study(
 
     The output folder, the config, the data and the samples every unit needs are checked
     before any unit runs, and the folder is written only at the end, so a study that
-    cannot run or is stopped leaves its folder as it was (and its finished units)."""
+    cannot run or is stopped leaves its folder as it was (and its finished units).
+
+    Returns
+    -------
+    StudyOutcome
+        The results table, the tuning table, the summary and the output folder.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {
+    ...         "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...         "algorithms": ["ridge"],
+    ...         "tasks": ["H", "V"],
+    ...     }
+    ... )
+    >>> outcome = exogen.run_study(config, exogen.RunOptions(out="runs/doc-study", n_jobs=1))
+    >>> sorted(outcome.results["test_task"].unique())
+    ['H', 'V']
+    >>> units = outcome.summary["units"]  # 2 home tasks x 5 folds, and ridge's alpha tuned
+    >>> units["computed"] + units["reused"]  # once per home task
+    12
+    """
     started = time.perf_counter()
     options = options if options is not None else RunOptions()
     folder = StudyDir(options.output_dir(config))

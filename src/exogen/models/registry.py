@@ -206,7 +206,14 @@ NAIVE_REFERENCES = (ZeroDeltaRegressor, SameStepRegressor)
 
 
 def model_names() -> tuple[str, ...]:
-    """Every registered name, in the study's order."""
+    """Every registered name, in the study's order.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> exogen.model_names()[:6]
+    ('lwpr', 'knn', 'svr', 'xgboost', 'mlp', 'gpr')
+    """
     return tuple(MODELS)
 
 
@@ -245,7 +252,19 @@ def build_model(
     (without the scaler for a model whose spec is not ``scaled``).
 
     ``params`` override the defaults; ``n_threads`` and ``random_state`` go to the spec's
-    thread and seed parameters unless ``params`` sets those explicitly."""
+    thread and seed parameters unless ``params`` sets those explicitly.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import exogen
+    >>> model = exogen.build_model("knn", {"n_neighbors": 1})
+    >>> list(model.named_steps)
+    ['scale', 'model']
+    >>> X = np.arange(10.0).reshape(5, 2)
+    >>> model.fit(X, X[:, 0]).predict(X[:2])
+    array([0., 2.])
+    """
     spec = get_spec(name)
     params = dict(params or {})
     valid = spec.parameter_names()

@@ -66,7 +66,19 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     path of ``index.html``. A directory without ``results.parquet`` is a ``DataError``.
 
     Every file is written atomically (``exogen.atomic``), ``index.html`` last: a reader
-    of the page sees the previous one or all of the new one, never half of it."""
+    of the page sees the previous one or all of the new one, never half of it.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...      "algorithms": ["knn"], "tasks": ["H", "V"]}
+    ... )
+    >>> outcome = exogen.run_study(config, exogen.RunOptions(out="runs/doc-report", n_jobs=1))
+    >>> exogen.write_report(outcome.out).as_posix()
+    'runs/doc-report/report/index.html'
+    """
     study = load_study(study_dir)
     report_dir = StudyDir(study.directory).report
     for folder in (FIGURES_DIR, TABLES_DIR):  # ours alone: stale files must not linger
