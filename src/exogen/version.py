@@ -9,7 +9,6 @@ root. ``PACKAGES`` is what a study's provenance and a model file record; of them
 from __future__ import annotations
 
 from collections.abc import Sequence
-from importlib import metadata
 
 __version__ = "0.1.0"
 
@@ -41,6 +40,8 @@ def package_versions(names: Sequence[str] = PACKAGES) -> dict[str, str]:
 
 
 def _installed_version(name: str) -> str:
+    from importlib import metadata  # 0.07 s: only when versions are recorded
+
     for distribution in ALIASES.get(name, (name,)):
         try:
             return metadata.version(distribution)

@@ -39,7 +39,8 @@ from exogen.data.synthetic.model import WARMUP, steady_state_gain
 from exogen.data.synthetic.tasks import SWEEP_BLOCKS
 from exogen.datasets import dataset_names, get_dataset
 from exogen.errors import ConfigError, UnknownNameError
-from exogen.kalman import KalmanParams, linear_kalman
+from exogen.kalman import linear_kalman
+from exogen.kalman_params import KalmanParams
 from exogen.samples import build_samples
 
 BLOCKS = 18  # two rows of the sweep: fast, and every triceps level

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from exogen.errors import ConfigError
-from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
+from exogen.kalman import linear_kalman, unscented_kalman
+from exogen.kalman_params import KalmanParams
 
 
 def matrix_kalman(z: np.ndarray, p: KalmanParams) -> tuple[np.ndarray, np.ndarray]:

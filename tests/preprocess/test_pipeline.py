@@ -12,7 +12,7 @@ import pytest
 from exogen.data.processed import canonical_from_processed, load_processed
 from exogen.data.schema import PROCESSED_COLUMNS
 from exogen.errors import ConfigError, DataError
-from exogen.kalman import KalmanParams
+from exogen.kalman_params import KalmanParams
 from exogen.preprocess.pipeline import (
     PipelineConfig,
     process_recording,

@@ -13,7 +13,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 from rich.console import Console
 from rich.logging import RichHandler
@@ -110,7 +109,8 @@ def print_json(value: Any) -> None:
 
 def _plain(value: Any) -> Any:
     """What ``json`` cannot write: numpy scalars as numbers, anything else as its text."""
-    return value.item() if isinstance(value, np.generic) else str(value)
+    numpy = sys.modules.get("numpy")  # a numpy scalar exists only once numpy is loaded
+    return value.item() if numpy is not None and isinstance(value, numpy.generic) else str(value)
 
 
 def split_list(values: Sequence[str] | None) -> list[str] | None:

@@ -8,7 +8,6 @@ import typer
 from rich.table import Table
 
 from exogen.cli.common import DATA_FLAG, command, console, open_chosen_dataset, print_json
-from exogen.data.summary import task_summary
 
 app = typer.Typer(help="Fetch, describe and check datasets.", no_args_is_help=True)
 
@@ -37,6 +36,8 @@ def info(
 ) -> None:
     """A table per participant and task: rows, recordings, threshold blocks, NaN rows."""
     source = open_chosen_dataset(dataset, data, DEFAULT_DATASET)
+    from exogen.data.summary import task_summary
+
     summary = task_summary(source)
     if as_json:
         print_json(summary.to_dict(orient="records"))

@@ -6,24 +6,29 @@ Registered on the ``exogen data`` group by ``register(app)`` (see ``data_cmd``).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, get_args
 
 import typer
 from rich import box
 from rich.table import Table
 
 from exogen.cli.common import EXIT_CHECK_FAILED, command, console
-from exogen.kalman import KalmanParams
-from exogen.preprocess.pipeline import FILTERS, PipelineConfig, filter_name
+from exogen.kalman_params import FilterName, KalmanParams
+
+if TYPE_CHECKING:  # the pipeline (numba, pandas) only when a command runs
+    from exogen.preprocess.pipeline import PipelineConfig
 
 _DEFAULTS = KalmanParams()
 METHOD_OPTION = typer.Option(
-    "linear", "--method", help=f"Kalman filter implementation: {' or '.join(FILTERS)}."
+    "linear", "--method", help=f"Kalman filter implementation: {' or '.join(get_args(FilterName))}."
 )
 
 
 def _config(
     method: str, dt: float, r: float, q_angle: float, q_rate: float, p0: float
 ) -> PipelineConfig:
+    from exogen.preprocess.pipeline import PipelineConfig, filter_name
+
     params = KalmanParams(dt=dt, R=r, Q_angle=q_angle, Q_rate=q_rate, P0=p0)
     return PipelineConfig(elbow=params, hand=params, method=filter_name(method))
 
@@ -71,6 +76,7 @@ def check_processing(
     method: str = METHOD_OPTION,
 ) -> None:
     """Re-make every available Model file and compare it with the published Processed rows."""
+    from exogen.preprocess.pipeline import PipelineConfig, filter_name
     from exogen.preprocess.reproduction import reproduction_errors
 
     errors = reproduction_errors(

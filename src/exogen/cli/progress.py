@@ -4,6 +4,7 @@ a grid), drawn from the ``Progress`` events the experiments report after every u
 from __future__ import annotations
 
 from types import TracebackType
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 from rich.progress import (
@@ -17,7 +18,9 @@ from rich.progress import (
 from rich.progress import Progress as RichProgress
 
 from exogen.cli.common import is_quiet
-from exogen.execution.execute import Progress
+
+if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
+    from exogen.execution.execute import Progress
 
 
 class ProgressBars:

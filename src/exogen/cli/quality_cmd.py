@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 from rich.console import JustifyMethod
@@ -24,16 +25,11 @@ from exogen.cli.common import (
     split_ints,
     split_list,
 )
-from exogen.data.quality import (
-    Finding,
-    QualityLimits,
-    Severity,
-    assess_dataset,
-    assess_files,
-    findings_to_json,
-    worst_severity,
-)
+from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.errors import ConfigError
+
+if TYPE_CHECKING:
+    from exogen.data.quality import Finding
 
 DEFAULT_DATASET = "pearl-myopro-2023"
 _STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "yellow", Severity.INFO: "dim"}
@@ -72,6 +68,8 @@ def quality(
 ) -> None:
     """Report constant, saturated and duplicate channels, angle drift, recording joins,
     threshold sweeps, time gaps and interpolated IMU rows, per file and per participant."""
+    from exogen.data.quality import assess_dataset, assess_files, findings_to_json, worst_severity
+
     limits = QualityLimits(min_std=min_std, max_mode_fraction=max_mode_fraction)
     if files:
         if dataset is not None or data is not None or participant or task:

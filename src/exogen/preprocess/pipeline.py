@@ -19,7 +19,6 @@ import os
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 import pandas as pd
@@ -28,9 +27,9 @@ from exogen.atomic import replace_atomically
 from exogen.data.model_files import ModelRecording
 from exogen.data.schema import PROCESSED_COLUMNS
 from exogen.errors import ConfigError, DataError
-from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
+from exogen.kalman import linear_kalman, unscented_kalman
+from exogen.kalman_params import FilterName, KalmanParams
 
-FilterName = Literal["linear", "unscented"]
 #: a filter of ``exogen.kalman``: rate (deg/s) -> angle (deg) and filtered rate (deg/s)
 KalmanFilter = Callable[[np.ndarray, KalmanParams], tuple[np.ndarray, np.ndarray]]
 FILTERS: dict[FilterName, KalmanFilter] = {

@@ -30,13 +30,12 @@ from exogen.data.quality.assess import (
 from exogen.data.quality.findings import (
     FINDING_FIELDS,
     Finding,
-    QualityLimits,
-    Severity,
     Where,
     findings_to_frame,
     findings_to_json,
     worst_severity,
 )
+from exogen.data.quality_limits import QualityLimits, Severity
 
 __all__ = [
     "DEFAULT_LIMITS",

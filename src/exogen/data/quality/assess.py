@@ -25,8 +25,9 @@ from exogen.data.folder.discovery import PROCESSED_FILE
 from exogen.data.model_files import load_model_file, participant_from_path
 from exogen.data.processed import load_processed
 from exogen.data.quality.checks import FRAME_CHECKS, participant_checks, where_of
-from exogen.data.quality.findings import Finding, QualityLimits, Severity, Where
+from exogen.data.quality.findings import Finding, Where
 from exogen.data.quality.stream import interpolated_imu, time_gaps
+from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import TASK_CODES
 from exogen.errors import ConfigError, DataError

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from exogen.data.quality.findings import Finding, QualityLimits, Severity, Where
+from exogen.data.quality.findings import Finding, Where
+from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.data.schema import (
     BLOCK,
     INPUTS,

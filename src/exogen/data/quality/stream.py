@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from exogen.data.quality.findings import Finding, QualityLimits, Severity, Where
+from exogen.data.quality.findings import Finding, Where
+from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.data.schema import PROCESSED_TO_CANONICAL, ROBOT_ACTION, ROW
 from exogen.data.streams import interpolated_rows
 from exogen.errors import DataError

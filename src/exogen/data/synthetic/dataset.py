@@ -38,7 +38,7 @@ from exogen.data.synthetic.model import (
 )
 from exogen.data.synthetic.tasks import SWEEP_BLOCKS, reference, threshold_sweep
 from exogen.errors import ConfigError, UnknownNameError
-from exogen.kalman import KalmanParams
+from exogen.kalman_params import KalmanParams
 from exogen.version import __version__
 
 NAME = "synthetic"

@@ -44,7 +44,8 @@ from dataclasses import astuple, dataclass
 import numba
 import numpy as np
 
-from exogen.kalman import KalmanParams, linear_kalman
+from exogen.kalman import linear_kalman
+from exogen.kalman_params import KalmanParams
 
 #: time step of the simulated dynamics, s (the devices log rows at about 20 Hz)
 DT = 0.05
