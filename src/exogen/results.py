@@ -42,6 +42,7 @@ training (``train_tasks`` = ``home_task``, ``train_participants`` = ``participan
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
@@ -122,8 +123,7 @@ VERSION_KEY = "exogen.version"
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:
     """Check that ``table`` has the result columns and known metrics; return it typed."""
-    added = {c: value for c, value in ADDED_COLUMNS.items() if c not in table.columns}
-    typed = table.assign(**added)
+    typed = with_added_columns(table)
     missing = [c for c in RESULT_COLUMNS if c not in typed.columns]
     if missing:
         raise DataError(f"missing result column(s) {missing}", file=source, column=missing[0])
@@ -163,6 +163,98 @@ def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:
     own = table["train_participants"].astype(str) == table["participant"].astype(str)
     single = ~table["train_tasks"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False)
     return table[own & single & (table["shots"] == 0)]
+
+
+#: the columns that decide a row's training kind and whether its cell is seen
+_TRAINING_KEYS = ["participant", "train_participants", "train_tasks", "test_task", "shots"]
+
+
+def with_added_columns(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` with the columns an older table lacks (``ADDED_COLUMNS``) filled in."""
+    return table.assign(**{c: v for c, v in ADDED_COLUMNS.items() if c not in table.columns})
+
+
+def _per_training_set(
+    table: pd.DataFrame, compute: Callable[[pd.DataFrame], pd.DataFrame]
+) -> pd.DataFrame:
+    """``compute`` (a frame of distinct ``_TRAINING_KEYS`` -> columns) on each distinct
+    combination once, spread back to every row of ``table`` (same index): a study's
+    table has millions of rows but a few hundred training sets and test tasks."""
+    keys = with_added_columns(table)[_TRAINING_KEYS].astype(str)
+    distinct = keys.drop_duplicates().reset_index(drop=True)
+    computed = pd.concat([distinct, compute(distinct)], axis=1)
+    spread = keys.merge(computed, on=_TRAINING_KEYS, how="left")
+    return spread.drop(columns=_TRAINING_KEYS).set_axis(table.index)
+
+
+def _members(names: pd.Series) -> list[frozenset[str]]:
+    """Each ``train_tasks`` / ``train_participants`` string as the set of its members."""
+    return [frozenset(name.split(TRAIN_SEPARATOR)) for name in names]
+
+
+def _seen(keys: pd.DataFrame) -> pd.DataFrame:
+    tasks, people = _members(keys["train_tasks"]), _members(keys["train_participants"])
+    seen = [
+        test in trained and who_scored in who
+        for test, trained, who_scored, who in zip(
+            keys["test_task"], tasks, keys["participant"], people, strict=True
+        )
+    ]
+    return pd.DataFrame({"unseen": [not s for s in seen]}, index=keys.index)
+
+
+def unseen_rows(table: pd.DataFrame) -> pd.Series:
+    """Per row (a boolean Series on the table's index): whether its cell is *unseen*, the
+    test task scored whole by models that never trained on it, rather than *seen*, a
+    held-out fold of one of the training set's own recordings.
+
+    A row is seen when its test task is among its ``train_tasks`` and its participant
+    among its ``train_participants``; unseen otherwise: a task the set left out, or
+    another participant's recordings (``cross_participant``). For one-task training that
+    is exactly ``home_task != test_task`` (a table without the training columns reads as
+    one-task training). A few-shot row (``shots`` > 0) is unseen: its test task is scored
+    on the samples after its shots. The table cannot tell one case apart: with
+    ``cross_participant``'s ``own_tasks``, a task only the other participants recorded
+    reads as seen when the scored participant is a member through another task."""
+    if table.empty:
+        return pd.Series(False, index=table.index, name="unseen", dtype=bool)
+    return _per_training_set(table, _seen)["unseen"].astype(bool)
+
+
+def _kinds(keys: pd.DataFrame) -> pd.DataFrame:
+    n_tasks = [len(tasks) for tasks in _members(keys["train_tasks"])]
+    others = [
+        bool(who - {p})
+        for p, who in zip(keys["participant"], _members(keys["train_participants"]), strict=True)
+    ]
+    labels = []
+    for n, other, shots in zip(n_tasks, others, keys["shots"].astype(int), strict=True):
+        text = f"{n} tasks" if n > 1 else ("1 task" if other else "one task")
+        text = f"other participants, {text}" if other else text
+        labels.append(f"{text} + {shots} shots" if shots else text)
+    return pd.DataFrame(
+        {"training": labels, "n_train_tasks": n_tasks, "other_participants": others},
+        index=keys.index,
+    )
+
+
+#: the columns ``training_kind`` gives
+KIND_COLUMNS: tuple[str, ...] = ("training", "n_train_tasks", "other_participants")
+
+
+def training_kind(table: pd.DataFrame) -> pd.DataFrame:
+    """Per row (same index): what its model was trained on, as the analyses group it.
+    ``n_train_tasks`` (how many tasks ``train_tasks`` names), ``other_participants``
+    (whether the training set holds participants other than the one scored) and
+    ``training``, a label of both and the shots: ``one task``, ``5 tasks``, ``other
+    participants, 1 task``, ``one task + 50 shots``. Every training set of one study's
+    ``training`` kind has the same label, so its cells pool into one headline."""
+    if table.empty:
+        return pd.DataFrame(
+            {"training": [], "n_train_tasks": [], "other_participants": []}, index=table.index
+        ).astype({"training": str, "n_train_tasks": "int64", "other_participants": bool})
+    kinds = _per_training_set(table, _kinds)
+    return kinds.astype({"n_train_tasks": "int64", "other_participants": bool})
 
 
 def read_results(path: str | Path) -> pd.DataFrame:

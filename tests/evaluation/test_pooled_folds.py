@@ -44,9 +44,7 @@ def test_contiguous_folds_of_unequal_members_are_each_members_own_blocks(lengths
 def test_shuffled_folds_of_unequal_members_are_each_members_own_kfold():
     lengths, seed = [7, 12, 5], 3
     starts = [0, 7, 19]
-    own = [
-        list(KFold(3, shuffle=True, random_state=seed).split(np.zeros((n, 1)))) for n in lengths
-    ]
+    own = [list(KFold(3, shuffle=True, random_state=seed).split(np.zeros((n, 1)))) for n in lengths]
     for k, (train, test) in enumerate(pooled_fold_indices(lengths, 3, "shuffled", seed)):
         expected_test = [i + s for folds, s in zip(own, starts, strict=True) for i in folds[k][1]]
         expected_train = [i + s for folds, s in zip(own, starts, strict=True) for i in folds[k][0]]

@@ -23,7 +23,7 @@ import pandas as pd
 
 from exogen.analysis.uncertainty import Resampling, percentile_interval
 from exogen.errors import ConfigError
-from exogen.results import ALL_OUTPUTS, SKILL_METRICS, headline_rows
+from exogen.results import ALL_OUTPUTS, SKILL_METRICS, headline_rows, unseen_rows
 
 #: the columns that name one task pair of one model
 PAIR: tuple[str, ...] = ("participant", "algorithm", "home_task", "test_task", "prediction")
@@ -36,8 +36,9 @@ IntervalFunction = Callable[[np.ndarray, Callable[[np.ndarray], float]], tuple[f
 
 def few_shot_rows(results: pd.DataFrame, metric: str = "r2") -> pd.DataFrame:
     """The transfer rows of ``metric`` (averaged over the outputs) at the headline
-    horizon: the destination is not a training task; the adapted rows gain the direct
-    0-shot rows as their start."""
+    horizon: the unseen cells (``exogen.results.unseen_rows``: the destination is not a
+    training task, or the participant not among the training participants); the adapted
+    rows gain the direct 0-shot rows as their start."""
     if metric not in REACHABLE:
         raise ConfigError(
             f"field 'metric': {metric!r} cannot be reached; valid: {', '.join(REACHABLE)}"
@@ -48,7 +49,7 @@ def few_shot_rows(results: pd.DataFrame, metric: str = "r2") -> pd.DataFrame:
         & (results["output"] == ALL_OUTPUTS)
         & (results["horizon"] == horizon)
         & results["prediction"].isin(["direct", "adapted"])
-        & (results["test_task"] != results["home_task"])
+        & unseen_rows(results)
     ]
     adapted = rows[rows["prediction"] == "adapted"]
     starts = rows[(rows["prediction"] == "direct") & (rows["shots"] == 0)].merge(

@@ -7,8 +7,12 @@ the same samples; 0 = no better than the reference, 1 = perfect, negative = wors
 The references are persistence (``zero_delta``: x[t+h] = x[t]) and constant velocity
 (``same_step``: x[t+h] - x[t] = h (x[t] - x[t-1])); they are algorithms of the table, but
 not learned ones. A cell is, as for R^2, the fold mean of one (participant, algorithm,
-home task, test task), here also per horizon and prediction kind; diagonal cells are the
-held-out folds, off-diagonal cells the fold models on the whole other task.
+training set, test task), here also per horizon and prediction kind. A cell is *seen*
+(the held-out folds of a task the set trained on: the diagonal of a one-task study) or
+*unseen* (the fold models on a whole task, or participant, they never trained on);
+``exogen.results.unseen_rows`` decides. The skill table's ``within_*`` columns are the
+seen cells and its ``cross_*`` columns the unseen ones, of every training set of the
+table without shots; ``exogen.analysis.unseen`` gives the unseen cells per training kind.
 """
 
 from __future__ import annotations
@@ -25,7 +29,13 @@ from exogen.analysis.uncertainty import (
     pooled_median,
 )
 from exogen.models.registry import display_name
-from exogen.results import ALL_OUTPUTS
+from exogen.results import (
+    ALL_OUTPUTS,
+    KIND_COLUMNS,
+    training_kind,
+    unseen_rows,
+    with_added_columns,
+)
 
 #: the naive predictors, the strongest on one-step PeARL changes first
 REFERENCES: tuple[str, ...] = ("same_step", "zero_delta")
@@ -38,6 +48,8 @@ STEP_MS = 50
 #: the order prediction kinds are shown in; other kinds follow alphabetically
 PREDICTIONS: tuple[str, ...] = ("direct", "rollout")
 SKILL_CELL_KEYS = ["participant", "algorithm", "home_task", "test_task", "horizon", "prediction"]
+#: what else a cell is of: its training set (given the keys, one value in a study's table)
+CELL_CONTEXT = ["train_participants", "train_tasks", "shots"]
 TABLE_KEYS = ["algorithm", "prediction", "horizon", "reference"]
 SKILL_TABLE_COLUMNS = [
     *TABLE_KEYS,
@@ -66,29 +78,47 @@ def is_learned(algorithm: str) -> bool:
     return algorithm not in REFERENCES
 
 
+def skill_rows(results: pd.DataFrame, reference: str) -> pd.DataFrame:
+    """The rows of the skill against ``reference`` averaged over the outputs (``all``),
+    with the columns an older table lacks filled in and ``unseen`` (``unseen_rows``)."""
+    rows = results[
+        (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
+    ]
+    rows = with_added_columns(rows)
+    return rows.assign(unseen=unseen_rows(rows))
+
+
 def skill_cells(results: pd.DataFrame, reference: str) -> pd.DataFrame:
-    """One row per (participant, algorithm, home, test, horizon, prediction): the fold
-    mean of the skill against ``reference`` (output ``all``, the mean over the outputs)
-    and the fold count; no rows (with these columns) when the table holds no such skill."""
+    """One row per (participant, algorithm, training set, test task, shots, horizon,
+    prediction): the fold mean of the skill against ``reference`` (output ``all``, the
+    mean over the outputs), the fold count, whether the cell is ``unseen`` and its
+    training kind (``exogen.results.training_kind``); no rows (with these columns) when
+    the table holds no such skill."""
     rows = results[
         (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
     ]
     if rows.empty:  # checked first: a table without skill rows may lack the horizon column
-        return pd.DataFrame(columns=[*SKILL_CELL_KEYS, "value", "folds"])
-    cells = rows.groupby(SKILL_CELL_KEYS, sort=False)["value"].agg(value="mean", folds="count")
-    return cells.reset_index()
+        columns = [*SKILL_CELL_KEYS, *CELL_CONTEXT, "value", "folds", "unseen", *KIND_COLUMNS]
+        return pd.DataFrame(columns=columns)
+    keys = [*SKILL_CELL_KEYS, *CELL_CONTEXT]
+    grouped = with_added_columns(rows).groupby(keys, sort=False)["value"]
+    cells = grouped.agg(value="mean", folds="count").reset_index()
+    return pd.concat([cells.assign(unseen=unseen_rows(cells)), training_kind(cells)], axis=1)
 
 
 def skill_table(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
-    """Per (algorithm, prediction, horizon, reference): the skill of the diagonal cells
-    (``within_*``) and of the off-diagonal cells (``cross_*``), and how many cells each.
+    """Per (algorithm, prediction, horizon, reference): the skill of the seen cells
+    (``within_*``: held-out folds of a training task, the diagonal of a one-task study)
+    and of the unseen cells (``cross_*``), and how many cells each; rows with shots of the
+    test task are left out (``exogen.analysis.few_shot`` reads them).
 
-    A cell is one participant's fold mean, so three participants and six tasks give 18
-    within-task and 90 cross-task cells. Medians and the share of cross-task cells with
-    skill > 0 stand beside the means because a destination whose output barely varies
-    has a tiny reference MSE: one such cell can score -10^4 and drag a mean below zero
-    although the model beats the reference almost everywhere. The mean says how bad the
-    worst destinations are, the median and the share how often the model helps.
+    A cell is one participant's fold mean, so three participants and six tasks of
+    one-task training give 18 within-task and 90 cross-task cells. Medians and the share
+    of cross-task cells with skill > 0 stand beside the means because a destination
+    whose output barely varies has a tiny reference MSE: one such cell can score -10^4
+    and drag a mean below zero although the model beats the reference almost everywhere.
+    The mean says how bad the worst destinations are, the median and the share how often
+    the model helps.
     Algorithms in the order of ``matrices.algorithms``; no rows (with the columns) when
     the table holds no skill metric. With ``resampling``, each mean and median also has
     its bootstrap interval (``INTERVAL_COLUMNS``: ``<column>_low``, ``<column>_high``).
@@ -101,7 +131,8 @@ def skill_table(results: pd.DataFrame, resampling: Resampling | None = None) -> 
         extra = INTERVAL_COLUMNS if resampling is not None else []
         return pd.DataFrame(columns=[*SKILL_TABLE_COLUMNS, *extra])
     cells = pd.concat(frames, ignore_index=True)
-    diagonal = cells["home_task"] == cells["test_task"]
+    cells = cells[cells["shots"] == 0]
+    diagonal = ~cells["unseen"].astype(bool)
     within = (
         cells[diagonal]
         .groupby(TABLE_KEYS)["value"]
@@ -133,6 +164,8 @@ INTERVAL_STATISTICS: dict[str, tuple[bool, Statistic]] = {
     "cross_median": (False, pooled_median),
 }
 INTERVAL_COLUMNS = [f"{name}_{end}" for name in INTERVAL_STATISTICS for end in ("low", "high")]
+#: the keys of a bootstrap cell (``unseen`` is one value per training set and test task)
+BOOT_KEYS = ["algorithm", "home_task", "test_task", "unseen"]
 
 
 def skill_intervals(results: pd.DataFrame, resampling: Resampling) -> pd.DataFrame:
@@ -141,13 +174,10 @@ def skill_intervals(results: pd.DataFrame, resampling: Resampling) -> pd.DataFra
     horizon and reference on the same resamples of participants and folds."""
     records = []
     for reference in REFERENCES:
-        rows = results[
-            (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
-        ]
+        rows = skill_rows(results, reference)
+        rows = rows[rows["shots"] == 0]
         for (prediction, horizon), group in rows.groupby(["prediction", "horizon"]):
-            boot = cell_bootstrap(
-                group, ["algorithm", "home_task", "test_task"], ["home_task"], resampling
-            )
+            boot = cell_bootstrap(group, BOOT_KEYS, ["home_task"], resampling)
             records += _algorithm_intervals(boot, prediction, int(horizon), reference)
     table = pd.DataFrame.from_records(records, columns=[*TABLE_KEYS, *INTERVAL_COLUMNS])
     return table.set_index(TABLE_KEYS)
@@ -157,7 +187,7 @@ def _algorithm_intervals(
     boot: CellBootstrap, prediction: str, horizon: int, reference: str
 ) -> list[dict[str, object]]:
     """One record per algorithm of ``boot``: the interval of each skill-table statistic."""
-    diagonal = (boot.cells["home_task"] == boot.cells["test_task"]).to_numpy()
+    diagonal = ~boot.cells["unseen"].to_numpy(bool)
     records = []
     for algorithm in boot.cells["algorithm"].unique():
         own = (boot.cells["algorithm"] == algorithm).to_numpy()

@@ -3,7 +3,8 @@
 An edge ``home -> dest`` carries ``weight``, the R^2 (percent) of the models trained on
 ``home`` when tested on ``dest``; a node carries ``held_out``, its own cross-validated
 R^2 (the matrix diagonal), which is not an edge. A cell the study has not produced is no
-edge at all, so scores over edges never count it as zero.
+edge at all, so scores over edges never count it as zero. The graphs are of the
+one-task training sets only: a pooled set is not a node.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import networkx as nx
 import pandas as pd
 
 from exogen.analysis.matrices import algorithms, participants, transfer_matrix
+from exogen.results import one_task_rows
 
 WEIGHT = "weight"
 HELD_OUT = "held_out"
@@ -57,8 +59,10 @@ def generalizability_graph(
 def generalizability_graphs(
     results: pd.DataFrame, participant: int | None = None
 ) -> dict[str, nx.DiGraph]:
-    """Every algorithm's graph, in the paper's order of algorithms."""
-    return {a: generalizability_graph(results, a, participant) for a in algorithms(results)}
+    """Every algorithm's graph, in the paper's order of algorithms: of the one-task
+    training sets, the nodes being tasks (``exogen.analysis.matrices``)."""
+    own = one_task_rows(results)
+    return {a: generalizability_graph(own, a, participant) for a in algorithms(own)}
 
 
 def participant_graphs(results: pd.DataFrame, algorithm: str) -> dict[int, nx.DiGraph]:

@@ -5,6 +5,13 @@ a participant-averaged matrix then gives each participant equal weight, as the p
 averages its three subjects' matrices. The paper's analyses are about one-step
 predictions: every cell here is of the direct rows at the shortest horizon
 (``exogen.results.headline_rows``); ``exogen.analysis.forecast`` reads the others.
+
+A transfer matrix is defined for one-task training sets: its rows are the tasks a model
+was trained on. Every cell here is of the rows of models trained on one task of the
+participant scored (``exogen.results.one_task_rows``), so that a pooled set
+(``V+LR+RL+E+P``) or another participant's recordings is never a row, and the diagonal
+(``home_task == test_task``) is exactly the seen cells (``exogen.results.unseen_rows``);
+``exogen.analysis.unseen`` reads the cells of the other training sets.
 """
 
 from __future__ import annotations
@@ -14,7 +21,7 @@ import pandas as pd
 from exogen.analysis.published import ALGORITHM_ORDER, paper_name
 from exogen.data.schema import TASK_CODES
 from exogen.errors import DataError
-from exogen.results import ALL_OUTPUTS, headline_rows
+from exogen.results import ALL_OUTPUTS, TRAIN_SEPARATOR, headline_rows, one_task_rows
 
 CELL_KEYS = ["participant", "algorithm", "home_task", "test_task"]
 
@@ -38,8 +45,18 @@ def algorithms(results: pd.DataFrame) -> list[str]:
 
 
 def tasks(results: pd.DataFrame) -> list[str]:
-    """Every task present as a home or a test task, in the study's order."""
-    return task_order(set(results["home_task"].unique()) | set(results["test_task"].unique()))
+    """Every task present as a home or a test task, or as a member of a training set
+    (``H+V`` names the tasks H and V, never a task of its own), in the study's order."""
+    names = set(results["home_task"].unique()) | set(results["test_task"].unique())
+    return task_order({task for name in names for task in str(name).split(TRAIN_SEPARATOR)})
+
+
+def has_transfer_matrices(results: pd.DataFrame) -> bool:
+    """Whether the table holds R^2 cells of one-task training sets: the paper's transfer
+    matrices, graphs, threshold analysis and task ranking (a study whose every training
+    set pools tasks or participants has none)."""
+    rows = headline_rows(one_task_rows(results))
+    return bool(((rows["metric"] == "r2") & (rows["output"] == ALL_OUTPUTS)).any())
 
 
 def participants(results: pd.DataFrame) -> list[int]:
@@ -65,8 +82,9 @@ def select(results: pd.DataFrame, metric: str, output: str = ALL_OUTPUTS) -> pd.
 def cell_means(
     results: pd.DataFrame, metric: str = "r2", output: str = ALL_OUTPUTS
 ) -> pd.DataFrame:
-    """One row per (participant, algorithm, home, test): the fold mean and the fold count."""
-    rows = select(results, metric, output)
+    """One row per (participant, algorithm, home, test) of the one-task training sets
+    (the module docstring says why): the fold mean and the fold count."""
+    rows = select(one_task_rows(results), metric, output)
     cells = rows.groupby(CELL_KEYS, sort=False)["value"].agg(value="mean", folds="count")
     return cells.reset_index()
 

@@ -30,6 +30,7 @@ from scipy import stats
 
 from exogen.analysis.matrices import algorithms, cell_means
 from exogen.errors import DataError
+from exogen.results import unseen_rows
 
 #: which cells of the transfer matrices are blocks
 Cells = Literal["cross", "within", "all"]
@@ -127,9 +128,10 @@ def friedman_nemenyi(
 
 def block_scores(results: pd.DataFrame, metric: str = "r2", cells: Cells = "cross") -> pd.DataFrame:
     """(participant, home task, test task) blocks x algorithms (paper order): the fold
-    mean of ``metric``; ``cells`` keeps the cross-task, the within-task or every cell."""
+    mean of ``metric`` in the one-task training sets' cells (``matrices.cell_means``);
+    ``cells`` keeps the cross-task (unseen), the within-task (seen) or every cell."""
     table = cell_means(results, metric)
-    diagonal = table["home_task"] == table["test_task"]
+    diagonal = ~unseen_rows(table)
     keep = {"cross": ~diagonal, "within": diagonal, "all": diagonal | ~diagonal}[cells]
     wide = table[keep].pivot_table(index=BLOCK_KEYS, columns="algorithm", values="value")
     return wide.reindex(columns=[a for a in algorithms(results) if a in wide.columns])

@@ -27,6 +27,7 @@ from exogen.analysis.uncertainty import (
     participant_averaged_mean,
     participant_averaged_median,
 )
+from exogen.results import one_task_rows
 
 
 def rank_descending(values: pd.Series) -> pd.Series:
@@ -65,7 +66,10 @@ def headline_scores(results: pd.DataFrame, resampling: Resampling | None = None)
     ``cross_task_median_r2`` (a few very negative cells can pull the mean far down),
     ``cross_task_cells`` and ``rank`` (1: best cross-task score). With ``resampling``,
     each of the three scores also has its bootstrap interval (``<score>_low``,
-    ``<score>_high``; ``exogen.analysis.uncertainty``)."""
+    ``<score>_high``; ``exogen.analysis.uncertainty``). Of the one-task training sets
+    (``exogen.results.one_task_rows``): no row when every set pools tasks or
+    participants (``exogen.analysis.unseen`` scores those)."""
+    results = one_task_rows(results)
     records = []
     for algorithm in algorithms(results):
         matrix = transfer_matrix(results, algorithm).to_numpy(float)
@@ -83,7 +87,7 @@ def headline_scores(results: pd.DataFrame, resampling: Resampling | None = None)
         )
     table = pd.DataFrame.from_records(records, columns=HEADLINE_COLUMNS[:-1])
     table["rank"] = rank_descending(table["cross_task_r2"])
-    if resampling is None:
+    if resampling is None or table.empty:
         return table
     return table.join(headline_intervals(results, resampling), on="algorithm")
 
@@ -107,8 +111,9 @@ HEADLINE_STATISTICS: dict[str, tuple[bool, Statistic]] = {
 
 def headline_intervals(results: pd.DataFrame, resampling: Resampling) -> pd.DataFrame:
     """Per algorithm (index): ``<score>_low`` and ``<score>_high`` for each headline score,
-    every algorithm on the same resamples of participants and folds."""
-    observations = select(results, "r2")
+    every algorithm on the same resamples of participants and folds (of the one-task
+    training sets, whose diagonal is their seen cells)."""
+    observations = select(one_task_rows(results), "r2")
     boot = cell_bootstrap(
         observations, ["algorithm", "home_task", "test_task"], ["home_task"], resampling
     )
@@ -133,7 +138,7 @@ def participant_scores(results: pd.DataFrame) -> pd.DataFrame:
         p: algorithm_scores(results, p).set_index("algorithm")["score"]
         for p in participants(results)
     }
-    table = pd.DataFrame(columns).reindex(algorithms(results))
+    table = pd.DataFrame(columns).reindex(algorithms(one_task_rows(results)))
     return table.rename_axis(index="algorithm", columns="participant")
 
 

@@ -1,9 +1,12 @@
 """The end-of-study summary: headline scores per algorithm and everything needed to read them.
 
-Per algorithm: the headline scores (``exogen.analysis.scores.headline_scores``) and the
-mean seconds per fit. Beside them: the evaluation choices and the preset's label, what
-was restricted and how, what was tuned to what, the data-quality counts, the channels the
-guarded scaler left unscaled, and where the results are.
+First, the unseen-task skill (``exogen.analysis.unseen``: per algorithm, horizon,
+prediction and training kind, the skill against each naive reference on the tasks, or
+participants, the models never trained on). Per algorithm: the headline scores of the
+one-task training sets (``exogen.analysis.scores.headline_scores``: the paper's transfer
+matrices) and the mean seconds per fit. Beside them: the evaluation choices and the
+preset's label, what was restricted and how, what was tuned to what, the data-quality
+counts, the channels the guarded scaler left unscaled, and where the results are.
 """
 
 from __future__ import annotations
@@ -20,7 +23,9 @@ from exogen.analysis.forecast import skill_table
 from exogen.analysis.ranking_tests import rank_test_record
 from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
-from exogen.results import headline_rows
+from exogen.analysis.unseen import unseen_records, unseen_task_skill
+from exogen.analysis.unseen_text import unseen_lines
+from exogen.results import headline_rows, one_task_rows
 
 
 def algorithm_summary(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
@@ -85,17 +90,23 @@ def build_summary(
 ) -> dict[str, Any]:
     """The summary as plain values (written to ``summary.json``); with ``resampling``, each
     headline score and skill has ``<name>_low`` and ``<name>_high`` beside it, and
-    ``statistics`` says how they were computed."""
-    scores = algorithm_summary(results, resampling)
+    ``statistics`` says how they were computed. ``unseen_task_skill`` and ``skill`` read
+    every training set of ``results``; the headline R^2 scores and the rank test only the
+    one-task training sets (``exogen.results.one_task_rows``; none, and no intervals,
+    when every training set pools tasks or participants)."""
+    scored = one_task_rows(results)
+    scores = algorithm_summary(scored, resampling if len(scored) else None)
     skills = skill_table(results, resampling)
+    unseen = unseen_task_skill(results, resampling)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
     return {
         "label": label,
         "choices": dict(choices),
         **({"statistics": statistics_record(resampling)} if resampling else {}),
+        "unseen_task_skill": unseen_records(unseen),
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
         "skill": [_plain(record) for record in skills.to_dict(orient="records")],
-        "rank_test": rank_test_record(results),
+        "rank_test": rank_test_record(scored),
         "restricted": list(restrictions),
         "tuned": [
             {
@@ -287,7 +298,18 @@ def summary_markdown(summary: Mapping[str, Any]) -> str:
     rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in SUMMARY_HEADERS) + "|"
     rows = ["| " + " | ".join(summary_cells(row)) + " |" for row in summary["algorithms"]]
     notes = [f"- {line}" for line in summary_lines(summary)]
-    return "\n".join(["# exogen study", "", header, rule, *rows, "", *notes, ""])
+    unseen = [f"- {line}" for line in headline_lines(summary)]
+    head = ["# exogen study", "", "## Unseen tasks", "", *unseen, "", "## Scores", ""]
+    return "\n".join([*head, header, rule, *rows, "", *notes, ""])
+
+
+def headline_lines(summary: Mapping[str, Any]) -> list[str]:
+    """What a clinic needs first, and the closing lines of ``exogen study``: the skill on
+    unseen tasks (``exogen.analysis.unseen_text.unseen_lines``); none for a summary
+    written before it existed."""
+    if "unseen_task_skill" not in summary:
+        return []
+    return unseen_lines(summary["unseen_task_skill"])
 
 
 def quality_line(quality: Mapping[str, Any]) -> str:

@@ -127,7 +127,12 @@ def verify_store(directory: Path) -> int:
 
 def print_summary(summary: Mapping[str, Any]) -> None:
     """The summary table and the notes that say how to read it."""
-    from exogen.analysis.summary import SUMMARY_HEADERS, summary_cells, summary_lines
+    from exogen.analysis.summary import (
+        SUMMARY_HEADERS,
+        headline_lines,
+        summary_cells,
+        summary_lines,
+    )
 
     table = Table(title="exogen study")
     for key, header in SUMMARY_HEADERS:
@@ -135,5 +140,5 @@ def print_summary(summary: Mapping[str, Any]) -> None:
     for row in summary["algorithms"]:
         table.add_row(*summary_cells(row))
     console.print(table)
-    for line in summary_lines(summary):
+    for line in [*summary_lines(summary), *headline_lines(summary)]:
         console.print(line, highlight=False, markup=False, soft_wrap=True)

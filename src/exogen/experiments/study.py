@@ -56,7 +56,7 @@ from exogen.experiments.study_folder import check_writable, claim, clear, holdin
 from exogen.experiments.with_parent import WithParent
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
-from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY, one_task_rows
+from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
 from exogen.samples import Samples, Windows
 
 PACKAGES = (
@@ -242,16 +242,15 @@ def _summary(
     paths: Mapping[str, str],
     label: str,
 ) -> dict[str, Any]:
-    """The summary's values (its wall time is set by the caller, last): its scores are
-    those of the one-task training sets (``exogen.results.one_task_rows``; none, and no
-    intervals, when every training set pools tasks or participants). ``label`` is the
-    config's, with what its sizes did not do to the data (``size_notes``)."""
+    """The summary's values (its wall time is set by the caller, last): its R^2 scores
+    are those of the one-task training sets, its skills of every training set
+    (``build_summary``). ``label`` is the config's, with what its sizes did not do to the
+    data (``size_notes``)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
-    scored = one_task_rows(results)
     fits = computed.fits
     return build_summary(
-        results=scored,
+        results=results,
         label=label,
         choices=config.choices(),
         restrictions=restriction_notes(
@@ -265,7 +264,7 @@ def _summary(
         paths=paths,
         units=computed.counts,
         wall_seconds=0.0,
-        resampling=Resampling.of(config) if len(scored) else None,
+        resampling=Resampling.of(config) if len(results) else None,
     )
 
 
