@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.analysis.comparison import Comparison
-from exogen.analysis.forecast import REFERENCE_NAMES, is_learned, reference_order
+from exogen.analysis.forecast import REFERENCE_NAMES, REFERENCES, is_learned, reference_order
 from exogen.analysis.published import TASK_ORDER, paper_name
 from exogen.analysis.sensitivity import closest_variant
 from exogen.models.registry import display_name
@@ -60,6 +60,35 @@ def cross_task_finding(headline: pd.DataFrame) -> str | None:
     )
     if score < 0:
         sentence += ", every one worse than predicting each test task's mean"
+    return sentence + "."
+
+
+def reference_standing_finding(headline: pd.DataFrame, comparison: Comparison) -> str | None:
+    """Where the naive reference that learns nothing stands (constant velocity, else
+    persistence; ``scores.headline_scores`` of a study that ran it as an algorithm):
+    its within- and cross-task R^2, how many learned algorithms score below it across
+    tasks, and the range of the published scores; None when no reference was run."""
+    present = [r for r in REFERENCES if (headline["algorithm"] == r).any()]
+    if not present:
+        return None
+    reference = headline[headline["algorithm"] == present[0]].iloc[0]
+    learned = headline[headline["algorithm"].map(is_learned).astype(bool)]
+    learned = learned.dropna(subset=["cross_task_r2"])
+    below = learned[learned["cross_task_r2"] < reference["cross_task_r2"]]
+    sentence = (
+        f"{REFERENCE_NAMES[present[0]].capitalize()}, which learns nothing, scores "
+        f"{percent(reference['within_task_r2'])}% R² within the task and "
+        f"{percent(reference['cross_task_r2'])}% across tasks; "
+        f"{len(below)} of {len(learned)} learned algorithms score below it across tasks"
+    )
+    if len(below):
+        sentence += f" ({names(list(below['algorithm']))})"
+    published = comparison.table["paper"].dropna()
+    if len(published):
+        sentence += (
+            f"; the paper's published scores range from {percent(float(published.min()))}% "
+            f"to {percent(float(published.max()))}%"
+        )
     return sentence + "."
 
 

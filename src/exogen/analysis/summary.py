@@ -25,7 +25,7 @@ from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
-from exogen.results import headline_rows, one_task_rows
+from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows
 
 
 def algorithm_summary(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
@@ -281,13 +281,14 @@ def _tuning_lines(tuned: Sequence[Mapping[str, Any]]) -> list[str]:
     """How often each value was chosen, per algorithm (each choice is in ``tuning.csv``)."""
     if not tuned:
         return ["Tuned: nothing (no algorithm of this study has a tuning grid)"]
+    what = _sets({str(choice["home_task"]) for choice in tuned})[:-1]  # one of them
     counts: dict[str, Counter[str]] = {}
     for choice in tuned:
         counts.setdefault(choice["algorithm"], Counter())[json.dumps(choice["params"])] += 1
     return [
-        f"Tuned by inner CV on each home task: {algorithm}: "
+        f"Tuned by inner CV on each {what}: {algorithm}: "
         + ", ".join(f"{params} x{n}" for params, n in chosen.most_common())
-        + f" (of {sum(chosen.values())} participant x home task choices; see tuning.csv)"
+        + f" (of {sum(chosen.values())} participant x {what} choices; see tuning.csv)"
         for algorithm, chosen in counts.items()
     ]
 
@@ -335,8 +336,13 @@ def unscaled_notes(fits: Sequence[tuple[int, str, Mapping[str, Any]]]) -> list[s
         f"{column}: near-constant in the training fold, centred but not divided by its "
         "standard deviation, for "
         + "; ".join(
-            f"participant {participant} (home tasks {', '.join(sorted(tasks))})"
+            f"participant {participant} ({_sets(tasks)} {', '.join(sorted(tasks))})"
             for participant, tasks in sorted(by_participant.items())
         )
         for column, by_participant in sorted(where.items())
     ]
+
+
+def _sets(names: set[str]) -> str:
+    """``home tasks``, or ``training sets`` when one of ``names`` pools tasks (``H+V``)."""
+    return "training sets" if any(TRAIN_SEPARATOR in name for name in names) else "home tasks"

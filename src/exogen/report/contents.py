@@ -24,6 +24,7 @@ from exogen.analysis.findings import (
     threshold_finding,
     within_task_finding,
 )
+from exogen.analysis.matrices import has_transfer_matrices
 from exogen.report.context import ReportContext
 from exogen.report.document import Part, Section
 from exogen.report.sections import (
@@ -47,6 +48,7 @@ from exogen.report.sections import (
     timing,
     trials,
     tuning,
+    unseen,
 )
 
 FindingsOf = Callable[[ReportContext], list[str | None]]
@@ -92,13 +94,28 @@ def _skill(context: ReportContext) -> list[str | None]:
     return [skill_finding(context.skill)]
 
 
-#: every section after the findings, in reading order
+def _of_one_task_training(
+    build: Callable[[ReportContext], Section | None],
+) -> Callable[[ReportContext], Section | None]:
+    """A section of the paper's transfer matrices, graphs, G or task ranking, which are
+    defined for one-task training sets: None when the study has none (its every
+    training set pools tasks or participants; the unseen-task section reports it)."""
+
+    def built(context: ReportContext) -> Section | None:
+        return build(context) if has_transfer_matrices(context.results) else None
+
+    return built
+
+
+#: every section after the findings, in reading order; the unseen-task section first,
+#: so that its sentences open the findings (the section itself is an extended analysis)
 SECTIONS: tuple[SectionSpec, ...] = (
-    SectionSpec(comparison.build, "paper", _paper),
-    SectionSpec(graphs.build, "paper", _scores),
-    SectionSpec(matrices.build, "paper"),
-    SectionSpec(threshold.build, "paper", _threshold),
-    SectionSpec(ranking.build, "paper"),
+    SectionSpec(unseen.build, "extended", unseen.findings),
+    SectionSpec(_of_one_task_training(comparison.build), "paper", _paper),
+    SectionSpec(_of_one_task_training(graphs.build), "paper", _scores),
+    SectionSpec(_of_one_task_training(matrices.build), "paper"),
+    SectionSpec(_of_one_task_training(threshold.build), "paper", _threshold),
+    SectionSpec(_of_one_task_training(ranking.build), "paper"),
     SectionSpec(trials.build, "paper"),
     SectionSpec(timing.build, "paper"),  # None without fit times
     SectionSpec(significance.build, "extended", _significance),  # None without either
@@ -106,7 +123,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
     SectionSpec(few_shot.build, "extended"),  # None without shots
     SectionSpec(planning.build, "extended", planning.findings),  # None without exogen plan's output
-    SectionSpec(paper_tables.build, "tables"),
+    SectionSpec(_of_one_task_training(paper_tables.build), "tables"),
     SectionSpec(caveats.build, "appendix"),
     SectionSpec(overview.build, "appendix"),
     SectionSpec(run.build, "appendix"),

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import networkx as nx
 import pandas as pd
@@ -23,9 +24,11 @@ from exogen.analysis.scores import (
     task_ranking,
     timings,
 )
+from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.report.sensitivity_data import SensitivityOutputs, load_sensitivity
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
+from exogen.results import one_task_rows
 
 
 @dataclass(frozen=True)
@@ -82,12 +85,27 @@ class ReportContext:
     @cached_property
     def matrices(self) -> dict[str, pd.DataFrame]:
         """The participant-averaged transfer matrix (R^2) of every algorithm."""
-        return {a: transfer_matrix(self.results, a) for a in algorithms(self.results)}
+        own = one_task_rows(self.results)
+        return {a: transfer_matrix(own, a) for a in algorithms(own)}
 
     @cached_property
     def sensitivity(self) -> SensitivityOutputs | None:
         """The outputs of ``exogen sensitivity`` in the study folder, or None."""
         return load_sensitivity(self.study.directory)
+
+    @property
+    def summary_has_unseen(self) -> bool:
+        """Whether ``summary.json`` holds the unseen-task skill (a summary written before
+        it existed does not)."""
+        return "unseen_task_skill" in (self.study.summary or {})
+
+    @cached_property
+    def unseen(self) -> list[dict[str, Any]]:
+        """The unseen-task skill records: the summary's (with the study's intervals), or,
+        for an older summary, computed from the results table (without intervals)."""
+        if self.summary_has_unseen:
+            return list((self.study.summary or {})["unseen_task_skill"])
+        return unseen_records(unseen_task_skill(self.results))
 
     @cached_property
     def skill(self) -> pd.DataFrame:

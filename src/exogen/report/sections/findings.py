@@ -9,11 +9,12 @@ import pandas as pd
 
 from exogen.analysis.findings import headline_table
 from exogen.analysis.findings import percent as percent_text
-from exogen.analysis.matrices import algorithms, participants, tasks
+from exogen.analysis.matrices import algorithms, has_transfer_matrices, participants, tasks
 from exogen.report.context import ReportContext
 from exogen.report.document import Finding, Findings, Paragraph, Section
 from exogen.report.figures.headline import headline_figure
 from exogen.report.tables import PERCENT, percent
+from exogen.results import training_kind
 
 TITLE = "What this study found"
 ANCHOR = "findings"
@@ -22,7 +23,6 @@ FORMATS = {"difference": percent("+.2f")}
 
 def build(context: ReportContext, findings: list[Finding], caveats: Section | None) -> Section:
     """The findings section; ``caveats`` is the section of the data caveats, if shown."""
-    table = headline_table(context.headline, context.paper_scores)
     section = Section(TITLE, ANCHOR, part="findings")
     section.add(Paragraph(_scope(context)), Findings(tuple(findings)))
     if caveats is not None:
@@ -31,6 +31,9 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
                 "Before trusting any number, read the data caveats.", caveats.anchor, caveats.title
             )
         )
+    if not has_transfer_matrices(context.results):
+        return section  # no one-task training set: no R² score to compare with the paper's
+    table = headline_table(context.headline, context.paper_scores)
     return section.add(
         context.writer.figure(
             "headline_scores",
@@ -59,10 +62,15 @@ def _scope(context: ReportContext) -> str:
     label = (context.study.provenance or {}).get("label") or (context.study.summary or {}).get(
         "label"
     )
+    kinds = list(dict.fromkeys(training_kind(results)["training"]))
+    trained = (
+        "each model trained on one task"
+        if kinds == ["one task"]
+        else "models trained on " + "; on ".join(kinds) + " (training sets, not tasks)"
+    )
     ran = (
         f"{len(participants(results))} participants, {len(algorithms(results))} algorithms, "
-        f"{len(tasks(results))} tasks, each model trained on one task and tested on every "
-        "task."
+        f"{len(tasks(results))} tasks, {trained} and tested on every task."
     )
     return f"{ran} Protocol: {label.split(' (')[0]}." if label else ran
 

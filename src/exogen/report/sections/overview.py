@@ -6,11 +6,18 @@ from __future__ import annotations
 
 import pandas as pd
 
-from exogen.analysis.matrices import algorithms, fold_counts, participants, tasks
+from exogen.analysis.matrices import (
+    algorithms,
+    fold_counts,
+    has_transfer_matrices,
+    participants,
+    tasks,
+)
 from exogen.analysis.published import ALGORITHM_ORDER, paper_name
 from exogen.report.context import ReportContext
 from exogen.report.document import Bullets, Paragraph, Section
 from exogen.report.labels import label
+from exogen.results import training_kind
 
 
 def build(context: ReportContext) -> Section:
@@ -26,17 +33,21 @@ def _facts(context: ReportContext) -> list[str]:
     results = context.results
     present = algorithms(results)
     absent = [a for a in ALGORITHM_ORDER if a not in {paper_name(p) for p in present}]
-    counts = fold_counts(results)
-    expected = len(participants(results)) * len(present) * len(tasks(results)) ** 2
     facts = [
         f"Participants: {', '.join(map(str, participants(results)))}.",
         f"Algorithms in the results: {_labels(present)}.",
         f"Tasks: {', '.join(tasks(results))}.",
+        "Trained on: " + "; ".join(dict.fromkeys(training_kind(results)["training"])) + ".",
         f"Metrics: {', '.join(sorted(set(results['metric'])))}.",
-        f"R² cells (participant x algorithm x home x test): {len(counts)} of {expected}; "
-        f"folds per cell: {_span(counts['folds'])}.",
-        f"Threshold of the threshold analysis: {context.threshold:g}% R².",
     ]
+    if has_transfer_matrices(results):
+        counts = fold_counts(results)
+        expected = len(participants(results)) * len(present) * len(tasks(results)) ** 2
+        facts += [
+            f"R² cells (participant x algorithm x home x test): "
+            f"{len(counts)} of {expected}; folds per cell: {_span(counts['folds'])}.",
+            f"Threshold of the threshold analysis: {context.threshold:g}% R².",
+        ]
     if absent:
         facts.append(
             f"Not in the results, so absent from every figure and table: {', '.join(absent)} "

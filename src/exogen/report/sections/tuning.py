@@ -13,6 +13,7 @@ from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 from exogen.report.labels import label
 from exogen.report.tables import PERCENT
+from exogen.results import TRAIN_SEPARATOR
 
 SOURCE = StudyDir(Path()).summary_json.name
 
@@ -31,14 +32,18 @@ def build(context: ReportContext) -> Section | None:
     frame = pd.DataFrame.from_records(
         [{**r, **{f"param {k}": v for k, v in r["params"].items()}} for r in tuned]
     ).drop(columns="params")
+    # a pooled set (H+V) is a training set, not a home task
+    pooled = frame["home_task"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False).any()
+    per = "training set" if pooled else "home task"
+    frame = frame.rename(columns={"home_task": per.replace(" ", "_")})
     for algorithm, rows in frame.groupby("algorithm", sort=False):
         rows = rows.dropna(axis="columns", how="all")
         params = [c.removeprefix("param ") for c in rows.columns if c.startswith("param ")]
         section.add(
             context.writer.table(
                 f"tuned_{algorithm}",
-                f"{label(str(algorithm))}'s tuned {', '.join(params)} per home task",
-                rows.drop(columns="algorithm").set_index(["participant", "home_task"]),
+                f"{label(str(algorithm))}'s tuned {', '.join(params)} per {per}",
+                rows.drop(columns="algorithm").set_index(["participant", per.replace(" ", "_")]),
                 {"inner_r2": PERCENT},
                 source=SOURCE,
                 headers={f"param {p}": p for p in params},

@@ -1,0 +1,81 @@
+"""The section "On a task it never saw: does a model beat constant velocity?": the
+unseen-task skill per training kind (``summary.json``'s ``unseen_task_skill``, or
+computed from the results table for a summary written before it existed), and the
+sentences that open the report's findings (``exogen.analysis.unseen_text``)."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from exogen.analysis.findings import reference_standing_finding
+from exogen.analysis.forecast import REFERENCE_NAMES
+from exogen.analysis.matrices import has_transfer_matrices
+from exogen.analysis.unseen_text import NO_SKILL, unseen_findings
+from exogen.report.context import ReportContext
+from exogen.report.document import Paragraph, Section
+from exogen.report.labels import label
+from exogen.report.tables import number
+
+TITLE = "On a task it never saw: does a model beat constant velocity?"
+ANCHOR = "unseen"
+SHOWN = [
+    "training",
+    "algorithm",
+    "prediction",
+    "horizon",
+    "reference",
+    "median",
+    "median_low",
+    "median_high",
+    "mean",
+    "positive_share",
+    "cells",
+]
+FORMATS = {
+    "horizon": number("d"),
+    "cells": number("d"),
+    "positive_share": number(".0%"),
+}
+
+
+def build(context: ReportContext) -> Section:
+    """The section; without skill rows, the config fields that would add them."""
+    section = Section(TITLE, ANCHOR, part="extended")
+    records = context.unseen
+    if not records:
+        return section.add(Paragraph(f"No unseen-task skill: {NO_SKILL}."))
+    table = pd.DataFrame.from_records(records)[SHOWN]
+    shown = table.assign(
+        algorithm=table["algorithm"].map(label),
+        reference=table["reference"].map(REFERENCE_NAMES),
+    )
+    return section.add(
+        Paragraph(
+            "The cells the models never trained on: a task the training set left out, or "
+            "another participant's recordings, each cell one participant's fold mean for "
+            "one (training set, test task). Skill = 1 - MSE_model / MSE_reference on the "
+            "same samples (0: no better than the reference), averaged over the outputs; "
+            "the median with its bootstrap interval (from the study's statistics), the "
+            "mean, the share of cells above 0 and their number, per kind of training set "
+            "(how many tasks, whose recordings). A pooled set such as H+V+LR+RL+E is a "
+            "training set, never a task."
+        ),
+        context.writer.table(
+            "unseen_task_skill",
+            "Skill on unseen tasks per training kind, algorithm, prediction and horizon",
+            shown,
+            FORMATS,
+            default=number("+.3f"),
+            index=False,
+            source="summary.json" if context.summary_has_unseen else "results.parquet",
+        ),
+    )
+
+
+def findings(context: ReportContext) -> list[str | None]:
+    """The first findings: the unseen-task headline, then where constant velocity stands
+    against every model and the published scores (one-task R^2, when the table has it)."""
+    sentences: list[str | None] = list(unseen_findings(context.unseen))
+    if has_transfer_matrices(context.results):
+        sentences.append(reference_standing_finding(context.headline, context.paper_scores))
+    return sentences
