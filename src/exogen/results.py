@@ -160,9 +160,10 @@ def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:
     the training columns is all of them."""
     if "train_tasks" not in table.columns:
         return table
-    own = table["train_participants"].astype(str) == table["participant"].astype(str)
-    single = ~table["train_tasks"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False)
-    return table[own & single & (table["shots"] == 0)]
+    completed = with_added_columns(table)
+    own = completed["train_participants"].astype(str) == completed["participant"].astype(str)
+    single = ~completed["train_tasks"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False)
+    return table[own & single & (completed["shots"] == 0)]
 
 
 #: the columns that decide a row's training kind and whether its cell is seen
