@@ -108,7 +108,8 @@ def _of_one_task_training(
 
 
 #: every section after the findings, in reading order; the unseen-task section first,
-#: so that its sentences open the findings (the section itself is an extended analysis)
+#: so that its sentences open the findings (the section itself is an extended analysis;
+#: without skill rows the configuration's finding says which fields would add them)
 SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(unseen.build, "extended", unseen.findings),
     SectionSpec(_of_one_task_training(comparison.build), "paper", _paper),
@@ -128,7 +129,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(overview.build, "appendix"),
     SectionSpec(run.build, "appendix"),
     SectionSpec(tuning.build, "appendix"),  # None without tuned parameters
-    SectionSpec(configuration.build, "appendix"),
+    SectionSpec(configuration.build, "appendix", unseen.no_skill_findings),
     SectionSpec(provenance.build, "appendix"),
     SectionSpec(quality.build, "appendix"),
 )

@@ -10,7 +10,7 @@ import pandas as pd
 from exogen.analysis.findings import reference_standing_finding
 from exogen.analysis.forecast import REFERENCE_NAMES
 from exogen.analysis.matrices import has_transfer_matrices
-from exogen.analysis.unseen_text import NO_SKILL, unseen_findings
+from exogen.analysis.unseen_text import unseen_findings
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
 from exogen.report.labels import label
@@ -38,12 +38,13 @@ FORMATS = {
 }
 
 
-def build(context: ReportContext) -> Section:
-    """The section; without skill rows, the config fields that would add them."""
+def build(context: ReportContext) -> Section | None:
+    """The section, or None when the results hold no skill row (the configuration
+    section then says which fields would add them: ``no_skill_findings``)."""
     section = Section(TITLE, ANCHOR, part="extended")
     records = context.unseen
     if not records:
-        return section.add(Paragraph(f"No unseen-task skill: {NO_SKILL}."))
+        return None
     table = pd.DataFrame.from_records(records)[SHOWN]
     shown = table.assign(
         algorithm=table["algorithm"].map(label),
@@ -79,3 +80,9 @@ def findings(context: ReportContext) -> list[str | None]:
     if has_transfer_matrices(context.results):
         sentences.append(reference_standing_finding(context.headline, context.paper_scores))
     return sentences
+
+
+def no_skill_findings(context: ReportContext) -> list[str | None]:
+    """For a study without skill rows (no unseen-task section), the finding that says
+    which config fields would add them; linked to the configuration it would change."""
+    return [] if context.unseen else list(unseen_findings([]))
