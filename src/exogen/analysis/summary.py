@@ -90,13 +90,14 @@ def build_summary(
 ) -> dict[str, Any]:
     """The summary as plain values (written to ``summary.json``); with ``resampling``, each
     headline score and skill has ``<name>_low`` and ``<name>_high`` beside it, and
-    ``statistics`` says how they were computed. ``unseen_task_skill`` and ``skill`` read
-    every training set of ``results``; the headline R^2 scores and the rank test only the
-    one-task training sets (``exogen.results.one_task_rows``; none, and no intervals,
-    when every training set pools tasks or participants)."""
+    ``statistics`` says how they were computed. ``unseen_task_skill`` reads every
+    training set of ``results``, per training kind; the headline R^2 scores, the skill
+    table and the rank test only the one-task training sets
+    (``exogen.results.one_task_rows``; none, and no intervals, when every training set
+    pools tasks or participants: ``unseen_task_skill`` then says it all)."""
     scored = one_task_rows(results)
     scores = algorithm_summary(scored, resampling if len(scored) else None)
-    skills = skill_table(results, resampling)
+    skills = skill_table(scored, resampling if len(scored) else None)
     unseen = unseen_task_skill(results, resampling)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
     return {

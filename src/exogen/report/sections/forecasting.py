@@ -71,9 +71,10 @@ def _introduction(table: pd.DataFrame) -> str:
         "are the held-out folds of a task the set trained on "
         f"({int(table['within_cells'].max())} at most per row), cross-task cells the fold "
         "models on a whole task (or participant) they never trained on "
-        f"({int(table['cross_cells'].max())} at most). Medians and the share of cross-task cells with skill above 0 stand "
-        "beside the means because a destination whose output barely varies has a tiny "
-        "reference error and can give one cell a skill of -10^4, which dominates a mean."
+        f"({int(table['cross_cells'].max())} at most). Medians and the share of cross-task "
+        "cells with skill above 0 stand beside the means because a destination whose "
+        "output barely varies has a tiny reference error and can give one cell a skill of "
+        "-10^4, which dominates a mean."
     )
 
 
