@@ -13,6 +13,8 @@ import statistics
 import pandas as pd
 import pytest
 
+from exogen.analysis.comparison import compare_algorithm_scores
+from exogen.analysis.findings import reference_standing_finding
 from exogen.analysis.forecast import skill_table
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_task_skill
@@ -210,3 +212,21 @@ def test_a_leave_one_task_out_study_reports_the_median_over_the_left_out_tasks(t
     assert record["median_low"] - 1e-9 <= record["median"] <= record["median_high"] + 1e-9
     markdown = (tmp_path / "study" / "summary.md").read_text("utf-8")
     assert "Unseen-task skill vs constant velocity (same_step), trained on 2 tasks" in markdown
+
+
+def test_where_constant_velocity_stands_against_the_models_and_the_paper():
+    headline = pd.DataFrame(
+        {
+            "algorithm": ["knn", "ridge", "same_step", "zero_delta"],
+            "within_task_r2": [74.0, 94.79, 84.81, -11.07],
+            "cross_task_r2": [-2.66, 91.48, 86.14, -0.71],
+        }
+    )
+    scores = headline.rename(columns={"cross_task_r2": "score"}).assign(edges=30, rank=1)
+    sentence = reference_standing_finding(headline, compare_algorithm_scores(scores))
+    assert sentence == (
+        "Constant velocity (same_step), which learns nothing, scores 84.81% R² within the task "
+        "and 86.14% across tasks; 1 of 2 learned algorithms score below it across tasks (KNN); "
+        "the paper's published scores range from 55.65% to 84.93%."  # MLP and XGBoost
+    )
+    assert reference_standing_finding(headline.iloc[:2], compare_algorithm_scores(scores)) is None

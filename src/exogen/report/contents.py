@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from exogen.analysis.findings import (
     cross_task_finding,
     paper_finding,
+    reference_standing_finding,
     sensitivity_finding,
     significance_finding,
     skill_finding,
@@ -74,7 +75,13 @@ def _paper(context: ReportContext) -> list[str | None]:
 
 
 def _scores(context: ReportContext) -> list[str | None]:
-    return [cross_task_finding(context.headline), within_task_finding(context.headline)]
+    """Where a naive reference run as an algorithm stands, then the best algorithms."""
+    headline = context.headline
+    return [
+        reference_standing_finding(headline, context.paper_scores),
+        cross_task_finding(headline),
+        within_task_finding(headline),
+    ]
 
 
 def _threshold(context: ReportContext) -> list[str | None]:

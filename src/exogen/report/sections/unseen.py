@@ -7,9 +7,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from exogen.analysis.findings import reference_standing_finding
 from exogen.analysis.forecast import REFERENCE_NAMES
-from exogen.analysis.matrices import has_transfer_matrices
 from exogen.analysis.unseen_text import unseen_findings
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
@@ -74,12 +72,8 @@ def build(context: ReportContext) -> Section | None:
 
 
 def findings(context: ReportContext) -> list[str | None]:
-    """The first findings: the unseen-task headline, then where constant velocity stands
-    against every model and the published scores (one-task R^2, when the table has it)."""
-    sentences: list[str | None] = list(unseen_findings(context.unseen))
-    if has_transfer_matrices(context.results):
-        sentences.append(reference_standing_finding(context.headline, context.paper_scores))
-    return sentences
+    """The first findings: the unseen-task headline per training kind."""
+    return list(unseen_findings(context.unseen))
 
 
 def no_skill_findings(context: ReportContext) -> list[str | None]:
