@@ -26,7 +26,7 @@ from exogen.report.labels import label
 
 #: skills below this are drawn at it (a skill of -1 is twice the reference's MSE)
 SKILL_FLOOR = -1.0
-SCOPES = {"within": "within the home task", "cross": "across tasks"}
+SCOPES = {"within": "seen: held-out folds", "cross": "unseen tasks"}
 
 
 def skill_figure(table: pd.DataFrame) -> Figure:
