@@ -67,12 +67,14 @@ def _introduction(table: pd.DataFrame) -> str:
         "exactly the same samples (0: no better than the reference, 1: perfect, negative: "
         f"worse), averaged over the outputs, against {references}; the horizon counts rows "
         "ahead, predicted directly or by rolling a one-step model forward. A cell is one "
-        "participant's fold mean for a (home, test) task pair: within-task cells are the "
-        f"held-out folds ({int(table['within_cells'].max())} at most per row), cross-task "
-        f"cells the fold models on the whole other task ({int(table['cross_cells'].max())} "
-        "at most). Medians and the share of cross-task cells with skill above 0 stand "
-        "beside the means because a destination whose output barely varies has a tiny "
-        "reference error and can give one cell a skill of -10^4, which dominates a mean."
+        "participant's fold mean for a (training set, test task) pair: within-task cells "
+        "are the held-out folds of a task the set trained on "
+        f"({int(table['within_cells'].max())} at most per row), cross-task cells the fold "
+        "models on a whole task (or participant) they never trained on "
+        f"({int(table['cross_cells'].max())} at most). Medians and the share of cross-task "
+        "cells with skill above 0 stand beside the means because a destination whose "
+        "output barely varies has a tiny reference error and can give one cell a skill of "
+        "-10^4, which dominates a mean."
     )
 
 
