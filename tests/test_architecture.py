@@ -18,7 +18,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "atomic", "parquet", "results", "layout", "kalman", "strict", "version"),
+    ("errors", "atomic", "parquet", "results", "layout", "kalman", "kalman_params", "strict", "version"),
     ("data",),
     ("preprocess",),
     ("datasets",),
@@ -87,13 +87,24 @@ def test_the_checker_sees_an_upward_import():
     assert layer_of(imported_modules(tree)[0][1]) > layer_of("exogen.data.schema")
 
 
+def code_lines(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    """A function's lines without its docstring (an Examples section is documentation,
+    not code to read on one screen)."""
+    lines = node.end_lineno - node.lineno + 1
+    first = node.body[0]
+    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
+        if isinstance(first.value.value, str):
+            lines -= first.end_lineno - first.lineno + 1
+    return lines
+
+
 def long_functions(path: Path) -> list[str]:
     tree = ast.parse(path.read_text(encoding="utf-8"))
     return [
-        f"{path.relative_to(SRC)}:{node.lineno} {node.name} ({node.end_lineno - node.lineno + 1})"
+        f"{path.relative_to(SRC)}:{node.lineno} {node.name} ({code_lines(node)})"
         for node in ast.walk(tree)
         if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef)
-        and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES
+        and code_lines(node) > MAX_FUNCTION_LINES
     ]
 
 

@@ -19,7 +19,7 @@ from exogen.analysis.forecast import skill_table
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_task_skill
 from exogen.analysis.unseen_text import NO_SKILL, unseen_findings, unseen_lines
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 from exogen.results import read_results, training_kind, unseen_rows
 

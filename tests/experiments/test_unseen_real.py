@@ -13,7 +13,7 @@ import json
 
 import pytest
 
-from exogen.evaluation.config import build_config, build_run_options
+from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 from exogen.report import build_report
 from exogen.results import read_results
