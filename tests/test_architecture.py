@@ -18,7 +18,10 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "atomic", "parquet", "results", "layout", "kalman", "kalman_params", "strict", "version"),
+    (
+        *("errors", "atomic", "parquet", "results", "layout"),
+        *("kalman", "kalman_params", "strict", "version"),
+    ),
     ("data",),
     ("preprocess",),
     ("datasets",),
@@ -92,9 +95,9 @@ def code_lines(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
     not code to read on one screen)."""
     lines = node.end_lineno - node.lineno + 1
     first = node.body[0]
-    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant):
-        if isinstance(first.value.value, str):
-            lines -= first.end_lineno - first.lineno + 1
+    docstring = isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+    if docstring and isinstance(first.value.value, str):
+        lines -= first.end_lineno - first.lineno + 1
     return lines
 
 
