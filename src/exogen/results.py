@@ -52,27 +52,13 @@ from exogen.errors import DataError
 from exogen.parquet import parquet_metadata, read_parquet
 
 
-class ScoredSet(NamedTuple):
-    """Which test set a row scores: who was scored, what trained the model (the ``+``-joined
-    participants and tasks; ``home_task`` is the training set's name), which fold, which
-    test task with how many of its samples added to training, at which horizon, how
-    predicted."""
-
-    participant: int
-    algorithm: str
-    train_participants: str
-    train_tasks: str
-    home_task: str
-    fold: int
-    test_task: str
-    shots: int
-    horizon: int
-    prediction: str
-
-
 class ResultRow(NamedTuple):
-    """One row of the results table: a scored set's value of one metric for one output
-    (``ALL_OUTPUTS``: averaged over the outputs)."""
+    """One row of the results table: which test set it scores (who was scored, what
+    trained the model: the ``+``-joined participants and tasks, ``home_task`` the training
+    set's name; which fold, which test task with how many of its samples added to
+    training, at which horizon, how predicted) and that set's value of one metric for one
+    output (``ALL_OUTPUTS``: averaged over the outputs). A row without the last three is
+    the scored set, which ``scores`` completes."""
 
     participant: int
     algorithm: str
@@ -84,13 +70,13 @@ class ResultRow(NamedTuple):
     shots: int
     horizon: int
     prediction: str
-    output: str
-    metric: str
-    value: float
+    output: str = ""
+    metric: str = ""
+    value: float = float("nan")
 
-    @classmethod
-    def of(cls, where: ScoredSet, output: str, metric: str, value: float) -> ResultRow:
-        return cls(*where, output, metric, value)
+    def scores(self, output: str, metric: str, value: float) -> ResultRow:
+        """This scored set's row of ``metric`` for ``output``."""
+        return self._replace(output=output, metric=metric, value=value)
 
 
 RESULT_COLUMNS: tuple[str, ...] = ResultRow._fields

@@ -11,7 +11,7 @@ import pytest
 from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
 from exogen.experiments.study import run_study
-from exogen.training.kind import TrainingKind
+from exogen.training.kind import StudyScope, TrainingKind
 from exogen.training.registry import (
     register_training_kind,
     training_kinds,
@@ -25,8 +25,9 @@ class FirstAndLast(TrainingKind):
 
     kind: Literal["first_and_last"] = "first_and_last"
 
-    def training_sets(self, participant, participants, tasks):
-        return [TrainingSet(participant, ((participant, tasks[0]), (participant, tasks[-1])))]
+    def training_sets(self, participant, study):
+        first, last = study.tasks[0], study.tasks[-1]
+        return [TrainingSet(participant, ((participant, first), (participant, last)))]
 
 
 @pytest.fixture
@@ -92,14 +93,14 @@ def test_the_builtin_kinds_are_the_documented_five():
 )
 def test_each_kind_yields_the_sets_of_its_rule(training, expected):
     kind = build_config({"training": training}).training
-    sets = kind.training_sets(1, (1, 2), ("A", "B", "C"))
+    sets = kind.training_sets(1, StudyScope((1, 2), ("A", "B", "C")))
     assert [list(s.tasks) for s in sets] == expected
     assert all(s.participants == (1,) for s in sets)
 
 
 def test_few_shot_adds_each_other_task_per_shot_count():
     kind = build_config({"training": {"kind": "few_shot", "shots": [0, 10]}}).training
-    sets = kind.training_sets(1, (1,), ("A", "B", "C"))
+    sets = kind.training_sets(1, StudyScope((1,), ("A", "B", "C")))
     shots = [(s.tasks, s.destination, s.shots) for s in sets if s.shots]
     assert shots == [
         (("A",), "B", 10),
@@ -113,7 +114,9 @@ def test_few_shot_adds_each_other_task_per_shot_count():
 
 def test_cross_participant_trains_on_the_others_and_the_own_tasks():
     training = {"kind": "cross_participant", "tasks": "all", "own_tasks": ["B"]}
-    (only,) = build_config({"training": training}).training.training_sets(2, (1, 2, 3), ("A", "B"))
+    (only,) = build_config({"training": training}).training.training_sets(
+        2, StudyScope((1, 2, 3), ("A", "B"))
+    )
     assert only.members == ((1, "A"), (3, "A"), (1, "B"), (2, "B"), (3, "B"))
 
 

@@ -28,7 +28,7 @@ from exogen.samples import (
     subsample,
 )
 from exogen.store.unit_store import canonical
-from exogen.training.kind import DEFAULT_ADAPT, check_shots
+from exogen.training.kind import DEFAULT_ADAPT, StudyScope, check_shots
 from exogen.training.sets import TrainingSet
 
 
@@ -150,7 +150,8 @@ def make_plan(
         _spec("training.adapt", registry, name)  # a misspelt name must not be ignored
     adapt = config.training.adapt_algorithms()
     adaptable = [n for n in params if adapt and _adapts(registry, n, params[n])]
-    config.training.check(participants, tasks, list(params), adaptable)
+    scope = StudyScope(participants, tasks, tuple(params), tuple(adaptable))
+    config.training.check(scope)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -162,7 +163,8 @@ def make_plan(
         grids=grids,
         provenance=dataset.provenance(),
         training_sets={
-            p: config.training.training_sets(p, participants, tasks) for p in participants
+            p: config.training.training_sets(p, StudyScope(participants, tasks))
+            for p in participants
         },
     )
 

@@ -11,7 +11,7 @@ import pandas as pd
 
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow, ScoredSet
+from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow
 
 
 def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[ResultRow]:
@@ -21,13 +21,13 @@ def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[
     ``test_task`` (one row per unit)."""
     kind = "direct" if unit.forecast.direct else "rollout"
 
-    def scored(task: str, horizon: int, prediction: str) -> ScoredSet:
-        return ScoredSet(*training_columns(unit), unit.fold, task, unit.shots, horizon, prediction)
+    def scored(task: str, horizon: int, prediction: str) -> ResultRow:
+        return ResultRow(*training_columns(unit), unit.fold, task, unit.shots, horizon, prediction)
 
     outputs = record["outputs"]
     fit_task = unit.test_tasks[0] if unit.shots else unit.home_task
     fit = scored(fit_task, unit.forecast.horizon, kind)
-    rows = [ResultRow.of(fit, ALL_OUTPUTS, "fit_seconds", record["fit_seconds"])]
+    rows = [fit.scores(ALL_OUTPUTS, "fit_seconds", record["fit_seconds"])]
     for prediction, entry in (("direct", "tests"), ("adapted", "adapted")):
         for task, scores in record.get(entry, {}).items():
             where = scored(task, unit.forecast.horizon, prediction)
@@ -37,9 +37,7 @@ def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[
             where = scored(task, horizon, "rollout")
             rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
         seconds = rollouts["predict_seconds"]
-        rows.append(
-            ResultRow.of(scored(task, 1, "rollout"), ALL_OUTPUTS, "predict_seconds", seconds)
-        )
+        rows.append(scored(task, 1, "rollout").scores(ALL_OUTPUTS, "predict_seconds", seconds))
     return rows
 
 
@@ -56,7 +54,7 @@ def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
 
 
 def score_rows(
-    where: ScoredSet, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
+    where: ResultRow, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
 ) -> list[ResultRow]:
     """The rows of one scored test set: R^2, RMSE and MAE per output and averaged, the
     skill against each reference, and the prediction time when there is one."""
@@ -73,10 +71,10 @@ def score_rows(
         averages[f"skill_vs_{reference}"] = skill_average(values)
     rows = []
     for j, output in enumerate(outputs):
-        rows += [ResultRow.of(where, output, name, float(v[j])) for name, v in metrics.items()]
-    rows += [ResultRow.of(where, ALL_OUTPUTS, name, value) for name, value in averages.items()]
+        rows += [where.scores(output, name, float(v[j])) for name, v in metrics.items()]
+    rows += [where.scores(ALL_OUTPUTS, name, value) for name, value in averages.items()]
     if "predict_seconds" in scores:
-        rows.append(ResultRow.of(where, ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
+        rows.append(where.scores(ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
     return rows
 
 

@@ -256,11 +256,11 @@ class FitUnit(_Unit):
     @property
     def train_tasks(self) -> tuple[str, ...]:
         """The members' tasks, each once, in member order."""
-        return tuple(dict.fromkeys(task for _, task in self.members))
+        return TrainingSet(self.participant, self.members).tasks
 
     @property
     def train_participants(self) -> tuple[int, ...]:
-        return tuple(sorted({p for p, _ in self.members}))
+        return TrainingSet(self.participant, self.members).participants
 
 
 # ---- units ------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar
 
 from pydantic import AfterValidator, Field
@@ -27,6 +28,17 @@ Distinct = AfterValidator(_distinct)
 DEFAULT_ADAPT: tuple[str, ...] = ("lwpr",)
 
 
+@dataclass(frozen=True)
+class StudyScope:
+    """What a kind's sets and checks depend on: the study's participants and tasks (in
+    its order), its algorithms, and those whose model can be updated online."""
+
+    participants: tuple[int, ...]
+    tasks: tuple[str, ...]
+    algorithms: tuple[str, ...] = ()
+    adaptable: tuple[str, ...] = ()
+
+
 class TrainingKind(Strict):
     """A kind of training set: its config fields, and the sets it yields.
 
@@ -39,21 +51,12 @@ class TrainingKind(Strict):
     #: ``home_task`` is a task (its tables may order tasks as categoricals)
     sets_are_tasks: ClassVar[bool] = False
 
-    def training_sets(
-        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
-    ) -> list[TrainingSet]:
+    def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
         """The scored ``participant``'s training sets, in results-table order."""
         raise NotImplementedError
 
-    def check(
-        self,
-        participants: Sequence[int],
-        tasks: Sequence[str],
-        algorithms: Sequence[str],
-        adaptable: Sequence[str],
-    ) -> None:
-        """A ``ConfigError`` naming the field for what the study cannot run
-        (``adaptable``: the study's algorithms whose model can be updated online)."""
+    def check(self, study: StudyScope) -> None:
+        """A ``ConfigError`` naming the field for what the study cannot run."""
 
     def shot_counts(self) -> list[int]:
         """The numbers of a destination task's samples added to training (0: none)."""
@@ -97,16 +100,10 @@ class WithShots(TrainingKind):
     def adapt_algorithms(self) -> tuple[str, ...]:
         return tuple(self.adapt)
 
-    def check(
-        self,
-        participants: Sequence[int],
-        tasks: Sequence[str],
-        algorithms: Sequence[str],
-        adaptable: Sequence[str],
-    ) -> None:
+    def check(self, study: StudyScope) -> None:
         for name in self.adapt:
-            if name in algorithms and name not in adaptable:
-                valid = ", ".join(adaptable) or "none of the study's algorithms"
+            if name in study.algorithms and name not in study.adaptable:
+                valid = ", ".join(study.adaptable) or "none of the study's algorithms"
                 raise ConfigError(
                     f"field 'training.adapt': {name!r} cannot be updated online (its model "
                     f"has no partial_fit); valid: {valid}"

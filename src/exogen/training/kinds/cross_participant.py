@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Annotated, Literal
 
 from pydantic import Field
 
 from exogen.errors import ConfigError
-from exogen.training.kind import Distinct, WithShots
+from exogen.training.kind import Distinct, StudyScope, WithShots
 from exogen.training.sets import TrainingSet
 
 
@@ -22,10 +21,9 @@ class CrossParticipant(WithShots):
     tasks: Literal["same", "all"] = "same"
     own_tasks: Annotated[list[str], Distinct] = Field(default_factory=list)
 
-    def training_sets(
-        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
-    ) -> list[TrainingSet]:
-        others = [p for p in participants if p != participant]
+    def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
+        tasks = study.tasks
+        others = [p for p in study.participants if p != participant]
         groups = [[task] for task in tasks] if self.tasks == "same" else [list(tasks)]
         order = {task: i for i, task in enumerate(tasks)}
         sets = []
@@ -37,25 +35,20 @@ class CrossParticipant(WithShots):
         destinations = [[t for t in tasks if t not in base.own_tasks()] for base in sets]
         return sets + self.shot_sets(sets, destinations)
 
-    def check(
-        self,
-        participants: Sequence[int],
-        tasks: Sequence[str],
-        algorithms: Sequence[str],
-        adaptable: Sequence[str],
-    ) -> None:
-        if len(participants) < 2:
+    def check(self, study: StudyScope) -> None:
+        if len(study.participants) < 2:
             raise ConfigError(
                 "field 'training.kind': 'cross_participant' trains on the other participants "
-                f"and needs at least 2; the study has {len(participants)} (field 'participants')"
+                f"and needs at least 2; the study has {len(study.participants)} "
+                "(field 'participants')"
             )
-        unknown = [task for task in self.own_tasks if task not in tasks]
+        unknown = [task for task in self.own_tasks if task not in study.tasks]
         if unknown:
             raise ConfigError(
                 f"field 'training.own_tasks': {unknown[0]!r} is not a task of the study; "
-                f"valid: {', '.join(tasks)}"
+                f"valid: {', '.join(study.tasks)}"
             )
-        super().check(participants, tasks, algorithms, adaptable)
+        super().check(study)
 
 
 KIND = CrossParticipant

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import ClassVar, Literal
 
-from exogen.training.kind import WithShots, check_two_tasks
+from exogen.training.kind import StudyScope, WithShots, check_two_tasks
 from exogen.training.sets import TrainingSet, single_task_sets
 
 #: the few-shot target (R^2 in percent) of a study that sets none
@@ -24,22 +23,14 @@ class FewShot(WithShots):
     sets_are_tasks: ClassVar[bool] = True
     default_shots: ClassVar[tuple[int, ...]] = (0, 50, 200, 1000)
 
-    def training_sets(
-        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
-    ) -> list[TrainingSet]:
-        singles = single_task_sets(participant, tasks)
-        others = [[t for t in tasks if t != base.tasks[0]] for base in singles]
+    def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
+        singles = single_task_sets(participant, study.tasks)
+        others = [[t for t in study.tasks if t != base.tasks[0]] for base in singles]
         return singles + self.shot_sets(singles, others)
 
-    def check(
-        self,
-        participants: Sequence[int],
-        tasks: Sequence[str],
-        algorithms: Sequence[str],
-        adaptable: Sequence[str],
-    ) -> None:
-        check_two_tasks(self.kind, tasks)
-        super().check(participants, tasks, algorithms, adaptable)
+    def check(self, study: StudyScope) -> None:
+        check_two_tasks(self.kind, study.tasks)
+        super().check(study)
 
 
 KIND = FewShot

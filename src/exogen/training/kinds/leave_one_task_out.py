@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
 from typing import Literal
 
-from exogen.training.kind import TrainingKind, check_two_tasks
+from exogen.training.kind import StudyScope, TrainingKind, check_two_tasks
 from exogen.training.sets import TrainingSet, pooled_sets
 
 
@@ -15,19 +14,12 @@ class LeaveOneTaskOut(TrainingKind):
 
     kind: Literal["leave_one_task_out"] = "leave_one_task_out"
 
-    def training_sets(
-        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
-    ) -> list[TrainingSet]:
+    def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
+        tasks = study.tasks
         return pooled_sets(participant, list(itertools.combinations(tasks, len(tasks) - 1)))
 
-    def check(
-        self,
-        participants: Sequence[int],
-        tasks: Sequence[str],
-        algorithms: Sequence[str],
-        adaptable: Sequence[str],
-    ) -> None:
-        check_two_tasks(self.kind, tasks)
+    def check(self, study: StudyScope) -> None:
+        check_two_tasks(self.kind, study.tasks)
 
 
 KIND = LeaveOneTaskOut

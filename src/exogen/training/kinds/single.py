@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar, Literal
 
-from exogen.training.kind import TrainingKind
+from exogen.training.kind import StudyScope, TrainingKind
 from exogen.training.sets import TrainingSet, single_task_sets
 
 
@@ -15,10 +15,8 @@ class Single(TrainingKind):
     kind: Literal["single"] = "single"
     sets_are_tasks: ClassVar[bool] = True
 
-    def training_sets(
-        self, participant: int, participants: tuple[int, ...], tasks: tuple[str, ...]
-    ) -> list[TrainingSet]:
-        return single_task_sets(participant, tasks)
+    def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
+        return single_task_sets(participant, study.tasks)
 
 
 KIND = Single
