@@ -344,3 +344,39 @@ def _read_checked_parquet(path: Path, columns: Sequence[str], what: str) -> pd.D
             column=missing[0],
         )
     return table
+
+
+@dataclass(frozen=True)
+class ChoiceDir:
+    """The folder of ``exogen choose --out DIR``: each candidate's study folder, sharing
+    one unit store, and the choice made from them."""
+
+    path: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "path", Path(self.path))
+
+    def candidate(self, name: str) -> StudyDir:
+        """The study folder of one candidate."""
+        return StudyDir(self.path / "candidates" / name)
+
+    @property
+    def units(self) -> Path:
+        """The unit store every candidate's study shares (the default)."""
+        return self.path / "units"
+
+    @property
+    def table(self) -> Path:
+        """Per participant, held-out task, horizon, prediction and candidate: the inner
+        and outer score and whether it was chosen."""
+        return self.path / "choice.parquet"
+
+    @property
+    def table_csv(self) -> Path:
+        return self.path / "choice.csv"
+
+    @property
+    def record(self) -> Path:
+        """The summary per horizon, the rule, the candidates and the conclusion. Written
+        last: its presence says the choice is complete."""
+        return self.path / "choice.json"

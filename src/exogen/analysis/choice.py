@@ -20,8 +20,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from exogen.analysis.forecast import skill_cells
+from exogen.config.study import StatisticsConfig
 from exogen.results import TRAIN_SEPARATOR
 
 #: how the candidate of a held-out task is chosen (the ``chosen_by`` of every row)
@@ -110,16 +112,21 @@ def _choice_rows(
     return rows
 
 
-def chosen_summary(choice: pd.DataFrame, baseline: str) -> pd.DataFrame:
+def chosen_summary(
+    choice: pd.DataFrame, baseline: str, statistics: StatisticsConfig | None = None
+) -> pd.DataFrame:
     """Per horizon and prediction kind: the chosen candidates' median score over the
     held-out cells, the median of ``baseline`` (a candidate) on the same cells, the median
-    of the difference, and how often each candidate was chosen (``chosen_counts``)."""
+    of the difference with, given ``statistics``, its percentile bootstrap interval over
+    the cells (seeded; ``difference_low``, ``difference_high``), and how often each
+    candidate was chosen (``chosen_counts``)."""
     rows = []
     for (horizon, prediction), group in choice.groupby(["horizon", "prediction"], sort=True):
         keys = ["participant", "held_out"]
         chosen = group[group["chosen"]].set_index(keys)
         base = group[group["candidate"] == baseline].set_index(keys)["score"]
-        difference = (chosen["score"] - base.reindex(chosen.index)).dropna()
+        difference = (chosen["score"] - base.reindex(chosen.index)).dropna().to_numpy()
+        low, high = _median_interval(difference, statistics)
         counts = chosen["candidate"].value_counts()
         rows.append(
             {
@@ -129,8 +136,50 @@ def chosen_summary(choice: pd.DataFrame, baseline: str) -> pd.DataFrame:
                 "chosen_median": float(chosen["score"].median()),
                 "baseline": baseline,
                 "baseline_median": float(base.median()),
-                "difference_median": float(difference.median()) if len(difference) else np.nan,
+                "difference_median": float(np.median(difference)) if len(difference) else np.nan,
+                "difference_low": low,
+                "difference_high": high,
                 "chosen_counts": ", ".join(f"{name} {n}" for name, n in counts.items()),
             }
         )
     return pd.DataFrame(rows)
+
+
+def _median_interval(values: np.ndarray, statistics: StatisticsConfig | None) -> tuple:
+    """The percentile bootstrap interval of the median of ``values`` (NaN without
+    ``statistics`` or with fewer than two values)."""
+    if statistics is None or len(values) < 2:
+        return np.nan, np.nan
+    result = stats.bootstrap(
+        (values,),
+        np.median,
+        n_resamples=statistics.bootstrap,
+        confidence_level=statistics.confidence,
+        method="percentile",
+        rng=np.random.default_rng(0),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+
+
+def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:
+    """What the choice found, one sentence per horizon and prediction kind, from the
+    numbers: the chosen models' median skill against ``reference`` on the held-out tasks,
+    the baseline's, and whether the interval of the difference lies above 0, below 0 or
+    across it."""
+    sentences = []
+    for row in summary.itertuples():
+        low, high = row.difference_low, row.difference_high
+        if np.isfinite(low) and low > 0:
+            verdict = f"better than {row.baseline} (interval of the difference above 0)"
+        elif np.isfinite(high) and high < 0:
+            verdict = f"worse than {row.baseline} (interval of the difference below 0)"
+        else:
+            verdict = f"not distinguishable from {row.baseline} (the interval contains 0)"
+        sentences.append(
+            f"At horizon {row.horizon} ({row.prediction}), chosen without the held-out task, "
+            f"the candidates reach a median skill of {row.chosen_median:+.3f} against "
+            f"{reference} on {row.cells} held-out tasks, {row.baseline} alone "
+            f"{row.baseline_median:+.3f}: a median difference of {row.difference_median:+.3f} "
+            f"[{low:+.3f}, {high:+.3f}], {verdict}. Chosen: {row.chosen_counts}."
+        )
+    return sentences

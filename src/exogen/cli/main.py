@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from exogen.cli import (
+    choose_cmd,
     data_cmd,
     fit_cmd,
     models_cmd,
@@ -52,6 +53,7 @@ app.command("sensitivity")(sensitivity_cmd.sensitivity)
 app.command("fit")(fit_cmd.fit)
 app.command("predict")(fit_cmd.predict)
 app.command("plan")(plan_cmd.plan)
+app.command("choose")(choose_cmd.choose)
 
 
 def run() -> None:

@@ -1,0 +1,38 @@
+"""``exogen choose``: a model chosen per held-out task without that task (training-domain
+validation), scored once on it (``docs/forecasting.md``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+from exogen.cli import common as flags
+from exogen.cli.common import command, console, err_console, study_overrides
+from exogen.cli.progress import ProgressBars
+
+
+@command(resumable=True)
+def choose(
+    config: Path = typer.Option(
+        ..., "--config", "-c", help="Choice config (YAML or TOML) with its 'choice:' block."
+    ),
+    out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
+    n_jobs: int | None = flags.N_JOBS_FLAG,
+    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+) -> None:
+    """Run each candidate's study (every subset of n-2 and n-1 tasks), choose per held-out
+    task by inner leave-one-training-task-out on the training tasks, and score the choice
+    once on the held-out task. Reruns compute only what is missing."""
+    from exogen.config.choice import load_choice_config
+    from exogen.experiments.choice import run_choice
+
+    overrides = study_overrides(
+        dataset=None, algorithms=None, participants=None, tasks=None, out=out, n_jobs=n_jobs
+    )
+    resolved = load_choice_config(str(config), overrides)
+    with ProgressBars(err_console, progress) as bars:
+        outcome = run_choice(resolved, progress=bars)
+    for sentence in outcome.conclusion:
+        console.print(sentence, highlight=False, markup=False, soft_wrap=True)
+    console.print(f"Choice in {outcome.folder.record}", highlight=False, markup=False)
