@@ -44,3 +44,26 @@ def test_the_forecast_tables_script_prints_a_table_per_kind_and_reference(tmp_pa
     groups = skill_table(folder.read_results()).groupby(["prediction", "reference"]).ngroups
     assert groups >= 3 and out.count("### ") == 2 * groups  # cross- and within-task each
     assert "| KNN |" in out
+
+
+def test_the_choice_example_has_four_ridge_candidates_differing_as_named():
+    from exogen.config.choice import load_choice_config
+
+    config = load_choice_config(str(EXAMPLES / "choice.yaml"))
+    studies = config.candidates
+    assert list(studies) == [
+        "ridge",
+        "ridge-history1",
+        "ridge-no-integrated",
+        "ridge-no-integrated-history1",
+    ]
+    assert all(list(s.algorithms or {}) == ["ridge"] for s in studies.values())
+    assert [s.history for s in studies.values()] == [2, 1, 2, 1]
+    assert [s.inputs for s in studies.values()] == [
+        "paper",
+        "paper",
+        "no_integrated_angles",
+        "no_integrated_angles",
+    ]
+    assert all("same_step" in s.references for s in studies.values())
+    assert config.choice.baseline_name == "ridge"
