@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from sklearn.linear_model import Ridge
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from exogen.models import GuardedStandardScaler, MultiOutputKernelSVR, WeightedKNNRegressor
 from exogen.models.gpr import GaussianProcess
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
+from exogen.models.residual import ResidualRegressor
 from exogen.models.scalable import NystroemSVR, SparseGPR
 
 
@@ -22,6 +24,8 @@ from exogen.models.scalable import NystroemSVR, SparseGPR
         NystroemSVR(),
         SparseGPR(n_inducing=20, n_hyperparameter_samples=20),
         GaussianProcess(),
+        ResidualRegressor(WeightedKNNRegressor(), SameStepRegressor(), reference_columns=None),
+        ResidualRegressor(Ridge(), Ridge()),
     ],
 )
 def test_sklearn_compatible(estimator, check):

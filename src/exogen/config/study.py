@@ -96,6 +96,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "prediction",
     "rollout_stride",
     "references",
+    "residual_of",
     "training",
 )
 
@@ -103,6 +104,8 @@ SelectionKind = Literal["averaged_trials", "all", "subsample"]
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
+#: the reference whose residual every regressor learns (``exogen.models.residual``)
+ResidualOf = Literal["same_step", "ridge"]
 HistoryForm = Literal["differences", "lagged"]
 Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
@@ -231,6 +234,9 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    #: None: every model as registered; else each regressor (not the references
+    #: zero_delta, same_step, ridge) learns what this reference misses and adds it back
+    residual_of: ResidualOf | None = None
     #: the kind's own model (``exogen.training``), dumped with the kind's fields
     training: SerializeAsAny[TrainingKind] = Field(default_factory=Single)
     statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
@@ -271,6 +277,11 @@ class StudyConfig(Strict):
             raise ValueError(
                 f"field 'references': {self.references} extrapolate forward deltas: target "
                 f"must be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
+            )
+        if self.residual_of == "same_step" and self.target not in DELTA_TARGETS:
+            raise ValueError(
+                "field 'residual_of': 'same_step' extrapolates forward deltas: target must "
+                f"be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
             )
         if self.target == "backward_delta" and (self.horizons != [1] or self.history):
             raise ValueError(
@@ -341,7 +352,9 @@ class StudyConfig(Strict):
         runs_same_step = (
             "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
         )
-        wants_last_step = "same_step" in self.references or runs_same_step
+        wants_last_step = (
+            "same_step" in self.references or runs_same_step or self.residual_of == "same_step"
+        )
         return Reach(before=max(least.before, int(wants_last_step)), after=least.after)
 
     def forecasting(self) -> dict[str, Any]:
@@ -413,6 +426,7 @@ class StudyConfig(Strict):
             "max_test_samples": _describe_test_cap(self.max_test_samples),
             "approximations": dict(self.approximations),
             "tuning": self.tuning.describe(),
+            **({"residual_of": self.residual_of} if self.residual_of else {}),
             # only beyond one home task: a one-task study's choices stay as they were
             **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }

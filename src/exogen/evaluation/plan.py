@@ -19,6 +19,7 @@ from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
+from exogen.models.registry import result_name
 from exogen.samples import (
     Samples,
     Windows,
@@ -106,6 +107,17 @@ class StudyPlan:
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
 
+    def residual_of(self, algorithm: str) -> str | None:
+        """The reference whose residual ``algorithm`` learns: the config's
+        ``residual_of`` for a regressor, None for a reference (zero_delta, same_step and
+        ridge stay what they are, the yardsticks a residual model is measured by)."""
+        return self.config.residual_of if _is_regressor(self.registry, algorithm) else None
+
+    def result_name(self, algorithm: str) -> str:
+        """How the results name ``algorithm``'s rows (``xgboost_res_same_step`` for a
+        residual model, ``exogen.models.registry.result_name``)."""
+        return result_name(algorithm, self.residual_of(algorithm))
+
 
 # ---- resolving a config ---------------------------------------------------------------
 
@@ -151,6 +163,7 @@ def make_plan(
     adapt = config.training.adapt_algorithms()
     adaptable = [n for n in params if adapt and _adapts(registry, n, params[n])]
     config.training.check(participants, tasks, list(params), adaptable)
+    _check_residual_adapt(config, adaptable, registry)
     return StudyPlan(
         config=config,
         dataset=dataset,
@@ -165,6 +178,25 @@ def make_plan(
             p: config.training.training_sets(p, participants, tasks) for p in participants
         },
     )
+
+
+def _check_residual_adapt(
+    config: StudyConfig, adaptable: Sequence[str], registry: ModelRegistry
+) -> None:
+    """A residual model is not updated online (its correction would need the reference's
+    prediction of every shot): a study cannot ask for both."""
+    adapted = [n for n in adaptable if config.residual_of and _is_regressor(registry, n)]
+    if adapted:
+        raise ConfigError(
+            f"field 'training.adapt': {', '.join(map(repr, adapted))} learn(s) the residual "
+            f"of {config.residual_of!r} (field 'residual_of') and cannot be updated online; "
+            "valid: adapt [] or residual_of null"
+        )
+
+
+def _is_regressor(registry: ModelRegistry, name: str) -> bool:
+    """Whether ``name`` is a regressor, not a reference (a spec without a kind is one)."""
+    return getattr(registry.get_spec(name), "kind", "regressor") == "regressor"
 
 
 def _adapts(registry: ModelRegistry, name: str, params: Mapping[str, Any]) -> bool:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from exogen.data.schema import INPUTS, STATE
+from exogen.models.residual import stack_features
 from exogen.samples import Windows, model_inputs
 
 STATE_COLUMNS = np.array([INPUTS.index(name) for name in STATE])
@@ -35,16 +36,20 @@ def roll_out(
     (starts, before + 1 + steps, len(INPUTS)).
 
     ``features`` is what the model reads: ``inputs`` (the study's input columns and their
-    history) or ``last_step`` (the last step of each state, constant-velocity
-    extrapolation)."""
+    history), ``last_step`` (the last step of each state, constant-velocity
+    extrapolation) or both (``exogen.models.residual.stack_features``), all rebuilt from
+    the trajectory at every step."""
     trajectory = windows.values.copy()
     columns = [INPUTS.index(name) for name in input_columns]
     for step in range(windows.steps):
         now = windows.before + step
-        if features == "last_step":
-            X = trajectory[:, now, STATE_COLUMNS] - trajectory[:, now - 1, STATE_COLUMNS]
-        else:
-            X = model_inputs(trajectory[:, :, columns], now, history, history_form)
+        last_step = None
+        if features != "inputs":
+            last_step = trajectory[:, now, STATE_COLUMNS] - trajectory[:, now - 1, STATE_COLUMNS]
+        inputs = None
+        if features != "last_step":
+            inputs = model_inputs(trajectory[:, :, columns], now, history, history_form)
+        X = stack_features(features, inputs, last_step)
         delta = np.asarray(model.predict(X), dtype=np.float64).reshape(len(X), len(STATE))
         trajectory[:, now + 1, STATE_COLUMNS] = trajectory[:, now, STATE_COLUMNS] + delta
     return trajectory

@@ -11,6 +11,7 @@ import pandas as pd
 
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
+from exogen.models.registry import result_name
 from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow, ScoredSet
 
 
@@ -45,10 +46,11 @@ def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[
 
 def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
     """The results-table columns that name who was scored and what trained the model:
-    participant, algorithm, train_participants, train_tasks, home_task."""
+    participant, algorithm (a residual model's with its reference,
+    ``xgboost_res_same_step``), train_participants, train_tasks, home_task."""
     return (
         unit.participant,
-        unit.algorithm,
+        result_name(unit.algorithm, unit.forecast.residual_of),
         TRAIN_SEPARATOR.join(str(p) for p in unit.train_participants),
         TRAIN_SEPARATOR.join(unit.train_tasks),
         unit.home_task,
@@ -99,7 +101,7 @@ def tuning_table(units: Sequence[TuneUnit], records: Mapping[str, Mapping]) -> p
             rows.append(
                 {
                     "participant": unit.participant,
-                    "algorithm": unit.algorithm,
+                    "algorithm": result_name(unit.algorithm, unit.forecast.residual_of),
                     "home_task": unit.home_task,
                     "horizon": unit.forecast.horizon,
                     "params": json.dumps(candidate["params"], sort_keys=True),

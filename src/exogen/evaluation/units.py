@@ -32,6 +32,7 @@ from typing import Any, ClassVar
 from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.plan import StudyPlan
+from exogen.models.residual import reads_of
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 from exogen.store.identity import code_entry
@@ -60,6 +61,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
     "references": "forecast.references, data.reach",
+    "residual_of": "forecast.residual_of (regressors only), forecast.features, data.reach",
     "training": "members, home_task, shots, adapt, test_tasks",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
@@ -91,6 +93,19 @@ class Forecast:
     #: per model input, the standard deviation below which the guarded scaler only
     #: centres it (None: the scaler's own default for every input)
     scale_floor: tuple[float, ...] | None = None
+    #: the reference whose residual the model learns (None: the model as registered)
+    residual_of: str | None = None
+
+
+#: Forecast fields added after units were first stored: a unit describes them only when
+#: set, so that the units of a study without them keep the identity they had
+_DESCRIBED_WHEN_SET = ("residual_of",)
+
+
+def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
+    """The forecast as its unit's description holds it (see ``_DESCRIBED_WHEN_SET``)."""
+    values = canonical(forecast)
+    return {k: v for k, v in values.items() if v is not None or k not in _DESCRIBED_WHEN_SET}
 
 
 @dataclass(frozen=True)
@@ -164,6 +179,7 @@ class _Unit:
             name: sorted(getattr(self, name)) if name in self.SORTED_IN_KEY else getattr(self, name)
             for name in self.KEY_FIELDS
         }
+        values["forecast"] = _describe_forecast(self.forecast)
         return canonical({"kind": self.KIND, "code": code_entry(), **values})
 
     @functools.cached_property
@@ -303,9 +319,10 @@ def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
     config = plan.config
     spec = plan.registry.get_spec(algorithm)
     rolls_out = horizon == 1 and "rollout" in config.prediction
+    residual_of = plan.residual_of(algorithm)
     return Forecast(
         horizon=horizon,
-        features=getattr(spec, "features", "inputs"),
+        features=reads_of(getattr(spec, "features", "inputs"), residual_of),
         horizon_param=getattr(spec, "horizon_param", None),
         references=tuple(config.references),
         direct="direct" in config.prediction and horizon in config.horizons,
@@ -315,6 +332,7 @@ def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
         history_form=config.history_form,
         input_columns=config.input_columns,
         scale_floor=scale_floor(config),
+        residual_of=residual_of,
     )
 
 

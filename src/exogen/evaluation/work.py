@@ -24,6 +24,7 @@ from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.plan import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
+from exogen.models.residual import residual_model, stack_features
 from exogen.samples import Samples, Windows, pool, subsample
 from exogen.store.unit_store import UnitStore, canonical
 
@@ -48,17 +49,22 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
 def build_unit_model(
     registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]
 ) -> Any:
-    """The unit's model, single-threaded, with its tuned parameters and horizon."""
+    """The unit's model, single-threaded, with its tuned parameters and horizon; for a
+    unit with ``residual_of``, learning what that reference misses
+    (``exogen.models.residual``)."""
+    forecast = unit.forecast
     model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
     values = {f"model__{name}": value for name, value in tuned.items()}
-    if unit.forecast.horizon_param is not None:
-        values[f"model__{unit.forecast.horizon_param}"] = unit.forecast.horizon
+    if forecast.horizon_param is not None:
+        values[f"model__{forecast.horizon_param}"] = forecast.horizon
     scaler = model.named_steps.get("scale")
-    if unit.forecast.scale_floor is not None and "column_min_std" in _params(scaler):
-        values["scale__column_min_std"] = unit.forecast.scale_floor
+    if forecast.scale_floor is not None and "column_min_std" in _params(scaler):
+        values["scale__column_min_std"] = forecast.scale_floor
     if values:
         model.set_params(**values)
-    return model
+    if forecast.residual_of is None:
+        return model
+    return residual_model(model, forecast.residual_of, forecast.horizon, forecast.scale_floor)
 
 
 def _params(step: Any) -> dict[str, Any]:
@@ -68,16 +74,14 @@ def _params(step: Any) -> dict[str, Any]:
 
 
 def features(samples: Samples, forecast: Forecast) -> np.ndarray:
-    """What the model reads of ``samples``: its inputs, or the last step of its outputs
-    (a constant-velocity reference)."""
-    if forecast.features != "last_step":
-        return samples.X
-    if samples.last_step is None:
+    """What the model reads of ``samples``: its inputs, the last step of its outputs (a
+    constant-velocity reference), or both (a residual of constant velocity)."""
+    if forecast.features != "inputs" and samples.last_step is None:
         raise ExogenError(
             f"participant {samples.participant}, task {samples.task}: the samples carry no "
             "last step (a study with same_step needs a reach of at least one row back)"
         )
-    return samples.last_step
+    return stack_features(forecast.features, samples.X, samples.last_step)
 
 
 def reference_sse(samples: Samples, forecast: Forecast) -> dict[str, list[float]]:
@@ -330,7 +334,7 @@ def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
 
 def _unscaled_inputs(model: Any, input_names: Sequence[str]) -> list[str]:
     """The input channels the pipeline's guarded scaler only centred (none for a model
-    without one)."""
-    steps = getattr(model, "named_steps", {})
+    without one; a residual model's: its correction's)."""
+    steps = getattr(getattr(model, "estimator_", model), "named_steps", {})
     columns = getattr(steps.get("scale"), "unscaled_columns_", ())
     return [input_names[int(index)] for index in columns]

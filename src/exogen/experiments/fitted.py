@@ -52,6 +52,7 @@ from exogen.experiments.model_file import (
     read_model_file,
     write_model_file,
 )
+from exogen.models.residual import stack_features
 from exogen.samples import Samples, build_features, output_quantities, pool
 from exogen.store.unit_store import canonical
 from exogen.version import __version__, package_versions
@@ -66,7 +67,9 @@ Progress = Callable[[str], None]
 @dataclass(frozen=True)
 class FittedModel:
     """A fitted pipeline and what it needs to be applied: ``metadata`` holds the inputs,
-    outputs, target, history, horizon, algorithm, parameters and training data."""
+    outputs, target, history, horizon, algorithm, parameters, the reference whose
+    residual it learns (``residual_of``: None, or the reference saved inside it, whose
+    prediction it adds back) and training data."""
 
     estimator: Any
     metadata: dict[str, Any]
@@ -88,7 +91,7 @@ class FittedModel:
             history_form=meta["history_form"],
             before=meta["rows_before"],
         )
-        values = built.last_step if meta["reads"] == "last_step" else built.X
+        values = stack_features(meta["reads"], built.X, built.last_step)
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
         position = pd.Index(frame[ROW]).get_indexer(built.row)
         if len(position):
@@ -269,14 +272,18 @@ def _metadata(
         "tuned": canonical(tuned),
         "tuning": canonical(list(candidates)),
         "inputs": list(config.input_columns),
-        "features": list(kept.input_names) if reads == "inputs" else ["last_step"],
+        "features": [
+            *(["last_step"] if reads != "inputs" else []),
+            *(kept.input_names if reads != "last_step" else []),
+        ],
         "reads": reads,
+        "residual_of": unit.forecast.residual_of,
         "outputs": list(kept.output_names),
         "target": config.target,
         "history": config.history,
         "history_form": config.history_form,
         "horizon": unit.forecast.horizon,
-        "rows_before": max(config.history, int(reads == "last_step")),
+        "rows_before": max(config.history, int(reads != "inputs")),
         "participant": unit.participant,
         "tasks": list(plan.tasks),
         "n_train": len(kept),

@@ -41,6 +41,7 @@ TRUSTED_TYPES: frozenset[str] = frozenset(
         "exogen.models.lwpr_kernels.Params",
         "exogen.models.references.SameStepRegressor",
         "exogen.models.references.ZeroDeltaRegressor",
+        "exogen.models.residual.ResidualRegressor",
         "exogen.models.scalable.NystroemSVR",
         "exogen.models.scalable.SparseGPR",
         "exogen.models.scaling.GuardedStandardScaler",

@@ -332,9 +332,10 @@ def _write_tables(
     results, tuning = tables
     task_order = pd.CategoricalDtype(list(plan.tasks), ordered=True)
     one_task = plan.config.training.sets_are_tasks
+    names = [plan.result_name(name) for name in plan.algorithms]
     order = {
         **({"home_task": task_order, "test_task": task_order} if one_task else {}),
-        "algorithm": pd.CategoricalDtype(list(plan.algorithms), ordered=True),
+        "algorithm": pd.CategoricalDtype(names, ordered=True),
     }
 
     def ordered(frame: pd.DataFrame) -> pd.DataFrame:

@@ -224,13 +224,30 @@ def get_spec(name: str) -> ModelSpec:
         raise UnknownNameError("algorithm", name, model_names()) from None
 
 
+#: what joins a residual model's algorithm and its reference in the results
+#: (``xgboost_res_same_step``: XGBoost learning what constant velocity misses)
+RESIDUAL_INFIX = "_res_"
+
+
+def result_name(algorithm: str, residual_of: str | None) -> str:
+    """How the results name ``algorithm``'s rows: its name, or, for a model that learns
+    the residual of a reference (``exogen.models.residual``), both (``RESIDUAL_INFIX``)."""
+    return algorithm if residual_of is None else f"{algorithm}{RESIDUAL_INFIX}{residual_of}"
+
+
 def display_name(name: str) -> str:
-    """How ``name`` is spelled for people (``xgboost`` -> ``XGBoost``), as in the paper.
+    """How ``name`` is spelled for people (``xgboost`` -> ``XGBoost``), as in the paper;
+    a residual model as ``XGBoost (residual of same_step)``.
 
     A name that is not registered (a results table made with another registry) is shown
     as it is."""
     spec = MODELS.get(name)
-    return spec.display_name if spec is not None else name
+    if spec is not None:
+        return spec.display_name
+    base, infix, reference = name.rpartition(RESIDUAL_INFIX)
+    if infix and base in MODELS and reference in MODELS:
+        return f"{MODELS[base].display_name} (residual of {MODELS[reference].display_name})"
+    return name
 
 
 def build_model(
