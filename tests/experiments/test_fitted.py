@@ -287,3 +287,29 @@ def test_on_one_task_the_tuning_is_the_studys(tmp_path):
     assert len(set(study.values())) == 6  # six alphas, six different scores
     (chosen,) = outcome.tuning.loc[outcome.tuning["chosen"], "params"]
     assert fitted.metadata["tuned"] == json.loads(chosen)
+
+
+@pytest.mark.parametrize(("algorithm", "reference"), [("knn", "same_step"), ("xgboost", "ridge")])
+def test_a_saved_residual_model_keeps_its_reference_and_predicts_the_sum(
+    tmp_path, algorithm, reference
+):
+    """The file holds the reference with the correction (skops builds only trusted
+    types), says ``residual_of``, and predicts what the fitted model did, which is the
+    reference's prediction plus the correction's."""
+    config = small_config(selection={"kind": "all"}, history=1, residual_of=reference)
+    fitted = fit_model(algorithm, participant=1, tasks=["H", "V"], config=config)
+    loaded = load_model(fitted.save(tmp_path / "residual.skops"))
+    test = small_frame("E")
+    expected = fitted.predict(test)
+    pd.testing.assert_frame_equal(loaded.predict(test), expected, check_exact=True)
+    meta = loaded.metadata
+    assert meta["residual_of"] == reference and meta["algorithm"] == algorithm
+    assert meta["reads"] == ("last_step+inputs" if reference == "same_step" else "inputs")
+    assert meta["rows_before"] == 1
+    samples = build_samples(test, history=1)  # the rows with one before and one after
+    inner = loaded.estimator
+    X = samples.X if reference == "ridge" else np.hstack([samples.last_step, samples.X])
+    parts = (X, X) if reference == "ridge" else (samples.last_step, samples.X)
+    summed = inner.reference_.predict(parts[0]) + inner.estimator_.predict(parts[1])
+    predicted = expected.set_index("row").loc[samples.row, list(STATE_DELTAS)]
+    np.testing.assert_allclose(predicted, summed, rtol=0, atol=1e-12)
