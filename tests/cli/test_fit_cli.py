@@ -15,8 +15,9 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
+from exogen.config.study import build_config
 from exogen.datasets import resolve_dataset
-from exogen.experiments.fitted import load_model
+from exogen.experiments.fitted import fit_model, load_model
 
 runner = CliRunner()
 #: 2 threshold blocks of 60 rows per task
@@ -61,6 +62,28 @@ def one_error_line(result) -> str:
 
 def digest(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_a_residual_model_fitted_from_a_config_predicts_as_fitted_in_memory(
+    tmp_path, config, recording
+):
+    """``residual_of`` in the config: the file says so, and ``exogen predict`` writes
+    what ``fit_model`` with the same config predicts (reference + correction)."""
+    raw = {**yaml.safe_load(config.read_text()), "residual_of": "same_step"}
+    config.write_text(yaml.safe_dump(raw))
+    model = tmp_path / "knn.skops"
+    assert fit(config, model).exit_code == 0
+    shown = runner.invoke(app, ["models", "show", str(model), "--json"])
+    meta = json.loads(shown.stdout)
+    assert (meta["residual_of"], meta["reads"]) == ("same_step", "last_step+inputs")
+    out = tmp_path / "predictions.csv"
+    result = runner.invoke(app, ["predict", str(model), str(recording), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    written = pd.read_csv(out, keep_default_na=False, na_values=[""])
+    in_memory = fit_model("knn", participant=1, tasks=["H", "V"], config=build_config(raw))
+    expected = in_memory.predict_file(recording)
+    outputs = [c for c in expected.columns if c.endswith("_delta")]
+    np.testing.assert_allclose(written[outputs].to_numpy(), expected[outputs].to_numpy())
 
 
 def test_fit_show_and_predict(tmp_path, config, recording):
