@@ -1,14 +1,22 @@
-"""Writing a file so that a reader sees the old file or all of the new one, never half.
+"""Writing a file, or a folder of files, so that a reader sees the old one or all of the
+new one, never half.
 
 Every file exogen writes into a user's folder goes through here: a study killed at any
 moment leaves complete files (and perhaps a stray ``.*.tmp`` file that readers ignore).
+A folder of outputs (a report, a plan) is built beside the old one and swapped in at the
+end (``replace_folder_atomically``), so an interrupted or failing run leaves the previous
+folder whole.
 """
 
 from __future__ import annotations
 
+import glob
 import os
+import shutil
+import signal
 import uuid
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from exogen.errors import OutputError
@@ -40,6 +48,113 @@ def replace_atomically(
     except BaseException as exc:
         temporary.unlink(missing_ok=True)
         if isinstance(exc, OSError):
-            reason = exc.strerror or " ".join(str(exc).split())
-            raise OutputError(f"cannot write {target}: {reason}") from exc
+            raise OutputError(f"cannot write {target}: {_reason(exc)}") from exc
         raise
+
+
+@contextmanager
+def replace_folder_atomically(target: Path, *, whole: bool = True) -> Iterator[Path]:
+    """Yield a new, empty folder beside ``target`` to fill; when the block ends without an
+    error, it takes ``target``'s place (the old folder renamed away, the new one renamed
+    in, the old one removed), with SIGINT and SIGTERM held back meanwhile. An error,
+    Ctrl-C or a kill before that leaves ``target`` as it was: a reader sees the whole
+    previous folder or the whole new one, never a mix. ``whole=False`` replaces only the
+    files built (each moved onto its name in ``target``) and keeps the folder's other
+    entries (a sensitivity grid's variant folders). A temporary folder left by a killed
+    process (its pid is in the name) is removed by the next call."""
+    staging = _sibling(target, "tmp")
+    with _refused_as_output_error(target):
+        _remove_orphans(target)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        staging.mkdir()
+    try:
+        yield staging
+        with _refused_as_output_error(target):
+            _flush(staging)
+            with _signals_held():
+                _swap(staging, target) if whole else _move_files(staging, target)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextmanager
+def _refused_as_output_error(target: Path) -> Iterator[None]:
+    """A write the system refuses (a full disk, a folder without write access) as an
+    ``OutputError`` naming ``target``."""
+    try:
+        yield
+    except OSError as exc:
+        raise OutputError(f"cannot write {target}: {_reason(exc)}") from exc
+
+
+@contextmanager
+def _signals_held() -> Iterator[None]:
+    """SIGINT and SIGTERM wait until the block is done (then act as usual)."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def _flush(folder: Path) -> None:
+    """Every file under ``folder`` on disk before it is swapped in (against a crash)."""
+    for path in folder.rglob("*"):
+        if path.is_file() and not path.is_symlink():
+            with open(path, "rb") as handle:
+                os.fsync(handle.fileno())
+
+
+def _sibling(target: Path, kind: str) -> Path:
+    """A fresh hidden name beside ``target`` that says whose it is: ``.NAME.PID.ID.KIND``."""
+    return target.parent / f".{target.name}.{os.getpid()}.{uuid.uuid4().hex}.{kind}"
+
+
+def _swap(new: Path, target: Path) -> None:
+    """Put the folder ``new`` at ``target``; the old ``target`` (if any) is removed."""
+    old = _sibling(target, "old")
+    if target.exists() or target.is_symlink():
+        os.rename(target, old)
+    os.rename(new, target)
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _move_files(new: Path, target: Path) -> None:
+    """Move every file of the folder ``new`` onto its name in ``target``, then remove
+    ``new``."""
+    target.mkdir(exist_ok=True)
+    for path in sorted(new.iterdir()):
+        os.replace(path, target / path.name)
+    new.rmdir()
+
+
+def _remove_orphans(target: Path) -> None:
+    """Clear what a killed process left beside ``target``: its temporary folders are
+    removed; its old folder is put back when ``target`` is missing (killed between the
+    two renames), else removed (killed while removing it)."""
+    if not target.parent.is_dir():
+        return
+    for entry in sorted(target.parent.glob(f".{glob.escape(target.name)}.*.*.*")):
+        parts = entry.name[len(target.name) + 2 :].split(".")
+        if len(parts) != 3 or not parts[0].isdigit() or parts[2] not in ("tmp", "old"):
+            continue
+        if _alive(int(parts[0])):
+            continue
+        if parts[2] == "old" and not (target.exists() or target.is_symlink()):
+            os.rename(entry, target)
+        else:
+            shutil.rmtree(entry, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive
+        return True
+    return True
+
+
+def _reason(exc: OSError) -> str:
+    return exc.strerror or " ".join(str(exc).split())

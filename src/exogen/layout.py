@@ -16,12 +16,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 import yaml
 
 from exogen.errors import DataError
 from exogen.parquet import read_parquet
-from exogen.results import read_results
+from exogen.results import SKILL_METRICS, read_results
 
 TRIAL_COLUMNS = ("participant", "task", "trial", "point", "column", "value")
 QUALITY_FIELDS = ("severity", "file", "column", "check", "message")
@@ -133,7 +134,17 @@ class StudyDir:
     # ---- reading ----------------------------------------------------------------------
 
     def read_results(self) -> pd.DataFrame:
-        return read_results(self.results)
+        """The results table; one that is not a results table (another table renamed, a
+        column of the wrong type) or holds a NaN score is a ``DataError`` naming it."""
+        try:
+            table = read_results(self.results)
+        except (KeyError, ValueError, TypeError) as exc:
+            reason = " ".join(str(exc).split())
+            raise DataError(
+                f"not a results table of exogen ({reason})", file=self.results
+            ) from None
+        _check_scores(table, self.results)
+        return table
 
     def read_trials(self) -> pd.DataFrame | None:
         """The Fig. 3 long table, with its columns checked."""
@@ -147,7 +158,7 @@ class StudyDir:
         try:
             parsed = yaml.safe_load(text) or {}
         except yaml.YAMLError as exc:
-            raise DataError(f"not valid YAML: {exc}", file=self.config) from None
+            raise DataError(f"not valid YAML: {_yaml_reason(exc)}", file=self.config) from None
         return text, _mapping(self.config, parsed)
 
     def read_provenance(self) -> dict[str, Any] | None:
@@ -291,6 +302,30 @@ class PlanDir:
     def read_table(self) -> pd.DataFrame | None:
         """The plan table, with its columns checked."""
         return _read_checked_parquet(self.table, PLAN_COLUMNS, "plan")
+
+
+def _yaml_reason(exc: yaml.YAMLError) -> str:
+    """PyYAML's several lines of context, as one: the problem and where."""
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    mark = getattr(exc, "problem_mark", None)
+    where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else ""
+    return " ".join(f"{problem}{where}".split())
+
+
+def _check_scores(table: pd.DataFrame, path: Path) -> None:
+    """No study writes a NaN R^2, RMSE, MAE or timing (a skill score is NaN where its
+    reference is exact): one is a damaged table, refused before anything is drawn."""
+    scored = ~table["metric"].isin(SKILL_METRICS)
+    bad = np.flatnonzero((scored & table["value"].isna()).to_numpy())
+    if len(bad):
+        metric = table["metric"].iloc[bad[0]]
+        raise DataError(
+            f"NaN {metric} value ({len(bad)} such row(s)): a study writes no NaN score; the "
+            "table is damaged or was edited",
+            file=path,
+            column="value",
+            row=int(bad[0]),
+        )
 
 
 def read_text(path: Path) -> str:

@@ -15,12 +15,15 @@ holds them, where fastparquet without pyarrow gives plain objects.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
 import fastparquet
 import pandas as pd
 from fastparquet.parquet_thrift import ConvertedType
+
+from exogen.errors import DataError
 
 #: the codec of every column, as pandas' ``to_parquet`` writes by default
 COMPRESSION = "SNAPPY"
@@ -42,9 +45,11 @@ def write_parquet(
 
 def read_parquet(path: str | Path, columns: Sequence[str] | None = None) -> pd.DataFrame:
     """The table in ``path`` (only ``columns`` if given), categoricals as written and text
-    as ``str``."""
-    file = fastparquet.ParquetFile(str(path))
-    table = file.to_pandas(columns=None if columns is None else list(columns))
+    as ``str``. A file that is not Parquet (truncated, damaged, another format) is a
+    ``DataError`` naming it."""
+    with _readable(path):
+        file = fastparquet.ParquetFile(str(path))
+        table = file.to_pandas(columns=None if columns is None else list(columns))
     text = {c: "str" for c in table.columns if table[c].dtype == object and _is_text(file, c)}
     return table.astype(text) if text else table
 
@@ -56,4 +61,23 @@ def _is_text(file: fastparquet.ParquetFile, column: str) -> bool:
 
 def parquet_metadata(path: str | Path) -> dict[str, str]:
     """The file's key-value metadata (empty when it has none)."""
-    return dict(fastparquet.ParquetFile(str(path)).key_value_metadata)
+    with _readable(path):
+        return dict(fastparquet.ParquetFile(str(path)).key_value_metadata)
+
+
+@contextmanager
+def _readable(path: str | Path) -> Iterator[None]:
+    """Whatever fastparquet raises on a file it cannot read (an ``OSError`` of a file cut
+    short, a thrift error of damaged metadata, a ``KeyError`` of a column not there) as
+    one ``DataError`` naming the file."""
+    try:
+        yield
+    except MemoryError:
+        raise
+    except Exception as exc:  # fastparquet's errors have no common base
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise DataError(
+            f"not a readable Parquet file ({type(exc).__name__}: {reason}); the file is "
+            "damaged, cut short or not a table exogen wrote",
+            file=path,
+        ) from None

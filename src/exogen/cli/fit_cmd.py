@@ -4,7 +4,6 @@ keep it in a model file, and apply it to a Processed-format CSV."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +46,7 @@ def fit(
     from exogen.evaluation.config import build_config, load_config
     from exogen.experiments.fitted import fit_model
 
-    _check_model_out(out)
+    target = _check_model_out(out)
     overrides = _dataset_override(dataset, data)
     resolved = (
         load_config(config, overrides)
@@ -63,7 +62,7 @@ def fit(
         horizon=horizon,
         progress=None if is_quiet() else _progress_line,
     )
-    model.save(out)
+    model.save(target)
     meta = model.metadata
     console.print(
         f"{out}: {meta['algorithm']} on participant {meta['participant']}, tasks "
@@ -74,15 +73,13 @@ def fit(
     )
 
 
-def _check_model_out(out: Path) -> None:
-    """Refuse, before training, an output that is a folder or a file other than a model
-    file (a recording named by mistake is never replaced)."""
+def _check_model_out(out: Path) -> Path:
+    """The model file to write, checked before training: a folder, or a file other than
+    an exogen model file (a recording named by mistake), is refused."""
+    from exogen.data.outputs import MODEL, check_output_file
     from exogen.experiments.model_file import is_model_file
 
-    if out.is_dir():
-        raise ConfigError(f"--out: {out} is a folder; name the model file to write")
-    if out.exists() and not is_model_file(out):
-        raise ConfigError(f"--out: {out} exists and is not an exogen model file; not replaced")
+    return check_output_file(out, MODEL, same_kind=is_model_file)
 
 
 def _progress_line(line: str) -> None:
@@ -138,12 +135,14 @@ def predict(
     """Predict every row of INPUT: one output row per input row, NaN and a reason where
     the row lacks the history the model reads."""
     from exogen.atomic import write_atomic
+    from exogen.data.outputs import PREDICTIONS, check_output_file, mark_output
     from exogen.experiments.fitted import load_model
 
-    _check_out(out, (model, input_csv))
+    target = check_output_file(out, PREDICTIONS, inputs=(model, input_csv))
     fitted = load_model(model)
     table = fitted.predict_file(input_csv)
-    write_atomic(out, table.to_csv(index=False).encode("utf-8"))
+    write_atomic(target, table.to_csv(index=False).encode("utf-8"))
+    mark_output(target, PREDICTIONS)
     missing = int((table["reason"] != "").sum())
     console.print(
         f"{out}: {len(table)} rows, {len(table) - missing} predicted, {missing} without the "
@@ -151,12 +150,3 @@ def predict(
         highlight=False,
         soft_wrap=True,
     )
-
-
-def _check_out(out: Path, inputs: tuple[Path, ...]) -> None:
-    """Refuse an output that is a folder or would replace one of the inputs."""
-    if out.is_dir():
-        raise ConfigError(f"--out: {out} is a folder; name the CSV file to write")
-    for given in inputs:
-        if out.exists() and given.exists() and os.path.samefile(out, given):
-            raise ConfigError(f"--out: {out} is an input of the command; name another file")

@@ -22,7 +22,7 @@ import pandas as pd
 
 from exogen.analysis.plan_summary import plan_conclusion, plan_record
 from exogen.analysis.planner import plan_table, search_used
-from exogen.atomic import replace_atomically, write_atomic
+from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.data.registry import DatasetSource
 from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.execute import ProgressCallback
@@ -101,10 +101,11 @@ def run_plan(
 
 
 def write_plan(folder: PlanDir, table: pd.DataFrame, record: dict[str, Any]) -> None:
-    """The plan's files, each atomically, the record last."""
-    folder.path.mkdir(parents=True, exist_ok=True)
-    folder.record.unlink(missing_ok=True)  # absent until the new plan is complete
-    replace_atomically(folder.table, lambda path: write_parquet(table, path))
-    replace_atomically(folder.table_csv, lambda path: table.to_csv(path, index=False))
-    save_figure(plan_figure(table, str(record["metric"])), folder.path, folder.figure_name)
-    write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))
+    """The plan's files, built beside the old plan folder and swapped in whole
+    (``replace_folder_atomically``): an interrupted run leaves the previous plan."""
+    with replace_folder_atomically(folder.path) as building:
+        new = PlanDir(building)
+        write_parquet(table, new.table)
+        table.to_csv(new.table_csv, index=False)
+        save_figure(plan_figure(table, str(record["metric"])), new.path, new.figure_name)
+        write_atomic(new.record, json.dumps(record, indent=2).encode("utf-8"))

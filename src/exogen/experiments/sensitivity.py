@@ -55,7 +55,7 @@ from exogen.analysis.sensitivity import (
     score_variant,
     variant_summary,
 )
-from exogen.atomic import replace_atomically, write_atomic
+from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.data.registry import DatasetSource, participant_provenance, resolve_dataset
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
@@ -397,8 +397,6 @@ def run_sensitivity(
     _check_plans(grid, source, registry)
     folder = base_folder(config).sensitivity
     folder.path.mkdir(parents=True, exist_ok=True)
-    for path in folder.derived():
-        path.unlink(missing_ok=True)
     collected = _Collected()
     for number, variant in enumerate(grid, start=1):
         stage = f"variant {number}/{len(grid)}: {variant.name}" + (
@@ -466,7 +464,8 @@ def _collect(
 def _finish(
     config: SensitivityConfig, collected: _Collected, folder: SensitivityDir, seconds: float
 ) -> SensitivityOutcome:
-    """Write the tables across the variants; the record last (its presence: complete)."""
+    """Write the tables across the variants, built beside the old ones and moved onto
+    them together at the end: until then the previous grid's tables stay whole."""
     table = pd.concat(collected.rows, ignore_index=True)
     summary = variant_summary(table)
     effects = axis_effects(table)
@@ -484,16 +483,9 @@ def _finish(
         "units": units,
         "wall_seconds": seconds,
     }
-    _write(folder.table, table)
-    _write(folder.table_csv, table)
-    _write(folder.variants_csv, summary)
-    _write(folder.effects_csv, effects)
-    _write(folder.output_cells, pd.concat(collected.cells, ignore_index=True))
-    _write(folder.output_summary_csv, pd.concat(collected.outputs, ignore_index=True))
-    _write(folder.shift, shift)
-    _write(folder.shift_csv, shift)
-    _write(folder.correlation_csv, pd.concat(collected.correlations, ignore_index=True))
-    write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))
+    with replace_folder_atomically(folder.path, whole=False) as building:
+        _write_tables(SensitivityDir(building), table, summary, effects, shift, collected)
+        write_atomic(SensitivityDir(building).record, json.dumps(record, indent=2).encode())
     return SensitivityOutcome(table, summary, effects, closest, record, base_folder(config).path)
 
 
@@ -512,8 +504,28 @@ def _shift(
     return shift_table(samples)
 
 
+def _write_tables(
+    folder: SensitivityDir,
+    table: pd.DataFrame,
+    summary: pd.DataFrame,
+    effects: pd.DataFrame,
+    shift: pd.DataFrame,
+    collected: _Collected,
+) -> None:
+    """Every table across the variants, into ``folder`` (the staging folder)."""
+    _write(folder.table, table)
+    _write(folder.table_csv, table)
+    _write(folder.variants_csv, summary)
+    _write(folder.effects_csv, effects)
+    _write(folder.output_cells, pd.concat(collected.cells, ignore_index=True))
+    _write(folder.output_summary_csv, pd.concat(collected.outputs, ignore_index=True))
+    _write(folder.shift, shift)
+    _write(folder.shift_csv, shift)
+    _write(folder.correlation_csv, pd.concat(collected.correlations, ignore_index=True))
+
+
 def _write(path: Path, frame: pd.DataFrame) -> None:
     if path.suffix == ".parquet":
-        replace_atomically(path, lambda target: write_parquet(frame, target))
+        write_parquet(frame, path)
     else:
-        replace_atomically(path, lambda target: frame.to_csv(target, index=False))
+        frame.to_csv(path, index=False)

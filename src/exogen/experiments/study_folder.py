@@ -22,6 +22,7 @@ from pathlib import Path
 from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
+from exogen.data.outputs import check_output_folder
 from exogen.errors import ConfigError, ExogenError
 from exogen.evaluation.config import RUN_FIELDS, StudyConfig, build_config
 from exogen.layout import StudyDir
@@ -36,10 +37,12 @@ class FolderInUseError(ExogenError):
 
 
 def check_writable(path: Path, field: str) -> None:
-    """Refuse (``ConfigError``) a folder that is an existing file, or that could not be
-    created or written, without creating anything."""
+    """Refuse (``ConfigError``) a folder that is an existing file, that lies in a folder a
+    dataset reads from (``exogen.data.outputs``), or that could not be created or
+    written, without creating anything."""
     if path.exists() and not path.is_dir():
         raise ConfigError(f"field {field!r}: {path} is an existing file, not a folder")
+    check_output_folder(path, flag=f"field {field!r}")
     existing = next(p for p in (path.absolute(), *path.absolute().parents) if p.exists())
     if not existing.is_dir():
         raise ConfigError(f"field {field!r}: {path} cannot be created: {existing} is a file")

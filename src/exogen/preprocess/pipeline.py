@@ -26,6 +26,7 @@ import pandas as pd
 
 from exogen.atomic import replace_atomically
 from exogen.data.model_files import ModelRecording
+from exogen.data.outputs import PROCESSED, check_output_file, mark_output
 from exogen.data.schema import PROCESSED_COLUMNS
 from exogen.errors import ConfigError, DataError
 from exogen.kalman import KalmanParams, linear_kalman, unscented_kalman
@@ -159,22 +160,24 @@ def write_processed_csv(
     """Write a drop-in Processed file: unnamed row-index column, then the published ones.
 
     Never over a raw recording: ``path`` may not be (or be a hard link of) any of
-    ``inputs``. A frame with a non-finite value (other than the backward differences a
-    recording starts with) is refused naming its first bad row and column, and nothing is
-    written; the file appears whole or not at all."""
-    path = Path(path)
+    ``inputs``, nor any existing file but a Processed file exogen wrote
+    (``exogen.data.outputs``). A frame with a non-finite value (other than the backward
+    differences a recording starts with) is refused naming its first bad row and column,
+    and nothing is written; the file appears whole or not at all."""
     for source in inputs:
-        if _same_file(path, Path(source)):
+        if _same_file(Path(path), Path(source)):
             raise ConfigError(
                 f"output {path} is the input recording {source}: a raw recording is never "
                 "overwritten; choose another --out"
             )
+    path = check_output_file(path, PROCESSED, new_in_dataset=True)
     missing = [c for c in PROCESSED_COLUMNS if c not in frame.columns]
     if missing:
         raise DataError(f"cannot write a Processed file without column(s) {missing}", file=path)
     table = frame.loc[:, list(PROCESSED_COLUMNS)].reset_index(drop=True)
     _check_finite(table, path)
     replace_atomically(path, lambda target: table.to_csv(target))
+    mark_output(path, PROCESSED)
     return path
 
 

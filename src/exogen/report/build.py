@@ -9,13 +9,13 @@ and tables and said so in the text.
 
 from __future__ import annotations
 
-import shutil
 from dataclasses import replace
 from pathlib import Path
 
 from exogen import __version__
 from exogen.analysis.published import PAPER, THRESHOLD
-from exogen.atomic import write_atomic
+from exogen.atomic import replace_folder_atomically, write_atomic
+from exogen.errors import ConfigError, DataError
 from exogen.layout import StudyDir
 from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
@@ -65,15 +65,32 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     """Write ``<study_dir>/report/`` (index.html, report.md, figures/, tables/); return the
     path of ``index.html``. A directory without ``results.parquet`` is a ``DataError``.
 
-    Every file is written atomically (``exogen.atomic``), ``index.html`` last: a reader
-    of the page sees the previous one or all of the new one, never half of it."""
+    The new report is built beside the old one and swapped in when complete
+    (``exogen.atomic.replace_folder_atomically``): a failing analysis, Ctrl-C or a kill
+    leaves the previous report whole, and no stale file of it lingers in the new one."""
     study = load_study(study_dir)
     report_dir = StudyDir(study.directory).report
-    for folder in (FIGURES_DIR, TABLES_DIR):  # ours alone: stale files must not linger
-        shutil.rmtree(report_dir / folder, ignore_errors=True)
-    report_dir.mkdir(parents=True, exist_ok=True)
-    document = build_document(study, report_dir, threshold)
-    write_atomic(report_dir / MARKDOWN_FILE, render_markdown(document).encode("utf-8"))
-    index = report_dir / HTML_FILE
-    write_atomic(index, render_html(document, report_dir).encode("utf-8"))
-    return index
+    check_report_folder(report_dir)
+    with replace_folder_atomically(report_dir) as building:
+        document = build_document(study, building, threshold)
+        write_atomic(building / MARKDOWN_FILE, render_markdown(document).encode("utf-8"))
+        write_atomic(building / HTML_FILE, render_html(document, building).encode("utf-8"))
+    return report_dir / HTML_FILE
+
+
+def check_report_folder(report_dir: Path) -> None:
+    """Refuse a ``report`` that is a file, or a folder holding what exogen did not write
+    there (a user's notes would go with the old report)."""
+    if report_dir.is_symlink() or (report_dir.exists() and not report_dir.is_dir()):
+        raise DataError(
+            "is not a report folder (a file or a link); move it away to write the report",
+            file=report_dir,
+        )
+    own = {HTML_FILE, MARKDOWN_FILE, FIGURES_DIR, TABLES_DIR}
+    foreign = sorted(p.name for p in report_dir.iterdir()) if report_dir.is_dir() else []
+    foreign = [name for name in foreign if name not in own]
+    if foreign:
+        raise ConfigError(
+            f"{report_dir} holds {foreign[0]!r}, which exogen did not write; move it out of "
+            "the report folder (a new report replaces the folder whole)"
+        )
