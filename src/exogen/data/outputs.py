@@ -111,18 +111,27 @@ def is_output(path: Path, kind: str) -> bool:
 
 def dataset_folder(folder: Path) -> Path | None:
     """The folder of a dataset that ``folder`` is or lies in (resolved), if any: a folder
-    with an ``exogen-dataset.yaml``, the ``participant<N>/`` layout's parent, the PeARL
-    folder (``EXOGEN_DATA_DIR``'s included)."""
+    with an ``exogen-dataset.yaml`` or with ``participant<N>/`` folders of CSV files (a
+    folder dataset's two layouts), or the PeARL folder (``EXOGEN_DATA_DIR``'s included)."""
     data_dir = os.environ.get(DATA_DIR_ENV)
     roots = {(Path(data_dir) / NAME).resolve()} if data_dir else set()
     for candidate in (folder, *folder.parents):
         if candidate in roots or candidate.name == NAME:
             return candidate
-        if (candidate / DESCRIPTION_FILE).is_file():
+        if (candidate / DESCRIPTION_FILE).is_file() or _has_participant_folders(candidate):
             return candidate
-        if _PARTICIPANT_FOLDER.fullmatch(candidate.name) and any(candidate.glob("*.csv")):
-            return candidate.parent
     return None
+
+
+def _has_participant_folders(folder: Path) -> bool:
+    try:
+        return any(
+            _PARTICIPANT_FOLDER.fullmatch(entry.name) and any(entry.glob("*.csv"))
+            for entry in folder.iterdir()
+            if entry.is_dir()
+        )
+    except OSError:  # a folder not there yet, or one we may not list
+        return False
 
 
 def _refuse_dataset_folder(folder: Path, given: Path, flag: str) -> None:
