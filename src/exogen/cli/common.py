@@ -17,6 +17,8 @@ import numpy as np
 import typer
 from rich.console import Console
 from rich.logging import RichHandler
+from typer.core import TyperGroup
+from typer.exceptions import TyperException
 
 from exogen.errors import ConfigError, DataError, ExogenError
 
@@ -101,6 +103,49 @@ def _add_verbosity_flags(wrapper: Callable[..., Any], function: Callable[..., An
     parameters = [*signature.parameters.values(), *added]
     wrapper.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
     wrapper.__annotations__ = {p.name: p.annotation for p in parameters}
+
+
+class OneLineErrors(TyperGroup):
+    """The ``exogen`` command group: a usage error (an unknown command or flag, a missing
+    argument, a value of the wrong type) is one ``error:`` line and exit status 2, like
+    every other error, where typer would draw a box of several lines."""
+
+    def main(
+        self,
+        args: Sequence[str] | None = None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        windows_expand_args: bool = True,
+        **extra: Any,
+    ) -> Any:
+        run = functools.partial(
+            super().main,
+            args,
+            prog_name,
+            complete_var,
+            windows_expand_args=windows_expand_args,
+            **extra,
+        )
+        if not standalone_mode:
+            return run(standalone_mode=False)
+        try:
+            code = run(standalone_mode=False)
+        except TyperException as exc:  # click's usage errors (typer's own copy of click)
+            err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
+            sys.exit(getattr(exc, "exit_code", EXIT_USAGE))
+        except typer.Abort:
+            err_console.print("aborted", highlight=False)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+def _usage_line(exc: TyperException) -> str:
+    """``error: exogen report: Missing argument 'STUDY_DIR'. (exogen report --help)``."""
+    context = getattr(exc, "ctx", None)
+    where = f"{context.command_path}: " if context is not None else ""
+    hint = f" ({context.command_path} --help)" if context is not None else ""
+    return f"error: {where}{' '.join(exc.format_message().split())}{hint}"
 
 
 def print_json(value: Any) -> None:

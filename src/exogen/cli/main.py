@@ -14,9 +14,10 @@ from exogen.cli import (
     sensitivity_cmd,
     study_cmd,
 )
-from exogen.cli.common import EXIT_STATUSES
+from exogen.cli.common import EXIT_STATUSES, OneLineErrors
 
 app = typer.Typer(
+    cls=OneLineErrors,
     help="exogen: learn exoskeleton dynamics models and measure how they generalize across "
     "motion tasks.",
     epilog=EXIT_STATUSES,

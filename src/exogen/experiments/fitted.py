@@ -95,12 +95,31 @@ class FittedModel:
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
         position = pd.Index(frame[ROW]).get_indexer(built.row)
         if len(position):
-            table.iloc[position, :] = np.asarray(self.estimator.predict(values))
+            table.iloc[position, :] = self._predicted(values)
         reasons = np.full(len(frame), _missing_history(meta["rows_before"]), dtype=object)
         reasons[position] = ""
         table.insert(0, ROW, frame[ROW].to_numpy())
         table[REASON] = reasons
         return table
+
+    def _predicted(self, values: np.ndarray) -> np.ndarray:
+        """The estimator's predictions of finite ``values`` (the loader refused any other),
+        one column per output; an estimator that fails on them, or gives another shape,
+        was damaged or edited in its file: a ``DataError``."""
+        try:
+            predicted = np.asarray(self.estimator.predict(values), dtype=np.float64)
+        except (ValueError, FloatingPointError, OverflowError) as exc:
+            raise DataError(
+                f"the model cannot predict finite inputs ({' '.join(str(exc).split())}): "
+                "its file was damaged or edited; fit it again"
+            ) from None
+        expected = (len(values), len(self.outputs))
+        if predicted.reshape(len(values), -1).shape != expected:
+            raise DataError(
+                f"the model predicts {predicted.shape} values for {expected[0]} rows of "
+                f"{expected[1]} outputs: its file was damaged or edited; fit it again"
+            )
+        return predicted.reshape(expected)
 
     def predict_file(self, path: str | Path) -> pd.DataFrame:
         """``predict`` on a Processed-format CSV, validated as a dataset's files are (the

@@ -16,11 +16,13 @@ from __future__ import annotations
 import io
 import json
 import zipfile
+import zlib
 from pathlib import Path
 from typing import Any
 
 from exogen.atomic import write_atomic
 from exogen.errors import DataError
+from exogen.experiments.model_metadata import check_estimator, check_metadata
 
 #: what the ``format`` entry of every exogen model file says
 FORMAT = "exogen-model"
@@ -55,6 +57,19 @@ TRUSTED_TYPES: frozenset[str] = frozenset(
         "xgboost.core.Booster",
         "xgboost.sklearn.XGBRegressor",
     }
+)
+
+
+#: what reading a member of a damaged archive raises: a bad header or CRC, a cut or
+#: damaged deflate stream, an unknown compression method or an encrypted member
+_ZIP_ERRORS = (
+    zipfile.BadZipFile,
+    zlib.error,
+    EOFError,
+    NotImplementedError,
+    RuntimeError,
+    ValueError,
+    OSError,
 )
 
 
@@ -94,9 +109,11 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
             file=path,
         )
     try:
-        return sio.loads(data, trusted=list(wanted)), metadata
+        estimator = sio.loads(data, trusted=list(wanted))
     except Exception as exc:
         raise DataError(f"damaged model file: {exc}", file=path) from None
+    check_estimator(path, estimator, metadata)
+    return estimator, metadata
 
 
 def is_model_file(path: Path) -> bool:
@@ -105,7 +122,7 @@ def is_model_file(path: Path) -> bool:
     try:
         with zipfile.ZipFile(path) as archive:
             metadata = json.loads(archive.read(METADATA_MEMBER))
-    except (OSError, KeyError, zipfile.BadZipFile, ValueError):
+    except (KeyError, *_ZIP_ERRORS):
         return False
     return isinstance(metadata, dict) and metadata.get("format") == FORMAT
 
@@ -129,7 +146,7 @@ def _checked_metadata(path: Path, data: bytes) -> dict[str, Any]:
             "without exogen?)",
             file=path,
         ) from None
-    except (zipfile.BadZipFile, ValueError) as exc:
+    except _ZIP_ERRORS as exc:
         raise DataError(f"damaged model file: {exc}", file=path) from None
     if not isinstance(metadata, dict) or metadata.get("format") != FORMAT:
         raise DataError(f"not an exogen model file (its format is not {FORMAT!r})", file=path)
@@ -141,4 +158,5 @@ def _checked_metadata(path: Path, data: bytes) -> dict[str, Any]:
             f"{FORMAT_VERSION}: fit the model again with this exogen (`exogen fit`)",
             file=path,
         )
+    check_metadata(path, metadata)
     return metadata
