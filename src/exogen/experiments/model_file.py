@@ -128,6 +128,8 @@ def is_model_file(path: Path) -> bool:
 
 
 def _read_bytes(path: Path) -> bytes:
+    if path.is_dir():
+        raise DataError("is a folder, not a model file", file=path)
     if not path.is_file():
         raise DataError("no such model file", file=path)
     data = path.read_bytes()

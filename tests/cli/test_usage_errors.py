@@ -1,0 +1,35 @@
+"""A usage error that typer finds (an unknown command or flag, a missing argument, a
+value of the wrong type) is one ``error:`` line naming the command, exit status 2, like
+the errors exogen finds itself; help and ``--version`` still exit 0."""
+
+from __future__ import annotations
+
+import pytest
+from typer.testing import CliRunner
+
+from exogen.cli.main import app
+
+runner = CliRunner()
+CASES = {
+    "unknown command": (["nope"], "error: exogen: No such command 'nope'. (exogen --help)"),
+    "missing argument": (["report"], "error: exogen report: Missing argument 'study_dir'."),
+    "a value of the wrong type": (
+        ["report", "--threshold", "abc", "x"],
+        "error: exogen report: Invalid value for '--threshold'",
+    ),
+    "unknown flag": (["models", "--colour"], "error: exogen models: No such option: --colour"),
+}
+
+
+@pytest.mark.parametrize(("arguments", "start"), CASES.values(), ids=CASES.keys())
+def test_a_usage_error_is_one_line_and_exit_2(arguments, start):
+    result = runner.invoke(app, arguments, prog_name="exogen")
+    assert result.exit_code == 2
+    (line,) = [line for line in result.stderr.splitlines() if line.strip()]
+    assert line.startswith(start), line
+
+
+@pytest.mark.parametrize("arguments", [["--help"], ["report", "--help"], ["--version"]])
+def test_help_and_version_exit_0(arguments):
+    result = runner.invoke(app, arguments, prog_name="exogen")
+    assert result.exit_code == 0 and result.stdout.strip()

@@ -1,0 +1,86 @@
+"""A model file whose metadata or members were edited or damaged is a ``DataError`` of
+one line naming the file (exit 3 from ``exogen predict``), never a numpy or zlib error
+from inside the prediction: the cases the fuzzer (tests/test_fuzz.py) found."""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+import exogen
+from exogen.cli.main import app
+from exogen.errors import DataError
+from exogen.experiments.model_file import METADATA_MEMBER
+
+SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def model_bytes(tmp_path_factory: pytest.TempPathFactory) -> bytes:
+    config = exogen.build_config(
+        {"dataset": {"name": "synthetic", "params": SMALL}, "selection": {"kind": "all"}}
+    )
+    model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+    return Path(model.save(tmp_path_factory.mktemp("model") / "m.skops")).read_bytes()
+
+
+def with_metadata(original: bytes, **changed: object) -> bytes:
+    """The model file with metadata fields changed, in a valid archive."""
+    packed = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(original)) as source, zipfile.ZipFile(packed, "w") as out:
+        for info in source.infolist():
+            data = source.read(info.filename)
+            if info.filename == METADATA_MEMBER:
+                data = json.dumps(json.loads(data) | changed).encode()
+            out.writestr(info, data)
+    return packed.getvalue()
+
+
+EDITS = {
+    "inputs a mapping": ({"inputs": {"a": 1}}, "field 'inputs'"),
+    "history a text": ({"history": "two"}, "field 'history'"),
+    "history form unknown": ({"history_form": "x"}, "unknown history form 'x'"),
+    "target unknown": ({"target": "ahead"}, "unknown target 'ahead'"),
+    "an output dropped": (
+        {"outputs": ["elbow_angle_delta"]},
+        "1 output(s) for target 'forward_delta', which predicts 4",
+    ),
+    "a feature renamed": ({"features": ["x"]}, "does not follow from the inputs"),
+    "rows before below the history": ({"history": 2, "rows_before": 1}, "rows_before 1"),
+}
+
+
+@pytest.mark.parametrize(("changed", "words"), EDITS.values(), ids=EDITS.keys())
+def test_edited_metadata_is_refused_at_load(tmp_path, model_bytes, changed, words):
+    path = tmp_path / "edited.skops"
+    path.write_bytes(with_metadata(model_bytes, **changed))
+    with pytest.raises(DataError) as caught:
+        exogen.load_model(path)
+    assert words in str(caught.value) and "\n" not in str(caught.value)
+    assert caught.value.file == str(path)
+
+
+def test_a_damaged_compressed_member_is_a_data_error(tmp_path, model_bytes):
+    """The metadata member is deflated: bytes changed inside it break the stream."""
+    start = model_bytes.index(METADATA_MEMBER.encode()) + len(METADATA_MEMBER) + 40
+    damaged = bytearray(model_bytes)
+    damaged[start : start + 8] = b"\xff" * 8
+    path = tmp_path / "damaged.skops"
+    path.write_bytes(bytes(damaged))
+    result = runner.invoke(app, ["models", "show", str(path)])
+    assert result.exit_code == 3, result.output
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith(f"error: file {path}: damaged model file")
+
+
+def test_a_directory_is_no_model_file(tmp_path):
+    folder = tmp_path / "x.skops"
+    folder.mkdir()
+    with pytest.raises(DataError, match="is a folder, not a model file"):
+        exogen.load_model(folder)
