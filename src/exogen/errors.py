@@ -7,6 +7,8 @@ anything else is a bug in exogen and keeps its traceback.
 
 from __future__ import annotations
 
+import errno
+import os
 from pathlib import Path
 
 
@@ -64,3 +66,23 @@ class UnknownNameError(ExogenError, KeyError):
 
     def __str__(self) -> str:  # KeyError would otherwise quote the whole message
         return self.args[0]
+
+
+def not_a_file(path: Path, what: str = "file") -> str:
+    """Why ``path`` cannot be read as a ``what``, in words that say what is there: a
+    folder, a loop of symbolic links, a link to nothing, a device or pipe (``/dev/null``),
+    or nothing at all."""
+    if path.is_dir():
+        return f"is a folder, not a {what}"
+    if path.is_symlink():
+        try:
+            path.resolve(strict=True)
+        except RuntimeError:
+            return "is a loop of symbolic links"
+        except OSError as exc:
+            if exc.errno == errno.ELOOP:
+                return "is a loop of symbolic links"
+            return f"is a symbolic link to {os.readlink(path)}, which does not exist"
+    if path.exists():
+        return f"is not a regular file (a device, a pipe or a socket); name a {what}"
+    return f"no such {what}"

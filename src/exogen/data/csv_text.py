@@ -23,7 +23,7 @@ import io
 from dataclasses import dataclass
 from pathlib import Path
 
-from exogen.errors import DataError
+from exogen.errors import DataError, not_a_file
 
 BOM = "\ufeff"
 _OTHER_DELIMITERS = {";": "semicolons", "\t": "tabs"}
@@ -45,7 +45,7 @@ class CsvText:
 def read_csv_text(path: Path) -> CsvText:
     """The checked text of ``path`` (see the module docstring for every check)."""
     if not path.is_file():
-        raise DataError("no such file", file=path)
+        raise DataError(not_a_file(path), file=path)
     data = path.read_bytes()
     if not data.strip():
         raise DataError("empty file (no header, no rows)", file=path)

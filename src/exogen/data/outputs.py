@@ -25,7 +25,7 @@ from pathlib import Path
 from exogen.atomic import write_atomic
 from exogen.data.folder.description import DESCRIPTION_FILE
 from exogen.data.pearl import DATA_DIR_ENV, NAME
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, not_a_file
 from exogen.layout import StudyDir
 
 PREDICTIONS = "predictions"
@@ -61,7 +61,7 @@ def check_output_file(
     given = Path(path)
     if str(path) == "":
         raise ConfigError(f"{flag}: an empty path; name the file to write")
-    target = given.resolve()
+    target = _resolved(given, flag)
     if target.is_dir():
         raise ConfigError(f"{flag}: {given} is a folder; name the file to write")
     for source in inputs:
@@ -88,7 +88,7 @@ def check_output_folder(path: str | Path, *, flag: str = "--out") -> None:
     """Refuse (``ConfigError``) a folder to write in that is, or lies in, a folder a
     dataset reads from, or that is a file of a study (``report/`` where a file is)."""
     given = Path(path)
-    target = given.resolve()
+    target = _resolved(given, flag)
     _refuse_dataset_folder(target, given, flag)
     if target.exists() and not target.is_dir():
         raise ConfigError(f"{flag}: {given} is an existing file, not a folder; not replaced")
@@ -153,13 +153,20 @@ def _what(path: Path, kind: str) -> str:
     return f"exists and is not {KIND_NAMES[kind]} (another program's file)"
 
 
-def _same(target: Path, source: Path) -> bool:
-    """Whether two names are one file: the same path once resolved, or a hard link."""
-    if target == source.resolve():
-        return True
+def _resolved(path: Path, flag: str) -> Path:
+    """``path`` with every symbolic link followed; a loop of them is a ``ConfigError``."""
     try:
-        return target.exists() and os.path.samefile(target, source)
-    except OSError:
+        return path.resolve()
+    except (RuntimeError, OSError):  # Python 3.11 raises RuntimeError on a loop
+        raise ConfigError(f"{flag}: {path} {not_a_file(path)}") from None
+
+
+def _same(target: Path, source: Path) -> bool:
+    """Whether two names are one file: the same path once resolved, or a hard link (a
+    loop of links is no file)."""
+    try:
+        return target == source.resolve() or (target.exists() and os.path.samefile(target, source))
+    except (RuntimeError, OSError):
         return False
 
 

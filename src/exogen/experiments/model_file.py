@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from exogen.atomic import write_atomic
-from exogen.errors import DataError
+from exogen.errors import DataError, not_a_file
 from exogen.experiments.model_metadata import check_estimator, check_metadata
 
 #: what the ``format`` entry of every exogen model file says
@@ -128,10 +128,8 @@ def is_model_file(path: Path) -> bool:
 
 
 def _read_bytes(path: Path) -> bytes:
-    if path.is_dir():
-        raise DataError("is a folder, not a model file", file=path)
     if not path.is_file():
-        raise DataError("no such model file", file=path)
+        raise DataError(not_a_file(path, "model file"), file=path)
     data = path.read_bytes()
     if not zipfile.is_zipfile(io.BytesIO(data)):
         raise DataError("not an exogen model file (not a skops zip archive)", file=path)
