@@ -234,3 +234,52 @@ def test_a_damaged_study_file_is_one_line_exit_3_and_nothing_changes(study, dama
     assert line.startswith(f"error: file {victim}") and words in line, line
     assert hashes(study) == before
     assert sorted(p.name for p in study.iterdir() if p.name.startswith(".")) == [".exogen.lock"]
+
+
+# ---- a plan and a sensitivity grid ------------------------------------------------------
+
+
+def test_a_failing_plan_leaves_the_previous_plan_whole(tmp_path, monkeypatch):
+    from exogen.experiments import planning
+    from tests.evaluation.study_fakes import FakeRegistry, PairsSource
+    from tests.experiments.test_planning import plan_config
+
+    source = PairsSource(n_pairs=150, participants=(1, 2))
+    planning.run_plan(plan_config(tmp_path), dataset=source, registry=FakeRegistry())
+    before = hashes(tmp_path / "plan")
+    assert "plan.json" in before
+
+    def failing(*args, **kwargs):
+        raise RuntimeError("the figure failed")
+
+    monkeypatch.setattr(planning, "save_figure", failing)
+    with pytest.raises(RuntimeError, match="the figure failed"):
+        planning.run_plan(plan_config(tmp_path), dataset=source, registry=FakeRegistry())
+    assert hashes(tmp_path / "plan") == before
+    assert not list(tmp_path.glob(".plan.*"))
+
+
+def test_an_interrupted_grid_leaves_the_previous_tables_whole(tmp_path, monkeypatch):
+    from exogen.experiments import sensitivity
+    from tests.evaluation.sensitivity_fakes import DriftSource, small_config
+    from tests.evaluation.study_fakes import FakeRegistry
+
+    config = small_config(tmp_path / "out")
+    sensitivity.run_sensitivity(config, dataset=DriftSource(), registry=FakeRegistry())
+    grid = tmp_path / "out" / "sensitivity"
+    tables = {name for name in hashes(grid) if "/" not in name}
+    assert len(tables) == 10
+    before = hashes(grid)
+    calls = []
+    run_study = sensitivity.run_study
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:  # the second variant: Ctrl-C
+            raise KeyboardInterrupt
+        return run_study(*args, **kwargs)
+
+    monkeypatch.setattr(sensitivity, "run_study", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        sensitivity.run_sensitivity(config, dataset=DriftSource(), registry=FakeRegistry())
+    assert hashes(grid) == before
