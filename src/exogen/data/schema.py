@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from exogen.errors import UnknownNameError
+from exogen.errors import ConfigError, UnknownNameError
 
 #: state x: elbow and wrist angle (degrees, integrated gyro) and angular velocity (deg/s)
 STATE: tuple[str, ...] = ("elbow_angle", "elbow_velocity", "wrist_angle", "wrist_velocity")
@@ -137,6 +137,10 @@ def resolve_inputs(name_or_columns: str | tuple[str, ...] | list[str]) -> tuple[
         except KeyError:
             raise UnknownNameError("input set", name_or_columns, tuple(INPUT_SETS)) from None
     columns = tuple(name_or_columns)
+    if not columns:
+        raise ConfigError(
+            f"no input columns: name at least one, or a set ({', '.join(INPUT_SETS)})"
+        )
     for column in columns:
         if column not in INPUTS:
             raise UnknownNameError("input column", column, INPUTS)

@@ -16,7 +16,12 @@ from dataclasses import replace
 
 import numpy as np
 
+from exogen.errors import ConfigError
 from exogen.samples.build import Samples
+
+#: the most points the resampled trials of one task may hold (``n_trials x length``):
+#: 2e6 points of 16 signals take 256 MB; the paper's 4 trials of 250 points take 1000
+MAX_TRIAL_POINTS = 2_000_000
 
 SELECTIONS: tuple[str, ...] = ("averaged_trials", "all", "subsample")
 
@@ -43,11 +48,23 @@ def trial_curves(
     )
 
 
+def check_trial_size(n_trials: int, length: int) -> None:
+    """Refuse (``ConfigError``), before anything is allocated, trials that would hold
+    more than ``MAX_TRIAL_POINTS`` points (``length: 10000000`` grew to 10 GB)."""
+    if n_trials * length > MAX_TRIAL_POINTS:
+        raise ConfigError(
+            f"field 'selection.length': {n_trials} trials of {length} points are "
+            f"{n_trials * length} points per task, above the bound of {MAX_TRIAL_POINTS} "
+            "(n_trials x length); choose fewer points"
+        )
+
+
 def resample_trials(values: np.ndarray, n_trials: int, length: int) -> np.ndarray:
     """``values`` (n, c) cut into ``n_trials`` consecutive trials, each interpolated over
     normalised time onto ``length`` points: (K, L, c)."""
     if n_trials < 1 or length < 2:
         raise ValueError(f"need n_trials >= 1 and length >= 2, got {n_trials}, {length}")
+    check_trial_size(n_trials, length)
     per_trial = len(values) // n_trials
     if per_trial < 2:
         raise ValueError(f"{len(values)} samples are too few for {n_trials} trials")
