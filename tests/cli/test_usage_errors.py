@@ -33,3 +33,9 @@ def test_a_usage_error_is_one_line_and_exit_2(arguments, start):
 def test_help_and_version_exit_0(arguments):
     result = runner.invoke(app, arguments, prog_name="exogen")
     assert result.exit_code == 0 and result.stdout.strip()
+
+
+def test_a_group_without_a_command_shows_its_help_as_before():
+    result = runner.invoke(app, ["data"], prog_name="exogen")
+    assert result.exit_code == 2
+    assert "Usage: exogen data" in result.output and "error:" not in result.output

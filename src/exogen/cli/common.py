@@ -4,6 +4,7 @@ user errors into one clear line and a documented exit status."""
 from __future__ import annotations
 
 import functools
+import importlib
 import inspect
 import json
 import logging
@@ -18,7 +19,6 @@ import typer
 from rich.console import Console
 from rich.logging import RichHandler
 from typer.core import TyperGroup
-from typer.exceptions import TyperException
 
 from exogen.errors import ConfigError, DataError, ExogenError
 
@@ -129,18 +129,36 @@ class OneLineErrors(TyperGroup):
         )
         if not standalone_mode:
             return run(standalone_mode=False)
+        click = _click()
         try:
             code = run(standalone_mode=False)
-        except TyperException as exc:  # click's usage errors (typer's own copy of click)
-            err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
-            sys.exit(getattr(exc, "exit_code", EXIT_USAGE))
-        except typer.Abort:
+        except click.exceptions.ClickException as exc:
+            if not _printed_help(click, exc):
+                err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
+            sys.exit(exc.exit_code)
+        except (typer.Abort, click.exceptions.Abort):
             err_console.print("aborted", highlight=False)
             sys.exit(1)
         sys.exit(code if isinstance(code, int) else 0)
 
 
-def _usage_line(exc: TyperException) -> str:
+def _click() -> Any:
+    """The click typer runs on: its own copy (typer 0.2x and later) or the package."""
+    return getattr(typer.core, "_click", None) or importlib.import_module("click")
+
+
+def _printed_help(click: Any, exc: Any) -> bool:
+    """Whether ``exc`` is the help of a command called without arguments (shown as it
+    always was: typer's rich help has printed itself, click's plain help is printed)."""
+    no_args = getattr(click.exceptions, "NoArgsIsHelpError", None)
+    if no_args is None or not isinstance(exc, no_args):
+        return False
+    if exc.format_message().strip():
+        exc.show()
+    return True
+
+
+def _usage_line(exc: Any) -> str:
     """``error: exogen report: Missing argument 'STUDY_DIR'. (exogen report --help)``."""
     context = getattr(exc, "ctx", None)
     where = f"{context.command_path}: " if context is not None else ""
