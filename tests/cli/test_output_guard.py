@@ -188,3 +188,17 @@ def test_a_report_folder_holding_a_users_file_is_refused(tmp_path):
     notes = study / "report" / "notes.txt"
     notes.write_text("mine")
     refused(["report", str(study)], notes, "which exogen did not write")
+
+
+def test_a_plan_folder_holding_a_users_file_is_refused_before_the_study(tmp_path):
+    from exogen.experiments.planning import run_plan
+    from tests.evaluation.study_fakes import FakeRegistry, PairsSource
+    from tests.experiments.test_planning import plan_config
+
+    notes = tmp_path / "plan" / "notes.txt"
+    notes.parent.mkdir()
+    notes.write_text("mine")
+    with pytest.raises(ConfigError, match=r"holds 'notes\.txt', which exogen did not write"):
+        run_plan(plan_config(tmp_path), dataset=PairsSource(), registry=FakeRegistry())
+    assert notes.read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]  # no study was run

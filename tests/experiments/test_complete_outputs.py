@@ -218,7 +218,7 @@ DAMAGED = {
     "results.parquet cut short": (_cut_file("results.parquet"), "not a readable Parquet file"),
     "plan.parquet cut short": (_plan_cut, "not a readable Parquet file"),
     "results.parquet of another table": (_foreign_results, "not a results table of exogen"),
-    "report/ is a file": (_replace_report_with_a_file, "is not a report folder"),
+    "report/ is a file": (_replace_report_with_a_file, "is not a folder of exogen's outputs"),
     "summary.json cut short": (_cut_file("summary.json"), "not valid JSON"),
     "config.yaml cut short": (_cut_config, "not valid YAML"),
 }

@@ -25,7 +25,7 @@ from pathlib import Path
 from exogen.atomic import write_atomic
 from exogen.data.folder.description import DESCRIPTION_FILE
 from exogen.data.pearl import DATA_DIR_ENV, NAME
-from exogen.errors import ConfigError, not_a_file
+from exogen.errors import ConfigError, DataError, not_a_file
 from exogen.layout import StudyDir
 
 PREDICTIONS = "predictions"
@@ -92,6 +92,25 @@ def check_output_folder(path: str | Path, *, flag: str = "--out") -> None:
     _refuse_dataset_folder(target, given, flag)
     if target.exists() and not target.is_dir():
         raise ConfigError(f"{flag}: {given} is an existing file, not a folder; not replaced")
+
+
+def check_replaced_folder(path: Path, own: Iterable[str]) -> None:
+    """Refuse a folder of outputs that a writer replaces whole (a report, a plan) when it
+    is a file or a link (``DataError``) or holds an entry not in ``own``, what exogen
+    writes there (``ConfigError``): a user's notes would go with the old folder."""
+    if path.is_symlink() or (path.exists() and not path.is_dir()):
+        raise DataError(
+            f"is not a folder of exogen's outputs (a file or a link); move it away to write "
+            f"the {path.name}",
+            file=path,
+        )
+    entries = sorted(p.name for p in path.iterdir()) if path.is_dir() else []
+    foreign = [name for name in entries if name not in set(own)]
+    if foreign:
+        raise ConfigError(
+            f"{path} holds {foreign[0]!r}, which exogen did not write; move it out of the "
+            f"{path.name} folder (a new {path.name} replaces the folder whole)"
+        )
 
 
 def mark_output(path: Path, kind: str) -> None:

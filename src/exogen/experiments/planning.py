@@ -23,6 +23,7 @@ import pandas as pd
 from exogen.analysis.plan_summary import plan_conclusion, plan_record
 from exogen.analysis.planner import plan_table, search_used
 from exogen.atomic import replace_folder_atomically, write_atomic
+from exogen.data.outputs import check_replaced_folder
 from exogen.data.registry import DatasetSource
 from exogen.evaluation.config import StudyConfig
 from exogen.evaluation.execute import ProgressCallback
@@ -31,7 +32,7 @@ from exogen.evaluation.plan_config import PlanConfig, PlanQuestion
 from exogen.experiments.study import run_study
 from exogen.layout import PlanDir, StudyDir
 from exogen.parquet import write_parquet
-from exogen.report.figures.files import save_figure
+from exogen.report.figures.files import FIGURES_DIR, save_figure
 from exogen.report.figures.planning import plan_figure
 
 
@@ -71,6 +72,8 @@ def run_plan(
 ) -> PlanOutcome:
     """Run (or finish) the study the plan needs, then plan and write ``OUT/plan``."""
     started = time.perf_counter()
+    plan_dir = StudyDir(config.run.output_dir(config.study)).plan
+    check_replaced_folder(plan_dir.path, (*(p.name for p in plan_dir.derived()), FIGURES_DIR))
     resolved = make_plan(config.study, dataset=dataset, registry=registry)
     tasks = list(resolved.tasks)
     question = config.question(len(tasks))

@@ -15,7 +15,7 @@ from pathlib import Path
 from exogen import __version__
 from exogen.analysis.published import PAPER, THRESHOLD
 from exogen.atomic import replace_folder_atomically, write_atomic
-from exogen.errors import ConfigError, DataError
+from exogen.data.outputs import check_replaced_folder
 from exogen.layout import StudyDir
 from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
@@ -70,27 +70,9 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     leaves the previous report whole, and no stale file of it lingers in the new one."""
     study = load_study(study_dir)
     report_dir = StudyDir(study.directory).report
-    check_report_folder(report_dir)
+    check_replaced_folder(report_dir, (HTML_FILE, MARKDOWN_FILE, FIGURES_DIR, TABLES_DIR))
     with replace_folder_atomically(report_dir) as building:
         document = build_document(study, building, threshold)
         write_atomic(building / MARKDOWN_FILE, render_markdown(document).encode("utf-8"))
         write_atomic(building / HTML_FILE, render_html(document, building).encode("utf-8"))
     return report_dir / HTML_FILE
-
-
-def check_report_folder(report_dir: Path) -> None:
-    """Refuse a ``report`` that is a file, or a folder holding what exogen did not write
-    there (a user's notes would go with the old report)."""
-    if report_dir.is_symlink() or (report_dir.exists() and not report_dir.is_dir()):
-        raise DataError(
-            "is not a report folder (a file or a link); move it away to write the report",
-            file=report_dir,
-        )
-    own = {HTML_FILE, MARKDOWN_FILE, FIGURES_DIR, TABLES_DIR}
-    foreign = sorted(p.name for p in report_dir.iterdir()) if report_dir.is_dir() else []
-    foreign = [name for name in foreign if name not in own]
-    if foreign:
-        raise ConfigError(
-            f"{report_dir} holds {foreign[0]!r}, which exogen did not write; move it out of "
-            "the report folder (a new report replaces the folder whole)"
-        )
