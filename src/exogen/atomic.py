@@ -89,7 +89,11 @@ def _refused_as_output_error(target: Path) -> Iterator[None]:
 
 @contextmanager
 def _signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM wait until the block is done (then act as usual)."""
+    """SIGINT and SIGTERM wait until the block is done (then act as usual); where signals
+    cannot be held (Windows), the block runs as it is."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
         yield
