@@ -2,12 +2,13 @@
 
 The property, for config documents (YAML and TOML of arbitrary nesting and types, and
 mutations of ``examples/paper.yaml``), Processed CSV files (random cells, columns,
-truncations, encodings), model files (random byte edits) and CLI argument lists: exogen
-either succeeds or raises an ``ExogenError`` (the CLI: exit 0, or one ``error:`` line and
-exit 2 or 3), never another exception, and the input file is unchanged.
+truncations, encodings), raw Model recordings (byte mutations), model files (random byte
+edits) and CLI argument lists: exogen either succeeds or raises an ``ExogenError`` (the
+CLI: exit 0, or one ``error:`` line and exit 2 or 3), never another exception, and the
+input file is unchanged.
 
-Seeded (``derandomize``) with a fixed budget: the module takes well under a minute of
-wall time on a busy 2-core machine. A longer run (docs/reliability.md) raises every
+Seeded (``derandomize``) with a fixed budget: the module takes under a minute of wall
+time on a busy 2-core machine. A longer run (docs/reliability.md) raises every
 budget: ``EXOGEN_FUZZ_EXAMPLES=2000 pytest tests/test_fuzz.py``.
 """
 
@@ -31,10 +32,13 @@ from typer.testing import CliRunner
 
 import exogen
 from exogen.cli.main import app
+from exogen.data.model_files import load_model_file
 from exogen.data.processed import load_processed
 from exogen.data.registry import resolve_dataset
 from exogen.errors import ExogenError
 from exogen.experiments.model_file import METADATA_MEMBER
+from tests.data.test_model_files import NAME as MODEL_NAME
+from tests.data.test_model_files import synthetic_lines
 
 REPO = Path(__file__).resolve().parents[1]
 #: examples per property; the documented longer run raises it
@@ -214,6 +218,17 @@ def test_any_processed_file_loads_or_is_a_data_error(folder, data):
     path = folder / "Processed_data_E.csv"
     path.write_bytes(data)
     survives(lambda: load_processed(path, participant=1, task="E"), path)
+
+
+MODEL_RECORDING = "".join(",".join(row) + "\n" for row in synthetic_lines(20)).encode()
+
+
+@FUZZ
+@given(data=mutated(MODEL_RECORDING))
+def test_any_raw_model_recording_loads_or_is_a_data_error(folder, data):
+    path = folder / MODEL_NAME
+    path.write_bytes(data)
+    survives(lambda: load_model_file(path), path)
 
 
 # ---- model files ------------------------------------------------------------------------
