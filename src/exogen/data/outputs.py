@@ -48,15 +48,13 @@ def check_output_file(
     *,
     flag: str = "--out",
     inputs: Iterable[str | Path] = (),
-    force: bool | None = None,
     same_kind: Callable[[Path], bool] | None = None,
     new_in_dataset: bool = False,
 ) -> Path:
     """The file to write for ``path`` (symbolic links followed), or a ``ConfigError``.
 
     An existing file is replaced only when it is ``kind`` written by exogen (its sidecar
-    matches, or ``same_kind`` says so) and, where the command has ``--force`` (``force``
-    not None), when it is given. A file in a dataset's folder is refused, unless
+    matches, or ``same_kind`` says so). A file in a dataset's folder is refused, unless
     ``new_in_dataset`` (a Processed file made for the dataset: new, or exogen's own)."""
     given = Path(path)
     if str(path) == "":
@@ -77,16 +75,12 @@ def check_output_file(
     ours = is_output(target, kind) or (same_kind is not None and same_kind(target))
     if not ours:
         raise ConfigError(f"{flag}: {given} {_what(target, kind)}; not replaced")
-    if force is False:
-        raise ConfigError(
-            f"{flag}: {given} exists ({KIND_NAMES[kind]}); give --force to replace it"
-        )
     return target
 
 
 def check_output_folder(path: str | Path, *, flag: str = "--out") -> None:
-    """Refuse (``ConfigError``) a folder to write in that is, or lies in, a folder a
-    dataset reads from, or that is a file of a study (``report/`` where a file is)."""
+    """Refuse (``ConfigError``) a folder to write in (a study's ``--out``, a unit store)
+    that is, or lies in, a folder a dataset reads from, or that is an existing file."""
     given = Path(path)
     target = _resolved(given, flag)
     _refuse_dataset_folder(target, given, flag)
