@@ -4,6 +4,7 @@ user errors into one clear line and a documented exit status."""
 from __future__ import annotations
 
 import functools
+import importlib
 import inspect
 import json
 import logging
@@ -16,6 +17,7 @@ from typing import Any
 import typer
 from rich.console import Console
 from rich.logging import RichHandler
+from typer.core import TyperGroup
 
 from exogen.errors import ConfigError, DataError, ExogenError
 
@@ -100,6 +102,67 @@ def _add_verbosity_flags(wrapper: Callable[..., Any], function: Callable[..., An
     parameters = [*signature.parameters.values(), *added]
     wrapper.__signature__ = signature.replace(parameters=parameters)  # type: ignore[attr-defined]
     wrapper.__annotations__ = {p.name: p.annotation for p in parameters}
+
+
+class OneLineErrors(TyperGroup):
+    """The ``exogen`` command group: a usage error (an unknown command or flag, a missing
+    argument, a value of the wrong type) is one ``error:`` line and exit status 2, like
+    every other error, where typer would draw a box of several lines."""
+
+    def main(
+        self,
+        args: Sequence[str] | None = None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        windows_expand_args: bool = True,
+        **extra: Any,
+    ) -> Any:
+        run = functools.partial(
+            super().main,
+            args,
+            prog_name,
+            complete_var,
+            windows_expand_args=windows_expand_args,
+            **extra,
+        )
+        if not standalone_mode:
+            return run(standalone_mode=False)
+        click = _click()
+        try:
+            code = run(standalone_mode=False)
+        except click.exceptions.ClickException as exc:
+            if not _printed_help(click, exc):
+                err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
+            sys.exit(exc.exit_code)
+        except (typer.Abort, click.exceptions.Abort):
+            err_console.print("aborted", highlight=False)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+def _click() -> Any:
+    """The click typer runs on: its own copy (typer 0.2x and later) or the package."""
+    return getattr(typer.core, "_click", None) or importlib.import_module("click")
+
+
+def _printed_help(click: Any, exc: Any) -> bool:
+    """Whether ``exc`` is the help of a command called without arguments (shown as it
+    always was: typer's rich help has printed itself, click's plain help is printed)."""
+    no_args = getattr(click.exceptions, "NoArgsIsHelpError", None)
+    if no_args is None or not isinstance(exc, no_args):
+        return False
+    if exc.format_message().strip():
+        exc.show()
+    return True
+
+
+def _usage_line(exc: Any) -> str:
+    """``error: exogen report: Missing argument 'STUDY_DIR'. (exogen report --help)``."""
+    context = getattr(exc, "ctx", None)
+    where = f"{context.command_path}: " if context is not None else ""
+    hint = f" ({context.command_path} --help)" if context is not None else ""
+    return f"error: {where}{' '.join(exc.format_message().split())}{hint}"
 
 
 def print_json(value: Any) -> None:

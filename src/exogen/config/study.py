@@ -46,7 +46,7 @@ from pydantic import (
 
 from exogen.config.text import parse_config_text
 from exogen.data.schema import resolve_inputs
-from exogen.errors import ConfigError, ExogenError
+from exogen.errors import ConfigError, ExogenError, not_a_file
 from exogen.samples import DELTA_TARGETS, Reach, default_reach
 from exogen.strict import Strict, describe_errors, nested_fields
 from exogen.training.kind import TrainingKind
@@ -309,8 +309,17 @@ class StudyConfig(Strict):
         if isinstance(value, str):
             value = [name.strip() for name in value.split(",") if name.strip()]
         if isinstance(value, list | tuple):
+            names = [name for name in value if not isinstance(name, str)]
+            if names:
+                raise ValueError(f"a list of algorithms holds names; got {names[0]!r}")
             return {name: {} for name in value}
         if isinstance(value, Mapping):
+            stray = [n for n, p in value.items() if p is not None and not isinstance(p, Mapping)]
+            if stray:
+                raise ValueError(
+                    f"{stray[0]!r}: the parameters of an algorithm are a mapping "
+                    f"(name: value), got {value[stray[0]]!r}"
+                )
             return {name: dict(params or {}) for name, params in value.items()}
         return value
 
@@ -552,7 +561,7 @@ def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config"
     """
     science, _ = _split(raw, source)
     preset = science.get("preset", "paper")
-    if preset not in PRESETS:
+    if not isinstance(preset, str) or preset not in PRESETS:
         raise ConfigError(
             f"{source}: field 'preset': unknown preset {preset!r}; valid: {', '.join(PRESETS)}"
         )
@@ -638,7 +647,7 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     by configs that embed a study config (the sensitivity grid)."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"config file {path} does not exist")
+        raise ConfigError(f"config file {path} {not_a_file(path)}")
     raw = parse_config_text(path)
     if raw is None:
         raw = {}

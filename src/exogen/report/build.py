@@ -9,12 +9,12 @@ and tables and said so in the text.
 
 from __future__ import annotations
 
-import shutil
 from dataclasses import replace
 from pathlib import Path
 
 from exogen.analysis.published import PAPER, THRESHOLD
-from exogen.atomic import write_atomic
+from exogen.atomic import replace_folder_atomically, write_atomic
+from exogen.data.outputs import check_replaced_folder
 from exogen.layout import StudyDir
 from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
@@ -65,8 +65,9 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     """Write ``<study_dir>/report/`` (index.html, report.md, figures/, tables/); return the
     path of ``index.html``. A directory without ``results.parquet`` is a ``DataError``.
 
-    Every file is written atomically (``exogen.atomic``), ``index.html`` last: a reader
-    of the page sees the previous one or all of the new one, never half of it.
+    The new report is built beside the old one and swapped in when complete
+    (``exogen.atomic.replace_folder_atomically``): a failing analysis, Ctrl-C or a kill
+    leaves the previous report whole, and no stale file of it lingers in the new one.
 
     Examples
     --------
@@ -81,11 +82,9 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     """
     study = load_study(study_dir)
     report_dir = StudyDir(study.directory).report
-    for folder in (FIGURES_DIR, TABLES_DIR):  # ours alone: stale files must not linger
-        shutil.rmtree(report_dir / folder, ignore_errors=True)
-    report_dir.mkdir(parents=True, exist_ok=True)
-    document = build_document(study, report_dir, threshold)
-    write_atomic(report_dir / MARKDOWN_FILE, render_markdown(document).encode("utf-8"))
-    index = report_dir / HTML_FILE
-    write_atomic(index, render_html(document, report_dir).encode("utf-8"))
-    return index
+    check_replaced_folder(report_dir, (HTML_FILE, MARKDOWN_FILE, FIGURES_DIR, TABLES_DIR))
+    with replace_folder_atomically(report_dir) as building:
+        document = build_document(study, building, threshold)
+        write_atomic(building / MARKDOWN_FILE, render_markdown(document).encode("utf-8"))
+        write_atomic(building / HTML_FILE, render_html(document, building).encode("utf-8"))
+    return report_dir / HTML_FILE
