@@ -5,11 +5,11 @@ order and origin."""
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import json
 import logging
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +33,8 @@ from exogen.parquet import read_parquet
 from exogen.results import read_results, results_metadata
 
 REPO = Path(__file__).resolve().parents[2]
-VERSION = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
+#: the installed distribution's version, as pip recorded it from pyproject (dynamic version)
+VERSION = importlib.metadata.version("exogen")
 runner = CliRunner()
 
 

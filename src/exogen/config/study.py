@@ -647,7 +647,7 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
     by configs that embed a study config (the sensitivity grid)."""
     path = Path(path)
     if not path.is_file():
-        raise ConfigError(f"config file {path} {not_a_file(path)}")
+        raise ConfigError(f"config file {path}: {not_a_file(path)}")
     raw = parse_config_text(path)
     if raw is None:
         raw = {}

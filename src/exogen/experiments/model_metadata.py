@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, Validat
 
 from exogen.data.schema import resolve_inputs
 from exogen.errors import DataError, ExogenError
+from exogen.models.residual import LAST_STEP_AND_INPUTS
 from exogen.samples import HISTORY_FORMS, TARGETS, history_names, output_quantities
 
 Names = Annotated[list[StrictStr], Field(min_length=1)]
@@ -32,7 +33,8 @@ class AppliedFields(BaseModel):
 
     inputs: Names
     features: Names
-    reads: Literal["inputs", "last_step"]
+    #: ``last_step+inputs``: a residual model of ``same_step`` (``exogen.models.residual``)
+    reads: Literal["inputs", "last_step", "last_step+inputs"]
     outputs: Names
     target: StrictStr
     history: Annotated[StrictInt, Field(ge=0)]
@@ -62,9 +64,13 @@ def check_metadata(path: Path, metadata: Mapping[str, Any]) -> None:
 def check_estimator(path: Path, estimator: Any, metadata: Mapping[str, Any]) -> None:
     """Refuse an estimator that reads another number of features than the metadata
     names (the estimator or the metadata was replaced)."""
-    expected = len(metadata["features"]) if metadata["reads"] == "inputs" else None
-    if metadata["reads"] == "last_step":
-        expected = len(output_quantities(metadata["target"]))
+    last_step = len(output_quantities(metadata["target"]))
+    expected = {
+        "inputs": len(metadata["features"]),
+        "last_step": last_step,
+        # its features name the last step once, then the inputs it reads beside it
+        LAST_STEP_AND_INPUTS: last_step + len(metadata["features"]) - 1,
+    }[metadata["reads"]]
     found = getattr(estimator, "n_features_in_", None)
     if isinstance(found, int) and found != expected:
         raise DataError(
@@ -87,7 +93,8 @@ def _inconsistency(fields: AppliedFields) -> str | None:
     except (ExogenError, ValueError) as exc:
         return f"field 'inputs': {exc}"
     features = [*inputs, *history_names(inputs, fields.history, fields.history_form)]
-    if fields.reads == "inputs" and list(fields.features) != features:
+    named = {"inputs": features, LAST_STEP_AND_INPUTS: ["last_step", *features]}
+    if fields.reads in named and list(fields.features) != named[fields.reads]:
         return "field 'features' does not follow from the inputs and the history"
     if len(fields.outputs) != len(output_quantities(fields.target)):
         return (
