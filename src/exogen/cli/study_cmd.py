@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+import shlex
 from pathlib import Path
 from typing import Any
 
 import typer
+from rich.console import Console
 from rich.table import Table
 
 from exogen.cli import common as flags
@@ -111,6 +113,22 @@ def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, repo
 
         where = err_console if as_json else console
         where.print(f"Report: {build_report(out)}", highlight=False, soft_wrap=True)
+    else:
+        print_report_hint(out, err_console if as_json else console)
+
+
+def print_report_hint(out: Path, where: Console) -> None:
+    """The one command that turns the study into its report, and the page it writes: the
+    table above does not say how to read its numbers; the report does."""
+    from exogen.layout import StudyDir
+
+    index = StudyDir(out).report / "index.html"
+    where.print(
+        f"Next: exogen report {shlex.quote(str(out))}   then open {index}",
+        highlight=False,
+        markup=False,
+        soft_wrap=True,
+    )
 
 
 def verify_store(directory: Path) -> int:
