@@ -1,0 +1,157 @@
+"""Every shell command of the README runs as written, from a folder that holds what a
+fresh clone holds (``examples/``), and writes only under ``runs/``.
+
+Two kinds of command are not run here, and why:
+
+- the install (``python3 -m venv .venv && .venv/bin/pip install -e '.[dev]'``) and the
+  test command (``.venv/bin/python -m pytest -q``): ``.ci/run`` runs exactly these, and
+  ``test_the_quickstart_is_what_ci_runs`` checks that it does;
+- the studies as sized in the README (the default study takes 45 s to 8 min of wall time):
+  a study command that does not choose its participants, tasks and algorithms runs here
+  on participant 1, tasks H and V, KNN and ridge, in one process (``SMALL_STUDY``), added
+  as flags (which win over a config file),
+  so that the whole file stays within about a minute of CPU. Everything else of the
+  command (its config file, output folder, later commands reading that folder) is as
+  written.
+
+Commands mentioned inline in the prose (e.g. the forecast preset, 36 min) are too slow to
+run; ``test_every_inline_command_parses`` checks that each names a real command and
+flags it has.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shlex
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from exogen.cli.main import app
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+#: the flags a study command gets when it does not give them itself (see the docstring)
+SMALL_STUDY = {
+    ("-p", "--participants"): "1",
+    ("-t", "--tasks"): "H,V",
+    ("-a", "--algorithms"): "knn,ridge",
+    ("-j", "--n-jobs"): "1",
+}
+#: the install and the test run: .ci/run performs them (checked below)
+CI_RUNS = ("python3 -m venv", ".venv/bin/pip install", ".venv/bin/python -m pytest")
+
+runner = CliRunner()
+
+
+def shell_commands(text: str) -> list[str]:
+    """The commands of the ```bash blocks, in order: backslash continuations joined,
+    comments dropped, ``a && b`` split into its commands."""
+    commands = []
+    for block in re.findall(r"```bash\n(.*?)```", text, flags=re.DOTALL):
+        for line in block.replace("\\\n", " ").splitlines():
+            words = shlex.split(line, comments=True)
+            if words:
+                commands.extend(part.strip() for part in shlex.join(words).split(" '&&' "))
+    return commands
+
+
+def exogen_arguments(command: str) -> list[str]:
+    """The arguments after ``exogen`` (or ``.venv/bin/exogen``), with ``$VARIABLES``
+    expanded as the shell would."""
+    program, *arguments = shlex.split(command)
+    assert program in ("exogen", ".venv/bin/exogen"), command
+    return [os.path.expandvars(argument) for argument in arguments]
+
+
+def small(arguments: list[str]) -> list[str]:
+    """A study's arguments with the ``SMALL_STUDY`` flags it does not give itself."""
+    if arguments[0] != "study":
+        return arguments
+    added = [
+        [names[0], value]
+        for names, value in SMALL_STUDY.items()
+        if not any(argument in names for argument in arguments)
+    ]
+    return arguments + [word for pair in added for word in pair]
+
+
+def files_under(folder: Path) -> dict[str, str]:
+    """Every file below ``folder`` (relative path -> sha256)."""
+    return {
+        str(path.relative_to(folder)): hashlib.sha256(path.read_bytes()).hexdigest()
+        for path in folder.rglob("*")
+        if path.is_file()
+    }
+
+
+def test_the_readme_has_the_commands_this_file_expects():
+    commands = shell_commands(README.read_text(encoding="utf-8"))
+    assert commands[:3] == [
+        "python3 -m venv .venv",
+        ".venv/bin/pip install -e '.[dev]'",
+        ".venv/bin/exogen study --out runs/paper",
+    ]
+    assert ".venv/bin/python -m pytest -q" in commands
+    assert "exogen report runs/paper" in commands
+
+
+def test_the_quickstart_is_what_ci_runs():
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "python3 -m venv .venv" in ci
+    assert re.search(r"\.venv/bin/pip install( --quiet)? -e '\.\[dev\]'", ci)
+    assert ".venv/bin/python -m pytest -q" in ci
+
+
+def test_every_readme_command_runs_as_written(pearl_root, tmp_path, monkeypatch):
+    monkeypatch.setenv("EXOGEN_DATA_DIR", str(pearl_root.parent))
+    shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    before = files_under(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    commands = shell_commands(README.read_text(encoding="utf-8"))
+    for command in commands:
+        if command.startswith(CI_RUNS):
+            continue
+        result = runner.invoke(app, small(exogen_arguments(command)))
+        assert result.exit_code == 0, f"{command}\n{result.output}"
+    after = files_under(tmp_path)
+    assert {name: after[name] for name in before} == before  # examples/ untouched
+    assert all(name.startswith("runs/") for name in set(after) - set(before))
+    predictions = pd.read_csv(tmp_path / "runs" / "predictions.csv")
+    recording = pd.read_csv(pearl_root / "participant1" / "Processed_data_V.csv")
+    assert len(predictions) == len(recording)  # one row per input row, as the README says
+    assert (tmp_path / "runs" / "paper" / "report" / "index.html").is_file()
+
+
+def test_the_study_ends_by_naming_the_report_command_and_page(tmp_path):
+    out = tmp_path / "runs" / "synthetic"
+    result = runner.invoke(
+        app,
+        [
+            "study",
+            *("--dataset", "synthetic", "-p", "1", "-t", "H,V", "-a", "knn"),
+            *("-j", "1", "--no-progress", "--out", str(out)),
+        ],
+    )
+    assert result.exit_code == 0, result.output
+    last = result.stdout.strip().splitlines()[-1]
+    assert last == f"Next: exogen report {out}   then open {out / 'report' / 'index.html'}"
+
+
+def inline_commands(text: str) -> list[str]:
+    """The ``exogen ...`` code spans of the prose (outside the fenced blocks)."""
+    prose = re.sub(r"```.*?```", "", text, flags=re.DOTALL).replace("\n", " ")
+    return [span for span in re.findall(r"`(exogen [^`]+)`", prose) if " " in span]
+
+
+@pytest.mark.parametrize("span", inline_commands(README.read_text(encoding="utf-8")))
+def test_every_inline_command_parses(span):
+    """``--help`` is read after the other words are parsed: an unknown command or flag
+    still fails (exit 2); flag values are not checked."""
+    result = runner.invoke(app, [*shlex.split(span)[1:], "--help"])
+    assert result.exit_code == 0, f"{span}\n{result.output}"
