@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from exogen.cli import common as flags
+from exogen.cli import field_flags
 from exogen.cli.common import (
     EXIT_CHECK_FAILED,
     command,
@@ -22,6 +23,12 @@ from exogen.cli.common import (
 )
 from exogen.cli.progress import ProgressBars
 
+CONFIG_FLAG = typer.Option(
+    None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
+)
+UNIT_STORE_FLAG = typer.Option(
+    None, "--unit-store", help="Directory of finished units (default OUT/units)."
+)
 VERIFY_UNITS_FLAG = typer.Option(
     False,
     "--verify-units",
@@ -31,9 +38,7 @@ VERIFY_UNITS_FLAG = typer.Option(
 
 @command(resumable=True)
 def study(
-    config: Path | None = typer.Option(
-        None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
-    ),
+    config: Path | None = CONFIG_FLAG,
     out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
@@ -42,10 +47,13 @@ def study(
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
+    history: int | None = field_flags.HISTORY_FLAG,
+    horizons: list[str] | None = field_flags.HORIZONS_FLAG,
+    references: list[str] | None = field_flags.REFERENCES_FLAG,
+    training: str | None = field_flags.TRAINING_FLAG,
+    backend: str | None = field_flags.BACKEND_FLAG,
     seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
-    unit_store: Path | None = typer.Option(
-        None, "--unit-store", help="Directory of finished units (default OUT/units)."
-    ),
+    unit_store: Path | None = UNIT_STORE_FLAG,
     csv: bool = typer.Option(False, "--csv", help="Also write OUT/results.csv."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
     report: bool = typer.Option(
@@ -75,6 +83,7 @@ def study(
         unit_store=unit_store,
         csv=True if csv else None,
         force=True if force else None,
+        **field_flags.field_overrides(history, horizons, references, training, backend),
     )
     resolved, options = _study_config(config, overrides)
     if verify_units:
