@@ -5,6 +5,7 @@ scikit-learn estimator checks."""
 from __future__ import annotations
 
 import pickle
+import warnings
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from exogen.errors import ConfigError
-from exogen.models.lwpr import LWPR
+from exogen.models.lwpr import LWPR, NoActiveFieldWarning
 
 # The reference library's cross example (example_c/cross.c), with its settings, run the way
 # the reference driver does (/work/shared/reference/lwpr-c/cross_ref.c; docs/lwpr.md): 20
@@ -193,6 +194,33 @@ def test_points_without_an_active_field_predict_zero_and_are_counted(cross_model
     assert np.isinf(info.conf[1]) and np.isfinite(info.conf[0]) and info.conf[0] > 0
     assert info.n_active[0] > 0 and 0 < info.max_activation[0] <= 1
     np.testing.assert_array_equal(info.y, cross_model.predict(X))
+
+
+def test_a_model_that_predicts_nothing_says_so(cross_model: LWPR) -> None:
+    # [0, 0] lies amid the cross's fields, [5, 5] far from all (the test above): 3 of 5
+    # query points without an active field is most of them, 2 of 4 is not
+    near, far = [[0.0, 0.0]], [[5.0, 5.0]]
+    with pytest.warns(NoActiveFieldWarning, match="more than half of the query") as caught:
+        y = cross_model.predict(np.array(near * 2 + far * 3))
+    assert len(caught) == 1 and "LWPR with init_D=50.0" in str(caught[0].message)
+    np.testing.assert_array_equal(y[2:], 0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", NoActiveFieldWarning)
+        cross_model.predict(np.array(near * 2 + far * 2))
+        cross_model.predict_with_info(np.array(far * 5))  # counts them, without a warning
+
+
+def test_fields_too_narrow_for_the_data_warn_on_every_output() -> None:
+    # init_D = 1e4 on standardised inputs: a field's activation falls below the cutoff
+    # 0.001 at a distance of sqrt(2 ln(1000) / 1e4) = 0.037 std from its centre, so
+    # points 10 units (about 35 std) away from every training sample activate none
+    X = np.random.default_rng(0).uniform(size=(40, 2))
+    Y = np.column_stack([X.sum(axis=1), X[:, 0] - X[:, 1]])
+    model = LWPR(init_D=1e4, update_D=False, random_state=0).fit(X, Y)
+    with pytest.warns(NoActiveFieldWarning, match="init_D=10000.0"):
+        y = model.predict(X + 10.0)
+    np.testing.assert_array_equal(y, 0.0)
+    assert (model.predict_with_info(X + 10.0).n_no_active_field == [40, 40]).all()
 
 
 def test_cutoff_decides_which_fields_count(cross_model: LWPR) -> None:

@@ -15,6 +15,7 @@ the choice to the user, the pitfalls and our measured figures.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from numbers import Integral, Real
 from typing import Any, ClassVar
@@ -29,8 +30,18 @@ from exogen.errors import ConfigError
 from exogen.models import lwpr_kernels as K
 
 KERNELS = {"gaussian": K.GAUSSIAN, "bisquare": K.BISQUARE}
+#: ``predict`` warns when more than this share of the query points (of any output) has no
+#: active field: with the class defaults (``init_D = 25``) on PeARL's 12 standardised
+#: inputs that is every test point (docs/lwpr.md, "Pitfalls")
+SILENT_SHARE = 0.5
 #: fields allocated at the first update of an output; the storage doubles when full
 _INITIAL_CAPACITY = 16
+
+
+class NoActiveFieldWarning(UserWarning):
+    """``LWPR.predict`` returned 0, which is no prediction, at most query points: no
+    receptive field was active there (``init_D`` too large for the data: fields too
+    narrow)."""
 
 
 @dataclass(frozen=True)
@@ -222,8 +233,12 @@ class LWPR(RegressorMixin, BaseEstimator):
         return self
 
     def predict(self, X: Any) -> np.ndarray:
-        """Activation-weighted mean of the local models; 0 where no field is active."""
-        return self._predict(X, with_conf=False).y
+        """Activation-weighted mean of the local models; 0 where no field is active, with
+        a ``NoActiveFieldWarning`` when that is most query points (a model that predicts
+        nothing must not pass unnoticed; ``predict_with_info`` counts them silently)."""
+        prediction = self._predict(X, with_conf=False)
+        _warn_when_mostly_silent(prediction.no_active_field, self.init_D)
+        return prediction.y
 
     def predict_with_info(self, X: Any) -> LWPRPrediction:
         """Predictions with confidence bounds, activations and the no-active-field mask."""
@@ -396,6 +411,25 @@ class LWPR(RegressorMixin, BaseEstimator):
         if self._y_1d:
             y, conf, max_w, n_active = y[:, 0], conf[:, 0], max_w[:, 0], n_active[:, 0]
         return LWPRPrediction(y=y, conf=conf, max_activation=max_w, n_active=n_active)
+
+
+def _warn_when_mostly_silent(no_active: np.ndarray, init_D: Any) -> None:
+    """A ``NoActiveFieldWarning`` if more than ``SILENT_SHARE`` of the query points of
+    some output have no active field (``no_active``: (n,) or (n, n_outputs))."""
+    mask = no_active.reshape(len(no_active), -1)
+    if not mask.size or mask.sum(axis=0).max() <= SILENT_SHARE * len(mask):
+        return
+    given = f"init_D={init_D!r}" if np.ndim(init_D) == 0 else "this init_D"
+    # one message per init_D, without the counts, so that a study that meets it in many
+    # units lists it once (with its count); predict_with_info gives the counts
+    warnings.warn(
+        f"LWPR with {given}: more than half of the query points activate no receptive "
+        "field, and predict returns 0 there, which is no prediction; a smaller init_D "
+        "widens the fields (docs/lwpr.md); predict_with_info(X).n_no_active_field "
+        "counts such points",
+        NoActiveFieldWarning,
+        stacklevel=3,
+    )
 
 
 def _tied(fields: K.Fields) -> K.Fields:
