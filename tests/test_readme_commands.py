@@ -22,6 +22,7 @@ flags it has.
 from __future__ import annotations
 
 import hashlib
+import json
 import os
 import re
 import shlex
@@ -128,7 +129,8 @@ def test_every_readme_command_runs_as_written(pearl_root, tmp_path, monkeypatch)
     assert (tmp_path / "runs" / "paper" / "report" / "index.html").is_file()
 
 
-def test_the_study_ends_by_naming_the_report_command_and_page(tmp_path):
+@pytest.mark.parametrize("as_json", [False, True], ids=["table", "json"])
+def test_the_study_ends_by_naming_the_report_command_and_page(tmp_path, as_json):
     out = tmp_path / "runs" / "synthetic"
     result = runner.invoke(
         app,
@@ -136,10 +138,15 @@ def test_the_study_ends_by_naming_the_report_command_and_page(tmp_path):
             "study",
             *("--dataset", "synthetic", "-p", "1", "-t", "H,V", "-a", "knn"),
             *("-j", "1", "--no-progress", "--out", str(out)),
+            *(["--json"] if as_json else []),
         ],
     )
     assert result.exit_code == 0, result.output
-    last = result.stdout.strip().splitlines()[-1]
+    # beside --json, stdout holds the JSON alone and the line goes to stderr
+    if as_json:
+        assert json.loads(result.stdout)["algorithms"][0]["algorithm"] == "knn"
+    shown = result.stderr if as_json else result.stdout
+    last = shown.strip().splitlines()[-1]
     assert last == f"Next: exogen report {out}   then open {out / 'report' / 'index.html'}"
 
 
