@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import shlex
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import typer
+from rich.console import Console
 from rich.table import Table
 
 from exogen.cli import common as flags
+from exogen.cli import field_flags
 from exogen.cli.common import (
     EXIT_CHECK_FAILED,
     command,
@@ -20,6 +23,12 @@ from exogen.cli.common import (
 )
 from exogen.cli.progress import ProgressBars
 
+CONFIG_FLAG = typer.Option(
+    None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
+)
+UNIT_STORE_FLAG = typer.Option(
+    None, "--unit-store", help="Directory of finished units (default OUT/units)."
+)
 VERIFY_UNITS_FLAG = typer.Option(
     False,
     "--verify-units",
@@ -29,9 +38,7 @@ VERIFY_UNITS_FLAG = typer.Option(
 
 @command(resumable=True)
 def study(
-    config: Path | None = typer.Option(
-        None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
-    ),
+    config: Path | None = CONFIG_FLAG,
     out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
     preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
     dataset: str | None = flags.DATASET_FLAG,
@@ -40,10 +47,13 @@ def study(
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
+    history: int | None = field_flags.HISTORY_FLAG,
+    horizons: list[str] | None = field_flags.HORIZONS_FLAG,
+    references: list[str] | None = field_flags.REFERENCES_FLAG,
+    training: str | None = field_flags.TRAINING_FLAG,
+    backend: str | None = field_flags.BACKEND_FLAG,
     seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
-    unit_store: Path | None = typer.Option(
-        None, "--unit-store", help="Directory of finished units (default OUT/units)."
-    ),
+    unit_store: Path | None = UNIT_STORE_FLAG,
     csv: bool = typer.Option(False, "--csv", help="Also write OUT/results.csv."),
     progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
     report: bool = typer.Option(
@@ -73,6 +83,7 @@ def study(
         unit_store=unit_store,
         csv=True if csv else None,
         force=True if force else None,
+        **field_flags.field_overrides(history, horizons, references, training, backend),
     )
     resolved, options = _study_config(config, overrides)
     if verify_units:
@@ -111,6 +122,22 @@ def _print_outcome(summary: Mapping[str, Any], out: Path, *, as_json: bool, repo
 
         where = err_console if as_json else console
         where.print(f"Report: {build_report(out)}", highlight=False, soft_wrap=True)
+    else:
+        print_report_hint(out, err_console if as_json else console)
+
+
+def print_report_hint(out: Path, where: Console) -> None:
+    """The one command that turns the study into its report, and the page it writes: the
+    table above does not say how to read its numbers; the report does."""
+    from exogen.layout import StudyDir
+
+    index = StudyDir(out).report / "index.html"
+    where.print(
+        f"Next: exogen report {shlex.quote(str(out))}   then open {index}",
+        highlight=False,
+        markup=False,
+        soft_wrap=True,
+    )
 
 
 def verify_store(directory: Path) -> int:
