@@ -15,7 +15,8 @@ from typer.testing import CliRunner
 import exogen.experiments.study
 from exogen.cli import field_flags
 from exogen.cli.main import app
-from exogen.evaluation.config import Reference, RunOptions, TrainingKind
+from exogen.config.study import Reference, RunOptions
+from exogen.training.registry import training_kinds
 
 runner = CliRunner()
 SYNTHETIC = {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}
@@ -116,13 +117,13 @@ NEXT_STATE = {"target": "next_state"}
         (
             {},
             ("--training", "subset"),
-            "--training: Input should be 'single', 'subsets', 'leave_one_task_out', "
-            "'cross_participant' or 'few_shot' (got 'subset') (config field 'training.kind')",
+            "--training: 'subset' is not a training kind; valid: single, subsets, "
+            "leave_one_task_out, cross_participant, few_shot (config field 'training.kind')",
         ),
         (
             {},
             ("--backend", "ray"),
-            "--backend: Input should be 'processes', 'joblib' or 'dask' (got 'ray')",
+            "--backend: Input should be 'joblib' or 'dask' (got 'ray')",
         ),
         # checks across fields, made when the whole config is built, as for a file
         ({}, ("--horizons", "5,5"), "field 'horizons': repeated values in [5, 5]"),
@@ -158,7 +159,7 @@ def test_a_bad_flag_is_one_line_naming_it_and_nothing_runs(
     ("flag", "choices"),
     [
         (field_flags.REFERENCES_FLAG, get_args(Reference)),
-        (field_flags.TRAINING_FLAG, get_args(TrainingKind)),
+        (field_flags.TRAINING_FLAG, tuple(training_kinds())),
         (field_flags.BACKEND_FLAG, get_args(RunOptions.model_fields["backend"].annotation)),
     ],
     ids=["references", "training", "backend"],

@@ -169,7 +169,7 @@ def test_config_file_errors_name_the_file(tmp_path):
     other.write_text("{}")
     with pytest.raises(ConfigError, match=re.escape("unknown format; valid: .yaml, .yml, .toml")):
         load_config(other)
-    with pytest.raises(ConfigError, match="missing.yaml: no such file"):
+    with pytest.raises(ConfigError, match=r"missing\.yaml: no such file"):
         load_config(tmp_path / "missing.yaml")
 
 

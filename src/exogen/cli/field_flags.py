@@ -38,7 +38,7 @@ TRAINING_FLAG = typer.Option(
     "training; docs/protocol.md 5.5).",
 )
 BACKEND_FLAG = typer.Option(
-    None, "--backend", help="How the work units run: processes, joblib or dask."
+    None, "--backend", help="How the work units run: joblib (local workers) or dask."
 )
 
 
@@ -51,13 +51,12 @@ def field_overrides(
 ) -> dict[str, Any]:
     """The config overrides these flags give (a flag left out gives none), each value
     checked by the field it sets."""
-    from exogen.evaluation.config import RunOptions, StudyConfig, TrainingConfig
+    from exogen.config.study import RunOptions, StudyConfig
 
     given = {  # config field -> (the model that holds it, the flag, the flag's value)
         "history": (StudyConfig, "--history", history),
         "horizons": (StudyConfig, "--horizons", split_ints(horizons, "--horizons")),
         "references": (StudyConfig, "--references", split_list(references)),
-        "training.kind": (TrainingConfig, "--training", training),
         "backend": (RunOptions, "--backend", backend),
     }
     checked = {
@@ -65,9 +64,23 @@ def field_overrides(
         for name, (model, flag, value) in given.items()
         if value is not None
     }
-    if "training.kind" in checked:
-        checked["training"] = {"kind": checked.pop("training.kind")}
+    if training is not None:
+        checked["training"] = {"kind": checked_kind(training)}
     return checked
+
+
+def checked_kind(name: str) -> str:
+    """A training kind's name (``exogen.training``), or a ``ConfigError`` naming the flag
+    and the valid kinds."""
+    from exogen.training.registry import training_kinds
+
+    kinds = training_kinds()
+    if name not in kinds:
+        raise ConfigError(
+            f"--training: {name!r} is not a training kind; valid: {', '.join(kinds)} "
+            "(config field 'training.kind')"
+        )
+    return name
 
 
 def checked_value(model: Any, field: str, flag: str, value: Any) -> Any:
