@@ -23,7 +23,7 @@ from exogen.config.study import (
     load_run_options,
 )
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import make_plan
+from exogen.evaluation.resolved import resolve_study
 from exogen.experiments.study import run_study
 from exogen.samples import SELECTIONS, TARGETS
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
@@ -152,12 +152,12 @@ def test_run_option_errors_name_the_field_and_what_is_valid(raw, expected):
 )
 def test_name_errors_name_the_field_and_what_is_valid(raw, expected):
     with pytest.raises(ConfigError, match=expected):
-        make_plan(build_config(raw), dataset=SOURCE, registry=REGISTRY)
+        resolve_study(build_config(raw), dataset=SOURCE, registry=REGISTRY)
 
 
 def test_unknown_dataset_names_the_field():
     with pytest.raises(ConfigError, match=r"field 'dataset\.name'.*'nope'; valid: pearl-myopro"):
-        make_plan(build_config({"dataset": {"name": "nope"}}), registry=REGISTRY)
+        resolve_study(build_config({"dataset": {"name": "nope"}}), registry=REGISTRY)
 
 
 def test_config_file_errors_name_the_file(tmp_path):
@@ -232,7 +232,7 @@ def test_preset_forecast_is_every_sample_with_history_horizons_and_references():
     assert config.prediction == ["direct", "rollout"] and config.target == "forward_delta"
     assert config.references == ["zero_delta", "same_step"] and config.folds == "contiguous"
     assert config.max_train_samples and config.max_test_samples  # stated restrictions
-    assert config.reach().before == 2 and config.reach().after == 20
+    assert config.row_margin().before == 2 and config.row_margin().after == 20
     assert build_config({}).forecasting() == {} and config.forecasting()["history"] == 2
 
 

@@ -10,7 +10,7 @@ import dataclasses
 import pytest
 
 from exogen.config.study import StudyConfig, build_config
-from exogen.evaluation.plan import make_plan
+from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import (
     CONFIG_IN_KEY,
     CONFIG_NOT_IN_KEY,
@@ -61,7 +61,7 @@ UNCHANGED: dict[str, dict] = {
 
 
 def keys(raw: dict) -> set[str]:
-    plan = make_plan(build_config({**BASE, **raw}))
+    plan = resolve_study(build_config({**BASE, **raw}))
     tuned = {u.key for u in tuning_units(plan)}
     return tuned | {u.key for u in fit_units(plan, {})}
 
@@ -97,7 +97,7 @@ def test_a_change_of_a_field_out_of_the_key_keeps_every_key(field):
 
 
 def test_the_description_holds_the_typed_fields_as_plain_values():
-    plan = make_plan(build_config(BASE))
+    plan = resolve_study(build_config(BASE))
     unit = fit_units(plan, {})[0]
     description = unit.description
     assert description["kind"] == "fit" and description["fold"] == unit.fold

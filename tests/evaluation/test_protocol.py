@@ -15,7 +15,7 @@ from sklearn.model_selection import KFold
 
 from exogen.config.study import build_config, build_run_options
 from exogen.data.schema import BACKWARD_DELTAS, INPUTS, INTEGRATED_ANGLES
-from exogen.evaluation.plan import make_plan, study_samples
+from exogen.evaluation.resolved import resolve_study, study_samples
 from exogen.evaluation.units import fit_units
 from exogen.evaluation.work import derived_seed
 from exogen.experiments.study import run_study
@@ -148,7 +148,7 @@ def test_tuning_chooses_on_the_home_task_only_and_is_used_for_every_fold(transfe
 
 
 def test_an_explicit_parameter_is_not_tuned(tmp_path):
-    plan = make_plan(
+    plan = resolve_study(
         build_config({"algorithms": {"tuned_knn": {"n_neighbors": 3}}}),
         dataset=SOURCE,
         registry=REGISTRY,
@@ -157,7 +157,7 @@ def test_an_explicit_parameter_is_not_tuned(tmp_path):
 
 
 def test_every_registered_algorithm_is_run_by_default():
-    plan = make_plan(build_config({}), dataset=SOURCE, registry=REGISTRY)
+    plan = resolve_study(build_config({}), dataset=SOURCE, registry=REGISTRY)
     assert plan.algorithms == ("ridge", "knn", "tuned_knn", "sleepy")
 
 
@@ -202,7 +202,7 @@ def test_the_output_directory_is_not_part_of_a_unit(tmp_path):
 
 def keys_of(**fields) -> set[str]:
     config = build_config({"algorithms": ["ridge"], **fields})
-    return {u.key for u in fit_units(make_plan(config, dataset=SOURCE, registry=REGISTRY), {})}
+    return {u.key for u in fit_units(resolve_study(config, dataset=SOURCE, registry=REGISTRY), {})}
 
 
 def test_unit_keys_change_with_what_decides_the_numbers_only():
@@ -231,7 +231,7 @@ def test_unit_keys_change_with_what_decides_the_numbers_only():
 
 def samples_of(**fields):
     config = build_config({"algorithms": ["ridge"], **fields})
-    plan = make_plan(config, dataset=SOURCE, registry=REGISTRY)
+    plan = resolve_study(config, dataset=SOURCE, registry=REGISTRY)
     frames = {(1, "A"): SOURCE.load_task(1, "A")}
     return study_samples(plan, frames)[(1, "A", 1)]
 

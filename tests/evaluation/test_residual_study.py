@@ -18,7 +18,7 @@ import pytest
 
 from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import make_plan
+from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import fit_units
 from exogen.experiments.study import run_study
 from exogen.parquet import read_parquet
@@ -102,7 +102,7 @@ SYNTHETIC = {
 
 
 def unit_keys(raw: dict) -> dict[str, set[str]]:
-    units = fit_units(make_plan(build_config(raw)), {})
+    units = fit_units(resolve_study(build_config(raw)), {})
     return {name: {u.key for u in units if u.algorithm == name} for name in raw["algorithms"]}
 
 
@@ -110,7 +110,7 @@ def test_residual_of_enters_the_regressors_keys_only():
     plain, residual = unit_keys(SYNTHETIC), unit_keys({**SYNTHETIC, "residual_of": "same_step"})
     assert plain["knn"] and not plain["knn"] & residual["knn"]
     assert plain["same_step"] == residual["same_step"]
-    plan = make_plan(build_config(SYNTHETIC))
+    plan = resolve_study(build_config(SYNTHETIC))
     assert all("residual_of" not in u.description["forecast"] for u in fit_units(plan, {}))
 
 
@@ -160,4 +160,4 @@ def test_a_synthetic_residual_study_runs_direct_and_rollout(synthetic_pair):
 def test_a_residual_config_a_study_cannot_run_names_the_field(extra, message):
     raw = {**SYNTHETIC, "prediction": ["direct"], **extra}
     with pytest.raises(ConfigError, match=message):
-        make_plan(build_config(raw))
+        resolve_study(build_config(raw))

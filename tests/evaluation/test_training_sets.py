@@ -21,7 +21,7 @@ from sklearn.preprocessing import StandardScaler
 
 from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import make_plan, study_samples
+from exogen.evaluation.resolved import resolve_study, study_samples
 from exogen.evaluation.units import UnitData, fit_units
 from exogen.evaluation.work import fold_sets
 from exogen.experiments.study import run_study
@@ -66,7 +66,7 @@ def r2_rows(results: pd.DataFrame) -> pd.DataFrame:
 
 
 def units_and_data(cfg, source=SOURCE):
-    plan = make_plan(cfg, dataset=source, registry=REGISTRY)
+    plan = resolve_study(cfg, dataset=source, registry=REGISTRY)
     frames = {(p, t): source.load_task(p, t) for p in plan.participants for t in plan.tasks}
     samples = study_samples(plan, frames)
     data = {

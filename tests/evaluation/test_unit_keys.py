@@ -18,7 +18,7 @@ import exogen
 from exogen.analysis.summary import summary_lines
 from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import make_plan
+from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import fit_units
 from exogen.experiments.study import run_study
 from exogen.models.kernels import paper_kernel
@@ -51,7 +51,7 @@ def inverse_distance(distances: np.ndarray) -> np.ndarray:
 
 def units_of(algorithms: dict) -> list:
     config = build_config({"algorithms": algorithms, "selection": {"kind": "all"}})
-    return fit_units(make_plan(config, dataset=SOURCE, registry=REGISTRY), {})
+    return fit_units(resolve_study(config, dataset=SOURCE, registry=REGISTRY), {})
 
 
 def keys_of(algorithms: dict) -> set[str]:
@@ -76,7 +76,7 @@ def test_kernels_equal_to_three_digits_get_different_keys(one, other):
 def test_a_lambda_parameter_fails_at_plan_time_naming_its_field():
     config = build_config({"algorithms": {"knn": {"weights": lambda d: 1 / d}}})
     with pytest.raises(ConfigError, match=r"'algorithms\.knn\.weights'.*lambda.*module level"):
-        make_plan(config, dataset=SOURCE, registry=REGISTRY)
+        resolve_study(config, dataset=SOURCE, registry=REGISTRY)
     named = keys_of({"knn": {"weights": inverse_distance}})
     assert named == keys_of({"knn": {"weights": inverse_distance}})
     assert named.isdisjoint(keys_of({"knn": {}}))

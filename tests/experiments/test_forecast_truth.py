@@ -30,7 +30,7 @@ from sklearn.model_selection import KFold
 from exogen.config.study import build_config, build_run_options
 from exogen.data.schema import INPUTS, STATE
 from exogen.data.synthetic import BLOCK_ROWS, SyntheticDataset, true_dynamics
-from exogen.evaluation.plan import make_plan, study_samples
+from exogen.evaluation.resolved import resolve_study, study_samples
 from exogen.evaluation.rollout import roll_out
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.samples import rollout_windows
@@ -300,7 +300,7 @@ def test_every_algorithm_and_horizon_is_scored_on_the_same_rows(tmp_path, regist
         1 + 2 + 25 + 7 + 45 + 3 + 39,
         35 + 4 + 1 + 20 + 56,
     ]
-    plan = make_plan(build_config({**FORECAST, **fields}), dataset=source, registry=registry)
+    plan = resolve_study(build_config({**FORECAST, **fields}), dataset=source, registry=registry)
     samples = study_samples(plan, {(1, task): frame for task, frame in frames.items()})
     for task in SEGMENTS:
         for horizon in (1, 3):

@@ -36,7 +36,7 @@ from exogen.config.sensitivity import (
 )
 from exogen.config.study import RunOptions, build_config
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import make_plan
+from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import fit_units
 from exogen.evaluation.work import derived_seed
 from exogen.experiments.sensitivity import run_sensitivity, variants
@@ -183,9 +183,9 @@ def test_test_set_cap_scores_a_seeded_subsample_and_is_in_the_key(tmp_path):
     assert cell["value"].iloc[0] == pytest.approx(100 * r2_score(scored.Y, model.predict(scored.X)))
     plain = build_config(raw)
     capped_keys = {
-        u.key for u in fit_units(make_plan(capped, dataset=source, registry=REGISTRY), {})
+        u.key for u in fit_units(resolve_study(capped, dataset=source, registry=REGISTRY), {})
     }
-    plain_units = fit_units(make_plan(plain, dataset=source, registry=REGISTRY), {})
+    plain_units = fit_units(resolve_study(plain, dataset=source, registry=REGISTRY), {})
     assert not capped_keys & {u.key for u in plain_units}
     assert all("max_test_samples" not in u.description for u in plain_units)
 

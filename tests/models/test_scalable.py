@@ -14,7 +14,7 @@ from sklearn.metrics import r2_score
 
 from exogen.config.study import build_config
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import DefaultRegistry, approximated, default_algorithms
+from exogen.evaluation.resolved import DefaultRegistry, approximated, default_algorithms
 from exogen.models.inducing import InducingKernelFeatures
 from exogen.models.kernels import paper_kernel
 from exogen.models.scalable import NystroemSVR, SparseGPR

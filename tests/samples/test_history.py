@@ -7,7 +7,7 @@ import pytest
 
 from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import INPUTS, STATE
-from exogen.samples import Reach, build_samples, model_inputs
+from exogen.samples import RowMargin, build_samples, model_inputs
 from tests.data.test_processed import crafted
 
 
@@ -56,15 +56,15 @@ def test_lag_matrix_and_horizon_targets_equal_a_hand_loop(frame, history, horizo
 
 
 def test_one_reach_gives_every_horizon_the_same_rows(frame):
-    reach = Reach(before=2, after=3)  # segments 0-5 and 6-13: t in [2, 2] and [8, 10]
-    rows = {h: build_samples(frame, horizon=h, reach=reach).row.tolist() for h in (1, 2, 3)}
+    margin = RowMargin(before=2, after=3)  # segments 0-5 and 6-13: t in [2, 2] and [8, 10]
+    rows = {h: build_samples(frame, horizon=h, margin=margin).row.tolist() for h in (1, 2, 3)}
     assert rows[1] == rows[2] == rows[3] == [2, 8, 9, 10]
     with pytest.raises(ValueError, match="shorter than"):
-        build_samples(frame, horizon=4, reach=reach)
+        build_samples(frame, horizon=4, margin=margin)
 
 
 def test_a_reach_of_one_gives_the_last_step_without_history(frame):
-    samples = build_samples(frame, reach=Reach(before=1, after=1))
+    samples = build_samples(frame, margin=RowMargin(before=1, after=1))
     state = frame.loc[:, list(STATE)].to_numpy()
     np.testing.assert_array_equal(samples.last_step, state[samples.row] - state[samples.row - 1])
     assert samples.X.shape[1] == 12

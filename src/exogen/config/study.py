@@ -47,7 +47,7 @@ from pydantic import (
 from exogen.config.text import parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError, not_a_file
-from exogen.samples import DELTA_TARGETS, Reach, default_reach
+from exogen.samples import DELTA_TARGETS, RowMargin, default_margin
 from exogen.strict import Strict, describe_errors, nested_fields
 from exogen.training.kind import TrainingKind
 from exogen.training.kinds.single import Single
@@ -365,18 +365,18 @@ class StudyConfig(Strict):
     def input_columns(self) -> tuple[str, ...]:
         return resolve_inputs(self.inputs)
 
-    def reach(self) -> Reach:
+    def row_margin(self) -> RowMargin:
         """The rows every sample of the study needs around it in its segment: its history
         (at least one step when constant-velocity extrapolation is measured), and its
         longest horizon; the same for every horizon and algorithm."""
-        least = default_reach(self.target, self.history, max(self.horizons))
+        least = default_margin(self.target, self.history, max(self.horizons))
         runs_same_step = (
             "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
         )
         wants_last_step = (
             "same_step" in self.references or runs_same_step or self.residual_of == "same_step"
         )
-        return Reach(before=max(least.before, int(wants_last_step)), after=least.after)
+        return RowMargin(before=max(least.before, int(wants_last_step)), after=least.after)
 
     def forecasting(self) -> dict[str, Any]:
         """The forecasting choices that differ from a one-step study (empty for one)."""

@@ -31,7 +31,7 @@ from typing import Any, ClassVar
 
 from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
-from exogen.evaluation.plan import StudyPlan
+from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.residual import reads_of
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
@@ -55,13 +55,13 @@ CONFIG_IN_KEY: dict[str, str] = {
     "max_test_samples": "max_test",
     "tuning": "grid, inner_folds, max_train (tuning units); tuned (fit units)",
     "seed": "seed",
-    "history": "forecast.history, data.reach",
+    "history": "forecast.history, data.margin",
     "history_form": "forecast.history_form, forecast.scale_floor",
-    "horizons": "forecast.horizon, forecast.rollout_horizons, data.reach",
+    "horizons": "forecast.horizon, forecast.rollout_horizons, data.margin",
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
-    "references": "forecast.references, data.reach",
-    "residual_of": "forecast.residual_of (regressors only), forecast.features, data.reach",
+    "references": "forecast.references, data.margin",
+    "residual_of": "forecast.residual_of (regressors only), forecast.features, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
@@ -130,7 +130,7 @@ class DataIdentity:
     """What decides the samples a unit reads, besides its participant and horizon: the
     dataset with the provenance of every participant read (``(participant, sha256 of its
     provenance)``), the selection, the target, the inputs, and the rows each sample needs
-    around it in its segment (``reach``: before, after)."""
+    around it in its segment (``margin``: before, after)."""
 
     dataset: str
     dataset_params: Mapping[str, Any]
@@ -138,7 +138,7 @@ class DataIdentity:
     selection: Mapping[str, Any]
     target: str
     inputs: tuple[str, ...]
-    reach: tuple[int, int]
+    margin: tuple[int, int]
 
 
 class _Unit:
@@ -282,11 +282,11 @@ class FitUnit(_Unit):
 # ---- units ------------------------------------------------------------------------------
 
 
-def data_identity(plan: StudyPlan, training: TrainingSet) -> DataIdentity:
+def data_identity(plan: ResolvedStudy, training: TrainingSet) -> DataIdentity:
     """What decides the samples the units of ``training`` read (see ``DataIdentity``)."""
     config = plan.config
     read = sorted({training.participant, *training.participants})
-    reach = config.reach()
+    margin = config.row_margin()
     return DataIdentity(
         dataset=config.dataset.name,
         dataset_params=key_params(plan.dataset, config.dataset.params),
@@ -294,11 +294,11 @@ def data_identity(plan: StudyPlan, training: TrainingSet) -> DataIdentity:
         selection=config.selection.key_params(),
         target=config.target,
         inputs=config.input_columns,
-        reach=(reach.before, reach.after),
+        margin=(margin.before, margin.after),
     )
 
 
-def _identities(plan: StudyPlan) -> dict[TrainingSet, DataIdentity]:
+def _identities(plan: ResolvedStudy) -> dict[TrainingSet, DataIdentity]:
     """``data_identity`` of every training set of the study (each computed once)."""
     return {
         training: data_identity(plan, training)
@@ -307,14 +307,14 @@ def _identities(plan: StudyPlan) -> dict[TrainingSet, DataIdentity]:
     }
 
 
-def unit_horizons(plan: StudyPlan) -> tuple[int, ...]:
+def unit_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
     """The horizons that have fit units: the direct ones, and 1 for the rollout's model."""
     config = plan.config
     direct = set(config.horizons) if "direct" in config.prediction else set()
     return tuple(sorted(direct | ({1} if "rollout" in config.prediction else set())))
 
 
-def forecast_of(plan: StudyPlan, algorithm: str, horizon: int) -> Forecast:
+def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
     """The forecasting part of a unit of ``algorithm`` at ``horizon``."""
     config = plan.config
     spec = plan.registry.get_spec(algorithm)
@@ -349,7 +349,7 @@ def scale_floor(config: StudyConfig) -> tuple[float, ...] | None:
     return tuple(per_step if is_difference(name) else DEFAULT_MIN_STD for name in names)
 
 
-def tuning_horizons(plan: StudyPlan) -> tuple[int, ...]:
+def tuning_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
     """The horizons whose models are tuned: each one, or only the shortest when the
     tuning is shared (``tuning.per_horizon: false``)."""
     horizons = unit_horizons(plan)
@@ -357,7 +357,7 @@ def tuning_horizons(plan: StudyPlan) -> tuple[int, ...]:
 
 
 def tuned_choice(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]],
     where: tuple[int, str, str],
     horizon: int,
@@ -368,7 +368,7 @@ def tuned_choice(
     return dict(tuned.get((*where, tuned_at), {}))
 
 
-def _tuned_sets(plan: StudyPlan) -> list[tuple[str, TrainingSet]]:
+def _tuned_sets(plan: ResolvedStudy) -> list[tuple[str, TrainingSet]]:
     """(algorithm, training set) in table order, participant first; a few-shot set
     shares the tuning of its home task, so only the sets without shots are tuned."""
     return [
@@ -380,7 +380,7 @@ def _tuned_sets(plan: StudyPlan) -> list[tuple[str, TrainingSet]]:
     ]
 
 
-def tuning_units(plan: StudyPlan) -> list[TuneUnit]:
+def tuning_units(plan: ResolvedStudy) -> list[TuneUnit]:
     """One unit per training set (participant and home task, for one-task training),
     horizon and algorithm that has parameters to tune (each horizon's model is tuned on
     its own target)."""
@@ -420,7 +420,7 @@ def _smallest(*limits: int | None) -> int | None:
 
 
 def fit_units(
-    plan: StudyPlan, tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]]
+    plan: ResolvedStudy, tuned: Mapping[tuple[int, str, str, int], Mapping[str, Any]]
 ) -> list[FitUnit]:
     """Every fold of every (participant, algorithm, training set, horizon), in table order.
 
@@ -442,7 +442,7 @@ def fit_units(
 
 
 def _fit_unit(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     where: tuple[str, TrainingSet, int],
     chosen: dict[str, Any],
     reads: tuple[Forecast, DataIdentity],

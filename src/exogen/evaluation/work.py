@@ -21,7 +21,7 @@ import numpy as np
 from exogen.errors import ExogenError
 from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
-from exogen.evaluation.plan import ModelRegistry
+from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
 from exogen.models.residual import residual_model, stack_features
@@ -79,7 +79,7 @@ def features(samples: Samples, forecast: Forecast) -> np.ndarray:
     if forecast.features != "inputs" and samples.last_step is None:
         raise ExogenError(
             f"participant {samples.participant}, task {samples.task}: the samples carry no "
-            "last step (a study with same_step needs a reach of at least one row back)"
+            "last step (a study with same_step needs a margin of at least one row back)"
         )
     return stack_features(forecast.features, samples.X, samples.last_step)
 

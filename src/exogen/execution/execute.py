@@ -26,7 +26,7 @@ from threadpoolctl import threadpool_limits
 
 from exogen.config.study import RunOptions
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import ModelRegistry
+from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
 from exogen.store.identity import change_reason
 from exogen.store.unit_store import UnitStore
@@ -49,7 +49,7 @@ class Progress:
 ProgressCallback = Callable[[Progress], None]
 
 
-class Tally:
+class UnitCounter:
     """Counts finished units and reports each to an optional progress callback; of the
     computed ones, also those recomputed because the code that computed them changed, by
     reason (``exogen.store.identity.change_reason``)."""
@@ -85,7 +85,7 @@ def execute(
     registry: ModelRegistry,
     store: UnitStore,
     options: RunOptions,
-    tally: Tally,
+    tally: UnitCounter,
 ) -> dict[str, dict[str, Any]]:
     """Records of ``units``: loaded from the store where done, computed otherwise.
 

@@ -29,7 +29,7 @@ from exogen.config.choice import ChoiceConfig
 from exogen.config.study import RunOptions, StudyConfig
 from exogen.data.registry import DatasetSource
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import ModelRegistry, make_plan
+from exogen.evaluation.resolved import ModelRegistry, resolve_study
 from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import run_study
 from exogen.layout import ChoiceDir
@@ -87,7 +87,7 @@ def _studies(
     before any runs)."""
     studies = {}
     for name, study in config.candidates.items():
-        resolved = make_plan(study, dataset=dataset, registry=registry)
+        resolved = resolve_study(study, dataset=dataset, registry=registry)
         n_tasks = len(resolved.tasks)
         if n_tasks < 3:
             raise ConfigError(
@@ -95,7 +95,7 @@ def _studies(
                 f"(two to train the inner models, one to score them); the study has {n_tasks}"
             )
         studies[name] = candidate_study(study, n_tasks)
-        make_plan(studies[name], dataset=resolved.dataset, registry=registry)
+        resolve_study(studies[name], dataset=resolved.dataset, registry=registry)
     return studies
 
 

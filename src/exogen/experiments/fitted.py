@@ -2,7 +2,7 @@
 
 ``fit_model`` trains what a study's fold model is, on all of one participant's chosen
 tasks instead of a fold of one: the config's dataset, inputs, history, target, selection
-and training restriction, built by the study's own code (``make_plan``, ``study_samples``,
+and training restriction, built by the study's own code (``resolve_study``, ``study_samples``,
 ``forecast_of``, ``build_unit_model``), so a fitted model sees exactly the features a
 study's fold model sees. Several tasks are pooled, each selected on its own as a study
 selects it. A parameter the registry tunes and the call does not fix is chosen as a
@@ -30,10 +30,10 @@ from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
 from exogen.errors import ConfigError, DataError
-from exogen.evaluation.plan import (
+from exogen.evaluation.resolved import (
     ModelRegistry,
-    StudyPlan,
-    make_plan,
+    ResolvedStudy,
+    resolve_study,
     sample_horizons,
     study_samples,
 )
@@ -234,7 +234,7 @@ def fit_model(
     """
     report = progress if progress is not None else _silent
     resolved = fit_config(config, algorithm, params, participant, tasks)
-    plan = make_plan(resolved, dataset=dataset, registry=registry)
+    plan = resolve_study(resolved, dataset=dataset, registry=registry)
     horizon = fit_horizon(resolved, horizon)
     report(f"loading participant {participant}, tasks {', '.join(plan.tasks)}")
     frames = {(participant, task): plan.dataset.load_task(participant, task) for task in plan.tasks}
@@ -297,7 +297,7 @@ def fit_horizon(config: StudyConfig, horizon: int | None) -> int:
     return horizon
 
 
-def _fit_unit(plan: StudyPlan, algorithm: str, horizon: int) -> TuneUnit:
+def _fit_unit(plan: ResolvedStudy, algorithm: str, horizon: int) -> TuneUnit:
     """What the study's code needs to build, tune and feed the model: a tuning unit of
     the pooled tasks (never stored: its key is never asked for, and it names no data)."""
     config = plan.config
@@ -317,7 +317,7 @@ def _fit_unit(plan: StudyPlan, algorithm: str, horizon: int) -> TuneUnit:
 
 
 def _metadata(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     unit: TuneUnit,
     candidates: Sequence[Mapping[str, Any]],
     training: tuple[Samples, int],

@@ -27,7 +27,7 @@ from exogen.config.planning import PlanConfig, PlanQuestion
 from exogen.config.study import StudyConfig
 from exogen.data.outputs import check_replaced_folder
 from exogen.data.registry import DatasetSource
-from exogen.evaluation.plan import ModelRegistry, make_plan
+from exogen.evaluation.resolved import ModelRegistry, resolve_study
 from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import run_study
 from exogen.layout import PlanDir, StudyDir
@@ -74,7 +74,7 @@ def run_plan(
     started = time.perf_counter()
     plan_dir = StudyDir(config.run.output_dir(config.study)).plan
     check_replaced_folder(plan_dir.path, (*(p.name for p in plan_dir.derived()), FIGURES_DIR))
-    resolved = make_plan(config.study, dataset=dataset, registry=registry)
+    resolved = resolve_study(config.study, dataset=dataset, registry=registry)
     tasks = list(resolved.tasks)
     question = config.question(len(tasks))
     study = study_config(config, subset_sizes(question, len(tasks)))

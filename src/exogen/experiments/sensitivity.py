@@ -63,7 +63,7 @@ from exogen.config.study import RunOptions, SelectionKind, StudyConfig, describe
 from exogen.data.registry import DatasetSource, participant_provenance
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError
-from exogen.evaluation.plan import ModelRegistry, make_plan, select
+from exogen.evaluation.resolved import ModelRegistry, resolve_study, select
 from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
@@ -311,7 +311,7 @@ def _check_plans(
     tables were removed."""
     for variant in grid:
         try:
-            make_plan(variant.config, dataset=source, registry=registry)
+            resolve_study(variant.config, dataset=source, registry=registry)
         except ConfigError as exc:
             raise ConfigError(f"variant {variant.name}: {exc}") from None
 

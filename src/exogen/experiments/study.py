@@ -35,10 +35,10 @@ from exogen.atomic import replace_atomically, write_atomic
 from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
-from exogen.evaluation.plan import (
+from exogen.evaluation.resolved import (
     ModelRegistry,
-    StudyPlan,
-    make_plan,
+    ResolvedStudy,
+    resolve_study,
     size_notes,
     study_samples,
     study_windows,
@@ -47,9 +47,9 @@ from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
-from exogen.execution.execute import ProgressCallback, Tally, execute
+from exogen.execution.execute import ProgressCallback, UnitCounter, execute
 from exogen.execution.orphans import WithParent
-from exogen.experiments.study_folder import check_writable, claim, clear, holding
+from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
 from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
@@ -150,7 +150,7 @@ def run_study(
     folder = StudyDir(options.output_dir(config))
     check_writable(folder.path, "out")
     check_writable(options.unit_store_dir(config), "unit_store")
-    plan = make_plan(config, dataset=dataset, registry=registry)
+    plan = resolve_study(config, dataset=dataset, registry=registry)
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)
         for participant in plan.participants
@@ -162,12 +162,12 @@ def run_study(
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
-    claim(folder, _resolved(plan), options.force, store_dir)
-    with holding(folder):
+    replaces_other_study(folder, _resolved(plan), options.force, store_dir)
+    with locked(folder):
         # again, as the only writer
-        replaces = claim(folder, _resolved(plan), options.force, store_dir)
+        replaces = replaces_other_study(folder, _resolved(plan), options.force, store_dir)
         store = UnitStore(store_dir, writer=_writer())
-        computed = _compute(plan, unit_data, store, options, Tally(stage, 0, progress))
+        computed = _compute(plan, unit_data, store, options, UnitCounter(stage, 0, progress))
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
@@ -207,7 +207,7 @@ def _store_notes(store: UnitStore, warnings: dict[str, int]) -> dict[str, Any]:
 
 
 def _unit_data(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     samples: Mapping[tuple[int, str, int], Samples],
     windows: Mapping[tuple[int, str], Windows],
 ) -> dict[tuple[int, int], UnitData]:
@@ -234,11 +234,11 @@ def _unit_data(
 
 
 def _compute(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     unit_data: Mapping[tuple[int, int], UnitData],
     store: UnitStore,
     options: RunOptions,
-    tally: Tally,
+    tally: UnitCounter,
 ) -> _Computed:
     """Tuning units first (their choices enter the fit units' keys), then fit units, each
     in this process or in workers that end with it (``WithParent``)."""
@@ -259,7 +259,7 @@ def _compute(
 
 
 def _summary(
-    plan: StudyPlan,
+    plan: ResolvedStudy,
     computed: _Computed,
     tables: tuple[pd.DataFrame, pd.DataFrame],
     quality: Mapping[str, Any],
@@ -295,7 +295,7 @@ def _summary(
 # ---- outputs ----------------------------------------------------------------------------
 
 
-def _resolved(plan: StudyPlan) -> StudyConfig:
+def _resolved(plan: ResolvedStudy) -> StudyConfig:
     """The config with its participants, tasks and algorithms written out."""
     return plan.config.model_copy(
         update={
@@ -307,7 +307,11 @@ def _resolved(plan: StudyPlan) -> StudyConfig:
 
 
 def _write_folder(
-    plan: StudyPlan, options: RunOptions, outcome: StudyOutcome, quality: str, trials: pd.DataFrame
+    plan: ResolvedStudy,
+    options: RunOptions,
+    outcome: StudyOutcome,
+    quality: str,
+    trials: pd.DataFrame,
 ) -> None:
     """Write every file of the folder, each atomically: first the config (from then on
     the folder names this study), the results table last (its presence means complete)."""
@@ -321,7 +325,7 @@ def _write_folder(
     _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
 
 
-def _write_start(plan: StudyPlan, options: RunOptions, folder: StudyDir, label: str) -> None:
+def _write_start(plan: ResolvedStudy, options: RunOptions, folder: StudyDir, label: str) -> None:
     """Record the resolved config and the provenance, each headed by the label."""
     config = plan.config
     run = options.model_copy(
@@ -361,7 +365,7 @@ def _paths(folder: StudyDir, store: UnitStore, csv: bool) -> dict[str, str]:
 
 
 def _write_tables(
-    folder: StudyDir, plan: StudyPlan, tables: tuple[pd.DataFrame, pd.DataFrame], csv: bool
+    folder: StudyDir, plan: ResolvedStudy, tables: tuple[pd.DataFrame, pd.DataFrame], csv: bool
 ) -> None:
     """The tables as CSV and Parquet. In Parquet, tasks and algorithms are ordered
     categoricals in the plan's order (a reader sorts as the study did), and the results'

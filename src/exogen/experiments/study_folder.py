@@ -1,7 +1,7 @@
 """Guarding a study folder: only a study that will finish writing it changes it.
 
 Before any work, ``check_writable`` refuses an ``out`` (or unit store) that is a file or
-cannot be written. For the whole run, ``holding`` keeps a lock on the folder
+cannot be written. For the whole run, ``locked`` keeps a lock on the folder
 (``<out>/.exogen.lock``, the holder's pid beside it in ``.exogen.lock.pid``), so a second
 study into the same folder waits a few seconds and is then refused. ``other_study`` says
 whether the folder already holds a study of another config (compared as ``StudyConfig``,
@@ -53,7 +53,7 @@ def check_writable(path: Path, field: str) -> None:
 
 
 @contextmanager
-def holding(folder: StudyDir) -> Iterator[None]:
+def locked(folder: StudyDir) -> Iterator[None]:
     """The study folder, created and locked for as long as the block runs."""
     lock_path = folder.path / LOCK_NAME
     holder = lock_path.with_name(LOCK_NAME + ".pid")
@@ -101,7 +101,7 @@ def other_study(folder: StudyDir, config: StudyConfig) -> str | None:
     return f"its config.yaml differs in field {changed[0]!r}" if changed else None
 
 
-def claim(folder: StudyDir, config: StudyConfig, force: bool, store: Path) -> bool:
+def replaces_other_study(folder: StudyDir, config: StudyConfig, force: bool, store: Path) -> bool:
     """Whether a study of ``config`` replaces another study in ``folder`` (with
     ``force``); without ``force`` such a folder is a ``ConfigError``, and so is, even
     with it, a folder that holds files but no study (``store``, the unit store, may be

@@ -4,7 +4,7 @@ A *segment* is one threshold block within one recording: the device pauses at ev
 threshold change and every recording restarts its filters, so a difference taken across a
 segment boundary is not a step of the dynamics. Targets and history are therefore only
 built within a segment: a row is a sample only if the rows its history and its target
-need (its ``Reach``) lie in its own segment.
+need (its ``RowMargin``) lie in its own segment.
 
 Targets (``TARGETS``), at a horizon of ``h`` steps (default 1):
 
@@ -56,21 +56,21 @@ DELTA_TARGETS: tuple[str, ...] = ("forward_delta", "delta_all")
 
 
 @dataclass(frozen=True)
-class Reach:
+class RowMargin:
     """How many rows a sample needs before and after it within its segment.
 
-    A study gives every task one reach (its longest history and horizon), so that every
+    A study gives every task one margin (its longest history and horizon), so that every
     horizon and every algorithm of it is scored on exactly the same samples."""
 
     before: int = 0
     after: int = 1
 
 
-def default_reach(target: str, history: int = 0, horizon: int = 1) -> Reach:
-    """The least reach of a target, history and horizon."""
+def default_margin(target: str, history: int = 0, horizon: int = 1) -> RowMargin:
+    """The least margin of a target, history and horizon."""
     if target == "backward_delta":
-        return Reach(before=max(history, 1), after=0)
-    return Reach(before=history, after=horizon)
+        return RowMargin(before=max(history, 1), after=0)
+    return RowMargin(before=history, after=horizon)
 
 
 @dataclass(frozen=True)
@@ -137,8 +137,8 @@ def segment_ids(frame: pd.DataFrame) -> np.ndarray:
     return np.cumsum(changed) - 1
 
 
-def rows_within_reach(segment: np.ndarray, reach: Reach) -> np.ndarray:
-    """The rows with ``reach.before`` rows before and ``reach.after`` after them in their
+def rows_within_margin(segment: np.ndarray, margin: RowMargin) -> np.ndarray:
+    """The rows with ``margin.before`` rows before and ``margin.after`` after them in their
     own segment (``segment`` ids in time order)."""
     if len(segment) == 0:
         return np.zeros(0, dtype=np.int64)
@@ -146,7 +146,7 @@ def rows_within_reach(segment: np.ndarray, reach: Reach) -> np.ndarray:
     lengths = np.diff(np.r_[first, len(segment)])
     position = np.arange(len(segment)) - np.repeat(first, lengths)
     remaining = np.repeat(lengths, lengths) - 1 - position
-    return np.flatnonzero((position >= reach.before) & (remaining >= reach.after))
+    return np.flatnonzero((position >= margin.before) & (remaining >= margin.after))
 
 
 def build_samples(
@@ -157,24 +157,24 @@ def build_samples(
     history: int = 0,
     history_form: str = "differences",
     horizon: int = 1,
-    reach: Reach | None = None,
+    margin: RowMargin | None = None,
 ) -> Samples:
     """Samples of one loaded task frame; see the module docstring for the arguments.
 
-    ``reach`` (default: the least the target, history and horizon need) decides which
-    rows are samples; a reach shorter than they need is a ``ValueError``."""
+    ``margin`` (default: the least the target, history and horizon need) decides which
+    rows are samples; a margin shorter than they need is a ``ValueError``."""
     if target not in TARGETS:
         raise UnknownNameError("target", target, TARGETS)
     if history_form not in HISTORY_FORMS:
         raise UnknownNameError("history form", history_form, HISTORY_FORMS)
-    reach = reach if reach is not None else default_reach(target, history, horizon)
-    _check_reach(target, history, horizon, reach)
+    margin = margin if margin is not None else default_margin(target, history, horizon)
+    _check_margin(target, history, horizon, margin)
     input_names = resolve_inputs(inputs)
     segment = segment_ids(frame)
-    keep = rows_within_reach(segment, reach)
+    keep = rows_within_margin(segment, margin)
     values = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
     X = model_inputs(values, keep, history, history_form)
-    Y, output_names, last_step = _targets(frame, target, keep, horizon, reach)
+    Y, output_names, last_step = _targets(frame, target, keep, horizon, margin)
     return Samples(
         X=X,
         Y=Y,
@@ -189,18 +189,18 @@ def build_samples(
     )
 
 
-def _check_reach(target: str, history: int, horizon: int, reach: Reach) -> None:
+def _check_margin(target: str, history: int, horizon: int, margin: RowMargin) -> None:
     if history < 0 or horizon < 1:
         raise ValueError(f"history must be >= 0 and horizon >= 1, got {history}, {horizon}")
     if target == "backward_delta" and horizon != 1:
         raise ValueError("target backward_delta looks one step back: horizon must be 1")
-    least = default_reach(target, history, horizon)
-    if reach.before < least.before or reach.after < least.after:
-        raise ValueError(f"reach {reach} is shorter than the {least} these samples need")
+    least = default_margin(target, history, horizon)
+    if margin.before < least.before or margin.after < least.after:
+        raise ValueError(f"margin {margin} is shorter than the {least} these samples need")
 
 
 def _targets(
-    frame: pd.DataFrame, target: str, keep: np.ndarray, horizon: int, reach: Reach
+    frame: pd.DataFrame, target: str, keep: np.ndarray, horizon: int, margin: RowMargin
 ) -> tuple[np.ndarray, tuple[str, ...], np.ndarray | None]:
     """The targets of the kept rows, their names, and their last step (or None)."""
     if target == "backward_delta":
@@ -212,7 +212,7 @@ def _targets(
     is_delta = target in DELTA_TARGETS
     Y = ahead - values[keep] if is_delta else ahead
     suffix = "_delta" if is_delta else "_next"
-    last_step = values[keep] - values[keep - 1] if is_delta and reach.before >= 1 else None
+    last_step = values[keep] - values[keep - 1] if is_delta and margin.before >= 1 else None
     return Y, tuple(f"{name}{suffix}" for name in outputs), last_step
 
 
@@ -248,7 +248,7 @@ def build_features(
     if target not in TARGETS:
         raise UnknownNameError("target", target, TARGETS)
     input_names = resolve_inputs(inputs)
-    keep = rows_within_reach(segment_ids(frame), Reach(before=max(before, history), after=0))
+    keep = rows_within_margin(segment_ids(frame), RowMargin(before=max(before, history), after=0))
     values = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
     quantities = frame.loc[:, list(output_quantities(target))].to_numpy(dtype=np.float64)
     has_previous = keep >= 1

@@ -5,7 +5,7 @@ steps, with the recorded thresholds and efforts as exogenous inputs, and compare
 predicted states with the recorded ones. It needs, for each start, the recorded inputs
 from ``t0 - before`` (the history) to ``t0 + steps``, all inside one segment (a rollout
 never crosses a threshold change or a recording join). Starts are every ``stride``-th
-row that has that reach, in time order: rollouts from neighbouring rows would repeat
+row that has that margin, in time order: rollouts from neighbouring rows would repeat
 almost the same trajectory at ``stride`` times the cost.
 """
 
@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.schema import INPUTS, ROW
-from exogen.samples.build import Reach, rows_within_reach, segment_ids
+from exogen.samples.build import RowMargin, rows_within_margin, segment_ids
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ def rollout_windows(frame: pd.DataFrame, *, before: int, steps: int, stride: int
     ``steps`` rows ahead in its own segment."""
     if stride < 1 or steps < 1 or before < 0:
         raise ValueError(f"need stride >= 1, steps >= 1, before >= 0; got {stride}, {steps}")
-    starts = rows_within_reach(segment_ids(frame), Reach(before=before, after=steps))[::stride]
+    starts = rows_within_margin(segment_ids(frame), RowMargin(before=before, after=steps))[::stride]
     values = frame.loc[:, list(INPUTS)].to_numpy(dtype=np.float64)
     offsets = np.arange(-before, steps + 1)
     return Windows(

@@ -78,7 +78,7 @@ class DefaultRegistry:
 
 
 @dataclass(frozen=True)
-class StudyPlan:
+class ResolvedStudy:
     """A config resolved against its dataset and model registry."""
 
     config: StudyConfig
@@ -122,12 +122,12 @@ class StudyPlan:
 # ---- resolving a config ---------------------------------------------------------------
 
 
-def make_plan(
+def resolve_study(
     config: StudyConfig,
     *,
     dataset: DatasetSource | None = None,
     registry: ModelRegistry | None = None,
-) -> StudyPlan:
+) -> ResolvedStudy:
     """Resolve names against the dataset and the registry; every error names its field."""
     registry = registry if registry is not None else DefaultRegistry()
     if dataset is None:
@@ -165,7 +165,7 @@ def make_plan(
     scope = StudyScope(participants, tasks, tuple(params), tuple(adaptable))
     config.training.check(scope)
     _check_residual_adapt(config, adaptable, registry)
-    return StudyPlan(
+    return ResolvedStudy(
         config=config,
         dataset=dataset,
         registry=registry,
@@ -325,13 +325,13 @@ def sample_horizons(config: StudyConfig) -> tuple[int, ...]:
 
 
 def study_samples(
-    plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]
+    plan: ResolvedStudy, frames: Mapping[tuple[int, str], pd.DataFrame]
 ) -> dict[tuple[int, str, int], Samples]:
     """``(participant, task, horizon) -> Samples`` as the study trains and tests on them:
-    every horizon on the same rows (the study's reach). A task without a sample, or with
+    every horizon on the same rows (the study's margin). A task without a sample, or with
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
-    reach = config.reach()
+    margin = config.row_margin()
     samples = {}
     for (participant, task), frame in frames.items():
         for horizon in sample_horizons(config):
@@ -342,7 +342,7 @@ def study_samples(
                 history=config.history,
                 history_form=config.history_form,
                 horizon=horizon,
-                reach=reach,
+                margin=margin,
             )
             _check_feasible(config, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
@@ -356,12 +356,12 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
     """A task with no sample, fewer than folds, or too few for its averaged trials: an
     error naming the fields that decide it, and the file (a ``DataError``) when the task
     comes from one."""
-    reach = config.reach()
+    margin = config.row_margin()
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
         raise ConfigError(
-            f"fields 'history', 'horizons': {where} has no row with {reach.before} row(s) "
-            f"before and {reach.after} after it within one threshold block"
+            f"fields 'history', 'horizons': {where} has no row with {margin.before} row(s) "
+            f"before and {margin.after} after it within one threshold block"
         )
     selection = config.selection
     if len(samples) < config.n_folds:
@@ -402,13 +402,13 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
 
 
 def study_windows(
-    plan: StudyPlan, frames: Mapping[tuple[int, str], pd.DataFrame]
+    plan: ResolvedStudy, frames: Mapping[tuple[int, str], pd.DataFrame]
 ) -> dict[tuple[int, str], Windows]:
     """``(participant, task) -> Windows`` of the rollouts (empty without rollouts)."""
     config = plan.config
     if "rollout" not in config.prediction:
         return {}
-    before, steps = config.reach().before, max(config.horizons)
+    before, steps = config.row_margin().before, max(config.horizons)
     return {
         key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()
