@@ -1,8 +1,8 @@
 """How fast the ``exogen`` command starts: wall time to exit of ``exogen --version`` and
 ``exogen --help`` (goal: under 0.5 s), of each command's ``--help``, and to the first line
 of output of commands that work (goal: under 1 s): ``exogen models`` and a small study on
-the synthetic dataset (``exogen study -d synthetic``, whose first line comes before the
-libraries and the data are loaded).
+the synthetic dataset (``exogen study -d synthetic``), on a pseudo-terminal as a user's
+shell is (a command that loads its libraries first says so on a terminal at once).
 
 Each figure is the median of ``--rounds`` runs (default 5) of a fresh process, wall time
 (``time.perf_counter`` around ``subprocess``), with the interpreter's own start included
@@ -14,6 +14,8 @@ from the repository root, with exogen installed (``.venv/bin/exogen`` on the PAT
 from __future__ import annotations
 
 import argparse
+import os
+import pty
 import shutil
 import subprocess
 import sys
@@ -38,14 +40,25 @@ def to_exit(argv: list[str]) -> float:
 
 
 def to_first_line(argv: list[str]) -> float:
-    """Seconds until the process writes its first line (stdout and stderr merged)."""
+    """Seconds until the process writes its first line on a terminal (a pseudo-terminal
+    as stdout and stderr, as a user at a shell sees it)."""
+    main, terminal = pty.openpty()
     started = time.perf_counter()
-    process = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    assert process.stdout is not None
-    process.stdout.readline()
+    process = subprocess.Popen(argv, stdout=terminal, stderr=terminal, stdin=subprocess.DEVNULL)
+    os.close(terminal)
+    seen = b""
+    while b"\n" not in seen:
+        try:
+            chunk = os.read(main, 1024)
+        except OSError:  # the process ended and closed the terminal
+            break
+        if not chunk:
+            break
+        seen += chunk
     seconds = time.perf_counter() - started
     process.kill()
     process.wait()
+    os.close(main)
     return seconds
 
 
@@ -65,6 +78,7 @@ def main() -> None:
     for name in COMMANDS:
         report(f"exogen {name} --help", to_exit, [*command, name, "--help"], rounds)
     report("exogen models: first line", to_first_line, [*command, "models"], rounds)
+    report("exogen data info: first line", to_first_line, [*command, "data", "info"], rounds)
     scratch = Path(tempfile.mkdtemp())
     try:
         study = [*command, "study", "-d", "synthetic", "-a", "ridge", "-j", "1"]

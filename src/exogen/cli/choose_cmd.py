@@ -9,7 +9,7 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, study_overrides
-from exogen.cli.progress import ProgressBars
+from exogen.cli.progress import ProgressBars, announce
 
 
 @command(resumable=True)
@@ -24,6 +24,7 @@ def choose(
     """Run each candidate's study (every subset of n-2 and n-1 tasks), choose per held-out
     task by inner leave-one-training-task-out on the training tasks, and score the choice
     once on the held-out task. Reruns compute only what is missing."""
+    announce("choose")
     from exogen.config.choice import load_choice_config
     from exogen.experiments.choice import run_choice
 

@@ -8,6 +8,7 @@ import typer
 from rich.table import Table
 
 from exogen.cli.common import DATA_FLAG, command, console, open_chosen_dataset, print_json
+from exogen.cli.progress import announce
 
 app = typer.Typer(help="Fetch, describe and check datasets.", no_args_is_help=True)
 
@@ -35,6 +36,7 @@ def info(
     as_json: bool = typer.Option(False, "--json", help="Print the rows as JSON records."),
 ) -> None:
     """A table per participant and task: rows, recordings, threshold blocks, NaN rows."""
+    announce("data info")
     source = open_chosen_dataset(dataset, data, DEFAULT_DATASET)
     from exogen.data.summary import task_summary
 

@@ -11,6 +11,7 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, is_quiet, split_list
+from exogen.cli.progress import announce
 from exogen.errors import ConfigError
 
 PARAMS_FLAG = typer.Option(
@@ -43,6 +44,7 @@ def fit(
 ) -> None:
     """Train one model on a participant's tasks, preprocessed as the study config says,
     and write it with its metadata (see `exogen models show`)."""
+    announce("fit")
     from exogen.config.study import build_config, load_config
     from exogen.experiments.fitted import fit_model
 
@@ -134,6 +136,7 @@ def predict(
 ) -> None:
     """Predict every row of INPUT: one output row per input row, NaN and a reason where
     the row lacks the history the model reads."""
+    announce("predict")
     from exogen.atomic import write_atomic
     from exogen.data.outputs import PREDICTIONS, check_output_file, mark_output
     from exogen.experiments.fitted import load_model

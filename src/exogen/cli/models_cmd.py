@@ -13,6 +13,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from exogen.cli.common import command, console, print_json
+from exogen.cli.progress import announce
 
 if TYPE_CHECKING:
     from exogen.models.registry import ModelSpec
@@ -34,6 +35,7 @@ def models(
     """List the regressors: defaults (the paper's settings) and tuned parameters.
 
     Tuned parameters are chosen by inner cross-validation on the home task."""
+    announce("models")
     if context.invoked_subcommand is not None:
         return
     from exogen.models.registry import MODELS  # imports xgboost & co.: only when asked

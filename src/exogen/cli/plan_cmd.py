@@ -10,7 +10,7 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, split_ints, study_overrides
-from exogen.cli.progress import ProgressBars
+from exogen.cli.progress import ProgressBars, announce
 
 
 @command(resumable=True)
@@ -36,6 +36,7 @@ def plan(
     """For each budget k and algorithm: the k tasks whose recording gives the best score on
     the others, chosen on every participant and on all but one (scored on the held-out
     one). Reruns compute only what is missing. Flags override the config file."""
+    announce("plan")
     from exogen.config.planning import build_plan_config
     from exogen.config.study import read_config_file
     from exogen.experiments.planning import run_plan

@@ -17,7 +17,7 @@ from rich.progress import (
 )
 from rich.progress import Progress as RichProgress
 
-from exogen.cli.common import is_quiet
+from exogen.cli.common import err_console, is_quiet
 
 if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
     from exogen.execution.execute import Progress
@@ -67,3 +67,11 @@ class ProgressBars:
             total=event.total,
             description=f"{event.stage} ({event.reused} reused)",
         )
+
+
+def announce(command: str) -> None:
+    """A first line on an interactive terminal, before a command loads its libraries and
+    data (seconds, on a cold start): the user sees at once that it runs. Nothing in a
+    pipe or a log (where the first real line says it), nor with ``-q``."""
+    if err_console.is_terminal and not is_quiet():
+        err_console.print(f"exogen {command}: loading ...", style="dim", highlight=False)

@@ -25,6 +25,7 @@ from exogen.cli.common import (
     split_ints,
     split_list,
 )
+from exogen.cli.progress import announce
 from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.errors import ConfigError
 
@@ -68,6 +69,7 @@ def quality(
 ) -> None:
     """Report constant, saturated and duplicate channels, angle drift, recording joins,
     threshold sweeps, time gaps and interpolated IMU rows, per file and per participant."""
+    announce("data quality")
     from exogen.data.quality import assess_dataset, assess_files, findings_to_json, worst_severity
 
     limits = QualityLimits(min_std=min_std, max_mode_fraction=max_mode_fraction)

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from exogen.cli.common import command, console
+from exogen.cli.progress import announce
 
 
 @command()
@@ -17,6 +18,7 @@ def report(
     ),
 ) -> None:
     """Write STUDY_DIR/report/index.html and report.md, with figures/ and tables/."""
+    announce("report")
     from exogen.report import build_report
 
     index = build_report(study_dir, threshold=threshold)

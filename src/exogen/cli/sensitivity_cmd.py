@@ -10,7 +10,7 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, study_overrides
-from exogen.cli.progress import ProgressBars
+from exogen.cli.progress import ProgressBars, announce
 
 
 @command(resumable=True)
@@ -36,6 +36,7 @@ def sensitivity(
     """Run every variant of the grid (default: the choices the paper leaves open, around
     preset paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only
     what is missing. Flags override the config's study fields."""
+    announce("sensitivity")
     from exogen.config.sensitivity import build_sensitivity_config, load_sensitivity_config
     from exogen.experiments.sensitivity import run_sensitivity
 

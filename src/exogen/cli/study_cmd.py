@@ -21,7 +21,7 @@ from exogen.cli.common import (
     print_json,
     study_overrides,
 )
-from exogen.cli.progress import ProgressBars
+from exogen.cli.progress import ProgressBars, announce
 
 CONFIG_FLAG = typer.Option(
     None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
@@ -68,6 +68,7 @@ def study(
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
     A study that was interrupted resumes where it stopped when run again."""
+    announce("study")
     from exogen.experiments.study import run_study
 
     overrides = study_overrides(
