@@ -275,10 +275,14 @@ def test_a_grid_with_a_bad_model_parameter_changes_nothing(tmp_path):
 
 def test_a_fit_that_fails_in_a_worker_stops_the_study_with_its_own_error(tmp_path):
     """time.sleep(-1) raises ValueError in a worker: the study raises it, names its
-    cause and writes no table; the units already sent to the workers finish and stay in
-    the store (every ridge unit: they come first in the table's order)."""
+    cause and writes no table; the units finished before it stay in the store (joblib
+    stops the workers, so a unit still running is lost, as after a kill), and the rerun
+    reuses them and computes only the rest."""
     out = tmp_path / "study"
     with pytest.raises(ValueError, match="sleep length must be non-negative"):
         study(out, algorithms={"ridge": {}, "sleepy": {"delay": -1}}, n_jobs=2)
     assert not (out / "results.parquet").exists()
-    assert study(out).summary["units"]["reused"] == N_UNITS
+    stored = len(list((out / "units").glob("*/*.json")))
+    assert stored > 0
+    units = study(out).summary["units"]  # the ridge units alone, every one now
+    assert units["reused"] == stored and units["reused"] + units["computed"] == N_UNITS
