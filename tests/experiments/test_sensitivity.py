@@ -300,7 +300,7 @@ def test_command_runs_the_grid_and_reports_the_closest_variant(tmp_path):
         "shuffled-forward_delta-all-paper",
     }
     bad = CliRunner().invoke(app, ["sensitivity", "--config", str(tmp_path / "none.yaml")])
-    assert bad.exit_code == 2 and "does not exist" in bad.output
+    assert bad.exit_code == 2 and "none.yaml: no such file" in bad.output
 
 
 # ---- the history and horizon axes -----------------------------------------------------

@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from exogen.analysis.forecast import skill_cells
+from exogen.analysis.uncertainty import bootstrap_interval
 from exogen.config.study import StatisticsConfig
 from exogen.results import TRAIN_SEPARATOR
 
@@ -147,18 +147,10 @@ def chosen_summary(
 
 def _median_interval(values: np.ndarray, statistics: StatisticsConfig | None) -> tuple:
     """The percentile bootstrap interval of the median of ``values`` (NaN without
-    ``statistics`` or with fewer than two values)."""
-    if statistics is None or len(values) < 2:
+    ``statistics``), seeded with 0."""
+    if statistics is None:
         return np.nan, np.nan
-    result = stats.bootstrap(
-        (values,),
-        np.median,
-        n_resamples=statistics.bootstrap,
-        confidence_level=statistics.confidence,
-        method="percentile",
-        rng=np.random.default_rng(0),
-    )
-    return float(result.confidence_interval.low), float(result.confidence_interval.high)
+    return bootstrap_interval(values, np.median, statistics.bootstrap, statistics.confidence, 0)
 
 
 def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:

@@ -31,8 +31,8 @@ from itertools import combinations
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
+from exogen.analysis.uncertainty import bootstrap_interval
 from exogen.config.planning import PlanQuestion
 from exogen.errors import DataError
 from exogen.layout import PLAN_COLUMNS
@@ -170,21 +170,10 @@ def best_subset(
 
 
 def interval(values: np.ndarray, question: PlanQuestion) -> tuple[float, float]:
-    """The seeded percentile bootstrap interval of the mean of ``values`` (NaN for fewer
-    than two values: no spread to resample)."""
-    if len(values) < 2:
-        return math.nan, math.nan
-    if np.all(values == values[0]):
-        return float(values[0]), float(values[0])
-    result = stats.bootstrap(
-        (values,),
-        np.mean,
-        n_resamples=question.bootstrap,
-        confidence_level=question.confidence,
-        method="percentile",
-        rng=np.random.default_rng(question.seed),
+    """The seeded percentile bootstrap interval of the mean of ``values``."""
+    return bootstrap_interval(
+        values, np.mean, question.bootstrap, question.confidence, question.seed
     )
-    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def plan_table(results: pd.DataFrame, tasks: Sequence[str], question: PlanQuestion) -> pd.DataFrame:

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from exogen.config.study import Resample, StatisticsConfig, StudyConfig
 from exogen.errors import DataError
@@ -115,6 +116,31 @@ def percentile_interval(values: np.ndarray, confidence: float) -> tuple[float, f
     tail = round((1 - confidence) / 2, 12)  # 0.025, not 0.025000000000000022
     low, high = np.quantile(defined, [tail, 1 - tail], method="inverted_cdf")
     return float(low), float(high)
+
+
+def bootstrap_interval(
+    values: np.ndarray,
+    statistic: Callable[[np.ndarray], float],
+    resamples: int,
+    confidence: float,
+    seed: int,
+) -> tuple[float, float]:
+    """The seeded percentile bootstrap interval (``scipy.stats.bootstrap``) of a statistic
+    of independent ``values``; NaN for fewer than two values (no spread to resample), the
+    value itself when all are equal (scipy refuses degenerate samples)."""
+    if len(values) < 2:
+        return float("nan"), float("nan")
+    if np.all(values == values[0]):
+        return float(values[0]), float(values[0])
+    result = stats.bootstrap(
+        (values,),
+        statistic,
+        n_resamples=resamples,
+        confidence_level=confidence,
+        method="percentile",
+        rng=np.random.default_rng(seed),
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 def pooled_mean(values: np.ndarray) -> np.ndarray:
