@@ -108,3 +108,16 @@ def test_bad_choices_are_one_line_errors_before_anything_is_written(tmp_path, fi
         run_choice(build_choice_config(raw(tmp_path / "out", **fields)))
     assert "\n" not in str(caught.value)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_choice_into_a_dataset_folder_is_refused_before_anything_runs(tmp_path):
+    from exogen.datasets import get_dataset as dataset_of
+
+    frame = dataset_of("synthetic", **SYNTHETIC).processed_frame(1, "H")
+    data = tmp_path / "lab" / "participant1"
+    data.mkdir(parents=True)
+    frame.to_csv(data / "Processed_data_H.csv")
+    before = sorted(p.name for p in (tmp_path / "lab").rglob("*"))
+    with pytest.raises(ConfigError, match="--out"):
+        run_choice(build_choice_config(raw(tmp_path / "lab" / "out")))
+    assert sorted(p.name for p in (tmp_path / "lab").rglob("*")) == before

@@ -24,9 +24,10 @@ from exogen.analysis.choice import (
     chosen_summary,
     training_domain_choice,
 )
-from exogen.atomic import replace_atomically, write_atomic
+from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.config.choice import ChoiceConfig
 from exogen.config.study import RunOptions, StudyConfig
+from exogen.data.outputs import check_output_folder
 from exogen.data.registry import DatasetSource
 from exogen.errors import ConfigError
 from exogen.evaluation.resolved import ModelRegistry, resolve_study
@@ -63,6 +64,7 @@ def run_choice(
     """Run (or finish) every candidate's study, then choose and write ``OUT``."""
     started = time.perf_counter()
     folder = ChoiceDir(config.run.output_dir(config.study))
+    check_output_folder(folder.path)
     studies = _studies(config, dataset, registry)
     tables = []
     for name, study in studies.items():
@@ -120,9 +122,10 @@ def _record(
 
 
 def write_choice(folder: ChoiceDir, table: pd.DataFrame, record: dict[str, Any]) -> None:
-    """The choice's files, each atomically, the record last."""
-    folder.path.mkdir(parents=True, exist_ok=True)
-    folder.record.unlink(missing_ok=True)  # absent until the new choice is complete
-    replace_atomically(folder.table, lambda path: write_parquet(table, path))
-    replace_atomically(folder.table_csv, lambda path: table.to_csv(path, index=False))
-    write_atomic(folder.record, json.dumps(record, indent=2).encode("utf-8"))
+    """The choice's files, built beside the old ones and moved onto them together at the
+    end (the candidates' study folders stay): until then the previous choice stays whole."""
+    with replace_folder_atomically(folder.path, whole=False) as building:
+        staged = ChoiceDir(building)
+        write_parquet(table, staged.table)
+        table.to_csv(staged.table_csv, index=False)
+        write_atomic(staged.record, json.dumps(record, indent=2).encode("utf-8"))
