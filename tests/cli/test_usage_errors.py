@@ -12,7 +12,8 @@ from exogen.cli.main import app
 runner = CliRunner()
 CASES = {
     "unknown command": (["nope"], "error: exogen: No such command 'nope'. (exogen --help)"),
-    "missing argument": (["report"], "error: exogen report: Missing argument 'study_dir'."),
+    # click names the argument STUDY_DIR before 8.2.1, study_dir since: either is the case
+    "missing argument": (["report"], "error: exogen report: missing argument 'study_dir'."),
     "a value of the wrong type": (
         ["report", "--threshold", "abc", "x"],
         "error: exogen report: Invalid value for '--threshold'",
@@ -26,7 +27,7 @@ def test_a_usage_error_is_one_line_and_exit_2(arguments, start):
     result = runner.invoke(app, arguments, prog_name="exogen")
     assert result.exit_code == 2
     (line,) = [line for line in result.stderr.splitlines() if line.strip()]
-    assert line.startswith(start), line
+    assert line.lower().startswith(start.lower()), line
 
 
 @pytest.mark.parametrize("arguments", [["--help"], ["report", "--help"], ["--version"]])
