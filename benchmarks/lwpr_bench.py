@@ -25,7 +25,7 @@ example, and exogen's figures on one PeARL task.
 
 Speeds are medians over the runs, measured after a warm-up that compiles the kernels;
 exogen's wall-clock and process CPU figures are printed, with the load average. Run:
-``EXOGEN_DATA_DIR=/work/shared/datasets python benchmarks/lwpr_bench.py`` (about 1 min).
+``EXOGEN_DATA_DIR=../shared/datasets python benchmarks/lwpr_bench.py`` (about 1 min).
 """
 
 from __future__ import annotations

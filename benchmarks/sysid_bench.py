@@ -57,7 +57,7 @@ Fit seconds are wall time (``time.perf_counter``) per fit.
 
 Needs ``pip install exogen[sysid]`` (pysindy, sysidentpy). Run::
 
-    EXOGEN_DATA_DIR=/work/shared/datasets python benchmarks/sysid_bench.py \\
+    EXOGEN_DATA_DIR=../shared/datasets python benchmarks/sysid_bench.py \\
         --participants 1 --tasks H,V
 
 That subset (10 folds, each scored on 2 tasks) took 65-71 s of wall time on one core of
