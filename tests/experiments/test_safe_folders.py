@@ -252,6 +252,36 @@ def test_the_cli_exits_130_on_ctrl_c_saying_the_study_can_resume(monkeypatch):
     assert "interrupted; run the same command again to resume" in result.output
 
 
+def test_killing_the_study_as_its_workers_start_leaves_none(tmp_path):
+    """Workers that have not had a unit yet end with the study as well."""
+    out = tmp_path / "study"
+    parent = background(out, n_jobs=2, delay=30)
+    try:
+        parent_process = psutil.Process(parent.pid)
+
+        def workers() -> list[psutil.Process]:
+            return [
+                child
+                for child in parent_process.children(recursive=True)
+                if "LokyProcess" in " ".join(child.cmdline())
+            ]
+
+        wait_for(lambda: len(workers()) >= 2)
+        children = parent_process.children(recursive=True)
+        parent.send_signal(signal.SIGKILL)
+        parent.wait()
+        _, alive = psutil.wait_procs(children, timeout=10)
+        left = [process.pid for process in alive]
+        for process in alive:
+            process.kill()
+        assert left == []
+        assert not list((out / "units").glob("*/*.json"))  # no unit had finished
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+            parent.wait()
+
+
 def test_killing_the_study_leaves_no_worker_processes(tmp_path):
     out = tmp_path / "study"
     parent = background(out, n_jobs=2, delay=0.3)

@@ -16,18 +16,20 @@ moment loses only the units in flight.
 
 from __future__ import annotations
 
+import os
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
-from joblib import Parallel, cpu_count, delayed
+from joblib import Parallel, cpu_count, delayed, parallel_config
 from threadpoolctl import threadpool_limits
 
 from exogen.config.study import RunOptions
 from exogen.errors import ConfigError
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
+from exogen.execution.orphans import watch_parent
 from exogen.store.identity import change_reason
 from exogen.store.unit_store import UnitStore
 
@@ -154,10 +156,13 @@ def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
     workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
-    parallel = Parallel(n_jobs=min(workers, len(units)), return_as="generator_unordered")
-    yield from parallel(
-        delayed(_single_threaded)(work, u, unit_data[u.data_key], registry, store) for u in units
-    )
+    # every worker watches this process from its start (exogen.execution.orphans)
+    with parallel_config(backend="loky", initializer=watch_parent, initargs=(os.getpid(),)):
+        parallel = Parallel(n_jobs=min(workers, len(units)), return_as="generator_unordered")
+        yield from parallel(
+            delayed(_single_threaded)(work, u, unit_data[u.data_key], registry, store)
+            for u in units
+        )
 
 
 def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:

@@ -48,7 +48,6 @@ from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.execution.execute import ProgressCallback, UnitCounter, execute
-from exogen.execution.orphans import WithParent
 from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
@@ -241,20 +240,16 @@ def _compute(
     tally: UnitCounter,
 ) -> _Computed:
     """Tuning units first (their choices enter the fit units' keys), then fit units, each
-    in this process or in workers that end with it (``WithParent``)."""
+    in this process or in workers that end with it (``exogen.execution.orphans``)."""
     tunes = tuning_units(plan)
     tally.total = len(tunes) + len(fit_units(plan, {}))
-    tune_records = execute(
-        WithParent(run_tune_unit), tunes, unit_data, plan.registry, store, options, tally
-    )
+    tune_records = execute(run_tune_unit, tunes, unit_data, plan.registry, store, options, tally)
     tuned = {
         (u.participant, u.algorithm, u.home_task, u.forecast.horizon): tune_records[u.key]["chosen"]
         for u in tunes
     }
     fits = fit_units(plan, tuned)
-    fit_records = execute(
-        WithParent(run_fit_unit), fits, unit_data, plan.registry, store, options, tally
-    )
+    fit_records = execute(run_fit_unit, fits, unit_data, plan.registry, store, options, tally)
     return _Computed(tunes, fits, tune_records, fit_records, tally.counts())
 
 
