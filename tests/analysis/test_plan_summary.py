@@ -50,11 +50,52 @@ def test_the_conclusion_is_computed_from_the_table():
         "Recording 1 task(s), the best held-out plan is knn trained on A"
     )
     assert "63.3%" in sentences[0]
-    assert "Recording 3 task(s)" in sentences[1]
-    assert "rises for 1 of 1 algorithms (knn)" in sentences[2]
+    assert [s.split(",")[0] for s in sentences[:3]] == [f"Recording {k} task(s)" for k in (1, 2, 3)]
+    assert "rises for 1 of 1 algorithms (knn)" in sentences[3]
     # every participant scores alike: choosing without one costs nothing
-    assert "by 0.0 points" in sentences[3]
-    assert "in 9 of 9" in sentences[4]
+    assert "by 0.0 points" in sentences[4]
+    assert "in 9 of 9" in sentences[5]
+    assert not any("constant velocity" in s or "optimistic by" in s for s in sentences)
+
+
+def skill_plan(score_of):
+    """A plan of the skill metric whose every fold model scores ``score_of(fold)`` on each
+    unrecorded task: the held-out mean is the mean over the folds."""
+    question = PlanQuestion("skill_vs_same_step", 1, (1, 2), bootstrap=200)
+    table = subsets_table(
+        lambda participant, subset, test, fold: score_of(fold),
+        metric="skill_vs_same_step",
+        sizes=(1, 2),
+    )
+    return plan_table(table, TASKS, question)
+
+
+@pytest.mark.parametrize(
+    ("score_of", "verdict"),
+    [
+        (lambda fold: 0.2 + 0.01 * fold, "It beats constant velocity there (interval above 0)."),
+        (
+            lambda fold: -0.2 - 0.01 * fold,
+            "It loses to constant velocity there (interval below 0).",
+        ),
+        (lambda fold: (-1.0) ** fold * 0.3, "is not settled (interval includes 0)"),
+    ],
+    ids=["above", "below", "across"],
+)
+def test_a_skill_plan_says_whether_it_beats_constant_velocity(score_of, verdict):
+    sentences = plan_conclusion(skill_plan(score_of), "skill_vs_same_step")
+    assert all(verdict in sentence for sentence in sentences[:2])
+
+
+def test_naming_the_best_of_several_algorithms_states_its_optimism():
+    both = pd.concat(
+        [
+            subsets_table(coverage_score(COVERS)),
+            subsets_table(coverage_score(COVERS), algorithm="ridge"),
+        ]
+    )
+    sentences = plan_conclusion(plan_table(both, TASKS, QUESTION), "r2")
+    assert "the best of 2: its score is optimistic by that choice" in sentences[3]
 
 
 @pytest.mark.parametrize(

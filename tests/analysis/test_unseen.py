@@ -230,3 +230,30 @@ def test_where_constant_velocity_stands_against_the_models_and_the_paper():
         "the paper's published scores range from 55.65% to 84.93%."  # MLP and XGBoost
     )
     assert reference_standing_finding(headline.iloc[:2], compare_algorithm_scores(scores)) is None
+
+
+def record(horizon, median, low, high):
+    """An ``unseen_task_skill`` record of ridge on its 18 cells, written by hand."""
+    return {
+        "algorithm": "ridge",
+        "training": "5 tasks",
+        "n_train_tasks": 5,
+        "other_participants": False,
+        "shots": 0,
+        "prediction": "direct",
+        "reference": "same_step",
+        "horizon": horizon,
+        "median": median,
+        "median_low": low,
+        "median_high": high,
+        "positive_share": 0.75,
+        "cells": 18,
+    }
+
+
+def test_a_median_above_0_whose_interval_reaches_0_is_named_unsettled():
+    settled = unseen_findings([record(20, 0.23, 0.16, 0.30)])[0]
+    assert "beats constant velocity" in settled and "not settled" not in settled
+    both = unseen_findings([record(5, 0.10, -0.004, 0.15), record(20, 0.23, 0.16, 0.30)])[0]
+    assert "at horizons 5 and 20 (250 and 1000 ms)" in both
+    assert both.endswith("At horizon 5 (250 ms) the interval reaches 0: not settled there.")

@@ -10,18 +10,33 @@ from exogen.config.planning import build_plan_config, check_budget
 from exogen.errors import ConfigError
 
 
-def test_defaults_plan_r2_at_the_shortest_horizon_into_runs_plan():
+def test_defaults_plan_ridge_against_constant_velocity_at_250_ms_on_every_sample():
     config = build_plan_config({})
-    assert config.plan.metric == "r2"
-    assert config.horizon == 1
+    assert config.plan.metric == "skill_vs_same_step"
+    assert config.horizon == 5
+    assert config.study.preset == "forecast"
+    assert config.study.selection.kind == "all"
+    assert config.study.history == 2
+    assert list(config.study.algorithms) == ["ridge"]
+    assert (config.study.prediction, config.study.references) == (["direct"], ["same_step"])
     assert config.plan.budget == [1, 2, 3, 4, 5]
     assert config.run.out == Path("runs/plan")
     assert config.question(6).budgets == (1, 2, 3, 4, 5)
 
 
+def test_a_preset_keeps_its_own_study_and_r2_stays_a_choice():
+    config = build_plan_config({"preset": "paper", "plan": {"metric": "r2"}})
+    assert (config.plan.metric, config.horizon) == ("r2", 1)
+    assert config.study.algorithms is None  # every algorithm, as a paper study
+    assert config.study.selection.kind == "averaged_trials"
+    # the planner's defaults fill only the fields a config without a preset leaves out
+    two = build_plan_config({"algorithms": ["ridge", "knn"], "horizons": [5, 20]})
+    assert (list(two.study.algorithms), two.study.horizons) == (["ridge", "knn"], [5, 20])
+
+
 def test_a_plan_runs_the_models_its_preset_names():
     # paper's averaged trials: at most 5 x 200 training samples, where the exact models fit
-    assert build_plan_config({}).study.approximations == {}
+    assert build_plan_config({"preset": "paper"}).study.approximations == {}
     full = build_plan_config({"preset": "full"})
     assert full.study.approximations == {"svr": "svr_nystroem", "gpr": "gpr_sparse"}
     only_gpr = build_plan_config({"approximations": {"gpr": "gpr_sparse"}})
@@ -74,13 +89,13 @@ def test_the_budget_must_leave_a_task_unrecorded():
         check_budget([1], 1)
 
 
-def test_the_example_plan_is_the_default_plan_for_two_algorithms():
+def test_the_example_plan_is_the_default_plan():
     from exogen.config.planning import load_plan_config
 
     example = Path(__file__).resolve().parents[2] / "examples" / "plan.yaml"
     config = load_plan_config(str(example))
-    default = build_plan_config({"algorithms": ["knn", "xgboost"]})
-    assert config == default
+    assert config.study == build_plan_config({}).study
+    assert config.plan == build_plan_config({}).plan
 
 
 def test_a_plan_file_of_the_earlier_shape_reads_as_today_s_with_a_note():

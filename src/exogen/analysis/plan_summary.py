@@ -96,8 +96,9 @@ def plan_curves(table: pd.DataFrame, objective: str = "mean") -> pd.DataFrame:
 
 def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
     """Sentences computed from the plan table (objective ``mean``): the best held-out plan
-    at the smallest and the largest budget, whether recording more helps, how optimistic
-    the in-sample score is, and how stable the choice is across held-out participants."""
+    at every budget (against constant velocity, for a skill), whether recording more
+    helps, how optimistic the in-sample score is, and how stable the choice is across
+    held-out participants."""
     name, fmt, gap = UNITS[metric]
     curves = plan_curves(table)
     held = curves[curves["scope"] == "held_out_pooled"]
@@ -106,17 +107,30 @@ def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
             "With one participant there is no held-out evaluation: every score below is "
             "chosen and measured on the same data, so it is optimistic."
         ]
-    ends = sorted({int(held["budget"].min()), int(held["budget"].max())})
-    sentences = [_best(held, budget, name, fmt) for budget in ends]
+    budgets = sorted(int(b) for b in pd.unique(held["budget"]))
+    sentences = [
+        _best(held, budget, name, fmt) + _verdict(held, budget, metric) for budget in budgets
+    ]
+    n_algorithms = held["algorithm"].nunique()
+    if n_algorithms > 1:
+        sentences.append(
+            f"Each best plan's algorithm is named on these held-out scores, the best of "
+            f"{n_algorithms}: its score is optimistic by that choice (the subsets are chosen "
+            "without the held-out participant, the algorithm is not)."
+        )
     sentences.append(_trend(held))
     sentences.append(_optimism(curves, gap))
     sentences.append(_stability(table))
     return sentences
 
 
-def _best(held: pd.DataFrame, budget: int, name: str, fmt: str) -> str:
+def _best_row(held: pd.DataFrame, budget: int) -> Any:
     rows = held[held["budget"] == budget]
-    best = rows.loc[rows["score"].idxmax()]
+    return rows.loc[rows["score"].idxmax()]
+
+
+def _best(held: pd.DataFrame, budget: int, name: str, fmt: str) -> str:
+    best = _best_row(held, budget)
     chosen = str(best["chosen"])
     what = (
         f"trained on {chosen}"
@@ -128,6 +142,19 @@ def _best(held: pd.DataFrame, budget: int, name: str, fmt: str) -> str:
         f"mean {name} on the unrecorded tasks {fmt.format(best['score'])} "
         f"(interval {fmt.format(best['low'])} to {fmt.format(best['high'])})."
     )
+
+
+def _verdict(held: pd.DataFrame, budget: int, metric: str) -> str:
+    """For the skill: whether the best plan beats constant velocity on the unrecorded tasks
+    of the held-out participants (its interval above 0), loses (below) or cannot tell."""
+    if metric != "skill_vs_same_step":
+        return ""
+    best = _best_row(held, budget)
+    if best["low"] > 0:
+        return " It beats constant velocity there (interval above 0)."
+    if best["high"] < 0:
+        return " It loses to constant velocity there (interval below 0)."
+    return " Whether it beats constant velocity there is not settled (interval includes 0)."
 
 
 def _trend(held: pd.DataFrame) -> str:

@@ -96,6 +96,19 @@ def _best(group: Sequence[Record]) -> tuple[str, list[Record]]:
     return name, winners[name]
 
 
+def _unsettled(won: Sequence[Record]) -> str:
+    """The horizons where a median above 0 has an interval that reaches 0 or below: there
+    the cells do not settle that the model beats the reference."""
+    open_at = [
+        int(r["horizon"])
+        for r in won
+        if r.get("median_low") is not None and r["median_low"] <= ROUNDING
+    ]
+    if not open_at:
+        return ""
+    return f" At {_horizons(open_at)} the interval reaches 0: not settled there."
+
+
 def _finding(group: Sequence[Record]) -> str | None:
     """The sentence of one (training kind, prediction, reference) group."""
     learned = [r for r in group if is_learned(r["algorithm"]) and r["median"] is not None]
@@ -113,7 +126,7 @@ def _finding(group: Sequence[Record]) -> str | None:
             f"{opening}{display_name(name)} beats {reference} on {_never_saw(first)} at "
             f"{_horizons([int(r['horizon']) for r in won])} (median skill {medians}, above 0 "
             f"on {shares} of its {' / '.join(map(str, cells))} cells; {first['prediction']} "
-            "prediction)."
+            "prediction)." + _unsettled(won)
         )
     top = max(learned, key=lambda r: r["median"])
     horizons = sorted({int(r["horizon"]) for r in learned})

@@ -26,7 +26,7 @@ def plan(
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
-    metric: str | None = typer.Option(None, "--metric", help="r2 (default) or skill_vs_same_step."),
+    metric: str | None = typer.Option(None, "--metric", help="skill_vs_same_step (default) or r2."),
     budget: list[str] | None = typer.Option(
         None, "--budget", "-k", help="Numbers of recorded tasks, comma-separated or repeated."
     ),

@@ -38,6 +38,18 @@ Search = Literal["exhaustive", "greedy", "auto"]
 DEFAULT_MAX_EXHAUSTIVE = 200
 #: where a plan (and its study) is written when the config names no ``out``
 DEFAULT_OUT = Path("runs/plan")
+#: the study a plan runs for the fields its config leaves out, when it names no preset:
+#: the clinic's question (every valid sample, 2 steps of history, direct predictions
+#: 250 ms ahead, scored against constant velocity) asked of ridge, the model that beats
+#: constant velocity on tasks it never saw (docs/forecasting.md); the paper's R^2 on
+#: averaged trials stays a choice (``preset: paper``, ``metric: r2``: examples/plan.yaml)
+PLAN_STUDY_DEFAULTS: dict[str, Any] = {
+    "preset": "forecast",
+    "algorithms": ["ridge"],
+    "horizons": [5],
+    "prediction": ["direct"],
+    "references": ["same_step"],
+}
 
 
 @dataclass(frozen=True)
@@ -57,7 +69,7 @@ class PlanQuestion:
 class PlanFields(Strict):
     """The planner's own fields of a plan config (``docs/plan.md``)."""
 
-    metric: PlanMetric = "r2"
+    metric: PlanMetric = "skill_vs_same_step"
     #: steps ahead the metric is read at; None: the study's shortest horizon
     horizon: Annotated[int, Field(ge=1, strict=True)] | None = None
     budget: list[Annotated[int, Field(ge=1, strict=True)]] = Field(
@@ -128,12 +140,15 @@ def build_plan_config(
 ) -> PlanConfig:
     """A validated plan config from a plan file's mapping (study and run fields, and the
     ``plan`` block); ``overrides`` (command-line flags, the planner's among them at the
-    top level) win. A skill metric adds the ``same_step`` reference and a horizon the
-    study's ``horizons`` when the config sets neither."""
+    top level) win. Without a preset, the fields left out are ``PLAN_STUDY_DEFAULTS``'.
+    A skill metric adds the ``same_step`` reference and a horizon the study's
+    ``horizons`` when the config sets neither."""
     rest, plan_raw, notes = _split_shape(dict(raw or {}), source)
     overrides = dict(overrides or {})
     plan_raw |= {k: overrides.pop(k) for k in PLAN_FIELDS if k in overrides}
     rest |= overrides
+    if "preset" not in rest:
+        rest = {**PLAN_STUDY_DEFAULTS, **rest}
     if "training" in rest:
         raise ConfigError(
             f"{source}: field 'training': the planner sets the training sets itself (every "

@@ -68,11 +68,18 @@ def _scope(context: ReportContext) -> str:
         if kinds == ["one task"]
         else "models trained on " + "; on ".join(kinds) + " (training sets, not tasks)"
     )
-    ran = (
-        f"{len(participants(results))} participants, {len(algorithms(results))} algorithms, "
-        f"{len(tasks(results))} tasks, {trained} and tested on every task."
-    )
+    counts = [
+        _count(len(participants(results)), "participant"),
+        _count(len(algorithms(results)), "algorithm"),
+        _count(len(tasks(results)), "task"),
+    ]
+    ran = f"{', '.join(counts)}, {trained} and tested on every task."
     return f"{ran} Protocol: {label.split(' (')[0]}." if label else ran
+
+
+def _count(n: int, noun: str) -> str:
+    """``1 algorithm``, ``3 participants``."""
+    return f"{n} {noun}" + ("" if n == 1 else "s")
 
 
 def _alt(table: pd.DataFrame) -> str:
