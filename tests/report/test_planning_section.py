@@ -69,7 +69,7 @@ def test_the_section_shows_the_figure_table_and_conclusion(tmp_path):
     assert "the best held-out plan is KNN trained on A" in bullets.items[0]
     (finding,) = planning.findings(context(tmp_path))
     assert finding.startswith("Which tasks to record: ")
-    assert bullets.items[0] in finding and bullets.items[2] in finding
+    assert finding == "Which tasks to record: " + " ".join(bullets.items[:3])  # one per budget
 
 
 def test_no_plan_no_section(tmp_path):

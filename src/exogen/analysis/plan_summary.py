@@ -99,7 +99,7 @@ def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
     at every budget (against constant velocity, for a skill), whether recording more
     helps, how optimistic the in-sample score is, and how stable the choice is across
     held-out participants."""
-    name, fmt, gap = UNITS[metric]
+    gap = UNITS[metric][2]
     curves = plan_curves(table)
     held = curves[curves["scope"] == "held_out_pooled"]
     if held.empty:
@@ -107,10 +107,7 @@ def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
             "With one participant there is no held-out evaluation: every score below is "
             "chosen and measured on the same data, so it is optimistic."
         ]
-    budgets = sorted(int(b) for b in pd.unique(held["budget"]))
-    sentences = [
-        _best(held, budget, name, fmt) + _verdict(held, budget, metric) for budget in budgets
-    ]
+    sentences = plan_recommendations(table, metric)
     n_algorithms = held["algorithm"].nunique()
     if n_algorithms > 1:
         sentences.append(
@@ -122,6 +119,17 @@ def plan_conclusion(table: pd.DataFrame, metric: str) -> list[str]:
     sentences.append(_optimism(curves, gap))
     sentences.append(_stability(table))
     return sentences
+
+
+def plan_recommendations(table: pd.DataFrame, metric: str) -> list[str]:
+    """Per budget, the best held-out plan: its training set, algorithm and score on the
+    unrecorded tasks of the held-out participants with its interval (and, for the skill,
+    whether it beats constant velocity there); none without a held-out evaluation."""
+    name, fmt, _ = UNITS[metric]
+    curves = plan_curves(table)
+    held = curves[curves["scope"] == "held_out_pooled"]
+    budgets = sorted(int(b) for b in pd.unique(held["budget"]))
+    return [_best(held, k, name, fmt) + _verdict(held, k, metric) for k in budgets]
 
 
 def _best_row(held: pd.DataFrame, budget: int) -> Any:

@@ -10,7 +10,7 @@ from typing import Any
 
 import pandas as pd
 
-from exogen.analysis.plan_summary import UNITS, plan_conclusion
+from exogen.analysis.plan_summary import UNITS, plan_conclusion, plan_recommendations
 from exogen.layout import StudyDir
 from exogen.report.context import ReportContext
 from exogen.report.document import Bullets, Paragraph, Section
@@ -113,13 +113,17 @@ def conclusion(table: pd.DataFrame, metric: str) -> list[str]:
 
 
 def findings(context: ReportContext) -> list[str | None]:
-    """For "What this study found": the held-out plans at the smallest and the largest
-    budget and whether recording more tasks helps (none without a plan)."""
+    """For "What this study found": the best held-out plan at every budget (with one
+    participant, that there is none); nothing without a plan."""
     folder = StudyDir(context.study.directory).plan
     record, table = folder.read_record(), folder.read_table()
     if record is None or table is None:
         return []
-    return ["Which tasks to record: " + " ".join(conclusion(table, str(record["metric"]))[:3])]
+    recommendations = plan_recommendations(
+        table.assign(algorithm=table["algorithm"].map(label)), str(record["metric"])
+    )
+    sentences = recommendations or conclusion(table, str(record["metric"]))
+    return ["Which tasks to record: " + " ".join(sentences)]
 
 
 def _introduction(record: dict[str, Any]) -> str:
