@@ -108,7 +108,9 @@ def test_threshold_counts_and_the_most_generalizable_task(results):
     text = threshold_finding(matrices, task_ranking(task_generalizability(results, 96.0)), 96.0)
     assert "0 of 180 task transfers" in text and "against 0 of 36 held-out" in text
     assert text.endswith(
-        "so G is 0 for every task and no task is the most generalizable (the paper's is H)."
+        "; no task's transfers reach it, so every task's generalizability G (over the "
+        "transfers that reach the threshold) is 0 and none is the most generalizable (the "
+        "paper's is H)."
     )
 
 

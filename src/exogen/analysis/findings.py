@@ -178,7 +178,10 @@ def _task_clause(ranking: pd.DataFrame) -> str:
     """The most generalizable task by mean G, beside the paper's."""
     paper = f"the paper's is {TASK_ORDER[0]}"
     if ranking.empty or not (ranking["mean_G"] > 0).any():
-        return f"so G is 0 for every task and no task is the most generalizable ({paper})"
+        return (
+            "no task's transfers reach it, so every task's generalizability G (over the "
+            f"transfers that reach the threshold) is 0 and none is the most generalizable ({paper})"
+        )
     best = ranking[ranking["rank"] == 1]
     tasks = " and ".join(best["task"])
     return (
@@ -258,7 +261,8 @@ def significance_finding(rank_test: Mapping[str, Any] | None) -> str | None:
         return None
     ranks = rank_test["mean_ranks"]
     best = min(ranks, key=ranks.get)
-    cells = f"{rank_test['blocks']} {rank_test['cells']}-task cells"
+    blocks = int(rank_test["blocks"])
+    cells = f"{blocks} {rank_test['cells']}-task cell" + ("" if blocks == 1 else "s")
     if rank_test["friedman_p"] >= rank_test["alpha"]:
         return (
             f"Over {cells}, the Friedman test does not reject equal ranks of the algorithms "
