@@ -171,7 +171,8 @@ def test_headline_table_and_bounded_percentages(results):
         [95.0, 85.0, 69.31]
     )
     assert table.loc[5, "difference"] == pytest.approx(38.4 - 82.31)
-    assert percent(-1000.0) == "-1000.00" and percent(-1000.01) == "below -1000"
+    assert percent(-1000.0) == "-1000.00" and percent(-1000.01) == "-1,000"
+    assert percent(-91057.46, True) == "-91,057" and percent(-1.5e7) == "-15,000,000"
     assert percent(12.345, sign=True) == "+12.35"
 
 

@@ -21,14 +21,16 @@ from exogen.analysis.published import TASK_ORDER, paper_name
 from exogen.analysis.sensitivity import closest_variant
 from exogen.models.registry import display_name
 
-#: a percentage below this is written "below -1000%" (the tables keep the exact value)
+#: a percentage below this is written whole, with thousands separated ("-91,057"): its
+#: decimals say nothing, and a range "from -91,057 to -76.99" still reads as numbers
 FLOOR = -1000.0
 
 
 def percent(value: float, sign: bool = False) -> str:
-    """A percentage (or points of one) for a sentence: two decimals, or ``below -1000``."""
+    """A percentage (or points of one) for a sentence: two decimals, or below ``FLOOR``
+    a whole number with separated thousands."""
     if value < FLOOR:
-        return f"below {FLOOR:g}"
+        return f"{value:,.0f}"
     return f"{value:+.2f}" if sign else f"{value:.2f}"
 
 
