@@ -23,20 +23,32 @@ def build(context: ReportContext) -> Section:
         f"{label(r.algorithm)} {r.reached} of {r.transfers}"
         for r in reaching(context.matrices, threshold).itertuples()
     )
-    return Section(
+    section = Section(
         f"Which transfers reach {threshold:g}% R²: threshold analysis (Fig. 5)", "threshold"
     ).add(
         Paragraph(formula),
         Paragraph(f"Edges at or above {threshold:g}% (they alone count in G): {counts}."),
-        context.writer.figure(
-            "fig5_threshold",
-            "Task generalizability within each algorithm",
-            f"G per home task for each algorithm at the {threshold:g}% threshold.",
-            threshold_figure(g, threshold),
-            f"Bar charts of G (%) per home task, one panel per algorithm ({len(g)}), at the "
-            f"{threshold:g}% threshold; G from {np.nanmin(g.to_numpy(float)):.2f}% to "
-            f"{np.nanmax(g.to_numpy(float)):.2f}%.",
-        ),
+    )
+    if not np.nanmax(g.to_numpy(float), initial=0.0) > 0:
+        section.add(
+            Paragraph(
+                f"No transfer reaches {threshold:g}%, so G is 0 for every algorithm and task "
+                "and Fig. 5 would be empty bars: it is not drawn."
+            )
+        )
+    else:
+        section.add(
+            context.writer.figure(
+                "fig5_threshold",
+                "Task generalizability within each algorithm",
+                f"G per home task for each algorithm at the {threshold:g}% threshold.",
+                threshold_figure(g, threshold),
+                f"Bar charts of G (%) per home task, one panel per algorithm ({len(g)}), at "
+                f"the {threshold:g}% threshold; G from {np.nanmin(g.to_numpy(float)):.2f}% "
+                f"to {np.nanmax(g.to_numpy(float)):.2f}%.",
+            )
+        )
+    return section.add(
         context.writer.table(
             "threshold_G",
             f"G per algorithm and task (%), threshold {threshold:g}%",
