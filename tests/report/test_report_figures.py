@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.patches import FancyArrowPatch, Rectangle
@@ -14,7 +15,7 @@ from exogen.report.figures.files import save_figure
 from exogen.report.figures.graphs import graphs_figure
 from exogen.report.figures.headline import headline_figure
 from exogen.report.figures.matrices import heatmaps_figure
-from exogen.report.figures.style import task_styles
+from exogen.report.figures.style import compact_r2_text, task_styles
 from exogen.report.figures.trials import trials_figure
 from tests.analysis.synthetic_study import TASKS, results_table, trials_table
 
@@ -138,3 +139,26 @@ def test_headline_bars_told_apart_in_greyscale_and_clipped_with_true_labels() ->
         return 0.2126 * r + 0.7152 * g + 0.0722 * b
 
     assert grey(paper[0]) - grey(ours[0]) > 0.2
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (83.71, "83.7"),
+        (-999.94, "-999.9"),
+        (-1500.0, "-1.5k"),
+        (-91057.46, "-91k"),
+        (-390000.0, "-390k"),
+        (-999600.0, "-1.0M"),
+        (-2.54e6, "-2.5M"),
+        (-7e12, "-7.0T"),
+    ],
+)
+def test_cell_labels_are_compact(value, text) -> None:
+    assert compact_r2_text(value) == text
+
+
+def test_no_cell_label_is_longer_than_six_characters() -> None:
+    """Neighbouring cells of a transfer matrix never run into each other ("-3.90e+05-2.54e+05")."""
+    values = np.logspace(-3, 15, 100_001)
+    assert max(len(compact_r2_text(v)) for v in np.r_[values, -values]) <= 6

@@ -13,7 +13,13 @@ from matplotlib.patches import Circle, FancyArrowPatch
 
 from exogen.analysis.graphs import HELD_OUT, WEIGHT
 from exogen.analysis.matrices import task_order
-from exogen.report.figures.style import R2_LIMIT, panel_grid, r2_colour, r2_colourbar, r2_text
+from exogen.report.figures.style import (
+    R2_LIMIT,
+    compact_r2_text,
+    panel_grid,
+    r2_colour,
+    r2_colourbar,
+)
 from exogen.report.labels import label
 
 #: curvature of the edges (matplotlib ``arc3``) and radius of a node, in axis units
@@ -83,7 +89,7 @@ def _draw_edge(axis: Axes, start: Point, end: Point, weight: float) -> None:
     axis.text(
         x,
         y,
-        r2_text(weight),
+        compact_r2_text(weight),
         fontsize=7,
         ha="center",
         va="center",

@@ -69,10 +69,28 @@ def panel_grid(count: int, columns: int, size: tuple[float, float]) -> tuple[Fig
 
 
 def r2_text(value: float) -> str:
-    """An R^2 label short enough for a graph edge or a cell, keeping the true value."""
+    """An R^2 label for a bar, keeping the true value."""
     if abs(value) < 1000:
         return f"{value:.1f}"
     return f"{value:.0f}" if abs(value) < 1e5 else f"{value:.2e}"
+
+
+#: compact magnitudes of the cell and edge labels
+_MAGNITUDES = ((1e12, "T"), (1e9, "G"), (1e6, "M"), (1e3, "k"))
+
+
+def compact_r2_text(value: float) -> str:
+    """An R^2 label for a matrix cell or a graph edge, at most 6 characters, so that
+    neighbouring cells never run into each other: one decimal below 1000, beyond it the
+    thousands, millions, ... (``-1.5k``, ``-91k``, ``-390k``, ``-2.5M``); the tables
+    keep the exact values."""
+    if abs(value) < 999.95:
+        return f"{value:.1f}"
+    for size, suffix in _MAGNITUDES:
+        scaled = abs(value) / size
+        if 0.9995 <= scaled < 999.5:
+            return f"{value / size:.{1 if scaled < 9.95 else 0}f}{suffix}"
+    return f"{value:.0e}"
 
 
 def r2_colour(value: float) -> tuple[float, float, float, float]:
@@ -95,7 +113,7 @@ def annotated_cells(
         if math.isnan(value):
             text, colour = "n/a", "black"
         else:
-            text = r2_text(value)
+            text = compact_r2_text(value)
             dark = abs(np.clip(value, -R2_LIMIT, R2_LIMIT)) > _DARK_CELL
             colour = "white" if dark else "black"
         if value < 0:
