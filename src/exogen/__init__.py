@@ -35,6 +35,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.experiments.sensitivity": ("run_sensitivity",),
     "exogen.config.sensitivity": ("load_sensitivity_config",),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
+    "exogen.experiments.applied": ("score",),
     "exogen.datasets": ("get_dataset", "dataset_names", "load_dataset"),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
@@ -70,6 +71,7 @@ if TYPE_CHECKING:
         load_run_options,
     )
     from exogen.datasets import dataset_names, get_dataset, load_dataset
+    from exogen.experiments.applied import score
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
     from exogen.experiments.sensitivity import run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study

@@ -6,12 +6,15 @@ below: a folder dataset reads Model files through the preprocessing pipeline, so
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import pandas as pd
+
 from exogen.data import folder, pearl, synthetic
 from exogen.data.registry import DATASETS, DatasetFactory, DatasetSource
+from exogen.data.schema import TASK
 from exogen.errors import ConfigError
 from exogen.preprocess.folder_models import processed_from_model_files
 
@@ -94,18 +97,98 @@ def get_dataset(name: str, **params: Any) -> DatasetSource:
 
 def open_dataset(name_or_path: str | Path, **params: Any) -> DatasetSource:
     """A dataset by name or by folder: an existing directory is read as a folder dataset
-    (``exogen.data.folder``, docs/datasets.md), anything else is a name.
-
-    Examples
-    --------
-    >>> import exogen
-    >>> exogen.load_dataset("synthetic", participants=2).participants()
-    (1, 2)
-    """
+    (``exogen.data.folder``, docs/datasets.md), anything else is a name."""
     if Path(name_or_path).is_dir():
         return resolve_dataset("folder", {**params, "path": str(name_or_path)}, field="path")
     return resolve_dataset(str(name_or_path), params, field="name_or_path")
 
 
-#: the Python API's name for ``open_dataset``
-load_dataset = open_dataset
+class Dataset:
+    """A dataset opened for a notebook: every method of its ``DatasetSource``
+    (``participants``, ``tasks``, ``load_task``, ``provenance``, ...), and ``frame``, the
+    whole dataset (or a part) as one tidy frame."""
+
+    def __init__(self, source: DatasetSource):
+        self.source = source
+        self.name = source.name
+
+    def __getattr__(self, name: str) -> Any:
+        """The source's own attributes (``participant_provenance``, ``identified_by_content``,
+        a folder's ``root``, ...)."""
+        if name == "source":  # not yet set (unpickling)
+            raise AttributeError(name)
+        return getattr(self.source, name)
+
+    def __repr__(self) -> str:
+        return f"Dataset({self.source!r})"
+
+    def participants(self) -> tuple[int, ...]:
+        return self.source.participants()
+
+    def tasks(self) -> tuple[str, ...]:
+        return self.source.tasks()
+
+    def load_task(self, participant: int, task: str) -> pd.DataFrame:
+        return self.source.load_task(participant, task)
+
+    def provenance(self) -> dict[str, Any]:
+        return self.source.provenance()
+
+    def frame(
+        self,
+        participants: Sequence[int] | None = None,
+        tasks: Sequence[str] | None = None,
+    ) -> pd.DataFrame:
+        """The canonical frames of ``participants`` x ``tasks`` (default: all), one below
+        the other, participant by participant: one row per recorded row, with its
+        ``participant`` and ``task`` columns (``row`` counts within its task).
+
+        Examples
+        --------
+        >>> import exogen
+        >>> data = exogen.load_dataset("synthetic", participants=2, blocks=2)
+        >>> frame = data.frame()
+        >>> frame.groupby(["participant", "task"], observed=True).size().head(3).tolist()
+        [392, 392, 392]
+        >>> len(frame) == sum(len(data.load_task(p, t)) for p in (1, 2) for t in data.tasks())
+        True
+        """
+        chosen_p = tuple(participants) if participants is not None else self.participants()
+        chosen_t = tuple(tasks) if tasks is not None else self.tasks()
+        for value, valid, field in (
+            (chosen_p, self.participants(), "participants"),
+            (chosen_t, self.tasks(), "tasks"),
+        ):
+            unknown = [v for v in value if v not in valid]
+            if unknown or not value:
+                raise ConfigError(
+                    f"field {field!r}: {unknown or 'none'} not in dataset {self.name!r}; "
+                    f"valid: {', '.join(map(str, valid))}"
+                )
+        parts = [self.load_task(p, t) for p in chosen_p for t in chosen_t]
+        frame = pd.concat(parts, ignore_index=True)
+        frame[TASK] = pd.Categorical(frame[TASK].astype(str), categories=list(self.tasks()))
+        frame.attrs = {"source": f"dataset {self.name}"}
+        return frame
+
+
+def load_dataset(name_or_path: str | Path, **params: Any) -> Dataset:
+    """A dataset by name or by folder (as ``open_dataset``), with ``frame``.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        One of ``dataset_names()``, or a folder of recordings (``docs/datasets.md``).
+    **params
+        The dataset factory's parameters.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> data = exogen.load_dataset("synthetic", participants=2)
+    >>> data.participants()
+    (1, 2)
+    >>> data.frame(tasks=["H"])["participant"].unique().tolist()
+    [1, 2]
+    """
+    return Dataset(open_dataset(name_or_path, **params))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import datetime
 import hashlib
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,12 +46,14 @@ from exogen.evaluation.work import (
     restrict,
     tune_candidates,
 )
+from exogen.experiments import applied
 from exogen.experiments.model_file import (
     FORMAT,
     FORMAT_VERSION,
     read_model_file,
     write_model_file,
 )
+from exogen.experiments.streaming import Stream
 from exogen.models.residual import stack_features
 from exogen.samples import Samples, build_features, output_quantities, pool
 from exogen.store.unit_store import canonical
@@ -88,6 +90,8 @@ class FittedModel:
 
     estimator: Any
     metadata: dict[str, Any]
+    #: the stream of ``step`` (mutable state inside a frozen record, never compared)
+    _streams: dict[str, Stream] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -154,6 +158,67 @@ class FittedModel:
         path = Path(path)
         write_model_file(path, self.estimator, self.metadata)
         return path
+
+    def predict_features(self, values: np.ndarray) -> np.ndarray:
+        """The predictions of feature rows laid out as ``metadata["features"]`` says (what
+        ``predict`` builds from a frame): one row per row, one column per output."""
+        return self._predicted(np.asarray(values, dtype=np.float64))
+
+    def score(
+        self,
+        frame: pd.DataFrame,
+        *,
+        reference: str | None = "same_step",
+        horizon: int | None = None,
+    ) -> applied.Score:
+        """Skill against ``reference`` and R^2 on ``frame``, as fractions (scikit-learn's
+        convention; ``Score.percent`` gives the paper's): ``exogen.score``.
+
+        Examples
+        --------
+        >>> import exogen
+        >>> config = exogen.build_config(
+        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+        ... )
+        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
+        >>> model.score(frame, reference="zero_delta").reference
+        'zero_delta'
+        """
+        return applied.score(self, frame, reference=reference, horizon=horizon)
+
+    def simulate(self, frame: pd.DataFrame, horizon: int, *, stride: int = 1) -> pd.DataFrame:
+        """Rollouts of ``horizon`` steps from the rows of ``frame``: ``exogen.experiments.
+        applied.simulate`` (a row per start and step, the predicted states)."""
+        return applied.simulate(self, frame, horizon, stride=stride)
+
+    def step(self, state: Any, actions: Any) -> np.ndarray:
+        """Streaming prediction: give one row (``state``: the 4 states; ``actions``: the
+        8 thresholds and efforts, ``exogen.experiments.streaming.ACTIONS``), get the
+        prediction after it (NaN until the history is full). The model keeps the rows it
+        needs; ``reset`` starts a new history. One stream per model: not thread-safe.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import exogen
+        >>> config = exogen.build_config(
+        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1}}, "history": 1}
+        ... )
+        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+        >>> np.isnan(model.step(np.zeros(4), np.zeros(8))).all()  # no history yet
+        True
+        >>> model.step(np.ones(4), np.zeros(8)).shape
+        (4,)
+        """
+        stream = self._streams.get("step")
+        if stream is None:
+            stream = self._streams.setdefault("step", Stream(self.predict_features, self.metadata))
+        return stream.step(state, actions)
+
+    def reset(self) -> None:
+        """Forget the rows ``step`` was given (a new recording or threshold block)."""
+        self._streams.pop("step", None)
 
 
 def _check_columns(frame: pd.DataFrame, signals: Sequence[str]) -> None:
