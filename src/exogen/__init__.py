@@ -36,6 +36,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.config.sensitivity": ("load_sensitivity_config",),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.experiments.applied": ("score",),
+    "exogen.experiments.own_models": ("register_model",),
     "exogen.datasets": ("get_dataset", "dataset_names", "load_dataset"),
     "exogen.models.registry": ("build_model", "model_names"),
     "exogen.results": ("read_results",),
@@ -73,6 +74,7 @@ if TYPE_CHECKING:
     from exogen.datasets import dataset_names, get_dataset, load_dataset
     from exogen.experiments.applied import score
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
+    from exogen.experiments.own_models import register_model
     from exogen.experiments.sensitivity import run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
