@@ -8,6 +8,9 @@ reference itself (skill exactly 0), constant-velocity rollouts computed by hand,
 
 from __future__ import annotations
 
+import doctest
+import importlib
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -185,3 +188,18 @@ def test_a_step_with_the_wrong_number_of_values_names_what_it_takes(data):
     model = fit_model("ridge", participant=1, tasks=["H"], config=small_config())
     with pytest.raises(DataError, match=r"4 finite states .* and 8 finite actions .*got 11"):
         model.step(np.zeros(4), np.zeros(7))
+
+
+# ---- the examples of the methods (``tests/test_public_examples.py`` reads the names) ----
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["exogen.experiments.applied", "exogen.experiments.fitted", "exogen.datasets"],
+)
+def test_the_examples_of_the_methods_run_as_written(module, monkeypatch, tmp_path):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "runs").mkdir()
+    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+    result = doctest.testmod(importlib.import_module(module), optionflags=flags)
+    assert result.attempted > 0 and result.failed == 0

@@ -122,12 +122,15 @@ def score(
     --------
     >>> import exogen
     >>> config = exogen.build_config(
-    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+    ...     {
+    ...         "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+    ...         "history": 1,
+    ...     }
     ... )
     >>> model = exogen.fit_model("ridge", participant=1, tasks=["H", "V"], config=config)
     >>> frame = exogen.load_dataset("synthetic", participants=1, blocks=2).frame(tasks=["E"])
     >>> result = exogen.score(model, frame, reference="same_step")
-    >>> result.prediction, result.horizon, 0 < result.skill <= 1, 0 < result.r2 <= 1
+    >>> result.prediction, result.horizon, 0 < result.skill < 1, 0 < result.r2 < 1
     ('direct', 1, True, True)
     >>> exogen.score(model, frame, horizon=5).prediction
     'rollout'

@@ -206,7 +206,7 @@ class FittedModel:
         ...     {"dataset": {"name": "synthetic", "params": {"participants": 1}}, "history": 1}
         ... )
         >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> np.isnan(model.step(np.zeros(4), np.zeros(8))).all()  # no history yet
+        >>> bool(np.isnan(model.step(np.zeros(4), np.zeros(8))).all())  # no history yet
         True
         >>> model.step(np.ones(4), np.zeros(8)).shape
         (4,)
