@@ -1,0 +1,67 @@
+"""docs/notebook.md runs as written, its blocks in order, from a fresh folder, and does
+what it says: answers from pandas (the frame), scikit-learn (R^2 of the model's own
+``predict``), the recorded states (the rollout's first step) and the file read back."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from sklearn.metrics import r2_score
+
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "notebook.md"
+
+
+def blocks() -> str:
+    text = PAGE.read_text(encoding="utf-8")
+    found = re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
+    assert len(found) >= 6, "docs/notebook.md lost its Python blocks"
+    return "\n".join(found)
+
+
+def test_the_notebook_page_runs_as_written(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {}
+    exec(compile(blocks(), str(PAGE), "exec"), ns)
+    frame, data, model, result = ns["frame"], ns["data"], ns["model"], ns["result"]
+    # load: every task of both participants, one below the other
+    assert len(frame) == sum(len(data.load_task(p, t)) for p in (1, 2) for t in data.tasks())
+    assert ns["rows_per_task"].index.tolist()[:2] == [(1, "H"), (1, "V")]
+    # score: R^2 of the model's own frame predictions, as a fraction
+    parts = [ns["unseen"][ns["unseen"]["task"] == t] for t in ("RL", "E", "P")]
+    truth, guess = [], []
+    for part in parts:
+        part = part.reset_index(drop=True)
+        predicted = model.predict(part)
+        states = part[list(ns["STATE"])].to_numpy()
+        same = (part["recording"].shift(-1) == part["recording"]) & (
+            part["block"].shift(-1) == part["block"]
+        )
+        keep = (predicted["reason"] == "").to_numpy() & same.to_numpy()
+        truth.append((np.roll(states, -1, axis=0) - states)[keep])
+        guess.append(predicted[list(model.outputs)].to_numpy()[keep])
+    assert result.r2 == pytest.approx(
+        r2_score(np.concatenate(truth), np.concatenate(guess)), rel=1e-12
+    )
+    assert 0 < result.skill < 1 and result.percent()["r2"] == 100 * result.r2
+    assert ns["ahead"].prediction == "rollout" and ns["ahead"].horizon == 20
+    assert "skill" in capsys.readouterr().out
+    # simulate: the first step of a rollout is the recorded state plus the predicted change
+    first, task = ns["first"], ns["task"]
+    start = int(first["row"].iloc[0])
+    change = model.predict(task)[list(model.outputs)].to_numpy()[start]
+    expected = task[list(ns["STATE"])].to_numpy()[start] + change
+    np.testing.assert_allclose(first[list(ns["STATE"])].to_numpy()[0], expected, rtol=1e-12)
+    # stream: NaN until the history (2 rows) is full, then the frame's predictions
+    streamed = ns["streamed"]
+    frame_predictions = model.predict(task.iloc[:50])[list(model.outputs)].to_numpy()
+    np.testing.assert_allclose(streamed, frame_predictions, rtol=1e-12, atol=1e-12)
+    assert np.isnan(streamed[:2]).all() and not np.isnan(streamed[2:]).any()
+    # save, load: the same predictions, by exogen and by skops alone
+    assert (tmp_path / "runs" / "notebook" / "ridge.skops").is_file()
+    again = ns["again"].predict(task)[list(model.outputs)].to_numpy()
+    np.testing.assert_array_equal(again, model.predict(task)[list(model.outputs)].to_numpy())
+    X = np.zeros((3, len(model.metadata["features"])))
+    np.testing.assert_array_equal(ns["pipeline"].predict(X), model.estimator.predict(X))
