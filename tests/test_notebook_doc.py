@@ -65,3 +65,16 @@ def test_the_notebook_page_runs_as_written(tmp_path, monkeypatch, capsys):
     np.testing.assert_array_equal(again, model.predict(task)[list(model.outputs)].to_numpy())
     X = np.zeros((3, len(model.metadata["features"])))
     np.testing.assert_array_equal(ns["pipeline"].predict(X), model.estimator.predict(X))
+    # one's own model: registered, tuned over its grid, scored on the same samples
+    own, own_result = ns["own"], ns["own_result"]
+    assert type(own.estimator[-1]).__name__ == "KernelRidge"
+    assert own.metadata["resolved_params"]["alpha"] in (0.1, 1.0)
+    assert own_result.n == result.n
+
+
+@pytest.fixture(autouse=True)
+def _forget_registered_models():
+    yield
+    from exogen.experiments.own_models import unregister_model
+
+    unregister_model("kernel_ridge")

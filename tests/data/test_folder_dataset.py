@@ -256,9 +256,10 @@ def test_exogen_load_dataset_reads_a_folder_with_model_files(tmp_path, pearl_roo
         {"files": [{"participant": 1, "task": "LR", "path": name, "format": "model"}]},
     )
     dataset = exogen.load_dataset(tmp_path / "lab")
-    assert isinstance(dataset, FolderDataset)
+    assert isinstance(dataset.source, FolderDataset)  # load_dataset adds frame()
     assert len(dataset.load_task(1, "LR")) > 0
-    assert isinstance(exogen.load_dataset("pearl-myopro-2023"), PearlDataset)
+    assert len(dataset.frame()) == len(dataset.load_task(1, "LR"))
+    assert isinstance(exogen.load_dataset("pearl-myopro-2023").source, PearlDataset)
 
 
 def test_concurrent_writers_of_the_cache_lose_no_entry(tmp_path, cache_dir):
