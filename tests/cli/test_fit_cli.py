@@ -140,12 +140,14 @@ def test_a_bad_fit_request_is_one_line_exit_2_and_writes_nothing(tmp_path, confi
     assert not model.exists()
 
 
-def test_an_unknown_algorithm_names_the_field(tmp_path, config):
+def test_an_unknown_algorithm_names_the_flag(tmp_path, config):
     model = tmp_path / "nope.skops"
     arguments = ["fit", "-a", "nope", "-p", "1", "-t", "H", "-c", str(config), "-o", str(model)]
     result = runner.invoke(app, arguments)
     assert result.exit_code == 2
-    assert "field 'algorithms'" in one_error_line(result)
+    line = one_error_line(result)
+    assert "--algorithm: unknown algorithm 'nope'; valid: lwpr, knn," in line
+    assert "field 'algorithms'" not in line  # the config's field, which no one typed
     assert not model.exists()
 
 

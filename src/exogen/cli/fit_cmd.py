@@ -48,6 +48,7 @@ def fit(
     from exogen.config.study import build_config, load_config
     from exogen.experiments.fitted import fit_model
 
+    _check_algorithm(algorithm)
     target = _check_model_out(out)
     overrides = _dataset_override(dataset, data)
     resolved = (
@@ -73,6 +74,17 @@ def fit(
         highlight=False,
         soft_wrap=True,
     )
+
+
+def _check_algorithm(algorithm: str) -> None:
+    """An unknown ``--algorithm`` is refused naming the flag (the config's field is
+    ``algorithms``, which the user never wrote), before any data is read."""
+    from exogen.models.registry import model_names
+
+    if algorithm not in model_names():
+        raise ConfigError(
+            f"--algorithm: unknown algorithm {algorithm!r}; valid: {', '.join(model_names())}"
+        )
 
 
 def _check_model_out(out: Path) -> Path:

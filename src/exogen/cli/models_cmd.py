@@ -13,6 +13,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from exogen.cli.common import command, console, print_json
+from exogen.cli.listing import Column, print_rows
 from exogen.cli.progress import announce
 
 if TYPE_CHECKING:
@@ -50,17 +51,26 @@ def models(
         f"named or by the full preset) and {kinds.count('reference')} references (what a "
         "learned model must beat; run when a study measures skill)"
     )
-    table = Table(title=title)
-    for column in ("name", "kind", "defaults", "tuned"):
-        table.add_column(column, overflow="fold")
-    for spec in MODELS.values():
-        table.add_row(
+    rows = [
+        (
             f"{spec.name} ({spec.display_name})\n[dim]{escape(spec.summary)}[/]",
             _kind(spec),
             escape(_format_params(spec.defaults, "(library defaults)")),
             escape(_format_params(spec.tune_grid, "-")),
         )
-    console.print(table)
+        for spec in MODELS.values()
+    ]
+    print_rows(title, MODEL_COLUMNS, rows, min_width=WIDE)
+
+
+#: the terminal width from which the models are a table (below it, a list)
+WIDE = 120
+MODEL_COLUMNS = (
+    Column("name", role="lead"),
+    Column("kind"),
+    Column("defaults", role="paragraph"),
+    Column("tuned", role="paragraph"),
+)
 
 
 def _kind(spec: ModelSpec) -> str:

@@ -13,8 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
-from rich.console import JustifyMethod
-from rich.table import Table
+from rich.markup import escape
 
 from exogen.cli.common import (
     DATA_FLAG,
@@ -25,6 +24,7 @@ from exogen.cli.common import (
     split_ints,
     split_list,
 )
+from exogen.cli.listing import Column, print_rows
 from exogen.cli.progress import announce
 from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.errors import ConfigError
@@ -94,34 +94,37 @@ def quality(
         raise typer.Exit(code=EXIT_CHECK_FAILED)
 
 
+#: the terminal width from which the findings are a table (below it, a list)
+WIDE = 160
+FINDING_COLUMNS = (
+    Column("severity", role="lead"),
+    Column("check", role="lead"),
+    Column("p", justify="right"),
+    Column("task"),
+    Column("file"),
+    Column("column"),
+    Column("row", justify="right"),
+    Column("value", justify="right"),
+    Column("message", role="paragraph", label=False),
+)
+
+
 def _print_table(findings: list[Finding], title: str) -> None:
-    table = Table(title=f"data quality: {title}", show_lines=False)
-    columns: tuple[tuple[str, JustifyMethod], ...] = (
-        ("severity", "left"),
-        ("check", "left"),
-        ("p", "right"),
-        ("task", "left"),
-        ("file", "left"),
-        ("column", "left"),
-        ("row", "right"),
-        ("value", "right"),
-        ("message", "left"),
-    )
-    for name, justify in columns:
-        table.add_column(name, justify=justify, overflow="fold")
-    for f in findings:
-        table.add_row(
+    rows = [
+        (
             f"[{_STYLE[f.severity]}]{f.severity}[/]",
             f.check,
             _text(f.participant),
             _text(f.task),
-            Path(f.file).name if f.file else "",
+            escape(Path(f.file).name) if f.file else "",
             _text(f.column),
             _text(f.row),
             _text(f.value),
-            f.message,
+            escape(f.message),
         )
-    console.print(table)
+        for f in findings
+    ]
+    print_rows(f"data quality: {escape(title)}", FINDING_COLUMNS, rows, min_width=WIDE)
 
 
 def _print_counts(findings: list[Finding]) -> None:
