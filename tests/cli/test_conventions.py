@@ -106,6 +106,29 @@ def test_verbosity_sets_the_standard_logging_level(restore_logging, flags, level
     assert [type(h) for h in root.handlers] == [RichHandler]
 
 
+@pytest.mark.parametrize(
+    ("flags", "said", "unsaid"),
+    [
+        ([], [], ["done in", "numpy"]),
+        (["-v"], ["exogen info: dataset=synthetic", "info: done in"], ["numpy"]),
+        (["-vv"], ["info: done in", "numpy", "scikit-learn"], []),
+        (["-q"], [], ["done in", "numpy"]),
+    ],
+)
+def test_each_v_says_more_and_q_says_nothing(restore_logging, flags, said, unsaid):
+    result = runner.invoke(app, ["data", "info", "-d", "synthetic", *flags])
+    assert result.exit_code == 0, result.output
+    log = " ".join(result.stderr.split())
+    assert all(text in log for text in said), log
+    assert not any(text in log for text in unsaid), log
+
+
+def test_the_help_shows_v_as_a_counted_flag():
+    result = runner.invoke(app, ["data", "info", "--help"], env={"COLUMNS": "200"})
+    (line,) = [line for line in result.stdout.splitlines() if "--verbose" in line]
+    assert "<int>" not in line and "takes no value" in " ".join(result.stdout.split())
+
+
 # ---- exit statuses -----------------------------------------------------------------------
 
 

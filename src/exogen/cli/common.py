@@ -10,6 +10,7 @@ import json
 import logging
 import os
 import sys
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -39,10 +40,21 @@ EXIT_STATUSES = (
 )
 
 VERBOSE_FLAG = typer.Option(
-    0, "--verbose", "-v", count=True, help="More log messages (-vv: debug)."
+    0,
+    "--verbose",
+    "-v",
+    count=True,
+    metavar="",
+    help="More log messages: -v what the command does and its time, -vv also versions and "
+    "debug details (a counted flag: it takes no value).",
 )
+_log = logging.getLogger("exogen")
 QUIET_FLAG = typer.Option(
-    False, "--quiet", "-q", help="Only errors and the result: no progress bars or log messages."
+    False,
+    "--quiet",
+    "-q",
+    metavar="",
+    help="Only errors and the result: no progress bars or log messages.",
 )
 
 
@@ -76,8 +88,12 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
         @functools.wraps(function)
         def wrapper(*args: Any, verbose: int = 0, quiet: bool = False, **kwargs: Any) -> Any:
             setup_logging(verbose, quiet)
+            _log_start(function.__name__, kwargs)
+            started = time.perf_counter()
             try:
-                return function(*args, **kwargs)
+                result = function(*args, **kwargs)
+                _log.info("%s: done in %.1f s", function.__name__, time.perf_counter() - started)
+                return result
             except ExogenError as exc:
                 err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
                 raise typer.Exit(code=_exit_status(exc)) from None
@@ -90,6 +106,20 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
         return wrapper
 
     return decorate
+
+
+def _log_start(name: str, arguments: dict[str, Any]) -> None:
+    """``-v``: the command and the arguments it was given; ``-vv``: the versions that
+    decide numbers."""
+    given = ", ".join(
+        f"{k}={v}" for k, v in arguments.items() if v is not None and v is not False and v != []
+    )
+    _log.info("exogen %s: %s", name, given or "no arguments")
+    if _log.isEnabledFor(logging.DEBUG):
+        from exogen.version import package_versions
+
+        versions = ", ".join(f"{k} {v}" for k, v in package_versions().items())
+        _log.debug("Python %s; %s", sys.version.split()[0], versions)
 
 
 def _add_verbosity_flags(wrapper: Callable[..., Any], function: Callable[..., Any]) -> None:
