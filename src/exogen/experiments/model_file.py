@@ -79,7 +79,9 @@ def write_model_file(path: Path, estimator: Any, metadata: dict[str, Any]) -> No
     import skops.io as sio
 
     header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
-    buffer = io.BytesIO(sio.dumps(estimator))
+    # deflated: an LWPR's receptive fields are mostly zeros (12.9 MB stored, 1.4 MB
+    # deflated for 250 PeARL samples; docs/notebook.md, "Model files")
+    buffer = io.BytesIO(sio.dumps(estimator, compression=zipfile.ZIP_DEFLATED))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
         archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2))
     write_atomic(path, buffer.getvalue())
