@@ -216,6 +216,18 @@ class FittedModel:
             stream = self._streams.setdefault("step", Stream(self.predict_features, self.metadata))
         return stream.step(state, actions)
 
+    def export_onnx(self, path: str | Path) -> Path:
+        """Write the model as an ONNX graph (ridge and KNN; the ``onnx`` extra) for a
+        controller outside Python: input ``features`` (float64 rows laid out as
+        ``metadata["features"]``), output ``outputs``; ``exogen.experiments.onnx_export``.
+        Its path."""
+        from exogen.atomic import write_atomic
+        from exogen.experiments.onnx_export import to_onnx
+
+        path = Path(path)
+        write_atomic(path, to_onnx(self.estimator, self.metadata))
+        return path
+
     def reset(self) -> None:
         """Forget the rows ``step`` was given (a new recording or threshold block)."""
         self._streams.pop("step", None)
