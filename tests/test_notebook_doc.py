@@ -14,10 +14,13 @@ from sklearn.metrics import r2_score
 PAGE = Path(__file__).resolve().parents[1] / "docs" / "notebook.md"
 
 
-def blocks() -> str:
+def blocks(info: str = "") -> str:
+    """The page's Python blocks, in order: those fenced ``python`` (``info`` empty), or
+    those fenced ``python <info>`` (the ones an optional extra runs)."""
     text = PAGE.read_text(encoding="utf-8")
-    found = re.findall(r"```python\n(.*?)```", text, flags=re.DOTALL)
-    assert len(found) >= 6, "docs/notebook.md lost its Python blocks"
+    fence = "```python" + (f" {info}" if info else "")
+    found = re.findall(re.escape(fence) + r"\n(.*?)```", text, flags=re.DOTALL)
+    assert found and (info or len(found) >= 6), "docs/notebook.md lost its Python blocks"
     return "\n".join(found)
 
 
@@ -78,3 +81,19 @@ def _forget_registered_models():
     from exogen.experiments.own_models import unregister_model
 
     unregister_model("kernel_ridge")
+
+
+def test_the_sindy_block_runs_with_the_sysid_extra(tmp_path, monkeypatch):
+    pytest.importorskip("pysindy", reason="the sysid extra (optional)")
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {}
+    exec(compile(blocks() + "\n" + blocks("sysid"), str(PAGE), "exec"), ns)
+    sindy, terms, kept = ns["sindy"], ns["terms"], ns["kept"]
+    assert ns["sindy_result"].skill > 0  # beats constant velocity, as the page says
+    # 12 inputs: 1 + 12 + 12 * 13 / 2 polynomial terms of degree at most 2
+    assert len(terms) == 1 + 12 + 12 * 13 // 2
+    assert (kept < len(terms)).all()  # sparse: STLSQ dropped terms of every state
+    assert sindy.metadata["resolved_params"]["threshold"] in (0.01, 0.05)
+    from exogen.experiments.own_models import unregister_model
+
+    unregister_model("sindy")
