@@ -80,7 +80,8 @@ def _forget_registered_models():
     yield
     from exogen.experiments.own_models import unregister_model
 
-    unregister_model("kernel_ridge")
+    unregister_model("kernel_ridge")  # the page's own models: no other test sees them
+    unregister_model("sindy")
 
 
 def test_the_sindy_block_runs_with_the_sysid_extra(tmp_path, monkeypatch):
@@ -93,7 +94,4 @@ def test_the_sindy_block_runs_with_the_sysid_extra(tmp_path, monkeypatch):
     # 12 inputs: 1 + 12 + 12 * 13 / 2 polynomial terms of degree at most 2
     assert len(terms) == 1 + 12 + 12 * 13 // 2
     assert (kept < len(terms)).all()  # sparse: STLSQ dropped terms of every state
-    assert sindy.metadata["resolved_params"]["threshold"] in (0.01, 0.05)
-    from exogen.experiments.own_models import unregister_model
-
-    unregister_model("sindy")
+    assert sindy.metadata["resolved_params"]["threshold"] in (0.001, 0.01)

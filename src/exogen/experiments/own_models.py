@@ -84,6 +84,10 @@ def register_model(
     >>> model = exogen.fit_model("lasso", participant=1, tasks=["H"], config=config)
     >>> model.metadata["resolved_params"]["alpha"] in (0.001, 0.01)
     True
+    >>> from exogen.experiments.own_models import unregister_model
+    >>> unregister_model("lasso")  # registered for this process only; gone now
+    >>> "lasso" in exogen.model_names()
+    False
     """
     _check_name(name)
     defaults = dict(defaults or {})
