@@ -110,8 +110,8 @@ def test_verbosity_sets_the_standard_logging_level(restore_logging, flags, level
     ("flags", "said", "unsaid"),
     [
         ([], [], ["done in", "numpy"]),
-        (["-v"], ["exogen info: dataset=synthetic", "info: done in"], ["numpy"]),
-        (["-vv"], ["info: done in", "numpy", "scikit-learn"], []),
+        (["-v"], ["exogen info (dataset=synthetic", "done in"], ["numpy"]),
+        (["-vv"], ["done in", "numpy", "scikit-learn"], []),
         (["-q"], [], ["done in", "numpy"]),
     ],
 )
@@ -121,6 +121,13 @@ def test_each_v_says_more_and_q_says_nothing(restore_logging, flags, said, unsai
     log = " ".join(result.stderr.split())
     assert all(text in log for text in said), log
     assert not any(text in log for text in unsaid), log
+
+
+def test_an_error_stays_one_line_with_vv(restore_logging):
+    result = runner.invoke(app, ["data", "info", "-d", "nope", "-vv"])
+    assert result.exit_code == 2
+    (line,) = [line for line in result.stderr.splitlines() if line.strip()]
+    assert line.startswith("error:")
 
 
 def test_the_help_shows_v_as_a_counted_flag():

@@ -45,8 +45,8 @@ VERBOSE_FLAG = typer.Option(
     "-v",
     count=True,
     metavar="",
-    help="More log messages: -v what the command does and its time, -vv also versions and "
-    "debug details (a counted flag: it takes no value).",
+    help="More log messages: -v the command's arguments and time when it ends, -vv also "
+    "the library versions (a counted flag: it takes no value).",
 )
 _log = logging.getLogger("exogen")
 QUIET_FLAG = typer.Option(
@@ -88,11 +88,10 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
         @functools.wraps(function)
         def wrapper(*args: Any, verbose: int = 0, quiet: bool = False, **kwargs: Any) -> Any:
             setup_logging(verbose, quiet)
-            _log_start(function.__name__, kwargs)
             started = time.perf_counter()
             try:
                 result = function(*args, **kwargs)
-                _log.info("%s: done in %.1f s", function.__name__, time.perf_counter() - started)
+                _log_done(function.__name__, kwargs, time.perf_counter() - started)
                 return result
             except ExogenError as exc:
                 err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
@@ -108,13 +107,13 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
     return decorate
 
 
-def _log_start(name: str, arguments: dict[str, Any]) -> None:
-    """``-v``: the command and the arguments it was given; ``-vv``: the versions that
-    decide numbers."""
+def _log_done(name: str, arguments: dict[str, Any], seconds: float) -> None:
+    """After a command succeeds: ``-v`` its arguments and time, ``-vv`` also the versions
+    that decide numbers (nothing on an error, which stays one line)."""
     given = ", ".join(
         f"{k}={v}" for k, v in arguments.items() if v is not None and v is not False and v != []
     )
-    _log.info("exogen %s: %s", name, given or "no arguments")
+    _log.info("exogen %s (%s): done in %.1f s", name, given or "no arguments", seconds)
     if _log.isEnabledFor(logging.DEBUG):
         from exogen.version import package_versions
 
