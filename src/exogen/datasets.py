@@ -106,7 +106,15 @@ def open_dataset(name_or_path: str | Path, **params: Any) -> DatasetSource:
 class Dataset:
     """A dataset opened for a notebook: every method of its ``DatasetSource``
     (``participants``, ``tasks``, ``load_task``, ``provenance``, ...), and ``frame``, the
-    whole dataset (or a part) as one tidy frame."""
+    whole dataset (or a part) as one tidy frame.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> data = exogen.load_dataset("synthetic", participants=1)
+    >>> data.name, data.tasks()[:2], type(data.source).__name__
+    ('synthetic', ('H', 'V'), 'SyntheticDataset')
+    """
 
     def __init__(self, source: DatasetSource):
         self.source = source

@@ -55,6 +55,18 @@ class Score:
     coefficient of determination averaged as the model's config says
     (``r2_averaging``), ``n`` the samples scored, ``prediction`` ``direct`` or
     ``rollout``, and ``outputs`` one row per output (``output``, ``skill``, ``r2``).
+
+    Examples
+    --------
+    >>> import exogen
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+    ... )
+    >>> model = exogen.fit_model("same_step", participant=1, tasks=["H"], config=config)
+    >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
+    >>> result = exogen.score(model, frame, reference="same_step")  # the reference itself
+    >>> result.skill, list(result.outputs.columns)
+    (0.0, ['output', 'skill', 'r2'])
     """
 
     skill: float

@@ -161,7 +161,19 @@ class FittedModel:
 
     def predict_features(self, values: np.ndarray) -> np.ndarray:
         """The predictions of feature rows laid out as ``metadata["features"]`` says (what
-        ``predict`` builds from a frame): one row per row, one column per output."""
+        ``predict`` builds from a frame): one row per row, one column per output.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import exogen
+        >>> config = exogen.build_config(
+        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+        ... )
+        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+        >>> model.predict_features(np.zeros((3, len(model.metadata["features"])))).shape
+        (3, 4)
+        """
         return self._predicted(np.asarray(values, dtype=np.float64))
 
     def score(
@@ -189,7 +201,20 @@ class FittedModel:
 
     def simulate(self, frame: pd.DataFrame, horizon: int, *, stride: int = 1) -> pd.DataFrame:
         """Rollouts of ``horizon`` steps from the rows of ``frame``: ``exogen.experiments.
-        applied.simulate`` (a row per start and step, the predicted states)."""
+        applied.simulate`` (a row per start and step, the predicted states).
+
+        Examples
+        --------
+        >>> import exogen
+        >>> config = exogen.build_config(
+        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
+        ... )
+        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
+        >>> paths = model.simulate(frame, horizon=10, stride=100)
+        >>> int(paths["step"].max()), list(paths.columns[:4])
+        (10, ['participant', 'task', 'row', 'step'])
+        """
         return applied.simulate(self, frame, horizon, stride=stride)
 
     def step(self, state: Any, actions: Any) -> np.ndarray:
@@ -229,7 +254,21 @@ class FittedModel:
         return path
 
     def reset(self) -> None:
-        """Forget the rows ``step`` was given (a new recording or threshold block)."""
+        """Forget the rows ``step`` was given (a new recording or threshold block).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> import exogen
+        >>> config = exogen.build_config(
+        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1}}, "history": 1}
+        ... )
+        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+        >>> _ = model.step(np.zeros(4), np.zeros(8))
+        >>> model.reset()  # the next row starts a new history
+        >>> bool(np.isnan(model.step(np.ones(4), np.zeros(8))).all())
+        True
+        """
         self._streams.pop("step", None)
 
 
