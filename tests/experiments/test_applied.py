@@ -129,6 +129,22 @@ def test_an_unknown_reference_is_refused_naming_the_valid_ones(data):
         exogen.score(model, data.frame(tasks=["V"]), reference="persistence")
 
 
+@pytest.mark.parametrize("horizon", [1, 3])
+def test_a_frame_without_a_signal_the_model_reads_is_a_data_error(data, horizon):
+    model = fit_model("ridge", participant=1, tasks=["H"], config=small_config())
+    frame = data.load_task(1, "V").drop(columns=["biceps_effort"])
+    with pytest.raises(DataError, match=r"missing column\(s\) \['biceps_effort'\]"):
+        exogen.score(model, frame, horizon=horizon)
+    with pytest.raises(DataError, match=r"missing column\(s\) \['biceps_effort'\]"):
+        model.simulate(frame, horizon=horizon)
+
+
+def test_without_a_reference_a_score_has_no_skill(data):
+    model = fit_model("ridge", participant=1, tasks=["H"], config=small_config())
+    result = exogen.score(model, data.frame(tasks=["V"]), reference=None)
+    assert np.isnan(result.skill) and list(result.percent()) == ["r2"]
+
+
 def test_a_frame_without_participant_and_task_is_a_data_error(data):
     model = fit_model("ridge", participant=1, tasks=["H"], config=small_config())
     frame = data.load_task(1, "V").drop(columns=["task"])

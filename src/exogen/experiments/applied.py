@@ -19,6 +19,7 @@ continue another's.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Any, Protocol
@@ -26,12 +27,18 @@ from typing import Any, Protocol
 import numpy as np
 import pandas as pd
 
-from exogen.data.schema import PARTICIPANT, ROW, STATE, TASK
+from exogen.data.schema import BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, STATE, TASK
 from exogen.errors import ConfigError, DataError
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
 from exogen.models.residual import stack_features
-from exogen.samples import DELTA_TARGETS, RowMargin, build_samples, rollout_windows
+from exogen.samples import (
+    DELTA_TARGETS,
+    RowMargin,
+    build_samples,
+    output_quantities,
+    rollout_windows,
+)
 
 #: the naive references a score can be measured against (``docs/forecasting.md``)
 REFERENCES: tuple[str, ...] = ("same_step", "zero_delta")
@@ -87,12 +94,15 @@ class Score:
         >>> Score(0.25, 0.5, "same_step", 1, "direct", 10, pd.DataFrame()).percent()
         {'r2': 50.0, 'skill_vs_same_step': 0.25}
         """
-        return {"r2": 100.0 * self.r2, f"skill_vs_{self.reference}": self.skill}
+        skill = {f"skill_vs_{self.reference}": self.skill} if self.reference else {}
+        return {"r2": 100.0 * self.r2, **skill}
 
 
-def task_frames(frame: pd.DataFrame) -> list[pd.DataFrame]:
-    """The (participant, task) parts of ``frame``, in the order they appear."""
-    missing = [name for name in (PARTICIPANT, TASK, ROW) if name not in frame.columns]
+def task_frames(frame: pd.DataFrame, signals: Sequence[str]) -> list[pd.DataFrame]:
+    """The (participant, task) parts of ``frame``, in the order they appear; a frame
+    without the bookkeeping columns or the ``signals`` read is a ``DataError``."""
+    wanted = dict.fromkeys([PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals])
+    missing = [name for name in wanted if name not in frame.columns]
     if missing:
         raise DataError(
             f"missing column(s) {missing}: a canonical frame (load_task, or "
@@ -159,7 +169,7 @@ def score(
             f"field 'reference': a reference predicts a change, and the model's target "
             f"{meta['target']!r} is not one; valid targets: {', '.join(DELTA_TARGETS)}"
         )
-    parts = task_frames(frame)
+    parts = task_frames(frame, _signals(meta, prediction))
     pieces = [
         (_direct if prediction == "direct" else _rolled)(model, part, horizon) for part in parts
     ]
@@ -171,6 +181,14 @@ def score(
             file=frame.attrs.get("source"),
         )
     return _scored(meta, (truth, guess, last), reference, horizon, prediction)
+
+
+def _signals(meta: dict[str, Any], prediction: str) -> list[str]:
+    """The columns a score or a rollout reads: the model's inputs and its outputs'
+    quantities; a rollout carries every input along its trajectory."""
+    if prediction == "rollout":
+        return list(INPUTS)
+    return [*meta["inputs"], *output_quantities(meta["target"])]
 
 
 def _prediction_kind(meta: dict[str, Any], horizon: int) -> str:
@@ -302,7 +320,8 @@ def simulate(
         )
     if horizon < 1 or stride < 1:
         raise ConfigError(f"field 'horizon': need horizon >= 1 and stride >= 1; got {horizon}")
-    tables = [_simulated(model, part, horizon, stride) for part in task_frames(frame)]
+    parts = task_frames(frame, _signals(meta, "rollout"))
+    tables = [_simulated(model, part, horizon, stride) for part in parts]
     return pd.concat(tables, ignore_index=True)
 
 
