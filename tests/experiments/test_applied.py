@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import pickle
 
 import numpy as np
 import pandas as pd
@@ -73,6 +74,8 @@ def test_the_frame_refuses_a_task_the_dataset_lacks_naming_the_field(data):
 def test_the_opened_dataset_is_still_its_source(data):
     assert data.provenance() == exogen.get_dataset("synthetic", **SMALL).provenance()
     assert data.participants() == (1, 2)
+    again = pickle.loads(pickle.dumps(data))  # as a worker or a copy receives it
+    assert again.provenance() == data.provenance() and again.frame().equals(data.frame())
 
 
 # ---- score ----------------------------------------------------------------------------
