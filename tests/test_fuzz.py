@@ -39,6 +39,7 @@ from exogen.errors import ExogenError
 from exogen.experiments.model_file import METADATA_MEMBER
 from tests.data.test_model_files import NAME as MODEL_NAME
 from tests.data.test_model_files import synthetic_lines
+from tests.experiments.model_archives import rezipped, with_metadata
 
 REPO = Path(__file__).resolve().parents[1]
 #: examples per property; the documented longer run raises it
@@ -229,24 +230,15 @@ def model_bytes(folder: Path) -> bytes:
     return Path(path).read_bytes()
 
 
-def rezipped(original: bytes, member: str, content: bytes) -> bytes:
-    """The model file with one member's bytes replaced (a valid zip around them)."""
-    packed = io.BytesIO()
-    with zipfile.ZipFile(io.BytesIO(original)) as source, zipfile.ZipFile(packed, "w") as out:
-        for info in source.infolist():
-            data = content if info.filename == member else source.read(info.filename)
-            out.writestr(info, data)
-    return packed.getvalue()
-
-
 @st.composite
 def edited_model(draw: st.DrawFn, original: bytes) -> bytes:
     """Random bytes of the file edited; or one member's bytes edited, or one field of the
-    metadata given another value, inside a valid zip."""
+    metadata given another value, inside a valid zip; or a field edited and the checksum
+    recomputed (so that the checks behind the checksum are fuzzed too)."""
     with zipfile.ZipFile(io.BytesIO(original)) as archive:
         members = sorted(archive.namelist())
         metadata = json.loads(archive.read(METADATA_MEMBER))
-    kind = draw(st.sampled_from(["bytes", "member", "field"]))
+    kind = draw(st.sampled_from(["bytes", "member", "field", "resigned field"]))
     if kind == "bytes":
         return draw(mutated(original))
     if kind == "member":
@@ -254,7 +246,10 @@ def edited_model(draw: st.DrawFn, original: bytes) -> bytes:
         with zipfile.ZipFile(io.BytesIO(original)) as archive:
             content = archive.read(member)
         return rezipped(original, member, draw(mutated(content)))
-    metadata[draw(st.sampled_from(sorted(metadata)))] = draw(VALUES)
+    field = draw(st.sampled_from(sorted(metadata)))
+    if kind == "resigned field":
+        return with_metadata(original, **{field: draw(VALUES)})
+    metadata[field] = draw(VALUES)
     return rezipped(original, METADATA_MEMBER, json.dumps(metadata).encode())
 
 

@@ -26,6 +26,7 @@ from exogen.experiments.fitted import fit_model, load_model
 from exogen.experiments.model_file import METADATA_MEMBER, read_metadata
 from exogen.models.registry import build_model, model_names
 from exogen.samples import averaged_trials, build_samples
+from tests.experiments.model_archives import with_metadata
 
 #: a synthetic MyoPro small enough to fit every model in a second: 2 blocks of 60 rows
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
@@ -185,6 +186,8 @@ def test_a_file_edited_to_build_an_untrusted_type_is_refused(saved, tmp_path):
         return json.dumps(tree)
 
     rewrite_member(path, "schema.json", inject)
+    # with its checksum recomputed: the check of the types holds behind the checksum
+    path.write_bytes(with_metadata(path.read_bytes()))
     with pytest.raises(DataError, match=r"untrusted type\(s\) subprocess\.Popen") as caught:
         load_model(path)
     assert "\n" not in str(caught.value)

@@ -1,12 +1,11 @@
 """A model file whose metadata or members were edited or damaged is a ``DataError`` of
 one line naming the file (exit 3 from ``exogen predict``), never a numpy or zlib error
-from inside the prediction: the cases the fuzzer (tests/test_fuzz.py) found."""
+from inside the prediction: the cases the fuzzer (tests/test_fuzz.py) found. The edits
+here recompute the file's checksum (tests/experiments/test_model_integrity.py tests the
+checksum itself), so that the field checks behind it are tested too."""
 
 from __future__ import annotations
 
-import io
-import json
-import zipfile
 from pathlib import Path
 
 import pytest
@@ -16,6 +15,7 @@ import exogen
 from exogen.cli.main import app
 from exogen.errors import DataError
 from exogen.experiments.model_file import METADATA_MEMBER
+from tests.experiments.model_archives import with_metadata
 
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
 runner = CliRunner()
@@ -28,18 +28,6 @@ def model_bytes(tmp_path_factory: pytest.TempPathFactory) -> bytes:
     )
     model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
     return Path(model.save(tmp_path_factory.mktemp("model") / "m.skops")).read_bytes()
-
-
-def with_metadata(original: bytes, **changed: object) -> bytes:
-    """The model file with metadata fields changed, in a valid archive."""
-    packed = io.BytesIO()
-    with zipfile.ZipFile(io.BytesIO(original)) as source, zipfile.ZipFile(packed, "w") as out:
-        for info in source.infolist():
-            data = source.read(info.filename)
-            if info.filename == METADATA_MEMBER:
-                data = json.dumps(json.loads(data) | changed).encode()
-            out.writestr(info, data)
-    return packed.getvalue()
 
 
 EDITS = {
@@ -57,7 +45,7 @@ EDITS = {
 
 
 @pytest.mark.parametrize(("changed", "words"), EDITS.values(), ids=EDITS.keys())
-def test_edited_metadata_is_refused_at_load(tmp_path, model_bytes, changed, words):
+def test_edited_and_resigned_metadata_is_refused_at_load(tmp_path, model_bytes, changed, words):
     path = tmp_path / "edited.skops"
     path.write_bytes(with_metadata(model_bytes, **changed))
     with pytest.raises(DataError) as caught:

@@ -9,10 +9,18 @@ estimator. Loading the estimator first lists the types the file would build
 ``TRUSTED_TYPES``, a fixed list of the types exogen's registered models are made of: a
 file edited to build anything else (``os.system``, a class of another package) is refused
 before any of it is built.
+
+The metadata also carries ``checksum``: the sha256 of every other member's name and
+content and of the metadata itself (canonical JSON, without the checksum), verified
+before anything else is read from the file, so that a payload or a metadata field edited
+since ``exogen fit`` wrote it is refused, where a payload edited into another valid model
+would otherwise predict. It proves integrity (no accidental or hand edit), not who wrote
+the file: whoever edits it can compute a new checksum.
 """
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import zipfile
@@ -31,6 +39,8 @@ FORMAT = "exogen-model"
 FORMAT_VERSION = 2
 #: the archive member that holds the metadata
 METADATA_MEMBER = "exogen-model.json"
+#: the metadata field that holds ``"sha256:" + content_checksum(...)``
+CHECKSUM_FIELD = "checksum"
 #: every type the registered models' fitted pipelines are made of, beyond those skops
 #: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
 TRUSTED_TYPES: frozenset[str] = frozenset(
@@ -81,6 +91,7 @@ def write_model_file(path: Path, estimator: Any, metadata: dict[str, Any]) -> No
     header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
     buffer = io.BytesIO(sio.dumps(estimator))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
+        header[CHECKSUM_FIELD] = "sha256:" + content_checksum(archive, header)
         archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2))
     write_atomic(path, buffer.getvalue())
 
@@ -159,5 +170,46 @@ def _checked_metadata(path: Path, data: bytes) -> dict[str, Any]:
             f"{FORMAT_VERSION}: fit the model again with this exogen (`exogen fit`)",
             file=path,
         )
+    _check_checksum(path, data, metadata)
+    # the checksum is the file's, not the model's: a model loaded and saved again gets
+    # the checksum of its new file
+    del metadata[CHECKSUM_FIELD]
     check_metadata(path, metadata)
     return metadata
+
+
+def content_checksum(archive: zipfile.ZipFile, metadata: dict[str, Any]) -> str:
+    """The sha256 (hex) of every member but the metadata (name and content, in name
+    order) and of the metadata without its checksum (JSON, sorted keys, no spaces)."""
+    digest = hashlib.sha256()
+    for name in sorted(archive.namelist()):
+        if name != METADATA_MEMBER:
+            digest.update(f"{name}\n{hashlib.sha256(archive.read(name)).hexdigest()}\n".encode())
+    rest = {k: v for k, v in metadata.items() if k != CHECKSUM_FIELD}
+    digest.update(json.dumps(rest, sort_keys=True, separators=(",", ":")).encode())
+    return digest.hexdigest()
+
+
+def _check_checksum(path: Path, data: bytes, metadata: dict[str, Any]) -> None:
+    """Refuse a file whose members or metadata changed since it was written, and one
+    without a checksum (which anyone could strip from an edited file)."""
+    stored = metadata.get(CHECKSUM_FIELD)
+    if not isinstance(stored, str):
+        raise DataError(
+            f"the model file has no {CHECKSUM_FIELD!r} of its content (written by exogen "
+            f"{metadata.get('exogen_version', 'unknown')}, before model files carried "
+            "one, or the field was removed): fit the model again (`exogen fit`)",
+            file=path,
+        )
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            found = "sha256:" + content_checksum(archive, metadata)
+    except _ZIP_ERRORS as exc:
+        raise DataError(f"damaged model file: {exc}", file=path) from None
+    if found != stored:
+        raise DataError(
+            f"checksum mismatch: the content hashes to {found}, the metadata says "
+            f"{stored}: the model or its metadata was edited or damaged after it was "
+            "written; fit it again",
+            file=path,
+        )
