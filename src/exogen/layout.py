@@ -313,6 +313,10 @@ class PlanDir:
         return _read_checked_parquet(self.table, PLAN_COLUMNS, "plan")
 
 
+#: how ``summary.md`` names the study identity (``exogen.config.identity``)
+MARKDOWN_IDENTITY = "- Study identity (sha256 of config.yaml's study fields): "
+
+
 def _yaml_reason(exc: yaml.YAMLError) -> str:
     """PyYAML's several lines of context, as one: the problem and where."""
     problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]

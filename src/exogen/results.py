@@ -134,6 +134,8 @@ ALL_OUTPUTS = "all"
 #: run options left out) and the exogen version that wrote the table
 CONFIG_SHA256_KEY = "exogen.config_sha256"
 VERSION_KEY = "exogen.version"
+#: the study identity (``exogen.layout.StudyDir.identity``) in a results table's metadata
+STUDY_KEY = "exogen.study"
 
 
 def validate_results(table: pd.DataFrame, source: str | Path = "results table") -> pd.DataFrame:

@@ -25,6 +25,7 @@ from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
+from exogen.layout import MARKDOWN_IDENTITY
 from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows
 
 
@@ -300,6 +301,8 @@ def summary_markdown(summary: Mapping[str, Any]) -> str:
     rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in SUMMARY_HEADERS) + "|"
     rows = ["| " + " | ".join(summary_cells(row)) + " |" for row in summary["algorithms"]]
     notes = [f"- {line}" for line in summary_lines(summary)]
+    if "study" in summary:
+        notes.append(MARKDOWN_IDENTITY + str(summary["study"]))
     unseen = [f"- {line}" for line in headline_lines(summary)]
     head = ["# exogen study", "", "## Unseen tasks", "", *unseen, "", "## Scores", ""]
     return "\n".join([*head, header, rule, *rows, "", *notes, ""])

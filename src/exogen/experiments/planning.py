@@ -92,6 +92,8 @@ def run_plan(
     record |= {
         "label": study.label(),
         "study": str(outcome.out),
+        # the identity of the study it was computed from (``exogen.config.identity``)
+        "study_id": outcome.summary["study"],
         "participants": list(resolved.participants),
         "held_out": len(resolved.participants) >= 2,
         "conclusion": conclusion,

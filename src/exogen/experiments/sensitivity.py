@@ -344,6 +344,8 @@ def _collect(
             "restricted": variant.restricted(),
             "label": variant.config.label(),
             "directory": str(variant.directory),
+            # the identity of the variant's study (``exogen.config.identity``)
+            "study_id": outcome.summary["study"],
             "units": outcome.summary["units"],
             "wall_seconds": outcome.summary["wall_seconds"],
         }

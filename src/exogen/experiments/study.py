@@ -32,6 +32,7 @@ from exogen.analysis.summary import build_summary, restriction_notes, summary_ma
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
+from exogen.config.identity import study_identity
 from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource
@@ -51,7 +52,7 @@ from exogen.execution.execute import ProgressCallback, UnitCounter, execute
 from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
-from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
+from exogen.results import CONFIG_SHA256_KEY, STUDY_KEY, VERSION_KEY
 from exogen.samples import Samples, Windows
 from exogen.store.unit_store import Rejected, UnitStore
 from exogen.version import __version__, package_versions
@@ -312,6 +313,8 @@ def _write_folder(
     the folder names this study), the results table last (its presence means complete)."""
     folder = StudyDir(outcome.out)
     _write_start(plan, options, folder, outcome.summary["label"])
+    # every file written after config.yaml records its identity (``exogen.config.identity``)
+    outcome.summary["study"] = study_identity(folder)
     write_atomic(folder.quality, quality.encode("utf-8"))
     replace_atomically(folder.trials, lambda path: write_parquet(trials, path))
     summary = outcome.summary
@@ -388,6 +391,7 @@ def _write_tables(
             load_config(folder.config).model_dump_json().encode()
         ).hexdigest(),
         VERSION_KEY: __version__,
+        STUDY_KEY: str(study_identity(folder)),
     }
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
     replace_atomically(folder.tuning_parquet, lambda p: write_parquet(ordered(tuning), p))

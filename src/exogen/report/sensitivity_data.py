@@ -12,6 +12,7 @@ from typing import Any
 
 import pandas as pd
 
+from exogen.config.identity import check_derived
 from exogen.layout import StudyDir
 from exogen.parquet import read_parquet
 from exogen.report.labels import label
@@ -42,6 +43,9 @@ def load_sensitivity(study_dir: Path) -> SensitivityOutputs | None:
     record = folder.read_record()
     if record is None:
         return None
+    default = [v for v in record.get("variants", []) if isinstance(v, dict) and v.get("default")]
+    if default:
+        check_derived(StudyDir(study_dir), folder.record, default[0].get("study_id"))
     return SensitivityOutputs(
         table=read_parquet(folder.table),
         variants=pd.read_csv(folder.variants_csv),

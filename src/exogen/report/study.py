@@ -12,6 +12,7 @@ from typing import Any
 
 import pandas as pd
 
+from exogen.config.identity import check_identity
 from exogen.errors import DataError
 from exogen.layout import StudyDir
 
@@ -43,6 +44,7 @@ def load_study(directory: str | Path) -> StudyOutputs:
             f"no {folder.results.name} here; is this the --out directory of `exogen study`?",
             file=folder.path,
         )
+    check_identity(folder)
     config = folder.read_config()
     values: dict[str, Any] = {
         "trials": folder.read_trials(),

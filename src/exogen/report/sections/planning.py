@@ -11,6 +11,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.plan_summary import UNITS, plan_conclusion
+from exogen.config.identity import check_derived
 from exogen.layout import StudyDir
 from exogen.report.context import ReportContext
 from exogen.report.document import Bullets, Paragraph, Section
@@ -24,10 +25,10 @@ ANCHOR = "planning"
 
 def build(context: ReportContext) -> Section | None:
     """The section, or None when the study directory holds no plan."""
-    folder = StudyDir(context.study.directory).plan
-    record, table = folder.read_record(), folder.read_table()
-    if record is None or table is None:
+    plan = _read_plan(context)
+    if plan is None:
         return None
+    record, table = plan
     metric = str(record["metric"])
     name = UNITS[metric][0]
     score = number(".1f" if metric == "r2" else "+.3f")
@@ -115,11 +116,22 @@ def conclusion(table: pd.DataFrame, metric: str) -> list[str]:
 def findings(context: ReportContext) -> list[str | None]:
     """For "What this study found": the held-out plans at the smallest and the largest
     budget and whether recording more tasks helps (none without a plan)."""
-    folder = StudyDir(context.study.directory).plan
-    record, table = folder.read_record(), folder.read_table()
-    if record is None or table is None:
+    plan = _read_plan(context)
+    if plan is None:
         return []
+    record, table = plan
     return ["Which tasks to record: " + " ".join(conclusion(table, str(record["metric"]))[:3])]
+
+
+def _read_plan(context: ReportContext) -> tuple[dict[str, Any], pd.DataFrame] | None:
+    """The plan's record and table, None without a plan; a plan computed from another
+    study than the folder's is a ``DataError`` (``exogen.config.identity``)."""
+    study = StudyDir(context.study.directory)
+    record, table = study.plan.read_record(), study.plan.read_table()
+    if record is None or table is None:
+        return None
+    check_derived(study, study.plan.record, record.get("study_id"))
+    return record, table
 
 
 def _introduction(record: dict[str, Any]) -> str:
