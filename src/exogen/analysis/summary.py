@@ -197,6 +197,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     ]
     for message, count in summary["warnings"].items():
         lines.append(f"Warning x{count}: {message}")
+    lines += changed_lines(summary["units"])
     lines.append(units_line(summary["units"], summary["wall_seconds"]))
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
     return lines
@@ -240,6 +241,18 @@ def rank_test_lines(record: Mapping[str, Any] | None) -> list[str]:
         f"(p = {record['friedman_p']:.2g}); Nemenyi critical difference "
         f"{record['critical_difference']:.2f} at alpha {record['alpha']:g}; not told apart: "
         f"{groups}"
+    ]
+
+
+def changed_lines(units: Mapping[str, Any]) -> list[str]:
+    """The inputs that changed since the study was last written, and how many units that
+    computed again (none for a first run, or a summary written before it was recorded)."""
+    changed = units.get("changed_inputs", [])
+    if not changed:
+        return []
+    return [
+        f"Changed since this study was written: {'; '.join(changed)}: {units['computed']} "
+        f"unit(s) computed again, {units['reused']} reused"
     ]
 
 

@@ -60,3 +60,25 @@ def register_dataset(name: str) -> Callable[[DatasetFactory], DatasetFactory]:
         return factory
 
     return decorate
+
+
+def changed_inputs(
+    source: DatasetSource, old: Mapping[str, Any], new: Mapping[str, Any]
+) -> list[str]:
+    """What changed between two provenances of a dataset (the one a study folder
+    recorded, the one read now), each named ``participant P, task T (file F)`` where the
+    dataset says whose a file is (its optional ``file_owners``), else ``file F``; a
+    provenance without file checksums (generated data) is compared whole."""
+    before, after = old.get("sha256"), new.get("sha256")
+    if not isinstance(before, Mapping) or not isinstance(after, Mapping):
+        return [] if dict(old) == dict(new) else ["the dataset's provenance"]
+    owners = getattr(source, "file_owners", None)
+    owned: Mapping[str, tuple[int, str]] = owners() if callable(owners) else {}
+    changed = sorted(f for f in {*before, *after} if before.get(f) != after.get(f))
+    named = []
+    for file in changed:
+        status = "" if file in before and file in after else (" new" if file in after else " gone")
+        who = owned.get(file)
+        text = f"file {file}{status}"
+        named.append(f"participant {who[0]}, task {who[1]} ({text})" if who else text)
+    return named

@@ -35,7 +35,8 @@ from exogen.atomic import replace_atomically, write_atomic
 from exogen.config.identity import study_identity
 from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
-from exogen.data.registry import DatasetSource
+from exogen.data.registry import DatasetSource, changed_inputs
+from exogen.errors import DataError
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
@@ -163,6 +164,7 @@ def run_study(
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
     replaces_other_study(folder, _resolved(plan), options.force, store_dir)
+    changed = _changed_since(folder, plan)
     with locked(folder):
         # again, as the only writer
         replaces = replaces_other_study(folder, _resolved(plan), options.force, store_dir)
@@ -172,6 +174,7 @@ def run_study(
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
         tables = (results, tuning)
+        computed.counts["changed_inputs"] = [] if replaces else changed
         summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
@@ -180,6 +183,20 @@ def run_study(
             clear(folder)
         _write_folder(plan, options, outcome, findings_to_json(quality), trials)
     return outcome
+
+
+def _changed_since(folder: StudyDir, plan: ResolvedStudy) -> list[str]:
+    """The inputs that changed since the study in ``folder`` was written (from its
+    ``provenance.json``): named in the summary, with the units computed again. None for
+    a new folder, one of another study, or one whose provenance is damaged (the study
+    rewrites it)."""
+    if not folder.results.is_file():
+        return []
+    try:
+        old = (folder.read_provenance() or {}).get("dataset")
+    except DataError:
+        return []
+    return changed_inputs(plan.dataset, old, plan.provenance) if isinstance(old, dict) else []
 
 
 def _writer() -> str:

@@ -110,6 +110,14 @@ class FolderDataset:
             mine.append(self.layout.description_file.name)
         return {"dataset": NAME, "sha256": {r: checksums[r] for r in sorted(mine)}}
 
+    def file_owners(self) -> dict[str, tuple[int, str]]:
+        """The (participant, task) each data file of the folder is read for."""
+        return {
+            path: (participant, task)
+            for (participant, task), entry in self.layout.files.items()
+            for path in entry.paths
+        }
+
     def _processed_from_file(self, entry: FileEntry) -> tuple[pd.DataFrame, dict[str, str]]:
         relative = entry.paths[0]
         if len(entry.paths) != 1:
