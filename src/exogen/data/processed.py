@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.csv_text import read_csv_text
+from exogen.data.device import check_device_values
 from exogen.data.schema import (
     BACKWARD_DELTAS,
     BLOCK,
@@ -60,16 +61,29 @@ def read_processed_csv(path: str | Path) -> pd.DataFrame:
 
 def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
     """The published files' unnamed first column numbers the rows 0, 1, 2, ...; a value
-    that does not increase is a line written twice, or lines out of order."""
+    that does not increase is a line written twice, or lines out of order; one that
+    jumps by more than 1 is lines missing."""
     if INDEX_COLUMN not in raw.columns:
         return
     index = pd.to_numeric(raw[INDEX_COLUMN], errors="coerce").to_numpy(dtype=np.float64)
-    bad = np.flatnonzero(~(np.diff(index) > 0))  # NaN compares false: caught too
+    steps = np.diff(index)
+    bad = np.flatnonzero(~(steps > 0))  # NaN compares false: caught too
     if len(bad):
         row = int(bad[0]) + 1
         raise DataError(
             f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
             " the index must increase (a line written twice, or lines out of order)",
+            file=path,
+            column="(row index)",
+            row=row,
+        )
+    gaps = np.flatnonzero(steps != 1)
+    if len(gaps):
+        row = int(gaps[0]) + 1
+        raise DataError(
+            f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
+            f" {steps[row - 1] - 1:g} line(s) missing (the index numbers the rows 0, 1, 2, ...: a gap in the recording "
+            "would join samples 50 ms apart that are not)",
             file=path,
             column="(row index)",
             row=row,
@@ -96,7 +110,7 @@ def load_processed(
 ) -> pd.DataFrame:
     """Load and validate one Processed file as a canonical frame (see module docstring);
     ``task_codes`` as in ``canonical_from_processed``. A value too large to compute with
-    is refused here, for every file (a folder dataset refuses far smaller ones itself)."""
+    is refused here, then a value no device records (``exogen.data.device``)."""
     frame = canonical_from_processed(
         read_processed_csv(path),
         source=path,
@@ -106,6 +120,7 @@ def load_processed(
     )
     signals = list(SIGNALS)
     check_magnitude(frame.loc[:, signals].to_numpy(), [_published(c) for c in signals], path)
+    check_device_values(frame, path, {c: _published(c) for c in frame.columns})
     return frame
 
 

@@ -443,3 +443,25 @@ def size_notes(config: StudyConfig, samples: Mapping[tuple[int, str, int], Sampl
             "no training set was cut"
         )
     return notes
+
+
+def interpolation_notes(config: StudyConfig, rows: Mapping[tuple[int, str], int]) -> list[str]:
+    """For the label: the tasks whose averaged trials have more points than rows a trial
+    (``rows``: each task's row count), so that most of their points are interpolated (a
+    12-row file spread over 4 trials of 250 points); none for other selections."""
+    selection = config.selection
+    if selection.kind != "averaged_trials":
+        return []
+    n_trials, length = selection.n_trials, selection.length
+    short = sorted(key for key, count in rows.items() if count // n_trials < length)
+    if not short:
+        return []
+    shown = ", ".join(
+        f"participant {p} task {t} ({rows[(p, t)]} rows: {rows[(p, t)] // n_trials} a trial)"
+        for p, t in short[:3]
+    )
+    return [
+        f"warning: averaged trials of {length} points made from fewer rows a trial, most "
+        f"points interpolated, in {len(short)} of {len(rows)} tasks: {shown}"
+        + (", ..." if len(short) > 3 else "")
+    ]

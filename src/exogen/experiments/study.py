@@ -40,6 +40,7 @@ from exogen.errors import DataError
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
+    interpolation_notes,
     resolve_study,
     size_notes,
     study_samples,
@@ -158,7 +159,9 @@ def run_study(
         for task in plan.tasks
     }
     samples = study_samples(plan, frames)
-    label = "; ".join([config.label(), *size_notes(config, samples)])
+    rows = {key: len(frame) for key, frame in frames.items()}
+    notes = [*size_notes(config, samples), *interpolation_notes(config, rows)]
+    label = "; ".join([config.label(), *notes])
     unit_data = _unit_data(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)

@@ -1,5 +1,6 @@
 """The checks a user's file meets beyond those of every Processed file
-(``exogen.data.processed``): values no device records, and rows recorded twice.
+(``exogen.data.processed``): rows recorded twice, time stamps against the declared rate;
+and, as for every recording, values no device records (``exogen.data.device``).
 
 PeARL's published files pass every one of them; each failure is a ``DataError`` naming
 the file, the first offending row and the column as the file names it.
@@ -13,81 +14,52 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from exogen.data.schema import ROBOT_ACTION, SIGNALS
+from exogen.data.device import check_device_values
+from exogen.data.schema import SIGNALS
 from exogen.data.validation import check_increasing, numeric_column
 from exogen.errors import DataError
-
-#: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
-#: magnitude is a unit or export mistake (1e308, a time stamp in the wrong column)
-ABSURD_MAGNITUDE = 1e6
-#: the device's thresholds are whole effort units, 0..100
-THRESHOLD_RANGE = (0, 100)
 
 
 def check_recorded_values(
     frame: pd.DataFrame, source: str | Path, file_names: Mapping[str, str]
 ) -> None:
-    """Absurd magnitudes, thresholds that are fractional or out of range, duplicated rows.
+    """The device's ranges (``exogen.data.device``), and duplicated rows.
 
     ``file_names`` maps a canonical column to the file's own name for it (messages use
     the file's names)."""
-    values = frame.loc[:, list(SIGNALS)].to_numpy(dtype=np.float64)
-    _first_bad(
-        np.abs(values) > ABSURD_MAGNITUDE,
-        values,
-        SIGNALS,
-        source,
-        file_names,
-        f"absurd value {{value:g}}: no recorded signal exceeds {ABSURD_MAGNITUDE:g} in "
-        "magnitude (a unit or export mistake?)",
-    )
-    thresholds = frame.loc[:, list(ROBOT_ACTION)].to_numpy(dtype=np.float64)
-    _first_bad(
-        thresholds != np.round(thresholds),
-        thresholds,
-        ROBOT_ACTION,
-        source,
-        file_names,
-        "fractional threshold {value!r}: the device's thresholds are whole effort units",
-    )
-    low, high = THRESHOLD_RANGE
-    _first_bad(
-        (thresholds < low) | (thresholds > high),
-        thresholds,
-        ROBOT_ACTION,
-        source,
-        file_names,
-        f"threshold {{value:g}} outside the device's range {low}..{high}",
-    )
+    check_device_values(frame, source, file_names)
     _check_duplicated_rows(frame, source)
 
 
-def check_time_column(raw: pd.DataFrame, column: str, source: str | Path) -> None:
-    """The time column exists, is numeric and strictly increasing (no duplicated stamp)."""
+#: how far the median time step may be from the declared rate's step (a fraction)
+RATE_TOLERANCE = 0.1
+
+
+def check_time_column(raw: pd.DataFrame, column: str, source: str | Path, rate: float) -> None:
+    """The time column exists, is numeric and strictly increasing (no duplicated stamp),
+    in seconds, and its median step is the declared ``sampling_rate``'s (within 10%): a
+    file recorded at 100 Hz, or stamped in milliseconds, read as 20 Hz would make every
+    model and horizon count the wrong time."""
     if column not in raw.columns:
         raise DataError(
             "missing the time column named by field 'time_column'", file=source, column=column
         )
     times = numeric_column(raw[column], column, source, finite=True)
     check_increasing(times, column, source, what="time")
-
-
-def _first_bad(
-    bad: np.ndarray,
-    values: np.ndarray,
-    columns: tuple[str, ...],
-    source: str | Path,
-    file_names: Mapping[str, str],
-    message: str,
-) -> None:
-    rows, cols = np.nonzero(bad)
-    if len(rows):
-        row, col = int(rows[0]), int(cols[0])
+    if len(times) < 2:
+        return
+    step, expected = float(np.median(np.diff(times))), 1.0 / rate
+    if abs(step - expected) > RATE_TOLERANCE * expected:
+        hint = (
+            "; the stamps look like milliseconds: give seconds"
+            if abs(step / 1000.0 - expected) <= RATE_TOLERANCE * expected
+            else f"; the file was recorded at about {1.0 / step:.3g} Hz"
+        )
         raise DataError(
-            message.format(value=float(values[row, col])),
+            f"time stamps {step:g} s apart (median), but field 'sampling_rate' is {rate:g} Hz "
+            f"({expected:g} s apart){hint}",
             file=source,
-            column=file_names.get(columns[col], columns[col]),
-            row=row,
+            column=column,
         )
 
 

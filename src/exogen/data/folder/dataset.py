@@ -89,7 +89,23 @@ class FolderDataset:
                 relatives.append(self.layout.description_file.name)
             found = file_checksums([self.root / r for r in relatives])
             self._checksums = {r: found[self.root / r] for r in sorted(relatives)}
+            self._check_distinct(self._checksums)
         return self._checksums
+
+    def _check_distinct(self, checksums: Mapping[str, str]) -> None:
+        """Two files of one content are one recording copied: read as two tasks or two
+        participants, they would score a model on its own training data."""
+        owners, seen = self.file_owners(), dict[str, str]()
+        for relative, digest in checksums.items():
+            first = seen.setdefault(digest, relative)
+            if first != relative and relative in owners and first in owners:
+                (p, t), (q, u) = owners[first], owners[relative]
+                raise DataError(
+                    f"the same content as {first} (sha256 {digest[:12]}): participant {p}, "
+                    f"task {t!r} and participant {q}, task {u!r} would read one recording "
+                    "twice (a copied file?)",
+                    file=self.root / relative,
+                )
 
     def provenance(self) -> dict[str, Any]:
         return {
@@ -130,7 +146,7 @@ class FolderDataset:
         table = read_table(path, self._verified_bytes(relative), description.delimiter)
         ignored: tuple[str, ...] = ()
         if description.time_column is not None:
-            check_time_column(table, description.time_column, path)
+            check_time_column(table, description.time_column, path, description.sampling_rate)
             ignored = (description.time_column,)
         raw = to_processed_columns(table, self._columns, source=path, ignored=ignored)
         file_names = {

@@ -92,19 +92,41 @@ def _files_by_layout(root: Path) -> list[FileEntry]:
 def _layout(
     root: Path, description: DatasetDescription, files: list[FileEntry], described: Path | None
 ) -> FolderLayout:
+    where = (
+        f"{described}: field 'files'"
+        if described is not None and description.files is not None
+        else f"{root} (files found by their paths, participant<N>/Processed_data_<TASK>.csv)"
+    )
     by_key: dict[tuple[int, str], FileEntry] = {}
     for entry in files:
         key = (entry.participant, entry.task)
         if key in by_key:
             raise ConfigError(
-                f"{described or root}: field 'files': participant {entry.participant}, task "
-                f"{entry.task!r} is listed twice"
+                f"{where}: participant {entry.participant}, task {entry.task!r} is listed twice"
             )
         by_key[key] = entry
+    _check_mapped_once(root, files, where)
     names = _task_names(description, {t for _, t in by_key}, described or root)
     layout = FolderLayout(root, description, by_key, names, described)
     _check_participants(layout, described or root)
     return layout
+
+
+def _check_mapped_once(root: Path, files: list[FileEntry], where: str) -> None:
+    """One recording read as two tasks (or two participants) would measure "transfer" on
+    the same data: each file (after links) is mapped once."""
+    seen: dict[Path, FileEntry] = {}
+    for entry in files:
+        for relative in entry.paths:
+            real = (root / relative).resolve()
+            first = seen.setdefault(real, entry)
+            if first is not entry:
+                raise ConfigError(
+                    f"{where}: {relative} is mapped to participant {first.participant}, task "
+                    f"{first.task!r} and to participant {entry.participant}, task "
+                    f"{entry.task!r}: one recording read twice measures transfer on the same "
+                    "data; map each file once"
+                )
 
 
 def _task_names(description: DatasetDescription, used: set[str], where: Path) -> dict[str, str]:

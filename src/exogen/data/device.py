@@ -1,0 +1,116 @@
+"""Recorded values checked against the MyoPro and its wearer: one module, applied to every
+recording whatever reads it (a study's dataset, ``exogen fit``, ``exogen predict``,
+``exogen data quality``, ``exogen.load_task`` and ``FittedModel.predict_file`` in Python).
+
+A value no device records is a unit or export mistake, and would otherwise be learned
+from (a 9.9e5 degree elbow angle read as gyro drift, angles declared in radians that are
+degrees, multiplied by 57.3). The bounds are generous: PeARL's published recordings stay
+far inside every one (their largest integrated angle is 742 degrees, their fastest rate
+159 deg/s), so only a mistake meets them. Each failure is a ``DataError`` naming the
+file, the first offending row and the column as the file names it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from exogen.data.schema import ROBOT_ACTION, SIGNALS
+from exogen.errors import DataError
+
+#: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
+#: magnitude is a unit or export mistake (1e308, a time stamp in the wrong column)
+ABSURD_MAGNITUDE = 1e6
+#: the largest integrated angle (deg): ten turns. The angles integrate a gyroscope, so
+#: they drift beyond a joint's range (PeARL: up to 742 degrees), never by thousands of
+#: degrees within one recording; radians taken for degrees would be far smaller, degrees
+#: taken for radians (x57.3) far larger
+MAX_ANGLE_DEG = 3600.0
+#: the fastest joint rate (deg/s): no elbow or wrist turns faster (PeARL: 159 deg/s)
+MAX_RATE_DEG_S = 2000.0
+#: the device's thresholds are whole effort units, 0..100
+THRESHOLD_RANGE = (0, 100)
+#: the angle and rate columns and their bounds (units: the canonical ones)
+RANGES: dict[str, tuple[float, str]] = {
+    "elbow_angle": (MAX_ANGLE_DEG, "degrees"),
+    "wrist_angle": (MAX_ANGLE_DEG, "degrees"),
+    "elbow_velocity": (MAX_RATE_DEG_S, "deg/s"),
+    "wrist_velocity": (MAX_RATE_DEG_S, "deg/s"),
+}
+
+
+def check_device_values(
+    frame: pd.DataFrame, source: str | Path, file_names: Mapping[str, str] | None = None
+) -> None:
+    """Absurd magnitudes, angles and rates no joint reaches, thresholds that are
+    fractional or out of the device's range, in a canonical frame.
+
+    ``file_names`` maps a canonical column to the file's own name for it (messages use
+    the file's names)."""
+    names = file_names or {}
+    values = frame.loc[:, list(SIGNALS)].to_numpy(dtype=np.float64)
+    _first_bad(
+        np.abs(values) > ABSURD_MAGNITUDE,
+        values,
+        SIGNALS,
+        source,
+        names,
+        f"absurd value {{value:g}}: no recorded signal exceeds {ABSURD_MAGNITUDE:g} in "
+        "magnitude (a unit or export mistake?)",
+    )
+    for column, (bound, unit) in RANGES.items():
+        series = frame[[column]].to_numpy(dtype=np.float64)
+        _first_bad(
+            np.abs(series) > bound,
+            series,
+            (column,),
+            source,
+            names,
+            f"{{value:g}} {unit}: beyond {bound:g} {unit}, which no MyoPro wearer's joint "
+            "reaches (a unit mistake? an angle declared in radians that is in degrees "
+            "is multiplied by 57.3)",
+        )
+    _check_thresholds(frame, source, names)
+
+
+def _check_thresholds(frame: pd.DataFrame, source: str | Path, names: Mapping[str, str]) -> None:
+    thresholds = frame.loc[:, list(ROBOT_ACTION)].to_numpy(dtype=np.float64)
+    _first_bad(
+        thresholds != np.round(thresholds),
+        thresholds,
+        ROBOT_ACTION,
+        source,
+        names,
+        "fractional threshold {value!r}: the device's thresholds are whole effort units",
+    )
+    low, high = THRESHOLD_RANGE
+    _first_bad(
+        (thresholds < low) | (thresholds > high),
+        thresholds,
+        ROBOT_ACTION,
+        source,
+        names,
+        f"threshold {{value:g}} outside the device's range {low}..{high}",
+    )
+
+
+def _first_bad(
+    bad: np.ndarray,
+    values: np.ndarray,
+    columns: tuple[str, ...],
+    source: str | Path,
+    file_names: Mapping[str, str],
+    message: str,
+) -> None:
+    rows, cols = np.nonzero(bad)
+    if len(rows):
+        row, col = int(rows[0]), int(cols[0])
+        raise DataError(
+            message.format(value=float(values[row, col])),
+            file=source,
+            column=file_names.get(columns[col], columns[col]),
+            row=row,
+        )
