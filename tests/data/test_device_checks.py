@@ -104,7 +104,7 @@ def test_degrees_declared_as_radians_are_refused(tmp_path):
         root, {"files": files, "columns": {"psi_gyro_H": {"column": "wrist_angle", "unit": "rad"}}}
     )
     before = hashes(root)
-    with pytest.raises(DataError, match="multiplied by 57.3") as caught:
+    with pytest.raises(DataError, match=r"multiplied by 57\.3") as caught:
         FolderDataset(root).load_task(1, "H")
     assert caught.value.column == "psi_gyro_H" and "\n" not in str(caught.value)
     assert hashes(root) == before

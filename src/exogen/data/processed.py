@@ -82,8 +82,8 @@ def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
         row = int(gaps[0]) + 1
         raise DataError(
             f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
-            f" {steps[row - 1] - 1:g} line(s) missing (the index numbers the rows 0, 1, 2, ...: a gap in the recording "
-            "would join samples 50 ms apart that are not)",
+            f" {steps[row - 1] - 1:g} line(s) missing (the index numbers the rows 0, 1, 2, "
+            "...: a gap in the recording would join samples 50 ms apart that are not)",
             file=path,
             column="(row index)",
             row=row,
