@@ -122,12 +122,11 @@ def test_an_interrupted_or_killed_report_leaves_the_old_one_whole(study, sent, a
     assert process.poll() is None, process.communicate()
     process.send_signal(sent)
     _, stderr = process.communicate(timeout=60)
-    if sent == signal.SIGINT:
-        assert process.returncode == 130
-        assert stderr.decode().strip() == "interrupted"
-        assert list(study.glob(".report.*")) == []  # cleaned up on the way out
-    else:
-        assert process.returncode == -signal.SIGTERM
+    # SIGTERM too runs every ``finally`` (exogen.cli.common.Terminated), then exits 143
+    status, line = (130, "interrupted") if sent == signal.SIGINT else (143, "terminated")
+    assert process.returncode == status
+    assert stderr.decode().strip() == line
+    assert list(study.glob(".report.*")) == []  # cleaned up on the way out
     assert hashes(study / "report") == before
     with pytest.raises(RuntimeError), replace_folder_atomically(study / "report"):
         raise RuntimeError  # the next writer of the folder clears the dead one's files

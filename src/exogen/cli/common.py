@@ -9,8 +9,11 @@ import inspect
 import json
 import logging
 import os
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -29,13 +32,15 @@ EXIT_USAGE = 2
 EXIT_DATA = 3
 EXIT_CHECK_FAILED = 4
 EXIT_INTERRUPTED = 130
+#: 128 + 15, as a shell reports a process ended by SIGTERM
+EXIT_TERMINATED = 143
 EXIT_STATUSES = (
     "Exit status: 0 done; 2 usage or config error (bad flag, config value or name, an "
     "output folder that is not a study's, or a write the system refused: a full disk); "
     "3 data error (an unusable recording or results file); 4 a check failed "
     "(`exogen data quality` found an unusable file, `exogen data check-processing` a column "
     "over tolerance); 130 interrupted (Ctrl-C; a study or sensitivity run resumes where it "
-    "stopped when run again)."
+    "stopped when run again); 143 terminated (SIGTERM; the same)."
 )
 
 VERBOSE_FLAG = typer.Option(
@@ -55,12 +60,40 @@ def setup_logging(verbose: int, quiet: bool) -> None:
         else {0: logging.WARNING, 1: logging.INFO}.get(verbose, logging.DEBUG)
     )
     handler = RichHandler(console=err_console, show_path=False, show_time=False)
+    # on the handler too: a library that sets its own logger's level (dask.distributed
+    # logs at INFO) still reaches this handler, and must not print under ``-q``
+    handler.setLevel(level)
     logging.basicConfig(level=level, format="%(message)s", handlers=[handler], force=True)
 
 
 def is_quiet() -> bool:
     """Whether ``-q`` was given (commands drop their progress bars)."""
     return logging.getLogger().getEffectiveLevel() >= logging.ERROR
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised where the main thread is, so that every ``finally`` runs (a study's
+    lock and its pid file released, a folder being built removed, loky's workers and
+    their semaphores shut down) before the process exits with status 143. Default
+    handling would end it at once, leaving them behind."""
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated
+
+
+@contextmanager
+def _terminable() -> Iterator[None]:
+    """SIGTERM as ``Terminated`` for the block (in the main thread only: another thread
+    cannot set a signal handler)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _exit_status(error: ExogenError) -> int:
@@ -70,14 +103,22 @@ def _exit_status(error: ExogenError) -> int:
 def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Make a function a command: it gains ``-v/--verbose`` and ``-q/--quiet``; an
     ``ExogenError`` prints as one line on stderr and exits 2 (3 for a ``DataError``); Ctrl-C
-    exits 130 with one line (saying the run can be resumed when ``resumable``)."""
+    exits 130 with one line (saying the run can be resumed when ``resumable``); SIGTERM
+    ends it by the signal once every ``finally`` has run (``Terminated``)."""
 
     def decorate(function: Callable[..., Any]) -> Callable[..., Any]:
         @functools.wraps(function)
         def wrapper(*args: Any, verbose: int = 0, quiet: bool = False, **kwargs: Any) -> Any:
             setup_logging(verbose, quiet)
             try:
-                return function(*args, **kwargs)
+                with _terminable():
+                    return function(*args, **kwargs)
+            except Terminated:
+                # through the interpreter's normal exit, so that loky's workers and their
+                # semaphores are released too (a process ended by the signal itself
+                # leaves them to the resource tracker, which warns of leaked semlocks)
+                err_console.print("terminated", highlight=False, soft_wrap=True)
+                raise typer.Exit(code=EXIT_TERMINATED) from None
             except ExogenError as exc:
                 err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
                 raise typer.Exit(code=_exit_status(exc)) from None

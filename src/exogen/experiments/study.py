@@ -177,7 +177,8 @@ def run_study(
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
         tables = (results, tuning)
-        computed.counts["changed_inputs"] = [] if replaces else changed
+        if changed and not replaces:
+            computed.counts["changed_inputs"] = changed
         summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started

@@ -15,6 +15,7 @@ from pathlib import Path
 from exogen.analysis.published import PAPER, THRESHOLD
 from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.data.outputs import check_replaced_folder
+from exogen.errors import ConfigError
 from exogen.layout import StudyDir
 from exogen.report.contents import SECTIONS
 from exogen.report.context import ReportContext
@@ -80,6 +81,11 @@ def build_report(study_dir: Path, *, threshold: float = THRESHOLD) -> Path:
     >>> exogen.write_report(outcome.out).as_posix()
     'runs/doc-report/report/index.html'
     """
+    if not 0.0 <= threshold <= 100.0:  # also NaN
+        raise ConfigError(
+            f"--threshold: {threshold:g} is not a reachable R² in percent; valid: 0 to 100 "
+            f"(the paper's: {THRESHOLD:g})"
+        )
     study = load_study(study_dir)
     report_dir = StudyDir(study.directory).report
     check_replaced_folder(report_dir, (HTML_FILE, MARKDOWN_FILE, FIGURES_DIR, TABLES_DIR))

@@ -1,8 +1,12 @@
 """Data caveats: what a reader must know about the recordings (the text is
-``exogen.report.caveats``); always shown."""
+``exogen.report.caveats``), measured on the PeARL files: shown only in a report of a
+study of the PeARL dataset (another dataset's files were never measured so)."""
 
 from __future__ import annotations
 
+from typing import Any
+
+from exogen.data.pearl import NAME as PEARL
 from exogen.report.caveats import CAVEATS
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
@@ -11,7 +15,9 @@ TITLE = "Data caveats: what the recordings are"
 ANCHOR = "caveats"
 
 
-def build(context: ReportContext) -> Section:
+def build(context: ReportContext) -> Section | None:
+    if not is_pearl_study(context.study.config):
+        return None
     section = Section(TITLE, ANCHOR)
     section.add(
         Paragraph(
@@ -22,3 +28,10 @@ def build(context: ReportContext) -> Section:
     for title, text in CAVEATS:
         section.add(Paragraph(f"{title}. {text}"))
     return section
+
+
+def is_pearl_study(config: dict[str, Any] | None) -> bool:
+    """Whether the study's ``config.yaml`` names the PeARL dataset (a folder without a
+    config: unknown, so no caveat is claimed for it)."""
+    dataset = (config or {}).get("dataset")
+    return isinstance(dataset, dict) and dataset.get("name") == PEARL
