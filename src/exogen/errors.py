@@ -86,3 +86,13 @@ def not_a_file(path: Path, what: str = "file") -> str:
     if path.exists():
         return f"is not a regular file (a device, a pipe or a socket); name a {what}"
     return f"no such {what}"
+
+
+def not_a_folder(path: Path, what: str = "folder") -> str:
+    """Why ``path`` cannot be opened as a ``what`` (a folder): a file, a loop of symbolic
+    links, a link to nothing, or nothing at all (``not_a_file``'s words)."""
+    if path.is_file():
+        return f"is a file, not a {what}"
+    if path.exists() and not path.is_dir():
+        return f"is not a folder (a device, a pipe or a socket); name a {what}"
+    return not_a_file(path, what)

@@ -61,10 +61,22 @@ def test_data_quality_of_files_takes_any_task_code(tmp_path):
     assert "load_failed" not in {f["check"] for f in findings}
 
 
-def test_a_missing_folder_is_a_usage_error(tmp_path):
-    result = runner.invoke(app, ["data", "info", "--data", str(tmp_path / "nope")])
+@pytest.mark.parametrize(
+    ("make", "words"),
+    [
+        (lambda path: None, "no such folder"),
+        (lambda path: path.write_text("x"), "is a file, not a folder"),
+        (lambda path: path.symlink_to(path), "is a loop of symbolic links"),
+        (lambda path: path.symlink_to(path.with_name("gone")), "which does not exist"),
+    ],
+)
+def test_a_folder_that_is_none_is_a_usage_error_that_says_what_is_there(tmp_path, make, words):
+    path = tmp_path / "nope"
+    make(path)
+    result = runner.invoke(app, ["data", "info", "--data", str(path)])
     assert result.exit_code == 2
-    assert "does not exist or is not a directory" in result.output
+    (line,) = result.stderr.strip().splitlines()
+    assert line.startswith(f"error: dataset folder {path}: ") and words in line
 
 
 def test_a_relative_folder_in_a_config_is_relative_to_the_config_file(tmp_path, monkeypatch):

@@ -66,6 +66,7 @@ PROCESSED_CASES: list[tuple[str, Callable[[str], str | bytes], int | None, str |
     ("header only", lambda t: lines_of(t)[0], None, None, "header only"),
     ("semicolons", lambda t: t.replace(",", ";"), None, None, "separated by semicolons"),
     ("tabs", lambda t: t.replace(",", "\t"), None, None, "separated by tabs"),
+    ("spaces", lambda t: t.replace(",", " "), None, None, "separated by spaces"),
     (
         "renamed column",
         lambda t: t.replace("Tr_op_effort", "Tr_effort", 1),
@@ -200,6 +201,8 @@ MODEL_CASES: list[tuple[str, Callable[[bytes], bytes], int | None, str | None, s
     ("non-UTF-8", lambda b: b.replace(b"E,", b"\xe9,", 1), None, None, "not UTF-8 text"),
     ("truncated last number", lambda b: b[:-4], 5, None, "the last line has no line end"),
     ("semicolons", lambda b: b.replace(b",", b";"), None, None, "separated by semicolons"),
+    # "missing column(s) [...]" before, naming columns that are in the header
+    ("spaces", lambda b: b.replace(b",", b" "), None, None, "separated by spaces"),
     (
         "duplicated timestamps (a line twice)",
         lambda b: b + b.splitlines(keepends=True)[-1],

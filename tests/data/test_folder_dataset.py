@@ -144,7 +144,7 @@ def test_open_dataset_takes_a_folder_or_a_name(tmp_path, monkeypatch):
     assert isinstance(open_dataset("pearl-myopro-2023"), PearlDataset)
     with pytest.raises(ConfigError, match="unknown dataset 'no-such-thing'"):
         open_dataset("no-such-thing")
-    with pytest.raises(ConfigError, match="does not exist"):
+    with pytest.raises(ConfigError, match="no such folder"):
         FolderDataset(tmp_path / "missing")
     with pytest.raises(DataError, match=r"no participant<N>/Processed_data_<TASK>\.csv"):
         FolderDataset(tmp_path)

@@ -26,7 +26,7 @@ from pathlib import Path
 from exogen.errors import DataError, not_a_file
 
 BOM = "\ufeff"
-_OTHER_DELIMITERS = {";": "semicolons", "\t": "tabs"}
+_OTHER_DELIMITERS = {";": "semicolons", "\t": "tabs", " ": "spaces"}
 
 
 @dataclass(frozen=True)

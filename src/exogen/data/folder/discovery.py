@@ -19,7 +19,7 @@ from exogen.data.folder.description import (
 )
 from exogen.data.schema import TASK_CODES
 from exogen.data.schema import task as pearl_task
-from exogen.errors import ConfigError, DataError
+from exogen.errors import ConfigError, DataError, not_a_folder
 
 _PARTICIPANT_FOLDER = re.compile(r"participant(\d+)")
 #: a Processed file's name, its task code (letters, digits, dashes) as group ``task``
@@ -63,7 +63,7 @@ def discover(root: str | Path) -> FolderLayout:
     """The layout of ``root``: described by its ``exogen-dataset.yaml``, else by its paths."""
     root = Path(root)
     if not root.is_dir():
-        raise ConfigError(f"dataset folder {root} does not exist or is not a directory")
+        raise ConfigError(f"dataset folder {root}: {not_a_folder(root)}")
     described = root / DESCRIPTION_FILE
     if described.is_file():
         description = read_description(described)
