@@ -125,8 +125,17 @@ def test_radians_are_converted_to_degrees(tmp_path):
             "field 'columns.b': 'elbow_angle' is also the target of column 'a'",
         ),
         ({"tasks": [{"code": "H H"}]}, "field 'tasks.0.code'"),
-        ({"tasks": [{"code": "V"}]}, "field 'files': task 'H' is not in field 'tasks' (['V'])"),
-        ({"participants": [2]}, "field 'files': participant 1 is not in field 'participants'"),
+        # no field 'files': the files were found by their paths, and the message says so
+        (
+            {"tasks": [{"code": "V"}]},
+            "(files found by their paths, participant<N>/Processed_data_<TASK>.csv): task 'H' "
+            "is not in field 'tasks' of ",
+        ),
+        (
+            {"participants": [2]},
+            "(files found by their paths, participant<N>/Processed_data_<TASK>.csv): "
+            "participant 1 is not in field 'participants' of ",
+        ),
     ],
 )
 def test_a_bad_description_is_one_line_naming_the_field(tmp_path, description, words):

@@ -106,9 +106,9 @@ def _layout(
             )
         by_key[key] = entry
     _check_mapped_once(root, files, where)
-    names = _task_names(description, {t for _, t in by_key}, described or root)
+    names = _task_names(description, {t for _, t in by_key}, described or root, where)
     layout = FolderLayout(root, description, by_key, names, described)
-    _check_participants(layout, described or root)
+    _check_participants(layout, described or root, where)
     return layout
 
 
@@ -129,8 +129,11 @@ def _check_mapped_once(root: Path, files: list[FileEntry], where: str) -> None:
                 )
 
 
-def _task_names(description: DatasetDescription, used: set[str], where: Path) -> dict[str, str]:
-    """Code -> name: as described, else PeARL's name for PeARL's codes, else the code."""
+def _task_names(
+    description: DatasetDescription, used: set[str], where: Path, files: str
+) -> dict[str, str]:
+    """Code -> name: as described, else PeARL's name for PeARL's codes, else the code.
+    ``files`` names where the files came from (the field, or the folder's paths)."""
     if description.tasks is None:
         ordered = [c for c in TASK_CODES if c in used] + sorted(used - set(TASK_CODES))
         return {code: pearl_task(code).name if code in TASK_CODES else code for code in ordered}
@@ -140,12 +143,12 @@ def _task_names(description: DatasetDescription, used: set[str], where: Path) ->
     unknown = sorted(used - set(names))
     if unknown:
         raise ConfigError(
-            f"{where}: field 'files': task {unknown[0]!r} is not in field 'tasks' ({list(names)})"
+            f"{files}: task {unknown[0]!r} is not in field 'tasks' of {where} ({list(names)})"
         )
     return names
 
 
-def _check_participants(layout: FolderLayout, where: Path) -> None:
+def _check_participants(layout: FolderLayout, where: Path, files: str) -> None:
     listed = layout.description.participants
     if listed is None:
         return
@@ -155,6 +158,5 @@ def _check_participants(layout: FolderLayout, where: Path) -> None:
     stray = sorted(have - set(listed))
     if stray:
         raise ConfigError(
-            f"{where}: field 'files': participant {stray[0]} is not in field 'participants' "
-            f"({listed})"
+            f"{files}: participant {stray[0]} is not in field 'participants' of {where} ({listed})"
         )
