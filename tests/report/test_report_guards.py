@@ -51,5 +51,6 @@ def test_the_pearl_caveats_are_left_out_of_another_datasets_report(study):
 
 def test_the_caveats_are_for_the_pearl_dataset_only():
     assert is_pearl_study({"dataset": {"name": "pearl-myopro-2023"}})
+    assert is_pearl_study({"dataset": "pearl-myopro-2023"})
     assert not is_pearl_study({"dataset": {"name": "folder", "params": {"path": "lab"}}})
     assert not is_pearl_study(None)

@@ -200,7 +200,11 @@ def _changed_since(folder: StudyDir, plan: ResolvedStudy) -> list[str]:
         old = (folder.read_provenance() or {}).get("dataset")
     except DataError:
         return []
-    return changed_inputs(plan.dataset, old, plan.provenance) if isinstance(old, dict) else []
+    if not isinstance(old, dict):
+        return []
+    # as provenance.json holds it (tuples as lists, other values as their repr)
+    current = json.loads(json.dumps(plan.provenance, default=repr))
+    return changed_inputs(plan.dataset, old, current)
 
 
 def _writer() -> str:

@@ -31,7 +31,9 @@ def build(context: ReportContext) -> Section | None:
 
 
 def is_pearl_study(config: dict[str, Any] | None) -> bool:
-    """Whether the study's ``config.yaml`` names the PeARL dataset (a folder without a
-    config: unknown, so no caveat is claimed for it)."""
+    """Whether the study's ``config.yaml`` names the PeARL dataset, as a mapping (what a
+    study writes) or by its name alone (a config by hand); a folder without a config is
+    unknown, so no caveat is claimed for it."""
     dataset = (config or {}).get("dataset")
-    return isinstance(dataset, dict) and dataset.get("name") == PEARL
+    name = dataset.get("name") if isinstance(dataset, dict) else dataset
+    return bool(name == PEARL)
