@@ -137,3 +137,16 @@ def test_a_plan_of_another_study_is_refused_by_the_report(tmp_path):
     with pytest.raises(DataError, match=r"plan/plan\.json was computed from study") as caught:
         build_report(outs[1])
     assert "\n" not in str(caught.value)
+
+
+def test_a_grid_record_of_another_study_is_refused_by_the_report(study, studies):
+    """The grid's record names its default variant's study (the folder's own)."""
+    grid = study / "sensitivity"
+    grid.mkdir()
+    other = identity_of(studies[1])
+    record = {"variants": [{"name": "default", "default": True, "study_id": other}]}
+    (grid / "sensitivity.json").write_text(json.dumps(record))
+    before = hashes(study)
+    with pytest.raises(DataError, match=r"sensitivity/sensitivity\.json was computed from study"):
+        build_report(study)
+    assert hashes(study) == before
