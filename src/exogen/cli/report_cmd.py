@@ -14,7 +14,7 @@ from exogen.cli.progress import announce
 def report(
     study_dir: Path = typer.Argument(..., help="The --out directory of `exogen study`."),
     threshold: float = typer.Option(
-        80.0, "--threshold", help="R² threshold (%) of the threshold analysis (paper: 80)."
+        80.0, "--threshold", help="R² threshold (%, 0 to 100) of the threshold analysis (paper 80)."
     ),
 ) -> None:
     """Write STUDY_DIR/report/index.html and report.md, with figures/ and tables/."""
