@@ -108,7 +108,9 @@ def test_threshold_counts_and_the_most_generalizable_task(results):
     text = threshold_finding(matrices, task_ranking(task_generalizability(results, 96.0)), 96.0)
     assert "0 of 180 task transfers" in text and "against 0 of 36 held-out" in text
     assert text.endswith(
-        "so G is 0 for every task and no task is the most generalizable (the paper's is H)."
+        "; no task's transfers reach it, so every task's generalizability G (over the "
+        "transfers that reach the threshold) is 0 and none is the most generalizable (the "
+        "paper's is H)."
     )
 
 
@@ -169,7 +171,8 @@ def test_headline_table_and_bounded_percentages(results):
         [95.0, 85.0, 69.31]
     )
     assert table.loc[5, "difference"] == pytest.approx(38.4 - 82.31)
-    assert percent(-1000.0) == "-1000.00" and percent(-1000.01) == "below -1000"
+    assert percent(-1000.0) == "-1000.00" and percent(-1000.01) == "-1,000"
+    assert percent(-91057.46, True) == "-91,057" and percent(-1.5e7) == "-15,000,000"
     assert percent(12.345, sign=True) == "+12.35"
 
 
