@@ -127,7 +127,11 @@ def test_a_plan_of_another_study_is_refused_by_the_report(tmp_path):
     outs = []
     for seed in (0, 1):
         out = tmp_path / f"plan{seed}"
-        run_plan(plan_config(out, seed=seed), dataset=SOURCE, registry=FakeRegistry())
+        # the paper's preset and R^2: the fake registry has no model of the plan defaults
+        config = plan_config(
+            out, seed=seed, preset="paper", plan={"budget": [1, 2], "metric": "r2"}
+        )
+        run_plan(config, dataset=SOURCE, registry=FakeRegistry())
         outs.append(out)
     record = json.loads((outs[0] / "plan" / "plan.json").read_text())
     assert record["study_id"] == identity_of(outs[0])
