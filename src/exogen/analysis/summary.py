@@ -25,6 +25,7 @@ from exogen.analysis.scores import headline_scores
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
+from exogen.layout import MARKDOWN_IDENTITY
 from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows
 
 
@@ -196,6 +197,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     ]
     for message, count in summary["warnings"].items():
         lines.append(f"Warning x{count}: {message}")
+    lines += changed_lines(summary["units"])
     lines.append(units_line(summary["units"], summary["wall_seconds"]))
     lines += [f"{name}: {path}" for name, path in summary["paths"].items()]
     return lines
@@ -239,6 +241,18 @@ def rank_test_lines(record: Mapping[str, Any] | None) -> list[str]:
         f"(p = {record['friedman_p']:.2g}); Nemenyi critical difference "
         f"{record['critical_difference']:.2f} at alpha {record['alpha']:g}; not told apart: "
         f"{groups}"
+    ]
+
+
+def changed_lines(units: Mapping[str, Any]) -> list[str]:
+    """The inputs that changed since the study was last written, and how many units that
+    computed again (none for a first run, or a summary written before it was recorded)."""
+    changed = units.get("changed_inputs", [])
+    if not changed:
+        return []
+    return [
+        f"Changed since this study was written: {'; '.join(changed)}: {units['computed']} "
+        f"unit(s) computed again, {units['reused']} reused"
     ]
 
 
@@ -300,6 +314,8 @@ def summary_markdown(summary: Mapping[str, Any]) -> str:
     rule = "|" + "|".join("---" if k == "algorithm" else "---:" for k, _ in SUMMARY_HEADERS) + "|"
     rows = ["| " + " | ".join(summary_cells(row)) + " |" for row in summary["algorithms"]]
     notes = [f"- {line}" for line in summary_lines(summary)]
+    if "study" in summary:
+        notes.append(MARKDOWN_IDENTITY + str(summary["study"]))
     unseen = [f"- {line}" for line in headline_lines(summary)]
     head = ["# exogen study", "", "## Unseen tasks", "", *unseen, "", "## Scores", ""]
     return "\n".join([*head, header, rule, *rows, "", *notes, ""])

@@ -32,12 +32,15 @@ from exogen.analysis.summary import build_summary, restriction_notes, summary_ma
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, write_atomic
+from exogen.config.identity import study_identity
 from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
-from exogen.data.registry import DatasetSource
+from exogen.data.registry import DatasetSource, changed_inputs
+from exogen.errors import DataError
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
+    interpolation_notes,
     resolve_study,
     size_notes,
     study_samples,
@@ -52,7 +55,7 @@ from exogen.experiments.own_models import study_registry
 from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
-from exogen.results import CONFIG_SHA256_KEY, VERSION_KEY
+from exogen.results import CONFIG_SHA256_KEY, STUDY_KEY, VERSION_KEY
 from exogen.samples import Samples, Windows
 from exogen.store.unit_store import Rejected, UnitStore
 from exogen.version import __version__, package_versions
@@ -158,12 +161,15 @@ def run_study(
         for task in plan.tasks
     }
     samples = study_samples(plan, frames)
-    label = "; ".join([config.label(), *size_notes(config, samples)])
+    rows = {key: len(frame) for key, frame in frames.items()}
+    notes = [*size_notes(config, samples), *interpolation_notes(config, rows)]
+    label = "; ".join([config.label(), *notes])
     unit_data = _unit_data(plan, samples, study_windows(plan, frames))
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
     replaces_other_study(folder, _resolved(plan), options.force, store_dir)
+    changed = _changed_since(folder, plan)
     with locked(folder):
         # again, as the only writer
         replaces = replaces_other_study(folder, _resolved(plan), options.force, store_dir)
@@ -173,6 +179,8 @@ def run_study(
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
         tables = (results, tuning)
+        if changed and not replaces:
+            computed.counts["changed_inputs"] = changed
         summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
@@ -181,6 +189,24 @@ def run_study(
             clear(folder)
         _write_folder(plan, options, outcome, findings_to_json(quality), trials)
     return outcome
+
+
+def _changed_since(folder: StudyDir, plan: ResolvedStudy) -> list[str]:
+    """The inputs that changed since the study in ``folder`` was written (from its
+    ``provenance.json``): named in the summary, with the units computed again. None for
+    a new folder, one of another study, or one whose provenance is damaged (the study
+    rewrites it)."""
+    if not folder.results.is_file():
+        return []
+    try:
+        old = (folder.read_provenance() or {}).get("dataset")
+    except DataError:
+        return []
+    if not isinstance(old, dict):
+        return []
+    # as provenance.json holds it (tuples as lists, other values as their repr)
+    current = json.loads(json.dumps(plan.provenance, default=repr))
+    return changed_inputs(plan.dataset, old, current)
 
 
 def _writer() -> str:
@@ -314,6 +340,8 @@ def _write_folder(
     the folder names this study), the results table last (its presence means complete)."""
     folder = StudyDir(outcome.out)
     _write_start(plan, options, folder, outcome.summary["label"])
+    # every file written after config.yaml records its identity (``exogen.config.identity``)
+    outcome.summary["study"] = study_identity(folder)
     write_atomic(folder.quality, quality.encode("utf-8"))
     replace_atomically(folder.trials, lambda path: write_parquet(trials, path))
     summary = outcome.summary
@@ -390,6 +418,7 @@ def _write_tables(
             load_config(folder.config).model_dump_json().encode()
         ).hexdigest(),
         VERSION_KEY: __version__,
+        STUDY_KEY: str(study_identity(folder)),
     }
     replace_atomically(folder.tuning, lambda path: tuning.to_csv(path, index=False))
     replace_atomically(folder.tuning_parquet, lambda p: write_parquet(ordered(tuning), p))

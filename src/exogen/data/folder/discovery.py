@@ -19,7 +19,7 @@ from exogen.data.folder.description import (
 )
 from exogen.data.schema import TASK_CODES
 from exogen.data.schema import task as pearl_task
-from exogen.errors import ConfigError, DataError
+from exogen.errors import ConfigError, DataError, not_a_folder
 
 _PARTICIPANT_FOLDER = re.compile(r"participant(\d+)")
 #: a Processed file's name, its task code (letters, digits, dashes) as group ``task``
@@ -63,7 +63,7 @@ def discover(root: str | Path) -> FolderLayout:
     """The layout of ``root``: described by its ``exogen-dataset.yaml``, else by its paths."""
     root = Path(root)
     if not root.is_dir():
-        raise ConfigError(f"dataset folder {root} does not exist or is not a directory")
+        raise ConfigError(f"dataset folder {root}: {not_a_folder(root)}")
     described = root / DESCRIPTION_FILE
     if described.is_file():
         description = read_description(described)
@@ -92,23 +92,48 @@ def _files_by_layout(root: Path) -> list[FileEntry]:
 def _layout(
     root: Path, description: DatasetDescription, files: list[FileEntry], described: Path | None
 ) -> FolderLayout:
+    where = (
+        f"{described}: field 'files'"
+        if described is not None and description.files is not None
+        else f"{root} (files found by their paths, participant<N>/Processed_data_<TASK>.csv)"
+    )
     by_key: dict[tuple[int, str], FileEntry] = {}
     for entry in files:
         key = (entry.participant, entry.task)
         if key in by_key:
             raise ConfigError(
-                f"{described or root}: field 'files': participant {entry.participant}, task "
-                f"{entry.task!r} is listed twice"
+                f"{where}: participant {entry.participant}, task {entry.task!r} is listed twice"
             )
         by_key[key] = entry
-    names = _task_names(description, {t for _, t in by_key}, described or root)
+    _check_mapped_once(root, files, where)
+    names = _task_names(description, {t for _, t in by_key}, described or root, where)
     layout = FolderLayout(root, description, by_key, names, described)
-    _check_participants(layout, described or root)
+    _check_participants(layout, described or root, where)
     return layout
 
 
-def _task_names(description: DatasetDescription, used: set[str], where: Path) -> dict[str, str]:
-    """Code -> name: as described, else PeARL's name for PeARL's codes, else the code."""
+def _check_mapped_once(root: Path, files: list[FileEntry], where: str) -> None:
+    """One recording read as two tasks (or two participants) would measure "transfer" on
+    the same data: each file (after links) is mapped once."""
+    seen: dict[Path, FileEntry] = {}
+    for entry in files:
+        for relative in entry.paths:
+            real = (root / relative).resolve()
+            first = seen.setdefault(real, entry)
+            if first is not entry:
+                raise ConfigError(
+                    f"{where}: {relative} is mapped to participant {first.participant}, task "
+                    f"{first.task!r} and to participant {entry.participant}, task "
+                    f"{entry.task!r}: one recording read twice measures transfer on the same "
+                    "data; map each file once"
+                )
+
+
+def _task_names(
+    description: DatasetDescription, used: set[str], where: Path, files: str
+) -> dict[str, str]:
+    """Code -> name: as described, else PeARL's name for PeARL's codes, else the code.
+    ``files`` names where the files came from (the field, or the folder's paths)."""
     if description.tasks is None:
         ordered = [c for c in TASK_CODES if c in used] + sorted(used - set(TASK_CODES))
         return {code: pearl_task(code).name if code in TASK_CODES else code for code in ordered}
@@ -118,12 +143,12 @@ def _task_names(description: DatasetDescription, used: set[str], where: Path) ->
     unknown = sorted(used - set(names))
     if unknown:
         raise ConfigError(
-            f"{where}: field 'files': task {unknown[0]!r} is not in field 'tasks' ({list(names)})"
+            f"{files}: task {unknown[0]!r} is not in field 'tasks' of {where} ({list(names)})"
         )
     return names
 
 
-def _check_participants(layout: FolderLayout, where: Path) -> None:
+def _check_participants(layout: FolderLayout, where: Path, files: str) -> None:
     listed = layout.description.participants
     if listed is None:
         return
@@ -133,6 +158,5 @@ def _check_participants(layout: FolderLayout, where: Path) -> None:
     stray = sorted(have - set(listed))
     if stray:
         raise ConfigError(
-            f"{where}: field 'files': participant {stray[0]} is not in field 'participants' "
-            f"({listed})"
+            f"{files}: participant {stray[0]} is not in field 'participants' of {where} ({listed})"
         )
