@@ -98,6 +98,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "references",
     "residual_of",
     "training",
+    "intervals",
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
@@ -252,6 +253,9 @@ class StudyConfig(Strict):
     #: the kind's own model (``exogen.training``), dumped with the kind's fields
     training: SerializeAsAny[TrainingKind] = Field(default_factory=Single)
     statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
+    #: levels of the split-conformal prediction intervals (``exogen.evaluation.conformal``)
+    #: scored per cell, with the out-of-distribution flag; empty: none
+    intervals: list[float] = Field(default_factory=list)
 
     @field_validator("training", mode="before")
     @classmethod
@@ -301,6 +305,19 @@ class StudyConfig(Strict):
                 "and history 0"
             )
         return self
+
+    @field_validator("intervals")
+    @classmethod
+    def _levels(cls, values: list[float]) -> list[float]:
+        outside = [v for v in values if not 0 < v < 1]
+        if outside:
+            raise ValueError(
+                f"level {outside[0]} is not a coverage level; valid: numbers strictly between "
+                "0 and 1, e.g. [0.5, 0.9]"
+            )
+        if len(set(values)) != len(values):
+            raise ValueError(f"repeated levels in {values}")
+        return sorted(values)
 
     @field_validator("algorithms", mode="before")
     @classmethod
@@ -448,6 +465,7 @@ class StudyConfig(Strict):
             "approximations": dict(self.approximations),
             "tuning": self.tuning.describe(),
             **({"residual_of": self.residual_of} if self.residual_of else {}),
+            **({"intervals": list(self.intervals)} if self.intervals else {}),
             # only beyond one home task: a one-task study's choices stay as they were
             **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }

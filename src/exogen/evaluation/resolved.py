@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import numpy as np
 import pandas as pd
 
 from exogen.config.model_params import check_model_params
@@ -19,6 +20,7 @@ from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
+from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.models.registry import result_name
 from exogen.samples import (
     Samples,
@@ -347,6 +349,7 @@ def study_samples(
             _check_feasible(config, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
+            _check_calibrated(config, selected)
             samples[(participant, task, horizon)] = selected
     check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
@@ -399,6 +402,22 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
         f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
         f"samples each; valid: at least {needed}"
     )
+
+
+def _check_calibrated(config: StudyConfig, samples: Samples) -> None:
+    """Half of the smallest held-out fold of a task calibrates its intervals
+    (``exogen.evaluation.conformal``): it must hold enough samples for every level."""
+    held_out = len(samples) // config.n_folds
+    calibration = len(calibration_split(np.arange(held_out))[0])
+    for level in config.intervals:
+        if calibration < min_calibration(level):
+            raise ConfigError(
+                f"field 'intervals': level {level_name(level)} needs at least "
+                f"{min_calibration(level)} calibration samples; participant "
+                f"{samples.participant}, task {samples.task} gives {calibration} (half of a "
+                f"held-out fold of {held_out}); valid: a lower level, fewer folds or more "
+                "samples"
+            )
 
 
 def study_windows(

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from exogen.evaluation.conformal import IntervalStats
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
 from exogen.models.registry import result_name
@@ -33,6 +34,9 @@ def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[
         for task, scores in record.get(entry, {}).items():
             where = scored(task, unit.forecast.horizon, prediction)
             rows += score_rows(where, outputs, scores, averaging)
+    for task, trust in record.get("trust", {}).get("tests", {}).items():
+        where = scored(task, unit.forecast.horizon, "direct")
+        rows += trust_rows(where, outputs, trust)
     for task, rollouts in record.get("rollout", {}).items():
         for horizon in unit.forecast.rollout_horizons:
             where = scored(task, horizon, "rollout")
@@ -77,6 +81,24 @@ def score_rows(
     rows += [where.scores(ALL_OUTPUTS, name, value) for name, value in averages.items()]
     if "predict_seconds" in scores:
         rows.append(where.scores(ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
+    return rows
+
+
+def trust_rows(
+    where: ResultRow, outputs: Sequence[str], trust: Mapping[str, Any]
+) -> list[ResultRow]:
+    """The rows of one test set's trust (``exogen.evaluation.trust``): per level,
+    ``coverage_<level>`` and ``interval_width_<level>`` per output and averaged over the
+    outputs (coverage as a fraction, width in the output's unit); ``ood_share`` (the
+    share of samples flagged) and ``ood_auroc`` (output ``all``)."""
+    metrics = IntervalStats.from_dict(trust["intervals"]).metrics()
+    rows = []
+    for name, values in metrics.items():
+        rows += [where.scores(output, name, float(values[j])) for j, output in enumerate(outputs)]
+        rows.append(where.scores(ALL_OUTPUTS, name, float(np.mean(values))))
+    ood = trust["ood"]
+    rows.append(where.scores(ALL_OUTPUTS, "ood_share", ood["flagged"] / ood["n"]))
+    rows.append(where.scores(ALL_OUTPUTS, "ood_auroc", float(ood["auroc"])))
     return rows
 
 

@@ -63,6 +63,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "references": "forecast.references, data.margin",
     "residual_of": "forecast.residual_of (regressors only), forecast.features, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
+    "intervals": "forecast.intervals (fit units only; described only when set)",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
 CONFIG_NOT_IN_KEY: dict[str, str] = {
@@ -95,17 +96,25 @@ class Forecast:
     scale_floor: tuple[float, ...] | None = None
     #: the reference whose residual the model learns (None: the model as registered)
     residual_of: str | None = None
+    #: the levels of the conformal intervals the unit scores, with the OOD flag (empty:
+    #: none; ``exogen.evaluation.conformal``)
+    intervals: tuple[float, ...] = ()
 
 
-#: Forecast fields added after units were first stored: a unit describes them only when
-#: set, so that the units of a study without them keep the identity they had
-_DESCRIBED_WHEN_SET = ("residual_of",)
+#: Forecast fields added after units were first stored, with their defaults: a unit
+#: describes them only when set, so that the units of a study without them keep the
+#: identity they had
+_DESCRIBED_WHEN_SET: dict[str, Any] = {"residual_of": None, "intervals": []}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
     """The forecast as its unit's description holds it (see ``_DESCRIBED_WHEN_SET``)."""
     values = canonical(forecast)
-    return {k: v for k, v in values.items() if v is not None or k not in _DESCRIBED_WHEN_SET}
+    return {
+        k: v
+        for k, v in values.items()
+        if k not in _DESCRIBED_WHEN_SET or v != _DESCRIBED_WHEN_SET[k]
+    }
 
 
 @dataclass(frozen=True)
@@ -333,6 +342,7 @@ def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
         input_columns=config.input_columns,
         scale_floor=scale_floor(config),
         residual_of=residual_of,
+        intervals=tuple(config.intervals),
     )
 
 
@@ -408,7 +418,9 @@ def tuning_units(plan: ResolvedStudy) -> list[TuneUnit]:
                 seed=plan.config.seed,
                 max_train=_smallest(plan.max_train(algorithm), inner_cap),
                 data=data[training],
-                forecast=replace(forecast, direct=True, rollout_horizons=(), rollout_stride=0),
+                forecast=replace(
+                    forecast, direct=True, rollout_horizons=(), rollout_stride=0, intervals=()
+                ),
             )
         )
     return units

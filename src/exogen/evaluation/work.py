@@ -19,10 +19,12 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from exogen.errors import ExogenError
+from exogen.evaluation.conformal import calibration_split
 from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
+from exogen.evaluation.trust import Trust
 from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
 from exogen.models.residual import residual_model, stack_features
 from exogen.samples import Samples, Windows, pool, subsample
@@ -198,6 +200,8 @@ def run_fit_unit(
         record["fit_seconds"] = time.perf_counter() - started
         if unit.forecast.direct:
             record["tests"] = {task: _score(unit, model, task, tests[task]) for task in tests}
+            if unit.forecast.intervals:
+                record["trust"] = _trust_scores(unit, model, data, (training, tests))
         if unit.adapt:
             record["adapted"] = _adapted_scores(unit, (data, registry), tests)
         if unit.forecast.rollout_horizons:
@@ -255,6 +259,51 @@ def fold_sets(unit: FitUnit, data: UnitData) -> FoldSets:
         training = _named(unit, pool([training, shots]))
         tests = {rest.task: rest}
     return FoldSets(training, tests, len(pooled) + unit.shots)
+
+
+def trust_sets(
+    unit: FitUnit, data: UnitData, tests: Mapping[str, Samples]
+) -> tuple[Samples, dict[str, Samples]]:
+    """The calibration samples of a fit unit (the first half of every member's held-out
+    fold, pooled; ``exogen.evaluation.conformal``) and, per test task, where its trust is
+    measured: the second half of a member's held-out fold, the test set of another task;
+    each cut to ``max_test`` as ``_score`` cuts it."""
+    parts = member_folds(unit, data)
+    halves = [(samples, *calibration_split(test)) for samples, _, test in parts]
+    calibration = pool([samples.take(first) for samples, first, _ in halves])
+    held_out = {
+        samples.task: samples.take(second)
+        for (owner, _), (samples, _, second) in zip(unit.members, halves, strict=True)
+        if owner == unit.participant
+    }
+    evaluation = {
+        task: restrict(
+            held_out.get(task, target),
+            unit.max_test,
+            derived_seed(unit.seed, unit.participant, task, "test"),
+        )
+        for task, target in tests.items()
+    }
+    return calibration, evaluation
+
+
+def _trust_scores(
+    unit: FitUnit, model: Any, data: UnitData, fold: tuple[Samples, Mapping[str, Samples]]
+) -> dict[str, Any]:
+    """The unit's calibration size and, per test task, its interval and OOD statistics
+    (``exogen.evaluation.trust``); the direct predictions at the unit's horizon."""
+    training, tests = fold
+    calibration, evaluation = trust_sets(unit, data, tests)
+    forecast = unit.forecast
+    X = features(calibration, forecast)
+    trust = Trust.of(
+        features(training, forecast), (X, calibration.Y, model.predict(X)), forecast.intervals
+    )
+    scores = {}
+    for task, target in evaluation.items():
+        X = features(target, forecast)
+        scores[task] = trust.scores(X, target.Y, model.predict(X))
+    return {"calibration_n": len(calibration), "tests": scores}
 
 
 def _named(unit: FitUnit, samples: Samples) -> Samples:
