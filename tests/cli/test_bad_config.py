@@ -188,6 +188,15 @@ def test_an_unknown_dataset_names_the_field(tmp_path):
         ),
         ("n_folds: 1\n", "field 'n_folds': Input should be greater than or equal to 2 (got 1)"),
         ("horizons: [0]\n", "field 'horizons.0': Input should be greater than or equal to 1"),
+        (
+            "intervals: [0.5, 1.2]\n",
+            "field 'intervals': level 1.2 is not a coverage level; valid: numbers strictly "
+            "between 0 and 1",
+        ),
+        (
+            "selection: {kind: all}\nintervals: [0.999]\n",
+            "field 'intervals': level 0.999 needs at least 999 calibration samples",
+        ),
     ],
 )
 def test_an_out_of_range_value_names_the_field_and_what_is_valid(tmp_path, body, expected):

@@ -52,6 +52,7 @@ CHANGES: dict[str, tuple[dict, dict]] = {
     "references": ({}, {"references": ["same_step"]}),
     "residual_of": ({}, {"residual_of": "same_step"}),
     "training": ({}, {"training": {"kind": "leave_one_task_out"}}),
+    "intervals": ({}, {"intervals": [0.9]}),
 }
 #: fields out of the key, and a change of each that must leave every key as it was
 UNCHANGED: dict[str, dict] = {
