@@ -9,7 +9,11 @@ model fed its own predictions). ``output`` is an output name, or ``all`` for the
 averaged over the outputs. Metrics: ``r2`` (percent, never clipped), ``rmse``, ``mae``,
 ``fit_seconds``, ``predict_seconds`` (timings have output ``all``), and
 ``skill_vs_zero_delta``, ``skill_vs_same_step`` (``1 - MSE / MSE of the reference`` on the
-same samples: a fraction, 0 = no better than the reference). Every figure, table and
+same samples: a fraction, 0 = no better than the reference). A study with ``intervals``
+adds, per level, ``coverage_<level>`` (the share of the test samples inside the
+split-conformal interval) and ``interval_width_<level>`` (its mean width, in the output's
+unit), and ``ood_share`` (the share of samples flagged as unlike the training inputs) and
+``ood_auroc`` (output ``all``; ``exogen.evaluation.ood``). Every figure, table and
 analysis is computed from this table alone.
 
 The study writes ``results.parquet`` with ``home_task``, ``test_task`` and ``algorithm`` as
@@ -42,6 +46,7 @@ training (``train_tasks`` = ``home_task``, ``train_participants`` = ``participan
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
@@ -126,7 +131,12 @@ METRICS: tuple[str, ...] = (
     "fit_seconds",
     "predict_seconds",
     *SKILL_METRICS,
+    "ood_share",
+    "ood_auroc",
 )
+#: the metrics of a prediction interval, one per level (``coverage_0.9``, a fraction, and
+#: ``interval_width_0.9``, in the output's unit): ``exogen.evaluation.conformal``
+INTERVAL_METRIC = re.compile(r"(coverage|interval_width)_0\.[0-9]+")
 PREDICTIONS: tuple[str, ...] = ("direct", "rollout", "adapted")
 ALL_OUTPUTS = "all"
 #: the Parquet key-value metadata keys of a study's results: the sha256 of the resolved study
@@ -142,9 +152,12 @@ def validate_results(table: pd.DataFrame, source: str | Path = "results table") 
     missing = [c for c in RESULT_COLUMNS if c not in typed.columns]
     if missing:
         raise DataError(f"missing result column(s) {missing}", file=source, column=missing[0])
-    unknown = sorted(set(typed["metric"]) - set(METRICS))
+    unknown = sorted(
+        m for m in set(typed["metric"]) - set(METRICS) if not INTERVAL_METRIC.fullmatch(m)
+    )
     if unknown:
-        raise DataError(f"unknown metric(s) {unknown}; valid: {list(METRICS)}", file=source)
+        valid = [*METRICS, "coverage_<level>", "interval_width_<level>"]
+        raise DataError(f"unknown metric(s) {unknown}; valid: {valid}", file=source)
     for column in ("participant", "fold", "horizon", "shots"):
         typed[column] = typed[column].astype("int64")
     typed["value"] = typed["value"].astype("float64")

@@ -94,9 +94,12 @@ def skill_cells(results: pd.DataFrame, reference: str) -> pd.DataFrame:
     mean over the outputs), the fold count, whether the cell is ``unseen`` and its
     training kind (``exogen.results.training_kind``); no rows (with these columns) when
     the table holds no such skill."""
-    rows = results[
-        (results["metric"] == skill_metric(reference)) & (results["output"] == ALL_OUTPUTS)
-    ]
+    return metric_cells(results, skill_metric(reference))
+
+
+def metric_cells(results: pd.DataFrame, metric: str) -> pd.DataFrame:
+    """``skill_cells`` of any metric averaged over the outputs (output ``all``)."""
+    rows = results[(results["metric"] == metric) & (results["output"] == ALL_OUTPUTS)]
     if rows.empty:  # checked first: a table without skill rows may lack the horizon column
         columns = [*SKILL_CELL_KEYS, *CELL_CONTEXT, "value", "folds", "unseen", *KIND_COLUMNS]
         return pd.DataFrame(columns=columns)

@@ -1,0 +1,143 @@
+"""Can a prediction on a new task be trusted? Coverage, width and the OOD flag by cell.
+
+A study with ``intervals`` (``exogen.evaluation.conformal``) has, per cell and level,
+``coverage_<level>`` (the share of the test samples inside the interval) and
+``interval_width_<level>``, and ``ood_share`` (the share flagged as unlike the training
+inputs) and ``ood_auroc`` (how well the OOD score ranks the large errors first,
+``exogen.evaluation.ood``). A cell is one (participant, algorithm, training set, test
+task, horizon, prediction)'s fold mean (``exogen.analysis.forecast.metric_cells``),
+*seen* or *unseen* as ``exogen.results.unseen_rows`` decides; rows with shots are left
+out. The calibration promises the level on the seen cells (exchangeable samples within a
+task); on the unseen cells the coverage is what it is measured to be.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from exogen.analysis.forecast import CELL_CONTEXT, SKILL_CELL_KEYS, metric_cells
+
+KEYS = ["algorithm", "prediction", "horizon"]
+CELL_KEYS = [*SKILL_CELL_KEYS, *CELL_CONTEXT]
+COVERAGE_COLUMNS = [
+    *KEYS,
+    "level",
+    "seen_coverage",
+    "seen_cells",
+    "unseen_coverage",
+    "unseen_coverage_min",
+    "unseen_below",
+    "unseen_cells",
+    "seen_width",
+    "unseen_width",
+]
+OOD_COLUMNS = [*KEYS, "seen_flagged", "unseen_flagged", "unseen_auroc", "auroc_cells"]
+#: an unseen cell covering less than its level minus this is counted as under-covering
+UNDER_COVERAGE = 0.05
+
+
+def interval_levels(results: pd.DataFrame) -> list[str]:
+    """The levels the table has coverage rows of, as named in the metrics, ascending."""
+    metrics = results["metric"].unique()
+    return sorted(
+        {m.removeprefix("coverage_") for m in metrics if m.startswith("coverage_")}, key=float
+    )
+
+
+def _cells(results: pd.DataFrame, metric: str) -> pd.DataFrame:
+    cells = metric_cells(results, metric)
+    return cells[cells["shots"] == 0] if not cells.empty else cells
+
+
+def coverage_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per (algorithm, prediction, horizon, level): the median coverage of the seen and
+    of the unseen cells, the lowest unseen one, the share of unseen cells below
+    ``level - UNDER_COVERAGE``, the cell counts and the median widths (mean over the
+    outputs, in their units). No rows (with the columns) without coverage rows."""
+    frames = []
+    for level in interval_levels(results):
+        coverage = _cells(results, f"coverage_{level}")
+        width = _cells(results, f"interval_width_{level}").rename(columns={"value": "width"})
+        cells = coverage.merge(width[[*CELL_KEYS, "width"]], on=CELL_KEYS).assign(level=level)
+        cells = cells.assign(below=cells["value"] < float(level) - UNDER_COVERAGE)
+        frames.append(_by_seen(cells))
+    if not frames:
+        return pd.DataFrame(columns=COVERAGE_COLUMNS)
+    return pd.concat(frames, ignore_index=True)[COVERAGE_COLUMNS]
+
+
+def _by_seen(cells: pd.DataFrame) -> pd.DataFrame:
+    """One level's cells summarised per key, seen and unseen side by side."""
+    keys = [*KEYS, "level"]
+    seen = cells[~cells["unseen"].astype(bool)].groupby(keys, sort=False)
+    unseen = cells[cells["unseen"].astype(bool)].groupby(keys, sort=False)
+    table = pd.concat(
+        [
+            seen["value"].median().rename("seen_coverage"),
+            seen["value"].count().rename("seen_cells"),
+            unseen["value"].median().rename("unseen_coverage"),
+            unseen["value"].min().rename("unseen_coverage_min"),
+            unseen["below"].mean().rename("unseen_below"),
+            unseen["value"].count().rename("unseen_cells"),
+            seen["width"].median().rename("seen_width"),
+            unseen["width"].median().rename("unseen_width"),
+        ],
+        axis=1,
+    )
+    counts = ["seen_cells", "unseen_cells"]
+    table[counts] = table[counts].fillna(0).astype("int64")
+    return table.reset_index()
+
+
+def ood_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per (algorithm, prediction, horizon): the mean share of samples flagged on the
+    seen and on the unseen cells, and the median AUROC of the OOD score for the large
+    errors over the unseen cells where it is defined (``auroc_cells`` of them)."""
+    flagged = _cells(results, "ood_share")
+    auroc = _cells(results, "ood_auroc")
+    if flagged.empty:
+        return pd.DataFrame(columns=OOD_COLUMNS)
+    unseen = flagged["unseen"].astype(bool)
+    defined = auroc[auroc["unseen"].astype(bool) & np.isfinite(auroc["value"].astype(float))]
+    table = pd.concat(
+        [
+            flagged[~unseen].groupby(KEYS, sort=False)["value"].mean().rename("seen_flagged"),
+            flagged[unseen].groupby(KEYS, sort=False)["value"].mean().rename("unseen_flagged"),
+            defined.groupby(KEYS, sort=False)["value"].median().rename("unseen_auroc"),
+            defined.groupby(KEYS, sort=False)["value"].count().rename("auroc_cells"),
+        ],
+        axis=1,
+    )
+    table["auroc_cells"] = table["auroc_cells"].fillna(0).astype("int64")
+    return table.reset_index()[OOD_COLUMNS]
+
+
+def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
+    """One sentence from the numbers: at the highest level and shortest horizon of the
+    direct predictions, per algorithm, the median coverage seen and unseen and the OOD
+    score's median AUROC; None without coverage rows."""
+    if coverage.empty:
+        return None
+    top = coverage[coverage["level"] == max(coverage["level"], key=float)]
+    top = top[top["horizon"] == top["horizon"].min()]
+    top = top[top["prediction"] == top["prediction"].iloc[0]]
+    auroc = ood.set_index(KEYS)["unseen_auroc"] if not ood.empty else pd.Series(dtype=float)
+    parts = []
+    for row in top.itertuples(index=False):
+        area = auroc.get((row.algorithm, row.prediction, row.horizon), float("nan"))
+        parts.append(
+            f"{row.algorithm} {_percent(row.seen_coverage)} seen, "
+            f"{_percent(row.unseen_coverage)} unseen (OOD AUROC {area:.2f})"
+        )
+    level = _percent(float(top["level"].iloc[0]))
+    return (
+        f"{level} intervals at horizon {int(top['horizon'].iloc[0])} cover a median of "
+        + "; ".join(parts)
+        + ": the calibration holds within a task, coverage on a new task is what it is "
+        "measured to be."
+    )
+
+
+def _percent(value: float) -> str:
+    return "n/a" if not np.isfinite(value) else f"{100 * value:.0f}%"

@@ -1,0 +1,62 @@
+"""The trust tables on a hand-made results table: one participant, one-task training on
+H and V, two folds whose values average to round numbers; every expected value below is
+computed by hand from the table's construction."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from exogen.analysis.trust import coverage_table, ood_table, trust_finding
+from exogen.results import RESULT_COLUMNS, validate_results
+
+#: (home, test) -> (coverage_0.9, interval_width_0.9, ood_share, ood_auroc), fold means
+CELLS = {
+    ("H", "H"): (0.90, 2.0, 0.05, np.nan),
+    ("V", "V"): (0.92, 1.0, 0.07, 0.55),
+    ("H", "V"): (0.88, 2.0, 0.50, 0.70),
+    ("V", "H"): (0.40, 1.0, 0.90, 0.90),
+}
+METRICS = ("coverage_0.9", "interval_width_0.9", "ood_share", "ood_auroc")
+
+
+def table() -> pd.DataFrame:
+    rows = []
+    for (home, test), values in CELLS.items():
+        for fold, offset in ((0, -0.01), (1, 0.01)):
+            for metric, value in zip(METRICS, values, strict=True):
+                where = (1, "ridge", "1", home, home, fold, test, 0, 1, "direct", "all")
+                rows.append((*where, metric, value + offset))
+    return validate_results(pd.DataFrame(rows, columns=list(RESULT_COLUMNS)))
+
+
+def test_coverage_seen_and_unseen_are_the_medians_of_the_cells():
+    row = coverage_table(table()).iloc[0]
+    assert row["level"] == "0.9" and row["seen_cells"] == 2 and row["unseen_cells"] == 2
+    np.testing.assert_allclose(row["seen_coverage"], 0.91)  # median of 0.90, 0.92
+    np.testing.assert_allclose(row["unseen_coverage"], 0.64)  # of 0.88, 0.40
+    np.testing.assert_allclose(row["unseen_coverage_min"], 0.40)
+    assert row["unseen_below"] == 0.5  # 0.40 is below 0.9 - 0.05, 0.88 is not
+    np.testing.assert_allclose([row["seen_width"], row["unseen_width"]], [1.5, 1.5])
+
+
+def test_the_ood_table_skips_an_undefined_auroc_and_reads_only_unseen_cells():
+    row = ood_table(table()).iloc[0]
+    np.testing.assert_allclose(row["seen_flagged"], 0.06)
+    np.testing.assert_allclose(row["unseen_flagged"], 0.70)
+    np.testing.assert_allclose(row["unseen_auroc"], 0.80)
+    assert row["auroc_cells"] == 2
+
+
+def test_the_finding_quotes_the_table():
+    results = table()
+    text = trust_finding(coverage_table(results), ood_table(results))
+    assert text is not None
+    assert "ridge 91% seen, 64% unseen (OOD AUROC 0.80)" in text
+
+
+def test_a_table_without_intervals_has_no_trust_rows():
+    results = table()
+    plain = results[~results["metric"].isin(METRICS)]
+    assert coverage_table(plain).empty and ood_table(plain).empty
+    assert trust_finding(coverage_table(plain), ood_table(plain)) is None
