@@ -90,7 +90,8 @@ def trust_rows(
     """The rows of one test set's trust (``exogen.evaluation.trust``): per level,
     ``coverage_<level>`` and ``interval_width_<level>`` per output and averaged over the
     outputs (coverage as a fraction, width in the output's unit); ``ood_share`` (the
-    share of samples flagged) and ``ood_auroc`` (output ``all``)."""
+    share of samples flagged) and ``ood_auroc`` (output ``all``; no row where it is
+    undefined)."""
     metrics = IntervalStats.from_dict(trust["intervals"]).metrics()
     rows = []
     for name, values in metrics.items():
@@ -98,7 +99,8 @@ def trust_rows(
         rows.append(where.scores(ALL_OUTPUTS, name, float(np.mean(values))))
     ood = trust["ood"]
     rows.append(where.scores(ALL_OUTPUTS, "ood_share", ood["flagged"] / ood["n"]))
-    rows.append(where.scores(ALL_OUTPUTS, "ood_auroc", float(ood["auroc"])))
+    if np.isfinite(ood["auroc"]):  # undefined where no sample, or every one, errs large
+        rows.append(where.scores(ALL_OUTPUTS, "ood_auroc", float(ood["auroc"])))
     return rows
 
 

@@ -48,6 +48,7 @@ from exogen.report.sections import (
     threshold,
     timing,
     trials,
+    trust,
     tuning,
     unseen,
 )
@@ -129,6 +130,7 @@ SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(significance.build, "extended", _significance),  # None without either
     SectionSpec(sensitivity.build, "extended", _sensitivity),  # None without the grid
     SectionSpec(forecasting.build, "extended", _skill),  # None without skill metrics
+    SectionSpec(trust.build, "extended", trust.findings),  # None without intervals
     SectionSpec(few_shot.build, "extended"),  # None without shots
     SectionSpec(planning.build, "extended", planning.findings),  # None without exogen plan's output
     SectionSpec(_of_one_task_training(paper_tables.build), "tables"),
