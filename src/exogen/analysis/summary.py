@@ -22,6 +22,7 @@ import pandas as pd
 from exogen.analysis.forecast import skill_table
 from exogen.analysis.ranking_tests import rank_test_record
 from exogen.analysis.scores import headline_scores
+from exogen.analysis.trust import trust_lines, trust_record
 from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
@@ -100,6 +101,7 @@ def build_summary(
     skills = skill_table(scored, resampling if len(scored) else None)
     unseen = unseen_task_skill(results, resampling)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
+    trust = trust_record(results)
     return {
         "label": label,
         "choices": dict(choices),
@@ -108,6 +110,7 @@ def build_summary(
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
         "skill": [_plain(record) for record in skills.to_dict(orient="records")],
         "rank_test": rank_test_record(scored),
+        **({"trust": trust} if trust else {}),
         "restricted": list(restrictions),
         "tuned": [
             {
@@ -186,6 +189,7 @@ def summary_lines(summary: Mapping[str, Any]) -> list[str]:
     lines += [f"Restricted: {note}" for note in summary["restricted"]]
     lines += _tuning_lines(summary["tuned"])
     lines += skill_lines(summary.get("skill", []))
+    lines += trust_lines(summary.get("trust"))
     if summary["not_requested"]:
         lines.append(
             "Available but not in this study's algorithms: " + ", ".join(summary["not_requested"])

@@ -13,6 +13,9 @@ task); on the unseen cells the coverage is what it is measured to be.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
@@ -139,5 +142,44 @@ def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
     )
 
 
-def _percent(value: float) -> str:
-    return "n/a" if not np.isfinite(value) else f"{100 * value:.0f}%"
+def _percent(value: float | None) -> str:
+    return "n/a" if value is None or not np.isfinite(value) else f"{100 * value:.0f}%"
+
+
+def trust_record(results: pd.DataFrame) -> dict[str, Any] | None:
+    """The trust tables as plain records for ``summary.json`` (None without intervals,
+    so that a study without them keeps its summary as it was)."""
+    coverage = coverage_table(results)
+    if coverage.empty:
+        return None
+    ood = ood_table(results)
+    return {
+        "coverage": _records(coverage),
+        "ood": _records(ood),
+        "finding": trust_finding(coverage, ood),
+    }
+
+
+def _records(table: pd.DataFrame) -> list[dict[str, Any]]:
+    """Rows as JSON values (NaN as None)."""
+    plain = table.astype(object).where(table.notna(), None)
+    return [
+        {k: v.item() if isinstance(v, np.generic) else v for k, v in row.items()}
+        for row in plain.to_dict(orient="records")
+    ]
+
+
+def trust_lines(record: Mapping[str, Any] | None) -> list[str]:
+    """The summary's lines: the finding, then per algorithm, horizon and level the
+    coverage seen and unseen (none without intervals)."""
+    if not record:
+        return []
+    lines = [f"Trust: {record['finding']}"]
+    for row in record["coverage"]:
+        lines.append(
+            f"Coverage {row['algorithm']} {row['prediction']} horizon {row['horizon']} at "
+            f"{row['level']}: seen {_percent(row['seen_coverage'])} "
+            f"({row['seen_cells']} cells), unseen {_percent(row['unseen_coverage'])} "
+            f"({row['unseen_cells']} cells, lowest {_percent(row['unseen_coverage_min'])})"
+        )
+    return lines
