@@ -41,6 +41,12 @@ def fit(
     horizon: int | None = typer.Option(
         None, "--horizon", help="Steps ahead (needed when the config has several horizons)."
     ),
+    intervals: list[str] | None = typer.Option(
+        None,
+        "--intervals",
+        help="Calibrate conformal intervals at these levels (e.g. 0.9; comma-separated or "
+        "repeated; replaces the config's `intervals`), and the OOD flag.",
+    ),
 ) -> None:
     """Train one model on a participant's tasks, preprocessed as the study config says,
     and write it with its metadata (see `exogen models show`)."""
@@ -50,6 +56,9 @@ def fit(
 
     target = _check_model_out(out)
     overrides = _dataset_override(dataset, data)
+    levels = parse_levels(intervals)
+    if levels is not None:
+        overrides["intervals"] = levels
     resolved = (
         load_config(config, overrides)
         if config is not None
@@ -119,6 +128,27 @@ def parse_params(values: list[str] | None) -> dict[str, Any]:
     return params
 
 
+def parse_levels(values: list[str] | None) -> list[float] | None:
+    """The levels of ``--intervals`` (None when the flag is left out); a value that is no
+    level is a usage error naming the flag."""
+    parts = split_list(values)
+    if parts is None:
+        return None
+    levels = []
+    for part in parts:
+        try:
+            level = float(part)
+        except ValueError:
+            level = float("nan")
+        if not 0 < level < 1:
+            raise ConfigError(
+                f"option '--intervals': {part!r} is not a coverage level; valid: numbers "
+                "strictly between 0 and 1, e.g. 0.9"
+            )
+        levels.append(level)
+    return levels
+
+
 def _json_or_text(raw: str) -> Any:
     try:
         return json.loads(raw)
@@ -133,6 +163,12 @@ def predict(
         ..., metavar="INPUT", help="A Processed-format CSV to predict."
     ),
     out: Path = typer.Option(..., "--out", "-o", help="The predictions CSV to write."),
+    intervals: list[str] | None = typer.Option(
+        None,
+        "--intervals",
+        help="Add the model's conformal intervals at these levels (lower_<level>_<output>, "
+        "upper_<level>_<output>) and the OOD score and flag (ood_score, ood).",
+    ),
 ) -> None:
     """Predict every row of INPUT: one output row per input row, NaN and a reason where
     the row lacks the history the model reads."""
@@ -141,9 +177,10 @@ def predict(
     from exogen.data.outputs import PREDICTIONS, check_output_file, mark_output
     from exogen.experiments.fitted import load_model
 
+    levels = parse_levels(intervals) or []
     target = check_output_file(out, PREDICTIONS, inputs=(model, input_csv))
     fitted = load_model(model)
-    table = fitted.predict_file(input_csv)
+    table = fitted.predict_file(input_csv, levels)
     write_atomic(target, table.to_csv(index=False).encode("utf-8"))
     mark_output(target, PREDICTIONS)
     missing = int((table["reason"] != "").sum())

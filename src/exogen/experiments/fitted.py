@@ -30,6 +30,7 @@ from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
 from exogen.errors import ConfigError, DataError
+from exogen.evaluation.ood import OodReference
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
@@ -46,19 +47,18 @@ from exogen.evaluation.work import (
     restrict,
     tune_candidates,
 )
+from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
 from exogen.experiments.model_file import (
     FORMAT,
     FORMAT_VERSION,
     read_model_file,
+    read_ood_member,
     write_model_file,
 )
 from exogen.models.residual import stack_features
 from exogen.samples import Samples, build_features, output_quantities, pool
 from exogen.store.unit_store import canonical
 from exogen.version import __version__, package_versions
-
-#: the column of ``predict``'s table that says why a row has no prediction
-REASON = "reason"
 
 #: called with a line of what the fit is doing
 Progress = Callable[[str], None]
@@ -88,6 +88,8 @@ class FittedModel:
 
     estimator: Any
     metadata: dict[str, Any]
+    #: the training inputs' nearest-neighbour reference (None: fitted without intervals)
+    ood: OodReference | None = None
 
     @property
     def outputs(self) -> tuple[str, ...]:
@@ -96,6 +98,30 @@ class FittedModel:
     def predict(self, frame: pd.DataFrame) -> pd.DataFrame:
         """One row per row of ``frame`` (a canonical task frame): its ``row``, a column
         per output, and ``reason``, empty where predicted, else why the row is NaN."""
+        return self._applied(frame)[0]
+
+    def predict_interval(self, frame: pd.DataFrame, levels: Sequence[float]) -> pd.DataFrame:
+        """``predict``'s table with the conformal interval of every output at each level
+        (``lower_<level>_<output>``, ``upper_<level>_<output>``) and the OOD score and
+        flag (``ood_score``, ``ood``: 1 where unlike the training inputs); a model
+        fitted without ``intervals`` is a one-line ``ConfigError``
+        (``exogen.experiments.fit_trust``)."""
+        calibration = calibration_of(self.metadata, levels)
+        table, values, position, predicted = self._applied(frame)
+        if self.ood is None:
+            raise DataError("the model file has a calibration but no OOD reference: fit it again")
+        trust = (
+            calibration,
+            self.ood.score(values),
+            float(self.metadata["calibration"]["ood_threshold"]),
+        )
+        return interval_columns(table, position, predicted, trust)
+
+    def _applied(
+        self, frame: pd.DataFrame
+    ) -> tuple[pd.DataFrame, np.ndarray, np.ndarray, np.ndarray]:
+        """``predict``'s table, and the features, table positions and predictions of the
+        rows predicted."""
         meta = self.metadata
         _check_columns(frame, [*meta["inputs"], *output_quantities(meta["target"])])
         built = build_features(
@@ -109,13 +135,14 @@ class FittedModel:
         values = stack_features(meta["reads"], built.X, built.last_step)
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
         position = pd.Index(frame[ROW]).get_indexer(built.row)
+        predicted = self._predicted(values) if len(position) else np.empty((0, len(self.outputs)))
         if len(position):
-            table.iloc[position, :] = self._predicted(values)
+            table.iloc[position, :] = predicted
         reasons = np.full(len(frame), _missing_history(meta["rows_before"]), dtype=object)
         reasons[position] = ""
         table.insert(0, ROW, frame[ROW].to_numpy())
         table[REASON] = reasons
-        return table
+        return table, values, position, predicted
 
     def _predicted(self, values: np.ndarray) -> np.ndarray:
         """The estimator's predictions of finite ``values`` (the loader refused any other),
@@ -136,23 +163,26 @@ class FittedModel:
             )
         return predicted.reshape(expected)
 
-    def predict_file(self, path: str | Path) -> pd.DataFrame:
+    def predict_file(self, path: str | Path, levels: Sequence[float] = ()) -> pd.DataFrame:
         """``predict`` on a Processed-format CSV, validated as a dataset's files are (the
         frame is labelled with the model's participant and first task; labels are never
-        read by the model)."""
+        read by the model); with ``levels``, ``predict_interval``."""
         meta = self.metadata
+        if levels:
+            calibration_of(meta, levels)  # a model without them is refused before reading
         frame = load_processed(
             path,
             participant=meta["participant"],
             task=meta["tasks"][0],
             task_codes=meta["tasks"],
         )  # a file that is not UTF-8 text is a DataError of the loader (exogen.data.csv_text)
-        return self.predict(frame)
+        return self.predict_interval(frame, levels) if levels else self.predict(frame)
 
     def save(self, path: str | Path) -> Path:
         """Write the model file (skops, with the metadata) atomically; its path."""
         path = Path(path)
-        write_model_file(path, self.estimator, self.metadata)
+        ood = self.ood.as_pipeline() if self.ood is not None else None
+        write_model_file(path, self.estimator, self.metadata, ood)
         return path
 
 
@@ -194,7 +224,9 @@ def load_model(path: str | Path) -> FittedModel:
     'knn'
     """
     estimator, metadata = read_model_file(Path(path))
-    return FittedModel(estimator=estimator, metadata=metadata)
+    ood = read_ood_member(Path(path))
+    reference = OodReference.from_pipeline(ood) if ood is not None else None
+    return FittedModel(estimator=estimator, metadata=metadata, ood=reference)
 
 
 def fit_model(
@@ -252,7 +284,29 @@ def fit_model(
     estimator = build_unit_model(plan.registry, unit, tuned)
     estimator.fit(features(kept, unit.forecast), kept.Y)
     metadata = _metadata(plan, unit, candidates, (kept, len(training)), frames)
-    return FittedModel(estimator=estimator, metadata=metadata)
+    fitted = FittedModel(estimator=estimator, metadata=metadata)
+    if not resolved.intervals:
+        return fitted
+    parts = [samples[(participant, task, horizon)] for task in plan.tasks]
+    report(f"calibrating intervals {resolved.intervals} on {resolved.n_folds} folds")
+    return _calibrated(fitted, plan, (unit, tuned), (parts, kept))
+
+
+def _calibrated(
+    fitted: FittedModel,
+    plan: ResolvedStudy,
+    model: tuple[TuneUnit, Mapping[str, Any]],
+    data: tuple[Sequence[Samples], Samples],
+) -> FittedModel:
+    """``fitted`` with its calibration and OOD reference (``exogen.experiments.fit_trust``),
+    from the per-task samples it was pooled from and those it was trained on."""
+    (unit, tuned), (parts, kept) = model, data
+    config = plan.config
+    folds = (config.n_folds, config.intervals)
+    record, threshold = calibrate(unit, (plan.registry, tuned), parts, folds)
+    metadata = {**fitted.metadata, "calibration": {**record, "ood_threshold": threshold}}
+    ood = OodReference.fit(features(kept, unit.forecast))
+    return FittedModel(estimator=fitted.estimator, metadata=metadata, ood=ood)
 
 
 def _silent(line: str) -> None:

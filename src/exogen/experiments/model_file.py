@@ -31,6 +31,9 @@ FORMAT = "exogen-model"
 FORMAT_VERSION = 2
 #: the archive member that holds the metadata
 METADATA_MEMBER = "exogen-model.json"
+#: the archive member of a calibrated model that holds its OOD reference (a skops file
+#: of its own: the training inputs' scaler and nearest-neighbour index)
+OOD_MEMBER = "exogen-ood.skops"
 #: every type the registered models' fitted pipelines are made of, beyond those skops
 #: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
 TRUSTED_TYPES: frozenset[str] = frozenset(
@@ -74,14 +77,19 @@ _ZIP_ERRORS = (
 )
 
 
-def write_model_file(path: Path, estimator: Any, metadata: dict[str, Any]) -> None:
-    """Write ``estimator`` and ``metadata`` (JSON values) to ``path`` atomically."""
+def write_model_file(
+    path: Path, estimator: Any, metadata: dict[str, Any], ood: Any | None = None
+) -> None:
+    """Write ``estimator``, ``metadata`` (JSON values) and, for a calibrated model, its
+    ``ood`` reference to ``path`` atomically."""
     import skops.io as sio
 
     header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
     buffer = io.BytesIO(sio.dumps(estimator))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
         archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2))
+        if ood is not None:
+            archive.writestr(OOD_MEMBER, sio.dumps(ood))
     write_atomic(path, buffer.getvalue())
 
 
@@ -94,10 +102,31 @@ def read_metadata(path: Path) -> dict[str, Any]:
 def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
     """The estimator and metadata of the model file at ``path``; a file that is not one,
     of another format version, or that would build an untrusted type is refused."""
-    import skops.io as sio
-
     data = _read_bytes(path)
     metadata = _checked_metadata(path, data)
+    estimator = _trusted_load(path, data)
+    check_estimator(path, estimator, metadata)
+    return estimator, metadata
+
+
+def read_ood_member(path: Path) -> Any | None:
+    """The OOD reference of a calibrated model file (None for a file without one), built
+    under the same trust check as the estimator."""
+    data = _read_bytes(path)
+    try:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
+            member = archive.read(OOD_MEMBER)
+    except KeyError:
+        return None
+    except _ZIP_ERRORS as exc:
+        raise DataError(f"damaged model file: {exc}", file=path) from None
+    return _trusted_load(path, member)
+
+
+def _trusted_load(path: Path, data: bytes) -> Any:
+    """The object of skops bytes ``data``, refused if it would build an untrusted type."""
+    import skops.io as sio
+
     try:
         wanted = sio.get_untrusted_types(data=data)
     except Exception as exc:  # skops raises what its parser meets: all mean "damaged"
@@ -110,11 +139,9 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
             file=path,
         )
     try:
-        estimator = sio.loads(data, trusted=list(wanted))
+        return sio.loads(data, trusted=list(wanted))
     except Exception as exc:
         raise DataError(f"damaged model file: {exc}", file=path) from None
-    check_estimator(path, estimator, metadata)
-    return estimator, metadata
 
 
 def is_model_file(path: Path) -> bool:

@@ -25,6 +25,18 @@ from exogen.samples import HISTORY_FORMS, TARGETS, history_names, output_quantit
 Names = Annotated[list[StrictStr], Field(min_length=1)]
 
 
+class CalibrationFields(BaseModel):
+    """What ``FittedModel.predict_interval`` reads of a calibrated model's metadata."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    n: Annotated[StrictInt, Field(ge=1)]
+    half_widths: Annotated[
+        dict[StrictStr, list[Annotated[float, Field(ge=0)]]], Field(min_length=1)
+    ]
+    ood_threshold: Annotated[float, Field(ge=0)]
+
+
 class AppliedFields(BaseModel):
     """The fields ``FittedModel.predict`` and ``predict_file`` read (others are kept
     as they are: they describe the training, not the application)."""
@@ -43,6 +55,8 @@ class AppliedFields(BaseModel):
     rows_before: Annotated[StrictInt, Field(ge=0)]
     participant: StrictInt
     tasks: Names
+    #: a model fitted with ``intervals`` (``exogen.experiments.fit_trust``); None: without
+    calibration: CalibrationFields | None = None
 
 
 def check_metadata(path: Path, metadata: Mapping[str, Any]) -> None:
@@ -96,6 +110,9 @@ def _inconsistency(fields: AppliedFields) -> str | None:
     named = {"inputs": features, LAST_STEP_AND_INPUTS: ["last_step", *features]}
     if fields.reads in named and list(fields.features) != named[fields.reads]:
         return "field 'features' does not follow from the inputs and the history"
+    widths = fields.calibration.half_widths if fields.calibration else {}
+    if any(len(values) != len(fields.outputs) for values in widths.values()):
+        return f"field 'calibration.half_widths': one width per output ({len(fields.outputs)})"
     if len(fields.outputs) != len(output_quantities(fields.target)):
         return (
             f"{len(fields.outputs)} output(s) for target {fields.target!r}, which predicts "

@@ -1,0 +1,123 @@
+"""The calibration a fitted model carries when its config asks for ``intervals``.
+
+A study calibrates each fold model on the first half of its held-out folds
+(``exogen.evaluation.conformal``). A fitted model (``exogen.experiments.fitted``) is
+trained on every sample, so none is held out from it: it is calibrated the way
+cross-conformal prediction does it. Each task's samples are cut into the config's
+contiguous folds; a model of the same kind is fitted on the other folds of every task
+(restricted as the fitted model is), and its absolute residuals on the first half of
+each held-out fold are the nonconformity scores. Their conformal quantile at each level,
+pooled over the folds, is the half-width around the fitted model's prediction. The
+fitted model learned from more samples than any fold model, so its residuals are if
+anything smaller: the intervals are at least as wide as split-conformal ones would be.
+
+The OOD reference is the nearest-neighbour index of the fitted model's training inputs
+(``exogen.evaluation.ood``); its flag threshold is the conformal quantile of the
+calibration samples' scores, each against its own fold model's training inputs (a
+sample scored against an index that holds it would score 0).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from exogen.data.schema import ROW
+from exogen.errors import ConfigError
+from exogen.evaluation.conformal import Calibration, calibration_split, level_name
+from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.ood import K_NEIGHBOURS, OodReference, flag_threshold
+from exogen.evaluation.resolved import ModelRegistry
+from exogen.evaluation.units import TuneUnit
+from exogen.evaluation.work import build_unit_model, derived_seed, features, restrict
+from exogen.samples import Samples, pool
+
+#: the column of ``FittedModel.predict``'s table that says why a row has no prediction
+REASON = "reason"
+
+#: what a model file's ``calibration`` says of how it was made
+METHOD = (
+    "cross-conformal: absolute residuals of fold models on the first half of each "
+    "held-out contiguous fold, their conformal quantile around the fitted model"
+)
+
+
+def calibrate(
+    unit: TuneUnit,
+    context: tuple[ModelRegistry, Mapping[str, Any]],
+    parts: Sequence[Samples],
+    folds: tuple[int, Sequence[float]],
+) -> tuple[dict[str, Any], float]:
+    """The calibration metadata (levels, half-widths, sample count, method) and the OOD
+    flag threshold of a model of ``unit`` with ``tuned`` parameters trained on ``parts``
+    (one per task), from ``n_folds`` folds of each (see the module)."""
+    registry, tuned = context
+    n_folds, levels = folds
+    truth, predicted, scores = [], [], []
+    for k in range(n_folds):
+        cuts = [fold_indices(len(part), n_folds)[k] for part in parts]
+        training = pool([part.take(train) for part, (train, _) in zip(parts, cuts, strict=True)])
+        training = restrict(training, unit.max_train, derived_seed(unit.seed, "calibrate", k))
+        held = [calibration_split(test)[0] for _, test in cuts]
+        target = pool([part.take(first) for part, first in zip(parts, held, strict=True)])
+        model = build_unit_model(registry, unit, tuned)
+        model.fit(features(training, unit.forecast), training.Y)
+        X = features(target, unit.forecast)
+        truth.append(target.Y)
+        predicted.append(np.asarray(model.predict(X)).reshape(len(X), -1))
+        scores.append(OodReference.fit(features(training, unit.forecast)).score(X))
+    calibration = Calibration.of(np.concatenate(truth), np.concatenate(predicted), levels)
+    record = {**calibration.to_dict(), "method": METHOD, "ood_neighbours": K_NEIGHBOURS}
+    return record, flag_threshold(np.concatenate(scores))
+
+
+def calibration_of(metadata: Mapping[str, Any], levels: Sequence[float]) -> Calibration:
+    """The calibration a model file carries, at ``levels``: a ``ConfigError`` in one line
+    when it carries none, or not at one of the levels."""
+    record = metadata.get("calibration")
+    if not record:
+        raise ConfigError(
+            "field 'intervals': the model was fitted without calibration, so it has no "
+            "intervals; fit it again with `intervals: [0.9]` in its config or "
+            "`exogen fit --intervals 0.9`"
+        )
+    calibration = Calibration.from_dict(record)
+    missing = [level_name(v) for v in levels if level_name(v) not in calibration.half_widths]
+    if missing:
+        raise ConfigError(
+            f"field 'intervals': the model is calibrated at {', '.join(calibration.half_widths)}"
+            f", not at {', '.join(missing)}; valid: those levels"
+        )
+    names = [level_name(v) for v in levels]
+    return Calibration(calibration.n, {name: calibration.half_widths[name] for name in names})
+
+
+def interval_columns(
+    table: pd.DataFrame,
+    position: np.ndarray,
+    predicted: np.ndarray,
+    trust: tuple[Calibration, np.ndarray, float],
+) -> pd.DataFrame:
+    """``table`` (``FittedModel.predict``'s) with, per level and output,
+    ``lower_<level>_<output>`` and ``upper_<level>_<output>``, then ``ood_score`` and
+    ``ood`` (1 flagged, 0 not); NaN on the rows without a prediction."""
+    calibration, scores, threshold = trust
+    outputs = [c for c in table.columns if c not in (ROW, REASON)]
+    columns: dict[str, np.ndarray] = {}
+    for name, (lower, upper) in calibration.bounds(predicted).items():
+        for j, output in enumerate(outputs):
+            columns[f"lower_{name}_{output}"] = _placed(len(table), position, lower[:, j])
+            columns[f"upper_{name}_{output}"] = _placed(len(table), position, upper[:, j])
+    columns["ood_score"] = _placed(len(table), position, scores)
+    columns["ood"] = _placed(len(table), position, (scores > threshold).astype(np.float64))
+    extra = pd.DataFrame(columns, index=table.index)
+    return pd.concat([table.drop(columns=REASON), extra, table[[REASON]]], axis=1)
+
+
+def _placed(n: int, position: np.ndarray, values: np.ndarray) -> np.ndarray:
+    column = np.full(n, np.nan)
+    column[position] = values
+    return column
