@@ -14,7 +14,10 @@ anything smaller: the intervals are at least as wide as split-conformal ones wou
 The OOD reference is the nearest-neighbour index of the fitted model's training inputs
 (``exogen.evaluation.ood``); its flag threshold is the conformal quantile of the
 calibration samples' scores, each against its own fold model's training inputs (a
-sample scored against an index that holds it would score 0).
+sample scored against an index that holds it would score 0). The fitted model's index
+holds more samples than any fold model's, so its distances are if anything shorter and
+the flag fires at most as often as its level says (measured: 1.2% of new samples of the
+linear test system, ``tests/experiments/test_fitted_intervals.py``, against 5%).
 """
 
 from __future__ import annotations
