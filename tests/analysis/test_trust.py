@@ -60,3 +60,17 @@ def test_a_table_without_intervals_has_no_trust_rows():
     plain = results[~results["metric"].isin(METRICS)]
     assert coverage_table(plain).empty and ood_table(plain).empty
     assert trust_finding(coverage_table(plain), ood_table(plain)) is None
+
+
+def test_the_summary_lines_quote_the_cells():
+    from exogen.analysis.trust import trust_lines, trust_record
+
+    record = trust_record(table())
+    assert record is not None
+    lines = trust_lines(record)
+    assert lines[0].startswith("Trust: 90% intervals at horizon 1")
+    assert lines[1] == (
+        "Coverage ridge direct horizon 1 at 0.9: seen 91% (2 cells), unseen 64% "
+        "(2 cells, lowest 40%)"
+    )
+    assert trust_record(table()[~table()["metric"].isin(METRICS)]) is None
