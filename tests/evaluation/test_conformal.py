@@ -22,7 +22,12 @@ from sklearn.pipeline import Pipeline
 from exogen.config.study import build_config, build_run_options
 from exogen.data.synthetic import SyntheticDataset, delta_noise, true_dynamics
 from exogen.errors import ConfigError
-from exogen.evaluation.conformal import Calibration, conformal_quantile, min_calibration
+from exogen.evaluation.conformal import (
+    Calibration,
+    conformal_quantile,
+    level_name,
+    min_calibration,
+)
 from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import NOISE, FakeRegistry, FakeSpec, PairsSource
 
@@ -191,6 +196,22 @@ def test_a_level_the_held_out_folds_cannot_calibrate_is_refused_before_anything_
             registry=FakeRegistry(),
         )
     assert not (tmp_path / "out").exists()
+
+
+def test_the_ood_flag_needs_its_own_calibration_samples_even_for_a_low_level(tmp_path):
+    """30 samples, 5 folds: 6 per held-out fold, 3 calibrate; 0.5 needs 1, the flag's
+    0.95 needs 19."""
+    with pytest.raises(ConfigError, match=r"the OOD flag \(level 0.95\) needs at least 19 .* 3 "):
+        study(
+            tmp_path,
+            {"tasks": ["A"], "algorithms": ["ridge"], "intervals": [0.5]},
+            dataset=PairsSource(n_pairs=30),
+            registry=FakeRegistry(),
+        )
+
+
+def test_a_level_is_named_in_positional_notation():
+    assert [level_name(v) for v in (0.9, 0.5, 0.00001)] == ["0.9", "0.5", "0.00001"]
 
 
 @pytest.mark.parametrize("levels", [[1.2], [0.0], [0.9, 0.9]])

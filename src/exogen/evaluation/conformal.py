@@ -40,8 +40,9 @@ _RANK_TOLERANCE = 1e-9
 
 
 def level_name(level: float) -> str:
-    """A level as the metrics and columns name it: ``0.9`` -> ``"0.9"``."""
-    return f"{level:g}"
+    """A level as the metrics and columns name it, in positional notation: ``0.9`` ->
+    ``"0.9"``, ``0.00001`` -> ``"0.00001"`` (never ``1e-05``)."""
+    return np.format_float_positional(float(level), trim="-")
 
 
 def _rank(n: int, level: float) -> int:

@@ -21,6 +21,7 @@ from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
+from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.models.registry import result_name
 from exogen.samples import (
     Samples,
@@ -405,18 +406,21 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
 
 
 def _check_calibrated(config: StudyConfig, samples: Samples) -> None:
-    """Half of the smallest held-out fold of a task calibrates its intervals
-    (``exogen.evaluation.conformal``): it must hold enough samples for every level."""
+    """Half of the smallest held-out fold of a task calibrates its intervals and the OOD
+    flag (``exogen.evaluation.conformal``, ``exogen.evaluation.ood``): it must hold
+    enough samples for every level and for the flag's."""
     held_out = len(samples) // config.n_folds
     calibration = len(calibration_split(np.arange(held_out))[0])
-    for level in config.intervals:
+    levels = [(v, f"level {level_name(v)}") for v in config.intervals]
+    if levels:
+        levels.append((FLAG_LEVEL, f"the OOD flag (level {level_name(FLAG_LEVEL)})"))
+    for level, what in levels:
         if calibration < min_calibration(level):
             raise ConfigError(
-                f"field 'intervals': level {level_name(level)} needs at least "
-                f"{min_calibration(level)} calibration samples; participant "
-                f"{samples.participant}, task {samples.task} gives {calibration} (half of a "
-                f"held-out fold of {held_out}); valid: a lower level, fewer folds or more "
-                "samples"
+                f"field 'intervals': {what} needs at least {min_calibration(level)} "
+                f"calibration samples; participant {samples.participant}, task "
+                f"{samples.task} gives {calibration} (half of a held-out fold of {held_out}); "
+                "valid: a lower level, fewer folds or more samples"
             )
 
 
