@@ -219,3 +219,46 @@ def test_a_bad_level_is_a_config_error_naming_the_field(levels):
     with pytest.raises(ConfigError, match=r"field 'intervals'") as caught:
         build_config({"intervals": levels})
     assert "\n" not in str(caught.value)
+
+
+def test_rollout_intervals_of_the_true_dynamics_match_the_noise_at_one_step(tmp_path):
+    """A rollout's first step is the one-step prediction: with a window at every row
+    (``rollout_stride`` 1; about 390 calibrate per fold), its 90% intervals at horizon 1
+    cover 90% +- 1.5 points at the noise width +- 5%, seen and unseen."""
+    results = study(
+        tmp_path,
+        {
+            "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 9}},
+            "tasks": ["H", "V"],
+            "algorithms": ["truth"],
+            "intervals": [0.9],
+            "prediction": ["rollout"],
+            "horizons": [1, 2],
+            "rollout_stride": 1,
+        },
+        registry=TruthRegistry(),
+    )
+    one_step = results[(results["horizon"] == 1) & (results["prediction"] == "rollout")]
+    sigma = delta_noise(SyntheticDataset(participants=1, blocks=9), 1)
+    for seen in (True, False):
+        coverage = diagonal(one_step, "coverage_0.9", seen)
+        assert len(coverage) == 5 and np.all(np.abs(coverage - 0.9) <= 0.015), coverage
+        width = diagonal(one_step, "interval_width_0.9", seen).drop("all") / (Z90_WIDTH * sigma)
+        assert np.all(np.abs(width - 1) <= 0.05), width
+    assert {"coverage_0.9"} <= set(results.loc[results["horizon"] == 2, "metric"])
+
+
+def test_too_few_rollout_windows_to_calibrate_are_refused_before_anything_runs(tmp_path):
+    """Synthetic participant 1, 2 blocks: a window every 200 rows leaves fewer than 9 in
+    half a held-out fold."""
+    raw = {
+        "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+        "tasks": ["H"],
+        "algorithms": ["truth"],
+        "intervals": [0.9],
+        "prediction": ["rollout"],
+        "rollout_stride": 200,
+    }
+    with pytest.raises(ConfigError, match=r"field 'intervals': level 0.9 of the rollouts needs"):
+        study(tmp_path, raw, registry=TruthRegistry())
+    assert not (tmp_path / "out").exists()

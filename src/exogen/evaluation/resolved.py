@@ -21,6 +21,7 @@ from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
+from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.models.registry import result_name
 from exogen.samples import (
@@ -421,6 +422,31 @@ def _check_calibrated(config: StudyConfig, samples: Samples) -> None:
                 f"calibration samples; participant {samples.participant}, task "
                 f"{samples.task} gives {calibration} (half of a held-out fold of {held_out}); "
                 "valid: a lower level, fewer folds or more samples"
+            )
+
+
+def check_rollout_calibration(
+    config: StudyConfig,
+    samples: Mapping[tuple[int, str, int], Samples],
+    windows: Mapping[tuple[int, str], Windows],
+) -> None:
+    """The rollouts' intervals are calibrated on the windows within the first half of a
+    held-out fold: every fold of every task must hold enough of them for the highest
+    level (a ``ConfigError`` naming the fields that decide it)."""
+    if not config.intervals or not windows:
+        return
+    level = max(config.intervals)
+    for (participant, task), task_windows in windows.items():
+        rows = samples[(participant, task, 1)].row
+        folds = fold_indices(len(rows), config.n_folds, config.folds, config.seed)
+        found = min(len(task_windows.within(rows[calibration_split(test)[0]])) for _, test in folds)
+        if found < min_calibration(level):
+            raise ConfigError(
+                f"field 'intervals': level {level_name(level)} of the rollouts needs at "
+                f"least {min_calibration(level)} calibration windows; participant "
+                f"{participant}, task {task} has {found} in half a held-out fold (a window "
+                f"every {config.rollout_stride} rows); valid: a lower level, a smaller "
+                "'rollout_stride', fewer folds"
             )
 
 

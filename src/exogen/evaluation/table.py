@@ -41,6 +41,9 @@ def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[
         for horizon in unit.forecast.rollout_horizons:
             where = scored(task, horizon, "rollout")
             rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
+            trust = record.get("rollout_trust", {}).get(task, {})
+            if str(horizon) in trust:
+                rows += interval_rows(where, outputs, trust[str(horizon)])
         seconds = rollouts["predict_seconds"]
         rows.append(scored(task, 1, "rollout").scores(ALL_OUTPUTS, "predict_seconds", seconds))
     return rows
@@ -87,20 +90,26 @@ def score_rows(
 def trust_rows(
     where: ResultRow, outputs: Sequence[str], trust: Mapping[str, Any]
 ) -> list[ResultRow]:
-    """The rows of one test set's trust (``exogen.evaluation.trust``): per level,
-    ``coverage_<level>`` and ``interval_width_<level>`` per output and averaged over the
-    outputs (coverage as a fraction, width in the output's unit); ``ood_share`` (the
-    share of samples flagged) and ``ood_auroc`` (output ``all``; no row where it is
-    undefined)."""
-    metrics = IntervalStats.from_dict(trust["intervals"]).metrics()
-    rows = []
-    for name, values in metrics.items():
-        rows += [where.scores(output, name, float(values[j])) for j, output in enumerate(outputs)]
-        rows.append(where.scores(ALL_OUTPUTS, name, float(np.mean(values))))
+    """The rows of one test set's trust (``exogen.evaluation.trust``): its intervals'
+    (``interval_rows``), ``ood_share`` (the share of samples flagged) and ``ood_auroc``
+    (output ``all``; no row where it is undefined)."""
+    rows = interval_rows(where, outputs, trust["intervals"])
     ood = trust["ood"]
     rows.append(where.scores(ALL_OUTPUTS, "ood_share", ood["flagged"] / ood["n"]))
     if np.isfinite(ood["auroc"]):  # undefined where no sample, or every one, errs large
         rows.append(where.scores(ALL_OUTPUTS, "ood_auroc", float(ood["auroc"])))
+    return rows
+
+
+def interval_rows(
+    where: ResultRow, outputs: Sequence[str], intervals: Mapping[str, Any]
+) -> list[ResultRow]:
+    """Per level, ``coverage_<level>`` and ``interval_width_<level>`` per output and
+    averaged over the outputs (coverage as a fraction, width in the output's unit)."""
+    rows = []
+    for name, values in IntervalStats.from_dict(intervals).metrics().items():
+        rows += [where.scores(output, name, float(values[j])) for j, output in enumerate(outputs)]
+        rows.append(where.scores(ALL_OUTPUTS, name, float(np.mean(values))))
     return rows
 
 

@@ -19,7 +19,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from exogen.errors import ExogenError
-from exogen.evaluation.conformal import calibration_split
+from exogen.evaluation.conformal import Calibration, IntervalStats, calibration_split
 from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.resolved import ModelRegistry
@@ -209,6 +209,8 @@ def run_fit_unit(
                 task: _roll_out(unit, model, _test_windows(data, task, tests[task]))
                 for task in tests
             }
+            if unit.forecast.intervals:
+                record["rollout_trust"] = _rollout_trust(unit, model, data, tests)
     record |= {
         "outputs": list(training.output_names),
         "n_train": len(training),
@@ -261,6 +263,17 @@ def fold_sets(unit: FitUnit, data: UnitData) -> FoldSets:
     return FoldSets(training, tests, len(pooled) + unit.shots)
 
 
+def _halves(unit: FitUnit, data: UnitData) -> list[tuple[int, Samples, np.ndarray, np.ndarray]]:
+    """Per member of the unit's training set: its owner, its samples, and the first
+    (calibration) and second half of its held-out fold (``calibration_split``)."""
+    return [
+        (owner, samples, *calibration_split(test))
+        for (owner, _), (samples, _, test) in zip(
+            unit.members, member_folds(unit, data), strict=True
+        )
+    ]
+
+
 def trust_sets(
     unit: FitUnit, data: UnitData, tests: Mapping[str, Samples]
 ) -> tuple[Samples, dict[str, Samples]]:
@@ -268,12 +281,11 @@ def trust_sets(
     fold, pooled; ``exogen.evaluation.conformal``) and, per test task, where its trust is
     measured: the second half of a member's held-out fold, the test set of another task;
     each cut to ``max_test`` as ``_score`` cuts it."""
-    parts = member_folds(unit, data)
-    halves = [(samples, *calibration_split(test)) for samples, _, test in parts]
-    calibration = pool([samples.take(first) for samples, first, _ in halves])
+    halves = _halves(unit, data)
+    calibration = pool([samples.take(first) for _, samples, first, _ in halves])
     held_out = {
         samples.task: samples.take(second)
-        for (owner, _), (samples, _, second) in zip(unit.members, halves, strict=True)
+        for owner, samples, _, second in halves
         if owner == unit.participant
     }
     evaluation = {
@@ -285,6 +297,41 @@ def trust_sets(
         for task, target in tests.items()
     }
     return calibration, evaluation
+
+
+def _rollout_trust(
+    unit: FitUnit, model: Any, data: UnitData, tests: Mapping[str, Samples]
+) -> dict[str, Any]:
+    """Per test task and rollout horizon, the interval statistics of the rollouts,
+    calibrated per horizon on the rollouts within the first half of the held-out folds
+    of the participant's own member tasks, measured within the second half of a member's
+    fold and on every window of another task; none for a training set of other
+    participants' tasks only (their rollout windows are not read)."""
+    own = [h for h in _halves(unit, data) if h[0] == unit.participant]
+    calibrating = [data.windows[s.task].within(s.row[first]) for _, s, first, _ in own]
+    pairs = [_rollout_pairs(unit, model, windows) for windows in calibrating if len(windows)]
+    if not pairs:
+        return {}
+    horizons = unit.forecast.rollout_horizons
+    calibration = {
+        h: Calibration.of(
+            np.concatenate([p[h][0] for p in pairs]),
+            np.concatenate([p[h][1] for p in pairs]),
+            unit.forecast.intervals,
+        )
+        for h in horizons
+    }
+    second = {s.task: s.row[rest] for _, s, _, rest in own}
+    scores = {}
+    for task, target in tests.items():
+        windows = _test_windows(data, task, target)
+        if task in second:
+            windows = data.windows[task].within(second[task])
+        measured = _rollout_pairs(unit, model, windows)
+        scores[task] = {
+            str(h): IntervalStats.of(*measured[h], calibration[h]).to_dict() for h in horizons
+        }
+    return scores
 
 
 def _trust_scores(
@@ -357,13 +404,10 @@ def _score(unit: FitUnit, model: Any, task: str, target: Samples) -> dict[str, A
     return scores
 
 
-def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
-    """The statistics of the rollouts from ``windows`` (on the home task, those within its
-    held-out block; on another task, every one) at each rollout horizon, keyed by the
-    horizon as text, as JSON stores it."""
+def _trajectory(unit: FitUnit, model: Any, windows: Windows) -> np.ndarray:
+    """The model's rollouts from ``windows`` (``exogen.evaluation.rollout``)."""
     forecast = unit.forecast
-    started = time.perf_counter()
-    trajectory = roll_out(
+    return roll_out(
         model,
         windows,
         input_columns=forecast.input_columns,
@@ -371,6 +415,23 @@ def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
         history_form=forecast.history_form,
         features=forecast.features,
     )
+
+
+def _rollout_pairs(
+    unit: FitUnit, model: Any, windows: Windows
+) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Per rollout horizon, the truth and the rollouts' prediction of it."""
+    trajectory = _trajectory(unit, model, windows)
+    return {h: rollout_targets(windows, trajectory, h)[:2] for h in unit.forecast.rollout_horizons}
+
+
+def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
+    """The statistics of the rollouts from ``windows`` (on the home task, those within its
+    held-out block; on another task, every one) at each rollout horizon, keyed by the
+    horizon as text, as JSON stores it."""
+    forecast = unit.forecast
+    started = time.perf_counter()
+    trajectory = _trajectory(unit, model, windows)
     scores: dict[str, Any] = {"predict_seconds": time.perf_counter() - started}
     for horizon in forecast.rollout_horizons:
         truth, guess, last = rollout_targets(windows, trajectory, horizon)

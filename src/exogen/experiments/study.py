@@ -38,6 +38,7 @@ from exogen.data.registry import DatasetSource
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
+    check_rollout_calibration,
     resolve_study,
     size_notes,
     study_samples,
@@ -157,7 +158,9 @@ def run_study(
     }
     samples = study_samples(plan, frames)
     label = "; ".join([config.label(), *size_notes(config, samples)])
-    unit_data = _unit_data(plan, samples, study_windows(plan, frames))
+    windows = study_windows(plan, frames)
+    check_rollout_calibration(config, samples, windows)
+    unit_data = _unit_data(plan, samples, windows)
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
