@@ -105,3 +105,14 @@ def test_the_description_holds_the_typed_fields_as_plain_values():
     assert description["members"] == [[1, "H"]]
     assert description["data"]["inputs"] == list(plan.config.input_columns)
     assert description["forecast"]["history"] == 1
+
+
+def test_intervals_change_the_fit_units_and_leave_the_tuning_units_as_they_were():
+    """A tuning unit chooses parameters by inner CV; the intervals do not enter it, so a
+    study that adds them reuses its tuning."""
+    raw = {**BASE, "tuning": {"grids": {"ridge": {"alpha": [0.1, 1.0]}}}}
+    plain = resolve_study(build_config(raw))
+    both = resolve_study(build_config({**raw, "intervals": [0.9]}))
+    assert {u.key for u in tuning_units(plain)} == {u.key for u in tuning_units(both)}
+    assert tuning_units(plain)
+    assert not {u.key for u in fit_units(plain, {})} & {u.key for u in fit_units(both, {})}
