@@ -22,7 +22,9 @@ from exogen.experiments.fitted import fit_model, load_model
 from tests.evaluation.study_fakes import NOISE, FakeRegistry, PairsSource, true_samples
 
 runner = CliRunner()
-SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
+#: 2 threshold blocks of 250 rows per task: half a held-out fold holds the 19 samples the
+#: OOD flag's 0.95 level needs
+SMALL = {"participants": 1, "blocks": 2, "block_rows": 250}
 OUTPUTS = ["elbow_angle_delta", "elbow_velocity_delta", "wrist_angle_delta"]
 OUTPUTS.append("wrist_velocity_delta")
 
