@@ -53,6 +53,9 @@ def test_the_finding_quotes_the_table():
     text = trust_finding(coverage_table(results), ood_table(results))
     assert text is not None
     assert "ridge 91% seen, 64% unseen (OOD AUROC 0.80)" in text
+    assert text.endswith(
+        "within a task at least the level, on a new task up to 26 point(s) under it."
+    )
 
 
 def test_a_table_without_intervals_has_no_trust_rows():

@@ -118,8 +118,9 @@ def ood_table(results: pd.DataFrame) -> pd.DataFrame:
 
 def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
     """One sentence from the numbers: at the highest level and shortest horizon of the
-    direct predictions, per algorithm, the median coverage seen and unseen and the OOD
-    score's median AUROC; None without coverage rows."""
+    first prediction kind, per algorithm, the median coverage seen and unseen and the OOD
+    score's median AUROC, and how far under the level each falls at worst; None without
+    coverage rows."""
     if coverage.empty:
         return None
     top = coverage[coverage["level"] == max(coverage["level"], key=float)]
@@ -133,13 +134,22 @@ def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
             f"{row.algorithm} {_percent(row.seen_coverage)} seen, "
             f"{_percent(row.unseen_coverage)} unseen (OOD AUROC {area:.2f})"
         )
-    level = _percent(float(top["level"].iloc[0]))
+    level = float(top["level"].iloc[0])
     return (
-        f"{level} intervals at horizon {int(top['horizon'].iloc[0])} cover a median of "
-        + "; ".join(parts)
-        + ": the calibration holds within a task, coverage on a new task is what it is "
-        "measured to be."
+        f"{_percent(level)} intervals at horizon {int(top['horizon'].iloc[0])} cover a median "
+        f"of {'; '.join(parts)}: within a task {_shortfall(level, top['seen_coverage'])}, "
+        f"on a new task {_shortfall(level, top['unseen_coverage'])}."
     )
+
+
+def _shortfall(level: float, medians: pd.Series) -> str:
+    """How far the worst median falls under the level, in words."""
+    worst = 100 * (level - float(medians.min())) if medians.notna().any() else float("nan")
+    if not np.isfinite(worst):
+        return "no cell"
+    if worst <= 0:
+        return "at least the level"
+    return f"up to {worst:.0f} point(s) under it"
 
 
 def _percent(value: float | None) -> str:
