@@ -53,6 +53,14 @@ EDITS = {
     ),
     "a feature renamed": ({"features": ["x"]}, "does not follow from the inputs"),
     "rows before below the history": ({"history": 2, "rows_before": 1}, "rows_before 1"),
+    "a calibration width dropped": (
+        {"calibration": {"n": 10, "half_widths": {"0.9": [0.1]}, "ood_threshold": 1.0}},
+        "field 'calibration.half_widths': one width per output (4)",
+    ),
+    "a negative calibration width": (
+        {"calibration": {"n": 10, "half_widths": {"0.9": [-1.0] * 4}, "ood_threshold": 1.0}},
+        "field 'calibration.half_widths.0.9.0'",
+    ),
 }
 
 
