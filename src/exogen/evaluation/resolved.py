@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
+import numpy as np
 import pandas as pd
 
 from exogen.config.model_params import check_model_params
@@ -19,6 +20,9 @@ from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
 from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
+from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
+from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.models.registry import result_name
 from exogen.samples import (
     Samples,
@@ -347,6 +351,7 @@ def study_samples(
             _check_feasible(config, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
+            _check_calibrated(config, selected)
             samples[(participant, task, horizon)] = selected
     check_shots(config.training, {(p, t): len(s) for (p, t, _), s in samples.items()})
     return samples
@@ -399,6 +404,50 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
         f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
         f"samples each; valid: at least {needed}"
     )
+
+
+def _check_calibrated(config: StudyConfig, samples: Samples) -> None:
+    """Half of the smallest held-out fold of a task calibrates its intervals and the OOD
+    flag (``exogen.evaluation.conformal``, ``exogen.evaluation.ood``): it must hold
+    enough samples for every level and for the flag's."""
+    held_out = len(samples) // config.n_folds
+    calibration = len(calibration_split(np.arange(held_out))[0])
+    levels = [(v, f"level {level_name(v)}") for v in config.intervals]
+    if levels:
+        levels.append((FLAG_LEVEL, f"the OOD flag (level {level_name(FLAG_LEVEL)})"))
+    for level, what in levels:
+        if calibration < min_calibration(level):
+            raise ConfigError(
+                f"field 'intervals': {what} needs at least {min_calibration(level)} "
+                f"calibration samples; participant {samples.participant}, task "
+                f"{samples.task} gives {calibration} (half of a held-out fold of {held_out}); "
+                "valid: a lower level, fewer folds or more samples"
+            )
+
+
+def check_rollout_calibration(
+    config: StudyConfig,
+    samples: Mapping[tuple[int, str, int], Samples],
+    windows: Mapping[tuple[int, str], Windows],
+) -> None:
+    """The rollouts' intervals are calibrated on the windows within the first half of a
+    held-out fold: every fold of every task must hold enough of them for the highest
+    level (a ``ConfigError`` naming the fields that decide it)."""
+    if not config.intervals or not windows:
+        return
+    level = max(config.intervals)
+    for (participant, task), task_windows in windows.items():
+        rows = samples[(participant, task, 1)].row
+        folds = fold_indices(len(rows), config.n_folds, config.folds, config.seed)
+        found = min(len(task_windows.within(rows[calibration_split(test)[0]])) for _, test in folds)
+        if found < min_calibration(level):
+            raise ConfigError(
+                f"field 'intervals': level {level_name(level)} of the rollouts needs at "
+                f"least {min_calibration(level)} calibration windows; participant "
+                f"{participant}, task {task} has {found} in half a held-out fold (a window "
+                f"every {config.rollout_stride} rows); valid: a lower level, a smaller "
+                "'rollout_stride', fewer folds"
+            )
 
 
 def study_windows(

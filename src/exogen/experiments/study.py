@@ -40,6 +40,7 @@ from exogen.errors import DataError
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
+    check_rollout_calibration,
     interpolation_notes,
     resolve_study,
     size_notes,
@@ -164,7 +165,9 @@ def run_study(
     rows = {key: len(frame) for key, frame in frames.items()}
     notes = [*size_notes(config, samples), *interpolation_notes(config, rows)]
     label = "; ".join([config.label(), *notes])
-    unit_data = _unit_data(plan, samples, study_windows(plan, frames))
+    windows = study_windows(plan, frames)
+    check_rollout_calibration(config, samples, windows)
+    unit_data = _unit_data(plan, samples, windows)
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
