@@ -98,6 +98,9 @@ def _report_process(study: Path) -> subprocess.Popen:
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
+        # a shell's background job ignores SIGINT, and its children inherit that: restore
+        # the default, so that Python turns SIGINT into KeyboardInterrupt as on a terminal
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 

@@ -273,6 +273,23 @@ def test_predict_names_the_columns_a_frame_lacks(saved):
         load_model(saved).predict(frame)
 
 
+@pytest.mark.parametrize(
+    ("column", "value", "words"),
+    [
+        ("elbow_angle", 1e9, "absurd value 1e\\+09"),
+        ("elbow_angle", 5000.0, "5000 degrees: beyond 3600 degrees"),
+        ("biceps_threshold", 500.0, "threshold 500 outside the device's range"),
+    ],
+)
+def test_predict_checks_a_frame_against_the_device_as_a_loader_does(saved, column, value, words):
+    frame = small_frame("E")
+    frame.loc[frame.index[7], column] = value
+    with pytest.raises(DataError, match=words) as refused:
+        load_model(saved).predict(frame)
+    assert (refused.value.column, refused.value.row) == (column, 7)
+    assert "\n" not in str(refused.value)
+
+
 def test_on_one_task_the_tuning_is_the_studys(tmp_path):
     """A model fitted on one home task is tuned on the samples the study tunes on: every
     candidate scores the study's inner R^2, and the same one is chosen."""

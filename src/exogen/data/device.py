@@ -46,22 +46,26 @@ def check_device_values(
     frame: pd.DataFrame, source: str | Path, file_names: Mapping[str, str] | None = None
 ) -> None:
     """Absurd magnitudes, angles and rates no joint reaches, thresholds that are
-    fractional or out of the device's range, in a canonical frame.
+    fractional or out of the device's range, in the columns of a canonical frame that
+    ``frame`` holds.
 
     ``file_names`` maps a canonical column to the file's own name for it (messages use
     the file's names)."""
     names = file_names or {}
-    values = frame.loc[:, list(SIGNALS)].to_numpy(dtype=np.float64)
+    signals = tuple(c for c in SIGNALS if c in frame.columns)  # a model reads some alone
+    values = frame.loc[:, list(signals)].to_numpy(dtype=np.float64)
     _first_bad(
         np.abs(values) > ABSURD_MAGNITUDE,
         values,
-        SIGNALS,
+        signals,
         source,
         names,
         f"absurd value {{value:g}}: no recorded signal exceeds {ABSURD_MAGNITUDE:g} in "
         "magnitude (a unit or export mistake?)",
     )
     for column, (bound, unit) in RANGES.items():
+        if column not in frame.columns:
+            continue
         series = frame[[column]].to_numpy(dtype=np.float64)
         _first_bad(
             np.abs(series) > bound,
@@ -77,11 +81,12 @@ def check_device_values(
 
 
 def _check_thresholds(frame: pd.DataFrame, source: str | Path, names: Mapping[str, str]) -> None:
-    thresholds = frame.loc[:, list(ROBOT_ACTION)].to_numpy(dtype=np.float64)
+    actions = tuple(c for c in ROBOT_ACTION if c in frame.columns)
+    thresholds = frame.loc[:, list(actions)].to_numpy(dtype=np.float64)
     _first_bad(
         thresholds != np.round(thresholds),
         thresholds,
-        ROBOT_ACTION,
+        actions,
         source,
         names,
         "fractional threshold {value!r}: the device's thresholds are whole effort units",
@@ -90,7 +95,7 @@ def _check_thresholds(frame: pd.DataFrame, source: str | Path, names: Mapping[st
     _first_bad(
         (thresholds < low) | (thresholds > high),
         thresholds,
-        ROBOT_ACTION,
+        actions,
         source,
         names,
         f"threshold {{value:g}} outside the device's range {low}..{high}",

@@ -26,6 +26,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.config.study import StudyConfig, build_config
+from exogen.data.device import check_device_values
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
@@ -128,6 +129,8 @@ class FittedModel:
         rows predicted."""
         meta = self.metadata
         _check_columns(frame, [*meta["inputs"], *output_quantities(meta["target"])])
+        # the checks of every loader: a frame built by hand gets them here
+        check_device_values(frame, frame.attrs.get("source", "the frame to predict"))
         built = build_features(
             frame,
             inputs=tuple(meta["inputs"]),
