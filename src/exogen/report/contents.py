@@ -115,12 +115,25 @@ def _of_one_task_training(
     return built
 
 
+def _of_pearl_study(
+    build: Callable[[ReportContext], Section | None],
+) -> Callable[[ReportContext], Section | None]:
+    """The comparison with the paper's numbers, which were measured on the PeARL
+    recordings: None for a study of any other dataset (one's own recordings, the
+    synthetic MyoPro), whose scores the paper's say nothing about."""
+
+    def built(context: ReportContext) -> Section | None:
+        return build(context) if caveats.is_pearl_study(context.study.config) else None
+
+    return built
+
+
 #: every section after the findings, in reading order; the unseen-task section first,
 #: so that its sentences open the findings (the section itself is an extended analysis;
 #: without skill rows the configuration's finding says which fields would add them)
 SECTIONS: tuple[SectionSpec, ...] = (
     SectionSpec(unseen.build, "extended", unseen.findings),
-    SectionSpec(_of_one_task_training(comparison.build), "paper", _paper),
+    SectionSpec(_of_pearl_study(_of_one_task_training(comparison.build)), "paper", _paper),
     SectionSpec(_of_one_task_training(graphs.build), "paper", _scores),
     SectionSpec(_of_one_task_training(matrices.build), "paper"),
     SectionSpec(_of_one_task_training(threshold.build), "paper", _threshold),

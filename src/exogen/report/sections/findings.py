@@ -11,8 +11,9 @@ from exogen.analysis.findings import headline_table
 from exogen.analysis.findings import percent as percent_text
 from exogen.analysis.matrices import algorithms, has_transfer_matrices, participants, tasks
 from exogen.report.context import ReportContext
-from exogen.report.document import Finding, Findings, Paragraph, Section
+from exogen.report.document import Block, Finding, Findings, Paragraph, Section
 from exogen.report.figures.headline import headline_figure
+from exogen.report.sections.caveats import is_pearl_study
 from exogen.report.tables import PERCENT, percent
 from exogen.results import training_kind
 
@@ -34,6 +35,10 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
     if not has_transfer_matrices(context.results):
         return section  # no one-task training set: no R² score to compare with the paper's
     table = headline_table(context.headline, context.paper_scores)
+    if not is_pearl_study(context.study.config):
+        # the paper's scores were measured on PeARL alone: no comparison for other data
+        scores = table.drop(columns=["paper", "difference"])
+        return section.add(_scores_table(context, scores))
     return section.add(
         context.writer.figure(
             "headline_scores",
@@ -44,15 +49,19 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
             headline_figure(table),
             _alt(table),
         ),
-        context.writer.table(
-            "headline_scores",
-            "Scores per algorithm (%)",
-            table,
-            FORMATS,
-            PERCENT,
-            index=False,
-            source="results.parquet",
-        ),
+        _scores_table(context, table),
+    )
+
+
+def _scores_table(context: ReportContext, table: pd.DataFrame) -> Block:
+    return context.writer.table(
+        "headline_scores",
+        "Scores per algorithm (%)",
+        table,
+        FORMATS,
+        PERCENT,
+        index=False,
+        source="results.parquet",
     )
 
 
