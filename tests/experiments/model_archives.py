@@ -8,6 +8,7 @@ import hashlib
 import io
 import json
 import zipfile
+from pathlib import Path
 
 from exogen.experiments.model_file import METADATA_MEMBER
 
@@ -46,3 +47,18 @@ def with_metadata(original: bytes, resign: bool = True, **changed: object) -> by
     if resign:
         metadata["checksum"] = hand_checksum(members, metadata)
     return rezipped(original, METADATA_MEMBER, json.dumps(metadata).encode())
+
+
+#: the synthetic dataset of the model-file tests: small enough to fit in seconds
+SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
+
+
+def small_ridge_file(folder: Path) -> bytes:
+    """The bytes of a ridge model file fitted on a small synthetic task (a few seconds)."""
+    import exogen
+
+    config = exogen.build_config(
+        {"dataset": {"name": "synthetic", "params": SMALL}, "selection": {"kind": "all"}}
+    )
+    model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
+    return Path(model.save(folder / "m.skops")).read_bytes()

@@ -6,8 +6,6 @@ checksum itself), so that the field checks behind it are tested too."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from typer.testing import CliRunner
 
@@ -15,19 +13,14 @@ import exogen
 from exogen.cli.main import app
 from exogen.errors import DataError
 from exogen.experiments.model_file import METADATA_MEMBER
-from tests.experiments.model_archives import with_metadata
+from tests.experiments.model_archives import small_ridge_file, with_metadata
 
-SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
 runner = CliRunner()
 
 
 @pytest.fixture(scope="module")
 def model_bytes(tmp_path_factory: pytest.TempPathFactory) -> bytes:
-    config = exogen.build_config(
-        {"dataset": {"name": "synthetic", "params": SMALL}, "selection": {"kind": "all"}}
-    )
-    model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-    return Path(model.save(tmp_path_factory.mktemp("model") / "m.skops")).read_bytes()
+    return small_ridge_file(tmp_path_factory.mktemp("model"))
 
 
 EDITS = {
