@@ -301,3 +301,23 @@ def test_killing_the_study_leaves_no_worker_processes(tmp_path):
         if parent.poll() is None:
             parent.kill()
             parent.wait()
+
+
+def test_a_study_failing_as_it_writes_leaves_the_previous_tables_whole(tmp_path, monkeypatch):
+    """The tables, summary and config are built beside the folder and moved in together:
+    a failure while writing them (here the summary's Markdown) changes no file of the
+    previous study, and leaves no temporary folder."""
+    from exogen.experiments import study as study_module
+
+    out = tmp_path / "study"
+    study(out, seed=0, folds="shuffled")
+    tables = {name: digest for name, digest in hashes(out).items() if "/" not in name}
+
+    def failing(summary):
+        raise RuntimeError("the summary failed")
+
+    monkeypatch.setattr(study_module, "summary_markdown", failing)
+    with pytest.raises(RuntimeError, match="the summary failed"):
+        study(out, seed=1, folds="shuffled", force=True)
+    assert {name: d for name, d in hashes(out).items() if "/" not in name} == tables
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["study"]

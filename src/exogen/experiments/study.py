@@ -31,7 +31,7 @@ import pandas as pd
 from exogen.analysis.summary import build_summary, restriction_notes, summary_markdown
 from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
-from exogen.atomic import replace_atomically, write_atomic
+from exogen.atomic import replace_atomically, replace_folder_atomically, write_atomic
 from exogen.config.identity import study_identity
 from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
@@ -188,9 +188,7 @@ def run_study(
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
-        if replaces:
-            clear(folder)
-        _write_folder(plan, options, outcome, findings_to_json(quality), trials)
+        _write_folder(plan, options, outcome, (findings_to_json(quality), trials), replaces)
     return outcome
 
 
@@ -336,28 +334,40 @@ def _write_folder(
     plan: ResolvedStudy,
     options: RunOptions,
     outcome: StudyOutcome,
-    quality: str,
-    trials: pd.DataFrame,
+    data: tuple[str, pd.DataFrame],
+    replaces: bool,
 ) -> None:
-    """Write every file of the folder, each atomically: first the config (from then on
-    the folder names this study), the results table last (its presence means complete)."""
-    folder = StudyDir(outcome.out)
-    _write_start(plan, options, folder, outcome.summary["label"])
-    # every file written after config.yaml records its identity (``exogen.config.identity``)
-    outcome.summary["study"] = study_identity(folder)
-    write_atomic(folder.quality, quality.encode("utf-8"))
-    replace_atomically(folder.trials, lambda path: write_parquet(trials, path))
-    summary = outcome.summary
-    write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
-    write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
-    _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
+    """Write every file of the folder (``data``: the quality findings as JSON and the
+    trial table): built together beside it, then moved in with SIGINT and SIGTERM held
+    back (``replace_folder_atomically``, the folder's other entries, its unit store among
+    them, kept), so that an interrupted or failing run leaves the previous tables,
+    summary and config whole, never a mix of two runs. A study that ``replaces`` another
+    removes that one's tables and report only once its own are built."""
+    quality, trials = data
+    target = StudyDir(outcome.out)
+    with replace_folder_atomically(target.path, whole=False) as building:
+        folder = StudyDir(building)
+        _write_start(plan, options, folder, outcome.summary["label"], target)
+        # every file written after config.yaml records its identity (``exogen.config.identity``)
+        outcome.summary["study"] = study_identity(folder)
+        write_atomic(folder.quality, quality.encode("utf-8"))
+        replace_atomically(folder.trials, lambda path: write_parquet(trials, path))
+        summary = outcome.summary
+        write_atomic(folder.summary_json, json.dumps(summary, indent=2).encode("utf-8"))
+        write_atomic(folder.summary_md, summary_markdown(summary).encode("utf-8"))
+        _write_tables(folder, plan, (outcome.results, outcome.tuning), options.csv)
+        if replaces:
+            clear(target)
 
 
-def _write_start(plan: ResolvedStudy, options: RunOptions, folder: StudyDir, label: str) -> None:
-    """Record the resolved config and the provenance, each headed by the label."""
+def _write_start(
+    plan: ResolvedStudy, options: RunOptions, folder: StudyDir, label: str, target: StudyDir
+) -> None:
+    """Record the resolved config and the provenance, each headed by the label, in
+    ``folder``; the config names ``target`` as its ``out``, where the files go."""
     config = plan.config
     run = options.model_copy(
-        update={"out": folder.path, "unit_store": options.unit_store_dir(config)}
+        update={"out": target.path, "unit_store": options.unit_store_dir(config)}
     )
     write_atomic(folder.config, config_yaml(_resolved(plan), run, label).encode("utf-8"))
     provenance = {
