@@ -245,10 +245,11 @@ def test_offline_download_error_names_both_ways_out(tmp_path, monkeypatch):
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     monkeypatch.delenv(pearl.DATA_DIR_ENV, raising=False)
-    monkeypatch.setenv(pearl.CACHE_DIR_ENV, str(tmp_path))
+    monkeypatch.setenv(pearl.CACHE_DIR_ENV, str(tmp_path / "cache" / "pearl"))
     monkeypatch.setenv(pearl.BASE_URL_ENV, f"http://127.0.0.1:{port}/")
     with pytest.raises(pearl.DownloadError) as info:
         pearl.fetch_file("participant1/Processed_data_H.csv")
+    assert list(tmp_path.iterdir()) == []  # no empty cache folder left behind
     message = str(info.value)
     assert "\n" not in message
     assert "participant1/Processed_data_H.csv" in message

@@ -126,17 +126,35 @@ def fetch_file(relative: str) -> Path:
         return verify_file(root / relative, relative)
     if relative not in CHECKSUMS:
         raise DataError(f"not a file of {NAME}", file=relative)
+    cache = cache_dir()
+    existed = {folder for folder in (cache, *cache.parents) if folder.is_dir()}
     try:
         path = Path(_fetcher().fetch(relative, progressbar=False))
     except ValueError as exc:  # pooch: hash mismatch after download
+        _remove_empty_folders(cache, existed)
         raise DataError(f"downloaded file failed its checksum: {exc}", file=relative) from None
     except Exception as exc:  # network failures come in many types (requests, OSError)
+        _remove_empty_folders(cache, existed)
         raise DownloadError(
             f"could not download {relative} of {NAME} ({type(exc).__name__}: {exc}). "
             f"Offline? Use `--dataset synthetic`, or set {DATA_DIR_ENV} to a directory "
             f"holding a copy of {NAME}/."
         ) from None
     return path
+
+
+def _remove_empty_folders(cache: Path, existed: set[Path]) -> None:
+    """After a failed download: the folders pooch created for it and left empty (the
+    cache, a participant's folder), so that nothing of a failed fetch is left behind."""
+    if not cache.is_dir():
+        return
+    for folder in sorted((p for p in cache.rglob("*") if p.is_dir()), reverse=True):
+        if not any(folder.iterdir()):
+            folder.rmdir()
+    for folder in (cache, *cache.parents):
+        if folder in existed or any(folder.iterdir()):
+            break
+        folder.rmdir()
 
 
 def fetch_all(relatives: list[str] | None = None) -> list[Path]:
