@@ -22,7 +22,12 @@ def plan(
         None, "--config", "-c", help="Plan config (YAML or TOML); see docs/plan.md."
     ),
     dataset: str | None = flags.DATASET_FLAG,
-    algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
+    algorithms: list[str] | None = typer.Option(
+        None,
+        "--algorithms",
+        "-a",
+        help="Algorithms, comma-separated or repeated (default: ridge; docs/plan.md).",
+    ),
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
