@@ -257,3 +257,10 @@ def test_a_median_above_0_whose_interval_reaches_0_is_named_unsettled():
     both = unseen_findings([record(5, 0.10, -0.004, 0.15), record(20, 0.23, 0.16, 0.30)])[0]
     assert "at horizons 5 and 20 (250 and 1000 ms)" in both
     assert both.endswith("At horizon 5 (250 ms) the interval reaches 0: not settled there.")
+
+
+def test_one_step_is_named_in_the_singular():
+    one = unseen_findings([record(1, -0.5, -0.6, -0.4)])[0]
+    assert "at any tested horizon (1 step, direct prediction)" in one
+    five = unseen_findings([record(5, -0.5, -0.6, -0.4)])[0]
+    assert "(5 steps, direct prediction)" in five

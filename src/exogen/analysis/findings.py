@@ -235,7 +235,8 @@ def skill_finding(skill: pd.DataFrame) -> str | None:
     best = hardest.loc[hardest["cross_median"].idxmax()]
     return (
         "Across tasks, a learned model beats the naive references on most cells at these "
-        f"numbers of the tested horizons ({', '.join(map(str, horizons))} steps): "
+        f"numbers of the tested horizons ({', '.join(map(str, horizons))} "
+        f"step{'' if list(horizons) == [1] else 's'}): "
         + "; ".join(parts)
         + f"; the best median cross-task skill against "
         f"{REFERENCE_NAMES[str(best['reference'])]} is {best['cross_median']:+.2f} "

@@ -132,7 +132,8 @@ def _finding(group: Sequence[Record]) -> str | None:
     horizons = sorted({int(r["horizon"]) for r in learned})
     return (
         f"{opening}no learned model beats {reference} on {_never_saw(first)} at any tested "
-        f"horizon ({', '.join(map(str, horizons))} steps, {first['prediction']} prediction); "
+        f"horizon ({', '.join(map(str, horizons))} step{'' if horizons == [1] else 's'}, "
+        f"{first['prediction']} prediction); "
         f"the best median skill is {_skill(top['median'])}{_interval(top)} "
         f"({display_name(top['algorithm'])}, horizon {int(top['horizon'])})."
     )
