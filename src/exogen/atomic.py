@@ -68,7 +68,10 @@ def replace_folder_atomically(target: Path, *, whole: bool = True) -> Iterator[P
         target.parent.mkdir(parents=True, exist_ok=True)
         staging.mkdir()
     try:
-        yield staging
+        try:
+            yield staging
+        except OutputError as exc:  # a file of the block: named where it was going
+            raise OutputError(str(exc).replace(str(staging), str(target))) from None
         with _refused_as_output_error(target):
             _flush(staging)
             with _signals_held():
