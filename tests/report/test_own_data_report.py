@@ -24,3 +24,18 @@ def test_a_pearl_study_keeps_it(tmp_path):
     page = build_report(write_study(tmp_path / "pearl")).read_text(encoding="utf-8")
     assert "How our numbers compare with the paper" in page
     assert "Our cross-task scores beside the paper" in page
+
+
+def test_the_first_line_counts_in_the_singular_and_the_plural(tmp_path):
+    from exogen.report.context import ReportContext
+    from exogen.report.sections import findings
+    from exogen.report.study import StudyOutputs
+    from exogen.report.writer import ReportWriter
+    from tests.analysis.synthetic_study import results_table
+
+    table = results_table(("knn",))
+    one = table[table["participant"] == 1]
+    context = ReportContext(StudyOutputs(tmp_path, one), ReportWriter(tmp_path / "r"), 80.0)
+    assert findings._scope(context).startswith("1 participant, 1 algorithm, 6 tasks, ")
+    context = ReportContext(StudyOutputs(tmp_path, table), ReportWriter(tmp_path / "r"), 80.0)
+    assert findings._scope(context).startswith("3 participants, 1 algorithm, 6 tasks, ")
