@@ -4,12 +4,21 @@ three tasks (A, B, C) and two candidates, whose inner and outer scores are set b
 from __future__ import annotations
 
 import itertools
+import typing
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from exogen.analysis.choice import CHOSEN_BY, chosen_summary, training_domain_choice
+from exogen.analysis.choice import (
+    RULES,
+    chosen_by,
+    chosen_summary,
+    paired_median_difference,
+    training_domain_choice,
+)
+from exogen.config.choice import ChoiceRule
+from exogen.config.study import StatisticsConfig
 from exogen.results import RESULT_COLUMNS
 
 TASKS = ("A", "B", "C")
@@ -40,7 +49,7 @@ def table(values=skill, folds: int = 2) -> pd.DataFrame:
 
 def test_the_candidate_with_the_best_inner_score_is_chosen_and_scored_once():
     choice = training_domain_choice(table())
-    assert set(choice["chosen_by"]) == {CHOSEN_BY}
+    assert set(choice["chosen_by"]) == {chosen_by("median")}
     chosen = choice[choice["chosen"]]
     assert sorted(chosen["held_out"]) == ["A", "B", "C"]
     assert set(chosen["candidate"]) == {"steady"}  # inner 0.2 against lucky's 0.1
@@ -84,4 +93,65 @@ def test_the_summary_compares_the_choice_with_a_baseline_on_the_same_cells():
     assert row["cells"] == 3 and row["chosen_median"] == pytest.approx(0.2)
     assert row["baseline_median"] == pytest.approx(0.9)
     assert row["difference_median"] == pytest.approx(-0.7)
+    assert row["better_share"] == 0.0
     assert row["chosen_counts"] == "steady 3"
+
+
+FIVE = ("A", "B", "C", "D", "E")
+
+
+def one_bad_cell(candidate: str, train: tuple[str, ...], test: str) -> float:
+    """Five tasks. ``robust`` scores 0.3 on every unseen task but -40 on task E (a task
+    whose states barely move, where constant velocity's error is tiny); ``timid`` scores
+    0.05 everywhere. The four inner cells of a held-out task other than E hold one -40
+    and three 0.3: the mean (-9.775) prefers ``timid``, the median and the trimmed mean
+    (0.3: the -40 and one 0.3 trimmed) ``robust``."""
+    if candidate == "timid":
+        return 0.05
+    return -40.0 if test == "E" else 0.3
+
+
+def five_task_table(values) -> pd.DataFrame:
+    rows = []
+    for candidate, size in itertools.product(("robust", "timid"), (3, 4)):
+        for train in itertools.combinations(FIVE, size):
+            for test in (t for t in FIVE if t not in train):
+                name = "+".join(train)
+                where = (1, candidate, "1", name, name, 0, test, 0, 5, "direct")
+                rows.append((*where, "all", "skill_vs_same_step", values(candidate, train, test)))
+    return pd.DataFrame(rows, columns=list(RESULT_COLUMNS))
+
+
+@pytest.mark.parametrize(
+    ("rule", "expected"), [("mean", "timid"), ("median", "robust"), ("trimmed_mean", "robust")]
+)
+def test_one_catastrophic_inner_cell_decides_the_mean_but_not_the_median(rule, expected):
+    choice = training_domain_choice(five_task_table(one_bad_cell), rule=rule)
+    held_out_a = choice[choice["held_out"] == "A"]
+    inner = held_out_a.set_index("candidate")["inner_score"]
+    by_hand = {"mean": (3 * 0.3 - 40) / 4, "median": 0.3, "trimmed_mean": 0.3}[rule]
+    assert inner["robust"] == pytest.approx(by_hand)
+    assert held_out_a.loc[held_out_a["chosen"], "candidate"].item() == expected
+    assert set(choice["chosen_by"]) == {chosen_by(rule)}
+
+
+def test_every_rule_the_config_offers_is_implemented():
+    assert set(RULES) == set(typing.get_args(ChoiceRule))
+
+
+def test_the_interval_of_a_choice_equal_to_the_baseline_on_most_cells_is_not_degenerate():
+    # 18 cells in 3 participants; the choice equals the baseline on 15 of them and beats
+    # it by 0.1 on 3: the per-cell differences are mostly exactly 0
+    rng = np.random.default_rng(1)
+    base = rng.normal(0.1, 0.05, 18)
+    chosen = base.copy()
+    chosen[[2, 8, 14]] += 0.1
+    index = pd.MultiIndex.from_product([[1, 2, 3], list("HVLREP")[:6]])
+    paired = pd.DataFrame({"chosen": chosen, "base": base}, index=index)
+    statistics = StatisticsConfig(bootstrap=500)
+    estimate, low, high = paired_median_difference(paired, statistics)
+    assert estimate == pytest.approx(np.median(chosen) - np.median(base))
+    assert low < high  # the median of the differences would give [0, 0]
+    assert np.median(chosen - base) == 0.0
+    identical = paired.assign(chosen=paired["base"])
+    assert paired_median_difference(identical, statistics) == (0.0, 0.0, 0.0)

@@ -62,3 +62,8 @@ def test_every_sample_is_held_out_exactly_once_and_never_across_a_member_boundar
         for member in range(3):
             block = test[member_of[test] == member]
             assert (np.diff(block) == 1).all()
+
+
+def test_whole_is_one_fold_that_trains_on_every_sample_and_holds_none_out():
+    ((train, test),) = pooled_fold_indices([7, 12, 5], 5, "whole")
+    assert train.tolist() == list(range(24)) and test.size == 0

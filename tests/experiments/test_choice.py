@@ -90,7 +90,8 @@ def test_changing_the_held_out_task_leaves_its_choice_and_inner_scores_unchanged
     ("fields", "words"),
     [
         ({"tasks": ["H", "V"]}, "needs at least 3 tasks"),
-        ({"training": {"kind": "single"}}, "'training' and 'algorithms' are the choice's own"),
+        ({"training": {"kind": "single"}}, "'algorithms' and 'folds' are the choice's own"),
+        ({"folds": "shuffled"}, "'algorithms' and 'folds' are the choice's own"),
         ({"choice": {"candidates": CANDIDATES[:1]}}, "at least 2 items"),
         ({"choice": {"candidates": CANDIDATES, "baseline": "svr"}}, "'svr' is not a candidate"),
         (

@@ -2,11 +2,18 @@
 
 Domain-generalization practice chooses among candidate models by validating on the
 training domains only: for each held-out task ``u`` of a participant, every candidate is
-scored by inner leave-one-training-task-out, the mean over the training tasks ``t`` of its
-unseen-task skill when trained on every task but ``u`` and ``t`` and scored on ``t``; the
-candidate with the best inner score is then scored once on ``u``, trained on every task
-but ``u``. Nothing of ``u`` enters the choice: the inner sets leave it out and are scored
-on other tasks, so changing ``u``'s recordings cannot change which candidate is chosen.
+scored by inner leave-one-training-task-out, its unseen-task skill when trained on every
+task but ``u`` and ``t`` and scored on ``t``, for each training task ``t``; the inner
+cells are summarized by a *rule* (``RULES``) and the candidate with the best summary is
+then scored once on ``u``, trained on every task but ``u``. Nothing of ``u`` enters the
+choice: the inner sets leave it out and are scored on other tasks, so changing ``u``'s
+recordings cannot change which candidate is chosen.
+
+Why the median by default: skill against constant velocity is a ratio of errors, and a
+task whose states barely move gives constant velocity a tiny error, so one inner cell can
+score -40 while the others lie near +0.1. The mean then follows that one cell (the choice
+falls back to the candidate that is least bad there, not the one that is best on most
+tasks); the median and the trimmed mean do not.
 
 The input is one results table whose ``algorithm`` labels the candidates (a study of
 training subsets of sizes n-2 and n-1 of its n tasks holds every cell the choice reads),
@@ -16,18 +23,28 @@ with its inner and outer score and whether it was chosen (``chosen_by`` names th
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 from exogen.analysis.forecast import skill_cells
-from exogen.analysis.uncertainty import bootstrap_interval
+from exogen.analysis.uncertainty import percentile_interval
 from exogen.config.study import StatisticsConfig
 from exogen.results import TRAIN_SEPARATOR
 
-#: how the candidate of a held-out task is chosen (the ``chosen_by`` of every row)
-CHOSEN_BY = "inner leave-one-training-task-out on the training tasks"
+#: the share of inner cells the trimmed mean drops at each end: one of 4 to 7 cells (of
+#: PeARL's 5 inner cells, the best and the worst)
+TRIM = 0.25
+#: how a candidate's inner cells are summarized before the best one is chosen
+RULES: dict[str, Callable[[np.ndarray], float]] = {
+    "median": lambda values: float(np.median(values)),
+    "trimmed_mean": lambda values: float(stats.trim_mean(values, TRIM)),
+    "mean": lambda values: float(np.mean(values)),
+}
+DEFAULT_RULE = "median"
 COLUMNS = [
     "participant",
     "held_out",
@@ -42,13 +59,21 @@ COLUMNS = [
 ]
 
 
-def training_domain_choice(results: pd.DataFrame, reference: str = "same_step") -> pd.DataFrame:
+def chosen_by(rule: str) -> str:
+    """The ``chosen_by`` of every row: how the candidate of a held-out task is chosen."""
+    return f"the best {rule.replace('_', ' ')} of the inner leave-one-training-task-out cells"
+
+
+def training_domain_choice(
+    results: pd.DataFrame, reference: str = "same_step", rule: str = DEFAULT_RULE
+) -> pd.DataFrame:
     """For every participant, held-out task, horizon and prediction kind: each candidate's
-    inner score (mean skill against ``reference`` over the inner held-out tasks), how many
-    inner tasks it had, its score on the held-out task, and which one is chosen (the best
-    finite inner score; ties to the first candidate in table order). A held-out task
-    without the cells of every inner set for a candidate gives that candidate no inner
-    score (NaN), so it cannot be chosen."""
+    inner score (``rule`` over its skill against ``reference`` on the inner held-out
+    tasks), how many inner tasks it had, its score on the held-out task, and which one is
+    chosen (the best finite inner score; ties to the first candidate in table order). A
+    held-out task without the cells of every inner set for a candidate gives that
+    candidate no inner score (NaN), so it cannot be chosen."""
+    summarize = RULES[rule]
     cells = skill_cells(results, reference)
     cells = cells[cells["unseen"].astype(bool) & (cells["shots"] == 0)]
     cells = cells[cells["train_participants"].astype(str) == cells["participant"].astype(str)]
@@ -58,8 +83,10 @@ def training_domain_choice(results: pd.DataFrame, reference: str = "same_step") 
     ):
         scores = _cell_scores(group)
         tasks = _tasks(group)
+        where = (participant, horizon, prediction)
         for held_out in tasks:
-            records += _choice_rows(scores, tasks, held_out, (participant, horizon, prediction))
+            rows = _choice_rows(scores, tasks, held_out, where, summarize)
+            records += [{**row, "chosen_by": chosen_by(rule)} for row in rows]
     return pd.DataFrame.from_records(records, columns=COLUMNS)
 
 
@@ -83,6 +110,7 @@ def _choice_rows(
     tasks: list[str],
     held_out: str,
     where: tuple[int, int, str],
+    summarize: Callable[[np.ndarray], float],
 ) -> list[dict[str, Any]]:
     """The rows of one held-out task: every candidate's inner and outer score, the choice."""
     candidates = list(dict.fromkeys(candidate for candidate, _, _ in scores))
@@ -90,7 +118,7 @@ def _choice_rows(
     rows: list[dict[str, Any]] = []
     for candidate in candidates:
         inner = [scores.get((candidate, training - {t}, t)) for t in sorted(training)]
-        found = [value for value in inner if value is not None]
+        found = np.array([value for value in inner if value is not None], dtype=float)
         complete = len(found) == len(training) and len(found) > 0
         rows.append(
             {
@@ -99,11 +127,10 @@ def _choice_rows(
                 "horizon": where[1],
                 "prediction": where[2],
                 "candidate": candidate,
-                "inner_score": float(np.mean(found)) if complete else np.nan,
+                "inner_score": summarize(found) if complete else np.nan,
                 "inner_tasks": len(found),
                 "score": scores.get((candidate, training, held_out), np.nan),
                 "chosen": False,
-                "chosen_by": CHOSEN_BY,
             }
         )
     inner_scores = np.array([row["inner_score"] for row in rows], dtype=float)
@@ -116,41 +143,72 @@ def chosen_summary(
     choice: pd.DataFrame, baseline: str, statistics: StatisticsConfig | None = None
 ) -> pd.DataFrame:
     """Per horizon and prediction kind: the chosen candidates' median score over the
-    held-out cells, the median of ``baseline`` (a candidate) on the same cells, the median
-    of the difference with, given ``statistics``, its percentile bootstrap interval over
-    the cells (seeded; ``difference_low``, ``difference_high``), and how often each
-    candidate was chosen (``chosen_counts``)."""
+    held-out cells, the median of ``baseline`` (a candidate) on the same cells, the
+    difference of the two medians with, given ``statistics``, its paired bootstrap
+    interval (``paired_median_difference``; ``difference_low``, ``difference_high``), the
+    share of cells where the choice beats the baseline, and how often each candidate was
+    chosen (``chosen_counts``)."""
     rows = []
     for (horizon, prediction), group in choice.groupby(["horizon", "prediction"], sort=True):
         keys = ["participant", "held_out"]
-        chosen = group[group["chosen"]].set_index(keys)
+        chosen = group[group["chosen"]].set_index(keys)["score"]
         base = group[group["candidate"] == baseline].set_index(keys)["score"]
-        difference = (chosen["score"] - base.reindex(chosen.index)).dropna().to_numpy()
-        low, high = _median_interval(difference, statistics)
-        counts = chosen["candidate"].value_counts()
+        paired = pd.concat({"chosen": chosen, "base": base}, axis=1).dropna()
+        estimate, low, high = paired_median_difference(paired, statistics)
+        counts = group[group["chosen"]]["candidate"].value_counts()
         rows.append(
             {
                 "horizon": horizon,
                 "prediction": prediction,
                 "cells": len(chosen),
-                "chosen_median": float(chosen["score"].median()),
+                "chosen_median": float(chosen.median()),
                 "baseline": baseline,
                 "baseline_median": float(base.median()),
-                "difference_median": float(np.median(difference)) if len(difference) else np.nan,
+                "difference_median": estimate,
                 "difference_low": low,
                 "difference_high": high,
+                "better_share": float((paired["chosen"] > paired["base"]).mean()),
                 "chosen_counts": ", ".join(f"{name} {n}" for name, n in counts.items()),
             }
         )
     return pd.DataFrame(rows)
 
 
-def _median_interval(values: np.ndarray, statistics: StatisticsConfig | None) -> tuple:
-    """The percentile bootstrap interval of the median of ``values`` (NaN without
-    ``statistics``), seeded with 0."""
+def paired_median_difference(
+    paired: pd.DataFrame, statistics: StatisticsConfig | None, seed: int = 0
+) -> tuple[float, float, float]:
+    """``median(chosen) - median(base)`` over the cells of ``paired`` (index participant,
+    held-out task) and its percentile interval over paired resamples: the participants
+    with replacement, then each drawn participant's cells with replacement, both columns
+    of a cell drawn together (NaN bounds without ``statistics``).
+
+    Why not the median of the per-cell differences: where the choice equals the baseline
+    on most cells those differences are mostly exactly 0, so their median and every
+    resampled median are 0 and the interval degenerates to [0, 0] whatever the other
+    cells say. The difference of the medians moves with every cell of either model."""
+    if paired.empty:
+        return np.nan, np.nan, np.nan
+    values = paired[["chosen", "base"]].to_numpy(float)
+    estimate = float(np.median(values[:, 0]) - np.median(values[:, 1]))
     if statistics is None:
-        return np.nan, np.nan
-    return bootstrap_interval(values, np.median, statistics.bootstrap, statistics.confidence, 0)
+        return estimate, np.nan, np.nan
+    groups = pd.factorize(paired.index.get_level_values(0))[0]
+    draws = _two_level_draws(groups, statistics.bootstrap, seed)
+    differences = np.array([np.median(values[d, 0]) - np.median(values[d, 1]) for d in draws])
+    low, high = percentile_interval(differences, statistics.confidence)
+    return estimate, low, high
+
+
+def _two_level_draws(groups: np.ndarray, resamples: int, seed: int) -> list[np.ndarray]:
+    """Row indices of each resample: groups with replacement, then rows within each drawn
+    group with replacement (a group drawn twice is two independent draws)."""
+    rng = np.random.default_rng(seed)
+    members: Sequence[np.ndarray] = [np.flatnonzero(groups == g) for g in range(groups.max() + 1)]
+    draws = []
+    for _ in range(resamples):
+        picked = rng.integers(len(members), size=len(members))
+        draws.append(np.concatenate([rng.choice(members[g], size=len(members[g])) for g in picked]))
+    return draws
 
 
 def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:
@@ -171,7 +229,8 @@ def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:
             f"At horizon {row.horizon} ({row.prediction}), chosen without the held-out task, "
             f"the candidates reach a median skill of {row.chosen_median:+.3f} against "
             f"{reference} on {row.cells} held-out tasks, {row.baseline} alone "
-            f"{row.baseline_median:+.3f}: a median difference of {row.difference_median:+.3f} "
-            f"[{low:+.3f}, {high:+.3f}], {verdict}. Chosen: {row.chosen_counts}."
+            f"{row.baseline_median:+.3f}: a difference of medians of "
+            f"{row.difference_median:+.3f} [{low:+.3f}, {high:+.3f}], {verdict}; better on "
+            f"{row.better_share:.0%} of the cells. Chosen: {row.chosen_counts}."
         )
     return sentences

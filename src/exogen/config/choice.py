@@ -18,6 +18,7 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, field_validator
 
 from exogen.config.study import (
+    FoldMode,
     RunOptions,
     StudyConfig,
     build_config,
@@ -63,6 +64,10 @@ class Candidate(Strict):
         return values
 
 
+#: how a candidate's inner cells are summarized (``exogen.analysis.choice.RULES``)
+ChoiceRule = Literal["median", "trimmed_mean", "mean"]
+
+
 class ChoiceFields(Strict):
     """The ``choice:`` block (see the module)."""
 
@@ -70,6 +75,11 @@ class ChoiceFields(Strict):
     reference: Literal["same_step", "zero_delta"] = "same_step"
     #: the candidate the choice is compared with (default: the first)
     baseline: str | None = None
+    #: the summary of a candidate's inner cells that decides the choice
+    rule: ChoiceRule = "median"
+    #: how every candidate's training sets are cut: ``whole`` (one model of each set,
+    #: scored on the tasks it never saw: all a choice reads), or folds as a study's
+    folds: FoldMode = "whole"
 
     @field_validator("candidates")
     @classmethod
@@ -118,15 +128,15 @@ def build_choice_config(
             f"valid: {', '.join(names)}"
         )
     merged = {**raw, **(overrides or {})}
-    if "training" in merged or "algorithms" in merged:
+    if {"training", "algorithms", "folds"} & set(merged):
         raise ConfigError(
-            f"{source}: fields 'training' and 'algorithms' are the choice's own (each "
-            "candidate names its algorithm; the training sets are every subset of n-2 and "
-            "n-1 tasks); leave them out"
+            f"{source}: fields 'training', 'algorithms' and 'folds' are the choice's own "
+            "(each candidate names its algorithm; the training sets are every subset of n-2 "
+            f"and n-1 tasks, cut as '{BLOCK}.folds' says); leave them out"
         )
     study = build_config(merged, source=source)
     candidates = {
-        candidate.name: _candidate_study(merged, candidate, fields.reference, source)
+        candidate.name: _candidate_study(merged, candidate, fields, source)
         for candidate in fields.candidates
     }
     run = build_run_options(merged, source=source)
@@ -136,16 +146,18 @@ def build_choice_config(
 
 
 def _candidate_study(
-    base: Mapping[str, Any], candidate: Candidate, reference: str, source: str
+    base: Mapping[str, Any], candidate: Candidate, fields: ChoiceFields, source: str
 ) -> StudyConfig:
-    """The base study changed by the candidate, with its algorithm and the reference (the
-    training sets are set when the tasks are known)."""
+    """The base study changed by the candidate, with its algorithm, the reference and the
+    choice's folds (the training sets are set when the tasks are known)."""
+    reference, folds = fields.reference, fields.folds
     references = sorted({*base.get("references", []), reference})
     values = {
         **base,
         **candidate.study,
         "algorithms": {candidate.algorithm: candidate.params},
         "references": references,
+        "folds": folds,
     }
     return build_config(values, source=f"{source}, candidate {candidate.name!r}")
 

@@ -32,7 +32,7 @@ import os
 import textwrap
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 import yaml
 from pydantic import (
@@ -102,6 +102,19 @@ CHOICE_FIELDS: tuple[str, ...] = (
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
+#: how a training set is cut (``exogen.evaluation.folds``)
+FoldMode = Literal["contiguous", "shuffled", "whole"]
+FOLD_MODES: tuple[str, ...] = get_args(FoldMode)
+#: the fold mode that holds nothing out: one model of the whole training set, scored
+#: only on the tasks it never saw
+WHOLE = "whole"
+
+
+def fold_count(mode: str, n_folds: int) -> int:
+    """How many fold models a training set has: ``n_folds``, or one for ``whole``."""
+    return 1 if mode == WHOLE else n_folds
+
+
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
@@ -229,7 +242,7 @@ class StudyConfig(Strict):
     selection: SelectionConfig = Field(default_factory=SelectionConfig)
     target: Target = "forward_delta"
     inputs: str | list[str] = "paper"
-    folds: Literal["contiguous", "shuffled"] = "contiguous"
+    folds: FoldMode = "contiguous"
     n_folds: int = Field(5, ge=2, strict=True)
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, StrictInt] = Field(default_factory=dict)
@@ -279,10 +292,10 @@ class StudyConfig(Strict):
                     "field 'prediction': 'rollout' needs target 'forward_delta' (got "
                     f"{self.target!r})"
                 )
-            if self.folds != "contiguous":
+            if self.folds == "shuffled":
                 raise ValueError(
                     "field 'prediction': 'rollout' scores whole stretches of a held-out "
-                    "block: folds must be 'contiguous' (got 'shuffled')"
+                    "block: folds must be 'contiguous' or 'whole' (got 'shuffled')"
                 )
             if self.selection.kind != "all":
                 raise ValueError(
@@ -305,6 +318,22 @@ class StudyConfig(Strict):
                 "and history 0"
             )
         return self
+
+    @model_validator(mode="after")
+    def _whole_holds_nothing_out(self) -> StudyConfig:
+        """A model of the whole training set has no held-out fold to calibrate on."""
+        if self.folds == WHOLE and self.intervals:
+            raise ValueError(
+                "field 'folds': 'whole' holds no fold out, and the intervals are calibrated "
+                "on held-out folds (field 'intervals'); valid: folds 'contiguous' or "
+                "'shuffled', or intervals []"
+            )
+        return self
+
+    @property
+    def fold_models(self) -> int:
+        """How many fold models each training set has (``fold_count``)."""
+        return fold_count(self.folds, self.n_folds)
 
     @field_validator("intervals")
     @classmethod
@@ -450,6 +479,12 @@ class StudyConfig(Strict):
             text += "; overridden: " + ", ".join(f"{k}={v}" for k, v in changed.items())
         return text
 
+    def _describe_folds(self) -> str:
+        if self.folds == WHOLE:
+            return "the whole training set (no fold held out; scored on unseen tasks only)"
+        seed = f" (seed {self.seed})" if self.folds == "shuffled" else ""
+        return f"{self.n_folds} {self.folds} folds{seed}"
+
     def choices(self) -> dict[str, Any]:
         """The evaluation choices, as plain values (for provenance and the summary)."""
         return {
@@ -457,8 +492,7 @@ class StudyConfig(Strict):
             "selection": self.selection.describe(),
             "target": self.target,
             "inputs": list(self.input_columns),
-            "folds": f"{self.n_folds} {self.folds} folds"
-            + (f" (seed {self.seed})" if self.folds == "shuffled" else ""),
+            "folds": self._describe_folds(),
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),

@@ -369,7 +369,7 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
             f"before and {margin.after} after it within one threshold block"
         )
     selection = config.selection
-    if len(samples) < config.n_folds:
+    if len(samples) < config.fold_models:
         message = (
             f"field 'n_folds': {where} has {len(samples)} sample(s), fewer than "
             f"{config.n_folds} folds"
@@ -389,7 +389,7 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
 def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
     samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
-    folds = max(config.n_folds, config.tuning.inner_folds if tuned else 0)
+    folds = max(config.fold_models, config.tuning.inner_folds if tuned else 0)
     needed = MIN_SCORED * folds
     if len(samples) >= needed:
         return

@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
-from exogen.config.study import StudyConfig
+from exogen.config.study import WHOLE, StudyConfig
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.residual import reads_of
@@ -448,7 +448,7 @@ def fit_units(
             forecast = forecast_of(plan, algorithm, horizon)
             units += [
                 _fit_unit(plan, (algorithm, training, fold), chosen, (forecast, data[training]))
-                for fold in range(plan.config.n_folds)
+                for fold in range(plan.config.fold_models)
             ]
     return units
 
@@ -464,6 +464,8 @@ def _fit_unit(
     forecast, data = reads
     algorithm, training, fold = where
     test_tasks = (training.destination,) if training.destination else plan.tasks
+    if config.folds == WHOLE:  # nothing of a member is held out: score the others only
+        test_tasks = tuple(t for t in test_tasks if t not in training.own_tasks())
     adapt = bool(training.shots) and algorithm in config.training.adapt_algorithms()
     return FitUnit(
         participant=training.participant,
@@ -471,7 +473,7 @@ def _fit_unit(
         home_task=training.name,
         members=training.members,
         fold=fold,
-        n_folds=config.n_folds,
+        n_folds=config.fold_models,
         fold_mode=config.folds,
         params=plan.params[algorithm],
         resolved_params=plan.resolved_params[algorithm],

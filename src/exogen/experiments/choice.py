@@ -19,8 +19,8 @@ from typing import Any
 import pandas as pd
 
 from exogen.analysis.choice import (
-    CHOSEN_BY,
     choice_sentences,
+    chosen_by,
     chosen_summary,
     training_domain_choice,
 )
@@ -74,7 +74,7 @@ def run_choice(
         )
         tables.append(outcome.results.assign(algorithm=name))
     results = pd.concat(tables, ignore_index=True)
-    table = training_domain_choice(results, config.choice.reference)
+    table = training_domain_choice(results, config.choice.reference, config.choice.rule)
     summary = chosen_summary(table, config.choice.baseline_name, config.study.statistics)
     conclusion = choice_sentences(summary, config.choice.reference)
     record = _record(config, summary, conclusion, time.perf_counter() - started)
@@ -111,7 +111,9 @@ def _record(
     config: ChoiceConfig, summary: pd.DataFrame, conclusion: list[str], seconds: float
 ) -> dict[str, Any]:
     return {
-        "chosen_by": CHOSEN_BY,
+        "chosen_by": chosen_by(config.choice.rule),
+        "rule": config.choice.rule,
+        "folds": config.choice.folds,
         "reference": config.choice.reference,
         "baseline": config.choice.baseline_name,
         "candidates": [candidate.model_dump() for candidate in config.choice.candidates],
