@@ -1,8 +1,20 @@
-"""Progress of a study on the console: a rich bar per stage (a study, or one variant of
-a grid), drawn from the ``Progress`` events the experiments report after every unit."""
+"""Progress of a study on the console, from the ``Progress`` events the experiments
+report when a step starts (loading and checking the data, tuning, fitting, analysing,
+writing) and after every unit.
+
+On a terminal: one rich bar per step of each stage (a study, a grid's variant, a choice's
+candidate), shown from the step's first second. The bar counts the units computed against
+those left to compute: units reused from the store are counted apart (in its label), so
+that the estimate of the time left, which rich takes from the measured pace of the bar,
+is not thrown by a burst of reused units at the start. Without a terminal (a log, a pipe)
+or with ``--no-progress``: one line per step as it starts, with the time since the
+first, and a last line with the total; with ``-q``, nothing.
+"""
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from types import TracebackType
 from typing import TYPE_CHECKING
 
@@ -22,13 +34,27 @@ from exogen.cli.common import err_console, is_quiet
 if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
     from exogen.execution.execute import Progress
 
+#: the words of each step on the console
+STEP_WORDS = {
+    "loading": "loading and checking the data",
+    "tuning": "tuning",
+    "fitting": "fitting and scoring",
+    "analysing": "analysing",
+    "writing": "writing",
+}
+
 
 class ProgressBars:
-    """A callable for ``progress=``: one bar per stage; with ``show`` False, one line per
-    stage instead (for logs); with ``-q``, nothing."""
+    """A callable for ``progress=`` (see the module). ``clock`` gives the seconds the
+    lines print (a test passes a fake one)."""
 
-    def __init__(self, console: Console, show: bool) -> None:
-        self.console, self.show = console, show
+    def __init__(
+        self, console: Console, show: bool, clock: Callable[[], float] = time.perf_counter
+    ) -> None:
+        self.console, self.clock = console, clock
+        quiet = is_quiet()
+        self.live = show and console.is_terminal and not quiet
+        self.lines = not self.live and not quiet
         self._bars = RichProgress(
             TextColumn("[progress.description]{task.description}"),
             BarColumn(),
@@ -37,12 +63,14 @@ class ProgressBars:
             TextColumn("ETA"),
             TimeRemainingColumn(),
             console=console,
-            disable=not show or is_quiet(),
+            disable=not self.live,
         )
-        self._stage: str | None = None
+        self._step: tuple[str, str] | None = None
         self._task: TaskID | None = None
+        self._started = clock()
 
     def __enter__(self) -> ProgressBars:
+        self._started = self.clock()
         self._bars.start()
         return self
 
@@ -53,20 +81,42 @@ class ProgressBars:
         traceback: TracebackType | None,
     ) -> None:
         self._bars.stop()
+        if self.lines and self._step is not None and kind is None:
+            self._line(f"done after {self._elapsed()}")
 
     def __call__(self, event: Progress) -> None:
-        if event.stage != self._stage:
-            self._stage = event.stage
-            self._task = self._bars.add_task(event.stage, total=event.total)
-            if not self.show and event.stage != "study" and not is_quiet():
-                self.console.print(event.stage, highlight=False, markup=False)
-        assert self._task is not None
-        self._bars.update(
-            self._task,
-            completed=event.done,
-            total=event.total,
-            description=f"{event.stage} ({event.reused} reused)",
-        )
+        if (event.stage, event.step) != self._step:
+            self._start(event)
+        if self._task is not None:
+            left = max(event.total - event.reused, 0)
+            self._bars.update(
+                self._task,
+                completed=event.done - event.reused,
+                total=left if event.total else None,
+                description=self._describe(event),
+            )
+
+    def _start(self, event: Progress) -> None:
+        """A new step: its bar, or its line."""
+        if self._task is not None:  # the finished step's bar stays, full
+            self._bars.update(self._task, total=1, completed=1)
+        self._step = (event.stage, event.step)
+        self._task = self._bars.add_task(self._describe(event), total=event.total or None)
+        if self.lines:
+            units = f", {event.total} units" if event.total else ""
+            self._line(f"{STEP_WORDS.get(event.step, event.step)}{units} (at {self._elapsed()})")
+
+    def _describe(self, event: Progress) -> str:
+        words = STEP_WORDS.get(event.step, event.step)
+        reused = f", {event.reused} reused" if event.reused else ""
+        return f"{event.stage}: {words}{reused}"
+
+    def _line(self, text: str) -> None:
+        stage = self._step[0] if self._step is not None else ""
+        self.console.print(f"{stage}: {text}", highlight=False, markup=False, soft_wrap=True)
+
+    def _elapsed(self) -> str:
+        return f"{self.clock() - self._started:.1f} s"
 
 
 def announce(command: str) -> None:

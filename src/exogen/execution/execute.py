@@ -36,40 +36,60 @@ from exogen.store.unit_store import UnitStore
 Work = Callable[..., dict[str, Any]]
 
 
+#: the steps of a study, in order, as its progress events name them
+STEPS: tuple[str, ...] = ("loading", "tuning", "fitting", "analysing", "writing")
+
+
 @dataclass(frozen=True)
 class Progress:
-    """How far a run is: ``done`` of ``total`` units, ``reused`` of them from the store.
-    ``stage`` names what is running (a study, or one variant of a grid)."""
+    """How far a run is. ``stage`` names what is running (a study, one variant of a grid,
+    one candidate of a choice) and ``step`` which of its ``STEPS``; in ``tuning`` and
+    ``fitting``, ``done`` of ``total`` units are finished, ``reused`` of those taken from
+    the unit store without computing (``total`` 0: a step without units)."""
 
     stage: str
     done: int
     total: int
     reused: int
+    step: str = "fitting"
 
 
-#: called after every unit; the CLI draws a progress bar from it
+#: called when a step starts and after every unit; the CLI draws a progress bar from it
 ProgressCallback = Callable[[Progress], None]
 
 
 class UnitCounter:
     """Counts finished units and reports each to an optional progress callback; of the
     computed ones, also those recomputed because the code that computed them changed, by
-    reason (``exogen.store.identity.change_reason``)."""
+    reason (``exogen.store.identity.change_reason``). ``step`` announces a step before
+    any of its units is done, so that a display shows it from its first second."""
 
     def __init__(self, stage: str, total: int, callback: ProgressCallback | None) -> None:
         self.stage, self.total, self.callback = stage, total, callback
         self.computed = 0
         self.reused = 0
+        self.current = STEPS[0]
+        self._done = self._reused = 0  # in the current step
         self.recomputed_because: Counter[str] = Counter()
+
+    def step(self, name: str, total: int = 0) -> None:
+        """Step ``name`` starts, with ``total`` units to finish (0: none to count)."""
+        self.current, self.total, self._done, self._reused = name, total, 0, 0
+        self._report()
 
     def __call__(self, reused: bool) -> None:
         if reused:
             self.reused += 1
+            self._reused += 1
         else:
             self.computed += 1
+        self._done += 1
+        self._report()
+
+    def _report(self) -> None:
         if self.callback is not None:
-            done = self.computed + self.reused
-            self.callback(Progress(self.stage, done, self.total, self.reused))
+            event = Progress(self.stage, self._done, self.total, self._reused, self.current)
+            self.callback(event)
 
     def counts(self) -> dict[str, Any]:
         return {

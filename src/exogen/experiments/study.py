@@ -150,6 +150,8 @@ def run_study(
     12
     """
     started = time.perf_counter()
+    tally = UnitCounter(stage, 0, progress)
+    tally.step("loading")
     options = options if options is not None else RunOptions()
     folder = StudyDir(options.output_dir(config))
     check_writable(folder.path, "out")
@@ -177,7 +179,8 @@ def run_study(
         # again, as the only writer
         replaces = replaces_other_study(folder, _resolved(plan), options.force, store_dir)
         store = UnitStore(store_dir, writer=_writer())
-        computed = _compute(plan, unit_data, store, options, UnitCounter(stage, 0, progress))
+        computed = _compute(plan, unit_data, store, options, tally)
+        tally.step("analysing")
         results = results_table(computed.fits, computed.fit_records, config.r2_averaging)
         tuning = tuning_table(computed.tunes, computed.tune_records)
         paths = _paths(folder, store, options.csv)
@@ -188,6 +191,7 @@ def run_study(
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
+        tally.step("writing")
         _write_folder(plan, options, outcome, (findings_to_json(quality), trials), replaces)
     return outcome
 
@@ -271,13 +275,14 @@ def _compute(
     """Tuning units first (their choices enter the fit units' keys), then fit units, each
     in this process or in workers that end with it (``exogen.execution.orphans``)."""
     tunes = tuning_units(plan)
-    tally.total = len(tunes) + len(fit_units(plan, {}))
+    tally.step("tuning", len(tunes))
     tune_records = execute(run_tune_unit, tunes, unit_data, plan.registry, store, options, tally)
     tuned = {
         (u.participant, u.algorithm, u.home_task, u.forecast.horizon): tune_records[u.key]["chosen"]
         for u in tunes
     }
     fits = fit_units(plan, tuned)
+    tally.step("fitting", len(fits))
     fit_records = execute(run_fit_unit, fits, unit_data, plan.registry, store, options, tally)
     return _Computed(tunes, fits, tune_records, fit_records, tally.counts())
 
