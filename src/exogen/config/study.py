@@ -62,7 +62,9 @@ SEED_MAX = 2**32 - 1
 
 #: what each preset changes from the ``StudyConfig`` defaults (which are preset ``paper``)
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {},
+    # the paper's protocol, with the naive references measured beside the six models on
+    # the same samples (at rest at a segment's first row: the paper's samples unchanged)
+    "paper": {"references": ["zero_delta", "same_step"], "reference_start": "at_rest"},
     "full": {
         "selection": {"kind": "all"},
         "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
@@ -96,6 +98,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "prediction",
     "rollout_stride",
     "references",
+    "reference_start",
     "residual_of",
     "training",
     "intervals",
@@ -118,6 +121,11 @@ def fold_count(mode: str, n_folds: int) -> int:
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
 Reference = Literal["zero_delta", "same_step"]
+#: what constant velocity extrapolates at a segment's first row, which has no step before
+#: it in its segment: ``skip`` leaves such rows out of every sample (a margin of one row
+#: back); ``at_rest`` keeps them and extrapolates a step of 0 there (the device at rest
+#: after a pause), so that a study without history scores exactly its samples
+ReferenceStart = Literal["skip", "at_rest"]
 #: the reference whose residual every regressor learns (``exogen.models.residual``)
 ResidualOf = Literal["same_step", "ridge"]
 HistoryForm = Literal["differences", "lagged"]
@@ -260,6 +268,7 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    reference_start: ReferenceStart = "skip"
     #: None: every model as registered; else each regressor (not the references
     #: zero_delta, same_step, ridge) learns what this reference misses and adds it back
     residual_of: ResidualOf | None = None
@@ -419,10 +428,12 @@ class StudyConfig(Strict):
         runs_same_step = (
             "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
         )
-        wants_last_step = (
-            "same_step" in self.references or runs_same_step or self.residual_of == "same_step"
+        extrapolates = "same_step" in self.references or runs_same_step
+        # a model that reads the last step as an input needs a real one
+        needs_step = self.residual_of == "same_step" or (
+            extrapolates and self.reference_start == "skip"
         )
-        return RowMargin(before=max(least.before, int(wants_last_step)), after=least.after)
+        return RowMargin(before=max(least.before, int(needs_step)), after=least.after)
 
     def forecasting(self) -> dict[str, Any]:
         """The forecasting choices that differ from a one-step study (empty for one)."""
@@ -621,6 +632,8 @@ def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config"
     for nested in ("selection", "tuning"):  # a partial sub-config completes the preset's
         if isinstance(science.get(nested), Mapping):
             merged[nested] = {**PRESETS[preset].get(nested, {}), **science[nested]}
+    if "references" not in science and merged.get("target", "forward_delta") not in DELTA_TARGETS:
+        merged["references"] = []  # the preset's references step aside for other targets
     try:
         return StudyConfig(**merged)
     except ValidationError as exc:

@@ -347,6 +347,7 @@ def study_samples(
                 history_form=config.history_form,
                 horizon=horizon,
                 margin=margin,
+                step_at_rest=config.reference_start == "at_rest",
             )
             _check_feasible(config, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)

@@ -61,6 +61,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
     "references": "forecast.references, data.margin",
+    "reference_start": "forecast.reference_start (described only when at_rest), data.margin",
     "residual_of": "forecast.residual_of (regressors only), forecast.features, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
@@ -99,12 +100,19 @@ class Forecast:
     #: the levels of the conformal intervals the unit scores, with the OOD flag (empty:
     #: none; ``exogen.evaluation.conformal``)
     intervals: tuple[float, ...] = ()
+    #: what constant velocity extrapolates at a segment's first row
+    #: (``StudyConfig.reference_start``; it decides the samples' last step)
+    reference_start: str = "skip"
 
 
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"residual_of": None, "intervals": []}
+_DESCRIBED_WHEN_SET: dict[str, Any] = {
+    "residual_of": None,
+    "intervals": [],
+    "reference_start": "skip",
+}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
@@ -343,6 +351,7 @@ def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
         scale_floor=scale_floor(config),
         residual_of=residual_of,
         intervals=tuple(config.intervals),
+        reference_start=config.reference_start,
     )
 
 

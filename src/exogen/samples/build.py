@@ -158,11 +158,14 @@ def build_samples(
     history_form: str = "differences",
     horizon: int = 1,
     margin: RowMargin | None = None,
+    step_at_rest: bool = False,
 ) -> Samples:
     """Samples of one loaded task frame; see the module docstring for the arguments.
 
     ``margin`` (default: the least the target, history and horizon need) decides which
-    rows are samples; a margin shorter than they need is a ``ValueError``."""
+    rows are samples; a margin shorter than they need is a ``ValueError``. With
+    ``step_at_rest`` and no row of margin before, a sample at a segment's first row still
+    carries a ``last_step``: 0, the device at rest (``StudyConfig.reference_start``)."""
     if target not in TARGETS:
         raise UnknownNameError("target", target, TARGETS)
     if history_form not in HISTORY_FORMS:
@@ -175,6 +178,8 @@ def build_samples(
     values = frame.loc[:, list(input_names)].to_numpy(dtype=np.float64)
     X = model_inputs(values, keep, history, history_form)
     Y, output_names, last_step = _targets(frame, target, keep, horizon, margin)
+    if step_at_rest and last_step is None and target in DELTA_TARGETS:
+        last_step = _step_at_rest(frame, target, keep, segment)
     return Samples(
         X=X,
         Y=Y,
@@ -214,6 +219,17 @@ def _targets(
     suffix = "_delta" if is_delta else "_next"
     last_step = values[keep] - values[keep - 1] if is_delta and margin.before >= 1 else None
     return Y, tuple(f"{name}{suffix}" for name in outputs), last_step
+
+
+def _step_at_rest(
+    frame: pd.DataFrame, target: str, keep: np.ndarray, segment: np.ndarray
+) -> np.ndarray:
+    """``x[t] - x[t-1]`` of the outputs' quantities at the kept rows, 0 at a row that
+    starts its segment (no step of the dynamics leads to it)."""
+    values = frame.loc[:, list(output_quantities(target))].to_numpy(dtype=np.float64)
+    starts = np.r_[True, segment[1:] != segment[:-1]][keep]
+    previous = np.where(starts, keep, keep - 1)
+    return values[keep] - values[previous]
 
 
 def output_quantities(target: str) -> tuple[str, ...]:
