@@ -78,10 +78,10 @@ def test_the_notebook_page_runs_as_written(tmp_path, monkeypatch, capsys):
 @pytest.fixture(autouse=True)
 def _forget_registered_models():
     yield
-    from exogen.experiments.own_models import unregister_model
+    import exogen
 
-    unregister_model("kernel_ridge")  # the page's own models: no other test sees them
-    unregister_model("sindy")
+    exogen.unregister_model("kernel_ridge")  # the page's own models: no other test sees them
+    exogen.unregister_model("sindy")
 
 
 def test_the_sindy_block_runs_with_the_sysid_extra(tmp_path, monkeypatch):

@@ -36,9 +36,15 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "exogen.config.sensitivity": ("load_sensitivity_config",),
     "exogen.experiments.fitted": ("fit_model", "load_model", "FittedModel"),
     "exogen.experiments.applied": ("score",),
-    "exogen.experiments.own_models": ("register_model",),
-    "exogen.datasets": ("get_dataset", "dataset_names", "load_dataset"),
-    "exogen.models.registry": ("build_model", "model_names"),
+    "exogen.datasets": (
+        "get_dataset",
+        "dataset_names",
+        "load_dataset",
+        "register_dataset",
+        "unregister_dataset",
+    ),
+    "exogen.models.registry": ("build_model", "model_names", "register_model", "unregister_model"),
+    "exogen.training.registry": ("register_training_kind", "unregister_training_kind"),
     "exogen.results": ("read_results",),
     "exogen.layout": ("StudyDir",),
     "exogen.report": ("write_report",),
@@ -71,13 +77,19 @@ if TYPE_CHECKING:
         load_config,
         load_run_options,
     )
-    from exogen.datasets import dataset_names, get_dataset, load_dataset
+    from exogen.datasets import (
+        dataset_names,
+        get_dataset,
+        load_dataset,
+        register_dataset,
+        unregister_dataset,
+    )
     from exogen.experiments.applied import score
     from exogen.experiments.fitted import FittedModel, fit_model, load_model
-    from exogen.experiments.own_models import register_model
     from exogen.experiments.sensitivity import run_sensitivity
     from exogen.experiments.study import StudyOutcome, run_study
     from exogen.layout import StudyDir
-    from exogen.models.registry import build_model, model_names
+    from exogen.models.registry import build_model, model_names, register_model, unregister_model
     from exogen.report import write_report
     from exogen.results import read_results
+    from exogen.training.registry import register_training_kind, unregister_training_kind

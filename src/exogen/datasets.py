@@ -1,7 +1,8 @@
-"""Datasets by name: the built-in ones and those a user registers
-(``exogen.data.registry.register_dataset``), each opened with what it needs from the layers
-below: a folder dataset reads Model files through the preprocessing pipeline, so that
-``get_dataset``, ``load_dataset`` and a study's config open the same folder alike.
+"""Datasets by name: the built-in ones (``BUILTIN``) and those a user registers
+(``register_dataset``), in one registry (``REGISTRY``, the pattern of ``exogen.registry``),
+each opened with what it needs from the layers below: a folder dataset reads Model files
+through the preprocessing pipeline, so that ``get_dataset``, ``load_dataset`` and a study's
+config open the same folder alike.
 """
 
 from __future__ import annotations
@@ -13,27 +14,89 @@ from typing import Any
 import pandas as pd
 
 from exogen.data import folder, pearl, synthetic
-from exogen.data.registry import DATASETS, DatasetFactory, DatasetSource
+from exogen.data.registry import DatasetFactory, DatasetSource
 from exogen.data.schema import TASK
 from exogen.errors import ConfigError
-from exogen.preprocess.folder_models import processed_from_model_files
-
-
-def _folder(path: str) -> folder.FolderDataset:
-    """The folder dataset at ``path`` (the ``dataset.params.path`` of a config)."""
-    return folder.FolderDataset(path, model_converter=processed_from_model_files)
-
+from exogen.preprocess.folder_models import folder_dataset
+from exogen.registry import Registry
 
 #: the datasets that come with exogen, by name
 BUILTIN: dict[str, DatasetFactory] = {
     pearl.NAME: pearl.pearl_dataset,
     synthetic.NAME: synthetic.SyntheticDataset,
-    folder.NAME: _folder,
+    folder.NAME: folder_dataset,
 }
+#: every dataset by name: the built-in ones and those a user registers
+REGISTRY: Registry[DatasetFactory] = Registry("dataset", BUILTIN)
 
 
-def _factories() -> dict[str, DatasetFactory]:
-    return {**BUILTIN, **DATASETS}
+def register_dataset(name: str, factory: DatasetFactory) -> DatasetFactory:
+    """Make one's own dataset available under ``name`` to configs (``dataset.name``),
+    ``get_dataset``, ``load_dataset`` and studies.
+
+    The factory is called with a config's ``dataset.params`` as keyword arguments and
+    returns a ``DatasetSource`` (``exogen.data.registry``): ``participants()``,
+    ``tasks()``, ``load_task(participant, task)`` returning a validated canonical frame,
+    and ``provenance()``, which must identify the data exactly: it is in every unit key
+    (the factory's own code is not; a factory outside exogen counts as running the code of
+    every built-in dataset, ``exogen.store.identity``). It lives in this process: a study
+    loads its data in the process that runs it.
+
+    Parameters
+    ----------
+    name : str
+        The name a config gives; not a built-in dataset's (registering a name again
+        replaces one's own earlier registration).
+    factory : callable
+        Keyword parameters -> ``DatasetSource`` (a class is one).
+
+    Returns
+    -------
+    callable
+        ``factory``, so that ``register_dataset`` can be applied to a function's definition.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> from exogen.data.synthetic import SyntheticDataset
+    >>> def one_participant(seed=0):
+    ...     return SyntheticDataset(participants=1, blocks=2, seed=seed)
+    >>> _ = exogen.register_dataset("one_participant", one_participant)
+    >>> exogen.dataset_names()[-1]
+    'one_participant'
+    >>> exogen.get_dataset("one_participant", seed=3).participants()
+    (1,)
+    >>> exogen.register_dataset("synthetic", one_participant)
+    Traceback (most recent call last):
+    ...
+    exogen.errors.ConfigError: dataset name 'synthetic' is a built-in dataset's; choose ...
+    >>> exogen.unregister_dataset("one_participant")  # registered for this process only
+    >>> "one_participant" in exogen.dataset_names()
+    False
+    """
+    if not callable(factory):
+        raise ConfigError(f"dataset {name!r}: the factory {factory!r} is not callable")
+    return REGISTRY.register(name, factory)
+
+
+def unregister_dataset(name: str) -> None:
+    """Remove a dataset registered with ``register_dataset`` (a built-in one stays).
+
+    Parameters
+    ----------
+    name : str
+        The name it was registered under; an unknown name is ignored.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> from exogen.data.synthetic import SyntheticDataset
+    >>> _ = exogen.register_dataset("mine", SyntheticDataset)
+    >>> exogen.unregister_dataset("mine")
+    >>> "mine" in exogen.dataset_names()
+    False
+    """
+    REGISTRY.unregister(name)
 
 
 def dataset_names() -> tuple[str, ...]:
@@ -45,7 +108,7 @@ def dataset_names() -> tuple[str, ...]:
     >>> exogen.dataset_names()[:3]
     ('pearl-myopro-2023', 'synthetic', 'folder')
     """
-    return tuple(_factories())
+    return tuple(REGISTRY)
 
 
 def resolve_dataset(
@@ -55,14 +118,13 @@ def resolve_dataset(
     name. An unknown name is a ``ConfigError`` naming ``field`` (where the name came from:
     a config field, a CLI flag) and the valid names; bad parameters are a ``ConfigError``
     naming the dataset."""
-    factories = _factories()
-    if name not in factories:
+    if name not in REGISTRY:
         raise ConfigError(
-            f"field {field!r}: unknown dataset {name!r}; valid: {', '.join(factories)}"
+            f"field {field!r}: unknown dataset {name!r}; valid: {', '.join(REGISTRY)}"
         )
     params = dict(params or {})
     try:
-        return factories[name](**params)
+        return REGISTRY[name](**params)
     except TypeError as exc:
         raise ConfigError(f"dataset {name!r}: bad parameters {params}: {exc}") from None
 

@@ -12,7 +12,7 @@ from sklearn.base import BaseEstimator, RegressorMixin
 
 import exogen
 from exogen.errors import ConfigError
-from exogen.experiments.own_models import unregister_model
+from exogen.models.registry import unregister_model
 
 
 class ToyRidge(RegressorMixin, BaseEstimator):

@@ -32,7 +32,7 @@ class FirstAndLast(TrainingKind):
 
 @pytest.fixture
 def toy_kind():
-    register_training_kind(FirstAndLast)
+    register_training_kind("first_and_last", FirstAndLast)
     yield FirstAndLast
     unregister_training_kind("first_and_last")
 
@@ -69,8 +69,9 @@ def test_a_builtin_name_cannot_be_taken():
     class Fake(TrainingKind):
         kind: Literal["single"] = "single"
 
-    with pytest.raises(ConfigError, match="a name of its own"):
-        register_training_kind(Fake)
+    with pytest.raises(ConfigError, match="training kind name 'single' is a built-in training"):
+        register_training_kind("single", Fake)
+    assert training_kinds()["single"].__name__ == "Single"
 
 
 def test_the_builtin_kinds_are_the_documented_five():

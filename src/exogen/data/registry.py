@@ -1,9 +1,11 @@
-"""Datasets by name: each one knows its participants and tasks and loads a task as a
+"""What every dataset is: it knows its participants and tasks and loads a task as a
 canonical frame (``exogen.data.schema``).
 
 A dataset is anything that satisfies ``DatasetSource``; the PeARL recordings are files
 fetched with checksums, the synthetic MyoPro is generated from a seed. The study, the
-quality report and ``exogen data info`` only ever see this interface.
+quality report and ``exogen data info`` only ever see this interface. The datasets by
+name, built-in and registered, are ``exogen.datasets.REGISTRY`` (the layer that sees every
+built-in one's code).
 """
 
 from __future__ import annotations
@@ -46,20 +48,9 @@ def key_params(source: DatasetSource, params: Mapping[str, Any]) -> dict[str, An
     return {} if getattr(source, "identified_by_content", False) else dict(params)
 
 
+#: what builds a dataset from a config's ``dataset.params`` (the entries of
+#: ``exogen.datasets.REGISTRY``, built-in and registered)
 DatasetFactory = Callable[..., DatasetSource]
-#: the datasets a user registered (the built-in ones are ``exogen.datasets.BUILTIN``)
-DATASETS: dict[str, DatasetFactory] = {}
-
-
-def register_dataset(name: str) -> Callable[[DatasetFactory], DatasetFactory]:
-    """Decorator: make a user's dataset factory available under ``name``
-    (``exogen.datasets.resolve_dataset`` and every config find it)."""
-
-    def decorate(factory: DatasetFactory) -> DatasetFactory:
-        DATASETS[name] = factory
-        return factory
-
-    return decorate
 
 
 def changed_inputs(

@@ -23,6 +23,7 @@ from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.ood import FLAG_LEVEL
+from exogen.models import registry as model_registry
 from exogen.models.registry import result_name
 from exogen.samples import (
     Samples,
@@ -55,18 +56,26 @@ class ModelRegistry(Protocol):
 
 
 class DefaultRegistry:
-    """``exogen.models.registry``, imported on first use. An object (a module cannot be
+    """``exogen.models.registry``, carrying the models a user had registered in this
+    process when it was made (``register_model``), which it registers again wherever it
+    is used: a worker process starts without them. An object (a module cannot be
     pickled) so that it travels to parallel workers like an injected registry."""
 
-    def model_names(self) -> tuple[str, ...]:
-        from exogen.models import registry
+    def __init__(self) -> None:
+        self.own = tuple(model_registry.REGISTRY.own().values())
 
-        return registry.model_names()
+    def _install(self) -> None:
+        for spec in self.own:
+            if spec.name not in model_registry.REGISTRY:
+                model_registry.REGISTRY.register(spec.name, spec)
+
+    def model_names(self) -> tuple[str, ...]:
+        self._install()
+        return model_registry.model_names()
 
     def get_spec(self, name: str) -> Any:
-        from exogen.models import registry
-
-        return registry.get_spec(name)
+        self._install()
+        return model_registry.get_spec(name)
 
     def build_model(
         self,
@@ -76,9 +85,10 @@ class DefaultRegistry:
         n_threads: int = 1,
         random_state: int | None = None,
     ) -> Any:
-        from exogen.models import registry
-
-        return registry.build_model(name, params, n_threads=n_threads, random_state=random_state)
+        self._install()
+        return model_registry.build_model(
+            name, params, n_threads=n_threads, random_state=random_state
+        )
 
 
 @dataclass(frozen=True)

@@ -52,7 +52,6 @@ from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.execution.execute import ProgressCallback, UnitCounter, execute
-from exogen.experiments.own_models import study_registry
 from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
@@ -154,7 +153,6 @@ def run_study(
     folder = StudyDir(options.output_dir(config))
     check_writable(folder.path, "out")
     check_writable(options.unit_store_dir(config), "unit_store")
-    registry = registry if registry is not None else study_registry()
     plan = resolve_study(config, dataset=dataset, registry=registry)
     frames = {
         (participant, task): plan.dataset.load_task(participant, task)

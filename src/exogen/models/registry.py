@@ -5,7 +5,9 @@ that inputs are standardized on the training data only (``docs/protocol.md``); o
 are not scaled. The defaults are the paper's settings, or ours where the paper leaves a
 value open (then ``docs/protocol.md`` says so). Adding a regressor means adding one
 ``ModelSpec`` to ``MODELS`` below; nothing else names a model, and ``display_name`` is the
-one place that spells a name for people (tables, figures, the paper's comparison).
+one place that spells a name for people (tables, figures, the paper's comparison). A
+user's own regressor joins them in ``REGISTRY`` with ``register_model``
+(``exogen.register_model``; ``exogen.registry`` has the pattern every registry shares).
 
 Threads: ``thread_param`` names the parameter that sets a model's own threads, and
 ``build_model(n_threads=...)`` sets it, so a runner that parallelises over fits can keep
@@ -16,6 +18,7 @@ libsvm; limit BLAS threads with ``threadpoolctl`` in the runner if needed.
 from __future__ import annotations
 
 import copy
+import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -36,6 +39,7 @@ from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
 from exogen.models.scalable import NystroemSVR, SparseGPR
 from exogen.models.scaling import GuardedStandardScaler
 from exogen.models.svr import MultiOutputKernelSVR
+from exogen.registry import Registry
 
 
 @dataclass(frozen=True)
@@ -203,10 +207,13 @@ APPROXIMATIONS: tuple[ModelSpec, ...] = (
 MODELS.update({spec.name: spec for spec in REFERENCES})
 MODELS.update({spec.name: spec for spec in APPROXIMATIONS})
 NAIVE_REFERENCES = (ZeroDeltaRegressor, SameStepRegressor)
+#: every model by name: the built-in ones (``MODELS``) and those a user registers
+#: (``register_model``)
+REGISTRY: Registry[ModelSpec] = Registry("model", MODELS)
 
 
 def model_names() -> tuple[str, ...]:
-    """Every registered name, in the study's order.
+    """Every registered name, in the study's order (the built-in ones, then the user's).
 
     Examples
     --------
@@ -214,19 +221,19 @@ def model_names() -> tuple[str, ...]:
     >>> exogen.model_names()[:6]
     ('lwpr', 'knn', 'svr', 'xgboost', 'mlp', 'gpr')
     """
-    return tuple(MODELS)
+    return tuple(REGISTRY)
 
 
 def learned_names() -> tuple[str, ...]:
     """The models that learn from their inputs: the regressors and ridge, not the naive
     references (which read only the last step, or nothing)."""
-    return tuple(n for n, spec in MODELS.items() if spec.factory not in NAIVE_REFERENCES)
+    return tuple(n for n, spec in REGISTRY.items() if spec.factory not in NAIVE_REFERENCES)
 
 
 def get_spec(name: str) -> ModelSpec:
     """The spec of ``name``; ``UnknownNameError`` lists the registered names."""
     try:
-        return MODELS[name]
+        return REGISTRY[name]
     except KeyError:
         raise UnknownNameError("algorithm", name, model_names()) from None
 
@@ -248,12 +255,12 @@ def display_name(name: str) -> str:
 
     A name that is not registered (a results table made with another registry) is shown
     as it is."""
-    spec = MODELS.get(name)
+    spec = REGISTRY.get(name)
     if spec is not None:
         return spec.display_name
     base, infix, reference = name.rpartition(RESIDUAL_INFIX)
-    if infix and base in MODELS and reference in MODELS:
-        return f"{MODELS[base].display_name} (residual of {MODELS[reference].display_name})"
+    if infix and base in REGISTRY and reference in REGISTRY:
+        return f"{REGISTRY[base].display_name} (residual of {REGISTRY[reference].display_name})"
     return name
 
 
@@ -302,3 +309,151 @@ def build_model(
     return Pipeline(
         [("scale", GuardedStandardScaler(min_std=scaler_min_std)), ("model", regressor)]
     )
+
+
+_NAME = re.compile(r"[a-z][a-z0-9_]*")
+
+
+def register_model(
+    name: str,
+    factory: Callable[..., Any],
+    *,
+    defaults: Mapping[str, Any] | None = None,
+    display_name: str | None = None,
+    summary: str = "a model registered by the user",
+    tune_grid: Mapping[str, Sequence[Any]] | None = None,
+    thread_param: str | None = None,
+    seed_param: str | None = None,
+    scaled: bool = True,
+) -> ModelSpec:
+    """Make one's own scikit-learn regressor a model like the built-in ones, under ``name``.
+
+    A config names it under ``algorithms`` (a study that names none runs it too),
+    ``exogen.fit_model`` and ``exogen.build_model`` build it, a study tunes its
+    ``tune_grid``, and the results and the report show its ``display_name``. It lives in
+    this process; a study hands it to its workers (``evaluation.resolved.DefaultRegistry``),
+    so the factory must be picklable (a class defined in a module or a notebook). The unit
+    store keys it by name and parameters, not by its code: after changing the estimator,
+    give it a new name or a new unit store, or earlier results are reused.
+
+    Parameters
+    ----------
+    name : str
+        Lower case letters, digits and ``_``; not a built-in model's name
+        (registering a name again replaces one's own earlier registration).
+    factory : callable
+        Builds the unfitted regressor from keyword parameters (a class is one); the
+        regressor follows scikit-learn's contract (``fit``, ``predict``, ``get_params``)
+        and predicts every output (2-D ``y``).
+    defaults : mapping, optional
+        The parameters it is built with unless a config sets them.
+    display_name, summary : str, optional
+        How tables, figures and ``exogen models`` name and describe it.
+    tune_grid : mapping, optional
+        Parameter -> candidates chosen by the study's inner cross-validation.
+    thread_param, seed_param : str, optional
+        The parameters that take the thread count (set to 1 in a study) and the seed.
+    scaled : bool
+        Whether inputs are standardized on the training data first.
+
+    Returns
+    -------
+    ModelSpec
+        The registry's entry.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> from sklearn.linear_model import Lasso
+    >>> spec = exogen.register_model(
+    ...     "lasso", Lasso, defaults={"alpha": 0.01}, tune_grid={"alpha": [0.001, 0.01]}
+    ... )
+    >>> "lasso" in exogen.model_names(), spec.display_name
+    (True, 'lasso')
+    >>> config = exogen.build_config(
+    ...     {"dataset": {"name": "synthetic", "params": {"participants": 1}}}
+    ... )
+    >>> model = exogen.fit_model("lasso", participant=1, tasks=["H"], config=config)
+    >>> model.metadata["resolved_params"]["alpha"] in (0.001, 0.01)
+    True
+    >>> exogen.register_model("knn", Lasso)
+    Traceback (most recent call last):
+    ...
+    exogen.errors.ConfigError: model name 'knn' is a built-in model's; choose another ...
+    >>> exogen.unregister_model("lasso")  # registered for this process only; gone now
+    >>> "lasso" in exogen.model_names()
+    False
+    """
+    _check_name(name)
+    defaults = dict(defaults or {})
+    _check_factory(name, factory, defaults, dict(tune_grid or {}), (thread_param, seed_param))
+    spec = ModelSpec(
+        name=name,
+        display_name=display_name or name,
+        summary=summary,
+        defaults=defaults,
+        factory=factory,
+        tune_grid=dict(tune_grid or {}),
+        thread_param=thread_param,
+        seed_param=seed_param,
+        scaled=scaled,
+    )
+    return REGISTRY.register(name, spec)
+
+
+def unregister_model(name: str) -> None:
+    """Remove a model registered with ``register_model`` (a built-in one stays).
+
+    Parameters
+    ----------
+    name : str
+        The name it was registered under; an unknown name is ignored.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> from sklearn.linear_model import Lasso
+    >>> _ = exogen.register_model("my_lasso", Lasso)
+    >>> exogen.unregister_model("my_lasso")
+    >>> "my_lasso" in exogen.model_names()
+    False
+    """
+    REGISTRY.unregister(name)
+
+
+def _check_name(name: str) -> None:
+    """A name the results and the model file can carry, and not a built-in model's."""
+    if not isinstance(name, str) or not _NAME.fullmatch(name) or RESIDUAL_INFIX in name:
+        raise ConfigError(
+            f"model name {name!r}: use lower case letters, digits and '_', starting with a "
+            f"letter, without {RESIDUAL_INFIX!r}"
+        )
+    REGISTRY.check_new(name)
+
+
+def _check_factory(
+    name: str,
+    factory: Callable[..., Any],
+    defaults: dict[str, Any],
+    grid: dict[str, Any],
+    named: tuple[str | None, ...],
+) -> None:
+    """The factory builds, with ``defaults``, an estimator whose parameters include every
+    one the grid and the thread and seed names name."""
+    try:
+        estimator = factory(**defaults)
+    except TypeError as exc:
+        raise ConfigError(f"model {name!r}: the factory refuses the defaults ({exc})") from None
+    missing = [m for m in ("fit", "predict", "get_params") if not hasattr(estimator, m)]
+    if missing:
+        raise ConfigError(
+            f"model {name!r}: the factory's estimator lacks {', '.join(missing)} "
+            "(a scikit-learn regressor is needed)"
+        )
+    known = set(estimator.get_params(deep=False))
+    unknown = sorted({*grid, *(n for n in named if n is not None)} - known)
+    if unknown:
+        raise ConfigError(
+            f"model {name!r}: unknown parameter(s) {', '.join(unknown)}; valid: "
+            f"{', '.join(sorted(known))}"
+        )

@@ -3,7 +3,7 @@
 
 A kind is a config model (its own fields, checked like every config field) with one method,
 ``training_sets``, that yields a participant's training sets, as scikit-learn's splitters
-yield folds. The built-in kinds are the modules of ``exogen.training.kinds``, each naming its
-class ``KIND``; ``register_training_kind`` adds one of a user's. ``docs/protocol.md``
-section 5.5 has the rules.
+yield folds. The built-in kinds are the modules of ``exogen.training.kinds``, their classes
+listed in ``exogen.training.registry.BUILTIN``; ``exogen.register_training_kind`` adds one
+of a user's. ``docs/protocol.md`` section 5.5 has the rules.
 """

@@ -1,22 +1,25 @@
-"""Training-set kinds by name: the built-in ones (the modules of
-``exogen.training.kinds``, found when first asked for) and those a user registers.
+"""Training-set kinds by name: the built-in ones (``BUILTIN``) and those a user registers
+(``register_training_kind``), in one registry (``REGISTRY``, the pattern of
+``exogen.registry``).
 
 ``parse_training`` turns the config's ``training`` mapping into its kind's model, with the
 one-line errors of every config field. A config written by an earlier version holds every
 kind's fields at their defaults (``config.yaml``): those are dropped, so that it still reads.
 """
 
-from __future__ import annotations
-
-import functools
-import importlib
-import pkgutil
+# no ``from __future__ import annotations``: the kind the Examples define is a pydantic
+# model, whose annotations must be objects when the doctest runs in this module's names
 from collections.abc import Mapping
 from typing import Any
 
 from exogen.errors import ConfigError
-from exogen.training import kinds
+from exogen.registry import Registry
 from exogen.training.kind import TrainingKind
+from exogen.training.kinds.cross_participant import CrossParticipant
+from exogen.training.kinds.few_shot import FewShot
+from exogen.training.kinds.leave_one_task_out import LeaveOneTaskOut
+from exogen.training.kinds.single import Single
+from exogen.training.kinds.subsets import Subsets
 
 #: the fields (and defaults) of the single training model of versions before the kinds:
 #: such a value of a field the kind does not read is what that version wrote back
@@ -28,39 +31,98 @@ LEGACY_DEFAULTS: dict[str, Any] = {
     "adapt": ["lwpr"],
     "target": 50.0,
 }
-_registered: dict[str, type[TrainingKind]] = {}
 
 
-@functools.cache
-def _builtin_kinds() -> dict[str, type[TrainingKind]]:
-    """The ``KIND`` of every module of ``exogen.training.kinds``, by its name."""
-    found: dict[str, type[TrainingKind]] = {}
-    for module in pkgutil.iter_modules(kinds.__path__):
-        kind = importlib.import_module(f"{kinds.__name__}.{module.name}").KIND
-        found[kind.model_fields["kind"].default] = kind
-    return found
+def kind_name(kind: type[TrainingKind]) -> Any:
+    """The name a kind's config gives (the default of its ``kind`` field)."""
+    return kind.model_fields["kind"].default
+
+
+#: the kinds that come with exogen, by name, in the documented order
+BUILTIN: dict[str, type[TrainingKind]] = {
+    kind_name(kind): kind for kind in (Single, Subsets, LeaveOneTaskOut, CrossParticipant, FewShot)
+}
+#: every kind by name: the built-in ones and those a user registers
+REGISTRY: Registry[type[TrainingKind]] = Registry("training kind", BUILTIN)
 
 
 def training_kinds() -> dict[str, type[TrainingKind]]:
     """Every kind by name: the built-in ones in the documented order, then the user's."""
-    builtin = _builtin_kinds()
-    order = ("single", "subsets", "leave_one_task_out", "cross_participant", "few_shot")
-    return {**{n: builtin[n] for n in order if n in builtin}, **builtin, **_registered}
+    return dict(REGISTRY)
 
 
-def register_training_kind(kind: type[TrainingKind]) -> type[TrainingKind]:
-    """Make ``kind`` (a ``TrainingKind`` whose ``kind`` field defaults to its name)
-    available to configs; usable as a class decorator."""
-    name = kind.model_fields["kind"].default
-    if not isinstance(name, str) or name in _builtin_kinds():
-        raise ConfigError(f"training kind {name!r}: a new kind needs a name of its own")
-    _registered[name] = kind
-    return kind
+def register_training_kind(name: str, kind: type[TrainingKind]) -> type[TrainingKind]:
+    """Make one's own kind of training set available to configs as ``training.kind: name``.
+
+    A kind is a config model: a subclass of ``exogen.training.kind.TrainingKind`` with a
+    field ``kind: Literal["<name>"] = "<name>"``, its own fields (checked like every
+    config field), ``training_sets(participant, study)``, which returns the participant's
+    ``TrainingSet``s (members pooled), and optionally ``check(study)``, which raises a
+    ``ConfigError`` naming the field for what the study cannot run. The study, the unit
+    keys (the members are in them) and the results pick it up; it lives in this process
+    (a study builds its training sets in the process that runs it).
+
+    Parameters
+    ----------
+    name : str
+        The name a config's ``training.kind`` gives: the default of the class's ``kind``
+        field, and not a built-in kind's (registering a name again replaces one's own
+        earlier registration).
+    kind : type
+        The ``TrainingKind`` subclass.
+
+    Returns
+    -------
+    type
+        ``kind``.
+
+    Examples
+    --------
+    >>> from typing import Literal
+    >>> import exogen
+    >>> from exogen.training.kind import StudyScope, TrainingKind
+    >>> from exogen.training.sets import TrainingSet
+    >>> class FirstTask(TrainingKind):  # the participant's first task only
+    ...     kind: Literal["first_task"] = "first_task"
+    ...     def training_sets(self, participant, study):
+    ...         return [TrainingSet(participant, ((participant, study.tasks[0]),))]
+    >>> _ = exogen.register_training_kind("first_task", FirstTask)
+    >>> config = exogen.build_config({"training": {"kind": "first_task"}})
+    >>> [s.name for s in config.training.training_sets(1, StudyScope((1,), ("H", "V")))]
+    ['H']
+    >>> exogen.register_training_kind("single", FirstTask)
+    Traceback (most recent call last):
+    ...
+    exogen.errors.ConfigError: training kind name 'single' is a built-in training kind's; ...
+    >>> exogen.unregister_training_kind("first_task")  # registered for this process only
+    """
+    REGISTRY.check_new(name)
+    if not isinstance(kind, type) or not issubclass(kind, TrainingKind):
+        raise ConfigError(f"training kind {name!r}: {kind!r} is not a TrainingKind subclass")
+    if kind_name(kind) != name:
+        raise ConfigError(
+            f"training kind {name!r}: the class's field 'kind' defaults to "
+            f"{kind_name(kind)!r}; give it Literal[{name!r}] = {name!r}"
+        )
+    return REGISTRY.register(name, kind)
 
 
 def unregister_training_kind(name: str) -> None:
-    """Remove a kind registered with ``register_training_kind``."""
-    _registered.pop(name, None)
+    """Remove a kind registered with ``register_training_kind`` (a built-in one stays).
+
+    Parameters
+    ----------
+    name : str
+        The name it was registered under; an unknown name is ignored.
+
+    Examples
+    --------
+    >>> import exogen
+    >>> exogen.unregister_training_kind("never_registered")  # nothing to remove
+    >>> exogen.build_config({"training": {"kind": "single"}}).training.kind
+    'single'
+    """
+    REGISTRY.unregister(name)
 
 
 def parse_training(value: Any) -> Any:

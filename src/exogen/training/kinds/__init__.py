@@ -1,2 +1,2 @@
-"""The built-in training-set kinds: one module each, naming its class ``KIND``
-(``exogen.training.registry`` finds them; adding a kind is adding a module here)."""
+"""The built-in training-set kinds: one module each, its class listed in
+``exogen.training.registry.BUILTIN``."""

@@ -49,6 +49,3 @@ class CrossParticipant(WithShots):
                 f"valid: {', '.join(study.tasks)}"
             )
         super().check(study)
-
-
-KIND = CrossParticipant

@@ -31,6 +31,3 @@ class FewShot(WithShots):
     def check(self, study: StudyScope) -> None:
         check_two_tasks(self.kind, study.tasks)
         super().check(study)
-
-
-KIND = FewShot

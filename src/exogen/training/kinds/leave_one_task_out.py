@@ -20,6 +20,3 @@ class LeaveOneTaskOut(TrainingKind):
 
     def check(self, study: StudyScope) -> None:
         check_two_tasks(self.kind, study.tasks)
-
-
-KIND = LeaveOneTaskOut

@@ -17,6 +17,3 @@ class Single(TrainingKind):
 
     def training_sets(self, participant: int, study: StudyScope) -> list[TrainingSet]:
         return single_task_sets(participant, study.tasks)
-
-
-KIND = Single

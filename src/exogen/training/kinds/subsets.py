@@ -35,6 +35,3 @@ class Subsets(TrainingKind):
                 f"(a training set leaves at least one of the study's {n} tasks unseen)"
             )
         check_two_tasks(self.kind, study.tasks)
-
-
-KIND = Subsets
