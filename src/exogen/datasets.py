@@ -80,12 +80,13 @@ def register_dataset(name: str, factory: DatasetFactory) -> DatasetFactory:
 
 
 def unregister_dataset(name: str) -> None:
-    """Remove a dataset registered with ``register_dataset`` (a built-in one stays).
+    """Forget one's own dataset: a config naming it is refused again, with the valid names.
+    A built-in dataset's name, or one never registered, changes nothing.
 
     Parameters
     ----------
     name : str
-        The name it was registered under; an unknown name is ignored.
+        The name given to ``register_dataset``.
 
     Examples
     --------
@@ -93,8 +94,10 @@ def unregister_dataset(name: str) -> None:
     >>> from exogen.data.synthetic import SyntheticDataset
     >>> _ = exogen.register_dataset("mine", SyntheticDataset)
     >>> exogen.unregister_dataset("mine")
-    >>> "mine" in exogen.dataset_names()
-    False
+    >>> exogen.get_dataset("mine")
+    Traceback (most recent call last):
+    ...
+    exogen.errors.ConfigError: field 'dataset.name': unknown dataset 'mine'; valid: ...
     """
     REGISTRY.unregister(name)
 

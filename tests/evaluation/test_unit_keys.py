@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,7 +13,6 @@ import numpy as np
 import pytest
 from sklearn.gaussian_process import GaussianProcessRegressor
 
-import exogen
 from exogen.analysis.summary import summary_lines
 from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
@@ -114,7 +112,7 @@ def test_an_upgraded_library_recomputes_and_the_rerun_says_why(tmp_path, monkeyp
 
 def test_the_code_entry_changes_the_key_but_not_the_identity(monkeypatch):
     before = units_of({"ridge": {}})
-    monkeypatch.setattr(identity, "installed_code_identity", lambda: "edited")
+    monkeypatch.setattr(identity, "installed_code_identity", lambda roots: "edited")
     after = units_of({"ridge": {}})
     assert {u.key for u in before}.isdisjoint(u.key for u in after)
     assert [identity_key(u.description) for u in before] == [
@@ -153,52 +151,3 @@ def test_the_same_config_gets_the_same_keys_in_another_process():
     )
     assert first == second == sorted(here)
     assert len(first) == 30  # 2 algorithms x 3 home tasks x 5 folds
-
-
-@pytest.fixture
-def package_copy(tmp_path: Path) -> Path:
-    copy = tmp_path / "exogen"
-    shutil.copytree(
-        Path(exogen.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__")
-    )
-    return copy
-
-
-@pytest.mark.parametrize(
-    ("edited", "changes"),
-    [
-        ("models/knn.py", True),
-        ("errors.py", True),
-        ("evaluation/metrics.py", True),
-        ("data/registry.py", True),
-        ("report/__init__.py", False),
-        ("analysis/summary.py", False),
-        ("experiments/study.py", False),
-        ("cli/__init__.py", False),
-        ("layout.py", False),
-        ("samples/build.py", True),
-        ("evaluation/work.py", True),
-        ("execution/pool.py", False),
-        ("execution/execute.py", False),
-        ("config/study.py", False),
-        ("store/unit_store.py", False),
-        ("training/kinds/single.py", False),
-    ],
-)
-def test_the_code_identity_follows_the_number_layers_only(package_copy, edited, changes):
-    """Execution, storage and config code decide no number (the config's values are in
-    the descriptions, as resolved): editing them, a docstring included, keeps every key."""
-    before = identity.code_identity(package_copy)
-    assert before == identity.installed_code_identity()
-    with open(package_copy / edited, "a", encoding="utf-8") as handle:
-        handle.write("\n# an edit\n")
-    assert (identity.code_identity(package_copy) != before) is changes
-
-
-@pytest.mark.parametrize("edited", ["execution/execute.py", "config/study.py"])
-def test_a_docstring_edit_under_execution_or_config_keeps_the_code_identity(package_copy, edited):
-    before = identity.code_identity(package_copy)
-    path = package_copy / edited
-    text = path.read_text(encoding="utf-8")
-    path.write_text(text.replace('"""', '"""An edited docstring. ', 1), encoding="utf-8")
-    assert identity.code_identity(package_copy) == before

@@ -162,6 +162,10 @@ class _Unit:
 
     KIND: ClassVar[str]
     KEY_FIELDS: ClassVar[tuple[str, ...]]
+    #: the modules that compute a unit of this kind, whose import closure is the code its
+    #: key holds (``exogen.store.identity``): ``work`` runs it, ``resolved`` builds the
+    #: samples it reads; its dataset's modules are added
+    CODE: ClassVar[tuple[str, ...]] = ("exogen.evaluation.work", "exogen.evaluation.resolved")
     NOT_IN_KEY: ClassVar[dict[str, str]] = {
         "params": "the parameters as given; the key holds them resolved (resolved_params)",
     }
@@ -189,7 +193,9 @@ class _Unit:
             for name in self.KEY_FIELDS
         }
         values["forecast"] = _describe_forecast(self.forecast)
-        return canonical({"kind": self.KIND, "code": code_entry(), **values})
+        data: DataIdentity | None = getattr(self, "data", None)
+        code = code_entry(self.CODE, data.dataset if data is not None else None)
+        return canonical({"kind": self.KIND, "code": code, **values})
 
     @functools.cached_property
     def key(self) -> str:

@@ -402,12 +402,14 @@ def register_model(
 
 
 def unregister_model(name: str) -> None:
-    """Remove a model registered with ``register_model`` (a built-in one stays).
+    """Forget one's own model: configs, ``fit_model``, ``build_model`` and the studies
+    started afterwards no longer find it. A built-in model's name, or one never registered,
+    changes nothing.
 
     Parameters
     ----------
     name : str
-        The name it was registered under; an unknown name is ignored.
+        The name given to ``register_model``.
 
     Examples
     --------
@@ -415,8 +417,8 @@ def unregister_model(name: str) -> None:
     >>> from sklearn.linear_model import Lasso
     >>> _ = exogen.register_model("my_lasso", Lasso)
     >>> exogen.unregister_model("my_lasso")
-    >>> "my_lasso" in exogen.model_names()
-    False
+    >>> "my_lasso" in exogen.model_names(), "knn" in exogen.model_names()
+    (False, True)
     """
     REGISTRY.unregister(name)
 

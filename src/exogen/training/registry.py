@@ -108,17 +108,18 @@ def register_training_kind(name: str, kind: type[TrainingKind]) -> type[Training
 
 
 def unregister_training_kind(name: str) -> None:
-    """Remove a kind registered with ``register_training_kind`` (a built-in one stays).
+    """Forget one's own kind of training set: a config's ``training.kind`` naming it is
+    refused again. A built-in kind's name, or one never registered, changes nothing.
 
     Parameters
     ----------
     name : str
-        The name it was registered under; an unknown name is ignored.
+        The name given to ``register_training_kind``.
 
     Examples
     --------
     >>> import exogen
-    >>> exogen.unregister_training_kind("never_registered")  # nothing to remove
+    >>> exogen.unregister_training_kind("single")  # a built-in kind stays
     >>> exogen.build_config({"training": {"kind": "single"}}).training.kind
     'single'
     """
