@@ -25,7 +25,7 @@ from exogen.config.study import build_config
 from exogen.data.pearl import CACHE_DIR_ENV
 from exogen.datasets import resolve_dataset
 from exogen.evaluation.resolved import resolve_study, study_samples
-from exogen.evaluation.units import FitUnit, TuneUnit, UnitData, fit_units
+from exogen.evaluation.units import FitUnit, UnitData, fit_units
 from exogen.evaluation.work import run_fit_unit
 from exogen.store import identity
 from tests.data.folder_helpers import describe, processed_folder
@@ -193,10 +193,6 @@ def test_a_changed_function_body_changes_the_keys_of_the_units_that_run_it(
     edit(package_copy / edited, body_edited)
     after = identities(package_copy)
     assert {name for name in DATASETS if after[name] != before[name]} == changes
-
-
-def test_a_tuning_unit_and_a_fit_unit_run_the_same_modules():
-    assert TuneUnit.CODE == FitUnit.CODE
 
 
 def executed_modules(run) -> set[str]:

@@ -1,6 +1,6 @@
 """The code hash and imports of each exogen module, computed once per content of its file
 and kept on disk, so that a process finds the code of its units (``exogen.store.identity``)
-in milliseconds instead of parsing some sixty modules (about half a second).
+in milliseconds instead of parsing its 40 to 60 modules (about a second).
 
 The cache is one JSON file, ``code-hashes.json`` in exogen's cache directory
 (``EXOGEN_CACHE_DIR``, else the per-user cache, e.g. ``~/.cache/exogen``). An entry is
