@@ -50,6 +50,7 @@ CHANGES: dict[str, tuple[dict, dict]] = {
     "prediction": ({}, {"prediction": ["direct", "rollout"]}),
     "rollout_stride": ({"prediction": ["rollout"]}, {"rollout_stride": 7}),
     "references": ({}, {"references": ["same_step"]}),
+    "reference_start": ({}, {"reference_start": "skip"}),
     "residual_of": ({}, {"residual_of": "same_step"}),
     "training": ({}, {"training": {"kind": "leave_one_task_out"}}),
     "intervals": ({}, {"intervals": [0.9]}),
