@@ -123,6 +123,12 @@ TRAINING_COLUMNS: tuple[str, ...] = ("train_participants", "train_tasks", "shots
 #: how ``train_tasks`` and ``train_participants`` join their members
 TRAIN_SEPARATOR = "+"
 REFERENCES: tuple[str, ...] = ("zero_delta", "same_step")
+#: the yardsticks exogen runs beside the paper's algorithms: the naive references and the
+#: tuned linear model. The paper's analyses that compare algorithms with each other (the
+#: graphs' ranks, G and the task ranking, the rank test, the best algorithm) read the
+#: others (``paper_algorithm_rows``), so that running the yardsticks beside them leaves
+#: the paper's analyses as they were; the scores table shows every algorithm
+BASELINES: tuple[str, ...] = (*REFERENCES, "ridge")
 SKILL_METRICS: tuple[str, ...] = tuple(f"skill_vs_{name}" for name in REFERENCES)
 METRICS: tuple[str, ...] = (
     "r2",
@@ -181,6 +187,13 @@ def headline_rows(table: pd.DataFrame) -> pd.DataFrame:
     if "shots" in rows.columns:
         rows = rows[rows["shots"] == 0]
     return rows[rows["horizon"] == rows["horizon"].min()]
+
+
+def paper_algorithm_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of the algorithms that are not ``BASELINES`` (every row when the table
+    holds nothing else: a study of ridge alone still has its matrices)."""
+    learned = ~table["algorithm"].astype(str).isin(BASELINES)
+    return table[learned] if learned.any() else table
 
 
 def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:

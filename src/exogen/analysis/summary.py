@@ -27,7 +27,7 @@ from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
 from exogen.layout import MARKDOWN_IDENTITY
-from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows
+from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows, paper_algorithm_rows
 
 
 def algorithm_summary(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
@@ -110,7 +110,7 @@ def build_summary(
         "unseen_task_skill": unseen_records(unseen),
         "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
         "skill": [_plain(record) for record in skills.to_dict(orient="records")],
-        "rank_test": rank_test_record(scored),
+        "rank_test": rank_test_record(paper_algorithm_rows(scored)),
         **({"trust": trust} if trust else {}),
         "restricted": list(restrictions),
         "tuned": [

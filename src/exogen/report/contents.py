@@ -77,11 +77,10 @@ def _paper(context: ReportContext) -> list[str | None]:
 
 def _scores(context: ReportContext) -> list[str | None]:
     """Where a naive reference run as an algorithm stands, then the best algorithms."""
-    headline = context.headline
     return [
-        reference_standing_finding(headline, context.paper_scores),
-        cross_task_finding(headline),
-        within_task_finding(headline),
+        reference_standing_finding(context.headline, context.paper_scores),
+        cross_task_finding(context.paper_headline),
+        within_task_finding(context.paper_headline),
     ]
 
 

@@ -28,7 +28,7 @@ from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.report.sensitivity_data import SensitivityOutputs, load_sensitivity
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
-from exogen.results import one_task_rows
+from exogen.results import BASELINES, one_task_rows, paper_algorithm_rows
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,12 @@ class ReportContext:
     def results(self) -> pd.DataFrame:
         return self.study.results
 
+    @cached_property
+    def paper_results(self) -> pd.DataFrame:
+        """The rows the paper's comparisons of algorithms read: every algorithm but the
+        yardsticks run beside them (``exogen.results.paper_algorithm_rows``)."""
+        return paper_algorithm_rows(self.results)
+
     def has(self, metric: str) -> bool:
         """Whether the results table holds any row of ``metric``."""
         return bool((self.results["metric"] == metric).any())
@@ -50,7 +56,7 @@ class ReportContext:
     @cached_property
     def graphs(self) -> dict[str, nx.DiGraph]:
         """A generalizability graph per algorithm."""
-        return generalizability_graphs(self.results)
+        return generalizability_graphs(self.paper_results)
 
     @cached_property
     def scores(self) -> pd.DataFrame:
@@ -60,7 +66,7 @@ class ReportContext:
     @cached_property
     def generalizability(self) -> pd.DataFrame:
         """G per algorithm (rows) and home task (columns) at the report's threshold."""
-        return task_generalizability(self.results, self.threshold)
+        return task_generalizability(self.paper_results, self.threshold)
 
     @cached_property
     def ranking(self) -> pd.DataFrame:
@@ -78,6 +84,12 @@ class ReportContext:
         return headline_scores(self.results)
 
     @cached_property
+    def paper_headline(self) -> pd.DataFrame:
+        """``headline`` without the yardsticks, unless they are all it holds."""
+        learned = ~self.headline["algorithm"].isin(BASELINES)
+        return self.headline[learned] if learned.any() else self.headline
+
+    @cached_property
     def paper_scores(self) -> Comparison:
         """Our algorithm scores beside the published ones."""
         return compare_algorithm_scores(self.scores)
@@ -85,7 +97,7 @@ class ReportContext:
     @cached_property
     def matrices(self) -> dict[str, pd.DataFrame]:
         """The participant-averaged transfer matrix (R^2) of every algorithm."""
-        own = one_task_rows(self.results)
+        own = one_task_rows(self.paper_results)
         return {a: transfer_matrix(own, a) for a in algorithms(own)}
 
     @cached_property

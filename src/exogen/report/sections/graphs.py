@@ -49,7 +49,7 @@ def build(context: ReportContext) -> Section:
         writer.table(
             "algorithm_scores_by_participant",
             "Algorithm scores per participant (%)",
-            participant_scores(context.results).rename(index=label),
+            participant_scores(context.paper_results).rename(index=label),
             default=PERCENT,
             source="results.parquet",
         ),

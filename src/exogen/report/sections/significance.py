@@ -39,7 +39,7 @@ def build(context: ReportContext) -> Section | None:
             ),
         )
     if rank_test is not None:
-        figure, alt = critical_difference_diagram(context.results)
+        figure, alt = critical_difference_diagram(context.paper_results)
         section.add(
             Paragraph(" ".join(rank_test_lines(rank_test)) + "."),
             context.writer.figure(
