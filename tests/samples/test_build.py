@@ -9,7 +9,7 @@ import pytest
 from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import INPUTS, STATE, TASK_CODES
 from exogen.errors import UnknownNameError
-from exogen.samples import TARGETS, build_samples
+from exogen.samples import TARGETS, RowMargin, build_samples
 from tests.data.test_processed import crafted
 
 
@@ -75,3 +75,19 @@ def test_participant1_lr_join_is_excluded(pearl):
     samples = build_samples(pearl.load_task(1, "LR"))
     assert 14027 not in samples.row  # its forward delta would cross the join
     assert 14028 in samples.row
+
+
+def test_a_step_at_rest_is_zero_at_a_segments_first_row_and_the_samples_stay(tiny):
+    state = tiny.loc[:, list(STATE)].to_numpy()
+    plain = build_samples(tiny)
+    at_rest = build_samples(tiny, step_at_rest=True)
+    assert plain.last_step is None  # no row of margin before: no step without at_rest
+    assert at_rest.row.tolist() == plain.row.tolist() == [0, 3, 4]
+    np.testing.assert_array_equal(at_rest.X, plain.X)
+    np.testing.assert_array_equal(at_rest.Y, plain.Y)
+    # rows 0 and 3 start their segments (at rest); row 4 follows row 3
+    expected = np.vstack([np.zeros(4), np.zeros(4), state[4] - state[3]])
+    np.testing.assert_array_equal(at_rest.last_step, expected)
+    skip = build_samples(tiny, margin=RowMargin(before=1, after=1), step_at_rest=True)
+    assert skip.row.tolist() == [4]  # with a row back, every sample has a real step
+    np.testing.assert_array_equal(skip.last_step, [state[4] - state[3]])
