@@ -73,3 +73,34 @@ def changed_inputs(
         text = f"file {file}{status}"
         named.append(f"participant {who[0]}, task {who[1]} ({text})" if who else text)
     return named
+
+
+class ReadOnce:
+    """``source`` reading each task once in this process: several studies of one run
+    (a choice's candidates) share the loaded, validated frames. Frames are returned as
+    copies, so that a study cannot change another's; every other attribute is the
+    source's own (its provenance, its file owners), so keys and messages are unchanged."""
+
+    def __init__(self, source: DatasetSource) -> None:
+        self._source = source
+        self._frames: dict[tuple[int, str], pd.DataFrame] = {}
+
+    def participants(self) -> tuple[int, ...]:
+        return self._source.participants()
+
+    def tasks(self) -> tuple[str, ...]:
+        return self._source.tasks()
+
+    def provenance(self) -> dict[str, Any]:
+        return self._source.provenance()
+
+    def load_task(self, participant: int, task: str) -> pd.DataFrame:
+        key = (participant, task)
+        if key not in self._frames:
+            self._frames[key] = self._source.load_task(participant, task)
+        frame = self._frames[key].copy()
+        frame.attrs = dict(self._frames[key].attrs)
+        return frame
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._source, name)

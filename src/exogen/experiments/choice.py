@@ -28,7 +28,8 @@ from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.config.choice import ChoiceConfig
 from exogen.config.study import RunOptions, StudyConfig
 from exogen.data.outputs import check_output_folder
-from exogen.data.registry import DatasetSource
+from exogen.data.registry import DatasetSource, ReadOnce
+from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError
 from exogen.evaluation.resolved import ModelRegistry, resolve_study
 from exogen.execution.execute import ProgressCallback
@@ -65,6 +66,9 @@ def run_choice(
     started = time.perf_counter()
     folder = ChoiceDir(config.run.output_dir(config.study))
     check_output_folder(folder.path)
+    if dataset is None:
+        dataset = resolve_dataset(config.study.dataset.name, config.study.dataset.params)
+    dataset = ReadOnce(dataset)  # every candidate's study reads the same recordings
     studies = _studies(config, dataset, registry)
     tables = []
     for name, study in studies.items():
