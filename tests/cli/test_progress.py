@@ -60,11 +60,26 @@ def test_without_a_terminal_each_step_is_one_line_with_the_time_since_the_start(
             bars(Progress("study", done, 4, 1, "fitting"))
         bars(Progress("study", 0, 0, 0, "writing"))
     assert stream.getvalue().splitlines() == [
-        "study: loading and checking the data (at 1.5 s)",
+        "study: loading and checking the data (done at 1.5 s)",
         "study: fitting and scoring, 4 units (at 3.0 s)",
         "study: writing (at 4.5 s)",
         "study: done after 6.0 s",
     ]
+
+
+def test_bad_input_found_while_loading_leaves_no_progress_line():
+    for terminal in (False, True):
+        stream = io.StringIO()
+        console = Console(file=stream, force_terminal=terminal, width=80)
+        try:
+            with ProgressBars(console, show=True) as bars:
+                bars(Progress("study", 0, 0, 0, "loading"))
+                raise ValueError("bad input")
+        except ValueError:
+            pass
+        # a terminal's live bar is drawn, then erased: nothing of it stays on the screen
+        shown = stream.getvalue().rsplit("\x1b[2K", 1)[-1]
+        assert "loading" not in shown
 
 
 def test_on_a_terminal_the_bar_counts_the_units_left_to_compute():

@@ -8,7 +8,9 @@ those left to compute: units reused from the store are counted apart (in its lab
 that the estimate of the time left, which rich takes from the measured pace of the bar,
 is not thrown by a burst of reused units at the start. Without a terminal (a log, a pipe)
 or with ``--no-progress``: one line per step as it starts, with the time since the
-first, and a last line with the total; with ``-q``, nothing.
+first, and a last line with the total; with ``-q``, nothing. The step that loads and
+checks the data is where bad input is found, and bad input gets one line: its line is
+written only once it is done, and its bar is taken away if it fails.
 """
 
 from __future__ import annotations
@@ -80,6 +82,9 @@ class ProgressBars:
         value: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
+        if kind is not None and self._step is not None and self._step[1] == "loading":
+            if self._task is not None:  # bad input: the error is the only line
+                self._bars.remove_task(self._task)
         self._bars.stop()
         if self.lines and self._step is not None and kind is None:
             self._line(f"done after {self._elapsed()}")
@@ -97,12 +102,14 @@ class ProgressBars:
             )
 
     def _start(self, event: Progress) -> None:
-        """A new step: its bar, or its line."""
+        """A new step: its bar, or its line (the loading step's once it is done)."""
         if self._task is not None:  # the finished step's bar stays, full
             self._bars.update(self._task, total=1, completed=1)
+        if self.lines and self._step is not None and self._step[1] == "loading":
+            self._line(f"{STEP_WORDS['loading']} (done at {self._elapsed()})")
         self._step = (event.stage, event.step)
         self._task = self._bars.add_task(self._describe(event), total=event.total or None)
-        if self.lines:
+        if self.lines and event.step != "loading":
             units = f", {event.total} units" if event.total else ""
             self._line(f"{STEP_WORDS.get(event.step, event.step)}{units} (at {self._elapsed()})")
 

@@ -27,6 +27,7 @@ import functools
 import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from types import MappingProxyType
 from typing import Any, ClassVar
 
 from exogen.config.study import WHOLE, StudyConfig
@@ -36,7 +37,13 @@ from exogen.models.residual import reads_of
 from exogen.models.scaling import DEFAULT_MIN_STD
 from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
 from exogen.store.identity import code_entry
-from exogen.store.unit_store import canonical, unit_key
+from exogen.store.unit_store import (
+    canonical,
+    canonical_text,
+    described,
+    key_of_parts,
+    unit_key,
+)
 from exogen.training.sets import TrainingSet
 
 #: every study config field that enters the unit keys, and the unit fields that hold it
@@ -115,14 +122,18 @@ _DESCRIBED_WHEN_SET: dict[str, Any] = {
 }
 
 
-def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
-    """The forecast as its unit's description holds it (see ``_DESCRIBED_WHEN_SET``)."""
+@functools.lru_cache(maxsize=1024)
+def _described_forecast(forecast: Forecast) -> tuple[dict[str, Any], str]:
+    """The forecast as its unit's description holds it (see ``_DESCRIBED_WHEN_SET``),
+    and its JSON text (a ``Forecast`` is frozen and hashable: one per algorithm and
+    horizon of a study)."""
     values = canonical(forecast)
-    return {
+    kept = {
         k: v
         for k, v in values.items()
         if k not in _DESCRIBED_WHEN_SET or v != _DESCRIBED_WHEN_SET[k]
     }
+    return kept, canonical_text(kept)
 
 
 @dataclass(frozen=True)
@@ -179,6 +190,8 @@ class _Unit:
     }
     #: fields described in a canonical order (the order of the test tasks is not a choice)
     SORTED_IN_KEY: ClassVar[tuple[str, ...]] = ()
+    #: key fields in which the units of one training set differ (the rest is shared)
+    OWN_IN_KEY: ClassVar[tuple[str, ...]] = ()
 
     participant: int
     forecast: Forecast
@@ -194,20 +207,52 @@ class _Unit:
         return (self.participant, self.forecast.horizon)
 
     @functools.cached_property
+    def _parts(self) -> dict[str, tuple[Any, str]]:
+        """Each entry of the description with its JSON text. The fold units of a training
+        set differ only in their fold, so the other entries are described once for all
+        of them (``_shared_parts``)."""
+        own = {name: described(getattr(self, name), name) for name in self.OWN_IN_KEY}
+        return {**self._shared_parts(), **own}
+
+    def _shared_parts(self) -> dict[str, tuple[Any, str]]:
+        """The entries but ``OWN_IN_KEY``, from ``_SHARED`` when another unit of this kind
+        holds the very same (immutable) objects in every one of them."""
+        names = [name for name in self.KEY_FIELDS if name not in self.OWN_IN_KEY]
+        values = (self.KIND, *(getattr(self, name) for name in names))
+        entry = _SHARED.get(tuple(map(id, values)))
+        if entry is not None and all(a is b for a, b in zip(entry[0], values, strict=True)):
+            return entry[1]
+        parts = {
+            name: described(
+                sorted(getattr(self, name)) if name in self.SORTED_IN_KEY else getattr(self, name),
+                name,
+            )
+            for name in names
+            if name != "forecast"
+        }
+        parts["forecast"] = _described_forecast(self.forecast)
+        data: DataIdentity | None = getattr(self, "data", None)
+        parts["code"] = described(code_entry(self.CODE, data.dataset if data else None), "code")
+        parts["kind"] = described(self.KIND, "kind")
+        if len(_SHARED) >= _SHARED_LIMIT:
+            _SHARED.clear()
+        _SHARED[tuple(map(id, values))] = (values, parts)
+        return parts
+
+    @functools.cached_property
     def description(self) -> dict[str, Any]:
         """The unit as plain JSON values: what its key hashes (see the class)."""
-        values = {
-            name: sorted(getattr(self, name)) if name in self.SORTED_IN_KEY else getattr(self, name)
-            for name in self.KEY_FIELDS
-        }
-        values["forecast"] = _describe_forecast(self.forecast)
-        data: DataIdentity | None = getattr(self, "data", None)
-        code = code_entry(self.CODE, data.dataset if data is not None else None)
-        return canonical({"kind": self.KIND, "code": code, **values})
+        return {name: self._parts[name][0] for name in sorted(self._parts)}
 
     @functools.cached_property
     def key(self) -> str:
-        return unit_key(self.description)
+        return key_of_parts({name: text for name, (_, text) in self._parts.items()})
+
+
+#: (the ids of a unit's shared key values) -> (those values, their described parts): the
+#: values are held, so that their ids are not reused while the entry lives
+_SHARED: dict[tuple[int, ...], tuple[tuple[Any, ...], dict[str, tuple[Any, str]]]] = {}
+_SHARED_LIMIT = 4096
 
 
 #: the fields of every unit that enter its key
@@ -271,6 +316,7 @@ class FitUnit(_Unit):
         "adapt",
     )
     SORTED_IN_KEY: ClassVar[tuple[str, ...]] = ("test_tasks",)
+    OWN_IN_KEY: ClassVar[tuple[str, ...]] = ("fold",)
 
     participant: int
     algorithm: str
@@ -441,6 +487,12 @@ def tuning_units(plan: ResolvedStudy) -> list[TuneUnit]:
     return units
 
 
+def read_only(values: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A read-only view of a copy of ``values``: the units that share it describe it once
+    (``exogen.store.unit_store.described``), and none can change it under another."""
+    return MappingProxyType(dict(values))
+
+
 def _smallest(*limits: int | None) -> int | None:
     """The tightest of several sample limits (None: no limit)."""
     return min((limit for limit in limits if limit is not None), default=None)
@@ -455,29 +507,40 @@ def fit_units(
     by its tuning unit; combinations without tuning are absent."""
     units = []
     data = _identities(plan)
+    resolved = {name: read_only(plan.resolved_params[name]) for name in plan.algorithms}
     for participant in plan.participants:
         for algorithm, training, horizon in itertools.product(
             plan.algorithms, plan.training_sets[participant], unit_horizons(plan)
         ):
-            chosen = tuned_choice(plan, tuned, (participant, algorithm, training.name), horizon)
-            forecast = forecast_of(plan, algorithm, horizon)
-            units += [
-                _fit_unit(plan, (algorithm, training, fold), chosen, (forecast, data[training]))
-                for fold in range(plan.config.fold_models)
-            ]
+            where = (participant, algorithm, training.name)
+            group = _FoldGroup(
+                algorithm=algorithm,
+                training=training,
+                resolved=resolved[algorithm],
+                tuned=read_only(tuned_choice(plan, tuned, where, horizon)),
+                forecast=forecast_of(plan, algorithm, horizon),
+                data=data[training],
+            )
+            units += [_fit_unit(plan, group, fold) for fold in range(plan.config.fold_models)]
     return units
 
 
-def _fit_unit(
-    plan: ResolvedStudy,
-    where: tuple[str, TrainingSet, int],
-    chosen: dict[str, Any],
-    reads: tuple[Forecast, DataIdentity],
-) -> FitUnit:
-    """The fit unit of fold ``fold`` of ``training`` for ``algorithm``."""
-    config = plan.config
-    forecast, data = reads
-    algorithm, training, fold = where
+@dataclass(frozen=True)
+class _FoldGroup:
+    """What the fold units of one algorithm, training set and horizon share; its
+    mappings are read-only views, so that each is described once for all of them."""
+
+    algorithm: str
+    training: TrainingSet
+    resolved: Mapping[str, Any]
+    tuned: Mapping[str, Any]
+    forecast: Forecast
+    data: DataIdentity
+
+
+def _fit_unit(plan: ResolvedStudy, group: _FoldGroup, fold: int) -> FitUnit:
+    """The fit unit of fold ``fold`` of the group's training set."""
+    config, training, algorithm = plan.config, group.training, group.algorithm
     test_tasks = (training.destination,) if training.destination else plan.tasks
     if config.folds == WHOLE:  # nothing of a member is held out: score the others only
         test_tasks = tuple(t for t in test_tasks if t not in training.own_tasks())
@@ -491,14 +554,14 @@ def _fit_unit(
         n_folds=config.fold_models,
         fold_mode=config.folds,
         params=plan.params[algorithm],
-        resolved_params=plan.resolved_params[algorithm],
-        tuned=chosen,
+        resolved_params=group.resolved,  # type: ignore[arg-type]
+        tuned=group.tuned,  # type: ignore[arg-type]
         test_tasks=test_tasks,
         seed=config.seed,
         max_train=plan.max_train(algorithm),
         max_test=config.max_test_samples,
-        data=data,
-        forecast=forecast,
+        data=group.data,
+        forecast=group.forecast,
         shots=training.shots,
         adapt=adapt,
     )

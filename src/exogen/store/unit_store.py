@@ -33,6 +33,7 @@ import sys
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -59,6 +60,10 @@ class Rejected(NamedTuple):
     reason: str
 
 
+#: the types ``canonical`` returns as they are
+_PLAIN = (bool, int, float, str, type(None))
+
+
 def canonical(value: Any, where: str = "value") -> Any:
     """``value`` as plain JSON types that describe it exactly: sorted mappings (and
     dataclasses as the mapping of their fields), tuples as lists, numpy values as Python
@@ -66,32 +71,171 @@ def canonical(value: Any, where: str = "value") -> Any:
     (scikit-learn estimators and kernels) as their class and parameters, module-level
     functions and classes by qualified name. Anything else (a lambda, a local function, an
     arbitrary object) is a ``ConfigError`` naming ``where``: its ``repr`` could round
-    numbers or hold a memory address, and a unit key built on it would be wrong."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
-    if isinstance(value, Mapping):
+    numbers or hold a memory address, and a unit key built on it would be wrong.
+
+    A study describes thousands of units that share their parts (the data a training set
+    reads, the forecast of an algorithm at a horizon), so the walk is kept lean: the
+    place in ``where`` is spelled out only for an error, and a frozen dataclass is
+    described once per object (``_frozen_canonical``)."""
+    return _canonical(value, (where,))
+
+
+def _canonical(value: Any, path: tuple[Any, ...]) -> Any:
+    kind = type(value)
+    if kind in _PLAIN:
+        return value
+    if kind is dict or isinstance(value, Mapping):
         return {
-            str(k): canonical(v, f"{where}.{k}")
+            str(k): _canonical(v, (*path, k))
             for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))
         }
-    if isinstance(value, list | tuple):
-        return [canonical(v, f"{where}[{i}]") for i, v in enumerate(value)]
-    if isinstance(value, bool | int | float | str) or value is None:
+    if kind is tuple or kind is list:
+        return [_canonical(v, (*path, i)) for i, v in enumerate(value)]
+    if isinstance(value, _PLAIN):  # subclasses (numpy's float64 is a float)
         return value
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _frozen_canonical(value, path)
+    return _other(value, path)
+
+
+#: frozen dataclass -> (the object, its description, the description's JSON text); the
+#: object is held, so that its id is not reused while the entry lives
+_FROZEN: dict[int, tuple[Any, Any, str]] = {}
+_FROZEN_LIMIT = 4096
+
+
+def _frozen_canonical(value: Any, path: tuple[Any, ...]) -> Any:
+    """The description of a dataclass instance, once per frozen instance (its fields
+    cannot be rebound; the ones exogen describes hold no mutable value that changes)."""
+    return _described_dataclass(value, path)[0]
+
+
+def _described_dataclass(value: Any, path: tuple[Any, ...]) -> tuple[Any, str]:
+    frozen = type(value).__dataclass_params__.frozen
+    known = _FROZEN.get(id(value)) if frozen else None
+    if known is not None and known[0] is value:
+        return known[1], known[2]
+    fields = {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    described = _canonical(fields, path)
+    text = canonical_text(described)
+    if frozen:
+        if len(_FROZEN) >= _FROZEN_LIMIT:
+            _FROZEN.clear()
+        _FROZEN[id(value)] = (value, described, text)
+    return described, text
+
+
+def described(value: Any, where: str = "value") -> tuple[Any, str]:
+    """``canonical(value)`` and its JSON text (``canonical_text``), each computed once
+    per frozen dataclass instance."""
+    plain = _plain_key(value)
+    if plain is not None:
+        known = _PLAIN_DESCRIBED.get(plain)
+        if known is None:
+            found = _canonical(value, (where,))
+            known = _PLAIN_DESCRIBED[plain] = (found, canonical_text(found))
+            if len(_PLAIN_DESCRIBED) > _FROZEN_LIMIT:
+                _PLAIN_DESCRIBED.clear()
+        return known
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return _described_dataclass(value, (where,))
+    if type(value) is MappingProxyType:
+        return _described_read_only(value, where)
+    found = _canonical(value, (where,))
+    return found, canonical_text(found)
+
+
+#: read-only mapping -> (the mapping, its description, its text), as for dataclasses
+_READ_ONLY: dict[int, tuple[Any, Any, str]] = {}
+
+
+def _described_read_only(value: MappingProxyType, where: str) -> tuple[Any, str]:
+    """A read-only mapping (the parameters a study resolved once for every unit of an
+    algorithm, ``MappingProxyType`` over a dict of its own) described once per object."""
+    known = _READ_ONLY.get(id(value))
+    if known is not None and known[0] is value:
+        return known[1], known[2]
+    found = _canonical(value, (where,))
+    if len(_READ_ONLY) >= _FROZEN_LIMIT:
+        _READ_ONLY.clear()
+    _READ_ONLY[id(value)] = (value, found, canonical_text(found))
+    return found, _READ_ONLY[id(value)][2]
+
+
+#: (type, repr) of a plain value -> its description and text (``described``)
+_PLAIN_DESCRIBED: dict[tuple[type, str], tuple[Any, str]] = {}
+
+
+def _plain_key(value: Any) -> tuple[type, str] | None:
+    """A key that tells plain values apart exactly (``repr`` of ints, strings, bools,
+    None and tuples of them, with the type: 1, 1.0 and True differ), or None for any
+    other value (whose ``repr`` need not be exact)."""
+    if type(value) in (int, str, bool, type(None)):
+        return type(value), repr(value)
+    if type(value) is tuple and all(
+        type(v) in (int, str, bool) or (type(v) is tuple and _plain_key(v)) for v in value
+    ):
+        return tuple, repr(value)
+    return None
+
+
+_encode_text = json.encoder.encode_basestring_ascii
+
+
+def canonical_text(value: Any) -> str:
+    """The JSON text a unit key hashes, of a canonical value: sorted keys, no spaces,
+    exactly ``json.dumps(value, sort_keys=True, separators=(",", ":"))`` (strings,
+    integers, lists and mappings are written here, at a fraction of ``json.dumps``'s cost
+    per call; floats by ``json.dumps`` itself)."""
+    kind = type(value)
+    if kind is str:
+        return _encode_text(value)
+    if kind is bool:
+        return "true" if value else "false"
+    if kind is int:
+        return int.__repr__(value)
+    if value is None:
+        return "null"
+    if kind is list:
+        return "[" + ",".join([canonical_text(v) for v in value]) + "]"
+    if kind is dict:
+        items = [_encode_text(k) + ":" + canonical_text(value[k]) for k in sorted(value)]
+        return "{" + ",".join(items) + "}"
+    return json.dumps(value, sort_keys=True, separators=(",", ":"))
+
+
+def key_of_parts(parts: Mapping[str, str]) -> str:
+    """``key_of_canonical`` of a description given as the JSON text of each of its
+    entries: the same text, so the same key, without encoding the parts again."""
+    body = ",".join([_encode_text(name) + ":" + parts[name] for name in sorted(parts)])
+    return hashlib.sha256(("{" + body + "}").encode("utf-8")).hexdigest()
+
+
+def _other(value: Any, path: tuple[Any, ...]) -> Any:
+    """numpy values, functions and classes, estimators; else the error."""
+    where = _spelled(path)
     if isinstance(value, np.ndarray | np.generic):
-        return canonical(value.tolist(), where)
+        return _canonical(value.tolist(), path)
     if isinstance(value, type) or inspect.isroutine(value) or isinstance(value, np.ufunc):
         return {"callable": _qualified_name(value, where)}
     if callable(getattr(value, "get_params", None)):
         return {
             "class": _qualified_name(type(value), where),
-            "params": canonical(value.get_params(deep=False), where),
+            "params": _canonical(value.get_params(deep=False), path),
         }
     raise ConfigError(
         f"field {where!r}: {_short(value)} cannot be described exactly in a unit key (no "
         "get_params, not a module-level function or class); use numbers, strings, lists, "
         "scikit-learn estimators or kernels, or a module-level function"
     )
+
+
+def _spelled(path: tuple[Any, ...]) -> str:
+    """``where.key[0]``: the place of a value, as the errors name it."""
+    text = str(path[0])
+    for part in path[1:]:
+        text += f"[{part}]" if isinstance(part, int) else f".{part}"
+    return text
 
 
 def _qualified_name(value: Any, where: str) -> str:
@@ -122,8 +266,12 @@ def _short(value: Any) -> str:
 
 def unit_key(description: Mapping[str, Any]) -> str:
     """The sha256 of a unit's canonical description."""
-    text = json.dumps(canonical(description), sort_keys=True, separators=(",", ":"))
-    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return key_of_canonical(canonical(description))
+
+
+def key_of_canonical(description: Mapping[str, Any]) -> str:
+    """``unit_key`` of a description that is canonical already."""
+    return hashlib.sha256(canonical_text(description).encode("utf-8")).hexdigest()
 
 
 def identity_key(description: Mapping[str, Any]) -> str:
