@@ -82,9 +82,9 @@ class ProgressBars:
         value: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
-        if kind is not None and self._step is not None and self._step[1] == "loading":
-            if self._task is not None:  # bad input: the error is the only line
-                self._bars.remove_task(self._task)
+        failed_loading = kind is not None and self._step is not None and self._step[1] == "loading"
+        if failed_loading and self._task is not None:  # bad input: the error is the only line
+            self._bars.remove_task(self._task)
         self._bars.stop()
         if self.lines and self._step is not None and kind is None:
             self._line(f"done after {self._elapsed()}")
