@@ -4,7 +4,6 @@ user errors into one clear line and a documented exit status."""
 from __future__ import annotations
 
 import functools
-import importlib
 import inspect
 import json
 import logging
@@ -23,6 +22,7 @@ from rich.console import Console
 from rich.logging import RichHandler
 from typer.core import TyperGroup
 
+from exogen.cli.crash import EXIT_BUG, bug_line, saved_traceback
 from exogen.errors import ConfigError, DataError, ExogenError
 
 console = Console()
@@ -36,7 +36,8 @@ EXIT_INTERRUPTED = 130
 #: 128 + 15, as a shell reports a process ended by SIGTERM
 EXIT_TERMINATED = 143
 EXIT_STATUSES = (
-    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name, an "
+    "Exit status: 0 done; 1 an internal error (a bug in exogen: one line names the file "
+    "its traceback was saved to); 2 usage or config error (bad flag, config value or name, an "
     "output folder that is not a study's, or a write the system refused: a full disk); "
     "3 data error (an unusable recording or results file); 4 a check failed "
     "(`exogen data quality` found an unusable file, `exogen data check-processing` a column "
@@ -94,6 +95,28 @@ def _raise_terminated(signum: int, frame: Any) -> None:
     raise Terminated
 
 
+#: whether a command is the whole process (``exogen``, ``python -m exogen``: set by
+#: ``exogen.cli.main.run``) rather than run inside another Python program (a test run, a
+#: notebook), to which a SIGTERM belongs as well
+_whole_process = False
+
+
+def run_as_whole_process() -> None:
+    """Called by the console script: a SIGTERM ends the command with status 143 and
+    nothing else (inside another program it is handed on to that program too)."""
+    global _whole_process
+    _whole_process = True
+
+
+def _hand_on_sigterm() -> None:
+    """Inside another program, once the command has cleaned up: the SIGTERM again, to
+    the handler that was there before the command (the program's own, or the default,
+    which ends the process), so that a test run or a notebook stops as it would have
+    without the command; a command returning 143 instead would swallow the signal."""
+    if not _whole_process and threading.current_thread() is threading.main_thread():
+        signal.raise_signal(signal.SIGTERM)
+
+
 @contextmanager
 def _terminable() -> Iterator[None]:
     """SIGTERM as ``Terminated`` for the block (in the main thread only: another thread
@@ -133,6 +156,7 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
                 # semaphores are released too (a process ended by the signal itself
                 # leaves them to the resource tracker, which warns of leaked semlocks)
                 err_console.print("terminated", highlight=False, soft_wrap=True)
+                _hand_on_sigterm()
                 raise typer.Exit(code=EXIT_TERMINATED) from None
             except ExogenError as exc:
                 err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
@@ -141,6 +165,12 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
                 resume = "; run the same command again to resume" if resumable else ""
                 err_console.print(f"interrupted{resume}", highlight=False, soft_wrap=True)
                 raise typer.Exit(code=EXIT_INTERRUPTED) from None
+            except (typer.Exit, typer.Abort):
+                raise
+            except Exception as exc:
+                if _is_usage_error(exc):  # typer's own (a bad parameter): one line in main
+                    raise
+                raise typer.Exit(code=report_bug(exc)) from None
 
         _add_verbosity_flags(wrapper, function)
         return wrapper
@@ -198,29 +228,47 @@ class OneLineErrors(TyperGroup):
         )
         if not standalone_mode:
             return run(standalone_mode=False)
-        click = _click()
         try:
             code = run(standalone_mode=False)
-        except click.exceptions.ClickException as exc:
-            if not _printed_help(click, exc):
-                err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
-            sys.exit(exc.exit_code)
-        except (typer.Abort, click.exceptions.Abort):
+        except typer.Abort:
             err_console.print("aborted", highlight=False)
             sys.exit(1)
+        except Exception as exc:
+            if not _is_usage_error(exc):  # raised outside a command (a parameter's callback)
+                sys.exit(report_bug(exc))
+            if not _printed_help(exc):
+                err_console.print(_usage_line(exc), highlight=False, soft_wrap=True, markup=False)
+            sys.exit(exc.exit_code)  # type: ignore[attr-defined]
         sys.exit(code if isinstance(code, int) else 0)
 
 
-def _click() -> Any:
-    """The click typer runs on: its own copy (typer 0.2x and later) or the package."""
-    return getattr(typer.core, "_click", None) or importlib.import_module("click")
+def report_bug(error: Exception) -> int:
+    """Print an unexpected error as one line naming the file its traceback was saved to
+    (``exogen.cli.crash``); the exit status of a bug."""
+    saved = saved_traceback(error)
+    err_console.print(
+        f"error: {bug_line(error, saved)}", highlight=False, soft_wrap=True, markup=False
+    )
+    if not isinstance(saved, Path):
+        err_console.print(saved, highlight=False, soft_wrap=True, markup=False)
+    return EXIT_BUG
 
 
-def _printed_help(click: Any, exc: Any) -> bool:
+def _is_usage_error(error: BaseException) -> bool:
+    """Whether ``error`` is a usage error of the command-line library (an unknown flag, a
+    value of the wrong type), told by what it does rather than by its class: click and
+    typer's own copy of it (typer 0.2x) define different classes, and name them in
+    modules that are not their public API. Such an error has an integer exit status and
+    formats its own message."""
+    return isinstance(getattr(error, "exit_code", None), int) and callable(
+        getattr(error, "format_message", None)
+    )
+
+
+def _printed_help(exc: Any) -> bool:
     """Whether ``exc`` is the help of a command called without arguments (shown as it
     always was: typer's rich help has printed itself, click's plain help is printed)."""
-    no_args = getattr(click.exceptions, "NoArgsIsHelpError", None)
-    if no_args is None or not isinstance(exc, no_args):
+    if not any(kind.__name__ == "NoArgsIsHelpError" for kind in type(exc).__mro__):
         return False
     if exc.format_message().strip():
         exc.show()

@@ -14,7 +14,7 @@ from exogen.cli import (
     sensitivity_cmd,
     study_cmd,
 )
-from exogen.cli.common import EXIT_STATUSES, OneLineErrors
+from exogen.cli.common import EXIT_STATUSES, OneLineErrors, run_as_whole_process
 from exogen.version import __version__
 
 app = typer.Typer(
@@ -59,4 +59,5 @@ app.command("choose")(choose_cmd.choose)
 
 def run() -> None:
     """``exogen`` (the console script and ``python -m exogen``)."""
+    run_as_whole_process()
     app(prog_name="exogen")
