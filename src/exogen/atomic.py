@@ -10,6 +10,7 @@ folder whole.
 
 from __future__ import annotations
 
+import contextlib
 import glob
 import os
 import shutil
@@ -46,7 +47,10 @@ def replace_atomically(
                 os.fsync(handle.fileno())
         os.replace(temporary, target)
     except BaseException as exc:
-        temporary.unlink(missing_ok=True)
+        # on a read-only file system even removing a file that is not there fails
+        # (EROFS): the error to report is the write's
+        with contextlib.suppress(OSError):
+            temporary.unlink(missing_ok=True)
         if isinstance(exc, OSError):
             raise OutputError(f"cannot write {target}: {_reason(exc)}") from exc
         raise

@@ -43,7 +43,9 @@ class ProgressBars:
         self._task: TaskID | None = None
 
     def __enter__(self) -> ProgressBars:
-        self._bars.start()
+        # the display starts with the first unit: started at once, rich writes a blank
+        # line when it stops, even to a pipe, and an error found before any unit ran
+        # (a bad folder, a bad parameter) would be two lines instead of one
         return self
 
     def __exit__(
@@ -52,9 +54,12 @@ class ProgressBars:
         value: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
-        self._bars.stop()
+        if self._stage is not None:
+            self._bars.stop()
 
     def __call__(self, event: Progress) -> None:
+        if self._stage is None:
+            self._bars.start()
         if event.stage != self._stage:
             self._stage = event.stage
             self._task = self._bars.add_task(event.stage, total=event.total)

@@ -70,6 +70,7 @@ def check_output_file(
             )
     if not new_in_dataset:
         _refuse_dataset_folder(target.parent, given, flag)
+    check_folder_writable(target.parent, given, flag)
     if not target.exists():
         return target
     ours = is_output(target, kind) or (same_kind is not None and same_kind(target))
@@ -86,6 +87,28 @@ def check_output_folder(path: str | Path, *, flag: str = "--out") -> None:
     _refuse_dataset_folder(target, given, flag)
     if target.exists() and not target.is_dir():
         raise ConfigError(f"{flag}: {given} is an existing file, not a folder; not replaced")
+
+
+def check_folder_writable(folder: Path, given: Path, flag: str) -> None:
+    """Refuse (``ConfigError``) to write ``given`` in ``folder`` (made if missing) when
+    the folder, or the nearest one that exists, is a file or may not be written (no
+    write permission, a read-only file system), before anything is computed: the write
+    at the end would fail after all the work."""
+    folder = folder.absolute()
+    existing = next(p for p in (folder, *folder.parents) if p.exists())
+    if not existing.is_dir():
+        raise ConfigError(f"{flag}: {given} cannot be created: {existing} is a file")
+    if os.access(existing, os.W_OK | os.X_OK):
+        return
+    why = "is on a read-only file system" if _read_only(existing) else "does not allow writing"
+    raise ConfigError(f"{flag}: {given} is not writable ({existing} {why})")
+
+
+def _read_only(folder: Path) -> bool:
+    try:
+        return bool(os.statvfs(folder).f_flag & os.ST_RDONLY)
+    except (OSError, AttributeError):  # no statvfs (Windows)
+        return False
 
 
 def check_replaced_folder(path: Path, own: Iterable[str]) -> None:

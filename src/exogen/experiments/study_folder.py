@@ -23,7 +23,7 @@ from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
 from exogen.config.study import RUN_FIELDS, StudyConfig, build_config
-from exogen.data.outputs import check_output_folder
+from exogen.data.outputs import check_folder_writable, check_output_folder
 from exogen.errors import ConfigError, ExogenError
 from exogen.layout import StudyDir
 
@@ -43,13 +43,7 @@ def check_writable(path: Path, field: str) -> None:
     if path.exists() and not path.is_dir():
         raise ConfigError(f"field {field!r}: {path} is an existing file, not a folder")
     check_output_folder(path, flag=f"field {field!r}")
-    existing = next(p for p in (path.absolute(), *path.absolute().parents) if p.exists())
-    if not existing.is_dir():
-        raise ConfigError(f"field {field!r}: {path} cannot be created: {existing} is a file")
-    if not os.access(existing, os.W_OK | os.X_OK):
-        raise ConfigError(
-            f"field {field!r}: {path} is not writable ({existing} does not allow writing)"
-        )
+    check_folder_writable(path, path, f"field {field!r}")
 
 
 @contextmanager
