@@ -24,7 +24,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.data.folder.checks import check_recorded_values, check_time_column
-from exogen.data.folder.checksums import file_checksums
+from exogen.data.folder.checksums import cached_checksums, rebuild_entry
 from exogen.data.folder.columns import check_mapping, to_processed_columns
 from exogen.data.folder.description import FileEntry
 from exogen.data.folder.discovery import discover
@@ -52,6 +52,8 @@ class FolderDataset:
         check_mapping(self._columns, self.layout.description_file or self.root)
         self._model_converter = model_converter
         self._checksums: dict[str, str] | None = None
+        #: the files whose checksum the cache gave (not hashed by this instance)
+        self._from_cache: set[str] = set()
 
     def participants(self) -> tuple[int, ...]:
         return self.layout.participants
@@ -87,8 +89,9 @@ class FolderDataset:
             relatives = [p for entry in self.layout.files.values() for p in entry.paths]
             if self.layout.description_file is not None:
                 relatives.append(self.layout.description_file.name)
-            found = file_checksums([self.root / r for r in relatives])
+            found, from_cache = cached_checksums([self.root / r for r in relatives])
             self._checksums = {r: found[self.root / r] for r in sorted(relatives)}
+            self._from_cache = {p.relative_to(self.root).as_posix() for p in from_cache}
             self._check_distinct(self._checksums)
         return self._checksums
 
@@ -177,11 +180,21 @@ class FolderDataset:
             data = path.read_bytes()
         except OSError as exc:
             raise DataError(f"cannot read: {exc.strerror or exc}", file=path) from None
-        if hashlib.sha256(data).hexdigest() != self.checksums()[relative]:
+        digest = hashlib.sha256(data).hexdigest()
+        checksums = self.checksums()
+        if digest == checksums[relative]:
+            return data
+        if relative not in self._from_cache:
             raise DataError(
                 "the file changed after its checksum was taken (edited during the run?); run again",
                 file=path,
             )
+        # the cache's checksum, not this instance's: the cache was wrong, and nothing
+        # has used the file's checksum yet (units are keyed after their data is read)
+        rebuild_entry(path, digest)
+        self._from_cache.discard(relative)
+        checksums[relative] = digest  # in place: the provenance holds this mapping
+        self._check_distinct(checksums)
         return data
 
 
