@@ -108,7 +108,12 @@ def test_unit_files_carry_their_schema_and_the_checksum_of_their_content(tmp_pat
         assert json.loads(resealed(body))["checksum"] == body["checksum"]
         assert store.load(key) == {k: v for k, v in body.items() if k not in ("schema", "checksum")}
     assert store.verify() == [] and store.rejected == []
-    assert outcome.summary["store"] == {"rejected": 0, "rejected_first": [], "computed_twice": 0}
+    assert outcome.summary["store"] == {
+        "rejected": 0,
+        "rejected_first": [],
+        "computed_twice": 0,
+        "computed_again": 0,
+    }
 
 
 @pytest.mark.parametrize("damage", list(DAMAGES))
@@ -173,6 +178,26 @@ def test_a_unit_computed_twice_keeps_the_first_file_and_is_counted(tmp_path):
     again = {**record, "fit_seconds": record["fit_seconds"] + 1.0}  # the same unit, rerun
     assert second.save(again) == path
     assert sha256(path) == before
-    assert second.computed_twice() == 1
-    assert second.computed_twice() == 0  # read once
-    assert UnitStore(directory, writer="a third").computed_twice() == 0
+    assert second.computed_twice() == (1, 0)
+    assert second.computed_twice() == (0, 0)  # read once
+    assert UnitStore(directory, writer="a third").computed_twice() == (0, 0)
+
+
+def test_a_unit_a_study_computes_twice_itself_is_told_from_another_studys(tmp_path):
+    """What a dask worker that dies causes: the results it held are computed again by the
+    same study, and the store finds them stored by that study's first attempt. Not
+    "another study at the same time" (the warning of issue 37, 23 times, none ran)."""
+    directory = tmp_path / "shared-store"
+    first = study(tmp_path)
+    keys = sorted(UnitStore(first.out / "units").finished())
+    stored = {key: UnitStore(first.out / "units").load(key) for key in keys[:3]}
+    this_study = UnitStore(directory, writer="this-study")
+    other = UnitStore(directory, writer="other-study")
+    for key in keys[:2]:
+        this_study.save(stored[key])  # its first attempts
+    this_study.save(stored[keys[0]])  # computed again after a worker was lost
+    this_study.save(stored[keys[1]])
+    other.save(stored[keys[2]])
+    this_study.save(stored[keys[2]])  # stored meanwhile by the other study
+    assert this_study.computed_twice() == (1, 2)
+    assert other.computed_twice() == (0, 0)

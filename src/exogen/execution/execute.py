@@ -26,7 +26,7 @@ from joblib import Parallel, cpu_count, delayed, parallel_config
 from threadpoolctl import threadpool_limits
 
 from exogen.config.study import RunOptions
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, ExogenError
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
 from exogen.execution.orphans import watch_parent
@@ -165,10 +165,22 @@ def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         )
 
 
+def _killed(unit: TuneUnit | FitUnit) -> str:
+    """What to say when every worker that computed ``unit`` died (dask gives up after
+    ``distributed.scheduler.allowed-failures`` of them): most often the memory."""
+    fold = f", fold {unit.fold}" if isinstance(unit, FitUnit) else ""
+    return (
+        f"dask: the workers computing {unit.algorithm} for participant {unit.participant}, "
+        f"home task {unit.home_task}{fold} died each time (out of memory? a crash in the "
+        "model's library?); the units finished before are stored: rerun with fewer "
+        "workers (-j) or a smaller max_train_samples to resume"
+    )
+
+
 def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
     except ImportError:
         raise ConfigError(
             "field 'backend': 'dask' needs dask.distributed, which is not installed; "
@@ -184,14 +196,17 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         # a list of one: scattering a mapping would name the data by its keys, and every
         # participant's tasks would share one name
         shared = {p: client.scatter([data], broadcast=True)[0] for p, data in unit_data.items()}
-        futures = [
+        futures = {
             client.submit(
                 _single_threaded, work, u, shared[u.data_key], registry, store, pure=False
-            )
+            ): u
             for u in units
-        ]
+        }
         for future in as_completed(futures):
-            yield future.result()
+            try:
+                yield future.result()
+            except KilledWorker:
+                raise ExogenError(_killed(futures[future])) from None
     finally:
         client.close()
         if not options.dask_address:

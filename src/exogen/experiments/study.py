@@ -63,6 +63,11 @@ from exogen.version import __version__, package_versions
 
 #: how many rejected unit files the summary names
 SHOWN_REJECTED = 5
+#: the warning of units this study computed twice itself
+LOST_WORKER = (
+    "unit store: units computed twice by this study: a worker was lost (a dask worker "
+    "that dies takes the results it held, and the cluster computes them again)"
+)
 
 
 @dataclass(frozen=True)
@@ -223,14 +228,19 @@ def _store_notes(store: UnitStore, warnings: dict[str, int]) -> dict[str, Any]:
     if rejected:
         first = "; ".join(f"{r.path}: {r.reason}" for r in rejected[:SHOWN_REJECTED])
         warnings[f"unit store: unit files rejected and recomputed (first: {first})"] = len(rejected)
-    if twice:
-        warnings["unit store: units also computed by another study at the same time"] = twice
+    if twice.by_others:
+        warnings["unit store: units also computed by another study at the same time"] = (
+            twice.by_others
+        )
+    if twice.by_itself:
+        warnings[LOST_WORKER] = twice.by_itself
     return {
         "rejected": len(rejected),
         "rejected_first": [
             {"path": str(r.path), "reason": r.reason} for r in rejected[:SHOWN_REJECTED]
         ],
-        "computed_twice": twice,
+        "computed_twice": twice.by_others,
+        "computed_again": twice.by_itself,
     }
 
 

@@ -20,7 +20,9 @@ buggy or older writer) reads as missing, so the study recomputes the unit, and t
 keeps the file's path and the reason in ``rejected``. Writes take a lock on the store
 (``<dir>/.exogen.lock``), so that two studies sharing a store never both write a unit:
 the second finds the first one's valid file, keeps it and counts the unit as computed
-twice (``computed_twice``).
+twice (``computed_twice``): by another study, or by the same one (each writer logs the
+units it wrote), which happens when a dask worker dies with the results it held and the
+cluster computes them again.
 """
 
 from __future__ import annotations
@@ -132,6 +134,19 @@ def identity_key(description: Mapping[str, Any]) -> str:
     return unit_key({name: value for name, value in description.items() if name != CODE})
 
 
+#: the folders of a store's per-writer logs: the units found already stored when
+#: saved, and the units each writer stored
+TWICE, WRITTEN = ".twice", ".written"
+
+
+class Twice(NamedTuple):
+    """Units a writer computed that were already stored when it saved them: by another
+    study sharing the store, or by itself (a lost dask worker's results computed again)."""
+
+    by_others: int
+    by_itself: int
+
+
 class UnitStore:
     """A directory of finished units, ``<dir>/<key[:2]>/<key>.json``, and their identity
     index, ``<dir>/by-identity/<identity[:2]>/<identity>.json``.
@@ -188,6 +203,7 @@ class UnitStore:
                 self._count_twice(record["key"])
                 return target
             write_atomic(target, json.dumps(body, indent=1).encode("utf-8"), durable=False)
+            self._log_key(WRITTEN, record["key"])
             description = record.get("description")
             if isinstance(description, Mapping) and CODE in description:
                 entry = {"key": record["key"], CODE: canonical(description[CODE])}
@@ -213,24 +229,32 @@ class UnitStore:
             lock.release()
 
     def _count_twice(self, key: str) -> None:
+        self._log_key(TWICE, key)
+
+    def _log_key(self, log: str, key: str) -> None:
+        """Add ``key`` to the writer's ``log`` (``TWICE``: found already stored;
+        ``WRITTEN``: stored by this writer)."""
         if self.writer is not None:
-            log = self._twice_log()
-            log.parent.mkdir(exist_ok=True)
-            with open(log, "a", encoding="utf-8") as handle:
+            path = self._log(log)
+            path.parent.mkdir(exist_ok=True)
+            with open(path, "a", encoding="utf-8") as handle:
                 handle.write(key + "\n")
 
-    def _twice_log(self) -> Path:
-        return self.directory / ".twice" / f"{self.writer}.txt"
+    def _log(self, log: str) -> Path:
+        return self.directory / log / f"{self.writer}.txt"
 
-    def computed_twice(self) -> int:
-        """How many units ``writer`` computed that another study had stored meanwhile
-        (read once: the count is removed from the store)."""
-        if self.writer is None or not self._twice_log().is_file():
-            return 0
-        log = self._twice_log()
-        count = len(log.read_text(encoding="utf-8").split())
-        log.unlink()
-        return count
+    def computed_twice(self) -> Twice:
+        """How many units ``writer`` computed that were stored meanwhile, by another
+        study or by this writer itself (read once: the logs are removed from the store)."""
+        if self.writer is None:
+            return Twice(0, 0)
+        twice, written = (self._log(log) for log in (TWICE, WRITTEN))
+        keys = twice.read_text(encoding="utf-8").split() if twice.is_file() else []
+        own = set(written.read_text(encoding="utf-8").split()) if written.is_file() else set()
+        twice.unlink(missing_ok=True)
+        written.unlink(missing_ok=True)
+        again = sum(key in own for key in keys)
+        return Twice(by_others=len(keys) - again, by_itself=again)
 
     def previous_code(self, key: str, description: Mapping[str, Any]) -> dict[str, Any] | None:
         """The code entry of the last unit stored with the identity of ``description``
