@@ -56,6 +56,24 @@ def repeated_line(text: str, row: int) -> str:
     return "".join([*lines[: row + 2], lines[row + 1], *lines[row + 2 :]])
 
 
+def with_line_end(text: str, row: int, end: str) -> str:
+    """``text`` with data row ``row`` ended by ``end`` instead of LF."""
+    lines = lines_of(text)
+    lines[row + 1] = lines[row + 1].rstrip("\n") + end
+    return "".join(lines)
+
+
+def with_line_before(text: str, row: int, line: str) -> str:
+    lines = lines_of(text)
+    return "".join([*lines[: row + 1], line, *lines[row + 1 :]])
+
+
+#: the message of a file whose every line ends with CR alone (it read as "header only")
+CR_ONLY = "the lines end with a carriage return alone (CR, as classic Mac OS wrote text)"
+#: the message of a comment first line (it read as "one field separated by spaces")
+COMMENT = "the first line is a comment ('# exported by LabVIEW 2019')"
+
+
 def without_index(text: str) -> str:
     return "".join(line.split(",", 1)[1] for line in lines_of(text))
 
@@ -67,6 +85,22 @@ PROCESSED_CASES: list[tuple[str, Callable[[str], str | bytes], int | None, str |
     ("semicolons", lambda t: t.replace(",", ";"), None, None, "separated by semicolons"),
     ("tabs", lambda t: t.replace(",", "\t"), None, None, "separated by tabs"),
     ("spaces", lambda t: t.replace(",", " "), None, None, "separated by spaces"),
+    ("CR line ends", lambda t: t.replace("\n", "\r"), None, None, CR_ONLY),
+    (
+        "a CR line end among LF ones",
+        lambda t: with_line_end(t, ROW, "\r"),
+        ROW,
+        None,
+        "a carriage return alone (CR without LF) on line 4: the file mixes line ends",
+    ),
+    ("a comment first line", lambda t: "# exported by LabVIEW 2019\n" + t, None, None, COMMENT),
+    (
+        "a comment line among the rows",
+        lambda t: with_line_before(t, ROW, "# the wearer sneezed\n"),
+        ROW,
+        None,
+        "line 4 is a comment ('# the wearer sneezed'): a recording holds its header",
+    ),
     (
         "renamed column",
         lambda t: t.replace("Tr_op_effort", "Tr_effort", 1),
@@ -203,6 +237,8 @@ MODEL_CASES: list[tuple[str, Callable[[bytes], bytes], int | None, str | None, s
     ("semicolons", lambda b: b.replace(b",", b";"), None, None, "separated by semicolons"),
     # "missing column(s) [...]" before, naming columns that are in the header
     ("spaces", lambda b: b.replace(b",", b" "), None, None, "separated by spaces"),
+    ("CR line ends", lambda b: b.replace(b"\n", b"\r"), None, None, CR_ONLY),
+    ("a comment first line", lambda b: b"# exported by LabVIEW 2019\n" + b, None, None, COMMENT),
     (
         "duplicated timestamps (a line twice)",
         lambda b: b + b.splitlines(keepends=True)[-1],

@@ -281,3 +281,19 @@ def test_one_bad_file_never_stops_the_others_being_assessed(tmp_path):
         str(root / "participant2" / "Processed_data_V.csv"),
     }
     assert good <= assessed
+
+
+def test_cr_line_ends_are_named_as_such(tmp_path):
+    """Every line ended by a CR alone read as "header only", or as a header of one field."""
+    text = processed_frame(12).to_csv()
+    root, bad = folder_with(tmp_path, lambda p: p.write_bytes(text.replace("\n", "\r").encode()))
+    assert_data_error(root, bad, column=None, row=None, words="carriage return alone (CR,")
+
+
+def test_a_comment_first_line_is_named_as_such(tmp_path):
+    """It read as a header of one column separated by spaces: set `delimiter: whitespace`."""
+    text = "# exported by LabVIEW 2019\n" + processed_frame(12).to_csv()
+    root, bad = folder_with(tmp_path, lambda p: p.write_text(text))
+    assert_data_error(
+        root, bad, column=None, row=None, words="the first line is a comment ('# exported by"
+    )

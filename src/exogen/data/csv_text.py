@@ -10,6 +10,9 @@ frame:
 - a last line without its line end: the file was cut while it was written, and a number
   cut short still parses (``-0.53417`` read as ``-0.53``). Every published recording
   ends with a line end;
+- line ends of a carriage return alone (CR, as classic Mac OS wrote text: the whole
+  file read as one header line), and comment lines (``# exported by ...``: the first
+  line read as a header of one field separated by spaces), each named as what it is;
 - a header of one field that holds ``;`` or a tab: another delimiter than the comma;
 - a line with fewer or more fields than the header (a truncated or garbled line).
 
@@ -50,6 +53,7 @@ def read_csv_text(path: Path) -> CsvText:
     if not data.strip():
         raise DataError("empty file (no header, no rows)", file=path)
     text = _decoded(data, path)
+    check_plain_lines(text, path)
     header = [field.strip() for field in next(csv.reader(io.StringIO(text, newline="")))]
     _check_delimiter(header, path)
     counts = _field_counts(text)
@@ -64,6 +68,44 @@ def read_csv_text(path: Path) -> CsvText:
         )
     _check_field_counts(header, counts[1:], path)
     return CsvText(text=text, header=header)
+
+
+def check_plain_lines(text: str, path: Path) -> None:
+    """A ``DataError`` at the first line that ends with a carriage return alone, or that
+    is a comment: a table of a header and data lines has neither (every loader of a
+    user's text calls this, so each reads as what it is, not as a header without rows or
+    of one field)."""
+    normalized = text.replace("\r\n", "\n")
+    if "\r" not in normalized and "#" not in normalized:
+        return  # a recording's numbers: nothing to look for line by line
+    lines = normalized.split("\n")
+    for number, line in enumerate(lines):
+        if "\r" in line:
+            everywhere = "\n" not in text
+            raise DataError(
+                "the lines end with a carriage return alone (CR, as classic Mac OS wrote "
+                "text), not LF or CRLF: save the file with LF line ends"
+                if everywhere
+                else f"a carriage return alone (CR without LF) on line {number + 1}: the "
+                "file mixes line ends; save it with LF line ends",
+                file=path,
+                row=None if everywhere else _data_row(lines, number),
+            )
+        if line.lstrip().startswith("#"):
+            what = "the first line" if number == 0 else f"line {number + 1}"
+            raise DataError(
+                f"{what} is a comment ({line.strip()[:40]!r}): a recording holds its header "
+                "(the column names) and data lines only; remove the comment line(s)",
+                file=path,
+                row=_data_row(lines, number),
+            )
+
+
+def _data_row(lines: list[str], number: int) -> int | None:
+    """The 0-based data row of line ``number`` (blank lines skipped, as pandas skips
+    them; None for the header)."""
+    row = sum(1 for line in lines[:number] if line.strip()) - 1
+    return row if row >= 0 else None
 
 
 def _field_counts(text: str) -> list[int]:

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from exogen.data.csv_text import check_plain_lines
 from exogen.data.folder.description import DESCRIPTION_FILE, Delimiter
 from exogen.errors import DataError
 
@@ -30,6 +31,7 @@ _SETTINGS = {",": '","', ";": '";"', "\t": '"\\t"', "|": '"|"', " ": "whitespace
 def read_table(path: Path, data: bytes, delimiter: Delimiter) -> pd.DataFrame:
     """The file's rows under its own header, the row-index column (if any) dropped."""
     text = _decoded(path, data, delimiter)
+    check_plain_lines(text, path)
     header = text.split("\n", 1)[0].rstrip("\r")
     if not header.strip():
         raise DataError("empty file (no header, no rows)", file=path)
