@@ -9,21 +9,32 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from exogen.data.schema import PROCESSED_COLUMNS
+from exogen.data.schema import CANONICAL_TO_PROCESSED, PROCESSED_COLUMNS, PROCESSED_TO_CANONICAL
 
 THRESHOLDS = ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T")
 DELTAS = ("del_psi_gyro_E", "del_gyro_z_deg_E", "del_psi_gyro_H", "del_gyro_z_deg_H")
 
 
+def with_deltas(raw: pd.DataFrame, starts: tuple[int, ...] = (0,)) -> pd.DataFrame:
+    """``raw`` with each backward delta the change of its signal since the row before, as
+    a recording's are, and NaN on the rows that start a recording (``starts``)."""
+    raw = raw.copy()
+    recording = np.cumsum(np.isin(np.arange(len(raw)), starts))
+    for delta in DELTAS:
+        state = PROCESSED_TO_CANONICAL[delta].removesuffix("_backward_delta")
+        change = raw[CANONICAL_TO_PROCESSED[state]].diff()
+        raw[delta] = change.where(pd.Series(recording).diff().fillna(1).to_numpy() == 0)
+    return raw
+
+
 def processed_frame(n_rows: int = 12, seed: int = 0) -> pd.DataFrame:
-    """A valid Processed-schema frame: random signals, thresholds 50 then 45, NaN deltas
-    on row 0 only (one recording)."""
+    """A valid Processed-schema frame: random signals, thresholds 50 then 45, backward
+    deltas the changes of their signals, NaN on row 0 only (one recording)."""
     rng = np.random.default_rng(seed)
     raw = pd.DataFrame({c: rng.normal(scale=10.0, size=n_rows) for c in PROCESSED_COLUMNS})
     for column in THRESHOLDS:
         raw[column] = np.where(np.arange(n_rows) < n_rows // 2, 50, 45)
-    raw.loc[0, list(DELTAS)] = np.nan
-    return raw
+    return with_deltas(raw)
 
 
 def write_csv(raw: pd.DataFrame, path: Path, **options) -> Path:

@@ -11,6 +11,7 @@ import pytest
 from exogen.data.processed import canonical_from_processed, load_processed
 from exogen.data.schema import PROCESSED_COLUMNS, SIGNALS
 from exogen.errors import DataError
+from tests.data.folder_helpers import with_deltas
 
 
 def crafted(n_rows: int = 6, join_at: int | None = 3, threshold_change_at: int | None = 2):
@@ -21,12 +22,7 @@ def crafted(n_rows: int = 6, join_at: int | None = 3, threshold_change_at: int |
         data[column] = np.full(n_rows, 50.0)
         if threshold_change_at is not None:
             data[column][threshold_change_at:] = 45.0
-    raw = pd.DataFrame(data)
-    deltas = ["del_psi_gyro_E", "del_gyro_z_deg_E", "del_psi_gyro_H", "del_gyro_z_deg_H"]
-    raw.loc[0, deltas] = np.nan
-    if join_at is not None:
-        raw.loc[join_at, deltas] = np.nan
-    return raw
+    return with_deltas(pd.DataFrame(data), (0,) if join_at is None else (0, join_at))
 
 
 def write(raw: pd.DataFrame, path: Path) -> Path:

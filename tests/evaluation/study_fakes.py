@@ -1,7 +1,7 @@
 """A tiny dataset with known dynamics and a small model registry, for the study tests.
 
 ``PairsSource``: every task holds pairs of rows (x, x + f(x)); each pair is its own
-threshold block, so ``build_samples`` yields exactly one sample per pair with target
+recording and threshold block, so ``build_samples`` yields exactly one sample per pair with target
 f(x). All tasks share f, a linear map of the elbow angle and velocity; tasks differ in
 the region those two inputs cover (``REGIONS``): A and B the same square, C a square far
 away. A linear model therefore transfers everywhere, a nearest-neighbour model only
@@ -86,7 +86,9 @@ class PairsSource:
             frame[name] = backward[:, j]
         frame[PARTICIPANT] = participant
         frame[TASK] = task
-        frame[RECORDING] = 0
+        # each pair its own recording: the pairs do not follow one another (the first
+        # row of a pair is no change from the row before it)
+        frame[RECORDING] = np.repeat(np.arange(n), 2)
         frame[BLOCK] = np.repeat(np.arange(n), 2)
         frame[ROW] = np.arange(2 * n)
         return frame

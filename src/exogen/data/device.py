@@ -1,6 +1,9 @@
 """Recorded values checked against the MyoPro and its wearer: one module, applied to every
 recording whatever reads it (a study's dataset, ``exogen fit``, ``exogen predict``,
-``exogen data quality``, ``exogen.load_task`` and ``FittedModel.predict_file`` in Python).
+``exogen data quality``, ``exogen.load_task`` and ``FittedModel.predict_file`` in Python),
+and to every frame ``FittedModel.predict`` is given: values no device records, NaN where
+no recording has one, and rows that do not follow one another
+(``exogen.data.continuity``).
 
 A value no device records is a unit or export mistake, and would otherwise be learned
 from (a 9.9e5 degree elbow angle read as gyro drift, angles declared in radians that are
@@ -18,7 +21,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from exogen.data.schema import ROBOT_ACTION, SIGNALS
+from exogen.data.continuity import check_rows_follow
+from exogen.data.schema import BACKWARD_DELTAS, RECORDING, ROBOT_ACTION, SIGNALS
 from exogen.errors import DataError
 
 #: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
@@ -54,6 +58,7 @@ def check_device_values(
     names = file_names or {}
     signals = tuple(c for c in SIGNALS if c in frame.columns)  # a model reads some alone
     values = frame.loc[:, list(signals)].to_numpy(dtype=np.float64)
+    _check_finite(frame, values, signals, source, names)
     _first_bad(
         np.abs(values) > ABSURD_MAGNITUDE,
         values,
@@ -78,6 +83,39 @@ def check_device_values(
             "is multiplied by 57.3)",
         )
     _check_thresholds(frame, source, names)
+    check_rows_follow(frame, source, names)
+
+
+def _check_finite(
+    frame: pd.DataFrame,
+    values: np.ndarray,
+    signals: tuple[str, ...],
+    source: str | Path,
+    names: Mapping[str, str],
+) -> None:
+    """No NaN or infinity but the backward deltas of a recording's first row. A loader
+    refuses any other in its file, so one found here was put in the frame after it was
+    read, or the frame was built by hand: the file is not to blame (nor the model, whose
+    prediction of it failed as "damaged or edited" before)."""
+    bad = ~np.isfinite(values)
+    starts = np.ones(len(frame), dtype=bool)
+    if RECORDING in frame.columns and len(frame):
+        recording = frame[RECORDING].to_numpy()
+        starts[1:] = recording[1:] != recording[:-1]
+    else:
+        starts[1:] = False
+    deltas = np.array([i for i, c in enumerate(signals) if c in BACKWARD_DELTAS], dtype=np.int64)
+    bad[np.ix_(starts, deltas)] &= ~np.isnan(values[np.ix_(starts, deltas)])
+    _first_bad(
+        bad,
+        values,
+        signals,
+        source,
+        names,
+        "non-finite value {value}: no recording has one there (the loaders refuse it in a "
+        "file), so it was put in the frame after it was read, or the frame was built by "
+        "hand; only the backward deltas of a recording's first row may be NaN",
+    )
 
 
 def _check_thresholds(frame: pd.DataFrame, source: str | Path, names: Mapping[str, str]) -> None:

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exogen.data.continuity import check_median_step
 from exogen.data.csv_text import read_csv_text
 from exogen.data.schema import task_from_file_word
 from exogen.data.validation import (
@@ -84,6 +85,11 @@ FIELDS: dict[str, str] = {
 NUMERIC_COLUMNS: tuple[str, ...] = tuple(FIELDS)
 THRESHOLD_COLUMNS: tuple[str, ...] = ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T")
 TIME_COLUMNS: tuple[str, ...] = ("time", "time_H")
+#: the MyoPro's logging rate, and how far a file's median step may be from it: PeARL's
+#: Model files step 0.049 s (median) and 0.059 s (participant 1's Push), a file of
+#: every other line 0.098 s
+LOG_RATE_HZ = 20.0
+LOG_RATE_TOLERANCE = 0.25
 _HAND_START = NUMERIC_COLUMNS.index("time_H")
 #: every column a Model file must have, in the published order: each device's type, then
 #: its numeric fields
@@ -174,6 +180,13 @@ def load_model_file(path: str | Path, task: str | None = None) -> ModelRecording
     frame = pd.DataFrame({name: _numeric(raw, name, path) for name in NUMERIC_COLUMNS})
     for name in TIME_COLUMNS:
         check_increasing(frame[name].to_numpy(), name, path, what="time")
+    check_median_step(
+        frame["time"].to_numpy(),
+        LOG_RATE_HZ,
+        LOG_RATE_TOLERANCE,
+        (path, "time"),
+        f"the MyoPro logs at about {LOG_RATE_HZ:g} Hz",
+    )
     return ModelRecording(
         path=path,
         stamp=stamp,

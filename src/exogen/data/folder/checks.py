@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exogen.data.continuity import check_median_step
 from exogen.data.device import check_device_values
 from exogen.data.schema import SIGNALS
 from exogen.data.validation import check_increasing, numeric_column
@@ -27,19 +28,22 @@ def check_recorded_values(
 
     ``file_names`` maps a canonical column to the file's own name for it (messages use
     the file's names)."""
+    _check_duplicated_rows(frame, source)  # first: a row twice also breaks the deltas
     check_device_values(frame, source, file_names)
-    _check_duplicated_rows(frame, source)
 
 
 #: how far the median time step may be from the declared rate's step (a fraction)
 RATE_TOLERANCE = 0.1
 
 
-def check_time_column(raw: pd.DataFrame, column: str, source: str | Path, rate: float) -> None:
+def check_time_column(
+    raw: pd.DataFrame, column: str, source: str | Path, rate: float
+) -> np.ndarray:
     """The time column exists, is numeric and strictly increasing (no duplicated stamp),
     in seconds, and its median step is the declared ``sampling_rate``'s (within 10%): a
     file recorded at 100 Hz, or stamped in milliseconds, read as 20 Hz would make every
-    model and horizon count the wrong time."""
+    model and horizon count the wrong time. The stamps, for the steps inside threshold
+    blocks (``exogen.data.continuity.check_time_steps``)."""
     if column not in raw.columns:
         raise DataError(
             "missing the time column named by field 'time_column'", file=source, column=column
@@ -47,20 +51,11 @@ def check_time_column(raw: pd.DataFrame, column: str, source: str | Path, rate: 
     times = numeric_column(raw[column], column, source, finite=True)
     check_increasing(times, column, source, what="time")
     if len(times) < 2:
-        return
-    step, expected = float(np.median(np.diff(times))), 1.0 / rate
-    if abs(step - expected) > RATE_TOLERANCE * expected:
-        hint = (
-            "; the stamps look like milliseconds: give seconds"
-            if abs(step / 1000.0 - expected) <= RATE_TOLERANCE * expected
-            else f"; the file was recorded at about {1.0 / step:.3g} Hz"
-        )
-        raise DataError(
-            f"time stamps {step:g} s apart (median), but field 'sampling_rate' is {rate:g} Hz "
-            f"({expected:g} s apart){hint}",
-            file=source,
-            column=column,
-        )
+        return times
+    check_median_step(
+        times, rate, RATE_TOLERANCE, (source, column), f"field 'sampling_rate' is {rate:g} Hz"
+    )
+    return times
 
 
 def _check_duplicated_rows(frame: pd.DataFrame, source: str | Path) -> None:

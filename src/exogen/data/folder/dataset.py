@@ -21,8 +21,10 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
+from exogen.data.continuity import check_time_steps
 from exogen.data.folder.checks import check_recorded_values, check_time_column
 from exogen.data.folder.checksums import cached_checksums, rebuild_entry
 from exogen.data.folder.columns import check_mapping, to_processed_columns
@@ -67,10 +69,11 @@ class FolderDataset:
     def load_task(self, participant: int, task: str) -> pd.DataFrame:
         entry = self.layout.entry(participant, task)
         file_names: dict[str, str]
+        times = None
         if entry.format == "model":
             raw, file_names = self._processed_from_model_files(entry), {}
         else:
-            raw, file_names = self._processed_from_file(entry)
+            raw, file_names, times = self._processed_from_file(entry)
         source = self.root / entry.paths[0]
         published = {CANONICAL_TO_PROCESSED[c]: name for c, name in file_names.items()}
         try:
@@ -80,6 +83,10 @@ class FolderDataset:
         except DataError as error:
             raise _in_file_terms(error, published) from None
         check_recorded_values(frame, source, file_names)
+        if times is not None:
+            description = self.layout.description
+            column = str(description.time_column)
+            check_time_steps(times, frame, description.sampling_rate, source, column)
         return frame
 
     def checksums(self) -> dict[str, str]:
@@ -137,7 +144,11 @@ class FolderDataset:
             for path in entry.paths
         }
 
-    def _processed_from_file(self, entry: FileEntry) -> tuple[pd.DataFrame, dict[str, str]]:
+    def _processed_from_file(
+        self, entry: FileEntry
+    ) -> tuple[pd.DataFrame, dict[str, str], np.ndarray | None]:
+        """The file's table in the Processed columns, the file's names of them, and its
+        time stamps (None without a time column)."""
         relative = entry.paths[0]
         if len(entry.paths) != 1:
             raise ConfigError(
@@ -148,14 +159,17 @@ class FolderDataset:
         description = self.layout.description
         table = read_table(path, self._verified_bytes(relative), description.delimiter)
         ignored: tuple[str, ...] = ()
+        times = None
         if description.time_column is not None:
-            check_time_column(table, description.time_column, path, description.sampling_rate)
+            times = check_time_column(
+                table, description.time_column, path, description.sampling_rate
+            )
             ignored = (description.time_column,)
         raw = to_processed_columns(table, self._columns, source=path, ignored=ignored)
         file_names = {
             self._canonical(column): column for column in table.columns if column not in ignored
         }
-        return raw, file_names
+        return raw, file_names, times
 
     def _processed_from_model_files(self, entry: FileEntry) -> pd.DataFrame:
         converter = self._model_converter
