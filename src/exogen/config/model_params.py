@@ -13,6 +13,12 @@ value outside is a ``ConfigError`` naming the field, what is valid and what was 
 Python counts ``True`` as the integer 1, and so does scikit-learn's validator: here a
 boolean is accepted only by a parameter that declares booleans valid (``n_neighbors:
 true`` is an error, not one neighbour).
+
+Some values are valid alone but not for the data: a nearest-neighbour model averages
+``n_neighbors`` training samples, so a training set of fewer fails in ``fit`` (after
+every file was loaded, in a worker). ``check_sample_counts`` compares them with the
+smallest training set a study or a fit will have, once the samples are built and before
+anything is fitted.
 """
 
 from __future__ import annotations
@@ -90,3 +96,33 @@ def _phrase(constraint: Any) -> str:
     if isinstance(constraint, Options):
         return f"one of {', '.join(map(repr, sorted(constraint.options, key=str)))}"
     return str(constraint)
+
+
+#: parameters whose value counts training samples, in exogen's estimators and
+#: scikit-learn's alike (a nearest-neighbour model's k): a fit needs at least that many
+SAMPLE_COUNT_PARAMS: tuple[str, ...] = ("n_neighbors",)
+
+
+def check_sample_counts(
+    name: str,
+    params: Mapping[str, Any],
+    grid: Mapping[str, Sequence[Any]],
+    n_samples: int,
+    where: str,
+) -> None:
+    """Raise a ``ConfigError`` naming the first of ``name``'s parameters (``params``: the
+    resolved ones, defaults included; ``grid``: the tuning candidates) that counts more
+    training samples than the ``n_samples`` of the smallest training set (``where`` says
+    which it is)."""
+    values = [(f"algorithms.{name}.{p}", p, params.get(p)) for p in SAMPLE_COUNT_PARAMS]
+    values += [
+        (f"tuning.grids.{name}.{p}", p, value)
+        for p in SAMPLE_COUNT_PARAMS
+        for value in grid.get(p, ())
+    ]
+    for field, param, value in values:
+        if isinstance(value, int) and not isinstance(value, bool) and value > n_samples:
+            raise ConfigError(
+                f"field {field!r}: {param}={value} needs at least {value} training samples, "
+                f"but {where} has {n_samples}; valid: at most {n_samples} (or more data)"
+            )

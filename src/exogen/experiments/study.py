@@ -47,6 +47,7 @@ from exogen.evaluation.resolved import (
     study_samples,
     study_windows,
 )
+from exogen.evaluation.sizes import check_training_sizes
 from exogen.evaluation.table import results_table, tuning_table
 from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
@@ -173,6 +174,7 @@ def run_study(
     windows = study_windows(plan, frames)
     check_rollout_calibration(config, samples, windows)
     unit_data = _unit_data(plan, samples, windows)
+    check_training_sizes(plan, unit_data)
     quality = assess_frames(frames)
     trials = trial_table(frames, config.selection.n_trials, config.selection.length)
     store_dir = options.unit_store_dir(config)
