@@ -22,6 +22,7 @@ from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.memory import check_samples_memory
 from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.models.registry import result_name
 from exogen.samples import (
@@ -336,6 +337,8 @@ def study_samples(
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
     margin = config.row_margin()
+    rows = {key: len(frame) for key, frame in frames.items()}
+    check_samples_memory(config, rows, len(sample_horizons(config)))
     samples = {}
     for (participant, task), frame in frames.items():
         for horizon in sample_horizons(config):

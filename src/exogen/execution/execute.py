@@ -16,6 +16,7 @@ moment loses only the units in flight.
 
 from __future__ import annotations
 
+import logging
 import os
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -34,6 +35,7 @@ from exogen.store.identity import change_reason
 from exogen.store.unit_store import UnitStore
 
 Work = Callable[..., dict[str, Any]]
+_log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -153,9 +155,32 @@ def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     return _joblib_map(batch, options)
 
 
+def worker_count(n_jobs: int) -> int:
+    """The workers of ``n_jobs`` (-1: one per CPU), at most one per CPU this process may
+    use (its affinity and container quota, as joblib counts them): more only share the
+    CPUs, each with its own memory (``-j 100000`` started 21 workers, 5 GB, on 2 cores,
+    and took ten times longer than ``-j 2``). Capping is said once per process."""
+    available = cpu_count()
+    if n_jobs == -1 or n_jobs <= available:
+        return available if n_jobs == -1 else n_jobs
+    if n_jobs not in _CAPPED:
+        _CAPPED.add(n_jobs)
+        _log.warning(
+            "n_jobs %d is more than the %d CPU(s) available: %d workers",
+            n_jobs,
+            available,
+            available,
+        )
+    return available
+
+
+#: the ``n_jobs`` values already said to be capped
+_CAPPED: set[int] = set()
+
+
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
-    workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
+    workers = worker_count(options.n_jobs)
     # every worker watches this process from its start (exogen.execution.orphans)
     with parallel_config(backend="loky", initializer=watch_parent, initargs=(os.getpid(),)):
         parallel = Parallel(n_jobs=min(workers, len(units)), return_as="generator_unordered")
@@ -189,7 +214,7 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     if options.dask_address:
         client = Client(options.dask_address)
     else:
-        workers = None if options.n_jobs == -1 else options.n_jobs
+        workers = worker_count(options.n_jobs)
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     try:

@@ -27,6 +27,7 @@ from exogen.config.planning import PlanConfig, PlanQuestion
 from exogen.config.study import StudyConfig
 from exogen.data.outputs import check_replaced_folder
 from exogen.data.registry import DatasetSource
+from exogen.errors import ConfigError
 from exogen.evaluation.resolved import ModelRegistry, resolve_study
 from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import run_study
@@ -34,6 +35,7 @@ from exogen.layout import PlanDir, StudyDir
 from exogen.parquet import write_parquet
 from exogen.report.figures.files import FIGURES_DIR, save_figure
 from exogen.report.figures.planning import plan_figure
+from exogen.training.kinds.subsets import MAX_TRAINING_SETS, subset_count
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,20 @@ def study_config(config: PlanConfig, sizes: list[int]) -> StudyConfig:
     return StudyConfig(**values)
 
 
+def _check_subsets(question: PlanQuestion, n_tasks: int, sizes: list[int]) -> None:
+    """The study of the training subsets a plan needs, within the bound of a subsets
+    study (``training.kinds.subsets``): named by the plan's own fields, which set its
+    sizes (its study's ``training.sizes`` is not in the plan file)."""
+    count = subset_count(n_tasks, sizes)
+    if count > MAX_TRAINING_SETS:
+        raise ConfigError(
+            f"field 'plan.budget': budget(s) {list(question.budgets)} of {n_tasks} tasks "
+            f"(search {question.search}) need a study of every subset of size(s) {sizes}: "
+            f"{count:,} training sets per participant, above the bound of "
+            f"{MAX_TRAINING_SETS:,}; choose smaller budgets, or fewer tasks"
+        )
+
+
 def run_plan(
     config: PlanConfig,
     *,
@@ -77,7 +93,9 @@ def run_plan(
     resolved = resolve_study(config.study, dataset=dataset, registry=registry)
     tasks = list(resolved.tasks)
     question = config.question(len(tasks))
-    study = study_config(config, subset_sizes(question, len(tasks)))
+    sizes = subset_sizes(question, len(tasks))
+    _check_subsets(question, len(tasks), sizes)
+    study = study_config(config, sizes)
     outcome = run_study(
         study,
         config.run,
