@@ -28,9 +28,11 @@ field, what was given and what is valid (``ConfigError``).
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import textwrap
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -44,7 +46,7 @@ from pydantic import (
     model_validator,
 )
 
-from exogen.config.text import parse_config_text
+from exogen.config.text import check_depth, parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError, not_a_file
 from exogen.samples import DELTA_TARGETS, RowMargin, default_margin
@@ -156,6 +158,26 @@ class SelectionConfig(Strict):
         return "every valid sample of each task"
 
 
+#: the most combinations of candidates a tuning grid may have (the registry's largest:
+#: ridge's 6 alphas)
+MAX_CANDIDATES = 1000
+#: the most bootstrap resamples (the default 1000; each redraws every cell of a table)
+MAX_BOOTSTRAP = 100_000
+
+
+def repeated(values: Sequence[Any]) -> list[Any]:
+    """The values of ``values`` that an earlier one equals (compared as JSON, so lists
+    and mappings count too), in order."""
+    seen: set[str] = set()
+    again = []
+    for value in values:
+        key = json.dumps(value, sort_keys=True, default=repr)
+        if key in seen:
+            again.append(value)
+        seen.add(key)
+    return again
+
+
 class TuningConfig(Strict):
     """Inner cross-validation for the parameters in a model's ``tune_grid``.
 
@@ -184,11 +206,24 @@ class TuningConfig(Strict):
 
     @field_validator("grids")
     @classmethod
-    def _non_empty(cls, grids: dict[str, dict[str, list[Any]]]) -> dict[str, dict[str, list]]:
+    def _candidates(cls, grids: dict[str, dict[str, list[Any]]]) -> dict[str, dict[str, list]]:
+        """Every parameter has candidates, none twice (each is fitted once per inner fold
+        and tuning unit), and a grid has at most ``MAX_CANDIDATES`` combinations."""
         for algorithm, grid in grids.items():
             for param, values in grid.items():
                 if not values:
                     raise ValueError(f"grid {algorithm}.{param} has no candidate values")
+                if repeated(values):
+                    raise ValueError(
+                        f"grid {algorithm}.{param}: repeated candidate {repeated(values)[0]!r}"
+                    )
+            combinations = math.prod(len(values) for values in grid.values())
+            if combinations > MAX_CANDIDATES:
+                raise ValueError(
+                    f"grid {algorithm} has {combinations:,} combinations of candidates, above "
+                    f"the bound of {MAX_CANDIDATES:,} (each is fitted on every inner fold of "
+                    "every tuning unit); choose fewer candidates"
+                )
         return grids
 
 
@@ -199,7 +234,7 @@ class StatisticsConfig(Strict):
     of each drawn participant (default: both sources of variation), only the folds (the
     participants taken as fixed), or only the participants. None of it changes a unit."""
 
-    bootstrap: int = Field(1000, ge=1, strict=True)
+    bootstrap: int = Field(1000, ge=1, le=MAX_BOOTSTRAP, strict=True)
     confidence: float = Field(0.95, gt=0, lt=1)
     resample: Resample = "participants_then_folds"
 
@@ -329,6 +364,8 @@ class StudyConfig(Strict):
             names = [name for name in value if not isinstance(name, str)]
             if names:
                 raise ValueError(f"a list of algorithms holds names; got {names[0]!r}")
+            if repeated(value):
+                raise ValueError(f"{repeated(value)[0]!r} is named twice in {list(value)}")
             return {name: {} for name in value}
         if isinstance(value, Mapping):
             stray = [n for n, p in value.items() if p is not None and not isinstance(p, Mapping)]
@@ -354,6 +391,10 @@ class StudyConfig(Strict):
             resolve_inputs(value)
         except ExogenError as exc:
             raise ValueError(str(exc)) from None
+        if not isinstance(value, str) and repeated(value):
+            raise ValueError(
+                f"{repeated(value)[0]!r} is named twice: a model would read one column as two"
+            )
         return value
 
     @field_validator("max_train_samples")
@@ -606,6 +647,7 @@ def build_run_options(
 
 def _split(raw: Mapping[str, Any] | None, source: str) -> tuple[dict, dict]:
     """``raw`` as (config fields, run-option fields); any other field is an error."""
+    check_depth(raw, source)
     raw = dict(raw or {})
     unknown = [
         name for name in raw if name not in StudyConfig.model_fields | RunOptions.model_fields

@@ -49,12 +49,45 @@ def parse_config_text(path: Path) -> Any:
         ) from None
     try:
         if path.suffix == ".toml":
-            return tomllib.loads(text)
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader
+            value = tomllib.loads(text)
+        else:
+            value = yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"config file {path} is not well-formed: {exc}") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"config file {path} is not well-formed: {_yaml_problem(exc)}") from None
+    except RecursionError:  # the parsers recurse once per level (a few hundred of them)
+        raise ConfigError(
+            f"config file {path}: structures nested too deeply to read (lists or mappings "
+            f"within one another beyond Python's recursion limit); a config nests at most "
+            f"{MAX_DEPTH} levels"
+        ) from None
+    check_depth(value, f"config file {path}")
+    return value
+
+
+#: the deepest a config's values nest: ``dataset.params.columns.<name>.unit`` is 5, a
+#: tuning grid's candidate list 4
+MAX_DEPTH = 12
+
+
+def check_depth(value: Any, source: str) -> None:
+    """A ``ConfigError`` naming the first field nested beyond ``MAX_DEPTH`` levels: no
+    config field is, and every layer that reads one (pydantic, the unit keys' canonical
+    JSON) would recurse into it, some until Python's recursion limit."""
+    stack: list[tuple[Any, tuple[str, ...]]] = [(value, ())]
+    while stack:
+        item, where = stack.pop()
+        if len(where) > MAX_DEPTH:
+            shown = ".".join(where[: MAX_DEPTH + 1])
+            raise ConfigError(
+                f"{source}: field {shown!r}...: nested more than {MAX_DEPTH} levels deep; no "
+                "config field nests that deep (a structure pasted into a value?)"
+            )
+        if isinstance(item, dict):
+            stack += [(v, (*where, str(k))) for k, v in item.items()]
+        elif isinstance(item, list | tuple):
+            stack += [(v, (*where, str(i))) for i, v in enumerate(item)]
 
 
 def _yaml_problem(exc: yaml.YAMLError) -> str:
