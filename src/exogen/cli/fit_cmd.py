@@ -129,6 +129,8 @@ def parse_params(values: list[str] | None) -> dict[str, Any]:
                 parsed = json.loads(text)
             except json.JSONDecodeError as exc:
                 raise ConfigError(f"--params: {text!r} is not a JSON object: {exc}") from None
+            except RecursionError:
+                raise ConfigError(_TOO_DEEP) from None
             if not isinstance(parsed, dict):
                 raise ConfigError(f"--params: {text!r} is not a JSON object")
             params.update(parsed)
@@ -161,11 +163,17 @@ def parse_levels(values: list[str] | None) -> list[float] | None:
     return levels
 
 
+#: a ``--params`` value nested past the JSON parser's recursion
+_TOO_DEEP = "--params: a value nested too deeply to read (lists or objects within one another)"
+
+
 def _json_or_text(raw: str) -> Any:
     try:
         return json.loads(raw)
     except json.JSONDecodeError:
         return raw
+    except RecursionError:
+        raise ConfigError(_TOO_DEEP) from None
 
 
 @command()

@@ -69,15 +69,28 @@ def parse_config_text(path: Path) -> Any:
 #: the deepest a config's values nest: ``dataset.params.columns.<name>.unit`` is 5, a
 #: tuning grid's candidate list 4
 MAX_DEPTH = 12
+#: the most values (lists, mappings and what they hold) a config may have
+MAX_VALUES = 100_000
 
 
 def check_depth(value: Any, source: str) -> None:
     """A ``ConfigError`` naming the first field nested beyond ``MAX_DEPTH`` levels: no
     config field is, and every layer that reads one (pydantic, the unit keys' canonical
-    JSON) would recurse into it, some until Python's recursion limit."""
+    JSON) would recurse into it, some until Python's recursion limit. So is a config of
+    more than ``MAX_VALUES`` values: YAML's aliases (``*a``) repeat a structure without
+    copying it, and eight levels of ten aliases each are 10^8 values that every reader
+    walks one by one (two minutes and still going, before this check)."""
     stack: list[tuple[Any, tuple[str, ...]]] = [(value, ())]
+    seen = 0
     while stack:
         item, where = stack.pop()
+        seen += 1
+        if seen > MAX_VALUES:
+            raise ConfigError(
+                f"{source}: more than {MAX_VALUES:,} values (near field "
+                f"{'.'.join(where[:4])!r}); no config holds that many (YAML aliases "
+                "repeating one another?)"
+            )
         if len(where) > MAX_DEPTH:
             shown = ".".join(where[: MAX_DEPTH + 1])
             raise ConfigError(

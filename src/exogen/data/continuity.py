@@ -42,21 +42,28 @@ RELATIVE_TOLERANCE = 1e-5
 MAX_STEP_FACTOR = 3.0
 
 
-def check_rows_follow(
+def check_row_numbers(frame: pd.DataFrame, source: str | Path) -> None:
+    """A frame's ``row`` numbers (where it has them) follow one another within each
+    threshold block of a recording: the first check of a frame, since rows out of
+    order make every later finding (a NaN delta inside a recording) a wrong one."""
+    if ROW in frame.columns:
+        rows = frame[ROW].to_numpy(dtype=np.int64)
+        _check_row_numbers(rows, _same(frame, (RECORDING, BLOCK)), source)
+
+
+def check_deltas_follow(
     frame: pd.DataFrame, source: str | Path, file_names: Mapping[str, str] | None = None
 ) -> None:
-    """The ``row`` numbers and the backward deltas of a canonical frame (the columns it
-    holds): see the module docstring. ``file_names`` maps a canonical column to the
+    """Each backward delta of a canonical frame (the columns it holds) is the change of
+    its signal since the row before, within a recording, on the rows that follow one
+    another: see the module docstring. ``file_names`` maps a canonical column to the
     file's own name for it."""
-    names = file_names or {}
     # the deltas run on across threshold blocks (a recording's software computed them),
     # a frame's rows need only follow within a block (a model's history stays in one)
     recording = _same(frame, (RECORDING,))
     if ROW in frame.columns:
-        rows = frame[ROW].to_numpy(dtype=np.int64)
-        _check_row_numbers(rows, _same(frame, (RECORDING, BLOCK)), source)
-        recording &= np.diff(rows) == 1
-    _check_deltas(frame, recording, source, names)
+        recording &= np.diff(frame[ROW].to_numpy(dtype=np.int64)) == 1
+    _check_deltas(frame, recording, source, file_names or {})
 
 
 def _same(frame: pd.DataFrame, columns: tuple[str, ...]) -> np.ndarray:
@@ -115,12 +122,15 @@ def _check_deltas(
     if first is None:
         return
     row, signal, delta, given_value, changed, ratio = first
-    hint = (
-        f"the signals change about {ratio:.0f} times as much from row to row as their "
-        f"deltas say: one row in {ratio:.0f} kept?"
-        if ratio >= 1.5
-        else "rows were taken out here, or the file joined from pieces"
-    )
+    if ratio >= 1.5:
+        hint = (
+            f"the signals change about {ratio:.0f} times as much from row to row as their "
+            f"deltas say: one row in {ratio:.0f} kept?"
+        )
+    elif ratio <= -0.5:
+        hint = "the signals change against their deltas: the rows in reverse order?"
+    else:
+        hint = "rows were taken out here, or the file joined from pieces"
     raise DataError(
         f"backward delta {given_value:g}, but {names.get(signal, signal)} changed by "
         f"{changed:g} since the row before: the rows do not follow one another "

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from exogen.data.continuity import check_rows_follow
+from exogen.data.continuity import check_deltas_follow, check_row_numbers
 from exogen.data.schema import BACKWARD_DELTAS, RECORDING, ROBOT_ACTION, SIGNALS
 from exogen.errors import DataError
 
@@ -56,6 +56,7 @@ def check_device_values(
     ``file_names`` maps a canonical column to the file's own name for it (messages use
     the file's names)."""
     names = file_names or {}
+    check_row_numbers(frame, source)
     signals = tuple(c for c in SIGNALS if c in frame.columns)  # a model reads some alone
     values = frame.loc[:, list(signals)].to_numpy(dtype=np.float64)
     _check_finite(frame, values, signals, source, names)
@@ -83,7 +84,7 @@ def check_device_values(
             "is multiplied by 57.3)",
         )
     _check_thresholds(frame, source, names)
-    check_rows_follow(frame, source, names)
+    check_deltas_follow(frame, source, names)
 
 
 def _check_finite(

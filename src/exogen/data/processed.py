@@ -42,6 +42,8 @@ from exogen.data.validation import check_magnitude, numeric_column, require_exac
 from exogen.errors import DataError, UnknownNameError
 
 INDEX_COLUMN = ""  # the published files start with an unnamed row-index column
+#: columns of a Model file (``exogen.data.model_files``) that no Processed file has
+MODEL_FILE_MARKS = ("device_type", "time")
 
 
 def read_processed_csv(path: str | Path) -> pd.DataFrame:
@@ -173,6 +175,13 @@ def _checked_task(code: str, source: str | Path, task_codes: Sequence[str] | Non
 
 def _check_columns(raw: pd.DataFrame, source: str | Path) -> None:
     present = [c for c in raw.columns if c != INDEX_COLUMN]
+    if set(MODEL_FILE_MARKS) <= set(present):
+        raise DataError(
+            "a Model file (the device's log: its columns device_type, time, ...), not a "
+            "Processed file; make one from it first: exogen data process FILE --out "
+            "Processed_data_<TASK>.csv",
+            file=source,
+        )
     require_exact_columns(present, PROCESSED_COLUMNS, kind="a Processed file", source=source)
 
 

@@ -392,7 +392,8 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
 def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
     samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
-    folds = max(config.n_folds, config.tuning.inner_folds if tuned else 0)
+    inner = tuned and config.tuning.inner_folds > config.n_folds
+    folds = config.tuning.inner_folds if inner else config.n_folds
     needed = MIN_SCORED * folds
     if len(samples) >= needed:
         return
@@ -402,9 +403,12 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     )
     if selection.kind == "subsample" and selection.n is not None and selection.n > len(samples):
         field = "n_folds"  # the whole task is used: the folds ask too much of it
+    if inner and folds > len(samples) // MIN_SCORED:  # the inner folds ask too much
+        field = "tuning.inner_folds"
+    kind = "inner tuning folds" if inner else "folds"
     raise ConfigError(
         f"field {field!r}: participant {samples.participant}, task {samples.task} gives "
-        f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
+        f"{len(samples)} sample(s), too few for {folds} {kind} of at least {MIN_SCORED} "
         f"samples each; valid: at least {needed}"
     )
 

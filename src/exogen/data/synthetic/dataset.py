@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from exogen.data.device import check_device_values
 from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import (
     BACKWARD_DELTAS,
@@ -45,6 +46,11 @@ NAME = "synthetic"
 #: bump whenever a change makes the same parameters and seed give different data
 GENERATOR_VERSION = "1"
 BLOCK_ROWS = 196
+#: bounds of a dataset that fits in memory: 81 blocks of 10,000 rows are 810,000 rows a
+#: task (100 MB); a billion rows a block asked for 1.2 TB at once
+MAX_BLOCK_ROWS = 10_000
+#: a study reads every participant of a dataset by default
+MAX_PARTICIPANTS = 1000
 
 Dynamics = Callable[[np.ndarray], np.ndarray]
 
@@ -69,9 +75,9 @@ class SyntheticDataset:
         noise: float = 1.0,
         seed: int = 0,
     ) -> None:
-        self.n_participants = _checked_int("participants", participants, 1)
+        self.n_participants = _checked_int("participants", participants, 1, MAX_PARTICIPANTS)
         self.blocks = _checked_int("blocks", blocks, 1, SWEEP_BLOCKS)
-        self.block_rows = _checked_int("block_rows", block_rows, 2)
+        self.block_rows = _checked_int("block_rows", block_rows, 2, MAX_BLOCK_ROWS)
         self.seed = _checked_int("seed", seed, 0)
         if isinstance(noise, bool) or not isinstance(noise, int | float) or not noise >= 0:
             raise ConfigError(f"synthetic dataset: noise must be a number >= 0, got {noise!r}")
@@ -102,12 +108,13 @@ class SyntheticDataset:
         """The canonical frame of one participant and task (a copy of the cached one)."""
         key = (participant, self._checked_task(task))
         if key not in self._frames:
-            self._frames[key] = canonical_from_processed(
-                self._generate(*key),
-                source=f"{NAME} (seed {self.seed}, noise {self.noise:g})",
-                participant=participant,
-                task=key[1],
+            source = f"{NAME} (seed {self.seed}, noise {self.noise:g})"
+            frame = canonical_from_processed(
+                self._generate(*key), source=source, participant=participant, task=key[1]
             )
+            # the checks of every recording (a noise of 1e300 makes values no device has)
+            check_device_values(frame, source)
+            self._frames[key] = frame
         return self._frames[key].copy()
 
     def processed_frame(self, participant: int, task: str) -> pd.DataFrame:
