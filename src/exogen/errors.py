@@ -2,7 +2,8 @@
 
 The CLI prints an ``ExogenError`` as one line without a traceback and exits with status 2
 (a config or usage error) or 3 (a ``DataError``: a file or table that is not usable);
-anything else is a bug in exogen and keeps its traceback.
+anything else is a bug in exogen: one line too, naming the file its traceback was saved
+to, and exit status 1 (``exogen.cli.crash``).
 """
 
 from __future__ import annotations

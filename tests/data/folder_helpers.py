@@ -67,3 +67,16 @@ def hashes(root: Path) -> dict[str, str]:
         for p in sorted(root.rglob("*"))
         if p.is_file()
     }
+
+
+def ridge_study(root: Path, config: Path) -> Path:
+    """``config``: a study of ridge on every sample of the folder ``root``, in this
+    process."""
+    body = {
+        "dataset": {"name": "folder", "params": {"path": str(root)}},
+        "algorithms": ["ridge"],
+        "selection": {"kind": "all"},
+        "n_jobs": 1,
+    }
+    config.write_text(yaml.safe_dump(body))
+    return config

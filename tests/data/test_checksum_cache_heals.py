@@ -15,7 +15,6 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
@@ -23,7 +22,7 @@ from exogen.data.folder import FolderDataset
 from exogen.data.folder.checksums import CACHE_FILE
 from exogen.data.pearl import CACHE_DIR_ENV
 from exogen.errors import DataError
-from tests.data.folder_helpers import processed_folder
+from tests.data.folder_helpers import processed_folder, ridge_study
 
 RECORDING = Path("participant1") / "Processed_data_H.csv"
 
@@ -121,17 +120,7 @@ def test_a_file_edited_after_this_run_hashed_it_is_still_refused(root, cache):
 
 def test_a_study_rerun_after_an_edit_with_the_time_put_back_computes_again(tmp_path, cache):
     root = processed_folder(tmp_path / "lab", participants=(1,), tasks=("H", "V"), n_rows=60)
-    config = tmp_path / "study.yaml"
-    config.write_text(
-        yaml.safe_dump(
-            {
-                "dataset": {"name": "folder", "params": {"path": str(root)}},
-                "algorithms": ["ridge"],
-                "selection": {"kind": "all"},
-                "n_jobs": 1,
-            }
-        )
-    )
+    config = ridge_study(root, tmp_path / "study.yaml")
     out = tmp_path / "study"
     runner = CliRunner()
     arguments = ["study", "-c", str(config), "--out", str(out), "--no-progress"]

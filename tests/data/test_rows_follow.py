@@ -21,21 +21,15 @@ import exogen
 from exogen.cli.main import app
 from exogen.data.folder import FolderDataset
 from exogen.data.model_files import load_model_file
-from exogen.data.pearl import CACHE_DIR_ENV
 from exogen.data.processed import load_processed
 from exogen.datasets import resolve_dataset
 from exogen.errors import DataError
 from tests.data.folder_helpers import describe, hashes, processed_frame, write_csv
+from tests.data.test_device_checks import SMALL, cache_dir  # noqa: F401 (autouse)
 from tests.data.test_model_files import NAME as MODEL_NAME
 from tests.data.test_model_files import synthetic_lines, write
 
 runner = CliRunner()
-SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
-
-
-@pytest.fixture(autouse=True)
-def cache_dir(tmp_path, monkeypatch):
-    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path / "cache"))
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,10 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from tests.data.folder_helpers import processed_folder
+from tests.data.folder_helpers import processed_folder, ridge_study
 
 runner = CliRunner()
 
@@ -36,17 +35,7 @@ def units(lines: list[str]) -> tuple[int, int]:
 def study(tmp_path) -> tuple[Path, Path, Path, list[str]]:
     """A study of ridge on a folder of two participants' crafted H and V files."""
     root = processed_folder(tmp_path / "lab", n_rows=60)
-    config = tmp_path / "study.yaml"
-    config.write_text(
-        yaml.safe_dump(
-            {
-                "dataset": {"name": "folder", "params": {"path": str(root)}},
-                "algorithms": ["ridge"],
-                "selection": {"kind": "all"},
-                "n_jobs": 1,
-            }
-        )
-    )
+    config = ridge_study(root, tmp_path / "study.yaml")
     out = tmp_path / "study"
     return root, config, out, run(config, out)
 

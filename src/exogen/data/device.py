@@ -59,7 +59,7 @@ def check_device_values(
     check_row_numbers(frame, source)
     signals = tuple(c for c in SIGNALS if c in frame.columns)  # a model reads some alone
     values = frame.loc[:, list(signals)].to_numpy(dtype=np.float64)
-    _check_finite(frame, values, signals, source, names)
+    _check_finite(frame, signals, (source, names))
     _first_bad(
         np.abs(values) > ABSURD_MAGNITUDE,
         values,
@@ -88,16 +88,14 @@ def check_device_values(
 
 
 def _check_finite(
-    frame: pd.DataFrame,
-    values: np.ndarray,
-    signals: tuple[str, ...],
-    source: str | Path,
-    names: Mapping[str, str],
+    frame: pd.DataFrame, signals: tuple[str, ...], where: tuple[str | Path, Mapping[str, str]]
 ) -> None:
     """No NaN or infinity but the backward deltas of a recording's first row. A loader
     refuses any other in its file, so one found here was put in the frame after it was
     read, or the frame was built by hand: the file is not to blame (nor the model, whose
     prediction of it failed as "damaged or edited" before)."""
+    source, names = where
+    values = frame.loc[:, list(signals)].to_numpy(dtype=np.float64)
     bad = ~np.isfinite(values)
     starts = np.ones(len(frame), dtype=bool)
     if RECORDING in frame.columns and len(frame):
