@@ -218,7 +218,9 @@ def test_an_out_of_range_value_names_the_field_and_what_is_valid(tmp_path, body,
         ),
         (
             "selection: {kind: subsample, n: 12}\nalgorithms: [ridge]\ntuning: {inner_folds: 7}\n",
-            "too few for 7 folds of at least 2 samples each; valid: at least 14",
+            # the inner folds ask more than the 12 samples give (it named the selection)
+            "field 'tuning.inner_folds': participant 1, task H gives 12 sample(s), too few for "
+            "7 inner tuning folds of at least 2 samples each; valid: at least 14",
         ),
     ],
     ids=["subsample", "averaged trials", "inner tuning folds"],

@@ -21,6 +21,7 @@ from typing import Any
 
 from exogen.config.study import StudyConfig
 from exogen.errors import ConfigError
+from exogen.samples.selection import MAX_TRIAL_POINTS
 
 _log = logging.getLogger(__name__)
 #: the bytes of one number (float64, int64)
@@ -43,8 +44,8 @@ def samples_bytes(config: StudyConfig, rows: Mapping[Any, int], horizons: int) -
 def _kept(config: StudyConfig, n: int) -> int:
     """How many of a task's ``n`` samples its selection keeps (at most)."""
     selection = config.selection
-    if selection.kind == "averaged_trials":
-        return selection.n_trials * selection.length
+    if selection.kind == "averaged_trials":  # beyond its bound, the selection says so
+        return min(selection.n_trials * selection.length, MAX_TRIAL_POINTS)
     if selection.kind == "subsample" and selection.n is not None:
         return min(selection.n, n)
     return n
