@@ -22,6 +22,7 @@ from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.memory import check_samples_memory
 from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.models import registry as model_registry
 from exogen.models.registry import result_name
@@ -346,6 +347,8 @@ def study_samples(
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
     margin = config.row_margin()
+    rows = {key: len(frame) for key, frame in frames.items()}
+    check_samples_memory(config, rows, len(sample_horizons(config)))
     samples = {}
     for (participant, task), frame in frames.items():
         for horizon in sample_horizons(config):
@@ -400,7 +403,8 @@ def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -
 def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
     samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
-    folds = max(config.fold_models, config.tuning.inner_folds if tuned else 0)
+    inner = tuned and config.tuning.inner_folds > config.fold_models
+    folds = config.tuning.inner_folds if inner else config.fold_models
     needed = MIN_SCORED * folds
     if len(samples) >= needed:
         return
@@ -410,9 +414,12 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     )
     if selection.kind == "subsample" and selection.n is not None and selection.n > len(samples):
         field = "n_folds"  # the whole task is used: the folds ask too much of it
+    if inner and folds > len(samples) // MIN_SCORED:  # the inner folds ask too much
+        field = "tuning.inner_folds"
+    kind = "inner tuning folds" if inner else "folds"
     raise ConfigError(
         f"field {field!r}: participant {samples.participant}, task {samples.task} gives "
-        f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
+        f"{len(samples)} sample(s), too few for {folds} {kind} of at least {MIN_SCORED} "
         f"samples each; valid: at least {needed}"
     )
 

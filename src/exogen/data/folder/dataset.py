@@ -21,10 +21,12 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
+from exogen.data.continuity import check_time_steps
 from exogen.data.folder.checks import check_recorded_values, check_time_column
-from exogen.data.folder.checksums import file_checksums
+from exogen.data.folder.checksums import cached_checksums, rebuild_entry
 from exogen.data.folder.columns import check_mapping, to_processed_columns
 from exogen.data.folder.description import FileEntry
 from exogen.data.folder.discovery import discover
@@ -52,6 +54,8 @@ class FolderDataset:
         check_mapping(self._columns, self.layout.description_file or self.root)
         self._model_converter = model_converter
         self._checksums: dict[str, str] | None = None
+        #: the files whose checksum the cache gave (not hashed by this instance)
+        self._from_cache: set[str] = set()
 
     def participants(self) -> tuple[int, ...]:
         return self.layout.participants
@@ -65,10 +69,11 @@ class FolderDataset:
     def load_task(self, participant: int, task: str) -> pd.DataFrame:
         entry = self.layout.entry(participant, task)
         file_names: dict[str, str]
+        times = None
         if entry.format == "model":
             raw, file_names = self._processed_from_model_files(entry), {}
         else:
-            raw, file_names = self._processed_from_file(entry)
+            raw, file_names, times = self._processed_from_file(entry)
         source = self.root / entry.paths[0]
         published = {CANONICAL_TO_PROCESSED[c]: name for c, name in file_names.items()}
         try:
@@ -78,6 +83,10 @@ class FolderDataset:
         except DataError as error:
             raise _in_file_terms(error, published) from None
         check_recorded_values(frame, source, file_names)
+        if times is not None:
+            description = self.layout.description
+            column = str(description.time_column)
+            check_time_steps(times, frame, description.sampling_rate, source, column)
         return frame
 
     def checksums(self) -> dict[str, str]:
@@ -87,8 +96,9 @@ class FolderDataset:
             relatives = [p for entry in self.layout.files.values() for p in entry.paths]
             if self.layout.description_file is not None:
                 relatives.append(self.layout.description_file.name)
-            found = file_checksums([self.root / r for r in relatives])
+            found, from_cache = cached_checksums([self.root / r for r in relatives])
             self._checksums = {r: found[self.root / r] for r in sorted(relatives)}
+            self._from_cache = {p.relative_to(self.root).as_posix() for p in from_cache}
             self._check_distinct(self._checksums)
         return self._checksums
 
@@ -134,7 +144,11 @@ class FolderDataset:
             for path in entry.paths
         }
 
-    def _processed_from_file(self, entry: FileEntry) -> tuple[pd.DataFrame, dict[str, str]]:
+    def _processed_from_file(
+        self, entry: FileEntry
+    ) -> tuple[pd.DataFrame, dict[str, str], np.ndarray | None]:
+        """The file's table in the Processed columns, the file's names of them, and its
+        time stamps (None without a time column)."""
         relative = entry.paths[0]
         if len(entry.paths) != 1:
             raise ConfigError(
@@ -145,14 +159,17 @@ class FolderDataset:
         description = self.layout.description
         table = read_table(path, self._verified_bytes(relative), description.delimiter)
         ignored: tuple[str, ...] = ()
+        times = None
         if description.time_column is not None:
-            check_time_column(table, description.time_column, path, description.sampling_rate)
+            times = check_time_column(
+                table, description.time_column, path, description.sampling_rate
+            )
             ignored = (description.time_column,)
         raw = to_processed_columns(table, self._columns, source=path, ignored=ignored)
         file_names = {
             self._canonical(column): column for column in table.columns if column not in ignored
         }
-        return raw, file_names
+        return raw, file_names, times
 
     def _processed_from_model_files(self, entry: FileEntry) -> pd.DataFrame:
         converter = self._model_converter
@@ -177,11 +194,21 @@ class FolderDataset:
             data = path.read_bytes()
         except OSError as exc:
             raise DataError(f"cannot read: {exc.strerror or exc}", file=path) from None
-        if hashlib.sha256(data).hexdigest() != self.checksums()[relative]:
+        digest = hashlib.sha256(data).hexdigest()
+        checksums = self.checksums()
+        if digest == checksums[relative]:
+            return data
+        if relative not in self._from_cache:
             raise DataError(
                 "the file changed after its checksum was taken (edited during the run?); run again",
                 file=path,
             )
+        # the cache's checksum, not this instance's: the cache was wrong, and nothing
+        # has used the file's checksum yet (units are keyed after their data is read)
+        rebuild_entry(path, digest)
+        self._from_cache.discard(relative)
+        checksums[relative] = digest  # in place: the provenance holds this mapping
+        self._check_distinct(checksums)
         return data
 
 
