@@ -16,8 +16,8 @@ from sklearn.linear_model import Ridge
 
 import exogen
 from exogen.errors import ExogenError
-from exogen.experiments.own_models import unregister_model
 from exogen.experiments.study import LOST_WORKER
+from exogen.models.registry import unregister_model
 from tests.conftest import require
 
 #: the file whose absence makes the next worker that fits twice die (it is created first)
