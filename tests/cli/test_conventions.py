@@ -145,6 +145,7 @@ def test_a_usage_error_exits_2():
 
 
 def test_a_data_error_exits_3(tmp_path):
+    (tmp_path / "results.parquet").write_bytes(b"not a parquet file")
     result = runner.invoke(app, ["report", str(tmp_path)])
     assert result.exit_code == 3
     assert "Traceback" not in result.output

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from exogen.errors import DataError
+from exogen.errors import ConfigError, DataError
 from exogen.report import build_report
 from exogen.report.caveats import CAVEATS
 from tests.analysis.synthetic_study import QUALITY
@@ -149,10 +149,10 @@ def test_missing_inputs_are_said(small_study: Path) -> None:
     assert not (index.parent / "tables" / "table_gpr.csv").exists()
 
 
-def test_directory_without_results_is_a_data_error(tmp_path: Path) -> None:
-    with pytest.raises(DataError, match=re.escape("no results.parquet here")):
+def test_a_folder_without_results_is_a_usage_error(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match=re.escape("no results.parquet here")):
         build_report(tmp_path)
-    with pytest.raises(DataError, match="not a directory"):
+    with pytest.raises(ConfigError, match="not a directory"):
         build_report(tmp_path / "nope")
 
 

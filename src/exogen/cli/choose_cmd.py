@@ -9,17 +9,21 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, study_overrides
-from exogen.cli.progress import ProgressBars, announce
+from exogen.cli.progress import NO_PROGRESS_FLAG, ProgressBars, announce
 
 
 @command(resumable=True)
 def choose(
     config: Path = typer.Option(
-        ..., "--config", "-c", help="Choice config (YAML or TOML) with its 'choice:' block."
+        ...,
+        "--config",
+        "-c",
+        metavar="FILE",
+        help="Choice config (YAML or TOML) with its 'choice:' block.",
     ),
-    out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
+    out: str | None = typer.Option(None, "--out", "-o", metavar="PATH", help="Output directory."),
     n_jobs: int | None = flags.N_JOBS_FLAG,
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    no_progress: bool = NO_PROGRESS_FLAG,
 ) -> None:
     """Run each candidate's study (every subset of n-2 and n-1 tasks), choose per held-out
     task by inner leave-one-training-task-out on the training tasks, and score the choice
@@ -32,8 +36,10 @@ def choose(
         dataset=None, algorithms=None, participants=None, tasks=None, out=out, n_jobs=n_jobs
     )
     resolved = load_choice_config(str(config), overrides)
-    with ProgressBars(err_console, progress) as bars:
+    with ProgressBars(err_console, not no_progress) as bars:
         outcome = run_choice(resolved, progress=bars)
     for sentence in outcome.conclusion:
         console.print(sentence, highlight=False, markup=False, soft_wrap=True)
-    console.print(f"Choice in {outcome.folder.record}", highlight=False, markup=False)
+    console.print(
+        f"Choice in {outcome.folder.record}", highlight=False, markup=False, soft_wrap=True
+    )

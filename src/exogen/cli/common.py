@@ -23,6 +23,7 @@ from rich.console import Console
 from rich.logging import RichHandler
 from typer.core import TyperGroup
 
+from exogen.cli.suggestions import option_suggestion, with_suggestion
 from exogen.errors import ConfigError, DataError, ExogenError
 
 console = Console()
@@ -36,8 +37,8 @@ EXIT_INTERRUPTED = 130
 #: 128 + 15, as a shell reports a process ended by SIGTERM
 EXIT_TERMINATED = 143
 EXIT_STATUSES = (
-    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name, an "
-    "output folder that is not a study's, or a write the system refused: a full disk); "
+    "Exit status: 0 done; 2 usage or config error (bad flag, config value or name, a "
+    "folder that is not a study's, or a write the system refused: a full disk); "
     "3 data error (an unusable recording or results file); 4 a check failed "
     "(`exogen data quality` found an unusable file, `exogen data check-processing` a column "
     "over tolerance); 130 interrupted (Ctrl-C; a study or sensitivity run resumes where it "
@@ -135,7 +136,8 @@ def command(*, resumable: bool = False) -> Callable[[Callable[..., Any]], Callab
                 err_console.print("terminated", highlight=False, soft_wrap=True)
                 raise typer.Exit(code=EXIT_TERMINATED) from None
             except ExogenError as exc:
-                err_console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+                message = with_suggestion(str(exc))
+                err_console.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
                 raise typer.Exit(code=_exit_status(exc)) from None
             except KeyboardInterrupt:
                 resume = "; run the same command again to resume" if resumable else ""
@@ -228,11 +230,16 @@ def _printed_help(click: Any, exc: Any) -> bool:
 
 
 def _usage_line(exc: Any) -> str:
-    """``error: exogen report: Missing argument 'STUDY_DIR'. (exogen report --help)``."""
+    """``error: exogen report: Missing argument 'STUDY_DIR'. (exogen report --help)``, with
+    the closest names to a misspelled option or value (``--outt``: ``--out``)."""
     context = getattr(exc, "ctx", None)
     where = f"{context.command_path}: " if context is not None else ""
     hint = f" ({context.command_path} --help)" if context is not None else ""
-    return f"error: {where}{' '.join(exc.format_message().split())}{hint}"
+    if getattr(exc, "option_name", None) and hasattr(exc, "possibilities"):
+        message = option_suggestion(exc.option_name, exc.possibilities or ())
+    else:
+        message = with_suggestion(" ".join(exc.format_message().split()))
+    return f"error: {where}{message}{hint}"
 
 
 def print_json(value: Any) -> None:
@@ -269,20 +276,27 @@ def split_ints(values: Sequence[str] | None, flag: str) -> list[int] | None:
 # ---- the study flags that `exogen study` and `exogen sensitivity` share -----------------
 
 _LIST = "comma-separated or repeated"
-DATASET_FLAG = typer.Option(None, "--dataset", "-d", help="Dataset name.")
+DATASET_FLAG = typer.Option(None, "--dataset", "-d", metavar="NAME", help="Dataset name.")
 DATA_FLAG = typer.Option(
     None,
     "--data",
+    metavar="DIR",
     help="A folder of your own recordings (instead of --dataset); see docs/datasets.md.",
 )
 ALGORITHMS_FLAG = typer.Option(
-    None, "--algorithms", "-a", help=f"Algorithms, {_LIST} (default: all available)."
+    None,
+    "--algorithms",
+    "-a",
+    metavar="NAME,...",
+    help=f"Algorithms, {_LIST} (default: all available).",
 )
 PARTICIPANTS_FLAG = typer.Option(
-    None, "--participants", "-p", help=f"Participants, {_LIST} (default: all)."
+    None, "--participants", "-p", metavar="N,...", help=f"Participants, {_LIST} (default: all)."
 )
-TASKS_FLAG = typer.Option(None, "--tasks", "-t", help=f"Task codes, {_LIST} (default: all).")
-N_JOBS_FLAG = typer.Option(None, "--n-jobs", "-j", help="Parallel workers (-1: all).")
+TASKS_FLAG = typer.Option(
+    None, "--tasks", "-t", metavar="TASK,...", help=f"Task codes, {_LIST} (default: all)."
+)
+N_JOBS_FLAG = typer.Option(None, "--n-jobs", "-j", metavar="N", help="Parallel workers (-1: all).")
 
 
 def dataset_choice(dataset: str | None, data: Path | None) -> dict[str, Any] | None:

@@ -9,26 +9,33 @@ from rich.table import Table
 
 from exogen.cli.common import DATA_FLAG, command, console, open_chosen_dataset, print_json
 from exogen.cli.progress import announce
+from exogen.cli.readable import ReadableCommand, ReadableGroup
 
-app = typer.Typer(help="Fetch, describe and check datasets.", no_args_is_help=True)
+app = typer.Typer(
+    cls=ReadableGroup, help="Fetch, describe and check datasets.", no_args_is_help=True
+)
 
 DEFAULT_DATASET = "pearl-myopro-2023"
 DATASET_OPTION = typer.Option(
-    None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
+    None, "--dataset", "-d", metavar="NAME", help=f"Dataset name (default {DEFAULT_DATASET})."
 )
 
 
-@app.command()
+@app.command(cls=ReadableCommand)
 @command()
 def fetch() -> None:
     """Download (or verify the local copy of) every file of the PeARL dataset."""
     from exogen.data.pearl import NAME, fetch_all
 
     paths = fetch_all()
-    console.print(f"{len(paths)} files of {NAME} verified; first one at {paths[0]}")
+    console.print(
+        f"{len(paths)} files of {NAME} verified; first one at {paths[0]}",
+        highlight=False,
+        soft_wrap=True,
+    )
 
 
-@app.command()
+@app.command(cls=ReadableCommand)
 @command()
 def info(
     dataset: str | None = DATASET_OPTION,

@@ -20,25 +20,33 @@ from exogen.errors import ConfigError
 
 _LIST = "comma-separated or repeated"
 HISTORY_FLAG = typer.Option(
-    None, "--history", help="Previous steps of every input a model reads (0: none)."
+    None, "--history", metavar="N", help="Previous steps of every input a model reads (0: none)."
 )
 HORIZONS_FLAG = typer.Option(
-    None, "--horizons", help=f"Steps ahead to predict, {_LIST}, e.g. 1,5,10,20 (default: 1)."
+    None,
+    "--horizons",
+    metavar="N,...",
+    help=f"Steps ahead to predict, {_LIST}, e.g. 1,5,10,20 (default: 1).",
 )
 REFERENCES_FLAG = typer.Option(
     None,
     "--references",
+    metavar="NAME,...",
     help=f"Naive references to score skill against, {_LIST}: zero_delta, same_step ('' for none).",
 )
 TRAINING_FLAG = typer.Option(
     None,
     "--training",
+    metavar="KIND",
     help="What each model trains on: single, subsets, leave_one_task_out, "
     "cross_participant or few_shot, with that kind's defaults (replaces the config file's "
     "training; docs/protocol.md 5.5).",
 )
 BACKEND_FLAG = typer.Option(
-    None, "--backend", help="How the work units run: joblib (local workers) or dask."
+    None,
+    "--backend",
+    metavar="joblib|dask",
+    help="How the work units run: joblib (local workers) or dask.",
 )
 
 

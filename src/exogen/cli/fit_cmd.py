@@ -17,36 +17,60 @@ from exogen.errors import ConfigError
 PARAMS_FLAG = typer.Option(
     None,
     "--params",
+    metavar="KEY=VALUE",
     help="Model parameters: a JSON object ('{\"n_neighbors\": 3}') or key=value (the value "
     "read as JSON when it is, e.g. n_neighbors=3); repeatable.",
 )
 
 
+ALGORITHM_FLAG = typer.Option(
+    ..., "--algorithm", "-a", metavar="NAME", help="The algorithm to train."
+)
+PARTICIPANT_FLAG = typer.Option(..., "--participant", "-p", metavar="N", help="The participant.")
+TASKS_FLAG = typer.Option(
+    ...,
+    "--tasks",
+    "-t",
+    metavar="TASK,...",
+    help="Tasks to train on (pooled), comma-separated or repeated.",
+)
+MODEL_OUT_FLAG = typer.Option(
+    ..., "--out", "-o", metavar="PATH", help="The model file to write (.skops)."
+)
+CONFIG_FLAG = typer.Option(
+    None,
+    "--config",
+    "-c",
+    metavar="FILE",
+    help="Study config whose preprocessing the model uses.",
+)
+HORIZON_FLAG = typer.Option(
+    None,
+    "--horizon",
+    metavar="N",
+    help="Steps ahead (needed when the config has several horizons).",
+)
+FIT_INTERVALS_FLAG = typer.Option(
+    None,
+    "--intervals",
+    metavar="LEVEL,...",
+    help="Calibrate conformal intervals at these levels (e.g. 0.9; comma-separated or "
+    "repeated; replaces the config's `intervals`), and the OOD flag.",
+)
+
+
 @command()
 def fit(
-    algorithm: str = typer.Option(..., "--algorithm", "-a", help="The algorithm to train."),
-    participant: int = typer.Option(..., "--participant", "-p", help="The participant."),
-    tasks: list[str] = typer.Option(
-        ..., "--tasks", "-t", help="Tasks to train on (pooled), comma-separated or repeated."
-    ),
-    out: Path = typer.Option(..., "--out", "-o", help="The model file to write (.skops)."),
+    algorithm: str = ALGORITHM_FLAG,
+    participant: int = PARTICIPANT_FLAG,
+    tasks: list[str] = TASKS_FLAG,
+    out: Path = MODEL_OUT_FLAG,
     params: list[str] | None = PARAMS_FLAG,
     dataset: str | None = flags.DATASET_FLAG,
-    data: Path | None = typer.Option(
-        None, "--data", help="A folder dataset (instead of --dataset)."
-    ),
-    config: Path | None = typer.Option(
-        None, "--config", "-c", help="Study config whose preprocessing the model uses."
-    ),
-    horizon: int | None = typer.Option(
-        None, "--horizon", help="Steps ahead (needed when the config has several horizons)."
-    ),
-    intervals: list[str] | None = typer.Option(
-        None,
-        "--intervals",
-        help="Calibrate conformal intervals at these levels (e.g. 0.9; comma-separated or "
-        "repeated; replaces the config's `intervals`), and the OOD flag.",
-    ),
+    data: Path | None = flags.DATA_FLAG,
+    config: Path | None = CONFIG_FLAG,
+    horizon: int | None = HORIZON_FLAG,
+    intervals: list[str] | None = FIT_INTERVALS_FLAG,
 ) -> None:
     """Train one model on a participant's tasks, preprocessed as the study config says,
     and write it with its metadata (see `exogen models show`)."""
@@ -96,13 +120,24 @@ def _check_algorithm(algorithm: str) -> None:
         )
 
 
+#: the one extension of a model file (what `exogen predict` and `exogen models show` read)
+MODEL_SUFFIX = ".skops"
+
+
 def _check_model_out(out: Path) -> Path:
-    """The model file to write, checked before training: a folder, or a file other than
-    an exogen model file (a recording named by mistake), is refused."""
+    """The model file to write, checked before training: a folder, a file other than an
+    exogen model file (a recording named by mistake), or a name without ``.skops`` is
+    refused."""
     from exogen.data.outputs import MODEL, check_output_file
     from exogen.experiments.model_file import is_model_file
 
-    return check_output_file(out, MODEL, same_kind=is_model_file)
+    target = check_output_file(out, MODEL, same_kind=is_model_file)
+    if out.suffix != MODEL_SUFFIX:
+        raise ConfigError(
+            f"--out: {out} is not a model file name; a model file ends in {MODEL_SUFFIX} "
+            f"(e.g. {out.with_suffix(MODEL_SUFFIX)})"
+        )
+    return target
 
 
 def _progress_line(line: str) -> None:
@@ -174,10 +209,13 @@ def predict(
     input_csv: Path = typer.Argument(
         ..., metavar="INPUT", help="A Processed-format CSV to predict."
     ),
-    out: Path = typer.Option(..., "--out", "-o", help="The predictions CSV to write."),
+    out: Path = typer.Option(
+        ..., "--out", "-o", metavar="PATH", help="The predictions CSV to write."
+    ),
     intervals: list[str] | None = typer.Option(
         None,
         "--intervals",
+        metavar="LEVEL,...",
         help="Add the model's conformal intervals at these levels (lower_<level>_<output>, "
         "upper_<level>_<output>) and the OOD score and flag (ood_score, ood).",
     ),

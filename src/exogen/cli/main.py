@@ -15,10 +15,16 @@ from exogen.cli import (
     study_cmd,
 )
 from exogen.cli.common import EXIT_STATUSES, OneLineErrors
+from exogen.cli.readable import ReadableCommand, ReadableGroup
 from exogen.version import __version__
 
+
+class RootGroup(ReadableGroup, OneLineErrors):
+    """``exogen`` itself: one-line usage errors, and help that reads as the commands'."""
+
+
 app = typer.Typer(
-    cls=OneLineErrors,
+    cls=RootGroup,
     help="exogen: learn exoskeleton dynamics models and measure how they generalize across "
     "motion tasks.",
     epilog=EXIT_STATUSES,
@@ -48,13 +54,13 @@ def main(
 
 app.add_typer(data_cmd.app, name="data")
 app.add_typer(models_cmd.app, name="models")
-app.command("study")(study_cmd.study)
-app.command("report")(report_cmd.report)
-app.command("sensitivity")(sensitivity_cmd.sensitivity)
-app.command("fit")(fit_cmd.fit)
-app.command("predict")(fit_cmd.predict)
-app.command("plan")(plan_cmd.plan)
-app.command("choose")(choose_cmd.choose)
+app.command("study", cls=ReadableCommand)(study_cmd.study)
+app.command("report", cls=ReadableCommand)(report_cmd.report)
+app.command("sensitivity", cls=ReadableCommand)(sensitivity_cmd.sensitivity)
+app.command("fit", cls=ReadableCommand)(fit_cmd.fit)
+app.command("predict", cls=ReadableCommand)(fit_cmd.predict)
+app.command("plan", cls=ReadableCommand)(plan_cmd.plan)
+app.command("choose", cls=ReadableCommand)(choose_cmd.choose)
 
 
 def run() -> None:

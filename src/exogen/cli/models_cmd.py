@@ -15,6 +15,7 @@ from rich.table import Table
 from exogen.cli.common import command, console, print_json
 from exogen.cli.listing import Column, print_rows
 from exogen.cli.progress import announce
+from exogen.cli.readable import ReadableCommand, ReadableGroup
 
 if TYPE_CHECKING:
     from exogen.models.registry import ModelSpec
@@ -24,7 +25,9 @@ def _format_params(params: Mapping[str, Any], empty: str) -> str:
     return "\n".join(f"{key}={value!r}" for key, value in params.items()) or empty
 
 
-app = typer.Typer(help="The registered models, and the model files of `exogen fit`.")
+app = typer.Typer(
+    cls=ReadableGroup, help="The registered models, and the model files of `exogen fit`."
+)
 
 
 @app.callback(invoke_without_command=True)
@@ -90,7 +93,7 @@ def _record(spec: ModelSpec) -> dict[str, Any]:
     }
 
 
-@app.command("show")
+@app.command("show", cls=ReadableCommand)
 @command()
 def show(
     file: Path = typer.Argument(..., help="A model file written by `exogen fit`."),

@@ -10,33 +10,59 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, split_ints, study_overrides
-from exogen.cli.progress import ProgressBars, announce
+from exogen.cli.progress import NO_PROGRESS_FLAG, ProgressBars, announce
+
+OUT_FLAG = typer.Option(
+    None,
+    "--out",
+    "-o",
+    metavar="PATH",
+    help="Output directory: the study's folder, the plan in OUT/plan.",
+)
+CONFIG_FLAG = typer.Option(
+    None, "--config", "-c", metavar="FILE", help="Plan config (YAML or TOML); see docs/plan.md."
+)
+ALGORITHMS_FLAG = typer.Option(
+    None,
+    "--algorithms",
+    "-a",
+    metavar="NAME,...",
+    help="Algorithms, comma-separated or repeated (default: ridge; docs/plan.md).",
+)
+METRIC_FLAG = typer.Option(
+    None,
+    "--metric",
+    metavar="skill_vs_same_step|r2",
+    help="The score a choice maximizes (default skill_vs_same_step).",
+)
+BUDGET_FLAG = typer.Option(
+    None,
+    "--budget",
+    "-k",
+    metavar="N,...",
+    help="Numbers of recorded tasks, comma-separated or repeated.",
+)
+SEARCH_FLAG = typer.Option(
+    None,
+    "--search",
+    metavar="exhaustive|greedy|auto",
+    help="How the subsets are searched (default auto).",
+)
 
 
 @command(resumable=True)
 def plan(
-    out: str | None = typer.Option(
-        None, "--out", "-o", help="Output directory: the study's folder, the plan in OUT/plan."
-    ),
-    config: Path | None = typer.Option(
-        None, "--config", "-c", help="Plan config (YAML or TOML); see docs/plan.md."
-    ),
+    out: str | None = OUT_FLAG,
+    config: Path | None = CONFIG_FLAG,
     dataset: str | None = flags.DATASET_FLAG,
-    algorithms: list[str] | None = typer.Option(
-        None,
-        "--algorithms",
-        "-a",
-        help="Algorithms, comma-separated or repeated (default: ridge; docs/plan.md).",
-    ),
+    algorithms: list[str] | None = ALGORITHMS_FLAG,
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
-    metric: str | None = typer.Option(None, "--metric", help="skill_vs_same_step (default) or r2."),
-    budget: list[str] | None = typer.Option(
-        None, "--budget", "-k", help="Numbers of recorded tasks, comma-separated or repeated."
-    ),
-    search: str | None = typer.Option(None, "--search", help="exhaustive, greedy or auto."),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    metric: str | None = METRIC_FLAG,
+    budget: list[str] | None = BUDGET_FLAG,
+    search: str | None = SEARCH_FLAG,
+    no_progress: bool = NO_PROGRESS_FLAG,
 ) -> None:
     """For each budget k and algorithm: the k tasks whose recording gives the best score on
     the others, chosen on every participant and on all but one (scored on the held-out
@@ -62,7 +88,7 @@ def plan(
     resolved = build_plan_config(raw, overrides, source=source)
     for note in resolved.notes:
         err_console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
-    with ProgressBars(err_console, progress) as bars:
+    with ProgressBars(err_console, not no_progress) as bars:
         outcome = run_plan(resolved, progress=bars)
     print_plan(outcome)
 

@@ -13,6 +13,7 @@ from rich import box
 from rich.table import Table
 
 from exogen.cli.common import EXIT_CHECK_FAILED, command, console
+from exogen.cli.readable import ReadableCommand
 from exogen.kalman_params import FilterName, KalmanParams
 
 if TYPE_CHECKING:  # the pipeline (numba, pandas) only when a command runs
@@ -20,7 +21,10 @@ if TYPE_CHECKING:  # the pipeline (numba, pandas) only when a command runs
 
 _DEFAULTS = KalmanParams()
 METHOD_OPTION = typer.Option(
-    "linear", "--method", help=f"Kalman filter implementation: {' or '.join(get_args(FilterName))}."
+    "linear",
+    "--method",
+    metavar="|".join(get_args(FilterName)),
+    help=f"Kalman filter implementation: {' or '.join(get_args(FilterName))}.",
 )
 
 
@@ -36,13 +40,21 @@ def _config(
 @command()
 def process(
     model_csv: list[Path] = typer.Argument(..., help="Model_data_*.csv files of one task."),
-    out: Path = typer.Option(..., "--out", "-o", help="Processed CSV to write."),
+    out: Path = typer.Option(..., "--out", "-o", metavar="PATH", help="Processed CSV to write."),
     method: str = METHOD_OPTION,
-    dt: float = typer.Option(_DEFAULTS.dt, help="Filter time step, s (constant)."),
-    r: float = typer.Option(_DEFAULTS.R, "--r", help="Measurement noise variance, (deg/s)^2."),
-    q_angle: float = typer.Option(_DEFAULTS.Q_angle, help="Process noise of the angle."),
-    q_rate: float = typer.Option(_DEFAULTS.Q_rate, help="Process noise of the rate."),
-    p0: float = typer.Option(_DEFAULTS.P0, help="Initial covariance P0 * I."),
+    dt: float = typer.Option(
+        _DEFAULTS.dt, metavar="SECONDS", help="Filter time step, s (constant)."
+    ),
+    r: float = typer.Option(
+        _DEFAULTS.R, "--r", metavar="NUMBER", help="Measurement noise variance, (deg/s)^2."
+    ),
+    q_angle: float = typer.Option(
+        _DEFAULTS.Q_angle, metavar="NUMBER", help="Process noise of the angle."
+    ),
+    q_rate: float = typer.Option(
+        _DEFAULTS.Q_rate, metavar="NUMBER", help="Process noise of the rate."
+    ),
+    p0: float = typer.Option(_DEFAULTS.P0, metavar="NUMBER", help="Initial covariance P0 * I."),
 ) -> None:
     """Filter Model recordings of one task into a drop-in Processed file (time-stamp order)."""
     from exogen.data.model_files import load_model_file
@@ -60,18 +72,22 @@ def process(
             f"{recording.name}: {len(recording.frame)} rows"
             + (f"; dropped {dropped}" if dropped else ""),
             highlight=False,
+            soft_wrap=True,
         )
     console.print(
         f"wrote {out}: {len(result.frame)} rows, {len(result.sources)} recording(s), "
         f"{int(result.block.max()) + 1} threshold blocks, task {result.task}",
         highlight=False,
+        soft_wrap=True,
     )
 
 
 @command()
 def check_processing(
     tolerance: float = typer.Option(
-        1e-6, help="Max abs error allowed on the filtered columns (efforts, thresholds: 0)."
+        1e-6,
+        metavar="NUMBER",
+        help="Max abs error allowed on the filtered columns (efforts, thresholds: 0).",
     ),
     method: str = METHOD_OPTION,
 ) -> None:
@@ -125,6 +141,7 @@ def check_processing(
         f"all {len(recordings)} recordings reproduced: efforts and thresholds exactly, "
         f"filtered columns to {worst:.1e} (tolerance {tolerance:g})",
         highlight=False,
+        soft_wrap=True,
     )
 
 
@@ -181,6 +198,6 @@ def _error_cell(error: float) -> str:
 
 def register(app: typer.Typer) -> None:
     """Add the commands to the ``exogen data`` group."""
-    app.command("process")(process)
-    app.command("check-processing")(check_processing)
-    app.command("imu-timing")(imu_timing)
+    app.command("process", cls=ReadableCommand)(process)
+    app.command("check-processing", cls=ReadableCommand)(check_processing)
+    app.command("imu-timing", cls=ReadableCommand)(imu_timing)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from types import TracebackType
 from typing import TYPE_CHECKING
 
+import typer
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -21,6 +22,12 @@ from exogen.cli.common import err_console, is_quiet
 
 if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
     from exogen.execution.execute import Progress
+
+#: one flag, not the ``--progress/--no-progress`` pair: the bar is the default, and a pair
+#: takes a column of its own in every help table
+NO_PROGRESS_FLAG = typer.Option(
+    False, "--no-progress", help="No progress bar: one line per stage instead (for logs)."
+)
 
 
 class ProgressBars:
@@ -59,7 +66,7 @@ class ProgressBars:
             self._stage = event.stage
             self._task = self._bars.add_task(event.stage, total=event.total)
             if not self.show and event.stage != "study" and not is_quiet():
-                self.console.print(event.stage, highlight=False, markup=False)
+                self.console.print(event.stage, highlight=False, markup=False, soft_wrap=True)
         assert self._task is not None
         self._bars.update(
             self._task,

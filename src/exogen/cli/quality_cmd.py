@@ -26,6 +26,7 @@ from exogen.cli.common import (
 )
 from exogen.cli.listing import Column, print_rows
 from exogen.cli.progress import announce
+from exogen.cli.readable import ReadableCommand
 from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.errors import ConfigError
 
@@ -36,6 +37,27 @@ DEFAULT_DATASET = "pearl-myopro-2023"
 _STYLE = {Severity.ERROR: "bold red", Severity.WARNING: "yellow", Severity.INFO: "dim"}
 _LIMITS = QualityLimits()
 
+PARTICIPANTS_FLAG = typer.Option(
+    None,
+    "--participants",
+    "-p",
+    metavar="N,...",
+    help="Only these participants, comma-separated or repeated.",
+)
+TASKS_FLAG = typer.Option(
+    None,
+    "--tasks",
+    "-t",
+    metavar="TASK,...",
+    help="Only these task codes, comma-separated or repeated.",
+)
+SEVERITY_FLAG = typer.Option(
+    Severity.INFO,
+    "--min-severity",
+    metavar="|".join(severity.value for severity in Severity),
+    help="Hide findings below this severity.",
+)
+
 
 @command()
 def quality(
@@ -43,28 +65,22 @@ def quality(
         None, help="Processed_data_*.csv or Model_data_*.csv files (instead of --dataset)."
     ),
     dataset: str | None = typer.Option(
-        None, "--dataset", "-d", help=f"Dataset name (default {DEFAULT_DATASET})."
+        None, "--dataset", "-d", metavar="NAME", help=f"Dataset name (default {DEFAULT_DATASET})."
     ),
     data: Path | None = DATA_FLAG,
-    participant: list[str] | None = typer.Option(
-        None,
-        "--participants",
-        "--participant",
-        "-p",
-        help="Only these participants, comma-separated or repeated.",
-    ),
-    task: list[str] | None = typer.Option(
-        None, "--tasks", "--task", "-t", help="Only these task codes, comma-separated or repeated."
-    ),
+    participant: list[str] | None = PARTICIPANTS_FLAG,
+    task: list[str] | None = TASKS_FLAG,
     as_json: bool = typer.Option(False, "--json", help="Print the findings as JSON."),
-    min_severity: Severity = typer.Option(
-        Severity.INFO, "--min-severity", help="Hide findings below this severity."
-    ),
+    min_severity: Severity = SEVERITY_FLAG,
     min_std: float = typer.Option(
-        _LIMITS.min_std, help="Near-constant: population std below this (column units)."
+        _LIMITS.min_std,
+        metavar="NUMBER",
+        help="Near-constant: population std below this (column units).",
     ),
     max_mode_fraction: float = typer.Option(
-        _LIMITS.max_mode_fraction, help="Near-constant: most common value on this share of rows."
+        _LIMITS.max_mode_fraction,
+        metavar="FRACTION",
+        help="Near-constant: most common value on this share of rows.",
     ),
 ) -> None:
     """Report constant, saturated and duplicate channels, angle drift, recording joins,
@@ -75,7 +91,7 @@ def quality(
     limits = QualityLimits(min_std=min_std, max_mode_fraction=max_mode_fraction)
     if files:
         if dataset is not None or data is not None or participant or task:
-            raise ConfigError("give files or --dataset/--data/--participant/--task, not both")
+            raise ConfigError("give files or --dataset/--data/--participants/--tasks, not both")
         findings = assess_files(files, limits)
         title = f"{len(files)} file(s)"
     else:
@@ -141,4 +157,4 @@ def _text(value: object) -> str:
 
 def register(app: typer.Typer) -> None:
     """Add ``quality`` to the ``exogen data`` group."""
-    app.command("quality")(quality)
+    app.command("quality", cls=ReadableCommand)(quality)

@@ -10,18 +10,23 @@ import typer
 
 from exogen.cli import common as flags
 from exogen.cli.common import command, console, err_console, study_overrides
-from exogen.cli.progress import ProgressBars, announce
+from exogen.cli.progress import NO_PROGRESS_FLAG, ProgressBars, announce
 
 
 @command(resumable=True)
 def sensitivity(
     out: Path | None = typer.Option(
-        None, "--out", "-o", help="Output directory: the default variant's study directory."
+        None,
+        "--out",
+        "-o",
+        metavar="PATH",
+        help="Output directory: the default variant's study directory.",
     ),
     config: Path | None = typer.Option(
         None,
         "--config",
         "-c",
+        metavar="FILE",
         help="Sensitivity config (YAML or TOML: base, grid, restrictions); see "
         "docs/sensitivity.md.",
     ),
@@ -31,7 +36,7 @@ def sensitivity(
     participants: list[str] | None = flags.PARTICIPANTS_FLAG,
     tasks: list[str] | None = flags.TASKS_FLAG,
     n_jobs: int | None = flags.N_JOBS_FLAG,
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show progress bars."),
+    no_progress: bool = NO_PROGRESS_FLAG,
 ) -> None:
     """Run every variant of the grid (default: the choices the paper leaves open, around
     preset paper), then write OUT/sensitivity/ (table, diagnosis). Reruns compute only
@@ -55,7 +60,7 @@ def sensitivity(
         resolved = build_sensitivity_config({}, overrides, source="command line")
     for note in resolved.notes:
         err_console.print(f"note: {note}", highlight=False, markup=False, soft_wrap=True)
-    with ProgressBars(err_console, progress) as bars:
+    with ProgressBars(err_console, not no_progress) as bars:
         outcome = run_sensitivity(resolved, progress=bars)
     print_outcome(outcome)
 

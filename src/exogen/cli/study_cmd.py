@@ -21,13 +21,20 @@ from exogen.cli.common import (
     print_json,
     study_overrides,
 )
-from exogen.cli.progress import ProgressBars, announce
+from exogen.cli.progress import NO_PROGRESS_FLAG, ProgressBars, announce
 
+#: ``--preset``'s choices, as ``exogen.config.study.PRESETS`` names them (not imported
+#: here: ``exogen --help`` stays fast; tests/cli/test_help_text.py compares them)
+PRESETS = "paper|full|forecast"
 CONFIG_FLAG = typer.Option(
-    None, "--config", "-c", help="Study config file (YAML or TOML); see docs/study.md."
+    None,
+    "--config",
+    "-c",
+    metavar="FILE",
+    help="Study config file (YAML or TOML); see docs/study.md.",
 )
 UNIT_STORE_FLAG = typer.Option(
-    None, "--unit-store", help="Directory of finished units (default OUT/units)."
+    None, "--unit-store", metavar="DIR", help="Directory of finished units (default OUT/units)."
 )
 VERIFY_UNITS_FLAG = typer.Option(
     False,
@@ -39,8 +46,10 @@ VERIFY_UNITS_FLAG = typer.Option(
 @command(resumable=True)
 def study(
     config: Path | None = CONFIG_FLAG,
-    out: str | None = typer.Option(None, "--out", "-o", help="Output directory."),
-    preset: str | None = typer.Option(None, "--preset", help="paper (default), full or forecast."),
+    out: str | None = typer.Option(None, "--out", "-o", metavar="PATH", help="Output directory."),
+    preset: str | None = typer.Option(
+        None, "--preset", metavar=PRESETS, help="The preset (default paper)."
+    ),
     dataset: str | None = flags.DATASET_FLAG,
     data: Path | None = flags.DATA_FLAG,
     algorithms: list[str] | None = flags.ALGORITHMS_FLAG,
@@ -52,10 +61,12 @@ def study(
     references: list[str] | None = field_flags.REFERENCES_FLAG,
     training: str | None = field_flags.TRAINING_FLAG,
     backend: str | None = field_flags.BACKEND_FLAG,
-    seed: int | None = typer.Option(None, "--seed", help="Seed of every random choice."),
+    seed: int | None = typer.Option(
+        None, "--seed", metavar="N", help="Seed of every random choice."
+    ),
     unit_store: Path | None = UNIT_STORE_FLAG,
     csv: bool = typer.Option(False, "--csv", help="Also write OUT/results.csv."),
-    progress: bool = typer.Option(True, "--progress/--no-progress", help="Show a progress bar."),
+    no_progress: bool = NO_PROGRESS_FLAG,
     report: bool = typer.Option(
         False, "--report", help="Also write the report (OUT/report/index.html, report.md)."
     ),
@@ -89,7 +100,7 @@ def study(
     resolved, options = _study_config(config, overrides)
     if verify_units:
         raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
-    with ProgressBars(err_console, progress) as bars:
+    with ProgressBars(err_console, not no_progress) as bars:
         outcome = run_study(resolved, options, progress=bars)
     _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
 

@@ -13,7 +13,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.config.identity import check_identity
-from exogen.errors import DataError
+from exogen.errors import ConfigError
 from exogen.layout import StudyDir
 
 
@@ -33,16 +33,18 @@ class StudyOutputs:
 
 
 def load_study(directory: str | Path) -> StudyOutputs:
-    """Read a study directory; a missing directory or results table is a ``DataError``."""
+    """Read a study directory. A folder that is not a study's (missing, a file, no
+    results table) is a usage error, ``ConfigError`` (exit 2, as ``exogen --help`` says);
+    a study's damaged file is a ``DataError`` (exit 3)."""
     folder = StudyDir(Path(directory))
     if not folder.path.is_dir():
-        raise DataError(
-            "not a directory; pass the --out directory of `exogen study`", file=folder.path
+        raise ConfigError(
+            f"{folder.path}: not a directory; pass the --out directory of `exogen study`"
         )
     if not folder.results.is_file():
-        raise DataError(
-            f"no {folder.results.name} here; is this the --out directory of `exogen study`?",
-            file=folder.path,
+        raise ConfigError(
+            f"{folder.path}: no {folder.results.name} here; is this the --out directory of "
+            "`exogen study`?"
         )
     check_identity(folder)
     config = folder.read_config()
