@@ -39,9 +39,11 @@ FIGURES = (
     "fig3_trials",
     "fig4_graphs",
     "fig5_threshold",
+    "threshold_sweep",
     "fig6_task_ranking",
     "transfer_matrices",
-    "comparison_with_paper",
+    "fit_and_predict_seconds",
+    "fit_times_vs_paper",
 )
 
 

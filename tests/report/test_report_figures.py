@@ -7,17 +7,21 @@ import pandas as pd
 import pytest
 from matplotlib.patches import FancyArrowPatch, Rectangle
 
+from exogen.analysis.comparison import compare_fit_times
 from exogen.analysis.graphs import generalizability_graphs
 from exogen.analysis.matrices import algorithms, transfer_matrix
-from exogen.analysis.scores import task_generalizability, task_ranking
+from exogen.analysis.scores import task_generalizability, task_ranking, timings
+from exogen.analysis.threshold_sweep import reach_sweep
 from exogen.report.figures.bars import task_ranking_figure, threshold_figure
 from exogen.report.figures.files import save_figure
+from exogen.report.figures.fit_times import paper_fit_times_figure, timing_figure
 from exogen.report.figures.graphs import graphs_figure
 from exogen.report.figures.headline import headline_figure
 from exogen.report.figures.matrices import heatmaps_figure
 from exogen.report.figures.style import compact_r2_text, task_styles
+from exogen.report.figures.threshold_sweep import threshold_sweep_figure
 from exogen.report.figures.trials import trials_figure
-from tests.analysis.synthetic_study import TASKS, results_table, trials_table
+from tests.analysis.synthetic_study import FIT_SECONDS, TASKS, results_table, trials_table
 
 
 @pytest.fixture(scope="module")
@@ -162,3 +166,59 @@ def test_no_cell_label_is_longer_than_six_characters() -> None:
     """Neighbouring cells of a transfer matrix never run into each other ("-3.90e+05-2.54e+05")."""
     values = np.logspace(-3, 15, 100_001)
     assert max(len(compact_r2_text(v)) for v in np.r_[values, -values]) <= 6
+
+
+def test_threshold_sweep_two_panels_a_step_line_per_algorithm(results) -> None:
+    matrices = {a: transfer_matrix(results, a) for a in algorithms(results)}
+    figure = threshold_sweep_figure(reach_sweep(matrices), 80.0)
+    axes = figure.axes
+    assert [axis.get_title() for axis in axes] == [
+        "task transfers (home task → another task)",
+        "held-out folds of the home task",
+    ]
+    names = ["LWPR", "KNN", "SVR", "XGBoost", "MLP", "GPR"]
+    assert [t.get_text() for t in figure.legends[0].get_texts()] == names
+    for axis in axes:
+        steps = [line for line in axis.lines if line.get_label() in names]
+        assert len(steps) == 6 and len(axis.lines) == 7  # and the threshold's line
+        assert list(axis.lines[-1].get_xdata()) == [80.0, 80.0]
+        assert axis.get_xlabel() == "R² threshold (%)"
+    # LWPR's transfers are 90 - 2 i for home task i: all 30 reach 80, 25 reach 81
+    lwpr = axes[0].lines[0]
+    x, y = np.asarray(lwpr.get_xdata()), np.asarray(lwpr.get_ydata())
+    assert y[x == 80.0] == pytest.approx(100.0) and y[x == 81.0] == pytest.approx(100 * 25 / 30)
+    held_out = np.asarray(axes[1].lines[0].get_ydata())  # every held-out score is 95
+    assert held_out[np.asarray(axes[1].lines[0].get_xdata()) == 96.0] == 0.0
+
+
+def test_timing_figure_one_panel_per_measure_the_medians_marked(results) -> None:
+    fit, predict = timings(results), timings(results, "predict_seconds")
+    figure = timing_figure({"fit": fit, "predict": predict})
+    axes = figure.axes
+    assert [axis.get_title() for axis in axes] == [
+        "Seconds per fit",
+        "Seconds per prediction (model x test task)",
+    ]
+    for axis in axes:
+        assert [t.get_text() for t in axis.get_yticklabels()] == [
+            "LWPR",
+            "KNN",
+            "SVR",
+            "XGBoost",
+            "MLP",
+            "GPR",
+        ]
+        assert axis.get_xscale() == "log"
+    medians = axes[0].lines[0].get_xdata()  # the fold offsets cancel: the mean seconds
+    assert list(medians) == pytest.approx(list(FIT_SECONDS.values()))
+    assert [t.get_text() for t in axes[0].texts] == [format(s, ".3g") for s in FIT_SECONDS.values()]
+    (ranges,) = axes[0].collections
+    assert len(ranges.get_segments()) == 6
+
+
+def test_paper_fit_times_paired_bars_on_a_log_axis(results) -> None:
+    table = compare_fit_times(timings(results)).table
+    (axis,) = paper_fit_times_figure(table).axes
+    assert axis.get_yscale() == "log"
+    assert len(axis.patches) == 2 * len(table)
+    assert [t.get_text() for t in axis.get_xticklabels()] == table["algorithm"].tolist()

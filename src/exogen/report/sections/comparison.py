@@ -17,7 +17,7 @@ from exogen.analysis.comparison import (
 from exogen.analysis.published import PAPER
 from exogen.report.context import ReportContext
 from exogen.report.document import Block, Bullets, Paragraph, Section
-from exogen.report.figures.comparison import comparison_figure
+from exogen.report.figures.fit_times import paper_fit_times_figure
 from exogen.report.study import StudyOutputs
 from exogen.report.tables import PERCENT, Formatter, number, percent
 from exogen.report.writer import key_values
@@ -53,12 +53,12 @@ def build(context: ReportContext) -> Section:
         times = comparisons[-1].table
         section.add(
             context.writer.figure(
-                "comparison_with_paper",
+                "fit_times_vs_paper",
                 "Our fit times beside the paper's",
                 "Mean seconds per fit of each algorithm, log scale. Ours blue and hatched, the "
                 "paper's orange. Our scores beside the paper's are the headline figure of the "
                 "findings.",
-                comparison_figure(times),
+                paper_fit_times_figure(times),
                 f"Bar chart on a log scale of the mean fit time per model of "
                 f"{len(times.dropna(subset=['ours_s']))} algorithms, ours beside the paper's; "
                 f"ours from {times['ours_s'].min():.3g} s to {times['ours_s'].max():.3g} s, "
