@@ -23,6 +23,9 @@ from exogen.report.figures.threshold_sweep import threshold_sweep_figure
 from exogen.report.figures.trials import trials_figure
 from tests.analysis.synthetic_study import FIT_SECONDS, TASKS, results_table, trials_table
 
+#: the six algorithms of the synthetic study as the figures name them, in the study's order
+DISPLAY_NAMES = ["LWPR", "KNN", "SVR", "XGBoost", "MLP", "GPR"]
+
 
 @pytest.fixture(scope="module")
 def results() -> pd.DataFrame:
@@ -44,14 +47,7 @@ def test_graphs_one_panel_per_algorithm_edges_labelled_negative_dashed(results) 
     axes = panels(figure)
     assert len(axes) == 6
     assert len(figure.axes) == 7  # the shared colour bar
-    assert [a.get_title().split(" ")[0] for a in axes] == [
-        "LWPR",
-        "KNN",
-        "SVR",
-        "XGBoost",
-        "MLP",
-        "GPR",
-    ]
+    assert [a.get_title().split(" ")[0] for a in axes] == DISPLAY_NAMES
     for axis in axes:
         arrows = [p for p in axis.patches if isinstance(p, FancyArrowPatch)]
         assert len(arrows) == 30
@@ -176,7 +172,7 @@ def test_threshold_sweep_two_panels_a_step_line_per_algorithm(results) -> None:
         "task transfers (home task → another task)",
         "held-out folds of the home task",
     ]
-    names = ["LWPR", "KNN", "SVR", "XGBoost", "MLP", "GPR"]
+    names = DISPLAY_NAMES
     assert [t.get_text() for t in figure.legends[0].get_texts()] == names
     for axis in axes:
         steps = [line for line in axis.lines if line.get_label() in names]
@@ -200,14 +196,7 @@ def test_timing_figure_one_panel_per_measure_the_medians_marked(results) -> None
         "Seconds per prediction (model x test task)",
     ]
     for axis in axes:
-        assert [t.get_text() for t in axis.get_yticklabels()] == [
-            "LWPR",
-            "KNN",
-            "SVR",
-            "XGBoost",
-            "MLP",
-            "GPR",
-        ]
+        assert [t.get_text() for t in axis.get_yticklabels()] == DISPLAY_NAMES
         assert axis.get_xscale() == "log"
     medians = axes[0].lines[0].get_xdata()  # the fold offsets cancel: the mean seconds
     assert list(medians) == pytest.approx(list(FIT_SECONDS.values()))
