@@ -15,6 +15,19 @@ from types import ModuleType
 import pytest
 
 from exogen.data.pearl import DATA_DIR_ENV, NAME, PearlDataset
+from tests.slow import is_slow
+
+TESTS = Path(__file__).resolve().parent
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark the tests ``tests.slow`` names ``slow``: ``pytest -m "not slow"`` leaves them
+    out (the fast run of the README)."""
+    for item in items:
+        if item.path.is_relative_to(TESTS) and is_slow(
+            item.path.relative_to(TESTS).as_posix(), getattr(item, "originalname", item.name)
+        ):
+            item.add_marker(pytest.mark.slow)
 
 
 def _data_root() -> Path | None:

@@ -3,9 +3,10 @@ fresh clone holds (``examples/``), and writes only under ``runs/``.
 
 Two kinds of command are not run here, and why:
 
-- the install (``python3 -m venv .venv && .venv/bin/pip install -e '.[dev]'``) and the
-  test command (``.venv/bin/python -m pytest -q``): ``.ci/run`` runs exactly these, and
-  ``test_the_quickstart_is_what_ci_runs`` checks that it does;
+- the installs (``python3 -m venv .venv && .venv/bin/pip install -e .``, then ``-e
+  '.[dev]'``) and the test commands (``.venv/bin/python -m pytest -q``, and with ``-m "not
+  slow"``): ``.ci/run`` installs the dev extra and runs the full suite exactly as written,
+  which ``test_the_test_commands_are_what_ci_runs`` checks;
 - the studies as sized in the README (the default study takes 45 s to 8 min of wall time):
   a study command that does not choose its participants, tasks and algorithms runs here
   on participant 1, tasks H and V, KNN and ridge, in one process (``SMALL_STUDY``), added
@@ -27,6 +28,7 @@ import os
 import re
 import shlex
 import shutil
+import tomllib
 from pathlib import Path
 
 import pandas as pd
@@ -91,22 +93,67 @@ def files_under(folder: Path) -> dict[str, str]:
     }
 
 
+#: the Quickstart's commands, as ``shell_commands`` gives them
+USER_INSTALL = ".venv/bin/pip install -e ."
+DEV_INSTALL = ".venv/bin/pip install -e '.[dev]'"
+FULL_TESTS = ".venv/bin/python -m pytest -q"
+FAST_TESTS = ".venv/bin/python -m pytest -q -m 'not slow'"
+
+
 def test_the_readme_has_the_commands_this_file_expects():
     commands = shell_commands(README.read_text(encoding="utf-8"))
     assert commands[:3] == [
         "python3 -m venv .venv",
-        ".venv/bin/pip install -e '.[dev]'",
+        USER_INSTALL,  # the runtime install: what the main job needs, no test tools
         ".venv/bin/exogen study --out runs/paper",
     ]
-    assert ".venv/bin/python -m pytest -q" in commands
+    tests = commands.index(DEV_INSTALL)
+    assert commands[tests : tests + 3] == [DEV_INSTALL, FAST_TESTS, FULL_TESTS]
     assert "exogen report runs/paper" in commands
 
 
-def test_the_quickstart_is_what_ci_runs():
-    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+def ci_commands() -> list[str]:
+    """The commands of ``.ci/run`` (comments and ``--quiet`` dropped, quotes as
+    ``shell_commands`` writes them)."""
+    found = []
+    for line in (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines():
+        words = [w for w in shlex.split(line, comments=True) if w != "--quiet"]
+        if words:
+            found.append(shlex.join(words))
+    return found
+
+
+def test_the_test_commands_are_what_ci_runs():
+    """CI installs the dev extra and runs the full suite exactly as the README says; the
+    fast command is the full one with the ``slow`` marker left out, a marker pytest knows
+    (``--strict-markers``: a misspelled mark fails)."""
+    ci = ci_commands()
     assert "python3 -m venv .venv" in ci
-    assert re.search(r"\.venv/bin/pip install( --quiet)? -e '\.\[dev\]'", ci)
-    assert ".venv/bin/python -m pytest -q" in ci
+    assert DEV_INSTALL in ci and FULL_TESTS in ci
+    options = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    pytest_options = options["tool"]["pytest"]["ini_options"]
+    assert "--strict-markers" in pytest_options["addopts"].split()
+    assert any(marker.startswith("slow:") for marker in pytest_options["markers"])
+
+
+def measured_commands(text: str) -> list[str]:
+    """The commands the Quickstart's figures were measured with: each ``time ...`` code
+    span (``time`` and ``bash -c`` dropped), split at ``&&``."""
+    quickstart = text[text.index("## Quickstart") : text.index("### Three things to try next")]
+    found = []
+    for span in re.findall(r"`time ([^`]+)`", quickstart):
+        words = shlex.split(span)
+        if words[:2] == ["bash", "-c"]:
+            words = shlex.split(words[2])
+        found.extend(part.strip() for part in shlex.join(words).split(" '&&' "))
+    return found
+
+
+def test_each_figure_was_measured_with_the_command_it_is_given_for():
+    text = " ".join(README.read_text(encoding="utf-8").split())
+    measured = measured_commands(text)
+    assert measured == ["python3 -m venv .venv", USER_INSTALL, DEV_INSTALL, FAST_TESTS]
+    assert set(measured) <= set(shell_commands(README.read_text(encoding="utf-8")))
 
 
 def test_every_readme_command_runs_as_written(pearl_root, tmp_path, monkeypatch):

@@ -1,0 +1,175 @@
+"""The tests left out of the fast run (``pytest -m "not slow"``, README "Running the tests"):
+those that took 3 s or more of wall time each in a run of the whole suite (``pytest
+--durations=0``) on a busy 2-core machine, and the modules whose shared fixtures take
+that long: studies on the real recordings, whole reports,
+killed and resumed studies, worker processes, the fuzzer, scikit-learn's estimator checks.
+
+``conftest.py`` marks them ``slow``; ``tests/test_slow_marks.py`` checks that every name
+here is a test of its file, so that a renamed test cannot silently join the fast run.
+"""
+
+from __future__ import annotations
+
+#: whole modules: their module- or session-scoped fixtures (a study, a whole report) are
+#: most of their time, paid by whichever of their tests runs first
+SLOW_MODULES: tuple[str, ...] = (
+    "experiments/test_complete_outputs.py",
+    "experiments/test_forecast_study.py",
+    "experiments/test_forecast_truth.py",
+    "experiments/test_planning.py",
+    "experiments/test_sensitivity.py",
+    "experiments/test_study_identity.py",
+    "experiments/test_study_real.py",
+    "report/test_forecast_section.py",
+    "report/test_report_browser.py",
+    "report/test_report_build.py",
+    "report/test_report_reader.py",
+    "report/test_sensitivity_section.py",
+    "report/test_unseen_section.py",
+)
+#: single tests, by the file that holds them
+SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "analysis/test_uncertainty.py": (
+        "test_hierarchical_intervals_cover_the_known_mean_in_about_the_nominal_share",
+    ),
+    "analysis/test_unseen.py": (
+        "test_a_leave_one_task_out_study_reports_the_median_over_the_left_out_tasks",
+    ),
+    "cli/test_conventions.py": (
+        "test_data_info_json_holds_the_published_counts",
+        "test_study_json_is_the_summary_file",
+        "test_data_quality_lists_either_way",
+        "test_each_v_says_more_and_q_says_nothing",
+    ),
+    "cli/test_data_cli.py": ("test_data_info_lists_participants_and_tasks",),
+    "cli/test_narrow_terminal.py": ("test_data_quality_at_80_columns_keeps_every_word_whole",),
+    "cli/test_piped_output.py": ("test_data_fetch_through_a_pipe_keeps_each_path_whole",),
+    "cli/test_shutdown_and_quiet.py": (
+        "test_the_dask_backend_is_quiet_under_q",
+        "test_sigterm_leaves_no_lock_pid_and_no_leaked_semaphore",
+    ),
+    "data/test_bad_inputs.py": (
+        "test_a_bad_processed_file_is_one_line_naming_file_row_and_column",
+    ),
+    "data/test_device_checks.py": (
+        "test_a_task_shorter_than_its_averaged_trials_is_named_in_the_label",
+    ),
+    "data/test_folder_study.py": (
+        "test_a_folder_of_pearl_copies_gives_exactly_pearls_numbers",
+        "test_a_file_in_radians_gives_pearls_numbers_to_rounding",
+    ),
+    "data/test_quality.py": (
+        "test_real_files_load_without_errors",
+        "test_real_participant3_biceps_is_dead_in_four_tasks",
+        "test_cli_json_lists_the_findings_and_exits_0",
+    ),
+    "data/test_synthetic.py": ("test_broad_task_transfers_better_than_narrow_task",),
+    "evaluation/test_conformal.py": (
+        "test_linear_system_intervals_cover_their_level_at_the_noise_width",
+    ),
+    "evaluation/test_training_sets.py": (
+        "test_lwpr_adapts_online_like_a_hand_run_partial_fit",
+        "test_few_shot_refits_on_the_first_shots_and_scores_the_rest",
+        "test_few_shot_adapts_online_beside_refitting",
+        "test_cross_participant_study_scores_the_new_participant_with_the_others_models",
+        "test_pooling_a_distant_task_rescues_nearest_neighbours_on_it",
+    ),
+    "evaluation/test_training_synthetic.py": (
+        "test_leave_one_task_out_beats_the_best_single_task_on_the_held_out_task",
+    ),
+    "evaluation/test_unit_keys.py": (
+        "test_the_same_config_gets_the_same_keys_in_another_process",
+        "test_an_upgraded_library_recomputes_and_the_rerun_says_why",
+    ),
+    "evaluation/test_verified_units.py": (
+        "test_a_damaged_unit_is_rejected_by_path_and_recomputed_to_a_clean_table",
+    ),
+    "execution/test_no_main_guard.py": (
+        "test_a_script_without_a_main_guard_runs_once_and_matches_the_serial_run",
+    ),
+    "experiments/test_applied.py": ("test_streamed_predictions_are_the_frame_predictions",),
+    "experiments/test_bad_runs.py": (
+        "test_two_studies_sharing_a_store_at_once_give_the_results_of_one",
+        "test_a_fit_that_fails_in_a_worker_stops_the_study_with_its_own_error",
+        "test_sizes_larger_than_every_task_are_stated_in_the_label",
+        "test_a_unit_file_that_is_empty_or_not_utf8_is_recomputed",
+    ),
+    "experiments/test_changed_inputs.py": (
+        "test_a_changed_recording_is_named_with_the_units_computed_again",
+    ),
+    "experiments/test_fitted.py": ("test_a_saved_model_predicts_what_the_fitted_one_does",),
+    "experiments/test_model_files.py": ("test_the_documented_exogen_types_are_the_files_own",),
+    "experiments/test_own_models.py": (
+        "test_a_registered_model_scores_as_the_same_model_built_in",
+    ),
+    "experiments/test_resume.py": (
+        "test_killed_study_resumes_to_the_uninterrupted_table",
+        "test_dask_backend_gives_the_joblib_numbers",
+        "test_same_config_and_seed_give_identical_numbers_with_any_number_of_workers",
+    ),
+    "experiments/test_safe_folders.py": (
+        "test_killing_the_study_leaves_no_worker_processes",
+        "test_killing_the_study_as_its_workers_start_leaves_none",
+        "test_a_second_study_into_a_busy_folder_is_refused_naming_the_lock",
+        "test_force_replaces_the_tables_and_removes_the_old_report",
+    ),
+    "experiments/test_unseen_real.py": (
+        "test_the_summary_and_the_first_finding_are_the_median_of_the_unseen_cells",
+    ),
+    "models/test_estimator_checks.py": ("test_sklearn_compatible",),
+    "models/test_gpr.py": (
+        "test_a_fit_learns_scikit_learns_kernel_and_predictions",
+        "test_a_refit_on_other_rows_of_the_same_count_reads_its_own_distances",
+        "test_likelihood_and_gradient_are_scikit_learns",
+    ),
+    "models/test_lwpr.py": ("test_sklearn_estimator_checks",),
+    "models/test_registry.py": (
+        "test_each_model_predicts_later_samples_better_than_the_training_mean",
+    ),
+    "models/test_regressors_fit.py": (
+        "test_learns_a_smooth_function_but_not_noise",
+        "test_any_input_and_output_width",
+    ),
+    "models/test_scalable.py": (
+        "test_sparse_gpr_is_the_exact_gpr_when_nothing_is_approximated",
+        "test_nystroem_svr_with_every_row_inducing_matches_the_kernel_svr",
+    ),
+    "preprocess/test_imu_timing.py": ("test_real_files_interpolated_lines_and_elbow_alignment",),
+    "preprocess/test_pipeline.py": (
+        "test_unscented_filter_agrees_on_the_first_rows_of_larger_files",
+    ),
+    "report/test_few_shot_section.py": (
+        "test_a_few_shot_study_has_the_section_with_a_row_per_task_pair",
+        "test_a_study_without_shots_has_no_few_shot_section",
+    ),
+    "report/test_own_data_report.py": (
+        "test_a_pearl_study_keeps_it",
+        "test_a_study_of_other_data_has_no_comparison_with_the_paper",
+    ),
+    "report/test_report_cli.py": ("test_report_command_writes_the_report",),
+    "report/test_report_guards.py": (
+        "test_a_threshold_outside_0_to_100_is_refused",
+        "test_the_pearl_caveats_are_left_out_of_another_datasets_report",
+    ),
+    "report/test_threshold_section.py": (
+        "test_with_edges_above_the_threshold_fig5_is_drawn",
+        "test_the_sweep_is_drawn_whether_or_not_a_transfer_reaches_the_threshold",
+    ),
+    "report/test_trust_section.py": (
+        "test_a_study_without_intervals_has_no_trust_section",
+        "test_a_study_with_intervals_has_the_section_and_its_finding",
+    ),
+    "test_fuzz.py": (
+        "test_any_config_document_loads_or_is_a_config_error",
+        "test_any_command_line_succeeds_or_says_one_line",
+        "test_an_edited_model_file_loads_and_predicts_or_is_a_data_error",
+    ),
+    "test_notebook_doc.py": ("test_the_notebook_page_runs_as_written",),
+    "test_public_examples.py": ("test_its_examples_run_as_written",),
+    "test_readme_commands.py": ("test_every_readme_command_runs_as_written",),
+}
+
+
+def is_slow(module: str, test: str) -> bool:
+    """Whether ``test`` of ``module`` (its path below ``tests/``) is slow."""
+    return module in SLOW_MODULES or test in SLOW_TESTS.get(module, ())
