@@ -29,7 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
-from exogen.config.study import StudyConfig
+from exogen.config.study import WHOLE, StudyConfig
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.residual import reads_of
@@ -61,6 +61,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
     "references": "forecast.references, data.margin",
+    "reference_start": "forecast.reference_start (described only when at_rest), data.margin",
     "residual_of": "forecast.residual_of (regressors only), forecast.features, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
@@ -99,12 +100,19 @@ class Forecast:
     #: the levels of the conformal intervals the unit scores, with the OOD flag (empty:
     #: none; ``exogen.evaluation.conformal``)
     intervals: tuple[float, ...] = ()
+    #: what constant velocity extrapolates at a segment's first row
+    #: (``StudyConfig.reference_start``; it decides the samples' last step)
+    reference_start: str = "skip"
 
 
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"residual_of": None, "intervals": []}
+_DESCRIBED_WHEN_SET: dict[str, Any] = {
+    "residual_of": None,
+    "intervals": [],
+    "reference_start": "skip",
+}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
@@ -162,6 +170,10 @@ class _Unit:
 
     KIND: ClassVar[str]
     KEY_FIELDS: ClassVar[tuple[str, ...]]
+    #: the modules that compute a unit of this kind, whose import closure is the code its
+    #: key holds (``exogen.store.identity``): ``work`` runs it, ``resolved`` builds the
+    #: samples it reads; its dataset's modules are added
+    CODE: ClassVar[tuple[str, ...]] = ("exogen.evaluation.work", "exogen.evaluation.resolved")
     NOT_IN_KEY: ClassVar[dict[str, str]] = {
         "params": "the parameters as given; the key holds them resolved (resolved_params)",
     }
@@ -189,7 +201,9 @@ class _Unit:
             for name in self.KEY_FIELDS
         }
         values["forecast"] = _describe_forecast(self.forecast)
-        return canonical({"kind": self.KIND, "code": code_entry(), **values})
+        data: DataIdentity | None = getattr(self, "data", None)
+        code = code_entry(self.CODE, data.dataset if data is not None else None)
+        return canonical({"kind": self.KIND, "code": code, **values})
 
     @functools.cached_property
     def key(self) -> str:
@@ -343,6 +357,7 @@ def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
         scale_floor=scale_floor(config),
         residual_of=residual_of,
         intervals=tuple(config.intervals),
+        reference_start=config.reference_start,
     )
 
 
@@ -448,7 +463,7 @@ def fit_units(
             forecast = forecast_of(plan, algorithm, horizon)
             units += [
                 _fit_unit(plan, (algorithm, training, fold), chosen, (forecast, data[training]))
-                for fold in range(plan.config.n_folds)
+                for fold in range(plan.config.fold_models)
             ]
     return units
 
@@ -464,6 +479,8 @@ def _fit_unit(
     forecast, data = reads
     algorithm, training, fold = where
     test_tasks = (training.destination,) if training.destination else plan.tasks
+    if config.folds == WHOLE:  # nothing of a member is held out: score the others only
+        test_tasks = tuple(t for t in test_tasks if t not in training.own_tasks())
     adapt = bool(training.shots) and algorithm in config.training.adapt_algorithms()
     return FitUnit(
         participant=training.participant,
@@ -471,7 +488,7 @@ def _fit_unit(
         home_task=training.name,
         members=training.members,
         fold=fold,
-        n_folds=config.n_folds,
+        n_folds=config.fold_models,
         fold_mode=config.folds,
         params=plan.params[algorithm],
         resolved_params=plan.resolved_params[algorithm],
