@@ -1,8 +1,8 @@
 """The tests left out of the fast run (``pytest -m "not slow"``, README "Running the tests"):
-those that took 3 s or more of wall time each in a run of the whole suite (``pytest
---durations=0``) on a busy 2-core machine, and the modules whose shared fixtures take
-that long: studies on the real recordings, whole reports,
-killed and resumed studies, worker processes, the fuzzer, scikit-learn's estimator checks.
+those that took 2 s or more of wall time each in a run of the whole suite (``pytest
+--durations=0``) on a busy 2-core machine, and the modules whose shared fixtures take that
+long: studies on the real recordings, whole reports and the browser, killed and resumed
+studies, worker processes, the fuzzer's longer properties, scikit-learn's estimator checks.
 
 ``conftest.py`` marks them ``slow``; ``tests/test_slow_marks.py`` checks that every name
 here is a test of its file, so that a renamed test cannot silently join the fast run.
@@ -29,6 +29,8 @@ SLOW_MODULES: tuple[str, ...] = (
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "analysis/test_analysis_scores.py": ("test_scores_of_the_synthetic_study",),
+    "analysis/test_ranking_tests.py": ("test_the_study_cells_are_the_blocks",),
     "analysis/test_uncertainty.py": (
         "test_hierarchical_intervals_cover_the_known_mean_in_about_the_nominal_share",
     ),
@@ -42,6 +44,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_each_v_says_more_and_q_says_nothing",
     ),
     "cli/test_data_cli.py": ("test_data_info_lists_participants_and_tasks",),
+    "cli/test_data_flag.py": ("test_a_relative_folder_in_a_config_is_relative_to_the_config_file",),
     "cli/test_narrow_terminal.py": ("test_data_quality_at_80_columns_keeps_every_word_whole",),
     "cli/test_piped_output.py": ("test_data_fetch_through_a_pipe_keeps_each_path_whole",),
     "cli/test_shutdown_and_quiet.py": (
@@ -57,15 +60,26 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "data/test_folder_study.py": (
         "test_a_folder_of_pearl_copies_gives_exactly_pearls_numbers",
         "test_a_file_in_radians_gives_pearls_numbers_to_rounding",
+        "test_editing_one_value_recomputes_only_that_participants_units",
     ),
     "data/test_quality.py": (
         "test_real_files_load_without_errors",
         "test_real_participant3_biceps_is_dead_in_four_tasks",
         "test_cli_json_lists_the_findings_and_exits_0",
+        "test_cli_table_and_severity_filter",
     ),
-    "data/test_synthetic.py": ("test_broad_task_transfers_better_than_narrow_task",),
+    "data/test_synthetic.py": (
+        "test_broad_task_transfers_better_than_narrow_task",
+        "test_true_dynamics_is_exact_without_noise",
+    ),
     "evaluation/test_conformal.py": (
         "test_linear_system_intervals_cover_their_level_at_the_noise_width",
+        "test_intervals_leave_every_other_number_of_a_study_as_it_was",
+        "test_the_ood_flag_is_rare_on_the_home_task_and_certain_far_from_it",
+    ),
+    "evaluation/test_protocol.py": ("test_cross_task_matrix_shows_the_known_structure",),
+    "evaluation/test_residual_study.py": (
+        "test_a_synthetic_residual_study_runs_direct_and_rollout",
     ),
     "evaluation/test_training_sets.py": (
         "test_lwpr_adapts_online_like_a_hand_run_partial_fit",
@@ -73,6 +87,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_few_shot_adapts_online_beside_refitting",
         "test_cross_participant_study_scores_the_new_participant_with_the_others_models",
         "test_pooling_a_distant_task_rescues_nearest_neighbours_on_it",
+        "test_cross_participant_with_shots_of_the_new_participant",
     ),
     "evaluation/test_training_synthetic.py": (
         "test_leave_one_task_out_beats_the_best_single_task_on_the_held_out_task",
@@ -87,15 +102,25 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "execution/test_no_main_guard.py": (
         "test_a_script_without_a_main_guard_runs_once_and_matches_the_serial_run",
     ),
-    "experiments/test_applied.py": ("test_streamed_predictions_are_the_frame_predictions",),
+    "experiments/test_applied.py": (
+        "test_streamed_predictions_are_the_frame_predictions",
+        "test_the_examples_of_the_methods_run_as_written",
+    ),
     "experiments/test_bad_runs.py": (
         "test_two_studies_sharing_a_store_at_once_give_the_results_of_one",
         "test_a_fit_that_fails_in_a_worker_stops_the_study_with_its_own_error",
         "test_sizes_larger_than_every_task_are_stated_in_the_label",
         "test_a_unit_file_that_is_empty_or_not_utf8_is_recomputed",
+        "test_a_disk_full_at_the_end_changes_nothing_and_a_rerun_finishes",
+        "test_force_removes_the_old_studys_sensitivity_grid",
     ),
     "experiments/test_changed_inputs.py": (
         "test_a_changed_recording_is_named_with_the_units_computed_again",
+        "test_a_rerun_of_unchanged_data_names_no_change_and_gives_the_same_table",
+    ),
+    "experiments/test_choice.py": (
+        "test_changing_the_held_out_task_leaves_its_choice_and_inner_scores_unchanged",
+        "test_each_held_out_task_gets_one_choice_by_the_inner_scores",
     ),
     "experiments/test_fitted.py": ("test_a_saved_model_predicts_what_the_fitted_one_does",),
     "experiments/test_model_files.py": ("test_the_documented_exogen_types_are_the_files_own",),
@@ -112,6 +137,8 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_killing_the_study_as_its_workers_start_leaves_none",
         "test_a_second_study_into_a_busy_folder_is_refused_naming_the_lock",
         "test_force_replaces_the_tables_and_removes_the_old_report",
+        "test_a_study_failing_as_it_writes_leaves_the_previous_tables_whole",
+        "test_an_interrupted_study_keeps_its_folder_and_releases_the_lock",
     ),
     "experiments/test_unseen_real.py": (
         "test_the_summary_and_the_first_finding_are_the_median_of_the_unseen_cells",
@@ -137,7 +164,9 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "preprocess/test_imu_timing.py": ("test_real_files_interpolated_lines_and_elbow_alignment",),
     "preprocess/test_pipeline.py": (
         "test_unscented_filter_agrees_on_the_first_rows_of_larger_files",
+        "test_unscented_filter_agrees_on_whole_files",
     ),
+    "preprocess/test_preprocess_cli.py": ("test_check_processing_passes_on_the_real_files",),
     "report/test_few_shot_section.py": (
         "test_a_few_shot_study_has_the_section_with_a_row_per_task_pair",
         "test_a_study_without_shots_has_no_few_shot_section",
@@ -146,6 +175,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_a_pearl_study_keeps_it",
         "test_a_study_of_other_data_has_no_comparison_with_the_paper",
     ),
+    "report/test_planning_section.py": ("test_the_section_shows_the_figure_table_and_conclusion",),
     "report/test_report_cli.py": ("test_report_command_writes_the_report",),
     "report/test_report_guards.py": (
         "test_a_threshold_outside_0_to_100_is_refused",
@@ -159,10 +189,12 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_a_study_without_intervals_has_no_trust_section",
         "test_a_study_with_intervals_has_the_section_and_its_finding",
     ),
+    "samples/test_build.py": ("test_real_samples_never_cross_a_segment",),
     "test_fuzz.py": (
         "test_any_config_document_loads_or_is_a_config_error",
         "test_any_command_line_succeeds_or_says_one_line",
         "test_an_edited_model_file_loads_and_predicts_or_is_a_data_error",
+        "test_a_mutated_example_config_loads_or_is_a_config_error",
     ),
     "test_notebook_doc.py": ("test_the_notebook_page_runs_as_written",),
     "test_public_examples.py": ("test_its_examples_run_as_written",),
