@@ -20,6 +20,7 @@ from collections.abc import Callable
 from types import TracebackType
 from typing import TYPE_CHECKING
 
+import typer
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -36,6 +37,13 @@ from exogen.cli.common import err_console, is_quiet
 if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
     from exogen.execution.execute import Progress
 
+#: one flag, not the ``--progress/--no-progress`` pair: the bar is the default, and a pair
+#: takes a column of its own in every help table
+NO_PROGRESS_FLAG = typer.Option(
+    False,
+    "--no-progress",
+    help="No progress bar: one line per step as it starts instead (for logs).",
+)
 #: the words of each step on the console
 STEP_WORDS = {
     "loading": "loading and checking the data",
