@@ -143,30 +143,28 @@ def chosen_summary(
     choice: pd.DataFrame, baseline: str, statistics: StatisticsConfig | None = None
 ) -> pd.DataFrame:
     """Per horizon and prediction kind: the chosen candidates' median score over the
-    held-out cells, the median of ``baseline`` (a candidate) on the same cells, the
-    difference of the two medians with, given ``statistics``, its paired bootstrap
-    interval (``paired_median_difference``; ``difference_low``, ``difference_high``), the
-    share of cells where the choice beats the baseline, and how often each candidate was
-    chosen (``chosen_counts``)."""
+    held-out cells and the median of ``baseline`` (a candidate) on the same cells, each
+    with its bootstrap interval, the difference of the two medians with its paired
+    interval (``paired_medians``), the share of cells where the choice beats the
+    baseline, and how often each candidate was chosen (``chosen_counts``). Without
+    ``statistics`` the bounds are NaN."""
     rows = []
     for (horizon, prediction), group in choice.groupby(["horizon", "prediction"], sort=True):
         keys = ["participant", "held_out"]
         chosen = group[group["chosen"]].set_index(keys)["score"]
         base = group[group["candidate"] == baseline].set_index(keys)["score"]
         paired = pd.concat({"chosen": chosen, "base": base}, axis=1).dropna()
-        estimate, low, high = paired_median_difference(paired, statistics)
+        medians = paired_medians(paired, statistics)
         counts = group[group["chosen"]]["candidate"].value_counts()
         rows.append(
             {
                 "horizon": horizon,
                 "prediction": prediction,
                 "cells": len(chosen),
-                "chosen_median": float(chosen.median()),
+                **{f"chosen_{k}": v for k, v in medians["chosen"].items()},
                 "baseline": baseline,
-                "baseline_median": float(base.median()),
-                "difference_median": estimate,
-                "difference_low": low,
-                "difference_high": high,
+                **{f"baseline_{k}": v for k, v in medians["base"].items()},
+                **{f"difference_{k}": v for k, v in medians["difference"].items()},
                 "better_share": float((paired["chosen"] > paired["base"]).mean()),
                 "chosen_counts": ", ".join(f"{name} {n}" for name, n in counts.items()),
             }
@@ -177,26 +175,46 @@ def chosen_summary(
 def paired_median_difference(
     paired: pd.DataFrame, statistics: StatisticsConfig | None, seed: int = 0
 ) -> tuple[float, float, float]:
-    """``median(chosen) - median(base)`` over the cells of ``paired`` (index participant,
-    held-out task) and its percentile interval over paired resamples: the participants
-    with replacement, then each drawn participant's cells with replacement, both columns
-    of a cell drawn together (NaN bounds without ``statistics``).
+    """``median(chosen) - median(base)`` and its interval (``paired_medians``)."""
+    found = paired_medians(paired, statistics, seed)["difference"]
+    return found["median"], found["low"], found["high"]
+
+
+def paired_medians(
+    paired: pd.DataFrame, statistics: StatisticsConfig | None, seed: int = 0
+) -> dict[str, dict[str, float]]:
+    """The median of ``chosen``, of ``base`` and their difference ``median(chosen) -
+    median(base)`` over the cells of ``paired`` (index participant, held-out task), each
+    with its percentile interval over the same resamples: the participants with
+    replacement, then each drawn participant's cells with replacement, both columns of a
+    cell drawn together (NaN bounds without ``statistics``).
 
     Why not the median of the per-cell differences: where the choice equals the baseline
     on most cells those differences are mostly exactly 0, so their median and every
     resampled median are 0 and the interval degenerates to [0, 0] whatever the other
     cells say. The difference of the medians moves with every cell of either model."""
+    nan = {"median": np.nan, "low": np.nan, "high": np.nan}
     if paired.empty:
-        return np.nan, np.nan, np.nan
+        return {"chosen": nan, "base": nan, "difference": nan}
     values = paired[["chosen", "base"]].to_numpy(float)
-    estimate = float(np.median(values[:, 0]) - np.median(values[:, 1]))
+    point = np.median(values, axis=0)
+    estimates = {"chosen": point[0], "base": point[1], "difference": point[0] - point[1]}
     if statistics is None:
-        return estimate, np.nan, np.nan
+        return {name: {**nan, "median": float(value)} for name, value in estimates.items()}
     groups = pd.factorize(paired.index.get_level_values(0))[0]
-    draws = _two_level_draws(groups, statistics.bootstrap, seed)
-    differences = np.array([np.median(values[d, 0]) - np.median(values[d, 1]) for d in draws])
-    low, high = percentile_interval(differences, statistics.confidence)
-    return estimate, low, high
+    draws = np.array(
+        [np.median(values[d], axis=0) for d in _two_level_draws(groups, statistics.bootstrap, seed)]
+    )
+    resampled = {
+        "chosen": draws[:, 0],
+        "base": draws[:, 1],
+        "difference": draws[:, 0] - draws[:, 1],
+    }
+    found = {}
+    for name, value in estimates.items():
+        low, high = percentile_interval(resampled[name], statistics.confidence)
+        found[name] = {"median": float(value), "low": low, "high": high}
+    return found
 
 
 def _two_level_draws(groups: np.ndarray, resamples: int, seed: int) -> list[np.ndarray]:
@@ -227,10 +245,12 @@ def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:
             verdict = f"not distinguishable from {row.baseline} (the interval contains 0)"
         sentences.append(
             f"At horizon {row.horizon} ({row.prediction}), chosen without the held-out task, "
-            f"the candidates reach a median skill of {row.chosen_median:+.3f} against "
-            f"{reference} on {row.cells} held-out tasks, {row.baseline} alone "
-            f"{row.baseline_median:+.3f}: a difference of medians of "
-            f"{row.difference_median:+.3f} [{low:+.3f}, {high:+.3f}], {verdict}; better on "
-            f"{row.better_share:.0%} of the cells. Chosen: {row.chosen_counts}."
+            f"the candidates reach a median skill of {row.chosen_median:+.3f} "
+            f"[{row.chosen_low:+.3f}, {row.chosen_high:+.3f}] against {reference} (0 by "
+            f"definition) on {row.cells} held-out tasks, {row.baseline} alone "
+            f"{row.baseline_median:+.3f} [{row.baseline_low:+.3f}, {row.baseline_high:+.3f}]: "
+            f"a difference of medians of {row.difference_median:+.3f} [{low:+.3f}, "
+            f"{high:+.3f}], {verdict}; better on {row.better_share:.0%} of the cells. "
+            f"Chosen: {row.chosen_counts}."
         )
     return sentences

@@ -30,6 +30,57 @@ from exogen.strict import Strict, describe_errors, nested_fields
 
 #: where a choice is written when the config names no ``out``
 DEFAULT_OUT = Path("runs/choice")
+#: the study every candidate of the default choice starts from (the dataset,
+#: participants, tasks, seed and statistics are the user's): every valid sample, two
+#: steps of history, 250 ms and 1 s ahead, skill against the naive references, every
+#: test set whole
+DEFAULT_STUDY: dict[str, Any] = {
+    "selection": {"kind": "all"},
+    "history": 2,
+    "horizons": [5, 20],
+    "references": ["zero_delta", "same_step"],
+    "max_train_samples": {},
+    "max_test_samples": None,
+}
+#: gradient boosting shrunk for a task it never saw: shallow trees, a small learning
+#: rate, a strong L2 penalty on the leaves, each tree on 80% of the rows
+SHRUNK_BOOSTING: dict[str, Any] = {
+    "max_depth": 3,
+    "learning_rate": 0.05,
+    "subsample": 0.8,
+    "reg_lambda": 10.0,
+}
+#: learning ridge's residual from the inputs without the drifting integrated angles
+_ON_RIDGE = {"inputs": "no_integrated_angles", "residual_of": "ridge"}
+#: the default search space (docs/forecasting.md, "The best model for a task never seen",
+#: measures each family and what it costs): ridge as the paper's inputs give it (the
+#: baseline), ridge without the integrated angles, and gradient boosting on ridge's
+#: residual at three capacities (the number of trees and their depth), chosen per
+#: held-out task and horizon by the inner cells
+DEFAULT_CANDIDATES: list[dict[str, Any]] = [
+    {"name": "ridge", "algorithm": "ridge", "params": {"alpha": 1.0}},
+    {
+        "name": "ridge-no-integrated",
+        "algorithm": "ridge",
+        "params": {"alpha": 1.0},
+        "study": {"inputs": "no_integrated_angles"},
+    },
+    {
+        "name": "boosted-ridge-residual-100",
+        "algorithm": "xgboost",
+        "params": {**SHRUNK_BOOSTING, "n_estimators": 100},
+        "study": _ON_RIDGE,
+    },
+    {
+        "name": "boosted-ridge-residual-200",
+        "algorithm": "xgboost",
+        "params": {**SHRUNK_BOOSTING, "n_estimators": 200},
+        "study": _ON_RIDGE,
+    },
+]
+#: the candidates the main job chooses among, in seconds: ridge with and without the
+#: integrated angles (``exogen choose`` searches the default space)
+QUICK_CANDIDATES: list[dict[str, Any]] = DEFAULT_CANDIDATES[:2]
 #: the block of a choice file that is not a study field
 BLOCK = "choice"
 #: the study fields a candidate may change (the others are the study's, for every one)
@@ -71,7 +122,9 @@ ChoiceRule = Literal["median", "trimmed_mean", "mean"]
 class ChoiceFields(Strict):
     """The ``choice:`` block (see the module)."""
 
-    candidates: list[Candidate] = Field(min_length=2)
+    candidates: list[Candidate] = Field(
+        default_factory=lambda: [Candidate(**c) for c in DEFAULT_CANDIDATES], min_length=2
+    )
     reference: Literal["same_step", "zero_delta"] = "same_step"
     #: the candidate the choice is compared with (default: the first)
     baseline: str | None = None
@@ -104,6 +157,11 @@ class ChoiceConfig(Strict):
     run: RunOptions
 
 
+def default_choice_raw() -> dict[str, Any]:
+    """The mapping of the default choice: ``DEFAULT_STUDY`` and the default candidates."""
+    return {**DEFAULT_STUDY, BLOCK: {}}
+
+
 def build_choice_config(
     raw: Mapping[str, Any] | None = None,
     overrides: Mapping[str, Any] | None = None,
@@ -111,7 +169,8 @@ def build_choice_config(
     source: str = "choice config",
 ) -> ChoiceConfig:
     """A validated config from a choice file's mapping (study and run fields, and the
-    ``choice`` block); ``overrides`` (command-line flags) win over the study fields."""
+    ``choice`` block, whose candidates default to ``DEFAULT_CANDIDATES``); ``overrides``
+    (command-line flags) win over the study fields."""
     raw = dict(raw or {})
     block = raw.pop(BLOCK, None)
     if not isinstance(block, Mapping):
