@@ -129,6 +129,11 @@ class StudyDir:
         """The task plan computed from this study (``exogen plan``)."""
         return PlanDir(self.path / "plan")
 
+    @property
+    def unseen(self) -> ChoiceDir:
+        """The unseen-task answer run beside this study (``exogen study``'s main job)."""
+        return ChoiceDir(self.path / "unseen")
+
     def derived(self) -> tuple[Path, ...]:
         """The files computed from the units: replaced together by a new run."""
         return (

@@ -326,12 +326,29 @@ def summary_markdown(summary: Mapping[str, Any]) -> str:
 
 
 def headline_lines(summary: Mapping[str, Any]) -> list[str]:
-    """What a clinic needs first, and the closing lines of ``exogen study``: the skill on
-    unseen tasks (``exogen.analysis.unseen_text.unseen_lines``); none for a summary
-    written before it existed."""
+    """What a clinic needs first, and the closing lines of ``exogen study``: the answer
+    chosen beside the study (``unseen_task_answer``: a model trained on the other tasks,
+    chosen without the task it is scored on), then the skill on unseen tasks of the
+    study's own models (``exogen.analysis.unseen_text.unseen_lines``); none for a summary
+    written before they existed."""
+    answer = summary.get("unseen_task_answer")
+    lines = [*answer_lines(answer)] if answer else []
     if "unseen_task_skill" not in summary:
-        return []
-    return unseen_lines(summary["unseen_task_skill"])
+        return lines
+    return lines + unseen_lines(summary["unseen_task_skill"])
+
+
+def answer_lines(answer: Mapping[str, Any]) -> list[str]:
+    """The sentences of the unseen-task answer and where the full search is."""
+    head = (
+        "Trained on the other tasks (every valid sample), a model chosen without the task "
+        f"it is scored on ({answer['chosen_by']}; {answer['folder']}):"
+    )
+    tail = (
+        "The full search (gradient boosting on ridge's residual among its candidates): "
+        "`exogen choose` (docs/forecasting.md)."
+    )
+    return [head, *answer["conclusion"], tail]
 
 
 def quality_line(quality: Mapping[str, Any]) -> str:

@@ -80,7 +80,7 @@ def study(
 
     A study that was interrupted resumes where it stopped when run again."""
     announce("study")
-    from exogen.experiments.study import run_study
+    from exogen.experiments.unseen_answer import run_main_job
 
     overrides = study_overrides(
         dataset=dataset,
@@ -101,7 +101,7 @@ def study(
     if verify_units:
         raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
     with ProgressBars(err_console, not no_progress) as bars:
-        outcome = run_study(resolved, options, progress=bars)
+        outcome = run_main_job(resolved, options, progress=bars)
     _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
 
 

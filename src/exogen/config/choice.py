@@ -217,6 +217,7 @@ def _candidate_study(
         "algorithms": {candidate.algorithm: candidate.params},
         "references": references,
         "folds": folds,
+        "unseen_answer": False,  # a candidate's study is itself part of an answer
     }
     return build_config(values, source=f"{source}, candidate {candidate.name!r}")
 

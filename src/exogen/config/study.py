@@ -66,7 +66,11 @@ SEED_MAX = 2**32 - 1
 PRESETS: dict[str, dict[str, Any]] = {
     # the paper's protocol, with the naive references measured beside the six models on
     # the same samples (at rest at a segment's first row: the paper's samples unchanged)
-    "paper": {"references": ["zero_delta", "same_step"], "reference_start": "at_rest"},
+    "paper": {
+        "references": ["zero_delta", "same_step"],
+        "reference_start": "at_rest",
+        "unseen_answer": True,
+    },
     "full": {
         "selection": {"kind": "all"},
         "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
@@ -313,6 +317,10 @@ class StudyConfig(Strict):
     #: levels of the split-conformal prediction intervals (``exogen.evaluation.conformal``)
     #: scored per cell, with the out-of-distribution flag; empty: none
     intervals: list[float] = Field(default_factory=list)
+    #: whether ``exogen study`` also answers the unseen-task question beside the study:
+    #: a quick choice of a model trained on the other tasks, in ``OUT/unseen``
+    #: (``exogen.experiments.unseen_answer``); it changes none of the study's numbers
+    unseen_answer: bool = False
 
     @field_validator("training", mode="before")
     @classmethod

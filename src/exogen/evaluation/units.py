@@ -78,6 +78,7 @@ CONFIG_NOT_IN_KEY: dict[str, str] = {
     "preset": "only fills in the other fields, which are in the keys as resolved",
     "r2_averaging": "a unit stores sufficient statistics; the table averages them",
     "statistics": "the intervals are computed from the results table by the analyses",
+    "unseen_answer": "a second study beside this one (OUT/unseen), with its own units",
 }
 
 

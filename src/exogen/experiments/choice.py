@@ -127,6 +127,14 @@ def _record(
     }
 
 
+def answer_record(outcome: ChoiceOutcome) -> dict[str, Any]:
+    """What a study's summary says of the choice made beside it: where it is, how it
+    chose, its summary rows and its sentences (``summary.json``'s ``unseen_task_answer``)."""
+    record = json.loads(outcome.folder.record.read_text(encoding="utf-8"))
+    keep = ("chosen_by", "rule", "folds", "reference", "baseline", "summary", "conclusion")
+    return {"folder": str(outcome.folder.path), **{key: record[key] for key in keep}}
+
+
 def write_choice(folder: ChoiceDir, table: pd.DataFrame, record: dict[str, Any]) -> None:
     """The choice's files, built beside the old ones and moved onto them together at the
     end (the candidates' study folders stay): until then the previous choice stays whole."""
