@@ -154,11 +154,13 @@ def test_skill_verdict_per_reference_and_none_without_learned_rows():
         ]
     )
     assert skill_finding(table) == (
-        "Across tasks, a learned model beats the naive references on most cells at these "
-        "numbers of the tested horizons (1, 5 steps): constant velocity (same_step) at 1 of "
-        "2; persistence (zero_delta) at 2 of 2; the best median cross-task skill against "
-        "constant velocity (same_step) is +0.10 (KNN, horizon 1, direct)."
+        "Across tasks, a learned model beats on most cells constant velocity (same_step) at "
+        "50 ms (of 50 and 250 ms) and persistence (zero_delta) at every tested horizon; its "
+        "best median cross-task skill against constant velocity (same_step) is +0.10 (KNN, "
+        "50 ms ahead, direct)."
     )
+    lost = table.assign(cross_positive_share=0.1)
+    assert "constant velocity (same_step) at no tested horizon" in skill_finding(lost)
     assert skill_finding(table[table["algorithm"] == "same_step"]) is None
 
 

@@ -20,7 +20,10 @@ from exogen.analysis.forecast import REFERENCE_NAMES, REFERENCES, is_learned, re
 from exogen.analysis.published import TASK_ORDER, paper_name
 from exogen.analysis.sensitivity import closest_variant
 from exogen.models.registry import display_name
+from exogen.samples import STEPS_PER_SECOND
 
+#: the recordings' step (20 Hz)
+MILLISECONDS_PER_STEP = 1000 // STEPS_PER_SECOND
 #: a percentage below this is written whole, with thousands separated ("-91,057"): its
 #: decimals say nothing, and a range "from -91,057 to -76.99" still reads as numbers
 FLOOR = -1000.0
@@ -217,8 +220,9 @@ def sensitivity_finding(variants: pd.DataFrame) -> str | None:
 
 def skill_finding(skill: pd.DataFrame) -> str | None:
     """The verdict of the skill against naive references (``forecast.skill_table``): per
-    reference, at how many horizons a learned model beats it on most cross-task cells,
-    and the best median cross-task skill against the hardest; None without learned rows."""
+    reference, at which tested horizons a learned model beats it on most cross-task
+    cells, and the best median cross-task skill against the hardest; None without learned
+    rows."""
     if skill.empty:
         return None
     learned = skill[skill["algorithm"].map(is_learned).astype(bool)]
@@ -229,20 +233,41 @@ def skill_finding(skill: pd.DataFrame) -> str | None:
     parts = []
     for reference in reference_order(learned):
         rows = learned[learned["reference"] == reference]
-        won = rows.loc[rows["cross_positive_share"] > 0.5, "horizon"].nunique()
-        parts.append(f"{REFERENCE_NAMES[reference]} at {won} of {len(horizons)}")
+        won = sorted(
+            int(h) for h in rows.loc[rows["cross_positive_share"] > 0.5, "horizon"].unique()
+        )
+        parts.append(f"{REFERENCE_NAMES[reference]} {_at_horizons(won, horizons)}")
     hardest = learned[learned["reference"] == reference_order(learned)[0]]
     best = hardest.loc[hardest["cross_median"].idxmax()]
     return (
-        "Across tasks, a learned model beats the naive references on most cells at these "
-        f"numbers of the tested horizons ({', '.join(map(str, horizons))} "
-        f"step{'' if list(horizons) == [1] else 's'}): "
-        + "; ".join(parts)
-        + f"; the best median cross-task skill against "
+        "Across tasks, a learned model beats on most cells "
+        + " and ".join(parts)
+        + f"; its best median cross-task skill against "
         f"{REFERENCE_NAMES[str(best['reference'])]} is {best['cross_median']:+.2f} "
-        f"({display_name(str(best['algorithm']))}, horizon {int(best['horizon'])}, "
+        f"({display_name(str(best['algorithm']))}, {_horizon_words(int(best['horizon']))}, "
         f"{best['prediction']})."
     )
+
+
+def _at_horizons(won: list[int], tested: list[int]) -> str:
+    """``at every tested horizon``, ``at no tested horizon``, ``at 250 ms (of 50 and 250
+    ms)``: where a model beat a reference, in words."""
+    if len(won) == len(tested):
+        return "at the tested horizon" if len(tested) == 1 else "at every tested horizon"
+    if not won:
+        return "at no tested horizon"
+    return f"at {_milliseconds(won)} (of {_milliseconds(tested)})"
+
+
+def _milliseconds(horizons: list[int]) -> str:
+    """``50 and 250 ms``, ``50, 250 and 1000 ms``: steps of 50 ms."""
+    texts = [str(h * MILLISECONDS_PER_STEP) for h in horizons]
+    joined = texts[0] if len(texts) == 1 else ", ".join(texts[:-1]) + " and " + texts[-1]
+    return f"{joined} ms"
+
+
+def _horizon_words(horizon: int) -> str:
+    return f"{horizon * MILLISECONDS_PER_STEP} ms ahead"
 
 
 def headline_table(headline: pd.DataFrame, comparison: Comparison) -> pd.DataFrame:
