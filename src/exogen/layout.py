@@ -25,6 +25,16 @@ from exogen.parquet import read_parquet
 from exogen.results import SKILL_METRICS, read_results
 
 TRIAL_COLUMNS = ("participant", "task", "trial", "point", "column", "value")
+#: the columns of a choice table (``exogen.analysis.choice``) that readers use
+CHOICE_COLUMNS = (
+    "participant",
+    "held_out",
+    "horizon",
+    "prediction",
+    "candidate",
+    "score",
+    "chosen",
+)
 QUALITY_FIELDS = ("severity", "file", "column", "check", "message")
 #: the columns of a plan table (``exogen.analysis.planner.plan_table``)
 PLAN_COLUMNS = (
@@ -418,6 +428,14 @@ class ChoiceDir:
     @property
     def table_csv(self) -> Path:
         return self.path / "choice.csv"
+
+    def read_table(self) -> pd.DataFrame | None:
+        """The choice table (``exogen.analysis.choice.COLUMNS``), or None without one."""
+        return _read_checked_parquet(self.table, CHOICE_COLUMNS, "choice")
+
+    def read_record(self) -> dict[str, Any] | None:
+        """``choice.json``, or None without one."""
+        return _read_mapping(self.record)
 
     @property
     def record(self) -> Path:

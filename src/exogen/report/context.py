@@ -25,6 +25,8 @@ from exogen.analysis.scores import (
     timings,
 )
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
+from exogen.analysis.unseen_tasks import choice_cells, study_cells
+from exogen.layout import StudyDir
 from exogen.report.sensitivity_data import SensitivityOutputs, load_sensitivity
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
@@ -42,6 +44,22 @@ class ReportContext:
     @property
     def results(self) -> pd.DataFrame:
         return self.study.results
+
+    @cached_property
+    def answer(self) -> dict[str, Any] | None:
+        """The unseen-task answer chosen beside the study (``OUT/unseen``: its record,
+        with its table as ``table``), or None."""
+        folder = StudyDir(self.study.directory).unseen
+        record, table = folder.read_record(), folder.read_table()
+        return None if record is None or table is None else {**record, "table": table}
+
+    @cached_property
+    def unseen_cells(self) -> pd.DataFrame:
+        """The cells of the first figure: the answer's (chosen and baseline) if the study
+        has one, else its own models trained on several tasks (``analysis.unseen_tasks``)."""
+        if self.answer is not None:
+            return choice_cells(self.answer["table"], self.answer["baseline"])
+        return study_cells(self.results)
 
     @cached_property
     def paper_results(self) -> pd.DataFrame:

@@ -10,9 +10,12 @@ import pandas as pd
 from exogen.analysis.findings import headline_table
 from exogen.analysis.findings import percent as percent_text
 from exogen.analysis.matrices import algorithms, has_transfer_matrices, participants, tasks
+from exogen.analysis.unseen_tasks import CHOSEN, per_task
 from exogen.report.context import ReportContext
 from exogen.report.document import Block, Finding, Findings, Paragraph, Section
 from exogen.report.figures.headline import headline_figure
+from exogen.report.figures.unseen import unseen_skill_figure
+from exogen.report.labels import label
 from exogen.report.sections.caveats import is_pearl_study
 from exogen.report.tables import PERCENT, percent
 from exogen.results import training_kind
@@ -32,6 +35,8 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
                 "Before trusting any number, read the data caveats.", caveats.anchor, caveats.title
             )
         )
+    if not context.unseen_cells.empty:
+        section.add(_unseen_figure(context))
     if not has_transfer_matrices(context.results):
         return section  # no one-task training set: no R² score to compare with the paper's
     table = headline_table(context.headline, context.paper_scores)
@@ -50,6 +55,32 @@ def build(context: ReportContext, findings: list[Finding], caveats: Section | No
             _alt(table),
         ),
         _scores_table(context, table),
+    )
+
+
+def _unseen_figure(context: ReportContext) -> Block:
+    """The unseen-task answer: skill against constant velocity per task never seen."""
+    cells = context.unseen_cells
+    table = per_task(cells)
+    names = {model: model if model == CHOSEN else label(model) for model in table["model"]}
+    where = (
+        "chosen per held-out task without it, beside the baseline (the answer in unseen/)"
+        if context.answer is not None
+        else "each model trained on the tasks its training set holds"
+    )
+    medians = cells.groupby(["model", "horizon"])["skill"].median()
+    alt = "; ".join(
+        f"{names[model]} at {int(horizon) * 50} ms: median {value:+.2f}"
+        for (model, horizon), value in medians.items()
+    )
+    return context.writer.figure(
+        "unseen_task_skill",
+        "On a task it never saw: skill against constant velocity",
+        f"Per task left out of training ({where}): the median skill over the participants, "
+        "whiskers from the lowest to the highest participant, dashed lines the median over "
+        "every cell; 0 is constant velocity itself, bars below -1 are clipped.",
+        unseen_skill_figure(table, cells, names),
+        f"Bar chart of the skill per held-out task and model; {alt}.",
     )
 
 

@@ -72,8 +72,11 @@ def build(context: ReportContext) -> Section | None:
 
 
 def findings(context: ReportContext) -> list[str | None]:
-    """The first findings: the unseen-task headline per training kind."""
-    return list(unseen_findings(context.unseen))
+    """The first findings: the answer chosen beside the study (trained on the other
+    tasks, chosen without the task it is scored on), then the unseen-task headline of the
+    study's own models per training kind."""
+    answer = (context.study.summary or {}).get("unseen_task_answer") or {}
+    return [*answer.get("conclusion", []), *unseen_findings(context.unseen)]
 
 
 def no_skill_findings(context: ReportContext) -> list[str | None]:
