@@ -11,6 +11,8 @@ from exogen.analysis.findings import headline_table
 from exogen.analysis.findings import percent as percent_text
 from exogen.analysis.matrices import algorithms, has_transfer_matrices, participants, tasks
 from exogen.analysis.unseen_tasks import CHOSEN, per_task
+from exogen.config.study import build_config
+from exogen.errors import ExogenError
 from exogen.report.context import ReportContext
 from exogen.report.document import Block, Finding, Findings, Paragraph, Section
 from exogen.report.figures.headline import headline_figure
@@ -114,7 +116,24 @@ def _scope(context: ReportContext) -> str:
         _count(len(tasks(results)), "task"),
     ]
     ran = f"{', '.join(counts)}, {trained} and tested on every task."
-    return f"{ran} Protocol: {label.split(' (')[0]}." if label else ran
+    if not label:
+        return ran
+    changed = _changed_fields(context.study.config)
+    protocol = label.split(" (")[0]
+    if changed:
+        protocol += f", with {_count(len(changed), 'field')} changed from it: {', '.join(changed)}"
+    return f"{ran} Protocol: {protocol}."
+
+
+def _changed_fields(config: dict | None) -> list[str]:
+    """The evaluation choices the study's config changed from its preset (none for a
+    config this version cannot read)."""
+    if not config:
+        return []
+    try:
+        return list(build_config(config).overrides())
+    except ExogenError:
+        return []
 
 
 def _count(n: int, noun: str) -> str:
