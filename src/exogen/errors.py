@@ -97,3 +97,9 @@ def not_a_folder(path: Path, what: str = "folder") -> str:
     if path.exists() and not path.is_dir():
         return f"is not a folder (a device, a pipe or a socket); name a {what}"
     return not_a_file(path, what)
+
+
+class NoPredictionWarning(UserWarning):
+    """A model returned a default value, which is no prediction, at most query points
+    (LWPR where no receptive field is active). A study's tuning never chooses parameters
+    that give it on its inner folds (``exogen.evaluation.work.tune_candidates``)."""

@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from exogen.errors import ExogenError
+from exogen.errors import ExogenError, NoPredictionWarning
 from exogen.evaluation.conformal import Calibration, IntervalStats, calibration_split
 from exogen.evaluation.folds import fold_indices, pooled_fold_indices
 from exogen.evaluation.metrics import ErrorStats
@@ -122,8 +122,8 @@ class _WarningLog:
     def __exit__(self, *exc: Any) -> None:
         self._context.__exit__(*exc)
         for item in self._caught:
-            message = " ".join(str(item.message).split())  # one line
-            self.counts[f"{item.category.__name__}: {message[:200]}"] += 1
+            message = " ".join(str(item.message).split())  # one line, kept whole
+            self.counts[f"{item.category.__name__}: {message}"] += 1
 
     def top(self) -> dict[str, int]:
         return dict(self.counts.most_common(MAX_WARNINGS))
@@ -165,16 +165,31 @@ def tune_candidates(
     candidates: list[dict[str, Any]] = []
     for values in itertools.product(*(unit.grid[name] for name in names)):
         chosen = dict(zip(names, values, strict=True))
-        scores = []
+        scores, silent = [], False
         for index, (train, test) in enumerate(inner):
             seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
             training = restrict(home.take(train), unit.max_train, seed)
             model = build_unit_model(registry, unit, chosen)
             model.fit(features(training, unit.forecast), training.Y)
-            stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
-            scores.append(stats.r2_average("uniform"))
-        candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
+            predicted, no_prediction = _predicted(model, X[test])
+            silent |= no_prediction
+            scores.append(ErrorStats.of(home.Y[test], predicted).r2_average("uniform"))
+        candidate = {"params": chosen, "inner_r2": float(np.mean(scores))}
+        if silent:  # scored as what it is: no prediction, never the best candidate
+            candidate |= {"inner_r2": float("nan"), "no_prediction": True}
+        candidates.append(candidate)
     return candidates
+
+
+def _predicted(model: Any, X: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The model's prediction and whether it warned that it predicted nothing at most of
+    the points (``NoPredictionWarning``; the warning is passed on to the unit's log)."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        predicted = model.predict(X)
+    for item in caught:
+        warnings.warn_explicit(item.message, item.category, item.filename, item.lineno)
+    return predicted, any(issubclass(item.category, NoPredictionWarning) for item in caught)
 
 
 def best_candidate(candidates: Sequence[Mapping[str, Any]]) -> dict[str, Any]:

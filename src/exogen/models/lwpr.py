@@ -26,7 +26,7 @@ from sklearn.utils import assert_all_finite, check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_consistent_length, check_is_fitted, validate_data
 
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, NoPredictionWarning
 from exogen.models import lwpr_kernels as K
 
 KERNELS = {"gaussian": K.GAUSSIAN, "bisquare": K.BISQUARE}
@@ -38,7 +38,7 @@ SILENT_SHARE = 0.5
 _INITIAL_CAPACITY = 16
 
 
-class NoActiveFieldWarning(UserWarning):
+class NoActiveFieldWarning(NoPredictionWarning):
     """``LWPR.predict`` returned 0, which is no prediction, at most query points: no
     receptive field was active there (``init_D`` too large for the data: fields too
     narrow)."""

@@ -89,7 +89,10 @@ MODELS: dict[str, ModelSpec] = {
             summary="locally weighted projection regression (Vijayakumar et al. 2005), D = r * I",
             defaults=LWPR().get_params(deep=False),
             factory=LWPR,
-            tune_grid={"init_D": [0.1, 0.5, 2.0, 10.0, 25.0]},  # a scalar init_D means r * I
+            # a scalar init_D means r * I; wider fields (smaller init_D) than the library's 25:
+            # on 250 averaged samples, 2 and above leave most inner-fold points outside every
+            # field (no prediction), and on some tasks 0.1 and 0.5 do too
+            tune_grid={"init_D": [0.01, 0.03, 0.1, 0.5, 2.0]},
             seed_param="random_state",
         ),
         ModelSpec(
