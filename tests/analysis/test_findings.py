@@ -10,6 +10,7 @@ import pytest
 
 from exogen.analysis.comparison import compare_algorithm_scores
 from exogen.analysis.findings import (
+    below_zero_finding,
     cross_task_finding,
     headline_table,
     paper_finding,
@@ -214,3 +215,20 @@ def test_significance_finding_says_when_no_ordering_is_significant():
     sentence = significance_finding(_rank_test(0.2, []))
     assert "does not reject equal ranks" in sentence and "p = 0.2" in sentence
     assert significance_finding(None) is None
+
+
+def test_algorithms_below_zero_on_their_own_task_are_named():
+    headline = pd.DataFrame(
+        {
+            "algorithm": ["mlp", "knn", "same_step", "lwpr"],
+            "within_task_r2": [-348.67, 17.4, -5.0, -2.5],
+            "cross_task_r2": [-91057.0, -158.6, 91.8, -14.5],
+        }
+    )
+    assert below_zero_finding(headline) == (
+        "MLP (-348.67%) and LWPR (-2.50%) score below zero R² even on held-out folds of their "
+        "own task: worse than the mean of each held-out stretch, a failure to fit, not to "
+        "transfer (docs/protocol.md section 10 says why the MLP's settings do this and which "
+        "weight decay avoids it)."
+    )  # same_step learns nothing: not named
+    assert below_zero_finding(headline[headline["algorithm"] == "knn"]) is None

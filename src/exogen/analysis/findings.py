@@ -112,6 +112,27 @@ def within_task_finding(headline: pd.DataFrame) -> str | None:
     )
 
 
+def below_zero_finding(headline: pd.DataFrame) -> str | None:
+    """The learned algorithms that score below zero even on held-out folds of the task
+    they were trained on (worse than each fold's own mean), or None: such a model failed
+    to fit, not to transfer, and a reader should know before comparing it."""
+    learned = headline[headline["algorithm"].map(is_learned).astype(bool)]
+    failed = learned[learned["within_task_r2"] < 0].sort_values("within_task_r2")
+    if failed.empty:
+        return None
+    listed = [
+        f"{display_name(str(row.algorithm))} ({percent(row.within_task_r2)}%)"
+        for row in failed.itertuples()
+    ]
+    verb, own = ("scores", "its") if len(listed) == 1 else ("score", "their")
+    return (
+        f"{names(listed)} {verb} below zero R² even on held-out folds of {own} own task: "
+        "worse than the mean of each held-out stretch, a failure to fit, not to transfer "
+        "(docs/protocol.md section 10 says why the MLP's settings do this and which weight "
+        "decay avoids it)."
+    )
+
+
 def paper_finding(comparison: Comparison) -> str:
     """Our scores against the published ones (``comparison.compare_algorithm_scores``)."""
     table = comparison.table.dropna(subset=["ours", "paper"])

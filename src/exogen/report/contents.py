@@ -16,6 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from exogen.analysis.findings import (
+    below_zero_finding,
     cross_task_finding,
     paper_finding,
     reference_standing_finding,
@@ -81,6 +82,7 @@ def _scores(context: ReportContext) -> list[str | None]:
         reference_standing_finding(context.headline, context.paper_scores),
         cross_task_finding(context.paper_headline),
         within_task_finding(context.paper_headline),
+        below_zero_finding(context.paper_headline),
     ]
 
 
