@@ -68,7 +68,8 @@ def run_choice(
     check_output_folder(folder.path)
     if dataset is None:
         dataset = resolve_dataset(config.study.dataset.name, config.study.dataset.params)
-    dataset = ReadOnce(dataset)  # every candidate's study reads the same recordings
+    if not isinstance(dataset, ReadOnce):  # every candidate's study reads the same recordings
+        dataset = ReadOnce(dataset)
     studies = _studies(config, dataset, registry)
     tables = []
     for name, study in studies.items():

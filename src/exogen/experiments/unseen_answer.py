@@ -26,7 +26,8 @@ from exogen.config.choice import (
     default_choice_raw,
 )
 from exogen.config.study import RunOptions, StudyConfig
-from exogen.data.registry import DatasetSource
+from exogen.data.registry import DatasetSource, ReadOnce
+from exogen.datasets import resolve_dataset
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.execution.execute import ProgressCallback
 from exogen.experiments.choice import ChoiceOutcome, answer_record, run_choice
@@ -67,6 +68,9 @@ def run_main_job(
     """``run_study``, then its unseen-task answer when ``config.unseen_answer`` (and the
     study has at least three tasks); the outcome's summary holds the answer."""
     options = options if options is not None else RunOptions()
+    if dataset is None:
+        dataset = resolve_dataset(config.dataset.name, config.dataset.params)
+    dataset = ReadOnce(dataset)  # the study and its answer read each recording once
     outcome = run_study(config, options, dataset=dataset, registry=registry, progress=progress)
     tasks = {str(task) for task in outcome.results["test_task"].unique()}
     if not config.unseen_answer or len(tasks) < FEWEST_TASKS:
