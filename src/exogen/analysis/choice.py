@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from exogen.analysis.forecast import skill_cells
+from exogen.analysis.forecast import REFERENCE_NAMES, skill_cells
 from exogen.analysis.uncertainty import percentile_interval
 from exogen.config.study import StatisticsConfig
 from exogen.results import TRAIN_SEPARATOR
@@ -246,8 +246,9 @@ def choice_sentences(summary: pd.DataFrame, reference: str) -> list[str]:
         sentences.append(
             f"At horizon {row.horizon} ({row.prediction}), chosen without the held-out task, "
             f"the candidates reach a median skill of {row.chosen_median:+.3f} "
-            f"[{row.chosen_low:+.3f}, {row.chosen_high:+.3f}] against {reference} (0 by "
-            f"definition) on {row.cells} held-out tasks, {row.baseline} alone "
+            f"[{row.chosen_low:+.3f}, {row.chosen_high:+.3f}] against "
+            f"{REFERENCE_NAMES.get(reference, reference)}, itself 0, on {row.cells} "
+            f"held-out tasks, {row.baseline} alone "
             f"{row.baseline_median:+.3f} [{row.baseline_low:+.3f}, {row.baseline_high:+.3f}]: "
             f"a difference of medians of {row.difference_median:+.3f} [{low:+.3f}, "
             f"{high:+.3f}], {verdict}; better on {row.better_share:.0%} of the cells. "
