@@ -20,7 +20,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
 LAYERS: tuple[tuple[str, ...], ...] = (
     (
         *("errors", "atomic", "parquet", "results", "layout"),
-        *("kalman", "kalman_params", "strict", "version"),
+        *("kalman", "kalman_params", "strict", "version", "references"),
     ),
     ("data",),
     ("preprocess",),

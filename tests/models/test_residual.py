@@ -23,15 +23,10 @@ from sklearn.pipeline import make_pipeline
 from xgboost import XGBRegressor
 
 from exogen.models.knn import WeightedKNNRegressor
+from exogen.models.recipe import ModelRecipe
 from exogen.models.references import SameStepRegressor
-from exogen.models.registry import MODELS, display_name, result_name
-from exogen.models.residual import (
-    LAST_STEP_AND_INPUTS,
-    ResidualRegressor,
-    reference_model,
-    residual_model,
-    stack_features,
-)
+from exogen.models.registry import MODELS, display_name
+from exogen.models.residual import RESIDUAL_BASES, ResidualRegressor, residual_base
 from exogen.models.scaling import GuardedStandardScaler
 
 TOL = 1e-9
@@ -60,7 +55,8 @@ def test_over_an_exact_linear_reference_the_correction_changes_nothing(correctio
 
 def test_over_the_registry_ridge_a_knn_stays_within_its_largest_training_residual():
     X, _, y, _ = linear_system(600)
-    model = ResidualRegressor(CORRECTIONS["knn"], reference_model("ridge", horizon=1)).fit(X, y)
+    ridge = residual_base("ridge").reference(horizon=1, column_min_std=None)
+    model = ResidualRegressor(CORRECTIONS["knn"], ridge).fit(X, y)
     ridge = model.reference_
     assert ridge[-1].alpha_ == min(MODELS["ridge"].tune_grid["alpha"])  # no noise: least shrinkage
     largest = np.abs(y - ridge.predict(X)).max()
@@ -76,13 +72,13 @@ def constant_velocity(n: int, horizon: int, seed: int, scale: float = 1.0):
     rng = np.random.default_rng(seed)
     last = rng.normal(size=(n, 4)) * scale
     inputs = rng.normal(size=(n, 5))
-    return stack_features(LAST_STEP_AND_INPUTS, inputs, last), horizon * last
+    return np.hstack([last, inputs]), horizon * last
 
 
 def test_over_exact_constant_velocity_the_residual_model_extrapolates_it():
     X, y = constant_velocity(500, horizon=5, seed=0)
     knn = CORRECTIONS["knn"]
-    model = residual_model(clone(knn), "same_step", horizon=5).fit(X, y)
+    model = residual_base("same_step").wrap(clone(knn), horizon=5).fit(X, y)
     X_far, y_far = constant_velocity(200, horizon=5, seed=1, scale=20.0)  # steps 20x larger
     np.testing.assert_allclose(model.predict(X_far), y_far, rtol=0, atol=TOL)
     alone = clone(knn).fit(X[:, 4:], y).predict(X_far[:, 4:])
@@ -110,9 +106,28 @@ def test_reference_columns_must_leave_the_estimator_a_column():
         ResidualRegressor(Ridge(), SameStepRegressor(), "outputs").fit(X[:, :4], y)
 
 
+def test_a_base_that_reads_the_last_step_gives_it_the_leading_columns():
+    same_step, ridge = residual_base("same_step"), residual_base("ridge")
+    assert same_step.wrap(Ridge(), 3).reference_columns == "outputs"
+    assert same_step.wrap(Ridge(), 3).reference[-1].horizon == 3
+    assert ridge.wrap(Ridge(), 3).reference_columns is None
+    floors = (0.5, 0.025)
+    assert ridge.reference(1, floors).named_steps["scale"].column_min_std == floors
+    assert sorted(RESIDUAL_BASES) == ["ridge", "same_step"]
+
+
+def test_an_unknown_base_is_refused_naming_the_valid_ones():
+    with pytest.raises(KeyError, match="unknown residual base 'lasso'; valid: same_step, ridge"):
+        residual_base("lasso")
+
+
 def test_residual_models_are_named_with_their_reference():
-    assert result_name("xgboost", None) == "xgboost"
-    assert result_name("xgboost", "same_step") == "xgboost_res_same_step"
+    recipe = ModelRecipe(inputs=("elbow_angle",))
+    assert recipe.result_name("xgboost") == "xgboost"
+    residual = ModelRecipe(
+        inputs=("elbow_angle",), reads_last_step=True, residual_of=residual_base("same_step")
+    )
+    assert residual.result_name("xgboost") == "xgboost_res_same_step"
     assert display_name("xgboost_res_same_step") == "XGBoost (residual of same_step)"
     assert display_name("knn_res_ridge") == "KNN (residual of Ridge)"
     assert display_name("svr_nystroem") == "SVR (Nystroem)"

@@ -32,7 +32,7 @@ import os
 import textwrap
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import yaml
 from pydantic import (
@@ -47,7 +47,8 @@ from pydantic import (
 from exogen.config.text import parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError, not_a_file
-from exogen.samples import DELTA_TARGETS, RowMargin, default_margin
+from exogen.references import REFERENCE_NAMES
+from exogen.samples import DELTA_TARGETS
 from exogen.strict import Strict, describe_errors, nested_fields
 from exogen.training.kind import TrainingKind
 from exogen.training.kinds.single import Single
@@ -104,9 +105,11 @@ CHOICE_FIELDS: tuple[str, ...] = (
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
-Reference = Literal["zero_delta", "same_step"]
-#: the reference whose residual every regressor learns (``exogen.models.residual``)
-ResidualOf = Literal["same_step", "ridge"]
+if TYPE_CHECKING:
+    Reference = str
+else:
+    #: the naive references of ``exogen.references``, by name
+    Reference = Literal[REFERENCE_NAMES]
 HistoryForm = Literal["differences", "lagged"]
 Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
@@ -248,8 +251,9 @@ class StudyConfig(Strict):
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
     #: None: every model as registered; else each regressor (not the references
-    #: zero_delta, same_step, ridge) learns what this reference misses and adds it back
-    residual_of: ResidualOf | None = None
+    #: zero_delta, same_step, ridge) learns what this reference misses and adds it back:
+    #: a residual base of ``exogen.models.residual`` (checked when the study is resolved)
+    residual_of: str | None = None
     #: the kind's own model (``exogen.training``), dumped with the kind's fields
     training: SerializeAsAny[TrainingKind] = Field(default_factory=Single)
     statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
@@ -293,11 +297,6 @@ class StudyConfig(Strict):
             raise ValueError(
                 f"field 'references': {self.references} extrapolate forward deltas: target "
                 f"must be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
-            )
-        if self.residual_of == "same_step" and self.target not in DELTA_TARGETS:
-            raise ValueError(
-                "field 'residual_of': 'same_step' extrapolates forward deltas: target must "
-                f"be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
             )
         if self.target == "backward_delta" and (self.horizons != [1] or self.history):
             raise ValueError(
@@ -381,19 +380,6 @@ class StudyConfig(Strict):
     @property
     def input_columns(self) -> tuple[str, ...]:
         return resolve_inputs(self.inputs)
-
-    def row_margin(self) -> RowMargin:
-        """The rows every sample of the study needs around it in its segment: its history
-        (at least one step when constant-velocity extrapolation is measured), and its
-        longest horizon; the same for every horizon and algorithm."""
-        least = default_margin(self.target, self.history, max(self.horizons))
-        runs_same_step = (
-            "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
-        )
-        wants_last_step = (
-            "same_step" in self.references or runs_same_step or self.residual_of == "same_step"
-        )
-        return RowMargin(before=max(least.before, int(wants_last_step)), after=least.after)
 
     def forecasting(self) -> dict[str, Any]:
         """The forecasting choices that differ from a one-step study (empty for one)."""

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from exogen.data.schema import ROBOT_ACTION, SIGNALS
+from exogen.data.schema import INPUTS, ROBOT_ACTION, SIGNALS
 from exogen.errors import DataError
 
 #: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
@@ -40,6 +40,25 @@ RANGES: dict[str, tuple[float, str]] = {
     "elbow_velocity": (MAX_RATE_DEG_S, "deg/s"),
     "wrist_velocity": (MAX_RATE_DEG_S, "deg/s"),
 }
+
+#: per column of ``INPUTS``, the largest magnitude ``check_device_values`` lets through
+_ROW_BOUNDS = np.array([RANGES[c][0] if c in RANGES else ABSURD_MAGNITUDE for c in INPUTS])
+#: the positions of the thresholds in a row of ``INPUTS``
+_ROW_THRESHOLDS = np.array([INPUTS.index(c) for c in ROBOT_ACTION])
+
+
+def device_row_ok(row: np.ndarray) -> bool:
+    """Whether one finite row of the ``INPUTS`` columns passes ``check_device_values``,
+    in microseconds: a controller's stream checks every row it is given, and calls
+    ``check_device_values`` (for its message) only on a row that fails."""
+    if not np.all(np.abs(row) <= _ROW_BOUNDS):
+        return False
+    thresholds = row[_ROW_THRESHOLDS]
+    low, high = THRESHOLD_RANGE
+    return bool(
+        np.all(thresholds == np.round(thresholds))
+        and np.all((thresholds >= low) & (thresholds <= high))
+    )
 
 
 def check_device_values(

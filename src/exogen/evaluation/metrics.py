@@ -10,11 +10,14 @@ exactly, else 0.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from exogen.errors import ExogenError
+from exogen.references import REFERENCES
 
 
 @dataclass(frozen=True)
@@ -105,3 +108,21 @@ def skill_average(values: np.ndarray) -> float:
     """The mean skill over the outputs where it is defined (NaN if it is nowhere)."""
     defined = values[~np.isnan(values)]
     return float(np.mean(defined)) if len(defined) else float("nan")
+
+
+def reference_sse(
+    references: Sequence[str], truth: np.ndarray, last_step: np.ndarray | None, horizon: int
+) -> dict[str, list[float]]:
+    """Per naive reference (``exogen.references``), the sum of squared errors of its
+    prediction of ``truth`` (the change ``horizon`` steps ahead) from the ``last_step``
+    of each output, on the same samples as the model's; None for ``last_step`` where the
+    samples carry none, which only a reference that does not read it accepts."""
+    sums = {}
+    for name in references:
+        reference = REFERENCES[name]
+        if last_step is None and reference.needs_last_step:
+            raise ExogenError(f"reference {name!r} needs the last step of every sample")
+        # a reference that does not read the last step takes only its shape
+        steps = np.zeros_like(truth) if last_step is None else last_step
+        sums[name] = np.sum((truth - reference.predict(steps, horizon)) ** 2, axis=0).tolist()
+    return sums

@@ -23,12 +23,17 @@ from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.ood import FLAG_LEVEL
-from exogen.models.registry import result_name
+from exogen.models.recipe import ModelRecipe
+from exogen.models.residual import ResidualBase, residual_base
+from exogen.references import REFERENCES
 from exogen.samples import (
+    DELTA_TARGETS,
+    RowMargin,
     Samples,
     Windows,
     averaged_trials,
     build_samples,
+    default_margin,
     rollout_windows,
     subsample,
 )
@@ -99,6 +104,9 @@ class ResolvedStudy:
     provenance: dict[str, Any]
     #: scored participant -> its training sets, in table order (``exogen.training``)
     training_sets: dict[int, list[TrainingSet]]
+    #: (algorithm, horizon) -> how its models are fed and what they predict, for every
+    #: horizon samples are built for (``sample_horizons``)
+    recipes: dict[tuple[str, int], ModelRecipe]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
@@ -111,16 +119,27 @@ class ResolvedStudy:
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
 
-    def residual_of(self, algorithm: str) -> str | None:
-        """The reference whose residual ``algorithm`` learns: the config's
-        ``residual_of`` for a regressor, None for a reference (zero_delta, same_step and
-        ridge stay what they are, the yardsticks a residual model is measured by)."""
-        return self.config.residual_of if _is_regressor(self.registry, algorithm) else None
-
     def result_name(self, algorithm: str) -> str:
         """How the results name ``algorithm``'s rows (``xgboost_res_same_step`` for a
-        residual model, ``exogen.models.registry.result_name``)."""
-        return result_name(algorithm, self.residual_of(algorithm))
+        residual model, ``ModelRecipe.result_name``)."""
+        return self.recipes[(algorithm, self.config.horizons[0])].result_name(algorithm)
+
+    @property
+    def margin(self) -> RowMargin:
+        """The rows every sample of the study needs around it in its segment: the target's
+        history and longest horizon, and the rows before that any of its models
+        (``ModelRecipe.rows_before``), its residual base or the references it is measured
+        against read; the same for every horizon and algorithm, so that all are scored on
+        exactly the same samples."""
+        config = self.config
+        least = default_margin(config.target, config.history, max(config.horizons))
+        base = residual_base(config.residual_of) if config.residual_of else None
+        reads = [
+            *(recipe.rows_before for recipe in self.recipes.values()),
+            *(int(REFERENCES[name].needs_last_step) for name in config.references),
+            int(base is not None and base.needs_last_step),
+        ]
+        return RowMargin(before=max(least.before, *reads), after=least.after)
 
 
 # ---- resolving a config ---------------------------------------------------------------
@@ -183,7 +202,58 @@ def resolve_study(
             p: config.training.training_sets(p, StudyScope(participants, tasks))
             for p in participants
         },
+        recipes=_recipes(config, registry, tuple(params)),
     )
+
+
+def _recipes(
+    config: StudyConfig, registry: ModelRegistry, names: Sequence[str]
+) -> dict[tuple[str, int], ModelRecipe]:
+    """The recipe of every algorithm at every horizon samples are built for."""
+    base = _residual_base(config)
+    return {
+        (name, horizon): recipe_of(config, registry.get_spec(name), horizon, base)
+        for name in names
+        for horizon in sample_horizons(config)
+    }
+
+
+def recipe_of(
+    config: StudyConfig, spec: Any, horizon: int, base: ResidualBase | None
+) -> ModelRecipe:
+    """How the models of a registry ``spec`` are fed at ``horizon``: the config's inputs,
+    history and target, the last step where the model or its residual ``base`` reads it
+    (a regressor learns the residual of ``base``; a reference stays what it is, the
+    yardstick a residual model is measured by)."""
+    reads = getattr(spec, "reads", "inputs")
+    base = base if getattr(spec, "kind", "regressor") == "regressor" else None
+    return ModelRecipe(
+        inputs=config.input_columns,
+        target=config.target,
+        horizon=horizon,
+        history=config.history,
+        history_form=config.history_form,
+        reads_inputs=reads == "inputs",
+        reads_last_step=reads == "last_step" or (base is not None and base.needs_last_step),
+        residual_of=base,
+    )
+
+
+def _residual_base(config: StudyConfig) -> ResidualBase | None:
+    """The config's ``residual_of`` (None: none); a base that extrapolates the last step
+    needs a target of changes."""
+    if config.residual_of is None:
+        return None
+    try:
+        base = residual_base(config.residual_of)
+    except UnknownNameError as exc:
+        raise ConfigError(f"field 'residual_of': {exc}") from None
+    if base.needs_last_step and config.target not in DELTA_TARGETS:
+        raise ConfigError(
+            f"field 'residual_of': {base.name!r} extrapolates forward deltas: target must "
+            f"be one of {', '.join(DELTA_TARGETS)} (got {config.target!r})"
+        )
+    return base
 
 
 def _check_residual_adapt(
@@ -335,7 +405,7 @@ def study_samples(
     every horizon on the same rows (the study's margin). A task without a sample, or with
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
-    margin = config.row_margin()
+    margin = plan.margin
     samples = {}
     for (participant, task), frame in frames.items():
         for horizon in sample_horizons(config):
@@ -348,7 +418,7 @@ def study_samples(
                 horizon=horizon,
                 margin=margin,
             )
-            _check_feasible(config, built, frame.attrs.get("source"))
+            _check_feasible(plan, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
             _check_calibrated(config, selected)
@@ -357,11 +427,11 @@ def study_samples(
     return samples
 
 
-def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
+def _check_feasible(plan: ResolvedStudy, samples: Samples, source: str | None) -> None:
     """A task with no sample, fewer than folds, or too few for its averaged trials: an
     error naming the fields that decide it, and the file (a ``DataError``) when the task
     comes from one."""
-    margin = config.row_margin()
+    config, margin = plan.config, plan.margin
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
         raise ConfigError(
@@ -457,7 +527,7 @@ def study_windows(
     config = plan.config
     if "rollout" not in config.prediction:
         return {}
-    before, steps = config.row_margin().before, max(config.horizons)
+    before, steps = plan.margin.before, max(config.horizons)
     return {
         key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()

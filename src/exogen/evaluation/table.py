@@ -12,7 +12,6 @@ import pandas as pd
 from exogen.evaluation.conformal import IntervalStats
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.models.registry import result_name
 from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow
 
 
@@ -55,7 +54,7 @@ def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
     ``xgboost_res_same_step``), train_participants, train_tasks, home_task."""
     return (
         unit.participant,
-        result_name(unit.algorithm, unit.forecast.residual_of),
+        unit.forecast.recipe.result_name(unit.algorithm),
         TRAIN_SEPARATOR.join(str(p) for p in unit.train_participants),
         TRAIN_SEPARATOR.join(unit.train_tasks),
         unit.home_task,
@@ -132,7 +131,7 @@ def tuning_table(units: Sequence[TuneUnit], records: Mapping[str, Mapping]) -> p
             rows.append(
                 {
                     "participant": unit.participant,
-                    "algorithm": result_name(unit.algorithm, unit.forecast.residual_of),
+                    "algorithm": unit.forecast.recipe.result_name(unit.algorithm),
                     "home_task": unit.home_task,
                     "horizon": unit.forecast.horizon,
                     "params": json.dumps(candidate["params"], sort_keys=True),

@@ -29,12 +29,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
-from exogen.config.study import StudyConfig
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.resolved import ResolvedStudy
-from exogen.models.residual import reads_of
-from exogen.models.scaling import DEFAULT_MIN_STD
-from exogen.samples import STEPS_PER_SECOND, Samples, Windows, history_names, is_difference
+from exogen.models.recipe import ModelRecipe
+from exogen.samples import Samples, Windows
 from exogen.store.identity import code_entry
 from exogen.store.unit_store import canonical, unit_key
 from exogen.training.sets import TrainingSet
@@ -48,20 +46,20 @@ CONFIG_IN_KEY: dict[str, str] = {
     "approximations": "algorithm (the twin), resolved_params",
     "selection": "data.selection",
     "target": "data.target",
-    "inputs": "data.inputs, forecast.input_columns",
+    "inputs": "data.inputs, forecast.recipe.inputs",
     "folds": "fold_mode",
     "n_folds": "n_folds, fold",
     "max_train_samples": "max_train",
     "max_test_samples": "max_test",
     "tuning": "grid, inner_folds, max_train (tuning units); tuned (fit units)",
     "seed": "seed",
-    "history": "forecast.history, data.margin",
-    "history_form": "forecast.history_form, forecast.scale_floor",
-    "horizons": "forecast.horizon, forecast.rollout_horizons, data.margin",
+    "history": "forecast.recipe.history, data.margin",
+    "history_form": "forecast.recipe.history_form, forecast.recipe.scale_floor",
+    "horizons": "forecast.recipe.horizon, forecast.rollout_horizons, data.margin",
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
     "references": "forecast.references, data.margin",
-    "residual_of": "forecast.residual_of (regressors only), forecast.features, data.margin",
+    "residual_of": "forecast.recipe.residual_of (regressors only), forecast.recipe, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
 }
@@ -75,30 +73,25 @@ CONFIG_NOT_IN_KEY: dict[str, str] = {
 
 @dataclass(frozen=True)
 class Forecast:
-    """What a unit predicts and against what it is measured: its horizon, the model's
-    features (``inputs`` or the ``last_step`` of the outputs), the references its skill
-    is measured against, whether it reports the direct prediction, and the horizons its
-    one-step model is rolled out to (empty: no rollout)."""
+    """What a unit's model is fed and predicts (its ``recipe``, with the horizon), how
+    the algorithm receives the horizon (``horizon_param``), and how it is measured: the
+    references its skill is measured against, whether it reports the direct prediction,
+    and the horizons its one-step model is rolled out to (empty: no rollout)."""
 
-    horizon: int = 1
-    features: str = "inputs"
+    recipe: ModelRecipe
     horizon_param: str | None = None
     references: tuple[str, ...] = ()
     direct: bool = True
     rollout_horizons: tuple[int, ...] = ()
     #: a rollout starts every ``rollout_stride`` rows (0: the unit rolls nothing out)
     rollout_stride: int = 0
-    history: int = 0
-    history_form: str = "differences"
-    input_columns: tuple[str, ...] = ()
-    #: per model input, the standard deviation below which the guarded scaler only
-    #: centres it (None: the scaler's own default for every input)
-    scale_floor: tuple[float, ...] | None = None
-    #: the reference whose residual the model learns (None: the model as registered)
-    residual_of: str | None = None
     #: the levels of the conformal intervals the unit scores, with the OOD flag (empty:
     #: none; ``exogen.evaluation.conformal``)
     intervals: tuple[float, ...] = ()
+
+    @property
+    def horizon(self) -> int:
+        return self.recipe.horizon
 
 
 #: Forecast fields added after units were first stored, with their defaults: a unit
@@ -108,13 +101,54 @@ _DESCRIBED_WHEN_SET: dict[str, Any] = {"residual_of": None, "intervals": []}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
-    """The forecast as its unit's description holds it (see ``_DESCRIBED_WHEN_SET``)."""
-    values = canonical(forecast)
+    """The forecast as its unit's description holds it: the recipe's key fields and the
+    scoring choices (see ``_DESCRIBED_WHEN_SET``)."""
+    values = canonical(
+        {
+            **forecast.recipe.key_fields(),
+            "horizon_param": forecast.horizon_param,
+            "references": forecast.references,
+            "direct": forecast.direct,
+            "rollout_horizons": forecast.rollout_horizons,
+            "rollout_stride": forecast.rollout_stride,
+            "intervals": forecast.intervals,
+        }
+    )
     return {
         k: v
         for k, v in values.items()
         if k not in _DESCRIBED_WHEN_SET or v != _DESCRIBED_WHEN_SET[k]
     }
+
+
+@dataclass(frozen=True)
+class ModelBuild:
+    """How a unit's model is built (``exogen.evaluation.work.build_unit_model``): the
+    algorithm with the parameters given, its seed, and how it is fed and receives its
+    horizon. A unit has one; a model fitted outside a study (``exogen.fit_model``)
+    builds its own."""
+
+    algorithm: str
+    params: Mapping[str, Any]
+    seed: int
+    forecast: Forecast
+
+    @property
+    def recipe(self) -> ModelRecipe:
+        return self.forecast.recipe
+
+
+@dataclass(frozen=True)
+class Tuning:
+    """How the parameters of a grid are chosen (``exogen.evaluation.work.
+    tune_candidates``): by inner contiguous CV, each inner training part cut to
+    ``max_train`` samples by a seed derived from ``seed_parts``."""
+
+    grid: Mapping[str, list[Any]]
+    inner_folds: int
+    max_train: int | None
+    #: (seed, participant, training set name): what the inner folds' seeds derive from
+    seed_parts: tuple[Any, ...]
 
 
 @dataclass(frozen=True)
@@ -169,6 +203,9 @@ class _Unit:
     SORTED_IN_KEY: ClassVar[tuple[str, ...]] = ()
 
     participant: int
+    algorithm: str
+    params: dict[str, Any]
+    seed: int
     forecast: Forecast
     members: tuple[tuple[int, str], ...]
 
@@ -180,6 +217,11 @@ class _Unit:
     def data_key(self) -> tuple[int, int]:
         """Which ``UnitData`` of the study it reads: its participant's, at its horizon."""
         return (self.participant, self.forecast.horizon)
+
+    @property
+    def build(self) -> ModelBuild:
+        """How its model is built."""
+        return ModelBuild(self.algorithm, self.params, self.seed, self.forecast)
 
     @functools.cached_property
     def description(self) -> dict[str, Any]:
@@ -230,11 +272,16 @@ class TuneUnit(_Unit):
     #: the most training samples of an inner fold (the tighter of the algorithm's
     #: ``max_train_samples`` and ``tuning.max_train_samples``)
     max_train: int | None
-    data: DataIdentity | None
-    forecast: Forecast = field(default_factory=Forecast)
-    #: the training set tuned on; empty: the participant's home task (a unit built
-    #: outside a study, ``exogen.experiments.fitted``, tunes on the samples it is given)
-    members: tuple[tuple[int, str], ...] = ()
+    data: DataIdentity
+    forecast: Forecast
+    #: the training set tuned on
+    members: tuple[tuple[int, str], ...]
+
+    @property
+    def tuning(self) -> Tuning:
+        """How its grid is chosen."""
+        seeds = (self.seed, self.participant, self.home_task)
+        return Tuning(self.grid, self.inner_folds, self.max_train, seeds)
 
 
 @dataclass(frozen=True)
@@ -273,7 +320,7 @@ class FitUnit(_Unit):
     max_train: int | None
     max_test: int | None
     data: DataIdentity
-    forecast: Forecast = field(default_factory=Forecast)
+    forecast: Forecast
     shots: int = 0
     #: refit on the shots, and also update the home-trained model online on them
     adapt: bool = False
@@ -295,7 +342,7 @@ def data_identity(plan: ResolvedStudy, training: TrainingSet) -> DataIdentity:
     """What decides the samples the units of ``training`` read (see ``DataIdentity``)."""
     config = plan.config
     read = sorted({training.participant, *training.participants})
-    margin = config.row_margin()
+    margin = plan.margin
     return DataIdentity(
         dataset=config.dataset.name,
         dataset_params=key_params(plan.dataset, config.dataset.params),
@@ -324,39 +371,19 @@ def unit_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
 
 
 def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
-    """The forecasting part of a unit of ``algorithm`` at ``horizon``."""
+    """The forecasting part of a unit of ``algorithm`` at ``horizon``: the plan's recipe,
+    and how the unit is scored."""
     config = plan.config
-    spec = plan.registry.get_spec(algorithm)
     rolls_out = horizon == 1 and "rollout" in config.prediction
-    residual_of = plan.residual_of(algorithm)
     return Forecast(
-        horizon=horizon,
-        features=reads_of(getattr(spec, "features", "inputs"), residual_of),
-        horizon_param=getattr(spec, "horizon_param", None),
+        recipe=plan.recipes[(algorithm, horizon)],
+        horizon_param=getattr(plan.registry.get_spec(algorithm), "horizon_param", None),
         references=tuple(config.references),
         direct="direct" in config.prediction and horizon in config.horizons,
         rollout_horizons=tuple(config.horizons) if rolls_out else (),
         rollout_stride=config.rollout_stride if rolls_out else 0,
-        history=config.history,
-        history_form=config.history_form,
-        input_columns=config.input_columns,
-        scale_floor=scale_floor(config),
-        residual_of=residual_of,
         intervals=tuple(config.intervals),
     )
-
-
-def scale_floor(config: StudyConfig) -> tuple[float, ...] | None:
-    """The guarded scaler's floor per model input: the device-unit floor for an input and
-    a lagged value, that floor per step for a history difference (a channel that changes by
-    less than half a unit per second is near-constant). None without differences."""
-    if not config.history or config.history_form != "differences":
-        return None
-    names = config.input_columns + history_names(
-        config.input_columns, config.history, config.history_form
-    )
-    per_step = DEFAULT_MIN_STD / STEPS_PER_SECOND
-    return tuple(per_step if is_difference(name) else DEFAULT_MIN_STD for name in names)
 
 
 def tuning_horizons(plan: ResolvedStudy) -> tuple[int, ...]:

@@ -18,15 +18,13 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from exogen.errors import ExogenError
 from exogen.evaluation.conformal import Calibration, IntervalStats, calibration_split
 from exogen.evaluation.folds import fold_indices, pooled_fold_indices
-from exogen.evaluation.metrics import ErrorStats
+from exogen.evaluation.metrics import ErrorStats, reference_sse
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
 from exogen.evaluation.trust import Trust
-from exogen.evaluation.units import FitUnit, Forecast, TuneUnit, UnitData
-from exogen.models.residual import residual_model, stack_features
+from exogen.evaluation.units import FitUnit, Forecast, ModelBuild, TuneUnit, Tuning, UnitData
 from exogen.samples import Samples, Windows, pool, subsample
 from exogen.store.unit_store import UnitStore, canonical
 
@@ -48,25 +46,23 @@ def restrict(samples: Samples, limit: int | None, seed: int) -> Samples:
     return subsample(samples, limit, seed)
 
 
-def build_unit_model(
-    registry: ModelRegistry, unit: TuneUnit | FitUnit, tuned: Mapping[str, Any]
-) -> Any:
-    """The unit's model, single-threaded, with its tuned parameters and horizon; for a
-    unit with ``residual_of``, learning what that reference misses
-    (``exogen.models.residual``)."""
-    forecast = unit.forecast
-    model = registry.build_model(unit.algorithm, unit.params, n_threads=1, random_state=unit.seed)
+def build_unit_model(registry: ModelRegistry, build: ModelBuild, tuned: Mapping[str, Any]) -> Any:
+    """The model of ``build`` (a unit's, or a fitted model's), single-threaded, with its
+    tuned parameters, its horizon and its recipe's scaler floors; learning what the
+    recipe's residual base misses, if it has one (``exogen.models.residual``)."""
+    recipe = build.recipe
+    model = registry.build_model(
+        build.algorithm, build.params, n_threads=1, random_state=build.seed
+    )
     values = {f"model__{name}": value for name, value in tuned.items()}
-    if forecast.horizon_param is not None:
-        values[f"model__{forecast.horizon_param}"] = forecast.horizon
+    if build.forecast.horizon_param is not None:
+        values[f"model__{build.forecast.horizon_param}"] = recipe.horizon
     scaler = model.named_steps.get("scale")
-    if forecast.scale_floor is not None and "column_min_std" in _params(scaler):
-        values["scale__column_min_std"] = forecast.scale_floor
+    if recipe.scale_floor is not None and "column_min_std" in _params(scaler):
+        values["scale__column_min_std"] = recipe.scale_floor
     if values:
         model.set_params(**values)
-    if forecast.residual_of is None:
-        return model
-    return residual_model(model, forecast.residual_of, forecast.horizon, forecast.scale_floor)
+    return recipe.estimator(model)
 
 
 def _params(step: Any) -> dict[str, Any]:
@@ -76,35 +72,8 @@ def _params(step: Any) -> dict[str, Any]:
 
 
 def features(samples: Samples, forecast: Forecast) -> np.ndarray:
-    """What the model reads of ``samples``: its inputs, the last step of its outputs (a
-    constant-velocity reference), or both (a residual of constant velocity)."""
-    if forecast.features != "inputs" and samples.last_step is None:
-        raise ExogenError(
-            f"participant {samples.participant}, task {samples.task}: the samples carry no "
-            "last step (a study with same_step needs a margin of at least one row back)"
-        )
-    return stack_features(forecast.features, samples.X, samples.last_step)
-
-
-def reference_sse(samples: Samples, forecast: Forecast) -> dict[str, list[float]]:
-    """Per reference, the sum of squared errors of its prediction of ``samples.Y`` (the
-    change ``horizon`` steps ahead): persistence predicts 0, constant velocity
-    ``horizon * last_step``; the same samples as the model's."""
-    return _reference_sse(samples.Y, samples.last_step, forecast.horizon, forecast.references)
-
-
-def _reference_sse(
-    truth: np.ndarray, last_step: np.ndarray | None, horizon: int, references: Sequence[str]
-) -> dict[str, list[float]]:
-    sums = {}
-    for name in references:
-        if name == "zero_delta":
-            sums[name] = np.sum(truth**2, axis=0)
-        elif last_step is not None:
-            sums[name] = np.sum((truth - horizon * last_step) ** 2, axis=0)
-        else:
-            raise ExogenError(f"reference {name!r} needs the last step of every sample")
-    return {name: values.tolist() for name, values in sums.items()}
+    """What the unit's model reads of ``samples`` (``ModelRecipe.sample_features``)."""
+    return forecast.recipe.sample_features(samples)
 
 
 class _WarningLog:
@@ -135,11 +104,12 @@ def run_tune_unit(
     """Score every grid candidate by inner contiguous CV on the training set (and only on
     it: ``data`` holds the participant's tasks, the others are never read), each inner
     fold cut per member task; keep the best."""
-    members = unit.members or ((unit.participant, unit.home_task),)
-    parts = [data.member(unit.participant, member) for member in members]
+    parts = [data.member(unit.participant, member) for member in unit.members]
     started = time.perf_counter()
     with _WarningLog() as log:
-        candidates = tune_candidates(unit, pool(parts), registry, [len(p) for p in parts])
+        candidates = tune_candidates(
+            (unit.build, unit.tuning), pool(parts), registry, [len(p) for p in parts]
+        )
     record = {
         "key": unit.key,
         "kind": "tune",
@@ -154,24 +124,28 @@ def run_tune_unit(
 
 
 def tune_candidates(
-    unit: TuneUnit, home: Samples, registry: ModelRegistry, lengths: Sequence[int] | None = None
+    model: tuple[ModelBuild, Tuning],
+    home: Samples,
+    registry: ModelRegistry,
+    lengths: Sequence[int] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every candidate of the unit's grid with its mean R^2 over the inner contiguous
+    """Every candidate of the tuning's grid with its mean R^2 over the inner contiguous
     folds of ``home`` (``params``, ``inner_r2``), each fold cut per part of ``lengths``
     samples when ``home`` pools several tasks (None: one block)."""
-    X = features(home, unit.forecast)
-    inner = pooled_fold_indices(lengths or [len(home)], unit.inner_folds, "contiguous")
-    names = list(unit.grid)
+    build, tuning = model
+    X = build.recipe.sample_features(home)
+    inner = pooled_fold_indices(lengths or [len(home)], tuning.inner_folds, "contiguous")
+    names = list(tuning.grid)
     candidates: list[dict[str, Any]] = []
-    for values in itertools.product(*(unit.grid[name] for name in names)):
+    for values in itertools.product(*(tuning.grid[name] for name in names)):
         chosen = dict(zip(names, values, strict=True))
         scores = []
         for index, (train, test) in enumerate(inner):
-            seed = derived_seed(unit.seed, unit.participant, unit.home_task, "inner", index)
-            training = restrict(home.take(train), unit.max_train, seed)
-            model = build_unit_model(registry, unit, chosen)
-            model.fit(features(training, unit.forecast), training.Y)
-            stats = ErrorStats.of(home.Y[test], model.predict(X[test]))
+            seed = derived_seed(*tuning.seed_parts, "inner", index)
+            training = restrict(home.take(train), tuning.max_train, seed)
+            fitted = build_unit_model(registry, build, chosen)
+            fitted.fit(build.recipe.sample_features(training), training.Y)
+            stats = ErrorStats.of(home.Y[test], fitted.predict(X[test]))
             scores.append(stats.r2_average("uniform"))
         candidates.append({"params": chosen, "inner_r2": float(np.mean(scores))})
     return candidates
@@ -194,7 +168,7 @@ def run_fit_unit(
     training, tests, available = fold_sets(unit, data)
     record: dict[str, Any] = {"key": unit.key, "kind": "fit", "description": unit.description}
     with _WarningLog() as log:
-        model = build_unit_model(registry, unit, unit.tuned)
+        model = build_unit_model(registry, unit.build, unit.tuned)
         started = time.perf_counter()
         model.fit(features(training, unit.forecast), training.Y)
         record["fit_seconds"] = time.perf_counter() - started
@@ -381,7 +355,7 @@ def _adapted_scores(
     without = replace(unit, shots=0, test_tasks=())
     training = fold_sets(without, data).training
     shots, _ = split_shots(data.samples[unit.test_tasks[0]], unit.shots)
-    model = build_unit_model(registry, unit, unit.tuned)
+    model = build_unit_model(registry, unit.build, unit.tuned)
     model.fit(features(training, unit.forecast), training.Y)
     X = features(shots, unit.forecast)
     model[-1].partial_fit(model[:-1].transform(X) if len(model) > 1 else X, shots.Y)
@@ -400,21 +374,15 @@ def _score(unit: FitUnit, model: Any, task: str, target: Samples) -> dict[str, A
         "predict_seconds": time.perf_counter() - started,
     }
     if unit.forecast.references:
-        scores["reference_sse"] = reference_sse(target, unit.forecast)
+        scores["reference_sse"] = reference_sse(
+            unit.forecast.references, target.Y, target.last_step, unit.forecast.horizon
+        )
     return scores
 
 
 def _trajectory(unit: FitUnit, model: Any, windows: Windows) -> np.ndarray:
     """The model's rollouts from ``windows`` (``exogen.evaluation.rollout``)."""
-    forecast = unit.forecast
-    return roll_out(
-        model,
-        windows,
-        input_columns=forecast.input_columns,
-        history=forecast.history,
-        history_form=forecast.history_form,
-        features=forecast.features,
-    )
+    return roll_out(model, windows, unit.forecast.recipe)
 
 
 def _rollout_pairs(
@@ -437,7 +405,7 @@ def _roll_out(unit: FitUnit, model: Any, windows: Windows) -> dict[str, Any]:
         truth, guess, last = rollout_targets(windows, trajectory, horizon)
         stats: dict[str, Any] = ErrorStats.of(truth, guess).to_dict()
         if forecast.references:
-            stats["reference_sse"] = _reference_sse(truth, last, horizon, forecast.references)
+            stats["reference_sse"] = reference_sse(forecast.references, truth, last, horizon)
         scores[str(horizon)] = stats
     return scores
 

@@ -19,7 +19,7 @@ continue another's.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Any, Protocol
@@ -29,9 +29,11 @@ import pandas as pd
 
 from exogen.data.schema import BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, STATE, TASK
 from exogen.errors import ConfigError, DataError
-from exogen.evaluation.metrics import ErrorStats, skill, skill_average
+from exogen.evaluation.metrics import ErrorStats, reference_sse, skill, skill_average
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
-from exogen.models.residual import stack_features
+from exogen.experiments.entry_checks import checked_frame, checked_scored, checked_steps
+from exogen.models.recipe import ModelRecipe
+from exogen.references import REFERENCES
 from exogen.samples import (
     DELTA_TARGETS,
     RowMargin,
@@ -40,15 +42,15 @@ from exogen.samples import (
     rollout_windows,
 )
 
-#: the naive references a score can be measured against (``docs/forecasting.md``)
-REFERENCES: tuple[str, ...] = ("same_step", "zero_delta")
-
 
 class Applicable(Protocol):
     """What scoring and simulating need of a fitted model (``FittedModel``)."""
 
     @property
-    def metadata(self) -> dict[str, Any]: ...
+    def recipe(self) -> ModelRecipe: ...
+
+    @property
+    def metadata(self) -> Mapping[str, Any]: ...
 
     def predict_features(self, values: np.ndarray) -> np.ndarray: ...
 
@@ -98,19 +100,14 @@ class Score:
         return {"r2": 100.0 * self.r2, **skill}
 
 
-def task_frames(frame: pd.DataFrame, signals: Sequence[str]) -> list[pd.DataFrame]:
-    """The (participant, task) parts of ``frame``, in the order they appear; a frame
-    without the bookkeeping columns or the ``signals`` read is a ``DataError``."""
-    wanted = dict.fromkeys([PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals])
-    missing = [name for name in wanted if name not in frame.columns]
-    if missing:
-        raise DataError(
-            f"missing column(s) {missing}: a canonical frame (load_task, or "
-            "load_dataset(...).frame()) is needed",
-            file=frame.attrs.get("source"),
-        )
+def task_frames(frame: Any, signals: Sequence[str], entry: str) -> list[pd.DataFrame]:
+    """The (participant, task) parts of ``frame``, in the order they appear, each checked
+    as every entry checks a frame (``entry_checks.checked_frame``); a frame without the
+    bookkeeping columns or the ``signals`` read is a ``DataError``."""
+    wanted = [PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals]
+    checked_frame(frame, wanted, entry)
     parts = [part for _, part in frame.groupby([PARTICIPANT, TASK], sort=False, observed=True)]
-    return [part.reset_index(drop=True) for part in parts]
+    return [checked_frame(part.reset_index(drop=True), wanted, entry) for part in parts]
 
 
 def score(
@@ -157,67 +154,70 @@ def score(
     >>> exogen.score(model, frame, horizon=5).prediction
     'rollout'
     """
-    meta = model.metadata
-    horizon = meta["horizon"] if horizon is None else horizon
-    prediction = _prediction_kind(meta, horizon)
+    recipe = model.recipe
+    horizon = recipe.horizon if horizon is None else checked_steps(horizon, "horizon", "score")
+    prediction = _prediction_kind(recipe, horizon)
     if reference is not None and reference not in REFERENCES:
         raise ConfigError(
-            f"field 'reference': unknown reference {reference!r}; valid: {', '.join(REFERENCES)}"
+            f"field 'reference': unknown reference {reference!r}; valid: "
+            f"{', '.join(sorted(REFERENCES))}"
         )
-    if reference is not None and meta["target"] not in DELTA_TARGETS:
+    if reference is not None and recipe.target not in DELTA_TARGETS:
         raise ConfigError(
             f"field 'reference': a reference predicts a change, and the model's target "
-            f"{meta['target']!r} is not one; valid targets: {', '.join(DELTA_TARGETS)}"
+            f"{recipe.target!r} is not one; valid targets: {', '.join(DELTA_TARGETS)}"
         )
-    parts = task_frames(frame, _signals(meta, prediction))
+    parts = task_frames(frame, _signals(recipe, prediction), "score")
     pieces = [
         (_direct if prediction == "direct" else _rolled)(model, part, horizon) for part in parts
     ]
     truth, guess, last = (np.concatenate([piece[i] for piece in pieces]) for i in range(3))
     if len(truth) == 0:
         raise DataError(
-            f"no row of the frame has the {meta['rows_before']} row(s) of history and "
+            f"no row of the frame has the {recipe.rows_before} row(s) of history and "
             f"{horizon} step(s) ahead a score at horizon {horizon} needs",
             file=frame.attrs.get("source"),
         )
-    return _scored(meta, (truth, guess, last), reference, horizon, prediction)
+    checked_scored(len(truth), frame.attrs.get("source"))
+    averaging = model.metadata.get("config", {}).get("r2_averaging", "uniform")
+    return _scored(recipe, (truth, guess, last), (reference, averaging), (horizon, prediction))
 
 
-def _signals(meta: dict[str, Any], prediction: str) -> list[str]:
+def _signals(recipe: ModelRecipe, prediction: str) -> list[str]:
     """The columns a score or a rollout reads: the model's inputs and its outputs'
     quantities; a rollout carries every input along its trajectory."""
     if prediction == "rollout":
         return list(INPUTS)
-    return [*meta["inputs"], *output_quantities(meta["target"])]
+    return [*recipe.inputs, *output_quantities(recipe.target)]
 
 
-def _prediction_kind(meta: dict[str, Any], horizon: int) -> str:
+def _prediction_kind(recipe: ModelRecipe, horizon: int) -> str:
     """``direct`` at the model's horizon, ``rollout`` beyond it for a one-step model of
     the state changes; any other horizon is a ``ConfigError``."""
-    if horizon == meta["horizon"]:
+    if horizon == recipe.horizon:
         return "direct"
-    if meta["horizon"] == 1 and meta["target"] == "forward_delta" and horizon > 1:
+    if recipe.horizon == 1 and recipe.target == "forward_delta" and horizon > 1:
         return "rollout"
     raise ConfigError(
-        f"field 'horizon': the model predicts {meta['horizon']} step(s) ahead; valid: "
-        f"{meta['horizon']}" + (", or any longer one by rollout" if meta["horizon"] == 1 else "")
+        f"field 'horizon': the model predicts {recipe.horizon} step(s) ahead; valid: "
+        f"{recipe.horizon}" + (", or any longer one by rollout" if recipe.horizon == 1 else "")
     )
 
 
 def _direct(model: Applicable, part: pd.DataFrame, horizon: int) -> tuple[np.ndarray, ...]:
     """(truth, prediction, last step) of the rows of one task with the model's history,
     a predecessor (the reference's last step) and ``horizon`` rows ahead."""
-    meta = model.metadata
+    recipe = model.recipe
     samples = build_samples(
         part,
-        inputs=tuple(meta["inputs"]),
-        target=meta["target"],
-        history=meta["history"],
-        history_form=meta["history_form"],
+        inputs=recipe.inputs,
+        target=recipe.target,
+        history=recipe.history,
+        history_form=recipe.history_form,
         horizon=horizon,
-        margin=RowMargin(before=max(meta["rows_before"], 1), after=horizon),
+        margin=RowMargin(before=max(recipe.rows_before, 1), after=horizon),
     )
-    values = stack_features(meta["reads"], samples.X, samples.last_step)
+    values = recipe.sample_features(samples)
     guess = model.predict_features(values) if len(values) else samples.Y
     last = samples.last_step if samples.last_step is not None else np.full_like(samples.Y, np.nan)
     return samples.Y, guess, last
@@ -225,7 +225,7 @@ def _direct(model: Applicable, part: pd.DataFrame, horizon: int) -> tuple[np.nda
 
 def _rolled(model: Applicable, part: pd.DataFrame, horizon: int) -> tuple[np.ndarray, ...]:
     """(truth, prediction, last step) of the rollouts from every row of one task."""
-    windows = _windows(model.metadata, part, horizon, stride=1)
+    windows = _windows(model.recipe, part, horizon, stride=1)
     if len(windows) == 0:
         empty = np.zeros((0, len(STATE)))
         return empty, empty, empty
@@ -233,42 +233,33 @@ def _rolled(model: Applicable, part: pd.DataFrame, horizon: int) -> tuple[np.nda
     return rollout_targets(windows, trajectory, horizon)
 
 
-def _windows(meta: dict[str, Any], part: pd.DataFrame, steps: int, stride: int) -> Any:
+def _windows(recipe: ModelRecipe, part: pd.DataFrame, steps: int, stride: int) -> Any:
     """The rollout windows of one task: a predecessor for the last step, the history."""
-    return rollout_windows(part, before=max(meta["rows_before"], 1), steps=steps, stride=stride)
+    return rollout_windows(part, before=max(recipe.rows_before, 1), steps=steps, stride=stride)
 
 
 def _trajectory(model: Applicable, windows: Any) -> np.ndarray:
     """The study's rollout of ``model`` from ``windows``."""
-    meta = model.metadata
-    return roll_out(
-        SimpleNamespace(predict=model.predict_features),
-        windows,
-        input_columns=tuple(meta["inputs"]),
-        history=meta["history"],
-        history_form=meta["history_form"],
-        features=meta["reads"],
-    )
+    return roll_out(SimpleNamespace(predict=model.predict_features), windows, model.recipe)
 
 
 def _scored(
-    meta: dict[str, Any],
+    recipe: ModelRecipe,
     arrays: tuple[np.ndarray, ...],
-    reference: str | None,
-    horizon: int,
-    prediction: str,
+    measure: tuple[str | None, str],
+    where: tuple[int, str],
 ) -> Score:
-    """The ``Score`` of predictions ``guess`` of ``truth``, against ``reference``."""
-    truth, guess, last = arrays
+    """The ``Score`` of predictions ``guess`` of ``truth`` at ``horizon``, against
+    ``reference``, R^2 averaged as ``averaging`` says."""
+    (truth, guess, last), (reference, averaging), (horizon, prediction) = arrays, measure, where
     stats = ErrorStats.of(truth, guess)
-    averaging = meta.get("config", {}).get("r2_averaging", "uniform")
     per_output_skill = np.full(truth.shape[1], np.nan)
     if reference is not None:
-        baseline = np.zeros_like(truth) if reference == "zero_delta" else horizon * last
-        per_output_skill = skill(stats.sse, ErrorStats.of(truth, baseline).sse, stats.sst)
+        baseline = reference_sse([reference], truth, last, horizon)[reference]
+        per_output_skill = skill(stats.sse, np.asarray(baseline), stats.sst)
     outputs = pd.DataFrame(
         {
-            "output": list(meta["outputs"]),
+            "output": list(recipe.outputs),
             "skill": per_output_skill,
             "r2": stats.r2() / 100.0,
         }
@@ -311,23 +302,23 @@ def simulate(
     >>> paths[["row", "step"]].head(4).values.tolist()
     [[1, 1], [1, 2], [1, 3], [51, 1]]
     """
-    meta = model.metadata
-    if meta["horizon"] != 1 or meta["target"] != "forward_delta":
+    recipe = model.recipe
+    if recipe.horizon != 1 or recipe.target != "forward_delta":
         raise ConfigError(
             f"field 'horizon': simulate rolls out a model of the one-step state changes "
-            f"(horizon 1, target forward_delta); this one has horizon {meta['horizon']}, "
-            f"target {meta['target']!r}"
+            f"(horizon 1, target forward_delta); this one has horizon {recipe.horizon}, "
+            f"target {recipe.target!r}"
         )
-    if horizon < 1 or stride < 1:
-        raise ConfigError(f"field 'horizon': need horizon >= 1 and stride >= 1; got {horizon}")
-    parts = task_frames(frame, _signals(meta, "rollout"))
+    horizon = checked_steps(horizon, "horizon", "simulate")
+    stride = checked_steps(stride, "stride", "simulate")
+    parts = task_frames(frame, _signals(recipe, "rollout"), "simulate")
     tables = [_simulated(model, part, horizon, stride) for part in parts]
     return pd.concat(tables, ignore_index=True)
 
 
 def _simulated(model: Applicable, part: pd.DataFrame, horizon: int, stride: int) -> pd.DataFrame:
     """``simulate``'s rows of one task."""
-    windows = _windows(model.metadata, part, horizon, stride)
+    windows = _windows(model.recipe, part, horizon, stride)
     states = np.zeros((0, horizon, len(STATE)))
     if len(windows):
         trajectory = _trajectory(model, windows)
@@ -335,6 +326,6 @@ def _simulated(model: Applicable, part: pd.DataFrame, horizon: int, stride: int)
     table = pd.DataFrame(states.reshape(-1, len(STATE)), columns=list(STATE))
     table.insert(0, "step", np.tile(np.arange(1, horizon + 1), len(windows)))
     table.insert(0, ROW, np.repeat(windows.rows, horizon))
-    table.insert(0, TASK, part[TASK].iloc[0] if len(part) else "")
-    table.insert(0, PARTICIPANT, part[PARTICIPANT].iloc[0] if len(part) else 0)
+    table.insert(0, TASK, part[TASK].iloc[0])
+    table.insert(0, PARTICIPANT, part[PARTICIPANT].iloc[0])
     return table

@@ -34,8 +34,8 @@ from exogen.evaluation.conformal import Calibration, calibration_split, level_na
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.ood import K_NEIGHBOURS, OodReference, flag_threshold
 from exogen.evaluation.resolved import ModelRegistry
-from exogen.evaluation.units import TuneUnit
-from exogen.evaluation.work import build_unit_model, derived_seed, features, restrict
+from exogen.evaluation.units import ModelBuild
+from exogen.evaluation.work import build_unit_model, derived_seed, restrict
 from exogen.samples import Samples, pool
 
 #: the column of ``FittedModel.predict``'s table that says why a row has no prediction
@@ -49,29 +49,31 @@ METHOD = (
 
 
 def calibrate(
-    unit: TuneUnit,
-    context: tuple[ModelRegistry, Mapping[str, Any]],
+    build: ModelBuild,
+    context: tuple[ModelRegistry, Mapping[str, Any], int | None],
     parts: Sequence[Samples],
     folds: tuple[int, Sequence[float]],
 ) -> tuple[dict[str, Any], float]:
     """The calibration metadata (levels, half-widths, sample count, method) and the OOD
-    flag threshold of a model of ``unit`` with ``tuned`` parameters trained on ``parts``
-    (one per task), from ``n_folds`` folds of each (see the module)."""
-    registry, tuned = context
+    flag threshold of a model of ``build`` with ``tuned`` parameters trained on ``parts``
+    (one per task), each fold model restricted to ``max_train`` samples, from ``n_folds``
+    folds of each (see the module)."""
+    registry, tuned, max_train = context
     n_folds, levels = folds
+    recipe = build.recipe
     truth, predicted, scores = [], [], []
     for k in range(n_folds):
         cuts = [fold_indices(len(part), n_folds)[k] for part in parts]
         training = pool([part.take(train) for part, (train, _) in zip(parts, cuts, strict=True)])
-        training = restrict(training, unit.max_train, derived_seed(unit.seed, "calibrate", k))
+        training = restrict(training, max_train, derived_seed(build.seed, "calibrate", k))
         held = [calibration_split(test)[0] for _, test in cuts]
         target = pool([part.take(first) for part, first in zip(parts, held, strict=True)])
-        model = build_unit_model(registry, unit, tuned)
-        model.fit(features(training, unit.forecast), training.Y)
-        X = features(target, unit.forecast)
+        model = build_unit_model(registry, build, tuned)
+        model.fit(recipe.sample_features(training), training.Y)
+        X = recipe.sample_features(target)
         truth.append(target.Y)
         predicted.append(np.asarray(model.predict(X)).reshape(len(X), -1))
-        scores.append(OodReference.fit(features(training, unit.forecast)).score(X))
+        scores.append(OodReference.fit(recipe.sample_features(training)).score(X))
     calibration = Calibration.of(np.concatenate(truth), np.concatenate(predicted), levels)
     record = {**calibration.to_dict(), "method": METHOD, "ood_neighbours": K_NEIGHBOURS}
     return record, flag_threshold(np.concatenate(scores))

@@ -17,16 +17,17 @@ from __future__ import annotations
 
 import datetime
 import hashlib
+import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from exogen.config.study import StudyConfig, build_config
-from exogen.data.device import check_device_values
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
@@ -39,16 +40,16 @@ from exogen.evaluation.resolved import (
     sample_horizons,
     study_samples,
 )
-from exogen.evaluation.units import TuneUnit, forecast_of
+from exogen.evaluation.units import ModelBuild, Tuning, forecast_of
 from exogen.evaluation.work import (
     best_candidate,
     build_unit_model,
     derived_seed,
-    features,
     restrict,
     tune_candidates,
 )
 from exogen.experiments import applied
+from exogen.experiments.entry_checks import checked_features, checked_frame, checked_levels
 from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
 from exogen.experiments.model_file import (
     FORMAT,
@@ -58,8 +59,8 @@ from exogen.experiments.model_file import (
     write_model_file,
 )
 from exogen.experiments.streaming import Stream
-from exogen.models.residual import stack_features
-from exogen.samples import Samples, build_features, output_quantities, pool
+from exogen.models.recipe import RECIPE_FIELDS, ModelRecipe
+from exogen.samples import Samples, output_quantities, pool
 from exogen.store.unit_store import canonical
 from exogen.version import __version__, package_versions
 
@@ -69,10 +70,11 @@ Progress = Callable[[str], None]
 
 @dataclass(frozen=True)
 class FittedModel:
-    """A fitted pipeline and what it needs to be applied: ``metadata`` holds the inputs,
-    outputs, target, history, horizon, algorithm, parameters, the reference whose
-    residual it learns (``residual_of``: None, or the reference saved inside it, whose
-    prediction it adds back) and training data.
+    """A fitted pipeline and what it needs to be applied: its ``recipe`` (what it reads
+    and predicts: inputs, history, target, horizon, the reference whose residual it
+    learns, if any) and its training record (algorithm, parameters, participant, tasks,
+    samples, config, data). ``metadata`` is both, read-only: what ``save`` writes is
+    derived from them, never from an edited copy.
 
     Examples
     --------
@@ -90,15 +92,34 @@ class FittedModel:
     """
 
     estimator: Any
-    metadata: dict[str, Any]
+    recipe: ModelRecipe
+    #: the training record as JSON text (the metadata but the recipe): nothing can edit it
+    record_json: str = field(repr=False)
     #: the training inputs' nearest-neighbour reference (None: fitted without intervals)
     ood: OodReference | None = None
     #: the stream of ``step`` (mutable state inside a frozen record, never compared)
     _streams: dict[str, Stream] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
+    def metadata(self) -> Mapping[str, Any]:
+        """What the model file says about the model (JSON values, read-only; each read a
+        fresh copy): the training record with the recipe (``ModelRecipe.to_dict``) after
+        the tuning."""
+        record = json.loads(self.record_json)
+        names = list(record)
+        at = names.index("tuning") + 1 if "tuning" in names else len(names)
+        head, tail = names[:at], names[at:]
+        return MappingProxyType(
+            {
+                **{k: record[k] for k in head},
+                **self.recipe.to_dict(),
+                **{k: record[k] for k in tail},
+            }
+        )
+
+    @property
     def outputs(self) -> tuple[str, ...]:
-        return tuple(self.metadata["outputs"])
+        return self.recipe.outputs
 
     def predict(self, frame: pd.DataFrame) -> pd.DataFrame:
         """One row per row of ``frame`` (a canonical task frame): its ``row``, a column
@@ -111,7 +132,7 @@ class FittedModel:
         flag (``ood_score``, ``ood``: 1 where unlike the training inputs); a model
         fitted without ``intervals`` is a one-line ``ConfigError``
         (``exogen.experiments.fit_trust``)."""
-        calibration = calibration_of(self.metadata, levels)
+        calibration = calibration_of(self.metadata, checked_levels(levels))
         table, values, position, predicted = self._applied(frame)
         if self.ood is None:
             raise DataError("the model file has a calibration but no OOD reference: fit it again")
@@ -127,25 +148,17 @@ class FittedModel:
     ) -> tuple[pd.DataFrame, np.ndarray, np.ndarray, np.ndarray]:
         """``predict``'s table, and the features, table positions and predictions of the
         rows predicted."""
-        meta = self.metadata
-        _check_columns(frame, [*meta["inputs"], *output_quantities(meta["target"])])
-        # the checks of every loader: a frame built by hand gets them here
-        check_device_values(frame, frame.attrs.get("source", "the frame to predict"))
-        built = build_features(
-            frame,
-            inputs=tuple(meta["inputs"]),
-            target=meta["target"],
-            history=meta["history"],
-            history_form=meta["history_form"],
-            before=meta["rows_before"],
-        )
-        values = stack_features(meta["reads"], built.X, built.last_step)
+        recipe = self.recipe
+        signals = [*recipe.inputs, *output_quantities(recipe.target), RECORDING, BLOCK]
+        # the checks of every entry (and of every loader): a frame built by hand gets them
+        checked_frame(frame, signals, "predict")
+        rows, values = recipe.frame_features(frame)
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
-        position = pd.Index(frame[ROW]).get_indexer(built.row)
+        position = pd.Index(frame[ROW]).get_indexer(rows)
         predicted = self._predicted(values) if len(position) else np.empty((0, len(self.outputs)))
         if len(position):
             table.iloc[position, :] = predicted
-        reasons = np.full(len(frame), _missing_history(meta["rows_before"]), dtype=object)
+        reasons = np.full(len(frame), _missing_history(recipe.rows_before), dtype=object)
         reasons[position] = ""
         table.insert(0, ROW, frame[ROW].to_numpy())
         table[REASON] = reasons
@@ -176,7 +189,7 @@ class FittedModel:
         read by the model); with ``levels``, ``predict_interval``."""
         meta = self.metadata
         if levels:
-            calibration_of(meta, levels)  # a model without them is refused before reading
+            calibration_of(meta, checked_levels(levels))  # refused before reading
         frame = load_processed(
             path,
             participant=meta["participant"],
@@ -189,12 +202,13 @@ class FittedModel:
         """Write the model file (skops, with the metadata) atomically; its path."""
         path = Path(path)
         ood = self.ood.as_pipeline() if self.ood is not None else None
-        write_model_file(path, self.estimator, self.metadata, ood)
+        write_model_file(path, self.estimator, dict(self.metadata), ood)
         return path
 
     def predict_features(self, values: np.ndarray) -> np.ndarray:
-        """The predictions of feature rows laid out as ``metadata["features"]`` says (what
-        ``predict`` builds from a frame): one row per row, one column per output.
+        """The predictions of feature rows laid out as the recipe says
+        (``recipe.feature_names``; what ``predict`` builds from a frame): one row per
+        row, one column per output.
 
         Examples
         --------
@@ -204,10 +218,10 @@ class FittedModel:
         ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
         ... )
         >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> model.predict_features(np.zeros((3, len(model.metadata["features"])))).shape
+        >>> model.predict_features(np.zeros((3, model.recipe.n_features))).shape
         (3, 4)
         """
-        return self._predicted(np.asarray(values, dtype=np.float64))
+        return self._predicted(checked_features(values, self.recipe.n_features))
 
     def score(
         self,
@@ -271,19 +285,19 @@ class FittedModel:
         """
         stream = self._streams.get("step")
         if stream is None:
-            stream = self._streams.setdefault("step", Stream(self.predict_features, self.metadata))
+            stream = self._streams.setdefault("step", Stream(self._predicted, self.recipe))
         return stream.step(state, actions)
 
     def export_onnx(self, path: str | Path) -> Path:
         """Write the model as an ONNX graph (ridge and KNN; the ``onnx`` extra) for a
-        controller outside Python: input ``features`` (float64 rows laid out as
-        ``metadata["features"]``), output ``outputs``; ``exogen.experiments.onnx_export``.
+        controller outside Python: input ``features`` (float64 rows laid out as the
+        recipe says), output ``outputs``; ``exogen.experiments.onnx_export``.
         Its path."""
         from exogen.atomic import write_atomic
         from exogen.experiments.onnx_export import to_onnx
 
         path = Path(path)
-        write_atomic(path, to_onnx(self.estimator, self.metadata))
+        write_atomic(path, to_onnx(self.estimator, self.metadata["algorithm"], self.recipe))
         return path
 
     def reset(self) -> None:
@@ -303,18 +317,6 @@ class FittedModel:
         True
         """
         self._streams.pop("step", None)
-
-
-def _check_columns(frame: pd.DataFrame, signals: Sequence[str]) -> None:
-    """A frame the model cannot read is a ``DataError`` naming its missing columns."""
-    wanted = dict.fromkeys([*signals, RECORDING, BLOCK, ROW])
-    missing = [name for name in wanted if name not in frame.columns]
-    if missing:
-        raise DataError(
-            f"missing column(s) {missing}: predict reads a canonical task frame "
-            "(as a dataset's load_task gives it)",
-            file=frame.attrs.get("source"),
-        )
 
 
 def _missing_history(rows_before: int) -> str:
@@ -345,7 +347,16 @@ def load_model(path: str | Path) -> FittedModel:
     estimator, metadata = read_model_file(Path(path))
     ood = read_ood_member(Path(path))
     reference = OodReference.from_pipeline(ood) if ood is not None else None
-    return FittedModel(estimator=estimator, metadata=metadata, ood=reference)
+    record = {k: v for k, v in metadata.items() if k not in RECIPE_FIELDS}
+    return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference)
+
+
+def _fitted(
+    estimator: Any, recipe: ModelRecipe, record: Mapping[str, Any], ood: OodReference | None
+) -> FittedModel:
+    """A ``FittedModel`` holding ``record`` (JSON values) as text, so that nothing edits
+    it after the fact."""
+    return FittedModel(estimator, recipe, json.dumps(dict(record)), ood)
 
 
 def fit_model(
@@ -390,42 +401,28 @@ def fit_model(
     report(f"loading participant {participant}, tasks {', '.join(plan.tasks)}")
     frames = {(participant, task): plan.dataset.load_task(participant, task) for task in plan.tasks}
     samples = study_samples(plan, frames)
-    training = pool([samples[(participant, task, horizon)] for task in plan.tasks])
-    unit = _fit_unit(plan, algorithm, horizon)
-    candidates: list[dict[str, Any]] = []
-    if unit.grid:
-        report(f"tuning {', '.join(unit.grid)} by inner {unit.inner_folds}-fold CV")
-        candidates = tune_candidates(unit, training, plan.registry)
-    tuned = best_candidate(candidates) if candidates else {}
-    seed = derived_seed(resolved.seed, participant, unit.home_task, "fit")
-    kept = restrict(training, unit.max_train, seed)
-    report(f"fitting {algorithm} on {len(kept)} samples")
-    estimator = build_unit_model(plan.registry, unit, tuned)
-    estimator.fit(features(kept, unit.forecast), kept.Y)
-    metadata = _metadata(plan, unit, candidates, (kept, len(training)), frames)
-    fitted = FittedModel(estimator=estimator, metadata=metadata)
-    if not resolved.intervals:
-        return fitted
     parts = [samples[(participant, task, horizon)] for task in plan.tasks]
+    build, tuning = _model_of(plan, algorithm, horizon)
+    candidates: list[dict[str, Any]] = []
+    if tuning.grid:
+        report(f"tuning {', '.join(tuning.grid)} by inner {tuning.inner_folds}-fold CV")
+        candidates = tune_candidates((build, tuning), pool(parts), plan.registry)
+    tuned = best_candidate(candidates) if candidates else {}
+    kept = restrict(pool(parts), tuning.max_train, derived_seed(*tuning.seed_parts, "fit"))
+    report(f"fitting {algorithm} on {len(kept)} samples")
+    estimator = build_unit_model(plan.registry, build, tuned)
+    estimator.fit(build.recipe.sample_features(kept), kept.Y)
+    record = _record(plan, (build, candidates), (kept, sum(map(len, parts))), frames)
+    if not resolved.intervals:
+        return _fitted(estimator, build.recipe, record, None)
     report(f"calibrating intervals {resolved.intervals} on {resolved.n_folds} folds")
-    return _calibrated(fitted, plan, (unit, tuned), (parts, kept))
-
-
-def _calibrated(
-    fitted: FittedModel,
-    plan: ResolvedStudy,
-    model: tuple[TuneUnit, Mapping[str, Any]],
-    data: tuple[Sequence[Samples], Samples],
-) -> FittedModel:
-    """``fitted`` with its calibration and OOD reference (``exogen.experiments.fit_trust``),
-    from the per-task samples it was pooled from and those it was trained on."""
-    (unit, tuned), (parts, kept) = model, data
-    config = plan.config
-    folds = (config.n_folds, config.intervals)
-    record, threshold = calibrate(unit, (plan.registry, tuned), parts, folds)
-    metadata = {**fitted.metadata, "calibration": {**record, "ood_threshold": threshold}}
-    ood = OodReference.fit(features(kept, unit.forecast))
-    return FittedModel(estimator=fitted.estimator, metadata=metadata, ood=ood)
+    folds = (resolved.n_folds, resolved.intervals)
+    calibration, threshold = calibrate(
+        build, (plan.registry, tuned, tuning.max_train), parts, folds
+    )
+    record["calibration"] = {**calibration, "ood_threshold": threshold}
+    ood = OodReference.fit(build.recipe.sample_features(kept))
+    return _fitted(estimator, build.recipe, record, ood)
 
 
 def _silent(line: str) -> None:
@@ -470,35 +467,34 @@ def fit_horizon(config: StudyConfig, horizon: int | None) -> int:
     return horizon
 
 
-def _fit_unit(plan: ResolvedStudy, algorithm: str, horizon: int) -> TuneUnit:
-    """What the study's code needs to build, tune and feed the model: a tuning unit of
-    the pooled tasks (never stored: its key is never asked for, and it names no data)."""
+def _model_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> tuple[ModelBuild, Tuning]:
+    """How the study's code builds and tunes the model: the plan's recipe at
+    ``horizon``, its grid tuned on the pooled tasks (named as a study names a training
+    set of them, for the seeds)."""
     config = plan.config
-    return TuneUnit(
-        participant=plan.participants[0],
-        algorithm=algorithm,
-        home_task="+".join(plan.tasks),
-        params=plan.params[algorithm],
-        resolved_params=plan.resolved_params[algorithm],
-        grid=plan.grids[algorithm],
-        inner_folds=config.tuning.inner_folds,
-        seed=config.seed,
-        max_train=plan.max_train(algorithm),
-        data=None,
-        forecast=forecast_of(plan, algorithm, horizon),
+    home = "+".join(plan.tasks)
+    build = ModelBuild(
+        algorithm, plan.params[algorithm], config.seed, forecast_of(plan, algorithm, horizon)
     )
+    tuning = Tuning(
+        plan.grids[algorithm],
+        config.tuning.inner_folds,
+        plan.max_train(algorithm),
+        (config.seed, plan.participants[0], home),
+    )
+    return build, tuning
 
 
-def _metadata(
+def _record(
     plan: ResolvedStudy,
-    unit: TuneUnit,
-    candidates: Sequence[Mapping[str, Any]],
+    model: tuple[ModelBuild, Sequence[Mapping[str, Any]]],
     training: tuple[Samples, int],
     frames: Mapping[tuple[int, str], pd.DataFrame],
 ) -> dict[str, Any]:
-    """What a model file says about the model (JSON values): see ``FittedModel``."""
-    config, (kept, available) = plan.config, training
-    reads = unit.forecast.features
+    """How and on what the model was trained (JSON values; the metadata but the
+    recipe): see ``FittedModel``."""
+    (build, candidates), (kept, available) = model, training
+    config = plan.config
     tuned = best_candidate(candidates) if candidates else {}
     return {
         "format": FORMAT,
@@ -506,25 +502,12 @@ def _metadata(
         "exogen_version": __version__,
         "libraries": package_versions(),
         "created": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "algorithm": unit.algorithm,
-        "params": canonical(unit.params),
-        "resolved_params": canonical({**plan.resolved_params[unit.algorithm], **tuned}),
+        "algorithm": build.algorithm,
+        "params": canonical(build.params),
+        "resolved_params": canonical({**plan.resolved_params[build.algorithm], **tuned}),
         "tuned": canonical(tuned),
         "tuning": canonical(list(candidates)),
-        "inputs": list(config.input_columns),
-        "features": [
-            *(["last_step"] if reads != "inputs" else []),
-            *(kept.input_names if reads != "last_step" else []),
-        ],
-        "reads": reads,
-        "residual_of": unit.forecast.residual_of,
-        "outputs": list(kept.output_names),
-        "target": config.target,
-        "history": config.history,
-        "history_form": config.history_form,
-        "horizon": unit.forecast.horizon,
-        "rows_before": max(config.history, int(reads != "inputs")),
-        "participant": unit.participant,
+        "participant": plan.participants[0],
         "tasks": list(plan.tasks),
         "n_train": len(kept),
         "n_train_available": available,

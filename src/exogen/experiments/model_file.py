@@ -2,13 +2,14 @@
 
 A model file is the zip archive ``skops.io`` writes (never a plain pickle) with one more
 member, ``exogen-model.json``: the metadata (format, format version, what the model reads
-and predicts, how and on what it was trained). The metadata is read without building any
-object, so that ``exogen models show`` and the format-version check never load the
-estimator. Loading the estimator first lists the types the file would build
-(``skops.io.get_untrusted_types``) and refuses the file if any of them is not in
-``TRUSTED_TYPES``, a fixed list of the types exogen's registered models are made of: a
-file edited to build anything else (``os.system``, a class of another package) is refused
-before any of it is built.
+and predicts: its recipe; how and on what it was trained: its record;
+``exogen.experiments.model_metadata`` checks both, and the estimator against them). The
+metadata is read without building any object, so that ``exogen models show`` and the
+format-version check never load the estimator. Loading the estimator first lists the
+types the file would build (``skops.io.get_untrusted_types``) and refuses the file if any
+of them is not in ``TRUSTED_TYPES``, a fixed list of the types exogen's registered models
+are made of: a file edited to build anything else (``os.system``, a class of another
+package) is refused before any of it is built.
 
 The metadata also carries ``checksum``: the sha256 of every other member's name and
 content and of the metadata itself (canonical JSON, without the checksum), verified
@@ -119,7 +120,7 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
     data = _read_bytes(path)
     metadata = _checked_metadata(path, data)
     estimator = _trusted_load(path, data)
-    check_estimator(path, estimator, metadata)
+    check_estimator(path, estimator, check_metadata(path, metadata), metadata)
     return estimator, metadata
 
 

@@ -1,7 +1,7 @@
 """A fitted model as an ONNX graph, for a controller outside Python (the ``onnx`` extra).
 
 The graph takes one input, ``features`` (float64, one row per query, the columns
-``metadata["features"]`` names, in that order: what ``FittedModel.predict`` builds from a
+``recipe.feature_names`` names, in that order: what ``FittedModel.predict`` builds from a
 frame), and returns ``outputs`` (float64, one column per ``metadata["outputs"]``).
 
 - **ridge**: the pipeline is converted by skl2onnx, with exogen's guarded scaler given as
@@ -26,6 +26,7 @@ import numpy as np
 
 from exogen.errors import ConfigError
 from exogen.models.knn import WeightedKNNRegressor
+from exogen.models.recipe import ModelRecipe
 from exogen.models.scaling import GuardedStandardScaler
 
 #: the algorithms a model file can be exported from
@@ -34,18 +35,18 @@ EXPORTABLE: tuple[str, ...] = ("ridge", "knn")
 OPSET = 18
 
 
-def to_onnx(estimator: Any, metadata: dict[str, Any]) -> bytes:
-    """The serialized ONNX model of a fitted ridge or KNN pipeline (see the module)."""
+def to_onnx(estimator: Any, algorithm: str, recipe: ModelRecipe) -> bytes:
+    """The serialized ONNX model of a fitted ridge or KNN pipeline (see the module) fed
+    as ``recipe`` says."""
     steps = dict(getattr(estimator, "named_steps", {}))
     scaler, last = steps.get("scale"), steps.get("model")
-    algorithm = metadata.get("algorithm")
     if algorithm not in EXPORTABLE or not isinstance(scaler, GuardedStandardScaler):
         raise ConfigError(
             f"field 'algorithm': {algorithm!r} has no ONNX export; valid: "
             f"{', '.join(EXPORTABLE)} (without residual_of)"
         )
     _check_installed("onnx" if isinstance(last, WeightedKNNRegressor) else "skl2onnx")
-    n_features = len(metadata["features"])
+    n_features = recipe.n_features
     if isinstance(last, WeightedKNNRegressor):
         return _knn_graph(scaler, last, n_features)
     return _ridge_graph(scaler, last, n_features)

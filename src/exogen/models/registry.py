@@ -57,8 +57,8 @@ class ModelSpec:
     #: run only when a study asks for them or measures skill)
     kind: Literal["regressor", "reference"] = "regressor"
     #: what the model reads: the study's inputs, or the last step of each output
-    #: (constant-velocity extrapolation)
-    features: Literal["inputs", "last_step"] = "inputs"
+    #: (constant-velocity extrapolation; ``exogen.models.recipe``)
+    reads: Literal["inputs", "last_step"] = "inputs"
     #: whether inputs are standardized first (a naive reference reads them as they are)
     scaled: bool = True
     #: the parameter that receives the prediction horizon, if the model uses it
@@ -143,11 +143,12 @@ MODELS: dict[str, ModelSpec] = {
 }
 
 
+#: the naive references of ``exogen.references`` run as algorithms, and ridge
 REFERENCES: tuple[ModelSpec, ...] = (
     ModelSpec(
         name="zero_delta",
         display_name="zero_delta",
-        summary="reference: persistence, the state does not change (x[t+h] = x[t])",
+        summary=f"reference: {ZeroDeltaRegressor.reference.summary}",
         defaults={},
         factory=ZeroDeltaRegressor,
         kind="reference",
@@ -156,11 +157,11 @@ REFERENCES: tuple[ModelSpec, ...] = (
     ModelSpec(
         name="same_step",
         display_name="same_step",
-        summary="reference: constant velocity, x[t+h] - x[t] = h * (x[t] - x[t-1])",
+        summary=f"reference: {SameStepRegressor.reference.summary}",
         defaults={"horizon": 1},
         factory=SameStepRegressor,
         kind="reference",
-        features="last_step",
+        reads="last_step",
         scaled=False,
         horizon_param="horizon",
     ),
@@ -232,14 +233,9 @@ def get_spec(name: str) -> ModelSpec:
 
 
 #: what joins a residual model's algorithm and its reference in the results
-#: (``xgboost_res_same_step``: XGBoost learning what constant velocity misses)
+#: (``xgboost_res_same_step``: XGBoost learning what constant velocity misses;
+#: ``exogen.models.recipe.ModelRecipe.result_name``)
 RESIDUAL_INFIX = "_res_"
-
-
-def result_name(algorithm: str, residual_of: str | None) -> str:
-    """How the results name ``algorithm``'s rows: its name, or, for a model that learns
-    the residual of a reference (``exogen.models.residual``), both (``RESIDUAL_INFIX``)."""
-    return algorithm if residual_of is None else f"{algorithm}{RESIDUAL_INFIX}{residual_of}"
 
 
 def display_name(name: str) -> str:

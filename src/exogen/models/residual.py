@@ -10,18 +10,20 @@ task it never saw (``docs/forecasting.md``, "Residual models").
 Why one ``X`` with leading columns: scikit-learn's ``fit`` and ``predict`` take one
 ``X``, but constant velocity reads the last step of each output, which is not among a
 regressor's inputs (without history there is none, and scaled differences are not it).
-So for ``same_step`` the study feeds ``[last_step | inputs]`` (``LAST_STEP_AND_INPUTS``,
-built by ``stack_features``) and ``reference_columns="outputs"`` says where to split: the
-reference reads the first columns, one per output of ``y``, the estimator the rest. With
-``reference_columns=None`` both read every column (``ridge`` reads the regressor's own
-inputs). The wrapper stays a plain estimator (``clone``, ``get_params``, skops files), and
-a rollout feeds it the same layout at every step.
+So a model on a base that ``needs_last_step`` is fed ``[last_step | inputs]`` (the layout
+its ``exogen.models.recipe.ModelRecipe`` builds) and ``reference_columns="outputs"`` says
+where to split: the reference reads the first columns, one per output of ``y``, the
+estimator the rest. With ``reference_columns=None`` both read every column (``ridge``
+reads the regressor's own inputs). The wrapper stays a plain estimator (``clone``,
+``get_params``, skops files), and a rollout feeds it the same layout at every step.
 
-``reference_model`` builds the references a study may name: ``same_step`` is the
-registry's ``SameStepRegressor`` at the unit's horizon; ``ridge`` is the registry's ridge
-pipeline (the same guarded scaler) with ``RidgeCV`` choosing alpha from the registry's
-ridge grid by contiguous ``RIDGE_INNER_FOLDS``-fold CV on the model's training data only
-(scored by R^2 averaged over the outputs, as the study's tuning is), never on test data.
+The bases a study may name (``residual_of``) are the ``ResidualBase`` objects of
+``RESIDUAL_BASES``: ``same_step`` is the registry's ``SameStepRegressor`` at the model's
+horizon; ``ridge`` is the registry's ridge pipeline (the same guarded scaler) with
+``RidgeCV`` choosing alpha from the registry's ridge grid by contiguous
+``RIDGE_INNER_FOLDS``-fold CV on the model's training data only (scored by R^2 averaged
+over the outputs, as the study's tuning is), never on test data. A new base is one
+subclass of ``ResidualBase`` added to ``RESIDUAL_BASES``.
 """
 
 from __future__ import annotations
@@ -35,11 +37,10 @@ from sklearn.linear_model import RidgeCV
 from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from exogen.errors import UnknownNameError
 from exogen.models.registry import build_model, get_spec
+from exogen.references import ConstantVelocity
 
-#: what a residual-of-``same_step`` model reads: the last step of each output, then the
-#: study's inputs
-LAST_STEP_AND_INPUTS = "last_step+inputs"
 #: the contiguous inner folds of the ridge reference's choice of alpha (the study's
 #: default ``tuning.inner_folds``)
 RIDGE_INNER_FOLDS = 3
@@ -108,55 +109,78 @@ class ResidualRegressor(RegressorMixin, BaseEstimator):
         return tags
 
 
-def stack_features(
-    reads: str, inputs: np.ndarray | None, last_step: np.ndarray | None
-) -> np.ndarray:
-    """What a model that reads ``reads`` is fed: the ``inputs``, the ``last_step`` of
-    each output, or both (``LAST_STEP_AND_INPUTS``: the last step first)."""
-    wanted = {
-        "inputs": (inputs,),
-        "last_step": (last_step,),
-        LAST_STEP_AND_INPUTS: (last_step, inputs),
-    }[reads]
-    parts = [part for part in wanted if part is not None]
-    if len(parts) < len(wanted):
-        raise ValueError(f"a model that reads {reads!r} lacks the last step or the inputs")
-    return parts[0] if len(parts) == 1 else np.hstack(parts)
+class ResidualBase:
+    """What a residual model starts from: a reference whose prediction it adds to its own
+    correction. ``needs_last_step``: the reference reads the last step of each output,
+    fed as the leading columns of ``X`` (``reference_columns="outputs"``); otherwise it
+    reads the regressor's own inputs."""
+
+    #: how configs (``residual_of``), results (``<algorithm>_res_<name>``) and model
+    #: files name it
+    name: ClassVar[str]
+    needs_last_step: ClassVar[bool]
+
+    def reference(self, horizon: int, column_min_std: tuple[float, ...] | None) -> Any:
+        """The unfitted reference estimator of a model at ``horizon`` (``column_min_std``:
+        the unit's scaler floor per input)."""
+        raise NotImplementedError
+
+    def wrap(
+        self, estimator: Any, horizon: int, column_min_std: tuple[float, ...] | None = None
+    ) -> ResidualRegressor:
+        """``estimator`` learning the residual of this base."""
+        return ResidualRegressor(
+            estimator,
+            self.reference(horizon, column_min_std),
+            reference_columns="outputs" if self.needs_last_step else None,
+        )
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+    def __eq__(self, other: object) -> bool:  # one object per class: equal by class
+        return type(other) is type(self)
+
+    def __hash__(self) -> int:
+        return hash(type(self).__qualname__)
 
 
-def reference_model(
-    name: str, horizon: int, column_min_std: tuple[float, ...] | None = None
-) -> Any:
-    """An unfitted reference of ``name`` at ``horizon`` (see the module docstring);
-    ``column_min_std`` is the unit's scaler floor per input (ridge only)."""
-    if name == "same_step":
-        return build_model("same_step", {"horizon": horizon})
-    if name != "ridge":
-        raise ValueError(f"no residual reference {name!r}; valid: same_step, ridge")
-    alphas = list(get_spec("ridge").tune_grid["alpha"])
-    model = build_model("ridge")
-    model.set_params(model=RidgeCV(alphas=alphas, cv=RIDGE_INNER_FOLDS))
-    if column_min_std is not None:
-        model.set_params(scale__column_min_std=column_min_std)
-    return model
+class ConstantVelocityBase(ResidualBase):
+    """Constant velocity (``exogen.references.ConstantVelocity``, as the registry's
+    ``same_step`` regressor at the model's horizon)."""
+
+    name = ConstantVelocity.name
+    needs_last_step = ConstantVelocity.needs_last_step
+
+    def reference(self, horizon: int, column_min_std: tuple[float, ...] | None) -> Any:
+        return build_model(self.name, {"horizon": horizon})
 
 
-def residual_model(
-    estimator: Any,
-    name: str,
-    horizon: int,
-    column_min_std: tuple[float, ...] | None = None,
-) -> ResidualRegressor:
-    """``estimator`` learning the residual of the reference ``name``: for ``same_step``
-    it is fed ``[last_step | inputs]``, the last step the reference's."""
-    return ResidualRegressor(
-        estimator,
-        reference_model(name, horizon, column_min_std),
-        reference_columns="outputs" if name == "same_step" else None,
-    )
+class RidgeBase(ResidualBase):
+    """The registry's ridge pipeline (the same guarded scaler) with ``RidgeCV`` choosing
+    alpha from the registry's ridge grid on the model's training data only."""
+
+    name = "ridge"
+    needs_last_step = False
+
+    def reference(self, horizon: int, column_min_std: tuple[float, ...] | None) -> Any:
+        alphas = list(get_spec("ridge").tune_grid["alpha"])
+        model = build_model("ridge")
+        model.set_params(model=RidgeCV(alphas=alphas, cv=RIDGE_INNER_FOLDS))
+        if column_min_std is not None:
+            model.set_params(scale__column_min_std=column_min_std)
+        return model
 
 
-def reads_of(features: str, residual_of: str | None) -> str:
-    """What a model reads: its registry spec's ``features``, or ``LAST_STEP_AND_INPUTS``
-    when it learns the residual of ``same_step``."""
-    return LAST_STEP_AND_INPUTS if residual_of == "same_step" else features
+#: every residual base by name (``residual_of``); a new one is a ``ResidualBase`` here
+RESIDUAL_BASES: dict[str, ResidualBase] = {
+    base.name: base for base in (ConstantVelocityBase(), RidgeBase())
+}
+
+
+def residual_base(name: str) -> ResidualBase:
+    """The residual base ``name``; ``UnknownNameError`` lists the valid ones."""
+    try:
+        return RESIDUAL_BASES[name]
+    except KeyError:
+        raise UnknownNameError("residual base", name, tuple(RESIDUAL_BASES)) from None

@@ -211,14 +211,22 @@ def _targets(
     ahead = values[keep + horizon]
     is_delta = target in DELTA_TARGETS
     Y = ahead - values[keep] if is_delta else ahead
-    suffix = "_delta" if is_delta else "_next"
     last_step = values[keep] - values[keep - 1] if is_delta and margin.before >= 1 else None
-    return Y, tuple(f"{name}{suffix}" for name in outputs), last_step
+    return Y, output_names(target), last_step
 
 
 def output_quantities(target: str) -> tuple[str, ...]:
     """The columns whose future a (forward) target predicts: the 4 states or all 12 inputs."""
     return STATE if target in ("forward_delta", "next_state") else INPUTS
+
+
+def output_names(target: str) -> tuple[str, ...]:
+    """The names of a target's outputs: its quantities' ``_delta`` or ``_next``, or the
+    published backward deltas."""
+    if target == "backward_delta":
+        return BACKWARD_DELTAS
+    suffix = "_delta" if target in DELTA_TARGETS else "_next"
+    return tuple(f"{name}{suffix}" for name in output_quantities(target))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,176 @@
+"""The checks every entry of a fitted model shares, so that each refuses alike.
+
+``FittedModel.predict``, ``predict_interval``, ``predict_file``, ``simulate``, ``step``,
+``score`` and ``exogen.score`` take frames, rows, horizons, strides and levels from a
+notebook, where nothing has checked them: a numpy array where a frame is wanted, an empty
+or concatenated frame, a horizon of 2.5, a stride of 0, a state of text or of 1e7 degrees.
+Each is refused here with one ``ExogenError`` line naming the argument and what is
+valid, before any model runs; the values are held to the MyoPro's ranges by the
+loaders' own checks (``exogen.data.device``), a frame built by hand included.
+``docs/reliability.md`` lists them per entry.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from numbers import Integral, Real
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from exogen.config.study import MIN_SCORED
+from exogen.data.device import check_device_values, device_row_ok
+from exogen.data.schema import INPUTS, ROW, SIGNALS, STATE
+from exogen.errors import ConfigError, DataError
+
+#: what ``step`` takes as its second argument, in this order
+ACTIONS: tuple[str, ...] = INPUTS[len(STATE) :]
+
+
+def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFrame:
+    """``frame`` if it is a non-empty ``DataFrame`` with ``columns``, finite values in
+    them within the device's ranges, and each ``row`` once; else a ``DataError`` (a
+    ``ConfigError`` for another type) naming what is wrong."""
+    if not isinstance(frame, pd.DataFrame):
+        raise ConfigError(
+            f"argument 'frame': {entry} takes a pandas DataFrame (a canonical task frame, "
+            f"as a dataset's load_task gives it); got {_kind(frame)}"
+        )
+    source = frame.attrs.get("source")
+    missing = [name for name in dict.fromkeys([*columns, ROW]) if name not in frame.columns]
+    if missing:
+        raise DataError(
+            f"missing column(s) {missing}: {entry} reads a canonical task frame "
+            "(as a dataset's load_task gives it)",
+            file=source,
+        )
+    if frame.empty:
+        raise DataError(f"the frame has no rows: {entry} needs at least one", file=source)
+    signals = [name for name in columns if name in SIGNALS]
+    values = frame.loc[:, signals].to_numpy(dtype=np.float64)
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        row, column = (int(i) for i in bad[0])
+        raise DataError(
+            f"non-finite value {float(values[row, column])!r}: {entry} needs finite signals "
+            f"({len(bad)} such value(s))",
+            file=source,
+            column=signals[column],
+            row=row,
+        )
+    check_device_values(frame, source or f"the frame given to {entry}")
+    _check_rows_once(frame, entry, source)
+    return frame
+
+
+def _check_rows_once(frame: pd.DataFrame, entry: str, source: str | None) -> None:
+    """A row of a recording given twice (frames concatenated with ``pd.concat``) would
+    join two copies into one stretch of time: refused, naming the row."""
+    rows = frame[ROW].to_numpy()
+    repeated = pd.Index(rows).duplicated()
+    if repeated.any():
+        at = int(np.flatnonzero(repeated)[0])
+        raise DataError(
+            f"row {rows[at]} appears twice (positions {int(np.flatnonzero(rows == rows[at])[0])} "
+            f"and {at}): {entry} reads each row of one task once, in time order, as "
+            "load_task gives them (for frames joined with pd.concat, give each part alone, "
+            "or exogen.score, which splits them by participant and task)",
+            file=source,
+            column=ROW,
+        )
+
+
+def checked_steps(value: Any, name: str, entry: str) -> int:
+    """A horizon or stride: a whole number of steps, at least 1."""
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
+        raise ConfigError(
+            f"field {name!r}: {entry} takes a whole number of steps >= 1; got {value!r}"
+        )
+    return int(value)
+
+
+def checked_levels(levels: Any) -> tuple[float, ...]:
+    """Coverage levels: a sequence of numbers strictly between 0 and 1, none repeated."""
+    if isinstance(levels, str | bytes) or not isinstance(levels, Sequence | np.ndarray):
+        raise ConfigError(
+            f"field 'levels': a list of coverage levels, e.g. [0.5, 0.9]; got {levels!r}"
+        )
+    values = list(levels)
+    wrong = [
+        v for v in values if isinstance(v, bool) or not isinstance(v, Real) or not 0 < float(v) < 1
+    ]
+    if wrong or not values or len(set(values)) != len(values):
+        shown = wrong[0] if wrong else values
+        raise ConfigError(
+            f"field 'levels': {shown!r}; valid: distinct numbers strictly between 0 and 1, "
+            "e.g. [0.5, 0.9]"
+        )
+    return tuple(float(v) for v in values)
+
+
+def _is_level(value: Any) -> bool:
+    return isinstance(value, Real) and not isinstance(value, bool) and 0 < float(value) < 1
+
+
+def checked_row(state: Any, actions: Any) -> np.ndarray:
+    """``step``'s row (the 4 states, then the 8 actions) as 12 floats within the
+    device's ranges; fast when it is (``data.device.device_row_ok``), and refused with
+    the loaders' own message when it is not."""
+    try:
+        parts = [np.asarray(state, dtype=np.float64), np.asarray(actions, dtype=np.float64)]
+    except (TypeError, ValueError):
+        parts = []
+    if len(parts) != 2 or parts[0].size != len(STATE) or parts[1].size != len(ACTIONS):
+        raise ConfigError(
+            f"argument 'state', 'actions': step takes {len(STATE)} numbers "
+            f"({', '.join(STATE)}) and {len(ACTIONS)} numbers ({', '.join(ACTIONS)}); got "
+            f"{_kind(state)} and {_kind(actions)}"
+        )
+    row = np.concatenate([parts[0].ravel(), parts[1].ravel()])
+    if not np.all(np.isfinite(row)):
+        raise DataError(f"step takes finite values; got {row.tolist()}")
+    if not device_row_ok(row):
+        try:
+            check_device_values(pd.DataFrame([row], columns=list(INPUTS)), "step")
+        except DataError as exc:  # the loaders' message, of this row
+            raise DataError(f"the row given to step: {exc.reason}", column=exc.column) from None
+    return row
+
+
+def checked_features(values: Any, n_features: int) -> np.ndarray:
+    """Feature rows for ``predict_features``: a 2-D array of finite numbers with the
+    recipe's ``n_features`` columns."""
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        array = np.empty(0)
+    if array.ndim != 2 or array.shape[1] != n_features:
+        raise ConfigError(
+            f"argument 'values': predict_features takes rows of the {n_features} features "
+            f"(model.recipe.feature_names); got {_kind(values)}"
+        )
+    if not np.all(np.isfinite(array)):
+        raise DataError("predict_features takes finite values (NaN or infinity given)")
+    return array
+
+
+def checked_scored(n: int, source: str | None) -> None:
+    """A score needs ``MIN_SCORED`` samples, as a study's test sets do (R^2 compares the
+    errors with the spread of the truth about its mean)."""
+    if n < MIN_SCORED:
+        raise DataError(
+            f"{n} sample(s) to score: a score needs at least {MIN_SCORED} (R^2 compares "
+            "the errors with the truth's spread about its mean), as a study's test sets do",
+            file=source,
+        )
+
+
+def _kind(value: Any) -> str:
+    """What a value is, for a message: its type, and its shape or length."""
+    name = type(value).__name__
+    if isinstance(value, np.ndarray):
+        return f"{name} of shape {value.shape}"
+    if isinstance(value, list | tuple):
+        return f"{name} of {len(value)}"
+    return name
