@@ -32,7 +32,9 @@ class NaiveReference:
 
     #: how configs, results and messages name it
     name: ClassVar[str]
-    #: what it assumes, in words (``exogen models``, the report)
+    #: what it is, in a word or two (the report: "persistence (zero_delta)")
+    label: ClassVar[str]
+    #: what it assumes, in words (``exogen models``)
     summary: ClassVar[str]
     #: whether ``predict`` reads the last step's values (a sample needs a predecessor)
     needs_last_step: ClassVar[bool]
@@ -56,6 +58,7 @@ class Persistence(NaiveReference):
     """Nothing changes: ``x[t+h] = x[t]``."""
 
     name = "zero_delta"
+    label = "persistence"
     summary = "persistence, the state does not change (x[t+h] = x[t])"
     needs_last_step = False
 
@@ -67,6 +70,7 @@ class ConstantVelocity(NaiveReference):
     """The last step repeats: ``x[t+h] - x[t] = h * (x[t] - x[t-1])``."""
 
     name = "same_step"
+    label = "constant velocity"
     summary = "constant velocity, x[t+h] - x[t] = h * (x[t] - x[t-1])"
     needs_last_step = True
 

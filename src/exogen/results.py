@@ -55,6 +55,7 @@ import pandas as pd
 
 from exogen.errors import DataError
 from exogen.parquet import parquet_metadata, read_parquet
+from exogen.references import REFERENCE_NAMES
 
 
 class ResultRow(NamedTuple):
@@ -122,7 +123,8 @@ TEXT_COLUMNS: tuple[str, ...] = (
 TRAINING_COLUMNS: tuple[str, ...] = ("train_participants", "train_tasks", "shots")
 #: how ``train_tasks`` and ``train_participants`` join their members
 TRAIN_SEPARATOR = "+"
-REFERENCES: tuple[str, ...] = ("zero_delta", "same_step")
+#: the naive references a skill is measured against (``exogen.references``)
+REFERENCES: tuple[str, ...] = REFERENCE_NAMES
 SKILL_METRICS: tuple[str, ...] = tuple(f"skill_vs_{name}" for name in REFERENCES)
 METRICS: tuple[str, ...] = (
     "r2",

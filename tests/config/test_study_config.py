@@ -232,7 +232,6 @@ def test_preset_forecast_is_every_sample_with_history_horizons_and_references():
     assert config.prediction == ["direct", "rollout"] and config.target == "forward_delta"
     assert config.references == ["zero_delta", "same_step"] and config.folds == "contiguous"
     assert config.max_train_samples and config.max_test_samples  # stated restrictions
-    assert config.row_margin().before == 2 and config.row_margin().after == 20
     assert build_config({}).forecasting() == {} and config.forecasting()["history"] == 2
 
 

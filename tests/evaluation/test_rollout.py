@@ -23,9 +23,16 @@ from sklearn.linear_model import LinearRegression
 
 from exogen.data.schema import INPUTS, STATE
 from exogen.evaluation.rollout import roll_out, rollout_targets
+from exogen.models.recipe import ModelRecipe
 from exogen.models.references import SameStepRegressor, ZeroDeltaRegressor
 from exogen.samples import build_samples, rollout_windows
 from tests.evaluation.forecast_fakes import blocks_of, canonical_frame
+
+
+def recipe(history: int, form: str = "differences") -> ModelRecipe:
+    """A one-step model of the state changes reading every input and its history."""
+    return ModelRecipe(INPUTS, history=history, history_form=form)
+
 
 N_STATE, N_EXO = len(STATE), len(INPUTS) - len(STATE)
 #: blocks of these lengths: a 5-row block has no 20-step rollout, a 7-row block no 2-back
@@ -138,7 +145,7 @@ def test_rollout_of_the_exact_model_is_the_matrix_power(history, form):
     windows = rollout_windows(frame, before=history, steps=STEPS, stride=3)
     assert windows.rows.tolist() == starts_by_hand(history, STEPS, 3)
     model = ExactLinear(coefficients["A"], coefficients["B"], history, form)
-    trajectory = roll_out(model, windows, input_columns=INPUTS, history=history, history_form=form)
+    trajectory = roll_out(model, windows, recipe(history, form))
     assert INPUTS[:N_STATE] == STATE
     for s, start in enumerate(windows.rows):
         expected = closed_form(coefficients, frame, start, STEPS)
@@ -157,9 +164,7 @@ def test_a_model_fitted_on_the_study_samples_rolls_out_the_matrix_power(history)
     samples = build_samples(frame, history=history)
     model = LinearRegression().fit(samples.X, samples.Y)
     windows = rollout_windows(frame, before=history, steps=STEPS, stride=5)
-    trajectory = roll_out(
-        model, windows, input_columns=INPUTS, history=history, history_form="differences"
-    )
+    trajectory = roll_out(model, windows, recipe(history))
     for s, start in enumerate(windows.rows):
         expected = closed_form(coefficients, frame, start, STEPS)
         np.testing.assert_allclose(trajectory[s, history:, :N_STATE], expected, rtol=0, atol=TOL)
@@ -175,9 +180,9 @@ def test_rollout_never_reads_a_recorded_state_after_the_start():
     frame = recorded_frame(coefficients)
     windows = rollout_windows(frame, before=2, steps=STEPS, stride=4)
     model = ExactLinear(coefficients["A"], coefficients["B"], 2)
-    honest = roll_out(model, windows, input_columns=INPUTS, history=2, history_form="differences")
+    honest = roll_out(model, windows, recipe(2))
     windows.values[:, 3:, :N_STATE] = np.nan  # every recorded state after t0 unknown
-    blind = roll_out(model, windows, input_columns=INPUTS, history=2, history_form="differences")
+    blind = roll_out(model, windows, recipe(2))
     np.testing.assert_array_equal(blind[:, 3:, :N_STATE], honest[:, 3:, :N_STATE])
 
 
@@ -191,15 +196,10 @@ def test_naive_references_rolled_out_extrapolate_the_last_step_and_stay():
     dummy = np.zeros((2, N_STATE))
     same = SameStepRegressor(horizon=1).fit(dummy, dummy)
     extrapolated = roll_out(
-        same,
-        windows,
-        input_columns=INPUTS,
-        history=0,
-        history_form="differences",
-        features="last_step",
+        same, windows, ModelRecipe(INPUTS, reads_inputs=False, reads_last_step=True)
     )
     zero = ZeroDeltaRegressor().fit(np.zeros((2, len(INPUTS))), dummy)
-    stayed = roll_out(zero, windows, input_columns=INPUTS, history=0, history_form="differences")
+    stayed = roll_out(zero, windows, recipe(0))
     for h in range(STEPS + 1):
         expected = x[windows.rows] + h * step
         np.testing.assert_allclose(extrapolated[:, 1 + h, :N_STATE], expected, rtol=0, atol=TOL)

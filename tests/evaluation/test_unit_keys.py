@@ -169,6 +169,7 @@ def package_copy(tmp_path: Path) -> Path:
     [
         ("models/knn.py", True),
         ("errors.py", True),
+        ("references.py", True),
         ("evaluation/metrics.py", True),
         ("data/registry.py", True),
         ("report/__init__.py", False),

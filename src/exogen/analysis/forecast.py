@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import pandas as pd
 
+from exogen import references as naive
 from exogen.analysis.matrices import algorithms
 from exogen.analysis.uncertainty import (
     CellBootstrap,
@@ -37,12 +38,10 @@ from exogen.results import (
     with_added_columns,
 )
 
-#: the naive predictors, the strongest on one-step PeARL changes first
-REFERENCES: tuple[str, ...] = ("same_step", "zero_delta")
-REFERENCE_NAMES = {
-    "same_step": "constant velocity (same_step)",
-    "zero_delta": "persistence (zero_delta)",
-}
+#: the naive predictors (``exogen.references``), the strongest on one-step PeARL changes
+#: (constant velocity) first
+REFERENCES: tuple[str, ...] = tuple(reversed(naive.REFERENCE_NAMES))
+REFERENCE_NAMES = {name: f"{naive.REFERENCES[name].label} ({name})" for name in REFERENCES}
 #: milliseconds per step of the horizon (the devices log rows at 20 Hz)
 STEP_MS = 50
 #: the order prediction kinds are shown in; other kinds follow alphabetically

@@ -296,19 +296,28 @@ def _recipe_of(values: Mapping[str, Any]) -> ModelRecipe:
         residual_of=None if base is None else residual_base(base),
     )
     derived = recipe.to_dict()
-    for name in ("outputs", "features", "rows_before"):
+    for name in ("rows_before", "outputs", "features"):
         if name not in values:
             raise ValueError(f"field {name!r} is missing")
         if values[name] != derived[name]:
-            raise ValueError(_DERIVED[name].format(given=values[name], **derived))
+            raise ValueError(_derived_problem(name, values[name], recipe))
     return recipe
 
 
-#: why a derived field of a model file's recipe is wrong
-_DERIVED = {
-    "outputs": "field 'outputs': {given!r}; target {target!r} predicts {outputs!r}",
-    "features": "field 'features' does not follow from the inputs, the history and what "
-    "the model reads ({reads})",
-    "rows_before": "field 'rows_before': {given!r}; history {history} and what the model "
-    "reads ({reads}) need {rows_before}",
-}
+def _derived_problem(name: str, given: Any, recipe: ModelRecipe) -> str:
+    """Why a derived field of a model file's recipe is not what the others give."""
+    if name == "rows_before":
+        return (
+            f"rows_before {given!r} does not follow from history {recipe.history} and what "
+            f"the model reads ({recipe.layout}): {recipe.rows_before}"
+        )
+    if name == "outputs":
+        count = len(given) if isinstance(given, list) else given
+        return (
+            f"{count} output(s) for target {recipe.target!r}, which predicts "
+            f"{len(recipe.outputs)}: {', '.join(recipe.outputs)}"
+        )
+    return (
+        "field 'features' does not follow from the inputs, the history and what the model "
+        f"reads ({recipe.layout})"
+    )

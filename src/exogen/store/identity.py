@@ -23,6 +23,7 @@ NUMBER_LAYERS = (
     "errors.py",
     "results.py",
     "kalman.py",
+    "references.py",
     "data",
     "preprocess",
     "samples",
