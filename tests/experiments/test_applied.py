@@ -205,7 +205,7 @@ def test_streamed_predictions_are_the_frame_predictions(data, algorithm, history
 
 def test_a_step_with_the_wrong_number_of_values_names_what_it_takes(data):
     model = fit_model("ridge", participant=1, tasks=["H"], config=small_config())
-    with pytest.raises(DataError, match=r"4 finite states .* and 8 finite actions .*got 11"):
+    with pytest.raises(ConfigError, match=r"takes 4 numbers .* and 8 numbers .*shape \(7,\)"):
         model.step(np.zeros(4), np.zeros(7))
 
 

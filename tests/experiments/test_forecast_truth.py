@@ -33,6 +33,7 @@ from exogen.data.synthetic import BLOCK_ROWS, SyntheticDataset, true_dynamics
 from exogen.evaluation.resolved import resolve_study, study_samples
 from exogen.evaluation.rollout import roll_out
 from exogen.experiments.study import StudyOutcome, run_study
+from exogen.models.recipe import ModelRecipe
 from exogen.samples import rollout_windows
 from tests.evaluation.forecast_fakes import (
     ForecastRegistry,
@@ -251,9 +252,7 @@ def test_oracle_rolls_out_the_noise_free_trajectory(tmp_path):
     oracle = Oracle(1).fit(None, None)
     for task in source.tasks():
         windows = rollout_windows(source.load_task(1, task), before=0, steps=40, stride=7)
-        trajectory = roll_out(
-            oracle, windows, input_columns=INPUTS, history=0, history_form="differences"
-        )
+        trajectory = roll_out(oracle, windows, ModelRecipe(INPUTS))
         np.testing.assert_allclose(trajectory, windows.values, rtol=0, atol=1e-11)
     results = run(
         tmp_path / "out",

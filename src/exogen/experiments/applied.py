@@ -31,7 +31,12 @@ from exogen.data.schema import BLOCK, INPUTS, PARTICIPANT, RECORDING, ROW, STATE
 from exogen.errors import ConfigError, DataError
 from exogen.evaluation.metrics import ErrorStats, reference_sse, skill, skill_average
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
-from exogen.experiments.entry_checks import checked_frame, checked_scored, checked_steps
+from exogen.experiments.entry_checks import (
+    check_rows_once,
+    checked_frame,
+    checked_scored,
+    checked_steps,
+)
 from exogen.models.recipe import ModelRecipe
 from exogen.references import REFERENCES
 from exogen.samples import (
@@ -104,10 +109,11 @@ def task_frames(frame: Any, signals: Sequence[str], entry: str) -> list[pd.DataF
     """The (participant, task) parts of ``frame``, in the order they appear, each checked
     as every entry checks a frame (``entry_checks.checked_frame``); a frame without the
     bookkeeping columns or the ``signals`` read is a ``DataError``."""
-    wanted = [PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals]
-    checked_frame(frame, wanted, entry)
+    checked_frame(frame, [PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals], entry)
     parts = [part for _, part in frame.groupby([PARTICIPANT, TASK], sort=False, observed=True)]
-    return [checked_frame(part.reset_index(drop=True), wanted, entry) for part in parts]
+    for part in parts:
+        check_rows_once(part, entry)
+    return [part.reset_index(drop=True) for part in parts]
 
 
 def score(

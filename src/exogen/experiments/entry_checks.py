@@ -29,9 +29,9 @@ ACTIONS: tuple[str, ...] = INPUTS[len(STATE) :]
 
 
 def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFrame:
-    """``frame`` if it is a non-empty ``DataFrame`` with ``columns``, finite values in
-    them within the device's ranges, and each ``row`` once; else a ``DataError`` (a
-    ``ConfigError`` for another type) naming what is wrong."""
+    """``frame`` if it is a non-empty ``DataFrame`` with ``columns``, and finite values in
+    them within the device's ranges; else a ``DataError`` (a ``ConfigError`` for another
+    type) naming what is wrong. Each task's rows are checked by ``check_rows_once``."""
     if not isinstance(frame, pd.DataFrame):
         raise ConfigError(
             f"argument 'frame': {entry} takes a pandas DataFrame (a canonical task frame, "
@@ -60,13 +60,13 @@ def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFram
             row=row,
         )
     check_device_values(frame, source or f"the frame given to {entry}")
-    _check_rows_once(frame, entry, source)
     return frame
 
 
-def _check_rows_once(frame: pd.DataFrame, entry: str, source: str | None) -> None:
-    """A row of a recording given twice (frames concatenated with ``pd.concat``) would
-    join two copies into one stretch of time: refused, naming the row."""
+def check_rows_once(frame: pd.DataFrame, entry: str) -> None:
+    """One task's frame: a row of a recording given twice (frames concatenated with
+    ``pd.concat``) would join two copies into one stretch of time: refused, naming it."""
+    source = frame.attrs.get("source")
     rows = frame[ROW].to_numpy()
     repeated = pd.Index(rows).duplicated()
     if repeated.any():

@@ -21,7 +21,6 @@ import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -49,7 +48,12 @@ from exogen.evaluation.work import (
     tune_candidates,
 )
 from exogen.experiments import applied
-from exogen.experiments.entry_checks import checked_features, checked_frame, checked_levels
+from exogen.experiments.entry_checks import (
+    check_rows_once,
+    checked_features,
+    checked_frame,
+    checked_levels,
+)
 from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
 from exogen.experiments.model_file import (
     FORMAT,
@@ -63,6 +67,25 @@ from exogen.models.recipe import RECIPE_FIELDS, ModelRecipe
 from exogen.samples import Samples, output_quantities, pool
 from exogen.store.unit_store import canonical
 from exogen.version import __version__, package_versions
+
+
+class ReadOnlyMetadata(dict[str, Any]):
+    """A model's metadata as a ``dict`` that refuses every change (JSON still writes it):
+    the metadata is derived from the model's recipe and training record, which only a
+    new fit changes."""
+
+    def _refused(self, *args: Any, **kwargs: Any) -> Any:
+        raise TypeError(
+            "a model's metadata is read-only: it says what the model is (its recipe and "
+            "training record); fit a model again to change it"
+        )
+
+    __setitem__ = __delitem__ = __ior__ = _refused
+    clear = pop = popitem = setdefault = update = _refused
+
+    def __reduce__(self) -> tuple[Any, ...]:  # a copy or a pickle is a plain dict
+        return (dict, (dict(self),))
+
 
 #: called with a line of what the fit is doing
 Progress = Callable[[str], None]
@@ -109,7 +132,7 @@ class FittedModel:
         names = list(record)
         at = names.index("tuning") + 1 if "tuning" in names else len(names)
         head, tail = names[:at], names[at:]
-        return MappingProxyType(
+        return ReadOnlyMetadata(
             {
                 **{k: record[k] for k in head},
                 **self.recipe.to_dict(),
@@ -152,6 +175,7 @@ class FittedModel:
         signals = [*recipe.inputs, *output_quantities(recipe.target), RECORDING, BLOCK]
         # the checks of every entry (and of every loader): a frame built by hand gets them
         checked_frame(frame, signals, "predict")
+        check_rows_once(frame, "predict")
         rows, values = recipe.frame_features(frame)
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
         position = pd.Index(frame[ROW]).get_indexer(rows)

@@ -276,7 +276,7 @@ def _recipe_of(values: Mapping[str, Any]) -> ModelRecipe:
     if layout not in flags:
         raise ValueError(f"field 'reads': {layout!r}; valid: {', '.join(flags)}")
     base = values.get("residual_of")
-    if base is not None and base not in RESIDUAL_BASES:
+    if base is not None and (not isinstance(base, str) or base not in RESIDUAL_BASES):
         raise ValueError(f"field 'residual_of': {base!r}; valid: {', '.join(RESIDUAL_BASES)}")
     names = _field(values, "inputs", list)
     if not names or not all(isinstance(n, str) for n in names):
