@@ -100,6 +100,7 @@ from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
 from exogen.evaluation.table import score_rows
 from exogen.evaluation.work import derived_seed, restrict
+from exogen.models.recipe import ModelRecipe
 from exogen.results import RESULT_COLUMNS, TRAINING_COLUMNS
 from exogen.samples import Samples, Windows, build_samples, rollout_windows
 
@@ -301,9 +302,8 @@ def rollouts(predict: Callable, windows: Windows, horizons: Sequence[int]) -> li
     (exogen's rollout loop); a window whose states diverged by then is guessed as inf."""
     model = SimpleNamespace(predict=predict)
     with np.errstate(over="ignore", invalid="ignore"):
-        trajectory = roll_out(
-            model, windows, input_columns=INPUTS, history=HISTORY, history_form=HISTORY_FORM
-        )
+        recipe = ModelRecipe(INPUTS, history=HISTORY, history_form=HISTORY_FORM)
+        trajectory = roll_out(model, windows, recipe)
     out = []
     for horizon in horizons:
         truth, guess, last = rollout_targets(windows, trajectory, horizon)
