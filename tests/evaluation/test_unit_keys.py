@@ -17,6 +17,7 @@ from sklearn.gaussian_process import GaussianProcessRegressor
 import exogen
 from exogen.analysis.summary import summary_lines
 from exogen.config.study import build_config, build_run_options
+from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import fit_units
@@ -203,3 +204,36 @@ def test_a_docstring_edit_under_execution_or_config_keeps_the_code_identity(pack
     text = path.read_text(encoding="utf-8")
     path.write_text(text.replace('"""', '"""An edited docstring. ', 1), encoding="utf-8")
     assert identity.code_identity(package_copy) == before
+
+
+def test_a_units_forecast_is_described_in_the_fields_stored_units_have():
+    """The recipe enters a unit's key in the names and values units were described with
+    before it existed, so that every stored unit keeps its key (written out by hand: the
+    fields of the forecast of a one-step study, and of a residual model's, history 1)."""
+    raw = {
+        "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
+        "algorithms": ["knn"],
+        "selection": {"kind": "all"},
+        "history": 1,
+        "horizons": [1, 5],
+        "references": ["same_step"],
+    }
+    plain = fit_units(resolve_study(build_config(raw)), {})[0].description["forecast"]
+    floors = [0.5] * 12 + [0.025] * 12
+    expected = {
+        "direct": True,
+        "features": "inputs",
+        "history": 1,
+        "history_form": "differences",
+        "horizon": 1,
+        "horizon_param": None,
+        "input_columns": list(INPUT_SETS["paper"]),
+        "references": ["same_step"],
+        "rollout_horizons": [],
+        "rollout_stride": 0,
+        "scale_floor": floors,
+    }
+    assert plain == expected
+    residual = build_config({**raw, "residual_of": "same_step"})
+    described = fit_units(resolve_study(residual), {})[0].description["forecast"]
+    assert described == {**expected, "features": "last_step+inputs", "residual_of": "same_step"}

@@ -124,6 +124,7 @@ def test_the_key_fields_are_the_names_units_were_described_with():
         "scale_floor": [0.5, 0.5, 0.025, 0.025],
         "residual_of": "same_step",
     }
+    assert "residual_of" not in ModelRecipe(TWO).key_fields()  # described only when set
 
 
 def test_a_residual_model_is_named_with_its_base():

@@ -96,8 +96,8 @@ class Forecast:
 
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
-#: identity they had
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"residual_of": None, "intervals": []}
+#: identity they had (the recipe's key fields do the same, ``ModelRecipe.key_fields``)
+_DESCRIBED_WHEN_SET: dict[str, Any] = {"intervals": []}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:

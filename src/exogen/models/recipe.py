@@ -223,18 +223,21 @@ class ModelRecipe:
     # ---- as plain values --------------------------------------------------------------
 
     def key_fields(self) -> dict[str, Any]:
-        """The recipe as a unit's key describes it (the names the keys had before the
-        recipe existed, so that stored units keep their keys): the target is the data's
-        (``DataIdentity.target``)."""
-        return {
+        """The recipe as a unit's key describes it, in the names the keys had before the
+        recipe existed, so that stored units keep their keys: ``features`` is the layout,
+        the target is the data's (``DataIdentity.target``), and ``residual_of``, added
+        later, is described only when set."""
+        fields = {
             "horizon": self.horizon,
             "features": self.layout,
             "history": self.history,
             "history_form": self.history_form,
             "input_columns": list(self.inputs),
             "scale_floor": None if self.scale_floor is None else list(self.scale_floor),
-            "residual_of": None if self.residual_of is None else self.residual_of.name,
         }
+        if self.residual_of is not None:
+            fields["residual_of"] = self.residual_of.name
+        return fields
 
     def to_dict(self) -> dict[str, Any]:
         """The recipe as a model file's metadata holds it (JSON values; ``from_dict``
