@@ -4,6 +4,7 @@ names from ``exogen.references`` (so a new reference is one class there)."""
 from __future__ import annotations
 
 import typing
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -48,3 +49,22 @@ def test_every_list_of_references_is_the_modules():
     # the references run as algorithms predict with the same objects
     for name in names:
         assert MODELS[name].factory.reference == references.REFERENCES[name]
+
+
+class DampedVelocity(references.NaiveReference):
+    """The example of docs/architecture.md ("A naive reference"), defined here."""
+
+    name = "damped_velocity"
+    label = "damped velocity"
+    summary = "damped velocity, each step half the one before"
+    needs_last_step = True
+
+    def predict(self, last_step: np.ndarray, horizon: int) -> np.ndarray:
+        return (1.0 - 0.5**horizon) * np.asarray(last_step, dtype=np.float64)
+
+
+def test_the_documented_reference_is_what_its_diff_says():
+    # after a last step of 1, steps of 0.5, 0.25, 0.125: 0.875 in 3 steps
+    np.testing.assert_allclose(DampedVelocity().predict(np.ones((2, 4)), 3), 0.875)
+    doc = (Path(__file__).parents[1] / "docs" / "architecture.md").read_text()
+    assert "return (1.0 - 0.5**horizon) * np.asarray(last_step, dtype=np.float64)" in doc
