@@ -27,7 +27,21 @@ import numpy as np
 from exogen.errors import UnknownNameError
 
 
-class NaiveReference:
+class OnePerClass:
+    """An object of which a class needs one: equal to any other of its class (a copy
+    sent to a worker or read back from a file included), and shown by its class."""
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self)
+
+    def __hash__(self) -> int:
+        return hash(type(self).__qualname__)
+
+
+class NaiveReference(OnePerClass):
     """A prediction of the change ``horizon`` steps ahead from the last step alone."""
 
     #: how configs, results and messages name it
@@ -43,15 +57,6 @@ class NaiveReference:
         """The predicted change of each output (one row per row of ``last_step``, the
         last step of each output; a reference that does not read it takes its shape)."""
         raise NotImplementedError
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}()"
-
-    def __eq__(self, other: object) -> bool:  # one object per class: equal by class
-        return type(other) is type(self)
-
-    def __hash__(self) -> int:
-        return hash(type(self).__qualname__)
 
 
 class Persistence(NaiveReference):

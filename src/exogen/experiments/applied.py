@@ -42,7 +42,6 @@ from exogen.references import REFERENCES
 from exogen.samples import (
     DELTA_TARGETS,
     RowMargin,
-    build_samples,
     output_quantities,
     rollout_windows,
 )
@@ -214,15 +213,8 @@ def _direct(model: Applicable, part: pd.DataFrame, horizon: int) -> tuple[np.nda
     """(truth, prediction, last step) of the rows of one task with the model's history,
     a predecessor (the reference's last step) and ``horizon`` rows ahead."""
     recipe = model.recipe
-    samples = build_samples(
-        part,
-        inputs=recipe.inputs,
-        target=recipe.target,
-        history=recipe.history,
-        history_form=recipe.history_form,
-        horizon=horizon,
-        margin=RowMargin(before=max(recipe.rows_before, 1), after=horizon),
-    )
+    margin = RowMargin(before=max(recipe.rows_before, 1), after=horizon)
+    samples = recipe.samples(part, horizon, margin)
     values = recipe.sample_features(samples)
     guess = model.predict_features(values) if len(values) else samples.Y
     last = samples.last_step if samples.last_step is not None else np.full_like(samples.Y, np.nan)

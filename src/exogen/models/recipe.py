@@ -35,8 +35,10 @@ from exogen.samples import (
     HISTORY_FORMS,
     STEPS_PER_SECOND,
     TARGETS,
+    RowMargin,
     Samples,
     build_features,
+    build_samples,
     history_names,
     is_difference,
     model_inputs,
@@ -184,15 +186,23 @@ class ModelRecipe:
     def frame_features(self, frame: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
         """The frame rows that have ``rows_before`` rows before them in their segment,
         and their features (no future row is needed)."""
-        built = build_features(
-            frame,
-            inputs=self.inputs,
-            target=self.target,
-            history=self.history,
-            history_form=self.history_form,
-            before=self.rows_before,
-        )
+        built = build_features(frame, **self._inputs_of, before=self.rows_before)
         return built.row, self.features(built.X, built.last_step)
+
+    def samples(self, frame: pd.DataFrame, horizon: int, margin: RowMargin) -> Samples:
+        """The samples of a frame of one task at ``horizon`` (``exogen.samples.
+        build_samples``) with the inputs, history and target the model reads."""
+        return build_samples(frame, **self._inputs_of, horizon=horizon, margin=margin)
+
+    @property
+    def _inputs_of(self) -> dict[str, Any]:
+        """What the sample builders take of the recipe."""
+        return {
+            "inputs": self.inputs,
+            "target": self.target,
+            "history": self.history,
+            "history_form": self.history_form,
+        }
 
     def features_at(self, values: np.ndarray, now: int) -> np.ndarray:
         """The features at time ``now`` of trajectories of every input column (``INPUTS``

@@ -39,7 +39,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from exogen.errors import UnknownNameError
 from exogen.models.registry import build_model, get_spec
-from exogen.references import ConstantVelocity
+from exogen.references import ConstantVelocity, OnePerClass
 
 #: the contiguous inner folds of the ridge reference's choice of alpha (the study's
 #: default ``tuning.inner_folds``)
@@ -109,7 +109,7 @@ class ResidualRegressor(RegressorMixin, BaseEstimator):
         return tags
 
 
-class ResidualBase:
+class ResidualBase(OnePerClass):
     """What a residual model starts from: a reference whose prediction it adds to its own
     correction. ``needs_last_step``: the reference reads the last step of each output,
     fed as the leading columns of ``X`` (``reference_columns="outputs"``); otherwise it
@@ -134,15 +134,6 @@ class ResidualBase:
             self.reference(horizon, column_min_std),
             reference_columns="outputs" if self.needs_last_step else None,
         )
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}()"
-
-    def __eq__(self, other: object) -> bool:  # one object per class: equal by class
-        return type(other) is type(self)
-
-    def __hash__(self) -> int:
-        return hash(type(self).__qualname__)
 
 
 class ConstantVelocityBase(ResidualBase):
