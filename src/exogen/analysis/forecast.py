@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import pandas as pd
 
-from exogen import references as naive
 from exogen.analysis.matrices import algorithms
 from exogen.analysis.uncertainty import (
     CellBootstrap,
@@ -30,6 +29,8 @@ from exogen.analysis.uncertainty import (
     pooled_median,
 )
 from exogen.models.registry import display_name
+from exogen.references import REFERENCE_NAMES as NAIVE_NAMES
+from exogen.references import REFERENCES as NAIVE
 from exogen.results import (
     ALL_OUTPUTS,
     KIND_COLUMNS,
@@ -40,8 +41,8 @@ from exogen.results import (
 
 #: the naive predictors (``exogen.references``), the strongest on one-step PeARL changes
 #: (constant velocity) first
-REFERENCES: tuple[str, ...] = tuple(reversed(naive.REFERENCE_NAMES))
-REFERENCE_NAMES = {name: f"{naive.REFERENCES[name].label} ({name})" for name in REFERENCES}
+REFERENCES: tuple[str, ...] = tuple(reversed(NAIVE_NAMES))
+REFERENCE_NAMES = {name: f"{NAIVE[name].label} ({name})" for name in REFERENCES}
 #: milliseconds per step of the horizon (the devices log rows at 20 Hz)
 STEP_MS = 50
 #: the order prediction kinds are shown in; other kinds follow alphabetically
