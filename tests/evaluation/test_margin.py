@@ -1,6 +1,8 @@
 """The rows every sample of a study needs around it follow from its models' recipes and
-its references: the history and longest horizon, and one row back wherever constant
-velocity reads the last step (as an algorithm, a yardstick or a residual base)."""
+its references: the history and longest horizon, and one row back wherever the last step
+is read: a real one for a residual of constant velocity; for constant velocity as an
+algorithm or a yardstick, unless its start is ``at_rest`` (a step of 0 at a segment's
+first row)."""
 
 from __future__ import annotations
 
@@ -25,10 +27,16 @@ SYNTHETIC = {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}
         ({"algorithms": ["ridge"], "residual_of": "same_step"}, (1, 1)),  # as if knn ran
         ({"algorithms": ["knn"], "residual_of": "ridge", "history": 2}, (2, 1)),
         ({"target": "backward_delta", "algorithms": ["ridge"]}, (1, 0)),
+        ({"algorithms": ["same_step"], "reference_start": "at_rest"}, (0, 1)),
+        ({"references": ["same_step"], "reference_start": "at_rest"}, (0, 1)),
+        ({"residual_of": "same_step", "reference_start": "at_rest"}, (1, 1)),  # a real step
+        ({"preset": "paper", "algorithms": ["knn", "same_step"]}, (0, 1)),  # at rest
     ],
 )
 def test_the_margin_is_what_the_models_and_references_read(fields, margin):
-    config = build_config({"dataset": SYNTHETIC, "selection": {"kind": "all"}, **fields})
+    # a case that names a preset takes its references; the others measure none, skipping
+    base = {} if "preset" in fields else {"references": [], "reference_start": "skip"}
+    config = build_config({"dataset": SYNTHETIC, "selection": {"kind": "all"}, **base, **fields})
     plan = resolve_study(config)
     assert (plan.margin.before, plan.margin.after) == margin
 

@@ -32,7 +32,7 @@ import os
 import textwrap
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
 
 import yaml
 from pydantic import (
@@ -63,7 +63,9 @@ SEED_MAX = 2**32 - 1
 
 #: what each preset changes from the ``StudyConfig`` defaults (which are preset ``paper``)
 PRESETS: dict[str, dict[str, Any]] = {
-    "paper": {},
+    # the paper's protocol, with the naive references measured beside the six models on
+    # the same samples (at rest at a segment's first row: the paper's samples unchanged)
+    "paper": {"references": ["zero_delta", "same_step"], "reference_start": "at_rest"},
     "full": {
         "selection": {"kind": "all"},
         "approximations": {"svr": "svr_nystroem", "gpr": "gpr_sparse"},
@@ -97,12 +99,26 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "prediction",
     "rollout_stride",
     "references",
+    "reference_start",
     "residual_of",
     "training",
     "intervals",
 )
 
 SelectionKind = Literal["averaged_trials", "all", "subsample"]
+#: how a training set is cut (``exogen.evaluation.folds``)
+FoldMode = Literal["contiguous", "shuffled", "whole"]
+FOLD_MODES: tuple[str, ...] = get_args(FoldMode)
+#: the fold mode that holds nothing out: one model of the whole training set, scored
+#: only on the tasks it never saw
+WHOLE = "whole"
+
+
+def fold_count(mode: str, n_folds: int) -> int:
+    """How many fold models a training set has: ``n_folds``, or one for ``whole``."""
+    return 1 if mode == WHOLE else n_folds
+
+
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
 if TYPE_CHECKING:
@@ -110,6 +126,11 @@ if TYPE_CHECKING:
 else:
     #: the naive references of ``exogen.references``, by name
     Reference = Literal[REFERENCE_NAMES]
+#: what constant velocity extrapolates at a segment's first row, which has no step before
+#: it in its segment: ``skip`` leaves such rows out of every sample (a margin of one row
+#: back); ``at_rest`` keeps them and extrapolates a step of 0 there (the device at rest
+#: after a pause), so that a study without history scores exactly its samples
+ReferenceStart = Literal["skip", "at_rest"]
 HistoryForm = Literal["differences", "lagged"]
 Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
@@ -232,7 +253,7 @@ class StudyConfig(Strict):
     selection: SelectionConfig = Field(default_factory=SelectionConfig)
     target: Target = "forward_delta"
     inputs: str | list[str] = "paper"
-    folds: Literal["contiguous", "shuffled"] = "contiguous"
+    folds: FoldMode = "contiguous"
     n_folds: int = Field(5, ge=2, strict=True)
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, StrictInt] = Field(default_factory=dict)
@@ -250,6 +271,7 @@ class StudyConfig(Strict):
     prediction: list[Prediction] = Field(default_factory=lambda: list(DIRECT), min_length=1)
     rollout_stride: int = Field(20, ge=1, strict=True)
     references: list[Reference] = Field(default_factory=list)
+    reference_start: ReferenceStart = "skip"
     #: None: every model as registered; else each regressor (not the references
     #: zero_delta, same_step, ridge) learns what this reference misses and adds it back:
     #: a residual base of ``exogen.models.residual`` (checked when the study is resolved)
@@ -283,10 +305,10 @@ class StudyConfig(Strict):
                     "field 'prediction': 'rollout' needs target 'forward_delta' (got "
                     f"{self.target!r})"
                 )
-            if self.folds != "contiguous":
+            if self.folds == "shuffled":
                 raise ValueError(
                     "field 'prediction': 'rollout' scores whole stretches of a held-out "
-                    "block: folds must be 'contiguous' (got 'shuffled')"
+                    "block: folds must be 'contiguous' or 'whole' (got 'shuffled')"
                 )
             if self.selection.kind != "all":
                 raise ValueError(
@@ -304,6 +326,22 @@ class StudyConfig(Strict):
                 "and history 0"
             )
         return self
+
+    @model_validator(mode="after")
+    def _whole_holds_nothing_out(self) -> StudyConfig:
+        """A model of the whole training set has no held-out fold to calibrate on."""
+        if self.folds == WHOLE and self.intervals:
+            raise ValueError(
+                "field 'folds': 'whole' holds no fold out, and the intervals are calibrated "
+                "on held-out folds (field 'intervals'); valid: folds 'contiguous' or "
+                "'shuffled', or intervals []"
+            )
+        return self
+
+    @property
+    def fold_models(self) -> int:
+        """How many fold models each training set has (``fold_count``)."""
+        return fold_count(self.folds, self.n_folds)
 
     @field_validator("intervals")
     @classmethod
@@ -436,6 +474,12 @@ class StudyConfig(Strict):
             text += "; overridden: " + ", ".join(f"{k}={v}" for k, v in changed.items())
         return text
 
+    def _describe_folds(self) -> str:
+        if self.folds == WHOLE:
+            return "the whole training set (no fold held out; scored on unseen tasks only)"
+        seed = f" (seed {self.seed})" if self.folds == "shuffled" else ""
+        return f"{self.n_folds} {self.folds} folds{seed}"
+
     def choices(self) -> dict[str, Any]:
         """The evaluation choices, as plain values (for provenance and the summary)."""
         return {
@@ -443,8 +487,7 @@ class StudyConfig(Strict):
             "selection": self.selection.describe(),
             "target": self.target,
             "inputs": list(self.input_columns),
-            "folds": f"{self.n_folds} {self.folds} folds"
-            + (f" (seed {self.seed})" if self.folds == "shuffled" else ""),
+            "folds": self._describe_folds(),
             "r2_averaging": self.r2_averaging,
             "max_train_samples": dict(self.max_train_samples),
             "max_test_samples": _describe_test_cap(self.max_test_samples),
@@ -573,6 +616,8 @@ def build_config(raw: Mapping[str, Any] | None = None, *, source: str = "config"
     for nested in ("selection", "tuning"):  # a partial sub-config completes the preset's
         if isinstance(science.get(nested), Mapping):
             merged[nested] = {**PRESETS[preset].get(nested, {}), **science[nested]}
+    if "references" not in science and merged.get("target", "forward_delta") not in DELTA_TARGETS:
+        merged["references"] = []  # the preset's references step aside for other targets
     try:
         return StudyConfig(**merged)
     except ValidationError as exc:

@@ -29,6 +29,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
+from exogen.config.study import WHOLE
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.recipe import ModelRecipe
@@ -59,6 +60,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "prediction": "forecast.direct, forecast.rollout_horizons",
     "rollout_stride": "forecast.rollout_stride",
     "references": "forecast.references, data.margin",
+    "reference_start": "forecast.reference_start (described only when at_rest), data.margin",
     "residual_of": "forecast.recipe.residual_of (regressors only), forecast.recipe, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
@@ -88,6 +90,9 @@ class Forecast:
     #: the levels of the conformal intervals the unit scores, with the OOD flag (empty:
     #: none; ``exogen.evaluation.conformal``)
     intervals: tuple[float, ...] = ()
+    #: what constant velocity extrapolates at a segment's first row
+    #: (``StudyConfig.reference_start``; it decides the samples' last step)
+    reference_start: str = "skip"
 
     @property
     def horizon(self) -> int:
@@ -97,7 +102,7 @@ class Forecast:
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had (the recipe's key fields do the same, ``ModelRecipe.key_fields``)
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"intervals": []}
+_DESCRIBED_WHEN_SET: dict[str, Any] = {"intervals": [], "reference_start": "skip"}
 
 
 def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
@@ -112,6 +117,7 @@ def _describe_forecast(forecast: Forecast) -> dict[str, Any]:
             "rollout_horizons": forecast.rollout_horizons,
             "rollout_stride": forecast.rollout_stride,
             "intervals": forecast.intervals,
+            "reference_start": forecast.reference_start,
         }
     )
     return {
@@ -196,6 +202,10 @@ class _Unit:
 
     KIND: ClassVar[str]
     KEY_FIELDS: ClassVar[tuple[str, ...]]
+    #: the modules that compute a unit of this kind, whose import closure is the code its
+    #: key holds (``exogen.store.identity``): ``work`` runs it, ``resolved`` builds the
+    #: samples it reads; its dataset's modules are added
+    CODE: ClassVar[tuple[str, ...]] = ("exogen.evaluation.work", "exogen.evaluation.resolved")
     NOT_IN_KEY: ClassVar[dict[str, str]] = {
         "params": "the parameters as given; the key holds them resolved (resolved_params)",
     }
@@ -231,7 +241,9 @@ class _Unit:
             for name in self.KEY_FIELDS
         }
         values["forecast"] = _describe_forecast(self.forecast)
-        return canonical({"kind": self.KIND, "code": code_entry(), **values})
+        data: DataIdentity | None = getattr(self, "data", None)
+        code = code_entry(self.CODE, data.dataset if data is not None else None)
+        return canonical({"kind": self.KIND, "code": code, **values})
 
     @functools.cached_property
     def key(self) -> str:
@@ -383,6 +395,7 @@ def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
         rollout_horizons=tuple(config.horizons) if rolls_out else (),
         rollout_stride=config.rollout_stride if rolls_out else 0,
         intervals=tuple(config.intervals),
+        reference_start=config.reference_start,
     )
 
 
@@ -475,7 +488,7 @@ def fit_units(
             forecast = forecast_of(plan, algorithm, horizon)
             units += [
                 _fit_unit(plan, (algorithm, training, fold), chosen, (forecast, data[training]))
-                for fold in range(plan.config.n_folds)
+                for fold in range(plan.config.fold_models)
             ]
     return units
 
@@ -491,6 +504,8 @@ def _fit_unit(
     forecast, data = reads
     algorithm, training, fold = where
     test_tasks = (training.destination,) if training.destination else plan.tasks
+    if config.folds == WHOLE:  # nothing of a member is held out: score the others only
+        test_tasks = tuple(t for t in test_tasks if t not in training.own_tasks())
     adapt = bool(training.shots) and algorithm in config.training.adapt_algorithms()
     return FitUnit(
         participant=training.participant,
@@ -498,7 +513,7 @@ def _fit_unit(
         home_task=training.name,
         members=training.members,
         fold=fold,
-        n_folds=config.n_folds,
+        n_folds=config.fold_models,
         fold_mode=config.folds,
         params=plan.params[algorithm],
         resolved_params=plan.resolved_params[algorithm],
