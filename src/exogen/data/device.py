@@ -42,23 +42,21 @@ RANGES: dict[str, tuple[float, str]] = {
 }
 
 #: per column of ``INPUTS``, the largest magnitude ``check_device_values`` lets through
-_ROW_BOUNDS = np.array([RANGES[c][0] if c in RANGES else ABSURD_MAGNITUDE for c in INPUTS])
+_ROW_BOUNDS: list[float] = [RANGES[c][0] if c in RANGES else ABSURD_MAGNITUDE for c in INPUTS]
 #: the positions of the thresholds in a row of ``INPUTS``
-_ROW_THRESHOLDS = np.array([INPUTS.index(c) for c in ROBOT_ACTION])
+_ROW_THRESHOLDS: list[int] = [INPUTS.index(c) for c in ROBOT_ACTION]
 
 
 def device_row_ok(row: np.ndarray) -> bool:
     """Whether one finite row of the ``INPUTS`` columns passes ``check_device_values``,
     in microseconds: a controller's stream checks every row it is given, and calls
-    ``check_device_values`` (for its message) only on a row that fails."""
-    if not np.all(np.abs(row) <= _ROW_BOUNDS):
+    ``check_device_values`` (for its message) only on a row that fails. Plain Python on
+    the 12 values: numpy's cost per call on arrays this small is several times theirs."""
+    values = row.tolist()
+    if any(abs(value) > bound for value, bound in zip(values, _ROW_BOUNDS, strict=True)):
         return False
-    thresholds = row[_ROW_THRESHOLDS]
     low, high = THRESHOLD_RANGE
-    return bool(
-        np.all(thresholds == np.round(thresholds))
-        and np.all((thresholds >= low) & (thresholds <= high))
-    )
+    return all(low <= values[i] <= high and values[i] == round(values[i]) for i in _ROW_THRESHOLDS)
 
 
 def check_device_values(
