@@ -65,7 +65,7 @@ def test_a_non_finite_signal_is_named_by_column_and_row(model, frame):
     holed = frame.copy()
     holed.loc[5, "biceps_effort"] = np.nan
     message = refused(DataError, lambda: model.predict(holed), "non-finite value nan")
-    assert "column 'biceps_effort', row 5" in message
+    assert "column 'biceps_effort', row 5" in message and "built by hand" in message
 
 
 @pytest.mark.parametrize("horizon", [2.5, 0, -1, True, "3"])

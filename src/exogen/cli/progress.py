@@ -8,7 +8,9 @@ those left to compute: units reused from the store are counted apart (in its lab
 that the estimate of the time left, which rich takes from the measured pace of the bar,
 is not thrown by a burst of reused units at the start. Without a terminal (a log, a pipe)
 or with ``--no-progress``: one line per step as it starts, with the time since the
-first, and a last line with the total; with ``-q``, nothing.
+first, and a last line with the total; with ``-q``, nothing. The step that loads and
+checks the data is where bad input is found, and bad input gets one line: its line is
+written only once it is done, and its bar is taken away if it fails.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from collections.abc import Callable
 from types import TracebackType
 from typing import TYPE_CHECKING
 
+import typer
 from rich.console import Console
 from rich.progress import (
     BarColumn,
@@ -34,6 +37,13 @@ from exogen.cli.common import err_console, is_quiet
 if TYPE_CHECKING:  # the execution layer (and scikit-learn) only when a study runs
     from exogen.execution.execute import Progress
 
+#: one flag, not the ``--progress/--no-progress`` pair: the bar is the default, and a pair
+#: takes a column of its own in every help table
+NO_PROGRESS_FLAG = typer.Option(
+    False,
+    "--no-progress",
+    help="No progress bar: one line per step as it starts instead (for logs).",
+)
 #: the words of each step on the console
 STEP_WORDS = {
     "loading": "loading and checking the data",
@@ -80,6 +90,9 @@ class ProgressBars:
         value: BaseException | None,
         traceback: TracebackType | None,
     ) -> None:
+        failed_loading = kind is not None and self._step is not None and self._step[1] == "loading"
+        if failed_loading and self._task is not None:  # bad input: the error is the only line
+            self._bars.remove_task(self._task)
         self._bars.stop()
         if self.lines and self._step is not None and kind is None:
             self._line(f"done after {self._elapsed()}")
@@ -97,12 +110,14 @@ class ProgressBars:
             )
 
     def _start(self, event: Progress) -> None:
-        """A new step: its bar, or its line."""
+        """A new step: its bar, or its line (the loading step's once it is done)."""
         if self._task is not None:  # the finished step's bar stays, full
             self._bars.update(self._task, total=1, completed=1)
+        if self.lines and self._step is not None and self._step[1] == "loading":
+            self._line(f"{STEP_WORDS['loading']} (done at {self._elapsed()})")
         self._step = (event.stage, event.step)
         self._task = self._bars.add_task(self._describe(event), total=event.total or None)
-        if self.lines:
+        if self.lines and event.step != "loading":
             units = f", {event.total} units" if event.total else ""
             self._line(f"{STEP_WORDS.get(event.step, event.step)}{units} (at {self._elapsed()})")
 

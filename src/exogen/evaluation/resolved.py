@@ -22,19 +22,17 @@ from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
 from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.memory import check_samples_memory
 from exogen.evaluation.ood import FLAG_LEVEL
+from exogen.evaluation.recipes import check_residual_adapt, study_margin, study_recipes
 from exogen.models import registry as model_registry
 from exogen.models.recipe import ModelRecipe
-from exogen.models.residual import ResidualBase, residual_base
-from exogen.references import REFERENCES
 from exogen.samples import (
-    DELTA_TARGETS,
     RowMargin,
     Samples,
     Windows,
     averaged_trials,
     build_samples,
-    default_margin,
     rollout_windows,
     subsample,
 )
@@ -136,22 +134,9 @@ class ResolvedStudy:
 
     @property
     def margin(self) -> RowMargin:
-        """The rows every sample of the study needs around it in its segment: the target's
-        history and longest horizon, and a row before wherever the last step is read: by a
-        model that learns the residual of a base reading it (a real step), or by a naive
-        reference extrapolating it, as an algorithm or a yardstick (a real step unless
-        ``reference_start`` is ``at_rest``: a step of 0 at a segment's first row). The same
-        for every horizon and algorithm, so that all are scored on the same samples."""
-        config = self.config
-        least = default_margin(config.target, config.history, max(config.horizons))
-        base = residual_base(config.residual_of) if config.residual_of else None
-        real = base is not None and base.needs_last_step
-        extrapolates = any(REFERENCES[name].needs_last_step for name in config.references) or any(
-            recipe.reads_last_step and recipe.residual_of is None
-            for recipe in self.recipes.values()
-        )
-        needs = real or (extrapolates and config.reference_start == "skip")
-        return RowMargin(before=max(least.before, int(needs)), after=least.after)
+        """The rows every sample of the study needs around it in its segment, the same
+        for every horizon and algorithm (``evaluation.recipes.study_margin``)."""
+        return study_margin(self.config, self.recipes.values())
 
 
 # ---- resolving a config ---------------------------------------------------------------
@@ -199,7 +184,7 @@ def resolve_study(
     adaptable = [n for n in params if adapt and _adapts(registry, n, params[n])]
     scope = StudyScope(participants, tasks, tuple(params), tuple(adaptable))
     config.training.check(scope)
-    _check_residual_adapt(config, adaptable, registry)
+    check_residual_adapt(config, [n for n in adaptable if _is_regressor(registry, n)])
     return ResolvedStudy(
         config=config,
         dataset=dataset,
@@ -214,72 +199,10 @@ def resolve_study(
             p: config.training.training_sets(p, StudyScope(participants, tasks))
             for p in participants
         },
-        recipes=_recipes(config, registry, tuple(params)),
+        recipes=study_recipes(
+            config, {name: registry.get_spec(name) for name in params}, sample_horizons(config)
+        ),
     )
-
-
-def _recipes(
-    config: StudyConfig, registry: ModelRegistry, names: Sequence[str]
-) -> dict[tuple[str, int], ModelRecipe]:
-    """The recipe of every algorithm at every horizon samples are built for."""
-    base = _residual_base(config)
-    return {
-        (name, horizon): recipe_of(config, registry.get_spec(name), horizon, base)
-        for name in names
-        for horizon in sample_horizons(config)
-    }
-
-
-def recipe_of(
-    config: StudyConfig, spec: Any, horizon: int, base: ResidualBase | None
-) -> ModelRecipe:
-    """How the models of a registry ``spec`` are fed at ``horizon``: the config's inputs,
-    history and target, the last step where the model or its residual ``base`` reads it
-    (a regressor learns the residual of ``base``; a reference stays what it is, the
-    yardstick a residual model is measured by)."""
-    reads = getattr(spec, "reads", "inputs")
-    base = base if getattr(spec, "kind", "regressor") == "regressor" else None
-    return ModelRecipe(
-        inputs=config.input_columns,
-        target=config.target,
-        horizon=horizon,
-        history=config.history,
-        history_form=config.history_form,
-        reads_inputs=reads == "inputs",
-        reads_last_step=reads == "last_step" or (base is not None and base.needs_last_step),
-        residual_of=base,
-    )
-
-
-def _residual_base(config: StudyConfig) -> ResidualBase | None:
-    """The config's ``residual_of`` (None: none); a base that extrapolates the last step
-    needs a target of changes."""
-    if config.residual_of is None:
-        return None
-    try:
-        base = residual_base(config.residual_of)
-    except UnknownNameError as exc:
-        raise ConfigError(f"field 'residual_of': {exc}") from None
-    if base.needs_last_step and config.target not in DELTA_TARGETS:
-        raise ConfigError(
-            f"field 'residual_of': {base.name!r} extrapolates forward deltas: target must "
-            f"be one of {', '.join(DELTA_TARGETS)} (got {config.target!r})"
-        )
-    return base
-
-
-def _check_residual_adapt(
-    config: StudyConfig, adaptable: Sequence[str], registry: ModelRegistry
-) -> None:
-    """A residual model is not updated online (its correction would need the reference's
-    prediction of every shot): a study cannot ask for both."""
-    adapted = [n for n in adaptable if config.residual_of and _is_regressor(registry, n)]
-    if adapted:
-        raise ConfigError(
-            f"field 'training.adapt': {', '.join(map(repr, adapted))} learn(s) the residual "
-            f"of {config.residual_of!r} (field 'residual_of') and cannot be updated online; "
-            "valid: adapt [] or residual_of null"
-        )
 
 
 def _is_regressor(registry: ModelRegistry, name: str) -> bool:
@@ -418,6 +341,8 @@ def study_samples(
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
     margin = plan.margin
+    rows = {key: len(frame) for key, frame in frames.items()}
+    check_samples_memory(config, rows, len(sample_horizons(config)))
     samples = {}
     for (participant, task), frame in frames.items():
         for horizon in sample_horizons(config):
@@ -472,7 +397,8 @@ def _check_feasible(plan: ResolvedStudy, samples: Samples, source: str | None) -
 def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     """Every held-out fold (and inner tuning fold, when a model is tuned) of the selected
     samples must hold at least ``MIN_SCORED`` samples: R^2 on one sample is no score."""
-    folds = max(config.fold_models, config.tuning.inner_folds if tuned else 0)
+    inner = tuned and config.tuning.inner_folds > config.fold_models
+    folds = config.tuning.inner_folds if inner else config.fold_models
     needed = MIN_SCORED * folds
     if len(samples) >= needed:
         return
@@ -482,9 +408,12 @@ def _check_scorable(config: StudyConfig, samples: Samples, tuned: bool) -> None:
     )
     if selection.kind == "subsample" and selection.n is not None and selection.n > len(samples):
         field = "n_folds"  # the whole task is used: the folds ask too much of it
+    if inner and folds > len(samples) // MIN_SCORED:  # the inner folds ask too much
+        field = "tuning.inner_folds"
+    kind = "inner tuning folds" if inner else "folds"
     raise ConfigError(
         f"field {field!r}: participant {samples.participant}, task {samples.task} gives "
-        f"{len(samples)} sample(s), too few for {folds} folds of at least {MIN_SCORED} "
+        f"{len(samples)} sample(s), too few for {folds} {kind} of at least {MIN_SCORED} "
         f"samples each; valid: at least {needed}"
     )
 

@@ -16,6 +16,7 @@ moment loses only the units in flight.
 
 from __future__ import annotations
 
+import logging
 import os
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -26,7 +27,7 @@ from joblib import Parallel, cpu_count, delayed, parallel_config
 from threadpoolctl import threadpool_limits
 
 from exogen.config.study import RunOptions
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, ExogenError
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData
 from exogen.execution.orphans import watch_parent
@@ -34,6 +35,7 @@ from exogen.store.identity import change_reason
 from exogen.store.unit_store import UnitStore
 
 Work = Callable[..., dict[str, Any]]
+_log = logging.getLogger(__name__)
 
 
 #: the steps of a study, in order, as its progress events name them
@@ -173,9 +175,32 @@ def _records(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     return _joblib_map(batch, options)
 
 
+def worker_count(n_jobs: int) -> int:
+    """The workers of ``n_jobs`` (-1: one per CPU), at most one per CPU this process may
+    use (its affinity and container quota, as joblib counts them): more only share the
+    CPUs, each with its own memory (``-j 100000`` started 21 workers, 5 GB, on 2 cores,
+    and took ten times longer than ``-j 2``). Capping is said once per process."""
+    available = cpu_count()
+    if n_jobs == -1 or n_jobs <= available:
+        return available if n_jobs == -1 else n_jobs
+    if n_jobs not in _CAPPED:
+        _CAPPED.add(n_jobs)
+        _log.warning(
+            "n_jobs %d is more than the %d CPU(s) available: %d workers",
+            n_jobs,
+            available,
+            available,
+        )
+    return available
+
+
+#: the ``n_jobs`` values already said to be capped
+_CAPPED: set[int] = set()
+
+
 def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
-    workers = cpu_count() if options.n_jobs == -1 else options.n_jobs
+    workers = worker_count(options.n_jobs)
     # every worker watches this process from its start (exogen.execution.orphans)
     with parallel_config(backend="loky", initializer=watch_parent, initargs=(os.getpid(),)):
         parallel = Parallel(n_jobs=min(workers, len(units)), return_as="generator_unordered")
@@ -185,10 +210,22 @@ def _joblib_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         )
 
 
+def _killed(unit: TuneUnit | FitUnit) -> str:
+    """What to say when every worker that computed ``unit`` died (dask gives up after
+    ``distributed.scheduler.allowed-failures`` of them): most often the memory."""
+    fold = f", fold {unit.fold}" if isinstance(unit, FitUnit) else ""
+    return (
+        f"dask: the workers computing {unit.algorithm} for participant {unit.participant}, "
+        f"home task {unit.home_task}{fold} died each time (out of memory? a crash in the "
+        "model's library?); the units finished before are stored: rerun with fewer "
+        "workers (-j) or a smaller max_train_samples to resume"
+    )
+
+
 def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     work, units, unit_data, registry, store = batch
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, KilledWorker, LocalCluster, as_completed
     except ImportError:
         raise ConfigError(
             "field 'backend': 'dask' needs dask.distributed, which is not installed; "
@@ -197,21 +234,24 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
     if options.dask_address:
         client = Client(options.dask_address)
     else:
-        workers = None if options.n_jobs == -1 else options.n_jobs
+        workers = worker_count(options.n_jobs)
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
         client = Client(cluster)
     try:
         # a list of one: scattering a mapping would name the data by its keys, and every
         # participant's tasks would share one name
         shared = {p: client.scatter([data], broadcast=True)[0] for p, data in unit_data.items()}
-        futures = [
+        futures = {
             client.submit(
                 _single_threaded, work, u, shared[u.data_key], registry, store, pure=False
-            )
+            ): u
             for u in units
-        ]
+        }
         for future in as_completed(futures):
-            yield future.result()
+            try:
+                yield future.result()
+            except KilledWorker:
+                raise ExogenError(_killed(futures[future])) from None
     finally:
         client.close()
         if not options.dask_address:

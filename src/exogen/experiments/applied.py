@@ -32,7 +32,7 @@ from exogen.errors import ConfigError, DataError
 from exogen.evaluation.metrics import ErrorStats, reference_sse, skill, skill_average
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
 from exogen.experiments.entry_checks import (
-    check_rows_once,
+    check_task_values,
     checked_frame,
     checked_scored,
     checked_steps,
@@ -111,7 +111,7 @@ def task_frames(frame: Any, signals: Sequence[str], entry: str) -> list[pd.DataF
     checked_frame(frame, [PARTICIPANT, TASK, RECORDING, BLOCK, ROW, *signals], entry)
     parts = [part for _, part in frame.groupby([PARTICIPANT, TASK], sort=False, observed=True)]
     for part in parts:
-        check_rows_once(part, entry)
+        check_task_values(part, entry)
     return [part.reset_index(drop=True) for part in parts]
 
 

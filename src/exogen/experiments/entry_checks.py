@@ -21,7 +21,7 @@ import pandas as pd
 
 from exogen.config.study import MIN_SCORED
 from exogen.data.device import check_device_values, device_row_ok
-from exogen.data.schema import INPUTS, ROW, SIGNALS, STATE
+from exogen.data.schema import INPUTS, ROW, STATE
 from exogen.errors import ConfigError, DataError
 
 #: what ``step`` takes as its second argument, in this order
@@ -29,9 +29,9 @@ ACTIONS: tuple[str, ...] = INPUTS[len(STATE) :]
 
 
 def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFrame:
-    """``frame`` if it is a non-empty ``DataFrame`` with ``columns``, and finite values in
-    them within the device's ranges; else a ``DataError`` (a ``ConfigError`` for another
-    type) naming what is wrong. Each task's rows are checked by ``check_rows_once``."""
+    """``frame`` if it is a non-empty ``DataFrame`` with ``columns``; else a ``DataError``
+    (a ``ConfigError`` for another type) naming what is wrong. The values of each task's
+    part are checked by ``check_task_values``."""
     if not isinstance(frame, pd.DataFrame):
         raise ConfigError(
             f"argument 'frame': {entry} takes a pandas DataFrame (a canonical task frame, "
@@ -47,25 +47,14 @@ def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFram
         )
     if frame.empty:
         raise DataError(f"the frame has no rows: {entry} needs at least one", file=source)
-    signals = [name for name in columns if name in SIGNALS]
-    values = frame.loc[:, signals].to_numpy(dtype=np.float64)
-    bad = np.argwhere(~np.isfinite(values))
-    if len(bad):
-        row, column = (int(i) for i in bad[0])
-        raise DataError(
-            f"non-finite value {float(values[row, column])!r}: {entry} needs finite signals "
-            f"({len(bad)} such value(s))",
-            file=source,
-            column=signals[column],
-            row=row,
-        )
-    check_device_values(frame, source or f"the frame given to {entry}")
     return frame
 
 
-def check_rows_once(frame: pd.DataFrame, entry: str) -> None:
-    """One task's frame: a row of a recording given twice (frames concatenated with
-    ``pd.concat``) would join two copies into one stretch of time: refused, naming it."""
+def check_task_values(frame: pd.DataFrame, entry: str) -> None:
+    """One task's frame: each of its rows once (a row of a recording given twice, frames
+    concatenated with ``pd.concat``, would join two copies into one stretch of time),
+    then the checks of every loader (``exogen.data.device.check_device_values``: finite
+    values within the device's ranges, rows that follow one another)."""
     source = frame.attrs.get("source")
     rows = frame[ROW].to_numpy()
     repeated = pd.Index(rows).duplicated()
@@ -79,6 +68,7 @@ def check_rows_once(frame: pd.DataFrame, entry: str) -> None:
             file=source,
             column=ROW,
         )
+    check_device_values(frame, source or f"the frame given to {entry}")
 
 
 def checked_steps(value: Any, name: str, entry: str) -> int:

@@ -49,7 +49,7 @@ from exogen.evaluation.work import (
 )
 from exogen.experiments import applied
 from exogen.experiments.entry_checks import (
-    check_rows_once,
+    check_task_values,
     checked_features,
     checked_frame,
     checked_levels,
@@ -175,7 +175,7 @@ class FittedModel:
         signals = [*recipe.inputs, *output_quantities(recipe.target), RECORDING, BLOCK]
         # the checks of every entry (and of every loader): a frame built by hand gets them
         checked_frame(frame, signals, "predict")
-        check_rows_once(frame, "predict")
+        check_task_values(frame, "predict")
         rows, values = recipe.frame_features(frame)
         table = pd.DataFrame(np.nan, index=range(len(frame)), columns=list(self.outputs))
         position = pd.Index(frame[ROW]).get_indexer(rows)
