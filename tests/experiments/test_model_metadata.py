@@ -2,7 +2,7 @@
 from the model's recipe and training record; at load, a file whose metadata was edited
 (and its checksum recomputed, as someone who knows the format would) is refused where
 the metadata contradicts its own config or the estimator. Model files of format 2
-written before the recipe existed (``tests/fixtures/format2_models``, by exogen 0.x of
+written before the recipe existed (``tests/fixtures/format2_models``, by exogen 0.1.0 at
 commit 228140a) still load, and predict what a model fitted now on the same data does.
 """
 
