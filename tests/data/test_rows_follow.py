@@ -119,7 +119,7 @@ def frame() -> pd.DataFrame:
         (
             lambda f: pd.concat([f.iloc[:10], f.iloc[9:]]),
             10,
-            "row 9 follows row 9 within one threshold block of a recording: the same row twice",
+            "row 9 appears twice (positions 9 and 10)",  # exogen.experiments.entry_checks
         ),
     ],
     ids=["every 5th row", "rows 20-29 dropped", "a row twice"],

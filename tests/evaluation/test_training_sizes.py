@@ -122,7 +122,7 @@ def test_the_sizes_are_those_the_units_train_on(fields):
 
 def test_a_fitted_model_is_checked_against_all_its_samples():
     """``exogen.fit_model`` trains on every sample of its tasks (``check_fit_sizes``)."""
-    from exogen.experiments.fitted import _fit_unit, fit_config
+    from exogen.experiments.fitted import _model_of, fit_config
 
     config = fit_config(
         build_config({"dataset": {"name": "synthetic", "params": {"participants": 1}}}),
@@ -136,7 +136,8 @@ def test_a_fitted_model_is_checked_against_all_its_samples():
     samples = study_samples(plan, frames)
     n = sum(len(samples[(1, t, 1)]) for t in plan.tasks)
     with pytest.raises(ConfigError) as caught:
-        check_fit_sizes(plan, _fit_unit(plan, "knn", 1), n)
+        _, tuning = _model_of(plan, "knn", 1)
+        check_fit_sizes(plan, ("knn", tuning), n, "the training set of participant 1 (H+V)")
     assert str(caught.value) == (
         "field 'algorithms.knn.n_neighbors': n_neighbors=1000000000 needs at least "
         f"1000000000 training samples, but the training set of participant 1 (H+V) has {n}; "

@@ -53,6 +53,7 @@ def test_an_empty_frame_is_refused(model, frame):
 def test_a_frame_given_twice_is_refused_naming_the_row(model, frame):
     doubled = pd.concat([frame, frame])
     message = refused(DataError, lambda: model.predict(doubled), "row 0 appears twice")
+    assert f"file {frame.attrs['source']}, column 'row', row {len(frame)}: " in message
     assert f"positions 0 and {len(frame)}" in message
 
 
@@ -140,3 +141,16 @@ def test_levels_are_distinct_coverages(model, frame, levels):
 @pytest.mark.parametrize("values", [np.zeros((3, 5)), np.zeros(24), [["a"] * 24]])
 def test_feature_rows_have_the_recipes_width(model, values):
     refused(ConfigError, lambda: model.predict_features(values), "of the 24 features")
+
+
+def test_fit_model_refuses_more_neighbours_than_samples_before_fitting():
+    config = exogen.build_config({"dataset": {"name": "synthetic", "params": SMALL}})
+    words = "field 'algorithms.knn.n_neighbors': n_neighbors=1000000000 needs at least"
+    message = refused(
+        ConfigError,
+        lambda: exogen.fit_model(
+            "knn", participant=1, tasks=["H"], config=config, params={"n_neighbors": 10**9}
+        ),
+        words,
+    )
+    assert "the training set of participant 1 (H)" in message

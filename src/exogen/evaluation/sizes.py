@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from exogen.config.model_params import check_sample_counts
 from exogen.evaluation.folds import pooled_fold_indices
 from exogen.evaluation.resolved import ResolvedStudy
-from exogen.evaluation.units import FitUnit, TuneUnit, UnitData, fit_units, tuning_units
+from exogen.evaluation.units import FitUnit, TuneUnit, Tuning, UnitData, fit_units, tuning_units
 from exogen.evaluation.work import member_folds
 
 
@@ -72,17 +72,19 @@ def _fixed(plan: ResolvedStudy, name: str) -> dict:
     return {p: v for p, v in plan.resolved_params[name].items() if p not in plan.grids[name]}
 
 
-def check_fit_sizes(plan: ResolvedStudy, unit: TuneUnit, n_samples: int) -> None:
-    """For a model fitted on all ``n_samples`` samples of its tasks (``exogen.fit_model``
-    and its ``unit``): a ``ConfigError`` for a parameter its training set (cut to
-    ``max_train_samples``) or its tuning's smallest inner training set (the samples in
-    one block, as ``fit_model`` tunes) cannot have."""
-    name = unit.algorithm
-    size = _capped(n_samples, unit.max_train)
-    where = f"the training set of participant {unit.participant} ({unit.home_task})"
-    check_sample_counts(name, _fixed(plan, name), unit.grid, size, where)
-    if unit.grid:
-        inner = pooled_fold_indices([n_samples], unit.inner_folds, "contiguous")
-        smallest = min(_capped(len(train), unit.max_train) for train, _ in inner)
-        where = f"the tuning's smallest of {unit.inner_folds} inner folds"
-        check_sample_counts(name, _fixed(plan, name), unit.grid, smallest, where)
+def check_fit_sizes(
+    plan: ResolvedStudy, model: tuple[str, Tuning], n_samples: int, where: str
+) -> None:
+    """For a model of ``algorithm`` fitted on all ``n_samples`` samples of its tasks
+    (``exogen.fit_model``, with its ``tuning``; ``where`` names its training set): a
+    ``ConfigError`` for a parameter its training set (cut to ``max_train_samples``) or
+    its tuning's smallest inner training set (the samples in one block, as ``fit_model``
+    tunes) cannot have."""
+    name, tuning = model
+    size = _capped(n_samples, tuning.max_train)
+    check_sample_counts(name, _fixed(plan, name), tuning.grid, size, where)
+    if tuning.grid:
+        inner = pooled_fold_indices([n_samples], tuning.inner_folds, "contiguous")
+        smallest = min(_capped(len(train), tuning.max_train) for train, _ in inner)
+        where = f"the tuning's smallest of {tuning.inner_folds} inner folds"
+        check_sample_counts(name, _fixed(plan, name), tuning.grid, smallest, where)

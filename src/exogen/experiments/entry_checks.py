@@ -67,6 +67,7 @@ def check_task_values(frame: pd.DataFrame, entry: str) -> None:
             "or exogen.score, which splits them by participant and task)",
             file=source,
             column=ROW,
+            row=at,
         )
     check_device_values(frame, source or f"the frame given to {entry}")
 

@@ -39,6 +39,7 @@ from exogen.evaluation.resolved import (
     sample_horizons,
     study_samples,
 )
+from exogen.evaluation.sizes import check_fit_sizes
 from exogen.evaluation.units import ModelBuild, Tuning, forecast_of
 from exogen.evaluation.work import (
     best_candidate,
@@ -427,6 +428,8 @@ def fit_model(
     samples = study_samples(plan, frames)
     parts = [samples[(participant, task, horizon)] for task in plan.tasks]
     build, tuning = _model_of(plan, algorithm, horizon)
+    where = f"the training set of participant {participant} ({'+'.join(plan.tasks)})"
+    check_fit_sizes(plan, (algorithm, tuning), sum(map(len, parts)), where)
     candidates: list[dict[str, Any]] = []
     if tuning.grid:
         report(f"tuning {', '.join(tuning.grid)} by inner {tuning.inner_folds}-fold CV")
