@@ -10,6 +10,7 @@ import pytest
 
 from exogen.analysis.comparison import compare_algorithm_scores
 from exogen.analysis.findings import (
+    below_zero_finding,
     cross_task_finding,
     headline_table,
     paper_finding,
@@ -154,11 +155,13 @@ def test_skill_verdict_per_reference_and_none_without_learned_rows():
         ]
     )
     assert skill_finding(table) == (
-        "Across tasks, a learned model beats the naive references on most cells at these "
-        "numbers of the tested horizons (1, 5 steps): constant velocity (same_step) at 1 of "
-        "2; persistence (zero_delta) at 2 of 2; the best median cross-task skill against "
-        "constant velocity (same_step) is +0.10 (KNN, horizon 1, direct)."
+        "Across tasks, a learned model beats on most cells constant velocity (same_step) at "
+        "50 ms (of 50 and 250 ms) and persistence (zero_delta) at every tested horizon; its "
+        "best median cross-task skill against constant velocity (same_step) is +0.10 (KNN, "
+        "50 ms ahead, direct)."
     )
+    lost = table.assign(cross_positive_share=0.1)
+    assert "constant velocity (same_step) at no tested horizon" in skill_finding(lost)
     assert skill_finding(table[table["algorithm"] == "same_step"]) is None
 
 
@@ -212,3 +215,20 @@ def test_significance_finding_says_when_no_ordering_is_significant():
     sentence = significance_finding(_rank_test(0.2, []))
     assert "does not reject equal ranks" in sentence and "p = 0.2" in sentence
     assert significance_finding(None) is None
+
+
+def test_algorithms_below_zero_on_their_own_task_are_named():
+    headline = pd.DataFrame(
+        {
+            "algorithm": ["mlp", "knn", "same_step", "lwpr"],
+            "within_task_r2": [-348.67, 17.4, -5.0, -2.5],
+            "cross_task_r2": [-91057.0, -158.6, 91.8, -14.5],
+        }
+    )
+    assert below_zero_finding(headline) == (
+        "MLP (-348.67%) and LWPR (-2.50%) score below zero R² even on held-out folds of their "
+        "own task: worse than the mean of each held-out stretch, a failure to fit, not to "
+        "transfer (docs/protocol.md section 10 says why the MLP's settings do this and which "
+        "weight decay avoids it)."
+    )  # same_step learns nothing: not named
+    assert below_zero_finding(headline[headline["algorithm"] == "knn"]) is None

@@ -68,7 +68,8 @@ def run_choice(
     check_output_folder(folder.path)
     if dataset is None:
         dataset = resolve_dataset(config.study.dataset.name, config.study.dataset.params)
-    dataset = ReadOnce(dataset)  # every candidate's study reads the same recordings
+    if not isinstance(dataset, ReadOnce):  # every candidate's study reads the same recordings
+        dataset = ReadOnce(dataset)
     studies = _studies(config, dataset, registry)
     tables = []
     for name, study in studies.items():
@@ -125,6 +126,14 @@ def _record(
         "conclusion": conclusion,
         "wall_seconds": seconds,
     }
+
+
+def answer_record(outcome: ChoiceOutcome) -> dict[str, Any]:
+    """What a study's summary says of the choice made beside it: where it is, how it
+    chose, its summary rows and its sentences (``summary.json``'s ``unseen_task_answer``)."""
+    record = json.loads(outcome.folder.record.read_text(encoding="utf-8"))
+    keep = ("chosen_by", "rule", "folds", "reference", "baseline", "summary", "conclusion")
+    return {"folder": str(outcome.folder.path), **{key: record[key] for key in keep}}
 
 
 def write_choice(folder: ChoiceDir, table: pd.DataFrame, record: dict[str, Any]) -> None:
