@@ -12,6 +12,7 @@ from sklearn.preprocessing import StandardScaler
 import exogen
 from exogen.datasets import get_dataset
 from exogen.errors import ConfigError
+from exogen.evaluation.resolved import resolve_study
 from exogen.samples import build_samples
 
 SYNTHETIC = {"participants": 1, "blocks": 2}
@@ -39,7 +40,7 @@ def test_each_training_set_has_one_model_scored_on_its_unseen_task_only(tmp_path
     ]
     assert set(r2["fold"]) == {0}
     dataset = get_dataset("synthetic", **SYNTHETIC)
-    margin = config.row_margin()
+    margin = resolve_study(config).margin
     samples = {
         task: build_samples(dataset.load_task(1, task), horizon=5, margin=margin)
         for task in ("H", "V", "E")

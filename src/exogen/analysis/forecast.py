@@ -29,6 +29,8 @@ from exogen.analysis.uncertainty import (
     pooled_median,
 )
 from exogen.models.registry import display_name
+from exogen.references import REFERENCE_NAMES as NAIVE_NAMES
+from exogen.references import REFERENCES as NAIVE
 from exogen.results import (
     ALL_OUTPUTS,
     KIND_COLUMNS,
@@ -37,12 +39,10 @@ from exogen.results import (
     with_added_columns,
 )
 
-#: the naive predictors, the strongest on one-step PeARL changes first
-REFERENCES: tuple[str, ...] = ("same_step", "zero_delta")
-REFERENCE_NAMES = {
-    "same_step": "constant velocity (same_step)",
-    "zero_delta": "persistence (zero_delta)",
-}
+#: the naive predictors (``exogen.references``), the strongest on one-step PeARL changes
+#: (constant velocity) first
+REFERENCES: tuple[str, ...] = tuple(reversed(NAIVE_NAMES))
+REFERENCE_NAMES = {name: f"{NAIVE[name].label} ({name})" for name in REFERENCES}
 #: milliseconds per step of the horizon (the devices log rows at 20 Hz)
 STEP_MS = 50
 #: the order prediction kinds are shown in; other kinds follow alphabetically

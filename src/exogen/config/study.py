@@ -34,7 +34,7 @@ import os
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Any, Literal, get_args
+from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
 
 import yaml
 from pydantic import (
@@ -49,7 +49,8 @@ from pydantic import (
 from exogen.config.text import check_depth, parse_config_text
 from exogen.data.schema import resolve_inputs
 from exogen.errors import ConfigError, ExogenError, not_a_file
-from exogen.samples import DELTA_TARGETS, RowMargin, default_margin
+from exogen.references import REFERENCE_NAMES
+from exogen.samples import DELTA_TARGETS
 from exogen.strict import Strict, describe_errors, nested_fields
 from exogen.training.kind import TrainingKind
 from exogen.training.kinds.single import Single
@@ -126,14 +127,16 @@ def fold_count(mode: str, n_folds: int) -> int:
 
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
-Reference = Literal["zero_delta", "same_step"]
+if TYPE_CHECKING:
+    Reference = str
+else:
+    #: the naive references of ``exogen.references``, by name
+    Reference = Literal[REFERENCE_NAMES]
 #: what constant velocity extrapolates at a segment's first row, which has no step before
 #: it in its segment: ``skip`` leaves such rows out of every sample (a margin of one row
 #: back); ``at_rest`` keeps them and extrapolates a step of 0 there (the device at rest
 #: after a pause), so that a study without history scores exactly its samples
 ReferenceStart = Literal["skip", "at_rest"]
-#: the reference whose residual every regressor learns (``exogen.models.residual``)
-ResidualOf = Literal["same_step", "ridge"]
 HistoryForm = Literal["differences", "lagged"]
 Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
@@ -309,8 +312,9 @@ class StudyConfig(Strict):
     references: list[Reference] = Field(default_factory=list)
     reference_start: ReferenceStart = "skip"
     #: None: every model as registered; else each regressor (not the references
-    #: zero_delta, same_step, ridge) learns what this reference misses and adds it back
-    residual_of: ResidualOf | None = None
+    #: zero_delta, same_step, ridge) learns what this reference misses and adds it back:
+    #: a residual base of ``exogen.models.residual`` (checked when the study is resolved)
+    residual_of: str | None = None
     #: the kind's own model (``exogen.training``), dumped with the kind's fields
     training: SerializeAsAny[TrainingKind] = Field(default_factory=Single)
     statistics: StatisticsConfig = Field(default_factory=StatisticsConfig)
@@ -358,11 +362,6 @@ class StudyConfig(Strict):
             raise ValueError(
                 f"field 'references': {self.references} extrapolate forward deltas: target "
                 f"must be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
-            )
-        if self.residual_of == "same_step" and self.target not in DELTA_TARGETS:
-            raise ValueError(
-                "field 'residual_of': 'same_step' extrapolates forward deltas: target must "
-                f"be one of {', '.join(DELTA_TARGETS)} (got {self.target!r})"
             )
         if self.target == "backward_delta" and (self.horizons != [1] or self.history):
             raise ValueError(
@@ -468,21 +467,6 @@ class StudyConfig(Strict):
     @property
     def input_columns(self) -> tuple[str, ...]:
         return resolve_inputs(self.inputs)
-
-    def row_margin(self) -> RowMargin:
-        """The rows every sample of the study needs around it in its segment: its history
-        (at least one step when constant-velocity extrapolation is measured), and its
-        longest horizon; the same for every horizon and algorithm."""
-        least = default_margin(self.target, self.history, max(self.horizons))
-        runs_same_step = (
-            "same_step" in self.algorithms if self.algorithms is not None else bool(self.references)
-        )
-        extrapolates = "same_step" in self.references or runs_same_step
-        # a model that reads the last step as an input needs a real one
-        needs_step = self.residual_of == "same_step" or (
-            extrapolates and self.reference_start == "skip"
-        )
-        return RowMargin(before=max(least.before, int(needs_step)), after=least.after)
 
     def forecasting(self) -> dict[str, Any]:
         """The forecasting choices that differ from a one-step study (empty for one)."""

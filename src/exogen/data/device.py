@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from exogen.data.continuity import check_deltas_follow, check_row_numbers
-from exogen.data.schema import BACKWARD_DELTAS, RECORDING, ROBOT_ACTION, SIGNALS
+from exogen.data.schema import BACKWARD_DELTAS, INPUTS, RECORDING, ROBOT_ACTION, SIGNALS
 from exogen.errors import DataError
 
 #: no angle (deg), rate (deg/s) or effort a MyoPro records comes near this: a larger
@@ -44,6 +44,23 @@ RANGES: dict[str, tuple[float, str]] = {
     "elbow_velocity": (MAX_RATE_DEG_S, "deg/s"),
     "wrist_velocity": (MAX_RATE_DEG_S, "deg/s"),
 }
+
+#: per column of ``INPUTS``, the largest magnitude ``check_device_values`` lets through
+_ROW_BOUNDS: list[float] = [RANGES[c][0] if c in RANGES else ABSURD_MAGNITUDE for c in INPUTS]
+#: the positions of the thresholds in a row of ``INPUTS``
+_ROW_THRESHOLDS: list[int] = [INPUTS.index(c) for c in ROBOT_ACTION]
+
+
+def device_row_ok(row: np.ndarray) -> bool:
+    """Whether one finite row of the ``INPUTS`` columns passes ``check_device_values``,
+    in microseconds: a controller's stream checks every row it is given, and calls
+    ``check_device_values`` (for its message) only on a row that fails. Plain Python on
+    the 12 values: numpy's cost per call on arrays this small is several times theirs."""
+    values = row.tolist()
+    if any(abs(value) > bound for value, bound in zip(values, _ROW_BOUNDS, strict=True)):
+        return False
+    low, high = THRESHOLD_RANGE
+    return all(low <= values[i] <= high and values[i] == round(values[i]) for i in _ROW_THRESHOLDS)
 
 
 def check_device_values(

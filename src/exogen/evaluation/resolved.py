@@ -24,9 +24,11 @@ from exogen.evaluation.conformal import calibration_split, level_name, min_calib
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.memory import check_samples_memory
 from exogen.evaluation.ood import FLAG_LEVEL
+from exogen.evaluation.recipes import check_residual_adapt, study_margin, study_recipes
 from exogen.models import registry as model_registry
-from exogen.models.registry import result_name
+from exogen.models.recipe import ModelRecipe
 from exogen.samples import (
+    RowMargin,
     Samples,
     Windows,
     averaged_trials,
@@ -110,6 +112,9 @@ class ResolvedStudy:
     provenance: dict[str, Any]
     #: scored participant -> its training sets, in table order (``exogen.training``)
     training_sets: dict[int, list[TrainingSet]]
+    #: (algorithm, horizon) -> how its models are fed and what they predict, for every
+    #: horizon samples are built for (``sample_horizons``)
+    recipes: dict[tuple[str, int], ModelRecipe]
 
     @property
     def algorithms(self) -> tuple[str, ...]:
@@ -122,16 +127,16 @@ class ResolvedStudy:
     def max_train(self, algorithm: str) -> int | None:
         return self.config.max_train_samples.get(algorithm)
 
-    def residual_of(self, algorithm: str) -> str | None:
-        """The reference whose residual ``algorithm`` learns: the config's
-        ``residual_of`` for a regressor, None for a reference (zero_delta, same_step and
-        ridge stay what they are, the yardsticks a residual model is measured by)."""
-        return self.config.residual_of if _is_regressor(self.registry, algorithm) else None
-
     def result_name(self, algorithm: str) -> str:
         """How the results name ``algorithm``'s rows (``xgboost_res_same_step`` for a
-        residual model, ``exogen.models.registry.result_name``)."""
-        return result_name(algorithm, self.residual_of(algorithm))
+        residual model, ``ModelRecipe.result_name``)."""
+        return self.recipes[(algorithm, self.config.horizons[0])].result_name(algorithm)
+
+    @property
+    def margin(self) -> RowMargin:
+        """The rows every sample of the study needs around it in its segment, the same
+        for every horizon and algorithm (``evaluation.recipes.study_margin``)."""
+        return study_margin(self.config, self.recipes.values())
 
 
 # ---- resolving a config ---------------------------------------------------------------
@@ -179,7 +184,7 @@ def resolve_study(
     adaptable = [n for n in params if adapt and _adapts(registry, n, params[n])]
     scope = StudyScope(participants, tasks, tuple(params), tuple(adaptable))
     config.training.check(scope)
-    _check_residual_adapt(config, adaptable, registry)
+    check_residual_adapt(config, [n for n in adaptable if _is_regressor(registry, n)])
     return ResolvedStudy(
         config=config,
         dataset=dataset,
@@ -194,21 +199,10 @@ def resolve_study(
             p: config.training.training_sets(p, StudyScope(participants, tasks))
             for p in participants
         },
+        recipes=study_recipes(
+            config, {name: registry.get_spec(name) for name in params}, sample_horizons(config)
+        ),
     )
-
-
-def _check_residual_adapt(
-    config: StudyConfig, adaptable: Sequence[str], registry: ModelRegistry
-) -> None:
-    """A residual model is not updated online (its correction would need the reference's
-    prediction of every shot): a study cannot ask for both."""
-    adapted = [n for n in adaptable if config.residual_of and _is_regressor(registry, n)]
-    if adapted:
-        raise ConfigError(
-            f"field 'training.adapt': {', '.join(map(repr, adapted))} learn(s) the residual "
-            f"of {config.residual_of!r} (field 'residual_of') and cannot be updated online; "
-            "valid: adapt [] or residual_of null"
-        )
 
 
 def _is_regressor(registry: ModelRegistry, name: str) -> bool:
@@ -346,7 +340,7 @@ def study_samples(
     every horizon on the same rows (the study's margin). A task without a sample, or with
     fewer samples than folds, is a ``ConfigError`` naming the fields that decide it."""
     config = plan.config
-    margin = config.row_margin()
+    margin = plan.margin
     rows = {key: len(frame) for key, frame in frames.items()}
     check_samples_memory(config, rows, len(sample_horizons(config)))
     samples = {}
@@ -362,7 +356,7 @@ def study_samples(
                 margin=margin,
                 step_at_rest=config.reference_start == "at_rest",
             )
-            _check_feasible(config, built, frame.attrs.get("source"))
+            _check_feasible(plan, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
             _check_calibrated(config, selected)
@@ -371,11 +365,11 @@ def study_samples(
     return samples
 
 
-def _check_feasible(config: StudyConfig, samples: Samples, source: str | None) -> None:
+def _check_feasible(plan: ResolvedStudy, samples: Samples, source: str | None) -> None:
     """A task with no sample, fewer than folds, or too few for its averaged trials: an
     error naming the fields that decide it, and the file (a ``DataError``) when the task
     comes from one."""
-    margin = config.row_margin()
+    config, margin = plan.config, plan.margin
     where = f"participant {samples.participant}, task {samples.task}"
     if len(samples) == 0:
         raise ConfigError(
@@ -475,7 +469,7 @@ def study_windows(
     config = plan.config
     if "rollout" not in config.prediction:
         return {}
-    before, steps = config.row_margin().before, max(config.horizons)
+    before, steps = plan.margin.before, max(config.horizons)
     return {
         key: rollout_windows(frame, before=before, steps=steps, stride=config.rollout_stride)
         for key, frame in frames.items()
