@@ -97,13 +97,18 @@ def test_a_traceback_that_cannot_be_saved_is_printed_after_the_line(monkeypatch,
 
 def test_the_user_errors_keep_their_statuses_beside_the_bugs(tmp_path):
     """What the bug path must not swallow: typer's usage errors (2), a command's own exit
-    status (4 of a failed check), an ExogenError (3)."""
+    status (4 of a failed check), an ExogenError (2 for a folder that is not a study's,
+    3 for a damaged results table)."""
     assert runner.invoke(app, ["models", "--colour"]).exit_code == 2
     broken = tmp_path / "participant1" / "Processed_data_H.csv"
     broken.parent.mkdir()
     broken.write_text("a,b\n1,2\n")
     assert runner.invoke(app, ["data", "quality", str(broken)]).exit_code == 4
-    assert runner.invoke(app, ["report", str(tmp_path)]).exit_code == 3
+    assert runner.invoke(app, ["report", str(tmp_path)]).exit_code == 2
+    damaged = tmp_path / "study"
+    damaged.mkdir()
+    (damaged / "results.parquet").write_bytes(b"not a parquet file")
+    assert runner.invoke(app, ["report", str(damaged)]).exit_code == 3
 
 
 def test_the_error_path_names_no_internals_of_typer_or_click():

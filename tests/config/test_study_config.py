@@ -189,11 +189,15 @@ def test_the_config_offers_exactly_the_targets_and_selections_of_exogen_samples(
     assert set(get_args(SelectionConfig.model_fields["kind"].annotation)) == set(SELECTIONS)
 
 
-def test_presets_differ_only_in_selection_and_approximations():
+def test_presets_differ_only_in_selection_approximations_and_the_references():
     paper, full = build_config({"preset": "paper"}), build_config({"preset": "full"})
     differing = {k for k in CHOICE_FIELDS if getattr(paper, k) != getattr(full, k)}
-    assert differing == {"selection", "approximations"}
-    assert PRESETS["paper"] == {}  # preset paper is the StudyConfig defaults
+    assert differing == {"selection", "approximations", "references", "reference_start"}
+    # preset paper is the StudyConfig defaults with the naive references beside the models
+    # and the unseen-task answer of the main job
+    assert set(PRESETS["paper"]) == {"references", "reference_start", "unseen_answer"}
+    assert paper.references == ["zero_delta", "same_step"] and paper.reference_start == "at_rest"
+    assert build_config({"target": "next_state"}).references == []  # they step aside
 
 
 @pytest.mark.parametrize(
@@ -232,7 +236,6 @@ def test_preset_forecast_is_every_sample_with_history_horizons_and_references():
     assert config.prediction == ["direct", "rollout"] and config.target == "forward_delta"
     assert config.references == ["zero_delta", "same_step"] and config.folds == "contiguous"
     assert config.max_train_samples and config.max_test_samples  # stated restrictions
-    assert build_config({}).forecasting() == {} and config.forecasting()["history"] == 2
 
 
 def test_a_history_longer_than_every_block_is_an_error_before_anything_is_written(tmp_path):

@@ -98,7 +98,9 @@ def test_the_cli_reports_a_full_disk_in_one_line_exit_2(tmp_path, monkeypatch):
     flags = ["-d", "synthetic", "-p", "1", "-t", "H,V", "-a", "ridge", "-j", "1", "-o", str(out)]
     result = runner.invoke(app, ["study", *flags, "--no-progress"])
     assert result.exit_code == 2 and "Traceback" not in result.output
-    assert result.stderr == f"error: cannot write {out / 'config.yaml'}: No space left on device\n"
+    steps, error = result.stderr.splitlines()[:-1], result.stderr.splitlines()[-1]
+    assert error == f"error: cannot write {out / 'config.yaml'}: No space left on device"
+    assert all(line.startswith("study: ") for line in steps)  # --no-progress: one line a step
     assert not (out / "results.parquet").exists()
 
 

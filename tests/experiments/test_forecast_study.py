@@ -60,11 +60,12 @@ def test_the_report_has_the_naive_extrapolation_section(study):
     assert (study.report / "figures" / "forecast_skill.png").is_file()
 
 
-def test_the_default_study_stays_one_step_without_skill(tmp_path):
+def test_the_default_study_stays_one_step_with_the_naive_references_beside(tmp_path):
     args = ["study", "--dataset", "synthetic", "-a", "ridge", "--out", str(tmp_path / "paper")]
     args += ["-p", "1", "-t", "H,LR", "-j", "1", "--no-progress"]
     result = CliRunner().invoke(app, args)
     assert result.exit_code == 0, result.output
     table = StudyDir(tmp_path / "paper").read_results()
     assert set(table["horizon"]) == {1} and set(table["prediction"]) == {"direct"}
-    assert not table["metric"].str.startswith("skill_vs_").any()
+    skill = set(table.loc[table["metric"].str.startswith("skill_vs_"), "metric"])
+    assert skill == {"skill_vs_zero_delta", "skill_vs_same_step"}

@@ -53,6 +53,7 @@ FORECAST = {
     "horizons": [1, 3],
     "prediction": ["direct", "rollout"],
     "references": list(NAIVE),
+    "reference_start": "skip",  # the hand computations here extrapolate a real step
     "n_folds": 3,
     "n_jobs": 1,
 }
@@ -167,16 +168,21 @@ def test_random_walk_constant_velocity_scores_minus_the_horizon(walk):
 SYNTHETIC = {"participants": 1, "tasks": "H,LR,RL,P", "blocks": 9, "noise": 1.0, "seed": 0}
 
 
-def skill_of_truth(task: str, rows: slice | np.ndarray = slice(None)) -> float:
+def skill_of_truth(
+    task: str, rows: slice | np.ndarray = slice(None), at_rest: bool = False
+) -> float:
     """The true dynamics' skill against same_step at horizon 1, from the arrays: every
     row with a row before and after it in its threshold block (blocks of BLOCK_ROWS
-    rows, docs/synthetic.md), averaged over the 4 outputs."""
+    rows, docs/synthetic.md), averaged over the 4 outputs. ``at_rest``: a block's first
+    row too, constant velocity extrapolating a step of 0 there."""
     source = SyntheticDataset(**SYNTHETIC)
     frame = source.load_task(1, task)
-    t = np.flatnonzero(np.isin(np.arange(len(frame)) % BLOCK_ROWS, range(1, BLOCK_ROWS - 1)))
-    t = t[rows]
+    first = 0 if at_rest else 1
+    in_block = np.arange(len(frame)) % BLOCK_ROWS
+    t = np.flatnonzero(np.isin(in_block, range(first, BLOCK_ROWS - 1)))[rows]
     x = frame.loc[:, list(STATE)].to_numpy()
     truth, last = x[t + 1] - x[t], x[t] - x[t - 1]
+    last[in_block[t] == 0] = 0.0
     predicted = true_dynamics(source, 1)(frame.loc[:, list(INPUTS)].to_numpy()[t])
     ratio = ((truth - predicted) ** 2).sum(axis=0) / ((truth - last) ** 2).sum(axis=0)
     return float(np.mean(1.0 - ratio))
@@ -224,6 +230,26 @@ def test_oracle_scores_the_skill_of_the_true_dynamics(synthetic):
     for fold, (_, held_out) in enumerate(KFold(2).split(np.zeros(n))):
         expected = skill_of_truth("LR", held_out)
         assert cell(synthetic, "oracle", "LR", fold, "LR") == pytest.approx(expected, abs=1e-12)
+
+
+def test_at_rest_scores_every_blocks_first_row_against_a_step_of_0(tmp_path):
+    """``reference_start: at_rest`` (preset paper's): the first row of a block is scored
+    too, constant velocity reading a step of 0 there; the oracle's skill equals the hand
+    computation on those rows (tolerance 1e-12, as above) and differs from the skip
+    rule's."""
+    results = run(
+        tmp_path / "out",
+        dataset={"name": "synthetic", "params": SYNTHETIC},
+        history=0,
+        horizons=[1],
+        prediction=["direct"],
+        n_folds=2,
+        algorithms=["oracle"],
+        reference_start="at_rest",
+    ).results
+    expected = skill_of_truth("P", at_rest=True)
+    assert abs(expected - skill_of_truth("P")) > 1e-3
+    assert cell(results, "oracle", "H", 0, "P") == pytest.approx(expected, abs=1e-12)
 
 
 def test_models_stay_below_the_truth_and_transfer_in_the_designed_order(synthetic):

@@ -468,28 +468,6 @@ class StudyConfig(Strict):
     def input_columns(self) -> tuple[str, ...]:
         return resolve_inputs(self.inputs)
 
-    def forecasting(self) -> dict[str, Any]:
-        """The forecasting choices that differ from a one-step study (empty for one)."""
-        values = {
-            "history": self.history,
-            "history_form": self.history_form,
-            "horizons": self.horizons,
-            "prediction": self.prediction,
-            "rollout_stride": self.rollout_stride,
-            "references": self.references,
-        }
-        defaults = {
-            name: StudyConfig.model_fields[name].get_default(call_default_factory=True)
-            for name in values
-        }
-        if all(values[name] == defaults[name] for name in values):
-            return {}
-        if not self.history:
-            values.pop("history_form")
-        if "rollout" not in self.prediction:
-            values.pop("rollout_stride")
-        return values
-
     def overrides(self) -> dict[str, Any]:
         """The evaluation choices that differ from the preset's."""
         preset = build_config({"preset": self.preset})

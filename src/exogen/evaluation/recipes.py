@@ -87,13 +87,16 @@ def study_margin(config: StudyConfig, recipes: Iterable[ModelRecipe]) -> RowMarg
     history and longest horizon, and a row before wherever the last step is read: by a
     model that learns the residual of a base reading it (a real step), or by a naive
     reference extrapolating it, as an algorithm or a yardstick (a real step unless
-    ``reference_start`` is ``at_rest``: a step of 0 at a segment's first row). The same
-    for every horizon and algorithm, so that all are scored on the same samples."""
+    ``reference_start`` is ``at_rest``: a step of 0 at a segment's first row; a rollout
+    always reads real steps, since it extrapolates from the recorded stretch before its
+    start). The same for every horizon and algorithm, so that all are scored on the same
+    samples."""
     least = default_margin(config.target, config.history, max(config.horizons))
     base = residual_base_of(config)
     real = base is not None and base.needs_last_step
     extrapolates = any(REFERENCES[name].needs_last_step for name in config.references) or any(
         recipe.reads_last_step and recipe.residual_of is None for recipe in recipes
     )
-    needs = real or (extrapolates and config.reference_start == "skip")
+    at_rest = config.reference_start == "at_rest" and "rollout" not in config.prediction
+    needs = real or (extrapolates and not at_rest)
     return RowMargin(before=max(least.before, int(needs)), after=least.after)

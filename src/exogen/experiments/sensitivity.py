@@ -68,7 +68,7 @@ from exogen.execution.execute import ProgressCallback
 from exogen.experiments.study import StudyOutcome, run_study
 from exogen.layout import SensitivityDir, StudyDir
 from exogen.parquet import write_parquet
-from exogen.samples import build_samples
+from exogen.samples import DELTA_TARGETS, build_samples
 
 # ---- variants -------------------------------------------------------------------------
 
@@ -139,6 +139,8 @@ def variant_config(config: SensitivityConfig, choices: Mapping[str, Choice]) -> 
     values = base.model_dump()
     values["folds"] = choices["folds"]
     values["target"] = choices["target"]
+    if choices["target"] not in DELTA_TARGETS:  # the references extrapolate deltas only
+        values["references"] = []
     if choices["inputs"] != defaults["inputs"]:
         values["inputs"] = choices["inputs"]
     values["history"] = choices["history"]

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from exogen.analysis.findings import MILLISECONDS_PER_STEP
 from exogen.analysis.matrices import task_order
 from exogen.report.figures.style import MARKERS
 
@@ -27,70 +29,80 @@ def unseen_skill_figure(table: pd.DataFrame, cells: pd.DataFrame, labels: dict[s
     """``table``: ``analysis.unseen_tasks.per_task``; ``cells``: the cells it came from
     (for each model's overall median); ``labels``: how each model is named."""
     panels = list(table.groupby(["horizon", "prediction"], sort=True).groups)
-    models = list(dict.fromkeys(table["model"]))
-    tasks = task_order(set(table["task"]))
     figure = Figure(figsize=(6.4, 2.5 * len(panels) + 0.6), layout="constrained")
     axes = np.atleast_1d(figure.subplots(len(panels), 1, squeeze=False)[:, 0])
-    width = 0.8 / len(models)
-    for axis, (horizon, prediction) in zip(axes, panels, strict=True):
-        panel = table[(table["horizon"] == horizon) & (table["prediction"] == prediction)]
-        for k, model in enumerate(models):
-            rows = panel[panel["model"] == model].set_index("task").reindex(tasks)
-            x = np.arange(len(tasks)) + (k - (len(models) - 1) / 2) * width
-            median = rows["median"].to_numpy(float)
-            shown = np.maximum(median, -LOWEST)
-            axis.bar(
-                x,
-                shown,
-                width,
-                color=_COLOURS[k % len(_COLOURS)],
-                hatch=_HATCHES[k % len(_HATCHES)],
-                edgecolor="black",
-                linewidth=0.5,
-                label=labels.get(model, model),
-            )
-            low = np.maximum(rows["low"].to_numpy(float), -LOWEST)
-            high = np.maximum(rows["high"].to_numpy(float), -LOWEST)
-            axis.errorbar(
-                x,
-                shown,
-                yerr=[shown - low, high - shown],
-                fmt="none",
-                ecolor="black",
-                elinewidth=0.7,
-                capsize=2,
-            )
-            overall = cells[
-                (cells["model"] == model)
-                & (cells["horizon"] == horizon)
-                & (cells["prediction"] == prediction)
-            ]["skill"].median()
-            axis.axhline(
-                overall,
-                color=_COLOURS[k % len(_COLOURS)],
-                linestyle="--",
-                linewidth=1,
-                marker=MARKERS[k % len(MARKERS)],
-                markevery=[0],
-            )
-        axis.axhline(0, color="black", linewidth=0.8)
-        axis.set_xticks(np.arange(len(tasks)), tasks)
-        top = min(1.0, max(0.3, float(np.nanmax(panel["high"])))) * 1.15
-        bottom = max(-LOWEST, min(-0.1, float(np.nanmin(panel["low"])))) * 1.1
-        axis.set_ylim(bottom, top)
-        axis.set_ylabel("skill vs constant velocity")
-        axis.set_title(
-            f"{int(horizon) * 50} ms ahead ({prediction}): 0 = constant velocity, 1 = perfect",
-            fontsize=9,
-            loc="left",
-        )
-        axis.grid(axis="y", alpha=0.3)
-    axes[0].legend(
-        fontsize=7,
-        ncol=min(len(models), 3),
-        loc="lower left",
-        bbox_to_anchor=(0.0, 1.12),
-        frameon=False,
-    )
+    for axis, where in zip(axes, panels, strict=True):
+        _panel(axis, table, cells, labels, where)
+    axes[0].legend(fontsize=7, ncol=3, loc="lower left", bbox_to_anchor=(0.0, 1.12), frameon=False)
     axes[-1].set_xlabel("task never seen in training (median over participants; whiskers: range)")
     return figure
+
+
+def _panel(
+    axis: Axes,
+    table: pd.DataFrame,
+    cells: pd.DataFrame,
+    labels: dict[str, str],
+    where: tuple[int, str],
+) -> None:
+    """One horizon and prediction kind: a group of bars per task, one bar per model."""
+    horizon, prediction = where
+    models = list(dict.fromkeys(table["model"]))
+    tasks = task_order(set(table["task"]))
+    panel = table[(table["horizon"] == horizon) & (table["prediction"] == prediction)]
+    here = cells[(cells["horizon"] == horizon) & (cells["prediction"] == prediction)]
+    width = 0.8 / len(models)
+    for k, model in enumerate(models):
+        rows = panel[panel["model"] == model].set_index("task").reindex(tasks)
+        x = np.arange(len(tasks)) + (k - (len(models) - 1) / 2) * width
+        shown = np.maximum(rows["median"].to_numpy(float), -LOWEST)
+        colour = _COLOURS[k % len(_COLOURS)]
+        axis.bar(
+            x,
+            shown,
+            width,
+            color=colour,
+            hatch=_HATCHES[k % len(_HATCHES)],
+            edgecolor="black",
+            linewidth=0.5,
+            label=labels.get(model, model),
+        )
+        low = np.maximum(rows["low"].to_numpy(float), -LOWEST)
+        high = np.maximum(rows["high"].to_numpy(float), -LOWEST)
+        axis.errorbar(
+            x,
+            shown,
+            yerr=[shown - low, high - shown],
+            fmt="none",
+            ecolor="black",
+            elinewidth=0.7,
+            capsize=2,
+        )
+        overall = here.loc[here["model"] == model, "skill"].median()
+        axis.axhline(
+            overall,
+            color=colour,
+            linestyle="--",
+            linewidth=1,
+            marker=MARKERS[k % len(MARKERS)],
+            markevery=[0],
+        )
+    _frame(axis, panel, tasks, where)
+
+
+def _frame(axis: Axes, panel: pd.DataFrame, tasks: list[str], where: tuple[int, str]) -> None:
+    """The panel's axes: the line of constant velocity, the tasks, the limits, the title."""
+    axis.axhline(0, color="black", linewidth=0.8)
+    axis.set_xticks(np.arange(len(tasks)), tasks)
+    top = min(1.0, max(0.3, float(np.nanmax(panel["high"])))) * 1.15
+    bottom = max(-LOWEST, min(-0.1, float(np.nanmin(panel["low"])))) * 1.1
+    axis.set_ylim(bottom, top)
+    axis.set_ylabel("skill vs constant velocity")
+    horizon, prediction = where
+    axis.set_title(
+        f"{int(horizon) * MILLISECONDS_PER_STEP} ms ahead ({prediction}): 0 = constant "
+        "velocity, 1 = perfect",
+        fontsize=9,
+        loc="left",
+    )
+    axis.grid(axis="y", alpha=0.3)
