@@ -241,3 +241,26 @@ def test_a_model_of_a_folder_dataset_with_its_own_task_codes_predicts_its_files(
         expected.drop(columns=["row", "reason"], errors="ignore").to_numpy(),
         equal_nan=True,
     )
+
+
+@pytest.mark.parametrize(
+    ("preset", "kind"), [(None, "all"), ("full", "all"), ("paper", "averaged_trials")]
+)
+def test_fit_without_a_config_learns_from_every_valid_sample_and_says_so(tmp_path, preset, kind):
+    """The model a lab deploys: without ``--config`` every sample whose step ahead is in
+    its threshold block (every row but a block's last: tests/samples/test_build.py) of
+    both tasks; ``--preset paper`` the paper's averaged trials, far fewer. The line
+    printed names the count against the files' rows."""
+    out = tmp_path / "knn.skops"
+    data = ["--dataset", "synthetic", "-p", "1", "-t", "H,V", "-a", "knn", "-o", str(out)]
+    flags = [] if preset is None else ["--preset", preset]
+    result = runner.invoke(app, ["fit", *data, *flags])
+    assert result.exit_code == 0, result.output
+    meta = load_model(out).metadata
+    frames = [resolve_dataset("synthetic").load_task(1, task) for task in ("H", "V")]
+    rows = sum(len(frame) for frame in frames)
+    every = rows - sum(frame["block"].nunique() for frame in frames)
+    assert meta["config"]["selection"]["kind"] == kind
+    assert meta["n_train"] == every if kind == "all" else meta["n_train"] < every / 4
+    expected = f"({meta['n_train']:,} samples of the recordings' {rows:,} rows: preset "
+    assert expected + f"{preset or 'full'}, selection {kind})" in " ".join(result.stdout.split())

@@ -79,7 +79,7 @@ def test_out_reads_path_in_every_command():
 
 
 def test_preset_lists_the_presets_the_config_has():
-    from exogen.cli.study_cmd import PRESETS
+    from exogen.cli.common import PRESETS
     from exogen.config.study import PRESETS as CONFIG_PRESETS
 
     assert PRESETS.split("|") == list(CONFIG_PRESETS)

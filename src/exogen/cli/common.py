@@ -324,6 +324,9 @@ def split_ints(values: Sequence[str] | None, flag: str) -> list[int] | None:
 # ---- the study flags that `exogen study` and `exogen sensitivity` share -----------------
 
 _LIST = "comma-separated or repeated"
+#: ``--preset``'s choices, as ``exogen.config.study.PRESETS`` names them (not imported
+#: here: ``exogen --help`` stays fast; tests/cli/test_help_text.py compares them)
+PRESETS = "paper|full|forecast"
 DATASET_FLAG = typer.Option(None, "--dataset", "-d", metavar="NAME", help="Dataset name.")
 DATA_FLAG = typer.Option(
     None,

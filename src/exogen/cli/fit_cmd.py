@@ -50,6 +50,16 @@ HORIZON_FLAG = typer.Option(
     metavar="N",
     help="Steps ahead (needed when the config has several horizons).",
 )
+#: the preset of a model built without ``--config``: the one a lab would deploy learns
+#: from every valid sample (preset ``full``), not from the paper's averaged trials
+FIT_PRESET = "full"
+FIT_PRESET_FLAG = typer.Option(
+    None,
+    "--preset",
+    metavar=flags.PRESETS,
+    help=f"The preset (default {FIT_PRESET}: every valid sample; paper: the paper's averaged "
+    "trials); with --config, replaces the config's.",
+)
 FIT_INTERVALS_FLAG = typer.Option(
     None,
     "--intervals",
@@ -70,6 +80,7 @@ def fit(
     data: Path | None = flags.DATA_FLAG,
     config: Path | None = CONFIG_FLAG,
     horizon: int | None = HORIZON_FLAG,
+    preset: str | None = FIT_PRESET_FLAG,
     intervals: list[str] | None = FIT_INTERVALS_FLAG,
 ) -> None:
     """Train one model on a participant's tasks, preprocessed as the study config says,
@@ -84,6 +95,8 @@ def fit(
     levels = parse_levels(intervals)
     if levels is not None:
         overrides["intervals"] = levels
+    if preset is not None or config is None:
+        overrides["preset"] = preset or FIT_PRESET
     resolved = (
         load_config(config, overrides)
         if config is not None
@@ -102,10 +115,21 @@ def fit(
     meta = model.metadata
     console.print(
         f"{out}: {meta['algorithm']} on participant {meta['participant']}, tasks "
-        f"{', '.join(meta['tasks'])} ({meta['n_train']} samples), predicts "
+        f"{', '.join(meta['tasks'])} ({_sample_count(meta)}), predicts "
         f"{', '.join(meta['outputs'])}",
         highlight=False,
         soft_wrap=True,
+    )
+
+
+def _sample_count(meta: dict[str, Any]) -> str:
+    """How much of the recordings the model learned from: its samples against the
+    training files' rows, and the preset and selection that chose them."""
+    rows = sum(entry["rows"] for entry in meta["training_data"])
+    config = meta["config"]
+    return (
+        f"{meta['n_train']:,} samples of the recordings' {rows:,} rows: preset "
+        f"{config['preset']}, selection {config['selection']['kind']}"
     )
 
 

@@ -23,9 +23,6 @@ from exogen.cli.common import (
 )
 from exogen.cli.progress import NO_PROGRESS_FLAG, ProgressBars, announce
 
-#: ``--preset``'s choices, as ``exogen.config.study.PRESETS`` names them (not imported
-#: here: ``exogen --help`` stays fast; tests/cli/test_help_text.py compares them)
-PRESETS = "paper|full|forecast"
 CONFIG_FLAG = typer.Option(
     None,
     "--config",
@@ -48,7 +45,7 @@ def study(
     config: Path | None = CONFIG_FLAG,
     out: str | None = typer.Option(None, "--out", "-o", metavar="PATH", help="Output directory."),
     preset: str | None = typer.Option(
-        None, "--preset", metavar=PRESETS, help="The preset (default paper)."
+        None, "--preset", metavar=flags.PRESETS, help="The preset (default paper)."
     ),
     dataset: str | None = flags.DATASET_FLAG,
     data: Path | None = flags.DATA_FLAG,
