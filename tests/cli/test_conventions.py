@@ -22,7 +22,7 @@ from typer.main import get_command
 from typer.testing import CliRunner
 
 import exogen.experiments.sensitivity as sensitivity_module
-import exogen.experiments.study as study_module
+import exogen.experiments.unseen_answer as main_job_module
 from exogen.cli.main import app
 from exogen.config.study import load_config
 from exogen.errors import ExogenError
@@ -162,7 +162,7 @@ def test_an_interrupted_study_exits_130_with_one_line_saying_it_resumes(monkeypa
     def interrupted(*args: Any, **kwargs: Any) -> None:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(study_module, "run_study", interrupted)
+    monkeypatch.setattr(main_job_module, "run_main_job", interrupted)
     result = runner.invoke(app, ["study", "--no-progress"])
     assert result.exit_code == 130
     (line,) = [line for line in result.stderr.splitlines() if line.strip()]
@@ -200,7 +200,7 @@ def captured_config(monkeypatch, module: Any, name: str, args: list[str]) -> Any
     ],
 )
 def test_study_and_sensitivity_lists_either_way(monkeypatch, lists):
-    study = captured_config(monkeypatch, study_module, "run_study", ["study", *lists])
+    study = captured_config(monkeypatch, main_job_module, "run_main_job", ["study", *lists])
     assert (study.participants, study.tasks) == ([1, 3], ["H", "LR"])
     assert list(study.algorithms) == ["knn", "ridge"]
     grid = captured_config(

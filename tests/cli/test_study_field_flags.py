@@ -12,7 +12,7 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-import exogen.experiments.study
+import exogen.experiments.unseen_answer
 from exogen.cli import field_flags
 from exogen.cli.main import app
 from exogen.config.study import Reference, RunOptions
@@ -31,7 +31,7 @@ def resolved(monkeypatch) -> list:
         calls.append((config, options))
         raise SystemExit(0)
 
-    monkeypatch.setattr(exogen.experiments.study, "run_study", record)
+    monkeypatch.setattr(exogen.experiments.unseen_answer, "run_main_job", record)
     return calls
 
 
