@@ -99,7 +99,10 @@ def test_a_score_is_r2_and_skill_as_fractions_on_hand_built_targets(data):
     reference_mse = ((truth - last) ** 2).mean(axis=0)
     assert result.skill == pytest.approx(np.mean(1 - mse / reference_mse), rel=1e-12)
     assert result.percent()["r2"] == pytest.approx(100 * result.r2, rel=1e-15)
-    assert model.score(frame).skill == result.skill
+    assert model.skill(frame).skill == result.skill  # the method of exogen.score
+    # scikit-learn's score: R^2, a float, uniform over the outputs as r2_score's default
+    assert isinstance(model.score(frame), float)
+    assert model.score(frame) == pytest.approx(r2_score(truth, predicted), rel=1e-12)
 
 
 @pytest.mark.parametrize("reference", ["same_step", "zero_delta"])

@@ -41,8 +41,10 @@ def refused(kind: type[ExogenError], call, words: str) -> str:
 
 
 def test_a_numpy_array_is_no_frame(model, frame):
-    for call in (model.predict, model.score, lambda f: model.simulate(f, 3)):
-        refused(ConfigError, lambda call=call: call(frame.to_numpy()), "argument 'frame'")
+    refused(ConfigError, lambda: model.simulate(frame.to_numpy(), 3), "argument 'frame'")
+    # predict and score also take feature rows: an array of other columns is none
+    refused(ConfigError, lambda: model.predict(frame.to_numpy()), "argument 'X': predict takes")
+    refused(ConfigError, lambda: model.score(frame.to_numpy()), "argument 'y': score of")
 
 
 def test_an_empty_frame_is_refused(model, frame):

@@ -65,7 +65,8 @@ def test_save_and_load_give_the_intervals_of_the_model_in_memory(tmp_path):
     in_memory = model.predict_interval(frame, [0.5, 0.9])
     loaded = load_model(model.save(tmp_path / "ridge.skops"))
     pd.testing.assert_frame_equal(loaded.predict_interval(frame, [0.5, 0.9]), in_memory)
-    assert in_memory.loc[in_memory["reason"] == "", "ood"].eq(1.0).all()  # C is far from A
+    flags = in_memory.loc[in_memory["reason"] == "", "ood"]
+    assert flags.dtype == "boolean" and flags.all()  # C is far from A
 
 
 def test_a_level_the_model_was_not_calibrated_at_is_refused():
@@ -102,8 +103,13 @@ def test_predict_with_intervals_writes_the_bounds_and_the_flag(tmp_path, recordi
     assert list(written.columns) == list(expected.columns)
     assert {f"lower_0.9_{o}" for o in OUTPUTS} <= set(written.columns)
     assert {"ood", "ood_score"} <= set(written.columns)
-    numbers = [c for c in expected.columns if c != "reason"]
+    numbers = [c for c in expected.columns if c not in ("reason", "ood")]
     np.testing.assert_allclose(written[numbers].to_numpy(), expected[numbers].to_numpy())
+    # the flag is written as a boolean: True, False, or empty where no row was predicted
+    text = pd.read_csv(out, dtype=str, keep_default_na=False)
+    assert set(text["ood"]) <= {"True", "False", ""}
+    assert (text["ood"] == "").tolist() == (text["reason"] != "").tolist()
+    assert (text["ood"] == "True").tolist() == expected["ood"].fillna(False).tolist()
 
 
 @pytest.mark.parametrize(

@@ -108,7 +108,8 @@ def interval_columns(
 ) -> pd.DataFrame:
     """``table`` (``FittedModel.predict``'s) with, per level and output,
     ``lower_<level>_<output>`` and ``upper_<level>_<output>``, then ``ood_score`` and
-    ``ood`` (1 flagged, 0 not); NaN on the rows without a prediction."""
+    ``ood`` (True flagged, False not: a nullable boolean); NaN (NA) on the rows without a
+    prediction."""
     calibration, scores, threshold = trust
     outputs = [c for c in table.columns if c not in (ROW, REASON)]
     columns: dict[str, np.ndarray] = {}
@@ -117,8 +118,9 @@ def interval_columns(
             columns[f"lower_{name}_{output}"] = _placed(len(table), position, lower[:, j])
             columns[f"upper_{name}_{output}"] = _placed(len(table), position, upper[:, j])
     columns["ood_score"] = _placed(len(table), position, scores)
-    columns["ood"] = _placed(len(table), position, (scores > threshold).astype(np.float64))
-    extra = pd.DataFrame(columns, index=table.index)
+    flags = pd.array(np.full(len(table), pd.NA), dtype="boolean")  # written True, False or ""
+    flags[position] = scores > threshold
+    extra = pd.DataFrame(columns, index=table.index).assign(ood=flags)
     return pd.concat([table.drop(columns=REASON), extra, table[[REASON]]], axis=1)
 
 

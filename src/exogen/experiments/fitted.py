@@ -10,7 +10,8 @@ study chooses it, by inner contiguous cross-validation, here on the pooled sampl
 
 ``FittedModel.predict`` feeds it a canonical frame (``exogen.data``) and returns one row
 per frame row: NaN and a reason where the row lacks the history the model reads.
-``save`` and ``load_model`` use ``exogen.experiments.model_file``.
+``save`` and ``load_model`` use ``exogen.experiments.model_file``. A ``FittedModel`` is
+also a scikit-learn regressor of feature rows (``exogen.experiments.fitted_api``).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from sklearn.exceptions import NotFittedError
 
 from exogen.config.study import StudyConfig, build_config
 from exogen.data.processed import load_processed
@@ -48,7 +50,6 @@ from exogen.evaluation.work import (
     restrict,
     tune_candidates,
 )
-from exogen.experiments import applied
 from exogen.experiments.entry_checks import (
     check_task_values,
     checked_features,
@@ -56,6 +57,13 @@ from exogen.experiments.entry_checks import (
     checked_levels,
 )
 from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
+from exogen.experiments.fitted_api import (
+    NO_RECORD,
+    EstimatorApi,
+    feature_rows,
+    is_task_frame,
+    require_record,
+)
 from exogen.experiments.model_file import (
     FORMAT,
     FORMAT_VERSION,
@@ -63,6 +71,7 @@ from exogen.experiments.model_file import (
     read_ood_member,
     write_model_file,
 )
+from exogen.experiments.predicted_states import state_columns
 from exogen.experiments.streaming import Stream
 from exogen.models.recipe import RECIPE_FIELDS, ModelRecipe
 from exogen.samples import Samples, output_quantities, pool
@@ -92,13 +101,16 @@ class ReadOnlyMetadata(dict[str, Any]):
 Progress = Callable[[str], None]
 
 
-@dataclass(frozen=True)
-class FittedModel:
+# the fields are set once (EstimatorApi.__setattr__), as a frozen dataclass's are, while
+# scikit-learn's tools may set attributes of their own; hashed as a frozen one is
+@dataclass(unsafe_hash=True)
+class FittedModel(EstimatorApi):
     """A fitted pipeline and what it needs to be applied: its ``recipe`` (what it reads
     and predicts: inputs, history, target, horizon, the reference whose residual it
     learns, if any) and its training record (algorithm, parameters, participant, tasks,
     samples, config, data). ``metadata`` is both, read-only: what ``save`` writes is
-    derived from them, never from an edited copy.
+    derived from them, never from an edited copy. As a scikit-learn regressor its
+    parameters are ``estimator`` and ``recipe`` (``exogen.experiments.fitted_api``).
 
     Examples
     --------
@@ -113,12 +125,16 @@ class FittedModel:
     >>> predictions = model.predict(frame)  # one row per frame row
     >>> len(predictions) == len(frame), model.metadata["outputs"][:2]
     (True, ['elbow_angle_delta', 'elbow_velocity_delta'])
+    >>> from sklearn.base import clone, is_regressor
+    >>> is_regressor(model), clone(model).get_params()["recipe"] == model.recipe
+    (True, True)
     """
 
     estimator: Any
     recipe: ModelRecipe
     #: the training record as JSON text (the metadata but the recipe): nothing can edit it
-    record_json: str = field(repr=False)
+    #: (``NO_RECORD``: an unfitted copy, ``sklearn.base.clone``)
+    record_json: str = field(default=NO_RECORD, repr=False)
     #: the training inputs' nearest-neighbour reference (None: fitted without intervals)
     ood: OodReference | None = None
     #: the stream of ``step`` (mutable state inside a frozen record, never compared)
@@ -145,15 +161,22 @@ class FittedModel:
     def outputs(self) -> tuple[str, ...]:
         return self.recipe.outputs
 
-    def predict(self, frame: pd.DataFrame) -> pd.DataFrame:
-        """One row per row of ``frame`` (a canonical task frame): its ``row``, a column
-        per output, and ``reason``, empty where predicted, else why the row is NaN."""
-        return self._applied(frame)[0]
+    def predict(self, X: Any) -> Any:
+        """Of a canonical task frame: one row per row of the frame, its ``row``, a column
+        per output, per output the state it predicts, the recorded one and the residual
+        (``predicted_<quantity>``, ``recorded_<quantity>``, ``residual_<quantity>``;
+        ``exogen.experiments.predicted_states``), and ``reason``, empty where predicted,
+        else why the row is NaN. Of feature rows (a 2-D array of the columns
+        ``metadata["features"]`` names, in order): an array, one column per output."""
+        if not is_task_frame(X, self.recipe):
+            return self.predict_features(feature_rows(X, self.recipe, "predict"))
+        return state_columns(self._applied(X)[0], X, self.recipe)
 
     def predict_interval(self, frame: pd.DataFrame, levels: Sequence[float]) -> pd.DataFrame:
         """``predict``'s table with the conformal interval of every output at each level
         (``lower_<level>_<output>``, ``upper_<level>_<output>``) and the OOD score and
-        flag (``ood_score``, ``ood``: 1 where unlike the training inputs); a model
+        flag (``ood_score``, ``ood``: True where unlike the training inputs), and the
+        states of ``predict``; a model
         fitted without ``intervals`` is a one-line ``ConfigError``
         (``exogen.experiments.fit_trust``)."""
         calibration = calibration_of(self.metadata, checked_levels(levels))
@@ -165,7 +188,9 @@ class FittedModel:
             self.ood.score(values),
             float(self.metadata["calibration"]["ood_threshold"]),
         )
-        return interval_columns(table, position, predicted, trust)
+        return state_columns(
+            interval_columns(table, position, predicted, trust), frame, self.recipe
+        )
 
     def _applied(
         self, frame: pd.DataFrame
@@ -195,6 +220,10 @@ class FittedModel:
         was damaged or edited in its file: a ``DataError``."""
         try:
             predicted = np.asarray(self.estimator.predict(values), dtype=np.float64)
+        except NotFittedError:  # a ValueError too, and no sign of a damaged file
+            raise NotFittedError(
+                "the model is an unfitted copy (sklearn.base.clone): fit it first, fit(X, y)"
+            ) from None
         except (ValueError, FloatingPointError, OverflowError) as exc:
             raise DataError(
                 f"the model cannot predict finite inputs ({' '.join(str(exc).split())}): "
@@ -213,6 +242,7 @@ class FittedModel:
         frame is labelled with the model's participant and first task; labels are never
         read by the model); with ``levels``, ``predict_interval``."""
         meta = self.metadata
+        require_record(self, "predict_file")  # the file's rows are labelled as its training data
         if levels:
             calibration_of(meta, checked_levels(levels))  # refused before reading
         frame = load_processed(
@@ -227,6 +257,7 @@ class FittedModel:
         """Write the model file (skops, with the metadata) atomically; its path."""
         path = Path(path)
         ood = self.ood.as_pipeline() if self.ood is not None else None
+        require_record(self, "save")
         write_model_file(path, self.estimator, dict(self.metadata), ood)
         return path
 
@@ -247,47 +278,6 @@ class FittedModel:
         (3, 4)
         """
         return self._predicted(checked_features(values, self.recipe.n_features))
-
-    def score(
-        self,
-        frame: pd.DataFrame,
-        *,
-        reference: str | None = "same_step",
-        horizon: int | None = None,
-    ) -> applied.Score:
-        """Skill against ``reference`` and R^2 on ``frame``, as fractions (scikit-learn's
-        convention; ``Score.percent`` gives the paper's): ``exogen.score``.
-
-        Examples
-        --------
-        >>> import exogen
-        >>> config = exogen.build_config(
-        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
-        ... )
-        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
-        >>> model.score(frame, reference="zero_delta").reference
-        'zero_delta'
-        """
-        return applied.score(self, frame, reference=reference, horizon=horizon)
-
-    def simulate(self, frame: pd.DataFrame, horizon: int, *, stride: int = 1) -> pd.DataFrame:
-        """Rollouts of ``horizon`` steps from the rows of ``frame``: ``exogen.experiments.
-        applied.simulate`` (a row per start and step, the predicted states).
-
-        Examples
-        --------
-        >>> import exogen
-        >>> config = exogen.build_config(
-        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
-        ... )
-        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
-        >>> paths = model.simulate(frame, horizon=10, stride=100)
-        >>> int(paths["step"].max()), list(paths.columns[:4])
-        (10, ['participant', 'task', 'row', 'step'])
-        """
-        return applied.simulate(self, frame, horizon, stride=stride)
 
     def step(self, state: Any, actions: Any) -> np.ndarray:
         """Streaming prediction: give one row (``state``: the 4 states; ``actions``: the
@@ -318,6 +308,7 @@ class FittedModel:
         controller outside Python: input ``features`` (float64 rows laid out as the
         recipe says), output ``outputs``; ``exogen.experiments.onnx_export``.
         Its path."""
+        require_record(self, "export_onnx")
         from exogen.atomic import write_atomic
         from exogen.experiments.onnx_export import to_onnx
 
