@@ -51,12 +51,30 @@ def test_the_notebook_page_runs_as_written(tmp_path, monkeypatch, capsys):
     assert 0 < result.skill < 1 and result.percent()["r2"] == 100 * result.r2
     assert ns["ahead"].prediction == "rollout" and ns["ahead"].horizon == 20
     assert "skill" in capsys.readouterr().out
+    # predict: the state predicted is the row's plus its change; recorded, the next row's
+    predictions, task = ns["predictions"], ns["task"]
+    ahead = task.groupby(["recording", "block"])["elbow_angle"].shift(-1)
+    predicted = task["elbow_angle"] + predictions["elbow_angle_delta"]
+    np.testing.assert_array_equal(predictions["predicted_elbow_angle"], predicted)
+    np.testing.assert_array_equal(predictions["recorded_elbow_angle"], ahead)
+    np.testing.assert_array_equal(predictions["residual_elbow_angle"], ahead - predicted)
+    assert ns["largest"]["residual_elbow_angle"] == predictions["residual_elbow_angle"].abs().max()
     # simulate: the first step of a rollout is the recorded state plus the predicted change
-    first, task = ns["first"], ns["task"]
+    first = ns["first"]
     start = int(first["row"].iloc[0])
     change = model.predict(task)[list(model.outputs)].to_numpy()[start]
     expected = task[list(ns["STATE"])].to_numpy()[start] + change
     np.testing.assert_allclose(first[list(ns["STATE"])].to_numpy()[0], expected, rtol=1e-12)
+    # simulate from a state: x0's rows as given, then 58 simulated steps
+    free = ns["free"]
+    assert free["step"].tolist() == list(range(61)) and free["simulated"].sum() == 58
+    np.testing.assert_array_equal(free[list(ns["STATE"])].to_numpy()[:3], ns["x0"])
+    # scikit-learn: R^2 of the feature rows as r2_score gives it; 5 folds of a clone
+    X, y = ns["X"], ns["y"]
+    assert X.shape == (len(y), 36) == (len(y), len(model.metadata["features"]))  # 12 x (1 + 2)
+    assert ns["r2"] == pytest.approx(r2_score(y, model.estimator.predict(X)), rel=1e-12)
+    assert ns["is_regressor"](model) and len(ns["folds"]) == 5
+    assert ns["copy"].get_params()["estimator__model__alpha"] == 10.0
     # stream: NaN until the history (2 rows) is full, then the frame's predictions
     streamed = ns["streamed"]
     frame_predictions = model.predict(task.iloc[:50])[list(model.outputs)].to_numpy()

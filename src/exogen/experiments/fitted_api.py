@@ -24,7 +24,7 @@ state and the actions of every step (``exogen.experiments.simulation``).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, Protocol
 
 import numpy as np
@@ -189,19 +189,8 @@ class EstimatorApi(RegressorMixin, BaseEstimator):
         horizon: int | None = None,
     ) -> applied.Score:
         """Skill against ``reference`` and R^2 on ``frame``, as fractions (scikit-learn's
-        convention; ``Score.percent`` gives the paper's): ``exogen.score``.
-
-        Examples
-        --------
-        >>> import exogen
-        >>> config = exogen.build_config(
-        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
-        ... )
-        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
-        >>> model.skill(frame, reference="zero_delta").reference
-        'zero_delta'
-        """
+        convention; ``Score.percent`` gives the paper's): ``exogen.score`` (its
+        examples), what ``score(frame)`` returned before it became scikit-learn's."""
         return applied.score(self, frame, reference=reference, horizon=horizon)
 
     def simulate(
@@ -227,18 +216,15 @@ class EstimatorApi(RegressorMixin, BaseEstimator):
 
         Examples
         --------
+        Persistence (``zero_delta``) predicts no change, so its state stays at ``x0``:
+
         >>> import exogen
-        >>> config = exogen.build_config(
-        ...     {"dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}}
-        ... )
-        >>> model = exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
-        >>> frame = exogen.get_dataset("synthetic", participants=1, blocks=2).load_task(1, "V")
-        >>> paths = model.simulate(frame, horizon=10, stride=100)
-        >>> int(paths["step"].max()), list(paths.columns[:4])
-        (10, ['participant', 'task', 'row', 'step'])
-        >>> free = model.simulate([40.0, 0.0, -5.0, 0.0], [[30, 30, 30, 30, 5, 5, 5, 5]] * 3)
-        >>> free["step"].tolist(), free["simulated"].tolist()
-        ([0, 1, 2, 3], [False, True, True, True])
+        >>> small = {"name": "synthetic", "params": {"participants": 1, "blocks": 2}}
+        >>> config = exogen.build_config({"dataset": small})
+        >>> still = exogen.fit_model("zero_delta", participant=1, tasks=["H"], config=config)
+        >>> free = still.simulate([40.0, 0.0, -5.0, 0.0], [[30, 30, 30, 30, 5, 5, 5, 5]] * 3)
+        >>> free["step"].tolist(), free["simulated"].tolist(), free["elbow_angle"].tolist()
+        ([0, 1, 2, 3], [False, True, True, True], [40.0, 40.0, 40.0, 40.0])
         """
         if horizon is not None or actions is None or np.ndim(actions) == 0:
             if horizon is not None and actions is not None:
@@ -283,41 +269,39 @@ def is_task_frame(X: Any, recipe: ModelRecipe) -> bool:
 def feature_rows(X: Any, recipe: ModelRecipe, entry: str) -> np.ndarray:
     """``X`` as feature rows: a 2-D array (or a frame of the feature columns) of finite
     numbers, one column per feature."""
-    try:
-        values = np.asarray(X, dtype=np.float64)
-    except (TypeError, ValueError):
-        values = np.empty(0)
-    if values.ndim != 2 or values.shape[1] != recipe.n_features:
-        raise ConfigError(
-            f"argument 'X': {entry} takes a canonical task frame (a pandas DataFrame, as "
-            f"load_task gives it) or feature rows, a 2-D array of the {recipe.n_features} "
-            f"features in the order model.metadata['features'] names; got {_kind(X)}"
-        )
-    if not np.all(np.isfinite(values)):
-        raise DataError(
-            f"argument 'X': {entry} takes finite feature values (NaN or infinity given)"
-        )
-    return values
+    n = recipe.n_features
+    wanted = (
+        f"{entry} takes a canonical task frame (a pandas DataFrame, as load_task gives it) "
+        f"or feature rows, a 2-D array of the {n} features in the order "
+        "model.metadata['features'] names"
+    )
+    return _finite(X, "X", lambda a: a.ndim == 2 and a.shape[1] == n, wanted)
 
 
 def checked_outputs(y: Any, n_rows: int, recipe: ModelRecipe) -> np.ndarray:
     """``y`` as one row per feature row and one column per output (1-D with one
     output), finite numbers."""
+    n = len(recipe.outputs)
+    shapes = {(n_rows, n), (n_rows,)} if n == 1 else {(n_rows, n)}
+    wanted = f"one row per row of X ({n_rows}) and one column per output ({n}: "
+    values = _finite(y, "y", lambda a: a.shape in shapes, wanted + ", ".join(recipe.outputs) + ")")
+    return values.reshape(n_rows, n)
+
+
+def _finite(
+    value: Any, argument: str, fits: Callable[[np.ndarray], bool], wanted: str
+) -> np.ndarray:
+    """``value`` as an array of floats that ``fits`` and holds finite numbers only: a
+    ``ConfigError`` saying what is ``wanted``, or a ``DataError``."""
     try:
-        values = np.asarray(y, dtype=np.float64)
+        array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        values = np.empty(0)
-    n_outputs = len(recipe.outputs)
-    if values.ndim == 1 and n_outputs == 1:
-        values = values[:, None]
-    if values.shape != (n_rows, n_outputs):
-        raise ConfigError(
-            f"argument 'y': one row per row of X ({n_rows}) and one column per output "
-            f"({n_outputs}: {', '.join(recipe.outputs)}); got {_kind(y)}"
-        )
-    if not np.all(np.isfinite(values)):
-        raise DataError("argument 'y': finite values (NaN or infinity given)")
-    return values
+        array = np.empty(0)
+    if not fits(array):
+        raise ConfigError(f"argument {argument!r}: {wanted}; got {_kind(value)}")
+    if not np.all(np.isfinite(array)):
+        raise DataError(f"argument {argument!r}: finite values only (NaN or infinity given)")
+    return array
 
 
 def _kind(value: Any) -> str:
