@@ -253,8 +253,9 @@ def predict(
         "upper_<level>_<output>) and the OOD score and flag (ood_score, ood).",
     ),
 ) -> None:
-    """Predict every row of INPUT: one output row per input row, NaN and a reason where
-    the row lacks the history the model reads."""
+    """Predict every row of INPUT: one output row per input row, with the predicted
+    changes, per output the predicted and recorded states and their residual, and NaN
+    and a reason where the row lacks the history the model reads."""
     announce("predict")
     from exogen.atomic import write_atomic
     from exogen.data.outputs import PREDICTIONS, check_output_file, mark_output
