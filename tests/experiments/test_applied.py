@@ -217,7 +217,12 @@ def test_a_step_with_the_wrong_number_of_values_names_what_it_takes(data):
 
 @pytest.mark.parametrize(
     "module",
-    ["exogen.experiments.applied", "exogen.experiments.fitted", "exogen.datasets"],
+    [
+        "exogen.experiments.applied",
+        "exogen.experiments.fitted",
+        "exogen.experiments.fitted_api",
+        "exogen.datasets",
+    ],
 )
 def test_the_examples_of_the_methods_run_as_written(module, monkeypatch, tmp_path):
     monkeypatch.chdir(tmp_path)
