@@ -137,7 +137,7 @@ class FittedModel(EstimatorApi):
     record_json: str = field(default=NO_RECORD, repr=False)
     #: the training inputs' nearest-neighbour reference (None: fitted without intervals)
     ood: OodReference | None = None
-    #: the stream of ``step`` (mutable state inside a frozen record, never compared)
+    #: the stream of ``step`` (mutable state inside a record of fixed fields, never compared)
     _streams: dict[str, Stream] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
@@ -173,11 +173,10 @@ class FittedModel(EstimatorApi):
         return state_columns(self._applied(X)[0], X, self.recipe)
 
     def predict_interval(self, frame: pd.DataFrame, levels: Sequence[float]) -> pd.DataFrame:
-        """``predict``'s table with the conformal interval of every output at each level
-        (``lower_<level>_<output>``, ``upper_<level>_<output>``) and the OOD score and
-        flag (``ood_score``, ``ood``: True where unlike the training inputs), and the
-        states of ``predict``; a model
-        fitted without ``intervals`` is a one-line ``ConfigError``
+        """``predict``'s table (its states included) with the conformal interval of every
+        output at each level (``lower_<level>_<output>``, ``upper_<level>_<output>``) and
+        the OOD score and flag (``ood_score``, ``ood``: True where unlike the training
+        inputs); a model fitted without ``intervals`` is a one-line ``ConfigError``
         (``exogen.experiments.fit_trust``)."""
         calibration = calibration_of(self.metadata, checked_levels(levels))
         table, values, position, predicted = self._applied(frame)
