@@ -59,6 +59,7 @@ CHANGES: dict[str, tuple[dict, dict]] = {
 UNCHANGED: dict[str, dict] = {
     "r2_averaging": {"r2_averaging": "variance_weighted"},
     "statistics": {"statistics": {"bootstrap": 10, "confidence": 0.5}},
+    "unseen_answer": {"unseen_answer": False},
 }
 
 

@@ -246,7 +246,7 @@ def test_the_cli_exits_130_on_ctrl_c_saying_the_study_can_resume(monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr("exogen.experiments.study.run_study", interrupted)
+    monkeypatch.setattr("exogen.experiments.unseen_answer.run_main_job", interrupted)
     result = CliRunner().invoke(app, ["study", "--no-progress"])
     assert result.exit_code == 130
     assert "interrupted; run the same command again to resume" in result.output

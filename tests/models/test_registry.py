@@ -118,7 +118,7 @@ def test_lwpr_builds_with_its_own_defaults():
     spec = get_spec("lwpr")
     assert spec.factory is LWPR and spec.seed_param == "random_state"
     assert dict(spec.defaults) == LWPR().get_params(deep=False)
-    assert spec.tune_grid == {"init_D": [0.1, 0.5, 2.0, 10.0, 25.0]}
+    assert spec.tune_grid == {"init_D": [0.01, 0.03, 0.1, 0.5, 2.0]}  # protocol.md section 10
     model = build_model("lwpr", {"init_D": 2.0}, random_state=3)
     assert isinstance(model["model"], LWPR)
     assert (model["model"].init_D, model["model"].random_state) == (2.0, 3)
@@ -206,7 +206,7 @@ def test_cli_lists_every_name_with_defaults(monkeypatch):
     for name in STUDY_ORDER:
         assert f"{name} " in result.output
     assert "n_neighbors=5" in result.output and "epsilon=0.1" in result.output
-    assert "init_D=[0.1, 0.5, 2.0, 10.0, 25.0]" in result.output
+    assert "init_D=[0.01, 0.03, 0.1, 0.5, 2.0]" in result.output
     text = " ".join(result.output.split())
     assert "6 regressors, 2 scalable approximations" in text and "and 3 references" in text
     assert "approximation of gpr" in text
