@@ -4,6 +4,7 @@
   (``LAYERS``, lowest first); the data flow of docs/architecture.md.
 - Functions fit on a screen: none over ``MAX_FUNCTION_LINES`` lines, except the numba
   kernels, whose loops are kept whole for speed.
+- Modules have one job: none over ``MAX_MODULE_LINES`` lines, except ``LONG_MODULES``.
 - The project carries its own protocol: no reference to the external spec in ``src/``.
 """
 
@@ -40,6 +41,11 @@ LAYERS: tuple[tuple[str, ...], ...] = (
 MAX_FUNCTION_LINES = 60
 #: numba kernels: long loops kept whole so that the compiler sees them at once
 KERNEL_FILES = ("models/lwpr_kernels.py",)
+MAX_MODULE_LINES = 600
+#: the modules allowed beyond ``MAX_MODULE_LINES``: the numba kernels, as one module so
+#: that its compiled functions call one another without crossing a module (and its long
+#: loops stay whole, as above)
+LONG_MODULES = KERNEL_FILES
 
 
 def layer_of(module: str) -> int | None:
@@ -115,6 +121,28 @@ def test_no_function_is_longer_than_a_screen():
     kernels = {SRC / name for name in KERNEL_FILES}
     found = [f for path in source_files() if path not in kernels for f in long_functions(path)]
     assert found == []
+
+
+def physical_lines(path: Path) -> int:
+    """A file's lines as an editor counts them (a last line without a newline counts)."""
+    return len(path.read_bytes().splitlines())
+
+
+def test_no_module_is_longer_than_its_job():
+    long = {SRC / name for name in LONG_MODULES}
+    found = [
+        f"{path.relative_to(SRC)} ({physical_lines(path)})"
+        for path in source_files()
+        if path not in long and physical_lines(path) > MAX_MODULE_LINES
+    ]
+    assert found == []
+
+
+def test_the_module_checker_counts_physical_lines(tmp_path):
+    path = tmp_path / "module.py"
+    path.write_bytes(b'"""Doc."""\n\n\nx = 1\r\ny = 2')
+    assert physical_lines(path) == 5
+    assert all((SRC / name).is_file() for name in LONG_MODULES)
 
 
 @pytest.mark.parametrize("word", ["STUDY.md", "pending"])

@@ -24,13 +24,8 @@ from exogen.version import __version__
 
 #: module -> the public names it defines
 _MODULES: dict[str, tuple[str, ...]] = {
-    "exogen.config.study": (
-        "StudyConfig",
-        "RunOptions",
-        "build_config",
-        "load_config",
-        "load_run_options",
-    ),
+    "exogen.config.study": ("StudyConfig", "build_config", "load_config", "load_run_options"),
+    "exogen.config.run_options": ("RunOptions",),
     "exogen.experiments.study": ("run_study", "StudyOutcome"),
     "exogen.experiments.sensitivity": ("run_sensitivity",),
     "exogen.config.sensitivity": ("load_sensitivity_config",),
@@ -69,14 +64,9 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from exogen.config.run_options import RunOptions
     from exogen.config.sensitivity import load_sensitivity_config
-    from exogen.config.study import (
-        RunOptions,
-        StudyConfig,
-        build_config,
-        load_config,
-        load_run_options,
-    )
+    from exogen.config.study import StudyConfig, build_config, load_config, load_run_options
     from exogen.datasets import (
         dataset_names,
         get_dataset,

@@ -18,7 +18,7 @@ from exogen.analysis.choice import (
     training_domain_choice,
 )
 from exogen.config.choice import ChoiceRule
-from exogen.config.study import StatisticsConfig
+from exogen.config.parts import StatisticsConfig
 from exogen.results import RESULT_COLUMNS
 
 TASKS = ("A", "B", "C")

@@ -15,7 +15,8 @@ from typer.testing import CliRunner
 import exogen.experiments.study
 from exogen.cli import field_flags
 from exogen.cli.main import app
-from exogen.config.study import Reference, RunOptions
+from exogen.config.run_options import RunOptions
+from exogen.config.study import Reference
 from exogen.training.registry import training_kinds
 
 runner = CliRunner()

@@ -10,11 +10,11 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
+from exogen.config.parts import SelectionConfig
+from exogen.config.run_options import RunOptions
 from exogen.config.study import (
     CHOICE_FIELDS,
     PRESETS,
-    RunOptions,
-    SelectionConfig,
     StudyConfig,
     build_config,
     build_run_options,

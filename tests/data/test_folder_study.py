@@ -11,7 +11,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exogen.config.study import RunOptions, build_config
+from exogen.config.run_options import RunOptions
+from exogen.config.study import build_config
 from exogen.data.folder import FolderDataset
 from exogen.data.pearl import CACHE_DIR_ENV
 from exogen.experiments.study import run_study

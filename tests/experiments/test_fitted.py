@@ -293,7 +293,7 @@ def test_predict_checks_a_frame_against_the_device_as_a_loader_does(saved, colum
 def test_on_one_task_the_tuning_is_the_studys(tmp_path):
     """A model fitted on one home task is tuned on the samples the study tunes on: every
     candidate scores the study's inner R^2, and the same one is chosen."""
-    from exogen.config.study import RunOptions
+    from exogen.config.run_options import RunOptions
     from exogen.experiments.study import run_study
 
     config = small_config(algorithms=["ridge"], tasks=["V"], participants=[1])

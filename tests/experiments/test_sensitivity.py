@@ -28,13 +28,14 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.cli.main import app
+from exogen.config.run_options import RunOptions
 from exogen.config.sensitivity import (
     DEFAULT_RESTRICTIONS,
     SensitivityConfig,
     build_sensitivity_config,
     load_sensitivity_config,
 )
-from exogen.config.study import RunOptions, build_config
+from exogen.config.study import build_config
 from exogen.errors import ConfigError
 from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import fit_units

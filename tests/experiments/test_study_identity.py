@@ -17,7 +17,7 @@ import yaml
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
-from exogen.config.study import RUN_FIELDS
+from exogen.config.run_options import RUN_FIELDS
 from exogen.errors import DataError
 from exogen.experiments.planning import run_plan
 from exogen.parquet import parquet_metadata, read_parquet, write_parquet

@@ -32,7 +32,7 @@ from scipy import stats
 
 from exogen.analysis.forecast import REFERENCE_NAMES, skill_cells
 from exogen.analysis.uncertainty import percentile_interval
-from exogen.config.study import StatisticsConfig
+from exogen.config.parts import StatisticsConfig
 from exogen.results import TRAIN_SEPARATOR
 
 #: the share of inner cells the trimmed mean drops at each end: one of 4 to 7 cells (of

@@ -38,7 +38,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
-from exogen.config.study import Resample, StatisticsConfig, StudyConfig
+from exogen.config.parts import Resample, StatisticsConfig
+from exogen.config.study import StudyConfig
 from exogen.errors import DataError
 
 #: a statistic: (resamples, participants, cells) fold means -> one value per resample

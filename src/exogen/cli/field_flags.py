@@ -59,7 +59,8 @@ def field_overrides(
 ) -> dict[str, Any]:
     """The config overrides these flags give (a flag left out gives none), each value
     checked by the field it sets."""
-    from exogen.config.study import RunOptions, StudyConfig
+    from exogen.config.run_options import RunOptions
+    from exogen.config.study import StudyConfig
 
     given = {  # config field -> (the model that holds it, the flag, the flag's value)
         "history": (StudyConfig, "--history", history),

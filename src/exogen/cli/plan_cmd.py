@@ -68,8 +68,8 @@ def plan(
     the others, chosen on every participant and on all but one (scored on the held-out
     one). Reruns compute only what is missing. Flags override the config file."""
     announce("plan")
+    from exogen.config.files import read_config_file
     from exogen.config.planning import build_plan_config
-    from exogen.config.study import read_config_file
     from exogen.experiments.planning import run_plan
 
     overrides = study_overrides(

@@ -17,7 +17,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from exogen.config.study import RUN_FIELDS
+from exogen.config.run_options import RUN_FIELDS
 from exogen.errors import DataError
 from exogen.layout import MARKDOWN_IDENTITY, StudyDir, read_text
 from exogen.parquet import parquet_metadata

@@ -15,16 +15,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator
 
-from exogen.config.study import (
-    RunOptions,
-    SelectionKind,
-    StudyConfig,
-    Target,
-    build_config,
-    build_run_options,
-    dataset_path_from,
-    read_config_file,
-)
+from exogen.config.files import dataset_path_from, read_config_file
+from exogen.config.parts import SelectionKind
+from exogen.config.run_options import RunOptions
+from exogen.config.study import StudyConfig, Target, build_config, build_run_options
 from exogen.data.schema import INPUT_SETS
 from exogen.errors import ConfigError
 from exogen.strict import Strict, describe_errors, nested_fields

@@ -20,19 +20,18 @@ holds (``max_train_samples``), on how many samples at most each test set is scor
   algorithms, and the costly models trained (and every test set scored) on seeded
   subsamples, so that the study fits on 2 cores (``docs/forecasting.md``).
 
-A value written in the config always wins over the preset. ``RunOptions`` is how a study
-runs (workers, backend, output folder, unit store, CSV copy): one config file holds both,
-and ``load_config`` / ``load_run_options`` each read their own fields. Errors name the
-field, what was given and what is valid (``ConfigError``).
+A value written in the config always wins over the preset. ``RunOptions``
+(``exogen.config.run_options``) is how a study runs (workers, backend, output folder, unit
+store, CSV copy): one config file holds both, and ``load_config`` / ``load_run_options``
+each read their own fields (the file itself is read by ``exogen.config.files``; the
+config's dataset, selection, tuning and statistics are models of ``exogen.config.parts``).
+Errors name the field, what was given and what is valid (``ConfigError``).
 """
 
 from __future__ import annotations
 
-import json
-import math
-import os
 import textwrap
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
 
@@ -46,9 +45,19 @@ from pydantic import (
     model_validator,
 )
 
-from exogen.config.text import check_depth, parse_config_text
+from exogen.config.files import dataset_path_from, read_config_file
+from exogen.config.parts import (
+    MIN_SCORED,
+    DatasetConfig,
+    SelectionConfig,
+    StatisticsConfig,
+    TuningConfig,
+    repeated,
+)
+from exogen.config.run_options import RUN_FIELDS, RunOptions
+from exogen.config.text import check_depth
 from exogen.data.schema import resolve_inputs
-from exogen.errors import ConfigError, ExogenError, not_a_file
+from exogen.errors import ConfigError, ExogenError
 from exogen.references import REFERENCE_NAMES
 from exogen.samples import DELTA_TARGETS
 from exogen.strict import Strict, describe_errors, nested_fields
@@ -56,10 +65,6 @@ from exogen.training.kind import TrainingKind
 from exogen.training.kinds.single import Single
 from exogen.training.registry import parse_training
 
-DEFAULT_DATASET = "pearl-myopro-2023"
-#: the fewest samples a set can be scored on (R^2 compares errors with the spread about
-#: the mean) or trained on
-MIN_SCORED = 2
 #: the largest seed numpy's RandomState (and so scikit-learn's random_state) accepts
 SEED_MAX = 2**32 - 1
 
@@ -111,7 +116,6 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "intervals",
 )
 
-SelectionKind = Literal["averaged_trials", "all", "subsample"]
 #: how a training set is cut (``exogen.evaluation.folds``)
 FoldMode = Literal["contiguous", "shuffled", "whole"]
 FOLD_MODES: tuple[str, ...] = get_args(FoldMode)
@@ -138,133 +142,7 @@ else:
 #: after a pause), so that a study without history scores exactly its samples
 ReferenceStart = Literal["skip", "at_rest"]
 HistoryForm = Literal["differences", "lagged"]
-Resample = Literal["participants_then_folds", "folds", "participants"]
 DIRECT: tuple[Prediction, ...] = ("direct",)
-
-
-class DatasetConfig(Strict):
-    """A registered dataset (``exogen.data.registry``) and the parameters of its factory."""
-
-    name: str = DEFAULT_DATASET
-    params: dict[str, Any] = Field(default_factory=dict)
-
-
-class SelectionConfig(Strict):
-    """Which samples of a task are used, for training and testing alike.
-
-    ``n_trials`` and ``length`` (K, L) define the averaged trials, and also the trial
-    curves written to ``trials.parquet`` whatever the selection; ``n`` is the subsample size.
-    """
-
-    kind: SelectionKind = "averaged_trials"
-    n_trials: int = Field(4, ge=1, strict=True)
-    length: int = Field(250, ge=2, strict=True)
-    n: int | None = Field(None, ge=2, strict=True)
-
-    @model_validator(mode="after")
-    def _subsample_needs_n(self) -> SelectionConfig:
-        if self.kind == "subsample" and self.n is None:
-            raise ValueError("selection kind 'subsample' needs n (samples per task)")
-        return self
-
-    def key_params(self) -> dict[str, Any]:
-        """The parameters that decide the selected samples (and nothing else)."""
-        if self.kind == "averaged_trials":
-            return {"kind": self.kind, "n_trials": self.n_trials, "length": self.length}
-        if self.kind == "subsample":
-            return {"kind": self.kind, "n": self.n}
-        return {"kind": self.kind}
-
-    def describe(self) -> str:
-        if self.kind == "averaged_trials":
-            return (
-                f"averaged trials: K={self.n_trials} consecutive trials per task, each "
-                f"interpolated onto L={self.length} points and averaged"
-            )
-        if self.kind == "subsample":
-            return f"seeded random subsample of {self.n} valid samples per task, in time order"
-        return "every valid sample of each task"
-
-
-#: the most combinations of candidates a tuning grid may have (the registry's largest:
-#: ridge's 6 alphas)
-MAX_CANDIDATES = 1000
-#: the most bootstrap resamples (the default 1000; each redraws every cell of a table)
-MAX_BOOTSTRAP = 100_000
-
-
-def repeated(values: Sequence[Any]) -> list[Any]:
-    """The values of ``values`` that an earlier one equals (compared as JSON, so lists
-    and mappings count too), in order."""
-    seen: set[str] = set()
-    again = []
-    for value in values:
-        key = json.dumps(value, sort_keys=True, default=repr)
-        if key in seen:
-            again.append(value)
-        seen.add(key)
-    return again
-
-
-class TuningConfig(Strict):
-    """Inner cross-validation for the parameters in a model's ``tune_grid``.
-
-    ``grids`` replaces a registered grid (algorithm -> parameter -> candidates). A
-    parameter given explicitly under ``algorithms`` is fixed and not tuned."""
-
-    inner_folds: int = Field(3, ge=2, strict=True)
-    grids: dict[str, dict[str, list[Any]]] = Field(default_factory=dict)
-    #: tune each horizon's model on its own target (True), or tune once, on the shortest
-    #: horizon's, and use that choice at every horizon (False: one tuning per home task)
-    per_horizon: bool = True
-    #: the most training samples of an inner fold (a seeded subsample in time order, as
-    #: ``max_train_samples``, which also applies; the inner test fold stays whole): the
-    #: candidates are compared on fewer samples than the model is then fitted on, for
-    #: speed (preset ``full``: 2000). None: every sample of the inner fold
-    max_train_samples: int | None = Field(None, ge=MIN_SCORED, strict=True)
-
-    def describe(self) -> str:
-        """The tuning in words, for the label and the summary's choices."""
-        cap = self.max_train_samples
-        return (
-            f"inner {self.inner_folds}-fold contiguous CV on the home task"
-            + ("" if self.per_horizon else ", once (shortest horizon) for every horizon")
-            + ("" if cap is None else f", at most {cap} training samples per inner fold")
-        )
-
-    @field_validator("grids")
-    @classmethod
-    def _candidates(cls, grids: dict[str, dict[str, list[Any]]]) -> dict[str, dict[str, list]]:
-        """Every parameter has candidates, none twice (each is fitted once per inner fold
-        and tuning unit), and a grid has at most ``MAX_CANDIDATES`` combinations."""
-        for algorithm, grid in grids.items():
-            for param, values in grid.items():
-                if not values:
-                    raise ValueError(f"grid {algorithm}.{param} has no candidate values")
-                if repeated(values):
-                    raise ValueError(
-                        f"grid {algorithm}.{param}: repeated candidate {repeated(values)[0]!r}"
-                    )
-            combinations = math.prod(len(values) for values in grid.values())
-            if combinations > MAX_CANDIDATES:
-                raise ValueError(
-                    f"grid {algorithm} has {combinations:,} combinations of candidates, above "
-                    f"the bound of {MAX_CANDIDATES:,} (each is fitted on every inner fold of "
-                    "every tuning unit); choose fewer candidates"
-                )
-        return grids
-
-
-class StatisticsConfig(Strict):
-    """How the uncertainty of the headline numbers is estimated (``docs/protocol.md``
-    section 6.5): ``bootstrap`` resamples, percentile intervals at ``confidence``, drawn
-    with the study seed. ``resample`` says what is redrawn: participants, then the folds
-    of each drawn participant (default: both sources of variation), only the folds (the
-    participants taken as fixed), or only the participants. None of it changes a unit."""
-
-    bootstrap: int = Field(1000, ge=1, le=MAX_BOOTSTRAP, strict=True)
-    confidence: float = Field(0.95, gt=0, lt=1)
-    resample: Resample = "participants_then_folds"
 
 
 class StudyConfig(Strict):
@@ -527,62 +405,6 @@ class StudyConfig(Strict):
         }
 
 
-class RunOptions(Strict):
-    """How a study runs and where it writes; none of it is in a unit key.
-
-    Examples
-    --------
-    >>> import exogen
-    >>> options = exogen.RunOptions(out="runs/quick", n_jobs=2)
-    >>> options.backend, str(options.unit_store_dir(exogen.build_config({})))
-    ('joblib', 'runs/quick/units')
-    """
-
-    n_jobs: int = Field(-1, strict=True)
-    #: joblib (loky's local worker processes) or a dask cluster; ``processes``, the own
-    #: pool of earlier versions, reads as joblib
-    backend: Literal["joblib", "dask"] = "joblib"
-    dask_address: str | None = None
-    out: Path | None = None
-    unit_store: Path | None = None
-    csv: bool = False
-    #: replace a finished study of another config in ``out`` (its tables and report)
-    force: bool = False
-
-    @field_validator("out", "unit_store", mode="before")
-    @classmethod
-    def _named(cls, value: Any) -> Any:
-        # Path("") is Path("."): an empty name would quietly write into the working folder
-        if isinstance(value, str | Path) and str(value).strip() == "":
-            raise ValueError("an empty path; name a folder")
-        return value
-
-    @field_validator("backend", mode="before")
-    @classmethod
-    def _former_pool(cls, value: Any) -> Any:
-        return "joblib" if value == "processes" else value
-
-    @field_validator("n_jobs")
-    @classmethod
-    def _jobs(cls, value: int) -> int:
-        if value == 0 or value < -1:
-            raise ValueError("n_jobs is a positive number of workers, or -1 for every CPU")
-        return value
-
-    def output_dir(self, config: StudyConfig) -> Path:
-        """``out``, or ``runs/<preset>``."""
-        return self.out if self.out is not None else Path("runs") / config.preset
-
-    def unit_store_dir(self, config: StudyConfig) -> Path:
-        """``unit_store``, or the study folder's ``units``."""
-        if self.unit_store is not None:
-            return self.unit_store
-        return self.output_dir(config) / "units"
-
-
-RUN_FIELDS: tuple[str, ...] = tuple(RunOptions.model_fields)
-
-
 def config_yaml(config: StudyConfig, options: RunOptions, label: str | None = None) -> str:
     """The config and run options as one YAML file, headed by the label (comment lines;
     ``label``, or the config's); ``load_config`` and ``load_run_options`` read it back."""
@@ -704,33 +526,6 @@ def load_run_options(path: str | Path, overrides: Mapping[str, Any] | None = Non
     """
     raw = read_config_file(path)
     return build_run_options({**raw, **(overrides or {})}, source=f"config file {path}")
-
-
-def dataset_path_from(raw: Mapping[str, Any], config_file: Path) -> dict[str, Any]:
-    """``raw`` with a relative ``dataset.params.path`` (a folder dataset) made relative to
-    the config file's folder, not to where the command runs (docs/datasets.md)."""
-    dataset = raw.get("dataset")
-    params = dataset.get("params") if isinstance(dataset, Mapping) else None
-    path = params.get("path") if isinstance(params, Mapping) else None
-    if not isinstance(path, str) or Path(path).expanduser().is_absolute():
-        return dict(raw)
-    assert isinstance(dataset, Mapping) and isinstance(params, Mapping)  # path came from them
-    resolved = os.path.abspath(config_file.absolute().parent / path)
-    return {**raw, "dataset": {**dataset, "params": {**params, "path": resolved}}}
-
-
-def read_config_file(path: str | Path) -> dict[str, Any]:
-    """The top-level mapping of a YAML or TOML file (empty for an empty file); also read
-    by configs that embed a study config (the sensitivity grid)."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"config file {path}: {not_a_file(path)}")
-    raw = parse_config_text(path)
-    if raw is None:
-        raw = {}
-    if not isinstance(raw, Mapping):
-        raise ConfigError(f"config file {path}: the top level must be a mapping of fields")
-    return dict(raw)
 
 
 def describe_config_errors(exc: ValidationError) -> list[str]:

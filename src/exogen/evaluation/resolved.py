@@ -16,7 +16,8 @@ import numpy as np
 import pandas as pd
 
 from exogen.config.model_params import check_model_params
-from exogen.config.study import MIN_SCORED, SelectionConfig, StudyConfig
+from exogen.config.parts import MIN_SCORED, SelectionConfig
+from exogen.config.study import StudyConfig
 from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError

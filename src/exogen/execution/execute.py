@@ -26,7 +26,7 @@ from typing import Any, NamedTuple
 from joblib import Parallel, cpu_count, delayed, parallel_config
 from threadpoolctl import threadpool_limits
 
-from exogen.config.study import RunOptions
+from exogen.config.run_options import RunOptions
 from exogen.errors import ConfigError, ExogenError
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.units import FitUnit, TuneUnit, UnitData

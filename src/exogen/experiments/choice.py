@@ -26,7 +26,8 @@ from exogen.analysis.choice import (
 )
 from exogen.atomic import replace_folder_atomically, write_atomic
 from exogen.config.choice import ChoiceConfig
-from exogen.config.study import RunOptions, StudyConfig
+from exogen.config.run_options import RunOptions
+from exogen.config.study import StudyConfig
 from exogen.data.outputs import check_output_folder
 from exogen.data.registry import DatasetSource, ReadOnce
 from exogen.datasets import resolve_dataset

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from exogen.config.study import MIN_SCORED
+from exogen.config.parts import MIN_SCORED
 from exogen.data.device import check_device_values, device_row_ok
 from exogen.data.schema import INPUTS, ROW, STATE
 from exogen.errors import ConfigError, DataError

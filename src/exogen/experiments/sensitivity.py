@@ -56,10 +56,12 @@ from exogen.analysis.sensitivity import (
     variant_summary,
 )
 from exogen.atomic import replace_folder_atomically, write_atomic
+from exogen.config.parts import SelectionKind
+from exogen.config.run_options import RunOptions
 from exogen.config.sensitivity import (
     SensitivityConfig,
 )
-from exogen.config.study import RunOptions, SelectionKind, StudyConfig, describe_config_errors
+from exogen.config.study import StudyConfig, describe_config_errors
 from exogen.data.registry import DatasetSource, participant_provenance
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError

@@ -33,7 +33,8 @@ from exogen.analysis.summary import unscaled_notes as unscaled_text
 from exogen.analysis.uncertainty import Resampling
 from exogen.atomic import replace_atomically, replace_folder_atomically, write_atomic
 from exogen.config.identity import study_identity
-from exogen.config.study import RunOptions, StudyConfig, config_yaml, load_config
+from exogen.config.run_options import RunOptions
+from exogen.config.study import StudyConfig, config_yaml, load_config
 from exogen.data.quality import assess_frames, findings_to_json
 from exogen.data.registry import DatasetSource, changed_inputs
 from exogen.errors import DataError

@@ -22,7 +22,8 @@ from pathlib import Path
 from filelock import FileLock, Timeout
 
 from exogen.atomic import write_atomic
-from exogen.config.study import RUN_FIELDS, StudyConfig, build_config
+from exogen.config.run_options import RUN_FIELDS
+from exogen.config.study import StudyConfig, build_config
 from exogen.data.outputs import check_folder_writable, check_output_folder
 from exogen.errors import ConfigError, ExogenError
 from exogen.layout import StudyDir

@@ -25,7 +25,8 @@ from exogen.config.choice import (
     build_choice_config,
     default_choice_raw,
 )
-from exogen.config.study import RunOptions, StudyConfig
+from exogen.config.run_options import RunOptions
+from exogen.config.study import StudyConfig
 from exogen.data.registry import DatasetSource, ReadOnce
 from exogen.datasets import resolve_dataset
 from exogen.evaluation.resolved import ModelRegistry
