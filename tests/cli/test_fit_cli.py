@@ -130,6 +130,8 @@ def test_models_without_a_subcommand_still_lists_the_registry():
         (["--params", "n_neighbours=3"], "unknown parameter"),
         (["--data", "somewhere", "--dataset", "synthetic"], "--dataset and --data"),
         (["--horizon", "3"], "field 'horizon'"),
+        # issue 37: a ValueError from models/knn.py after loading everything
+        (["--params", "n_neighbors=1000000000"], "n_neighbors=1000000000 needs at least"),
     ],
 )
 def test_a_bad_fit_request_is_one_line_exit_2_and_writes_nothing(tmp_path, config, extra, message):

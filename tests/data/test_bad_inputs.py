@@ -162,13 +162,6 @@ PROCESSED_CASES: list[tuple[str, Callable[[str], str | bytes], int | None, str |
         "line with extra fields: 18 fields, the header has 17",
     ),
     (
-        "duplicated line",
-        lambda t: repeated_line(t, 5),
-        6,
-        "(row index)",
-        "row index 5 after 5: the index must increase",
-    ),
-    (
         "duplicated line, no index column",
         lambda t: repeated_line(without_index(t), 5),
         6,

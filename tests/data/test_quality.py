@@ -624,3 +624,16 @@ def test_processed_path_is_what_the_loader_names(pearl, real):
     # the file of each finding is the verified path of that participant's task
     row = _where(real, "recording_join", participant=1, task="LR").iloc[0]
     assert Path(row["file"]).as_posix().endswith(processed_path(1, "LR"))
+
+
+def test_a_path_that_is_no_file_is_named_as_such(tmp_path):
+    """A missing ``nope.csv`` was blamed on its name ("no task in the file name")."""
+    missing, folder = tmp_path / "nope.csv", tmp_path / "participant1" / "Processed_data_H.csv"
+    folder.mkdir(parents=True)
+    result = runner.invoke(app, ["data", "quality", "--json", str(missing), str(folder)])
+    assert result.exit_code == 4
+    messages = [(f["check"], f["file"], f["message"]) for f in json.loads(result.stdout)]
+    assert messages == [
+        ("load_failed", str(missing), "unusable: no such file"),
+        ("load_failed", str(folder), "unusable: is a folder, not a file"),
+    ]

@@ -1,7 +1,8 @@
 """Recordings whose rows must follow one another (``exogen.data.continuity``): a file
 decimated (one row in 5 kept, its row index renumbered) or cut (rows taken out and the
 rest joined) is refused by the loaders and by ``exogen predict`` and reported by ``exogen
-data quality`` at the first row where the rows stop following; so are a frame filtered
+data quality`` (a ``rows_follow`` warning, as issue 37 asks) at the first row where the
+rows stop following; so are a frame filtered
 in memory and handed to ``FittedModel.predict``, time stamps with a gap inside a
 threshold block, and a Model file of every other line. PeARL's published files, whose
 deltas are the changes of their signals on every row, load as before (tests/data runs
@@ -47,16 +48,18 @@ def model(tmp_path_factory) -> exogen.FittedModel:
     return exogen.fit_model("ridge", participant=1, tasks=["H"], config=config)
 
 
-def refused_everywhere(tmp_path: Path, model, edited: pd.DataFrame, row: int, words: str):
-    """``edited`` written as a Processed file: the loader, ``exogen predict`` (exit 3) and
-    ``exogen data quality`` (an error finding, exit 4) name its row ``row`` and column
-    ``del_psi_gyro_E``; the file is unchanged and nothing is written."""
+def refused_everywhere(tmp_path: Path, model, text: str, where: tuple[int, str], words: str) -> str:
+    """``text`` written as a Processed file: the loader and ``exogen predict`` (exit 3)
+    refuse it, and ``exogen data quality`` warns of it (a ``rows_follow`` warning, exit 0,
+    as issue 37 asks), each naming row and column ``where``; the file is unchanged and
+    nothing is written."""
     path = tmp_path / "data" / "participant1" / "Processed_data_E.csv"
-    write_csv(edited.reset_index(drop=True), path)
+    path.parent.mkdir(parents=True)
+    path.write_text(text)
     before = hashes(path.parent)
     with pytest.raises(DataError) as caught:
         load_processed(path, participant=1, task="E")
-    assert (caught.value.column, caught.value.row) == ("del_psi_gyro_E", row)
+    assert (caught.value.row, caught.value.column) == where
     assert words in str(caught.value) and "\n" not in str(caught.value)
     saved = tmp_path / "model.skops"
     model.save(saved)
@@ -64,20 +67,30 @@ def refused_everywhere(tmp_path: Path, model, edited: pd.DataFrame, row: int, wo
     result = runner.invoke(app, ["predict", str(saved), str(path), "-o", str(out)])
     assert result.exit_code == 3 and result.stderr.strip() == f"error: {caught.value}"
     quality = runner.invoke(app, ["data", "quality", str(path), "--json"])
-    assert quality.exit_code == 4
+    assert quality.exit_code == 0, quality.output  # a warning: no check failed
     (finding,) = json.loads(quality.stdout)
-    assert (finding["severity"], finding["row"], finding["column"]) == (
-        "error",
-        row,
-        "del_psi_gyro_E",
+    assert (finding["severity"], finding["check"], finding["row"], finding["column"]) == (
+        "warning",
+        "rows_follow",
+        *where,
+    )
+    assert finding["message"] == (
+        f"{caught.value.reason}; every loader, exogen fit, predict and a study refuse the "
+        "file until it holds its rows as recorded (its other checks did not run)"
     )
     assert hashes(path.parent) == before and not out.exists()
     return str(caught.value)
 
 
+def renumbered(frame: pd.DataFrame) -> str:
+    """``frame`` as a Processed file whose row index counts its own rows 0, 1, 2, ..."""
+    return frame.reset_index(drop=True).to_csv()
+
+
 def test_a_decimated_file_is_refused_at_its_second_row(tmp_path, model, raw):
-    decimated = raw.iloc[::5]
-    message = refused_everywhere(tmp_path, model, decimated, 1, "one row in 5 kept?")
+    decimated = renumbered(raw.iloc[::5])
+    where = (1, "del_psi_gyro_E")
+    message = refused_everywhere(tmp_path, model, decimated, where, "one row in 5 kept?")
     # the numbers of the message, from the file itself: row 1 is the original row 5
     delta = raw["del_psi_gyro_E"].iloc[5]
     change = raw["psi_gyro_E"].iloc[5] - raw["psi_gyro_E"].iloc[0]
@@ -87,7 +100,24 @@ def test_a_decimated_file_is_refused_at_its_second_row(tmp_path, model, raw):
 def test_a_file_with_rows_cut_out_is_refused_where_they_were(tmp_path, model, raw):
     cut = pd.concat([raw.iloc[:40], raw.iloc[60:]])
     assert raw["psi_gyro_E"].iloc[60] != raw["psi_gyro_E"].iloc[40]  # it moved meanwhile
-    refused_everywhere(tmp_path, model, cut, 40, "rows were taken out here, or the file joined")
+    words = "rows were taken out here, or the file joined"
+    refused_everywhere(tmp_path, model, renumbered(cut), (40, "del_psi_gyro_E"), words)
+
+
+@pytest.mark.parametrize(
+    ("edit", "row", "words"),
+    [
+        (lambda f: pd.concat([f.iloc[:40], f.iloc[60:]]), 40, "row index 60 after 39: 20 line"),
+        (lambda f: pd.concat([f.iloc[:6], f.iloc[5:]]), 6, "row index 5 after 5: the index"),
+    ],
+    ids=["rows cut out, the index kept", "a line written twice"],
+)
+def test_a_row_index_that_does_not_count_one_by_one_is_refused_where_it_breaks(
+    tmp_path, model, raw, edit, row, words
+):
+    """The published files' first column numbers the rows 0, 1, 2, ...: a gap or a
+    repeat in it is where the rows stop following one another."""
+    refused_everywhere(tmp_path, model, edit(raw).to_csv(), (row, "(row index)"), words)
 
 
 def test_a_file_whose_rows_follow_loads(tmp_path, raw):
@@ -176,6 +206,15 @@ def test_a_gap_in_the_time_stamps_inside_a_block_is_refused(tmp_path):
         FolderDataset(root).load_task(1, "H")
     assert (caught.value.column, caught.value.row) == ("t", 8)
     assert "time stamps 2.05 s apart within a threshold block" in str(caught.value)
+    quality = runner.invoke(app, ["data", "quality", "--data", str(root), "--json"])
+    assert quality.exit_code == 0, quality.output
+    (finding,) = [f for f in json.loads(quality.stdout) if f["check"] == "rows_follow"]
+    assert (finding["severity"], finding["file"], finding["column"], finding["row"]) == (
+        "warning",
+        str(path),
+        "t",
+        8,
+    )
     assert hashes(root) == before
 
 
@@ -200,3 +239,11 @@ def test_a_model_file_of_every_other_line_is_refused(tmp_path):
         caught.value
     )
     assert "one row in 2 kept" in str(caught.value)
+    quality = runner.invoke(app, ["data", "quality", str(path), "--json"])
+    assert quality.exit_code == 0, quality.output
+    (finding,) = json.loads(quality.stdout)
+    assert (finding["severity"], finding["check"], finding["column"]) == (
+        "warning",
+        "rows_follow",
+        "time",
+    )

@@ -6,6 +6,8 @@ error. ``step`` meets the device checks ``predict`` meets, with the loaders' mes
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -154,3 +156,79 @@ def test_fit_model_refuses_more_neighbours_than_samples_before_fitting():
         words,
     )
     assert "the training set of participant 1 (H)" in message
+
+
+# ---- the fourth round's fresh probe: cases not on issue 37's list ----------------------
+
+
+def test_a_path_that_is_no_path_is_named(model):
+    """``load_model(123)`` raised ``TypeError`` from ``os.fspath``."""
+    for call, entry in ((exogen.load_model, "load_model"), (model.save, "save")):
+        message = refused(ConfigError, lambda call=call: call(123), "argument 'path'")
+        assert message == (
+            f"argument 'path': {entry} takes a path (a str or a pathlib.Path); got int"
+        )
+
+
+@pytest.mark.parametrize(
+    ("arguments", "words"),
+    [
+        ({"config": {"seed": 1}}, "argument 'config': fit_model takes a StudyConfig"),
+        ({"params": [("alpha", 1.0)]}, "argument 'params': a mapping of parameter names"),
+        ({"tasks": "HV"}, "field 'tasks': a list of task codes, e.g. ['H', 'V']; got 'HV'"),
+        ({"dataset": "synthetic"}, "argument 'dataset': fit_model takes a dataset source"),
+    ],
+    ids=["a dict for the config", "pairs for the params", "a text for the tasks", "a name"],
+)
+def test_fit_model_names_an_argument_of_another_type(arguments, words):
+    """A dict config raised ``AttributeError``, a dataset's name another; the text "HV"
+    trained on tasks H and V without a word."""
+    config = exogen.build_config({"dataset": {"name": "synthetic", "params": SMALL}})
+    given = {"participant": 1, "tasks": ["H"], "config": config, **arguments}
+    refused(ConfigError, lambda: exogen.fit_model("ridge", **given), words)
+
+
+def test_a_column_given_twice_is_named(model, frame):
+    """An ``IndexError`` from the device checks before."""
+    doubled = pd.concat([frame, frame[["elbow_angle"]]], axis=1)
+    refused(DataError, lambda: model.predict(doubled), "column(s) ['elbow_angle'] appear twice")
+
+
+def test_text_in_a_signal_is_named_by_column_and_row(model, frame):
+    """numpy's ``ValueError: could not convert string to float`` before; a column of
+    numbers written as text is read as the numbers."""
+    texts = frame.assign(elbow_angle=frame["elbow_angle"].astype(str))
+    pd.testing.assert_frame_equal(model.predict(texts), model.predict(frame))
+    worded = frame.astype({"elbow_angle": object})
+    worded.loc[4, "elbow_angle"] = "abc"
+    message = refused(DataError, lambda: model.predict(worded), "non-numeric value 'abc'")
+    assert "column 'elbow_angle', row 4: " in message
+
+
+def test_a_row_number_that_is_no_whole_number_is_named(model, frame):
+    """A NaN row number was read as row -9223372036854775808 in the order check's line."""
+    holed = frame.astype({"row": float})
+    holed.loc[3, "row"] = np.nan
+    message = refused(DataError, lambda: model.predict(holed), "row number nan: the column")
+    assert "column 'row', row 3: " in message
+
+
+def test_a_score_of_no_model_names_the_model(frame):
+    """``AttributeError: 'NoneType' object has no attribute 'recipe'`` before."""
+    refused(ConfigError, lambda: exogen.score(None, frame), "argument 'model': score takes")
+
+
+def test_a_simulation_longer_than_every_block_is_refused_at_once(model, frame):
+    """It allocated 8 GB of step numbers and returned an empty table after 22 s
+    (blocks of 60 rows: no row has 1,000 rows after it either)."""
+    for horizon in (10**9, 1000):
+        start = time.perf_counter()
+        refused(DataError, lambda h=horizon: model.simulate(frame, h), "a simulation at horizon")
+        assert time.perf_counter() - start < 5
+
+
+def test_no_feature_rows_are_not_blamed_on_the_model_file(model):
+    """The estimator's own error was read as "its file was damaged or edited"."""
+    empty = np.zeros((0, model.recipe.n_features))
+    message = refused(DataError, lambda: model.predict_features(empty), "no feature rows")
+    assert "damaged" not in message

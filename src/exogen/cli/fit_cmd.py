@@ -4,6 +4,7 @@ keep it in a model file, and apply it to a Processed-format CSV."""
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -122,7 +123,7 @@ def fit(
     )
 
 
-def _sample_count(meta: dict[str, Any]) -> str:
+def _sample_count(meta: Mapping[str, Any]) -> str:
     """How much of the recordings the model learned from: its samples against the
     training files' rows, and the preset and selection that chose them."""
     rows = sum(entry["rows"] for entry in meta["training_data"])

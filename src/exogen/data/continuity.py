@@ -17,9 +17,11 @@ changes as 50 ms ones, or join samples seconds apart. What tells:
   at one place, 11.3 s before the last row of participant 1's first V recording, which
   ``exogen data quality`` reports as a time gap: Model files are read with it).
 
-Each failure is a ``DataError`` naming the file (or frame), the first row where the rows
-stop following and the column. ``exogen.data.device.check_device_values`` calls the
-first two for every recording and every frame ``predict`` is given.
+Each failure is a ``RowsDoNotFollow`` (a ``DataError``) naming the file (or frame), the
+first row where the rows stop following and the column: every loader refuses the file,
+and ``exogen data quality`` tells it apart as a ``rows_follow`` warning at that row.
+``exogen.data.device.check_device_values`` calls the first two for every recording and
+every frame ``predict`` is given.
 """
 
 from __future__ import annotations
@@ -32,6 +34,12 @@ import pandas as pd
 
 from exogen.data.schema import BLOCK, RECORDING, ROW, STATE
 from exogen.errors import DataError
+
+
+class RowsDoNotFollow(DataError):
+    """The rows of a recording or frame stop following one another at ``row``: a file
+    decimated or cut, a frame filtered or sorted (see the module docstring)."""
+
 
 #: how far a backward delta may be from its signal's change since the row before: what
 #: a file written with four decimals (or six significant digits of an angle of a few
@@ -89,7 +97,7 @@ def _check_row_numbers(rows: np.ndarray, follows: np.ndarray, source: str | Path
         if now > after
         else "the same row twice, or rows out of order"
     )
-    raise DataError(
+    raise RowsDoNotFollow(
         f"row {now} follows row {after} within one threshold block of a recording: {why}; "
         "a model's history and targets need the rows as recorded",
         file=source,
@@ -131,7 +139,7 @@ def _check_deltas(
         hint = "the signals change against their deltas: the rows in reverse order?"
     else:
         hint = "rows were taken out here, or the file joined from pieces"
-    raise DataError(
+    raise RowsDoNotFollow(
         f"backward delta {given_value:g}, but {names.get(signal, signal)} changed by "
         f"{changed:g} since the row before: the rows do not follow one another "
         f"({hint})",
@@ -160,7 +168,7 @@ def check_time_steps(
     bad = np.flatnonzero(_same(frame, (RECORDING, BLOCK)) & (steps > limit))
     if len(bad):
         at = int(bad[0]) + 1
-        raise DataError(
+        raise RowsDoNotFollow(
             f"time stamps {steps[at - 1]:g} s apart within a threshold block (the rate of "
             f"{rate:g} Hz steps {1 / rate:g} s; the device pauses only between blocks): "
             "rows are missing here (the recording was cut?)",
@@ -186,15 +194,16 @@ def check_median_step(
     step, expected = float(np.median(np.diff(times))), 1.0 / rate
     if abs(step - expected) <= tolerance * expected:
         return
+    error: type[DataError] = DataError
     if abs(step / 1000.0 - expected) <= tolerance * expected:
         hint = "the stamps look like milliseconds: give seconds"
     elif step > expected and round(step / expected) >= 2:
-        kept = round(step / expected)
+        kept, error = round(step / expected), RowsDoNotFollow
         hint = f"one row in {kept} kept (rows left out), or recorded at about {1.0 / step:.3g} Hz"
     else:
         hint = f"the file was recorded at about {1.0 / step:.3g} Hz"
     source, column = where
-    raise DataError(
+    raise error(
         f"time stamps {step:g} s apart (median), but {declared} ({expected:g} s apart); {hint}",
         file=source,
         column=column,

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from exogen.data.continuity import RowsDoNotFollow
 from exogen.data.csv_text import read_csv_text
 from exogen.data.device import check_device_values
 from exogen.data.schema import (
@@ -64,7 +65,8 @@ def read_processed_csv(path: str | Path) -> pd.DataFrame:
 def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
     """The published files' unnamed first column numbers the rows 0, 1, 2, ...; a value
     that does not increase is a line written twice, or lines out of order; one that
-    jumps by more than 1 is lines missing."""
+    jumps by more than 1 is lines missing: the rows do not follow one another there
+    (``exogen.data.continuity.RowsDoNotFollow``)."""
     if INDEX_COLUMN not in raw.columns:
         return
     index = pd.to_numeric(raw[INDEX_COLUMN], errors="coerce").to_numpy(dtype=np.float64)
@@ -72,7 +74,7 @@ def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
     bad = np.flatnonzero(~(steps > 0))  # NaN compares false: caught too
     if len(bad):
         row = int(bad[0]) + 1
-        raise DataError(
+        raise RowsDoNotFollow(
             f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
             " the index must increase (a line written twice, or lines out of order)",
             file=path,
@@ -82,7 +84,7 @@ def _check_row_index(raw: pd.DataFrame, path: Path) -> None:
     gaps = np.flatnonzero(steps != 1)
     if len(gaps):
         row = int(gaps[0]) + 1
-        raise DataError(
+        raise RowsDoNotFollow(
             f"row index {raw[INDEX_COLUMN].iloc[row]} after {raw[INDEX_COLUMN].iloc[row - 1]}:"
             f" {steps[row - 1] - 1:g} line(s) missing (the index numbers the rows 0, 1, 2, "
             "...: a gap in the recording would join samples 50 ms apart that are not)",

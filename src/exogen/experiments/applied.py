@@ -34,6 +34,7 @@ from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
 from exogen.experiments.entry_checks import (
     check_task_values,
     checked_frame,
+    checked_model,
     checked_scored,
     checked_steps,
 )
@@ -159,7 +160,7 @@ def score(
     >>> exogen.score(model, frame, horizon=5).prediction
     'rollout'
     """
-    recipe = model.recipe
+    recipe = checked_model(model, "score").recipe
     horizon = recipe.horizon if horizon is None else checked_steps(horizon, "horizon", "score")
     prediction = _prediction_kind(recipe, horizon)
     if reference is not None and reference not in REFERENCES:
@@ -178,14 +179,21 @@ def score(
     ]
     truth, guess, last = (np.concatenate([piece[i] for piece in pieces]) for i in range(3))
     if len(truth) == 0:
-        raise DataError(
-            f"no row of the frame has the {recipe.rows_before} row(s) of history and "
-            f"{horizon} step(s) ahead a score at horizon {horizon} needs",
-            file=frame.attrs.get("source"),
-        )
+        raise _no_window(recipe.rows_before, horizon, "a score", frame)
     checked_scored(len(truth), frame.attrs.get("source"))
     averaging = model.metadata.get("config", {}).get("r2_averaging", "uniform")
     return _scored(recipe, (truth, guess, last), (reference, averaging), (horizon, prediction))
+
+
+def _no_window(before: int, horizon: int, what: str, frame: pd.DataFrame) -> DataError:
+    """No row of ``frame`` has the rows before and after it ``what`` needs, within one
+    threshold block (PeARL's blocks hold about 196 rows)."""
+    return DataError(
+        f"no row of the frame has the {before} row(s) of history and {horizon} step(s) "
+        f"ahead {what} at horizon {horizon} needs (within one threshold block of a "
+        "recording)",
+        file=frame.attrs.get("source"),
+    )
 
 
 def _signals(recipe: ModelRecipe, prediction: str) -> list[str]:
@@ -300,7 +308,7 @@ def simulate(
     >>> paths[["row", "step"]].head(4).values.tolist()
     [[1, 1], [1, 2], [1, 3], [51, 1]]
     """
-    recipe = model.recipe
+    recipe = checked_model(model, "simulate").recipe
     if recipe.horizon != 1 or recipe.target != "forward_delta":
         raise ConfigError(
             f"field 'horizon': simulate rolls out a model of the one-step state changes "
@@ -311,6 +319,8 @@ def simulate(
     stride = checked_steps(stride, "stride", "simulate")
     parts = task_frames(frame, _signals(recipe, "rollout"), "simulate")
     tables = [_simulated(model, part, horizon, stride) for part in parts]
+    if not any(len(table) for table in tables):  # an empty table said nothing before
+        raise _no_window(max(recipe.rows_before, 1), horizon, "a simulation", frame)
     return pd.concat(tables, ignore_index=True)
 
 
@@ -322,7 +332,9 @@ def _simulated(model: Applicable, part: pd.DataFrame, horizon: int, stride: int)
         trajectory = _trajectory(model, windows)
         states = trajectory[:, windows.before + 1 :, STATE_COLUMNS]
     table = pd.DataFrame(states.reshape(-1, len(STATE)), columns=list(STATE))
-    table.insert(0, "step", np.tile(np.arange(1, horizon + 1), len(windows)))
+    # no window, no steps: a horizon of 10**9 allocated its 8 GB of steps for nothing
+    steps = np.arange(1, horizon + 1) if len(windows) else np.empty(0, dtype=np.int64)
+    table.insert(0, "step", np.tile(steps, len(windows)))
     table.insert(0, ROW, np.repeat(windows.rows, horizon))
     table.insert(0, TASK, part[TASK].iloc[0])
     table.insert(0, PARTICIPANT, part[PARTICIPANT].iloc[0])

@@ -12,16 +12,18 @@ loaders' own checks (``exogen.data.device``), a frame built by hand included.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import os
+from collections.abc import Iterable, Mapping, Sequence
 from numbers import Integral, Real
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from exogen.config.study import MIN_SCORED
+from exogen.config.study import MIN_SCORED, StudyConfig
 from exogen.data.device import check_device_values, device_row_ok
-from exogen.data.schema import INPUTS, ROW, STATE
+from exogen.data.schema import BLOCK, INPUTS, RECORDING, ROW, SIGNALS, STATE
 from exogen.errors import ConfigError, DataError
 
 #: what ``step`` takes as its second argument, in this order
@@ -38,6 +40,13 @@ def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFram
             f"as a dataset's load_task gives it); got {_kind(frame)}"
         )
     source = frame.attrs.get("source")
+    repeated = list(dict.fromkeys(frame.columns[frame.columns.duplicated()]))
+    if repeated:  # a column read twice raised an IndexError inside the checks
+        raise DataError(
+            f"column(s) {repeated} appear twice in the frame: {entry} reads each column "
+            "once (a column added again, or frames joined side by side?)",
+            file=source,
+        )
     missing = [name for name in dict.fromkeys([*columns, ROW]) if name not in frame.columns]
     if missing:
         raise DataError(
@@ -47,7 +56,43 @@ def checked_frame(frame: Any, columns: Sequence[str], entry: str) -> pd.DataFram
         )
     if frame.empty:
         raise DataError(f"the frame has no rows: {entry} needs at least one", file=source)
+    for name in dict.fromkeys([*columns, ROW]):
+        if name in NUMBERS:
+            _check_numeric(frame[name], name, source)
     return frame
+
+
+#: the columns a frame holds as numbers (its labels, participant and task, aside)
+NUMBERS = frozenset({*SIGNALS, ROW, RECORDING, BLOCK})
+
+
+def _check_numeric(series: pd.Series, name: str, source: str | None) -> None:
+    """A column read as numbers holds numbers (a text that is one, "1.5", is read as
+    it): a text such as "abc" raised numpy's ``ValueError`` inside the checks."""
+    if pd.api.types.is_numeric_dtype(series):
+        return
+    read = pd.to_numeric(series, errors="coerce")
+    bad = np.flatnonzero((read.isna() & series.notna()).to_numpy())
+    if len(bad):
+        message = f"non-numeric value {series.iloc[bad[0]]!r} ({len(bad)} such row(s))"
+        raise _at_row(f"{message}: the column holds numbers", (source, name, int(bad[0])))
+
+
+def _at_row(message: str, where: tuple[str | None, str, int]) -> DataError:
+    """The ``DataError`` of a frame's value: ``where`` is its source, column and row."""
+    source, column, row = where
+    return DataError(message, file=source, column=column, row=row)
+
+
+def checked_model(model: Any, entry: str) -> Any:
+    """``model`` if it is a fitted model (what ``exogen.fit_model`` and
+    ``exogen.load_model`` give: its recipe and ``predict_features``)."""
+    if not (hasattr(model, "recipe") and callable(getattr(model, "predict_features", None))):
+        raise ConfigError(
+            f"argument 'model': {entry} takes a fitted model (exogen.fit_model or "
+            f"exogen.load_model); got {_kind(model)}"
+        )
+    return model
 
 
 def check_task_values(frame: pd.DataFrame, entry: str) -> None:
@@ -57,6 +102,7 @@ def check_task_values(frame: pd.DataFrame, entry: str) -> None:
     values within the device's ranges, rows that follow one another)."""
     source = frame.attrs.get("source")
     rows = frame[ROW].to_numpy()
+    _check_row_numbers(rows, source)
     repeated = pd.Index(rows).duplicated()
     if repeated.any():
         at = int(np.flatnonzero(repeated)[0])
@@ -70,6 +116,62 @@ def check_task_values(frame: pd.DataFrame, entry: str) -> None:
             row=at,
         )
     check_device_values(frame, source or f"the frame given to {entry}")
+
+
+def _check_row_numbers(rows: np.ndarray, source: str | None) -> None:
+    """The ``row`` column numbers each sample's data row in its file: whole numbers >= 0
+    (a NaN read as row -9223372036854775808 in the message of the order check before)."""
+    values = np.asarray(rows, dtype=np.float64)
+    bad = np.flatnonzero(~np.isfinite(values) | (values < 0) | (values != np.round(values)))
+    if len(bad):
+        message = (
+            f"row number {values[bad[0]]:g}: the column numbers each sample's 0-based data "
+            "row in its file, whole numbers >= 0 (as load_task gives them)"
+        )
+        raise _at_row(message, (source, ROW, int(bad[0])))
+
+
+def checked_fit_arguments(config: Any, params: Any, tasks: Any) -> None:
+    """``exogen.fit_model``'s config, params and tasks of the types it reads: a dict for
+    the config raised an ``AttributeError``, and the text ``"HV"`` trained on tasks H
+    and V (read letter by letter) without a word."""
+    if config is not None and not isinstance(config, StudyConfig):
+        raise ConfigError(
+            "argument 'config': fit_model takes a StudyConfig (exogen.build_config({...}) "
+            f"or exogen.load_config(PATH)); got {_kind(config)}"
+        )
+    if params is not None and not isinstance(params, Mapping):
+        raise ConfigError(
+            "argument 'params': a mapping of parameter names to values, e.g. "
+            f"{{'n_neighbors': 5}}; got {_kind(params)}"
+        )
+    if isinstance(tasks, str | bytes) or not isinstance(tasks, Iterable):
+        raise ConfigError(
+            f"field 'tasks': a list of task codes, e.g. ['H', 'V']; got {tasks!r} (a text "
+            "would be read letter by letter)"
+        )
+    if not list(tasks):
+        raise ConfigError("field 'tasks': name at least one task to train on")
+
+
+def checked_dataset(dataset: Any, entry: str) -> None:
+    """A dataset given to ``entry``, if any, is a dataset source (its participants,
+    tasks and ``load_task``), not its name."""
+    needed = ("participants", "tasks", "load_task")
+    if dataset is not None and not all(callable(getattr(dataset, n, None)) for n in needed):
+        raise ConfigError(
+            f"argument 'dataset': {entry} takes a dataset source (exogen.get_dataset(NAME, "
+            f"...)), or a config naming it (field 'dataset'); got {_kind(dataset)}"
+        )
+
+
+def checked_path(path: Any, entry: str) -> Path:
+    """A path given to ``entry``: a text or a ``pathlib.Path`` (``os.PathLike``)."""
+    if isinstance(path, bool) or not isinstance(path, str | os.PathLike):
+        raise ConfigError(
+            f"argument 'path': {entry} takes a path (a str or a pathlib.Path); got {_kind(path)}"
+        )
+    return Path(path)
 
 
 def checked_steps(value: Any, name: str, entry: str) -> int:
@@ -141,6 +243,8 @@ def checked_features(values: Any, n_features: int) -> np.ndarray:
             f"argument 'values': predict_features takes rows of the {n_features} features "
             f"(model.recipe.feature_names); got {_kind(values)}"
         )
+    if not len(array):  # the estimator's own error named a damaged model file
+        raise DataError("no feature rows: predict_features needs at least one")
     if not np.all(np.isfinite(array)):
         raise DataError("predict_features takes finite values (NaN or infinity given)")
     return array

@@ -51,9 +51,12 @@ from exogen.evaluation.work import (
 from exogen.experiments import applied
 from exogen.experiments.entry_checks import (
     check_task_values,
+    checked_dataset,
     checked_features,
+    checked_fit_arguments,
     checked_frame,
     checked_levels,
+    checked_path,
 )
 from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
 from exogen.experiments.model_file import (
@@ -216,7 +219,7 @@ class FittedModel:
         if levels:
             calibration_of(meta, checked_levels(levels))  # refused before reading
         frame = load_processed(
-            path,
+            checked_path(path, "predict_file"),
             participant=meta["participant"],
             task=meta["tasks"][0],
             task_codes=meta["tasks"],
@@ -225,7 +228,7 @@ class FittedModel:
 
     def save(self, path: str | Path) -> Path:
         """Write the model file (skops, with the metadata) atomically; its path."""
-        path = Path(path)
+        path = checked_path(path, "save")
         ood = self.ood.as_pipeline() if self.ood is not None else None
         write_model_file(path, self.estimator, dict(self.metadata), ood)
         return path
@@ -321,7 +324,7 @@ class FittedModel:
         from exogen.atomic import write_atomic
         from exogen.experiments.onnx_export import to_onnx
 
-        path = Path(path)
+        path = checked_path(path, "export_onnx")
         write_atomic(path, to_onnx(self.estimator, self.metadata["algorithm"], self.recipe))
         return path
 
@@ -369,8 +372,9 @@ def load_model(path: str | Path) -> FittedModel:
     >>> exogen.load_model("runs/knn.skops").metadata["algorithm"]
     'knn'
     """
-    estimator, metadata = read_model_file(Path(path))
-    ood = read_ood_member(Path(path))
+    path = checked_path(path, "load_model")
+    estimator, metadata = read_model_file(path)
+    ood = read_ood_member(path)
     reference = OodReference.from_pipeline(ood) if ood is not None else None
     record = {k: v for k, v in metadata.items() if k not in RECIPE_FIELDS}
     return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference)
@@ -420,6 +424,7 @@ def fit_model(
     ('knn', ['H', 'V'])
     """
     report = progress if progress is not None else _silent
+    checked_dataset(dataset, "fit_model")
     resolved = fit_config(config, algorithm, params, participant, tasks)
     plan = resolve_study(resolved, dataset=dataset, registry=registry)
     horizon = fit_horizon(resolved, horizon)
@@ -464,9 +469,8 @@ def fit_config(
     tasks: Sequence[str],
 ) -> StudyConfig:
     """``config`` restricted to one algorithm (with ``params``), participant and tasks."""
+    checked_fit_arguments(config, params, tasks)
     base = config if config is not None else build_config()
-    if not tasks:
-        raise ConfigError("field 'tasks': name at least one task to train on")
     raw = {
         **base.model_dump(mode="json"),
         "algorithms": {algorithm: dict(params or {})},

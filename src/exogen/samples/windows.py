@@ -53,10 +53,13 @@ def rollout_windows(frame: pd.DataFrame, *, before: int, steps: int, stride: int
         raise ValueError(f"need stride >= 1, steps >= 1, before >= 0; got {stride}, {steps}")
     starts = rows_within_margin(segment_ids(frame), RowMargin(before=before, after=steps))[::stride]
     values = frame.loc[:, list(INPUTS)].to_numpy(dtype=np.float64)
-    offsets = np.arange(-before, steps + 1)
+    if len(starts):
+        windows = values[starts[:, None] + np.arange(-before, steps + 1)[None, :]]
+    else:  # no start: no offsets either (steps=10**9 allocated 8 GB of them for nothing)
+        windows = np.empty((0, before + steps + 1, len(INPUTS)))
     return Windows(
         rows=frame[ROW].to_numpy()[starts],
-        values=values[starts[:, None] + offsets[None, :]],
+        values=windows,
         before=before,
         steps=steps,
     )

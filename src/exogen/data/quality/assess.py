@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from exogen.data.continuity import RowsDoNotFollow
 from exogen.data.folder.discovery import PROCESSED_FILE
 from exogen.data.model_files import load_model_file, participant_from_path
 from exogen.data.processed import load_processed
@@ -30,7 +31,7 @@ from exogen.data.quality.stream import interpolated_imu, time_gaps
 from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import TASK_CODES
-from exogen.errors import ConfigError, DataError
+from exogen.errors import ConfigError, DataError, not_a_file
 
 DEFAULT_LIMITS = QualityLimits()
 
@@ -62,17 +63,25 @@ def assess_stream(
 
 
 def load_failure(error: DataError, where: Where) -> Finding:
-    """The ``error`` finding of a file that cannot be loaded."""
+    """The ``error`` finding of a file that cannot be loaded; a ``rows_follow`` warning
+    at the first row where its rows stop following one another (a file decimated or
+    cut: every value plausible, the loaders refuse it; issue 37 asks for a warning)."""
+    follows = isinstance(error, RowsDoNotFollow)
     return Finding(
-        severity=Severity.ERROR,
-        check="load_failed",
+        severity=Severity.WARNING if follows else Severity.ERROR,
+        check="rows_follow" if follows else "load_failed",
         participant=where.participant,
         task=where.task,
         file=error.file or where.file,
         column=error.column,
         row=error.row,
         value=None,
-        message=f"unusable: {error.reason}",
+        message=(
+            f"{error.reason}; every loader, exogen fit, predict and a study refuse the file "
+            "until it holds its rows as recorded (its other checks did not run)"
+            if follows
+            else f"unusable: {error.reason}"
+        ),
     )
 
 
@@ -184,6 +193,8 @@ def assess_files(
     for path in map(Path, paths):
         where = Where(file=str(path))
         try:
+            if not path.is_file():  # named as such, not as a file name without a task
+                raise DataError(not_a_file(path), file=path)
             if path.name.startswith(MODEL_PREFIX):
                 findings += assess_model_file(path, limits)
                 continue
