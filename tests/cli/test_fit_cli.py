@@ -130,8 +130,6 @@ def test_models_without_a_subcommand_still_lists_the_registry():
         (["--params", "n_neighbours=3"], "unknown parameter"),
         (["--data", "somewhere", "--dataset", "synthetic"], "--dataset and --data"),
         (["--horizon", "3"], "field 'horizon'"),
-        # issue 37: a ValueError from models/knn.py after loading everything
-        (["--params", "n_neighbors=1000000000"], "n_neighbors=1000000000 needs at least"),
     ],
 )
 def test_a_bad_fit_request_is_one_line_exit_2_and_writes_nothing(tmp_path, config, extra, message):
@@ -139,6 +137,22 @@ def test_a_bad_fit_request_is_one_line_exit_2_and_writes_nothing(tmp_path, confi
     result = fit(config, model, *extra)
     assert result.exit_code == 2
     assert message in one_error_line(result)
+    assert not model.exists()
+
+
+def test_more_neighbours_than_samples_is_one_error_line_before_any_fit(tmp_path, config):
+    """Issue 37: a ``ValueError`` from ``models/knn.py`` after loading everything."""
+    model = tmp_path / "knn.skops"
+    result = fit(config, model, "--params", "n_neighbors=1000000000")
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    lines = [line for line in result.stderr.splitlines() if line.strip()]
+    assert lines[:-1] == ["loading participant 1, tasks H, V"]  # the progress, then
+    n = 2 * SMALL["blocks"] * (SMALL["block_rows"] - 2)  # a row before, one after, a block
+    assert lines[-1] == (
+        "error: field 'algorithms.knn.n_neighbors': n_neighbors=1000000000 needs at least "
+        f"1000000000 training samples, but the training set of participant 1 (H+V) has {n}; "
+        f"valid: at most {n} (or more data)"
+    )
     assert not model.exists()
 
 
