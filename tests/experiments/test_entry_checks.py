@@ -83,7 +83,13 @@ def test_a_stride_of_zero_names_the_stride(model, frame):
 
 @pytest.mark.parametrize(
     ("state", "actions"),
-    [(["a"] * 4, np.zeros(8)), ({}, {}), (np.zeros(3), np.zeros(8)), (np.zeros(4), None)],
+    [
+        (["a"] * 4, np.zeros(8)),
+        ({}, {}),
+        (np.zeros(3), np.zeros(8)),
+        (np.zeros(4), None),
+        (np.ones(4, dtype=bool), np.zeros(8)),  # the fresh probe: streamed as 1.0 before
+    ],
 )
 def test_step_takes_numbers_of_the_states_and_actions(model, state, actions):
     refused(ConfigError, lambda: model.step(state, actions), "step takes 4 numbers")
@@ -232,3 +238,10 @@ def test_no_feature_rows_are_not_blamed_on_the_model_file(model):
     empty = np.zeros((0, model.recipe.n_features))
     message = refused(DataError, lambda: model.predict_features(empty), "no feature rows")
     assert "damaged" not in message
+
+
+def test_booleans_for_a_signal_are_named(model, frame):
+    """``frame["biceps_effort"] > 0`` was predicted as efforts of 0 and 1."""
+    tested = frame.assign(biceps_effort=frame["biceps_effort"] > 0)
+    message = refused(DataError, lambda: model.predict(tested), "holds booleans (True/False)")
+    assert "column 'biceps_effort'" in message

@@ -68,7 +68,15 @@ NUMBERS = frozenset({*SIGNALS, ROW, RECORDING, BLOCK})
 
 def _check_numeric(series: pd.Series, name: str, source: str | None) -> None:
     """A column read as numbers holds numbers (a text that is one, "1.5", is read as
-    it): a text such as "abc" raised numpy's ``ValueError`` inside the checks."""
+    it): a text such as "abc" raised numpy's ``ValueError`` inside the checks, and
+    booleans (``frame["biceps_effort"] > 0``) were read as efforts of 0 and 1."""
+    if pd.api.types.is_bool_dtype(series):
+        raise DataError(
+            "holds booleans (True/False), not the numbers a recording has: a signal "
+            "replaced by a test of it?",
+            file=source,
+            column=name,
+        )
     if pd.api.types.is_numeric_dtype(series):
         return
     read = pd.to_numeric(series, errors="coerce")
@@ -211,6 +219,8 @@ def checked_row(state: Any, actions: Any) -> np.ndarray:
     device's ranges; fast when it is (``data.device.device_row_ok``), and refused with
     the loaders' own message when it is not."""
     try:
+        if any(np.asarray(part).dtype == bool for part in (state, actions)):
+            raise TypeError("booleans are no numbers of a recording")
         parts = [np.asarray(state, dtype=np.float64), np.asarray(actions, dtype=np.float64)]
     except (TypeError, ValueError):
         parts = []
