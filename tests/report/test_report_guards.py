@@ -54,3 +54,15 @@ def test_the_caveats_are_for_the_pearl_dataset_only():
     assert is_pearl_study({"dataset": "pearl-myopro-2023"})
     assert not is_pearl_study({"dataset": {"name": "folder", "params": {"path": "lab"}}})
     assert not is_pearl_study(None)
+
+
+def test_a_results_table_that_is_a_folder_is_named_so(tmp_path):
+    """The fresh probe: "no results.parquet here" of a folder that has one, as a folder."""
+    (tmp_path / "results.parquet").mkdir()
+    before = hashes(tmp_path)
+    result = runner.invoke(app, ["report", str(tmp_path)])
+    assert result.exit_code == 3, result.output
+    assert result.stderr.strip() == (
+        f"error: file {tmp_path / 'results.parquet'}: is a folder, not a file"
+    )
+    assert hashes(tmp_path) == before and not (tmp_path / "report").exists()

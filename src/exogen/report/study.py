@@ -13,7 +13,7 @@ from typing import Any
 import pandas as pd
 
 from exogen.config.identity import check_identity
-from exogen.errors import ConfigError
+from exogen.errors import ConfigError, DataError, not_a_file
 from exogen.layout import StudyDir
 
 
@@ -42,6 +42,8 @@ def load_study(directory: str | Path) -> StudyOutputs:
             f"{folder.path}: not a directory; pass the --out directory of `exogen study`"
         )
     if not folder.results.is_file():
+        if folder.results.is_symlink() or folder.results.exists():  # "no results.parquet"
+            raise DataError(not_a_file(folder.results), file=folder.results)
         raise ConfigError(
             f"{folder.path}: no {folder.results.name} here; is this the --out directory of "
             "`exogen study`?"
