@@ -245,3 +245,10 @@ def test_booleans_for_a_signal_are_named(model, frame):
     tested = frame.assign(biceps_effort=frame["biceps_effort"] > 0)
     message = refused(DataError, lambda: model.predict(tested), "holds booleans (True/False)")
     assert "column 'biceps_effort'" in message
+
+
+def test_tasks_of_a_generator_are_read_once():
+    """The check of the tasks' type reads them once, and the fit trains on them."""
+    config = exogen.build_config({"dataset": {"name": "synthetic", "params": SMALL}})
+    model = exogen.fit_model("ridge", participant=1, tasks=(t for t in "HV"), config=config)
+    assert model.metadata["tasks"] == ["H", "V"]

@@ -139,10 +139,11 @@ def _check_row_numbers(rows: np.ndarray, source: str | None) -> None:
         raise _at_row(message, (source, ROW, int(bad[0])))
 
 
-def checked_fit_arguments(config: Any, params: Any, tasks: Any) -> None:
-    """``exogen.fit_model``'s config, params and tasks of the types it reads: a dict for
+def checked_fit_arguments(config: Any, params: Any, tasks: Any) -> list[Any]:
+    """``exogen.fit_model``'s config, params and tasks of the types it reads (a dict for
     the config raised an ``AttributeError``, and the text ``"HV"`` trained on tasks H
-    and V (read letter by letter) without a word."""
+    and V, read letter by letter, without a word); the tasks as a list (read once, so a
+    generator's are not lost)."""
     if config is not None and not isinstance(config, StudyConfig):
         raise ConfigError(
             "argument 'config': fit_model takes a StudyConfig (exogen.build_config({...}) "
@@ -158,8 +159,10 @@ def checked_fit_arguments(config: Any, params: Any, tasks: Any) -> None:
             f"field 'tasks': a list of task codes, e.g. ['H', 'V']; got {tasks!r} (a text "
             "would be read letter by letter)"
         )
-    if not list(tasks):
+    listed = list(tasks)
+    if not listed:
         raise ConfigError("field 'tasks': name at least one task to train on")
+    return listed
 
 
 def checked_dataset(dataset: Any, entry: str) -> None:

@@ -469,13 +469,13 @@ def fit_config(
     tasks: Sequence[str],
 ) -> StudyConfig:
     """``config`` restricted to one algorithm (with ``params``), participant and tasks."""
-    checked_fit_arguments(config, params, tasks)
+    listed = checked_fit_arguments(config, params, tasks)
     base = config if config is not None else build_config()
     raw = {
         **base.model_dump(mode="json"),
         "algorithms": {algorithm: dict(params or {})},
         "participants": [participant],
-        "tasks": list(tasks),
+        "tasks": listed,
     }
     return build_config(raw, source="fit")
 
