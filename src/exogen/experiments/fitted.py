@@ -52,9 +52,12 @@ from exogen.evaluation.work import (
 )
 from exogen.experiments.entry_checks import (
     check_task_values,
+    checked_dataset,
     checked_features,
+    checked_fit_arguments,
     checked_frame,
     checked_levels,
+    checked_path,
 )
 from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
 from exogen.experiments.fitted_api import (
@@ -245,7 +248,7 @@ class FittedModel(EstimatorApi):
         if levels:
             calibration_of(meta, checked_levels(levels))  # refused before reading
         frame = load_processed(
-            path,
+            checked_path(path, "predict_file"),
             participant=meta["participant"],
             task=meta["tasks"][0],
             task_codes=meta["tasks"],
@@ -254,7 +257,7 @@ class FittedModel(EstimatorApi):
 
     def save(self, path: str | Path) -> Path:
         """Write the model file (skops, with the metadata) atomically; its path."""
-        path = Path(path)
+        path = checked_path(path, "save")
         ood = self.ood.as_pipeline() if self.ood is not None else None
         require_record(self, "save")
         write_model_file(path, self.estimator, dict(self.metadata), ood)
@@ -311,7 +314,7 @@ class FittedModel(EstimatorApi):
         from exogen.atomic import write_atomic
         from exogen.experiments.onnx_export import to_onnx
 
-        path = Path(path)
+        path = checked_path(path, "export_onnx")
         write_atomic(path, to_onnx(self.estimator, self.metadata["algorithm"], self.recipe))
         return path
 
@@ -359,8 +362,9 @@ def load_model(path: str | Path) -> FittedModel:
     >>> exogen.load_model("runs/knn.skops").metadata["algorithm"]
     'knn'
     """
-    estimator, metadata = read_model_file(Path(path))
-    ood = read_ood_member(Path(path))
+    path = checked_path(path, "load_model")
+    estimator, metadata = read_model_file(path)
+    ood = read_ood_member(path)
     reference = OodReference.from_pipeline(ood) if ood is not None else None
     record = {k: v for k, v in metadata.items() if k not in RECIPE_FIELDS}
     return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference)
@@ -410,6 +414,7 @@ def fit_model(
     ('knn', ['H', 'V'])
     """
     report = progress if progress is not None else _silent
+    checked_dataset(dataset, "fit_model")
     resolved = fit_config(config, algorithm, params, participant, tasks)
     plan = resolve_study(resolved, dataset=dataset, registry=registry)
     horizon = fit_horizon(resolved, horizon)
@@ -454,14 +459,13 @@ def fit_config(
     tasks: Sequence[str],
 ) -> StudyConfig:
     """``config`` restricted to one algorithm (with ``params``), participant and tasks."""
+    listed = checked_fit_arguments(config, params, tasks)
     base = config if config is not None else build_config()
-    if not tasks:
-        raise ConfigError("field 'tasks': name at least one task to train on")
     raw = {
         **base.model_dump(mode="json"),
         "algorithms": {algorithm: dict(params or {})},
         "participants": [participant],
-        "tasks": list(tasks),
+        "tasks": listed,
     }
     return build_config(raw, source="fit")
 
