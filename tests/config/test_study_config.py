@@ -105,7 +105,7 @@ def test_run_options_are_not_part_of_the_science():
 @pytest.mark.parametrize(
     ("raw", "expected"),
     [
-        ({"folds": "random"}, "field 'folds': Input should be 'contiguous', 'shuffled' or 'whole'"),
+        ({"folds": "random"}, "field 'folds': unknown fold mode 'random'; valid: 'contig"),
         ({"r2_averaging": "median"}, "'uniform' or 'variance_weighted'"),
         ({"target": "x"}, "field 'target'.*'forward_delta'.*'next_all' or 'delta_all'"),
         ({"selection": {"kind": "some"}}, "field 'selection.kind'.*'averaged_trials'"),

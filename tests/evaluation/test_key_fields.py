@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+from sklearn.model_selection import GroupKFold, KFold, TimeSeriesSplit
 
 from exogen.config.study import StudyConfig, build_config
 from exogen.evaluation.resolved import resolve_study
@@ -55,6 +56,28 @@ CHANGES: dict[str, tuple[dict, dict]] = {
     "training": ({}, {"training": {"kind": "leave_one_task_out"}}),
     "intervals": ({}, {"intervals": [0.9]}),
 }
+#: a splitter as ``folds`` (``exogen.config.folds``): pairs of folds whose keys must differ
+#: (another class, another parameter, another form) and pairs that describe one splitter
+SPLITTER_CHANGES: list[tuple[object, object]] = [
+    (GroupKFold(2), KFold(2)),
+    (GroupKFold(2), GroupKFold(3)),
+    (KFold(3), KFold(3, shuffle=True, random_state=0)),
+    (KFold(3, shuffle=True, random_state=0), KFold(3, shuffle=True, random_state=1)),
+    (TimeSeriesSplit(3), TimeSeriesSplit(3, gap=2)),
+    (KFold(5), "contiguous"),
+]
+SPLITTER_SAME: list[tuple[object, object]] = [
+    (GroupKFold(3), GroupKFold(3)),
+    (GroupKFold(3), {"splitter": "sklearn.model_selection.GroupKFold", "params": {"n_splits": 3}}),
+    (
+        KFold(4),
+        {
+            "splitter": "sklearn.model_selection.KFold",
+            "params": {"n_splits": 4},
+            "groups": "segment",
+        },
+    ),
+]
 #: fields out of the key, and a change of each that must leave every key as it was
 UNCHANGED: dict[str, dict] = {
     "r2_averaging": {"r2_averaging": "variance_weighted"},
@@ -92,6 +115,21 @@ def test_a_change_of_a_field_in_the_key_gives_units_the_base_does_not_have(field
     base, changed = CHANGES[field]
     before, after = keys(base), keys({**base, **changed})
     assert after and not after <= before
+
+
+@pytest.mark.parametrize(("one", "other"), SPLITTER_CHANGES, ids=repr)
+def test_another_splitter_gives_other_keys(one, other):
+    """Every fit unit's (the tuning units' inner folds are contiguous whatever the folds)."""
+
+    def fit_keys(folds: object) -> set[str]:
+        return {u.key for u in fit_units(resolve_study(build_config({**BASE, "folds": folds})), {})}
+
+    assert not fit_keys(one) & fit_keys(other)
+
+
+@pytest.mark.parametrize(("one", "other"), SPLITTER_SAME, ids=repr)
+def test_equal_splitters_give_the_same_keys(one, other):
+    assert keys({"folds": one}) == keys({"folds": other})
 
 
 @pytest.mark.parametrize("field", sorted(UNCHANGED))

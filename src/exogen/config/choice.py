@@ -18,8 +18,9 @@ from typing import Any, Literal
 from pydantic import Field, ValidationError, field_validator
 
 from exogen.config.files import read_config_file
+from exogen.config.folds import FoldMode
 from exogen.config.run_options import RunOptions
-from exogen.config.study import FoldMode, StudyConfig, build_config, build_run_options
+from exogen.config.study import StudyConfig, build_config, build_run_options
 from exogen.errors import ConfigError
 from exogen.strict import Strict, describe_errors, nested_fields
 

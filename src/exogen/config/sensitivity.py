@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Field, ValidationError, field_validator
 
 from exogen.config.files import dataset_path_from, read_config_file
+from exogen.config.folds import FOLD_MODES, FoldSplitter
 from exogen.config.parts import SelectionKind
 from exogen.config.run_options import RunOptions
 from exogen.config.study import StudyConfig, Target, build_config, build_run_options
@@ -130,6 +131,12 @@ def build_sensitivity_config(
     study_raw, block, notes = _split_shape(dict(raw or {}), source)
     merged = {**study_raw, **(base_overrides or {})}
     base = build_config(merged, source=source)
+    if isinstance(base.folds, FoldSplitter):
+        raise ConfigError(
+            f"{source}: field 'folds': the grid names its variants by fold mode, and "
+            f"{base.folds} has no name among them; valid for a grid's base: "
+            f"{', '.join(FOLD_MODES)}"
+        )
     run = build_run_options(merged, source=source)
     try:
         return SensitivityConfig(base=base, run=run, notes=notes, **block)

@@ -33,7 +33,7 @@ from __future__ import annotations
 import textwrap
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal, get_args
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import yaml
 from pydantic import (
@@ -46,6 +46,14 @@ from pydantic import (
 )
 
 from exogen.config.files import dataset_path_from, read_config_file
+from exogen.config.folds import (
+    SPLITTER_MODULE,
+    WHOLE,
+    FoldMode,
+    FoldSplitter,
+    fold_count,
+    parse_folds,
+)
 from exogen.config.parts import (
     MIN_SCORED,
     DatasetConfig,
@@ -116,19 +124,6 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "intervals",
 )
 
-#: how a training set is cut (``exogen.evaluation.folds``)
-FoldMode = Literal["contiguous", "shuffled", "whole"]
-FOLD_MODES: tuple[str, ...] = get_args(FoldMode)
-#: the fold mode that holds nothing out: one model of the whole training set, scored
-#: only on the tasks it never saw
-WHOLE = "whole"
-
-
-def fold_count(mode: str, n_folds: int) -> int:
-    """How many fold models a training set has: ``n_folds``, or one for ``whole``."""
-    return 1 if mode == WHOLE else n_folds
-
-
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
 Prediction = Literal["direct", "rollout"]
 if TYPE_CHECKING:
@@ -170,7 +165,9 @@ class StudyConfig(Strict):
     selection: SelectionConfig = Field(default_factory=SelectionConfig)
     target: Target = "forward_delta"
     inputs: str | list[str] = "paper"
-    folds: FoldMode = "contiguous"
+    #: a fold mode or a splitter of sklearn.model_selection (``exogen.config.folds``)
+    folds: FoldMode | FoldSplitter = "contiguous"
+    #: with a splitter, its number of splits (``FoldSplitter.n_splits``)
     n_folds: int = Field(5, ge=2, strict=True)
     r2_averaging: Literal["uniform", "variance_weighted"] = "uniform"
     max_train_samples: dict[str, StrictInt] = Field(default_factory=dict)
@@ -204,6 +201,25 @@ class StudyConfig(Strict):
     #: (``exogen.experiments.unseen_answer``); it changes none of the study's numbers
     unseen_answer: bool = False
 
+    @model_validator(mode="before")
+    @classmethod
+    def _folds_of_a_splitter(cls, data: Any) -> Any:
+        """``folds`` as a fold mode or a ``FoldSplitter``; a splitter's number of splits
+        is ``n_folds`` (an ``n_folds`` given that differs from it is refused)."""
+        if not isinstance(data, Mapping) or "folds" not in data:
+            return data
+        folds = parse_folds(data["folds"])
+        if isinstance(folds, str):
+            return {**data, "folds": folds}
+        given = data.get("n_folds", folds.n_splits)
+        if given != folds.n_splits:
+            raise ValueError(
+                f"field 'n_folds': {given!r} differs from the {folds.n_splits} splits of "
+                f"folds {folds}; valid: leave n_folds out (the splitter sets it) or "
+                f"{folds.n_splits}"
+            )
+        return {**data, "folds": folds, "n_folds": folds.n_splits}
+
     @field_validator("training", mode="before")
     @classmethod
     def _training_kind(cls, value: Any) -> Any:
@@ -226,10 +242,12 @@ class StudyConfig(Strict):
                     "field 'prediction': 'rollout' needs target 'forward_delta' (got "
                     f"{self.target!r})"
                 )
-            if self.folds == "shuffled":
+            drawn = isinstance(self.folds, FoldSplitter) and self.folds.draws_at_random
+            if self.folds == "shuffled" or drawn:
                 raise ValueError(
                     "field 'prediction': 'rollout' scores whole stretches of a held-out "
-                    "block: folds must be 'contiguous' or 'whole' (got 'shuffled')"
+                    "block: folds must be 'contiguous', 'whole' or a splitter that keeps the "
+                    f"samples' order (got {str(self.folds)!r})"
                 )
             if self.selection.kind != "all":
                 raise ValueError(
@@ -380,6 +398,11 @@ class StudyConfig(Strict):
         return text
 
     def _describe_folds(self) -> str:
+        if isinstance(self.folds, FoldSplitter):
+            return (
+                f"{self.n_folds} folds of {self.folds} ({SPLITTER_MODULE}), its groups each "
+                f"sample's {self.folds.groups} (recording, threshold block)"
+            )
         if self.folds == WHOLE:
             return "the whole training set (no fold held out; scored on unseen tasks only)"
         seed = f" (seed {self.seed})" if self.folds == "shuffled" else ""

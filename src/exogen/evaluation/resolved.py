@@ -15,6 +15,7 @@ from typing import Any, Protocol
 import numpy as np
 import pandas as pd
 
+from exogen.config.folds import FoldSplitter
 from exogen.config.model_params import check_model_params
 from exogen.config.parts import MIN_SCORED, SelectionConfig
 from exogen.config.study import StudyConfig
@@ -22,7 +23,7 @@ from exogen.data.registry import DatasetSource
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError, ExogenError, UnknownNameError
 from exogen.evaluation.conformal import calibration_split, level_name, min_calibration
-from exogen.evaluation.folds import fold_indices
+from exogen.evaluation.folds import check_splits, sample_folds
 from exogen.evaluation.memory import check_samples_memory
 from exogen.evaluation.ood import FLAG_LEVEL
 from exogen.evaluation.recipes import check_residual_adapt, study_margin, study_recipes
@@ -359,6 +360,8 @@ def study_samples(
             )
             _check_feasible(plan, built, frame.attrs.get("source"))
             selected = select(built, config.selection, config.seed)
+            if isinstance(config.folds, FoldSplitter):
+                check_splits(selected, config.n_folds, config.folds)
             _check_scorable(config, selected, bool(any(plan.grids.values())))
             _check_calibrated(config, selected)
             samples[(participant, task, horizon)] = selected
@@ -423,11 +426,15 @@ def _check_calibrated(config: StudyConfig, samples: Samples) -> None:
     """Half of the smallest held-out fold of a task calibrates its intervals and the OOD
     flag (``exogen.evaluation.conformal``, ``exogen.evaluation.ood``): it must hold
     enough samples for every level and for the flag's."""
-    held_out = len(samples) // config.n_folds
-    calibration = len(calibration_split(np.arange(held_out))[0])
+    if not config.intervals:
+        return
     levels = [(v, f"level {level_name(v)}") for v in config.intervals]
-    if levels:
-        levels.append((FLAG_LEVEL, f"the OOD flag (level {level_name(FLAG_LEVEL)})"))
+    levels.append((FLAG_LEVEL, f"the OOD flag (level {level_name(FLAG_LEVEL)})"))
+    held_out = len(samples) // config.n_folds  # KFold's smallest fold
+    if isinstance(config.folds, FoldSplitter):
+        folds = sample_folds(samples, config.n_folds, config.folds, config.seed)
+        held_out = min(len(test) for _, test in folds)
+    calibration = len(calibration_split(np.arange(held_out))[0])
     for level, what in levels:
         if calibration < min_calibration(level):
             raise ConfigError(
@@ -450,8 +457,9 @@ def check_rollout_calibration(
         return
     level = max(config.intervals)
     for (participant, task), task_windows in windows.items():
-        rows = samples[(participant, task, 1)].row
-        folds = fold_indices(len(rows), config.n_folds, config.folds, config.seed)
+        one_step = samples[(participant, task, 1)]
+        rows = one_step.row
+        folds = sample_folds(one_step, config.n_folds, config.folds, config.seed)
         found = min(len(task_windows.within(rows[calibration_split(test)[0]])) for _, test in folds)
         if found < min_calibration(level):
             raise ConfigError(

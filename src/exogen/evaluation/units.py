@@ -30,7 +30,7 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 from typing import Any, ClassVar
 
-from exogen.config.study import WHOLE
+from exogen.config.folds import WHOLE, FoldSplitter
 from exogen.data.registry import key_params, participant_provenance
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.recipe import ModelRecipe
@@ -55,7 +55,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "selection": "data.selection",
     "target": "data.target",
     "inputs": "data.inputs, forecast.recipe.inputs",
-    "folds": "fold_mode",
+    "folds": "fold_mode (a splitter: its class path and parameters)",
     "n_folds": "n_folds, fold",
     "max_train_samples": "max_train",
     "max_test_samples": "max_test",
@@ -369,7 +369,8 @@ class FitUnit(_Unit):
     members: tuple[tuple[int, str], ...]
     fold: int
     n_folds: int
-    fold_mode: str
+    #: a fold mode, or the splitter (described as its class path and parameters)
+    fold_mode: str | FoldSplitter
     params: dict[str, Any]
     resolved_params: dict[str, Any]
     tuned: dict[str, Any]

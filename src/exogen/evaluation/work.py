@@ -20,7 +20,7 @@ import numpy as np
 
 from exogen.errors import NoPredictionWarning
 from exogen.evaluation.conformal import Calibration, IntervalStats, calibration_split
-from exogen.evaluation.folds import fold_indices, pooled_fold_indices
+from exogen.evaluation.folds import pooled_fold_indices, sample_folds
 from exogen.evaluation.metrics import ErrorStats, reference_sse
 from exogen.evaluation.resolved import ModelRegistry
 from exogen.evaluation.rollout import roll_out, rollout_targets
@@ -217,7 +217,7 @@ def member_folds(unit: FitUnit, data: UnitData) -> list[tuple[Samples, np.ndarra
     the unit's fold, cut in the member alone (no fold spans two recordings)."""
     members = [data.member(unit.participant, member) for member in unit.members]
     return [
-        (samples, *fold_indices(len(samples), unit.n_folds, unit.fold_mode, unit.seed)[unit.fold])
+        (samples, *sample_folds(samples, unit.n_folds, unit.fold_mode, unit.seed)[unit.fold])
         for samples in members
     ]
 

@@ -111,7 +111,7 @@ def base_choices(base: StudyConfig) -> dict[str, Choice]:
     """The default variant's choices; its horizon is the base's shortest (the one its
     scores read; 1 unless the base sets ``horizons`` otherwise)."""
     return {
-        "folds": base.folds,
+        "folds": str(base.folds),  # a fold mode: a grid's base has no splitter
         "target": base.target,
         "selection": base.selection.kind,
         "inputs": _inputs_name(base.inputs),
