@@ -17,6 +17,7 @@ from sklearn.model_selection import (
 
 import exogen
 from exogen.config.folds import FoldSplitter
+from exogen.config.sensitivity import build_sensitivity_config
 from exogen.config.study import StudyConfig, config_yaml
 from exogen.errors import ConfigError
 
@@ -160,3 +161,14 @@ def test_a_bad_splitter_is_refused_with_one_line_naming_the_field(raw, expected)
         exogen.build_config(raw)
     message = str(caught.value)
     assert message.startswith(f"config: {expected}") and "\n" not in message
+
+
+def test_a_sensitivity_grid_refuses_a_splitter_as_its_base_folds():
+    """The grid names its variants by fold mode (``contiguous-forward_delta-...``)."""
+    with pytest.raises(ConfigError) as caught:
+        build_sensitivity_config({"folds": GroupKFold(3)})
+    assert str(caught.value) == (
+        "sensitivity config: field 'folds': the grid names its variants by fold mode, and "
+        "GroupKFold(n_splits=3, random_state=None, shuffle=False) has no name among them; "
+        "valid for a grid's base: contiguous, shuffled, whole"
+    )
