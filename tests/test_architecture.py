@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import networkx as nx
@@ -213,3 +214,26 @@ def test_no_module_imports_the_package_root():
         if module == "exogen"
     ]
     assert rooted == []
+
+
+def named_in_architecture_doc() -> set[str]:
+    """The package paragraphs of docs/architecture.md ("**`exogen.data`**: ...")."""
+    doc = (SRC.parents[1] / "docs" / "architecture.md").read_text(encoding="utf-8")
+    return set(re.findall(r"^\*\*`exogen\.([a-z_]+)`\*\*", doc, flags=re.MULTILINE))
+
+
+def test_the_architecture_doc_names_every_package_and_only_packages_that_exist():
+    """Every package of src/exogen has its paragraph in docs/architecture.md, and every
+    paragraph names a package or module that exists (a renamed package fails here)."""
+    packages = {path.parent.name for path in SRC.glob("*/__init__.py")}
+    named = named_in_architecture_doc()
+    assert packages - named == set(), "packages without a paragraph in architecture.md"
+    modules = {path.stem for path in SRC.glob("*.py")}
+    assert named - packages - modules == set(), "paragraphs of packages that do not exist"
+
+
+def test_every_layer_entry_is_a_package_or_module_that_exists():
+    """``LAYERS`` (and so the doc's layer list it mirrors) names only real code."""
+    existing = {path.parent.name for path in SRC.glob("*/__init__.py")}
+    existing |= {path.stem for path in SRC.glob("*.py")}
+    assert {name for layer in LAYERS for name in layer} - existing == set()
