@@ -6,6 +6,7 @@
   kernels, whose loops are kept whole for speed.
 - Modules have one job: none over ``MAX_MODULE_LINES`` lines, except ``LONG_MODULES``.
 - The project carries its own protocol: no reference to the external spec in ``src/``.
+- Test files import no test file: what two share lives in a helper module or a conftest.py.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import networkx as nx
 import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "exogen"
+TESTS = Path(__file__).resolve().parent
 #: lowest first; modules of one entry may import each other
 LAYERS: tuple[tuple[str, ...], ...] = (
     (
@@ -237,3 +239,52 @@ def test_every_layer_entry_is_a_package_or_module_that_exists():
     existing = {path.parent.name for path in SRC.glob("*/__init__.py")}
     existing |= {path.stem for path in SRC.glob("*.py")}
     assert {name for layer in LAYERS for name in layer} - existing == set()
+
+
+def is_test_module(name: str) -> bool:
+    """``tests.<...>.test_<name>``: a module pytest collects (``tests/**/test_*.py``)."""
+    parts = name.split(".")
+    return parts[0] == "tests" and parts[-1].startswith("test_")
+
+
+def imported_test_modules(tree: ast.AST) -> list[tuple[int, str]]:
+    """The test modules a module imports, at its top or inside a function, as ``import
+    tests.x.test_y``, ``from tests.x.test_y import name`` or ``from tests.x import test_y``."""
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module, *(f"{node.module}.{alias.name}" for alias in node.names)]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        else:
+            continue
+        found += [(node.lineno, name) for name in names if is_test_module(name)]
+    return sorted(found)
+
+
+def test_no_test_module_is_imported_by_another_module():
+    """A test file's helpers stay its own to change: a helper or fixture that several files
+    share lives in a module not named ``test_*`` (``tests/files.py``,
+    ``tests/evaluation/study_fakes.py``) or in the folder's conftest.py."""
+    found = [
+        f"{path.relative_to(TESTS.parent)}:{line} imports {name}"
+        for path in sorted(TESTS.rglob("*.py"))
+        for line, name in imported_test_modules(ast.parse(path.read_text(encoding="utf-8")))
+    ]
+    assert found == []
+
+
+def test_the_test_module_checker_sees_each_form_of_import():
+    tree = ast.parse(
+        "import tests.cli.test_fit_cli\n"
+        "from tests.data.test_model_files import NAME\n"
+        "from tests.files import hashes\n"
+        "import tests.slow\n"
+        "def f():\n"
+        "    from tests.analysis import test_forecast, forecast_skills\n"
+    )
+    assert imported_test_modules(tree) == [
+        (1, "tests.cli.test_fit_cli"),
+        (2, "tests.data.test_model_files"),
+        (6, "tests.analysis.test_forecast"),
+    ]

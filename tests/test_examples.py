@@ -33,7 +33,7 @@ def test_the_forecast_tables_script_prints_a_table_per_kind_and_reference(tmp_pa
 
     from exogen.analysis.forecast import skill_table
     from exogen.layout import StudyDir
-    from tests.analysis.test_forecast import skill_results
+    from tests.analysis.forecast_skills import skill_results
 
     folder = StudyDir(tmp_path)
     tmp_path.mkdir(exist_ok=True)

@@ -19,8 +19,8 @@ from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError, DataError
 from exogen.evaluation.resolved import resolve_study, study_samples
 from exogen.evaluation.sizes import check_training_sizes
-from tests.data.test_model_files import NAME as MODEL_NAME
-from tests.data.test_model_files import synthetic_lines, write
+from tests.data.model_file_lines import NAME as MODEL_NAME
+from tests.data.model_file_lines import synthetic_lines, write
 
 runner = CliRunner()
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}

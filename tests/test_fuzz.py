@@ -37,8 +37,8 @@ from exogen.data.processed import load_processed
 from exogen.datasets import resolve_dataset
 from exogen.errors import ExogenError
 from exogen.experiments.model_file import METADATA_MEMBER
-from tests.data.test_model_files import NAME as MODEL_NAME
-from tests.data.test_model_files import synthetic_lines
+from tests.data.model_file_lines import NAME as MODEL_NAME
+from tests.data.model_file_lines import synthetic_lines
 from tests.experiments.model_archives import rezipped, with_metadata
 
 REPO = Path(__file__).resolve().parents[1]

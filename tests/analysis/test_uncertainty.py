@@ -26,8 +26,8 @@ from exogen.analysis.uncertainty import (
 from exogen.cli.main import app
 from exogen.config.study import build_config
 from exogen.errors import ConfigError
+from tests.analysis.forecast_skills import skill_results
 from tests.analysis.synthetic_study import ALGORITHMS, NEGATIVE_CELL, results_table
-from tests.analysis.test_forecast import skill_results
 
 KEYS = ["home_task", "test_task"]
 

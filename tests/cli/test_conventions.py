@@ -15,7 +15,6 @@ from typing import Any
 
 import pandas as pd
 import pytest
-import typer
 import yaml
 from rich.logging import RichHandler
 from typer.main import get_command
@@ -31,24 +30,12 @@ from exogen.layout import StudyDir
 from exogen.models.registry import model_names
 from exogen.parquet import read_parquet
 from exogen.results import read_results, results_metadata
+from tests.cli.command_tree import leaf_commands
 
 REPO = Path(__file__).resolve().parents[2]
 #: the installed distribution's version, as pip recorded it from pyproject (dynamic version)
 VERSION = importlib.metadata.version("exogen")
 runner = CliRunner()
-
-
-def leaf_commands(group: Any, prefix: str = "exogen") -> dict[str, Any]:
-    """Every command under ``group`` by its full name (typer ships its own click)."""
-    if not hasattr(group, "list_commands"):
-        return {prefix: group}
-    context = typer.Context(group)
-    found: dict[str, Any] = {}
-    for name in group.list_commands(context):
-        sub = group.get_command(context, name)
-        assert sub is not None
-        found |= leaf_commands(sub, f"{prefix} {name}")
-    return found
 
 
 @pytest.fixture

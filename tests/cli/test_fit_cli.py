@@ -18,26 +18,9 @@ from exogen.cli.main import app
 from exogen.config.study import build_config
 from exogen.datasets import resolve_dataset
 from exogen.experiments.fitted import fit_model, load_model
+from tests.cli.fit_helpers import SMALL, fit
 
 runner = CliRunner()
-#: 2 threshold blocks of 60 rows per task
-SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
-
-
-@pytest.fixture
-def config(tmp_path) -> Path:
-    """A study config on the small synthetic MyoPro: every sample, one step of history."""
-    path = tmp_path / "fit.yaml"
-    path.write_text(
-        yaml.safe_dump(
-            {
-                "dataset": {"name": "synthetic", "params": SMALL},
-                "selection": {"kind": "all"},
-                "history": 1,
-            }
-        )
-    )
-    return path
 
 
 @pytest.fixture
@@ -46,11 +29,6 @@ def recording(tmp_path) -> Path:
     path = tmp_path / "Processed_data_E.csv"
     resolve_dataset("synthetic", SMALL).processed_frame(1, "E").to_csv(path)
     return path
-
-
-def fit(config: Path, out: Path, *extra: str):
-    arguments = ["fit", "-a", "knn", "-p", "1", "-t", "H,V", "-c", str(config), "-o", str(out)]
-    return runner.invoke(app, [*arguments, *extra])
 
 
 def one_error_line(result) -> str:

@@ -21,9 +21,9 @@ from exogen.data.model_files import load_model_file
 from exogen.datasets import resolve_dataset
 from exogen.errors import ConfigError
 from exogen.preprocess.pipeline import process_task, write_processed_csv
-from tests.cli.test_fit_cli import SMALL, fit
-from tests.data.test_model_files import NAME as MODEL_NAME
-from tests.data.test_model_files import synthetic_lines, write
+from tests.cli.fit_helpers import SMALL, fit
+from tests.data.model_file_lines import NAME as MODEL_NAME
+from tests.data.model_file_lines import synthetic_lines, write
 
 runner = CliRunner()
 
@@ -193,7 +193,7 @@ def test_a_report_folder_holding_a_users_file_is_refused(tmp_path):
 def test_a_plan_folder_holding_a_users_file_is_refused_before_the_study(tmp_path):
     from exogen.experiments.planning import run_plan
     from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-    from tests.experiments.test_planning import plan_config
+    from tests.experiments.plan_configs import plan_config
 
     notes = tmp_path / "plan" / "notes.txt"
     notes.parent.mkdir()

@@ -18,7 +18,7 @@ from exogen.atomic import write_atomic
 from exogen.cli.main import app
 from exogen.datasets import resolve_dataset
 from exogen.errors import OutputError
-from tests.cli.test_fit_cli import SMALL, config, fit  # noqa: F401  (a fixture)
+from tests.cli.fit_helpers import SMALL, fit
 
 runner = CliRunner()
 
@@ -65,7 +65,7 @@ def _one_line(result) -> str:
     return result.stderr.strip()
 
 
-def test_fit_onto_a_read_only_folder_is_refused_before_fitting(config, read_only_folder):  # noqa: F811
+def test_fit_onto_a_read_only_folder_is_refused_before_fitting(config, read_only_folder):
     folder, why = read_only_folder
     result = fit(config, folder / "model.skops")
     assert result.exit_code == 2
@@ -75,7 +75,7 @@ def test_fit_onto_a_read_only_folder_is_refused_before_fitting(config, read_only
 
 
 def test_predict_and_study_onto_a_read_only_folder_are_refused(
-    config,  # noqa: F811
+    config,
     read_only_folder,
     tmp_path,
 ):

@@ -22,7 +22,7 @@ from typer.testing import CliRunner
 
 import exogen.cli.common as common
 from exogen.cli.main import app
-from tests.cli.test_conventions import leaf_commands
+from tests.cli.command_tree import leaf_commands
 
 REPO = Path(__file__).resolve().parents[2]
 runner = CliRunner()

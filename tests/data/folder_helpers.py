@@ -1,4 +1,4 @@
-"""Small folders of crafted recordings for the folder-dataset tests."""
+"""Crafted Processed-schema frames, and small folders of them, for the data tests."""
 
 from __future__ import annotations
 
@@ -35,6 +35,17 @@ def processed_frame(n_rows: int = 12, seed: int = 0) -> pd.DataFrame:
     for column in THRESHOLDS:
         raw[column] = np.where(np.arange(n_rows) < n_rows // 2, 50, 45)
     return with_deltas(raw)
+
+
+def crafted(n_rows: int = 6, join_at: int | None = 3, threshold_change_at: int | None = 2):
+    """A tiny Processed-schema frame: deltas NaN at row 0 (and at ``join_at``)."""
+    rng = np.random.default_rng(0)
+    data = {column: rng.normal(size=n_rows) for column in PROCESSED_COLUMNS}
+    for column in ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T"):
+        data[column] = np.full(n_rows, 50.0)
+        if threshold_change_at is not None:
+            data[column][threshold_change_at:] = 45.0
+    return with_deltas(pd.DataFrame(data), (0,) if join_at is None else (0, join_at))
 
 
 def write_csv(raw: pd.DataFrame, path: Path, **options) -> Path:

@@ -19,9 +19,9 @@ from exogen.cli.main import app
 from exogen.data.model_files import load_model_file
 from exogen.data.processed import load_processed
 from exogen.errors import DataError
-from tests.data.test_model_files import NAME as MODEL_NAME
-from tests.data.test_model_files import synthetic_lines, write
-from tests.data.test_processed import crafted
+from tests.data.folder_helpers import crafted
+from tests.data.model_file_lines import NAME as MODEL_NAME
+from tests.data.model_file_lines import synthetic_lines, write
 
 runner = CliRunner()
 #: where the crafted Processed file's first number of data row 2 ('psi_gyro_E') starts

@@ -19,18 +19,12 @@ from typer.testing import CliRunner
 import exogen
 from exogen.cli.main import app
 from exogen.data.folder import FolderDataset
-from exogen.data.pearl import CACHE_DIR_ENV
 from exogen.data.processed import load_processed
 from exogen.errors import ConfigError, DataError
 from tests.data.folder_helpers import describe, hashes, processed_folder, processed_frame, write_csv
+from tests.data.synthetic_cache import SMALL, cache_dir  # noqa: F401 (autouse)
 
 runner = CliRunner()
-SMALL = {"participants": 1, "blocks": 2, "block_rows": 60}
-
-
-@pytest.fixture(autouse=True)
-def cache_dir(tmp_path, monkeypatch):
-    monkeypatch.setenv(CACHE_DIR_ENV, str(tmp_path / "cache"))
 
 
 @pytest.fixture(scope="module")

@@ -11,18 +11,7 @@ import pytest
 from exogen.data.processed import canonical_from_processed, load_processed
 from exogen.data.schema import PROCESSED_COLUMNS, SIGNALS
 from exogen.errors import DataError
-from tests.data.folder_helpers import with_deltas
-
-
-def crafted(n_rows: int = 6, join_at: int | None = 3, threshold_change_at: int | None = 2):
-    """A tiny Processed-schema frame: deltas NaN at row 0 (and at ``join_at``)."""
-    rng = np.random.default_rng(0)
-    data = {column: rng.normal(size=n_rows) for column in PROCESSED_COLUMNS}
-    for column in ("Bi_cl_E_T", "Tr_op_E_T", "Cl_cl_E_T", "Op_op_E_T"):
-        data[column] = np.full(n_rows, 50.0)
-        if threshold_change_at is not None:
-            data[column][threshold_change_at:] = 45.0
-    return with_deltas(pd.DataFrame(data), (0,) if join_at is None else (0, join_at))
+from tests.data.folder_helpers import crafted
 
 
 def write(raw: pd.DataFrame, path: Path) -> Path:

@@ -26,9 +26,9 @@ from exogen.data.processed import load_processed
 from exogen.datasets import resolve_dataset
 from exogen.errors import DataError
 from tests.data.folder_helpers import describe, hashes, processed_frame, write_csv
-from tests.data.test_device_checks import SMALL, cache_dir  # noqa: F401 (autouse)
-from tests.data.test_model_files import NAME as MODEL_NAME
-from tests.data.test_model_files import synthetic_lines, write
+from tests.data.model_file_lines import NAME as MODEL_NAME
+from tests.data.model_file_lines import synthetic_lines, write
+from tests.data.synthetic_cache import SMALL, cache_dir  # noqa: F401 (autouse)
 
 runner = CliRunner()
 

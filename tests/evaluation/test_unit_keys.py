@@ -9,9 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
-from sklearn.gaussian_process import GaussianProcessRegressor
 
 from exogen.analysis.summary import summary_lines
 from exogen.config.study import build_config, build_run_options
@@ -23,38 +21,9 @@ from exogen.experiments.study import run_study
 from exogen.models.kernels import paper_kernel
 from exogen.store import identity
 from exogen.store.unit_store import identity_key
-from tests.evaluation.study_fakes import FakeRegistry, FakeSpec, PairsSource
+from tests.evaluation.unit_key_fakes import REGISTRY, SOURCE, inverse_distance, keys_of, units_of
 
 REPO = Path(__file__).resolve().parents[2]
-SOURCE = PairsSource(n_pairs=300)
-GPR = FakeSpec("gpr", "Gaussian process", {"kernel": paper_kernel()}, GaussianProcessRegressor)
-
-
-class KernelRegistry(FakeRegistry):
-    """The fake registry with a Gaussian process, whose kernel is a parameter object."""
-
-    def model_names(self) -> tuple[str, ...]:
-        return (*super().model_names(), "gpr")
-
-    def get_spec(self, name: str) -> FakeSpec:
-        return GPR if name == "gpr" else super().get_spec(name)
-
-
-REGISTRY = KernelRegistry()
-
-
-def inverse_distance(distances: np.ndarray) -> np.ndarray:
-    """A module-level weight function: a unit key can name it."""
-    return 1.0 / (distances + 1e-9)
-
-
-def units_of(algorithms: dict) -> list:
-    config = build_config({"algorithms": algorithms, "selection": {"kind": "all"}})
-    return fit_units(resolve_study(config, dataset=SOURCE, registry=REGISTRY), {})
-
-
-def keys_of(algorithms: dict) -> set[str]:
-    return {unit.key for unit in units_of(algorithms)}
 
 
 @pytest.mark.parametrize(
@@ -126,7 +95,7 @@ def test_the_code_entry_changes_the_key_but_not_the_identity(monkeypatch):
 
 KEYS_SCRIPT = """
 import json
-from tests.evaluation.test_unit_keys import inverse_distance, keys_of
+from tests.evaluation.unit_key_fakes import inverse_distance, keys_of
 from exogen.models.kernels import paper_kernel
 print(json.dumps(sorted(keys_of({"gpr": {"kernel": paper_kernel(length_scale=2.0004)},
                                  "knn": {"weights": inverse_distance}}))))

@@ -23,7 +23,7 @@ from exogen.experiments.planning import run_plan
 from exogen.training.kind import StudyScope
 from exogen.training.kinds.subsets import Subsets
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-from tests.experiments.test_planning import plan_config
+from tests.experiments.plan_configs import plan_config
 
 
 @pytest.fixture

@@ -26,7 +26,8 @@ from exogen.results import read_results
 from exogen.store.unit_store import UnitStore
 from tests.evaluation.sensitivity_fakes import DriftSource, small_config
 from tests.evaluation.study_fakes import FakeRegistry
-from tests.experiments.test_safe_folders import N_UNITS, REPO, hashes, scores, study
+from tests.experiments.fake_studies import N_UNITS, scores, study
+from tests.files import REPO, hashes
 
 runner = CliRunner()
 ENOSPC = OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))

@@ -22,18 +22,10 @@ from exogen.cli.main import app
 from exogen.parquet import read_parquet, write_parquet
 from exogen.report import build_report
 from exogen.report.writer import ReportWriter
+from tests.files import hashes
 
 REPO = Path(__file__).resolve().parents[2]
 runner = CliRunner()
-
-
-def hashes(folder: Path) -> dict[str, str]:
-    """The sha256 of every file under ``folder``, by relative path."""
-    return {
-        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-        for p in sorted(folder.rglob("*"))
-        if p.is_file()
-    }
 
 
 def one_error_line(result) -> str:
@@ -244,7 +236,7 @@ def test_a_damaged_study_file_is_one_line_exit_3_and_nothing_changes(study, dama
 def test_a_failing_plan_leaves_the_previous_plan_whole(tmp_path, monkeypatch):
     from exogen.experiments import planning
     from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-    from tests.experiments.test_planning import plan_config
+    from tests.experiments.plan_configs import plan_config
 
     source = PairsSource(n_pairs=150, participants=(1, 2))
     planning.run_plan(plan_config(tmp_path), dataset=source, registry=FakeRegistry())

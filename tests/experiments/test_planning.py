@@ -9,28 +9,10 @@ import json
 
 import pytest
 
-from exogen.config.planning import PlanQuestion, build_plan_config
+from exogen.config.planning import PlanQuestion
 from exogen.experiments.planning import run_plan, subset_sizes
-from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-
-SOURCE = PairsSource(n_pairs=150, participants=(1, 2))
-
-
-def plan_config(out, **fields):
-    return build_plan_config(
-        {
-            # the paper's question (R²) on the fakes: the planner's defaults name models
-            # (ridge, and the forecast preset's training cuts) the fake registry lacks
-            "preset": "paper",
-            "algorithms": ["knn"],
-            "selection": {"kind": "all"},
-            "plan": {"budget": [1, 2], "metric": "r2"},
-            "statistics": {"bootstrap": 100},
-            "n_jobs": 1,
-            "out": str(out),
-            **fields,
-        }
-    )
+from tests.evaluation.study_fakes import FakeRegistry
+from tests.experiments.plan_configs import SOURCE, plan_config
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,6 @@ Each refusal leaves every file as it was (compared by hash)."""
 
 from __future__ import annotations
 
-import hashlib
 import os
 import signal
 import subprocess
@@ -26,10 +25,9 @@ from exogen.experiments.study import run_study
 from exogen.experiments.study_folder import FolderInUseError
 from exogen.results import read_results
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
+from tests.experiments.fake_studies import N_UNITS, scores, study
+from tests.files import REPO, hashes
 
-REPO = Path(__file__).resolve().parents[2]
-#: 1 participant x 3 home tasks x 5 folds of ridge
-N_UNITS = 15
 RUNNER = """
 import sys
 from exogen.config.study import build_config, build_run_options
@@ -40,28 +38,6 @@ raw = {"algorithms": {"sleepy": {"delay": float(sys.argv[3])}}, "selection": {"k
 run_study(build_config(raw), build_run_options(raw), dataset=PairsSource(),
           registry=FakeRegistry())
 """
-
-
-def study(out: Path | str, **fields):
-    raw = {"algorithms": ["ridge"], "selection": {"kind": "all"}, "n_jobs": 1, "out": out}
-    raw |= fields
-    return run_study(
-        build_config(raw), build_run_options(raw), dataset=PairsSource(), registry=FakeRegistry()
-    )
-
-
-def hashes(folder: Path) -> dict[str, str]:
-    """The sha256 of every file under ``folder`` (none if it does not exist)."""
-    return {
-        str(path.relative_to(folder)): hashlib.sha256(path.read_bytes()).hexdigest()
-        for path in sorted(folder.rglob("*"))
-        if path.is_file()
-    }
-
-
-def scores(table: pd.DataFrame) -> pd.DataFrame:
-    """The rows whose values are numbers of the models (timings vary from run to run)."""
-    return table[table["metric"].isin(["r2", "rmse", "mae"])].reset_index(drop=True)
 
 
 def background(out: Path, n_jobs: int, delay: float) -> subprocess.Popen:

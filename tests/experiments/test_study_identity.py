@@ -23,8 +23,8 @@ from exogen.experiments.planning import run_plan
 from exogen.parquet import parquet_metadata, read_parquet, write_parquet
 from exogen.report import build_report
 from tests.evaluation.study_fakes import FakeRegistry
-from tests.experiments.test_complete_outputs import hashes
-from tests.experiments.test_planning import SOURCE, plan_config
+from tests.experiments.plan_configs import SOURCE, plan_config
+from tests.files import hashes
 
 runner = CliRunner()
 

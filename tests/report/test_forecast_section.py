@@ -24,8 +24,8 @@ from exogen.report.sections import forecasting, sensitivity
 from exogen.report.sections.forecasting import TITLE
 from exogen.report.study import StudyOutputs
 from exogen.report.writer import ReportWriter
+from tests.analysis.forecast_skills import LEVELS, skill_results
 from tests.analysis.synthetic_study import results_table, write_study
-from tests.analysis.test_forecast import LEVELS, skill_results
 
 
 def context_of(results: pd.DataFrame, report_dir: Path) -> ReportContext:

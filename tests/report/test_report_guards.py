@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from exogen.cli.main import app
 from exogen.report.sections.caveats import is_pearl_study
-from tests.experiments.test_complete_outputs import hashes
+from tests.files import hashes
 
 runner = CliRunner()
 

@@ -10,7 +10,7 @@ from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import INPUTS, STATE, TASK_CODES
 from exogen.errors import UnknownNameError
 from exogen.samples import TARGETS, RowMargin, build_samples
-from tests.data.test_processed import crafted
+from tests.data.folder_helpers import crafted
 
 
 @pytest.fixture

@@ -8,7 +8,7 @@ import pytest
 from exogen.data.processed import canonical_from_processed
 from exogen.data.schema import INPUTS, STATE
 from exogen.samples import RowMargin, build_samples, model_inputs
-from tests.data.test_processed import crafted
+from tests.data.folder_helpers import crafted
 
 
 @pytest.fixture
