@@ -420,9 +420,13 @@ class UnitStore:
 
 
 def checksum(body: Mapping[str, Any]) -> str:
-    """The sha256 of the canonical JSON of a unit file's content without its checksum."""
+    """The sha256 of the canonical JSON of a unit file's content without its checksum.
+
+    ``body`` holds plain JSON values already (``canonical`` of a record, or a unit file
+    as ``json.loads`` read it, which ``canonical`` would return unchanged), so it is not
+    walked again: a rerun verifies thousands of unit files."""
     content = {name: value for name, value in body.items() if name != "checksum"}
-    text = json.dumps(canonical(content), sort_keys=True, separators=(",", ":"))
+    text = json.dumps(content, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
