@@ -22,11 +22,14 @@ from exogen.data.quality import (
     assess_dataset,
     assess_files,
     assess_frame,
+    assess_frames,
     assess_participant,
     assess_stream,
     findings_to_frame,
     findings_to_json,
 )
+from exogen.data.quality import assess as quality_assess
+from exogen.data.quality.once import FindingsMemo
 from exogen.data.quality.stream import imu_fields
 from exogen.data.schema import PROCESSED_TO_CANONICAL, TASK_CODES
 from exogen.errors import ConfigError, DataError
@@ -254,6 +257,65 @@ def test_channel_constant_for_the_whole_participant():
     findings = assess_participant({t: loaded(r, task=t) for t, r in raws.items()})
     assert [(f.check, f.task, f.column, f.value) for f in findings] == [
         ("constant_for_participant", None, "triceps_effort", 0.0)
+    ]
+
+
+# --- each frame assessed once per process ----------------------------------------------
+
+
+@pytest.fixture
+def counted(monkeypatch):
+    """A fresh memo, and how many times each frame check and each participant check ran."""
+    calls = {"frame": 0, "participant": 0}
+
+    def frame_check(frame, limits):
+        calls["frame"] += 1
+        return assess_frame(frame, limits)
+
+    def participant_check(frames, limits):
+        calls["participant"] += 1
+        return assess_participant(frames, limits)
+
+    monkeypatch.setattr(quality_assess, "ASSESSED", FindingsMemo())
+    monkeypatch.setattr(quality_assess, "assess_frame", frame_check)
+    monkeypatch.setattr(quality_assess, "assess_participant", participant_check)
+    return calls
+
+
+def two_tasks() -> dict[tuple[int, str], pd.DataFrame]:
+    """Participant 1's H (clean) and V (biceps effort constant: one finding per file,
+    one cross-task), as loaded."""
+    dead = clean_raw()
+    dead["Bi_cl_effort"] = 2.0
+    return {(1, "H"): loaded(clean_raw(), task="H"), (1, "V"): loaded(dead, task="V")}
+
+
+def test_a_frame_is_assessed_once_and_its_copies_get_its_findings(counted):
+    first = assess_frames(two_tasks())
+    assert [(f.check, f.task) for f in first] == [
+        ("constant_channel", "V"),
+        ("constant_in_home_task", "V"),
+    ]
+    assert counted == {"frame": 2, "participant": 1}
+    again = assess_frames({key: frame.copy() for key, frame in two_tasks().items()})
+    assert again == first
+    assert counted == {"frame": 2, "participant": 1}  # nothing checked twice
+    # other limits are another assessment
+    assess_frames(two_tasks(), QualityLimits(min_std=0.1))
+    assert counted == {"frame": 4, "participant": 2}
+
+
+def test_a_changed_frame_is_assessed_again(counted):
+    frames = two_tasks()
+    assess_frames(frames)
+    frames[(1, "H")]["hand_open_effort"] = 7.0  # one file changed: near-constant in H too
+    findings = assess_frames(frames)
+    assert counted == {"frame": 3, "participant": 2}  # H and the participant, not V
+    assert sorted((f.check, f.task, f.column) for f in findings) == [
+        ("constant_channel", "H", "hand_open_effort"),
+        ("constant_channel", "V", "biceps_effort"),
+        ("constant_in_home_task", "H", "hand_open_effort"),
+        ("constant_in_home_task", "V", "biceps_effort"),
     ]
 
 

@@ -10,7 +10,8 @@ documented in docs/data-quality.md). The package is split by job:
   table and JSON forms;
 - ``checks``: the checks on loaded task frames, one function each, and the cross-task ones;
 - ``stream``: the checks on a raw device stream (time gaps, interpolated IMU rows);
-- ``assess``: which checks run on a frame, a participant, a stream, a dataset or files.
+- ``assess``: which checks run on a frame, a participant, a stream, a dataset or files;
+- ``once``: the findings of each frame kept for the process, by its content digest.
 
 Callers import from ``exogen.data.quality`` itself; the names below are its interface.
 """

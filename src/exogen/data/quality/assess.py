@@ -5,7 +5,7 @@
 - ``assess_stream``: time gaps and interpolated IMU rows of a raw device stream
   (``stream``);
 - ``assess_frames``: per file, then per participant, over frames already loaded (what a
-  study calls on the frames it uses);
+  study calls on the frames it uses), each once per process (``once``);
 - ``assess_dataset``: all of it over a dataset, a file that fails to load being an
   ``error`` finding rather than an exception;
 - ``assess_files``: the same for files given by path, Processed or Model files.
@@ -17,15 +17,18 @@ in about the time it takes to load it.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from functools import partial
 from pathlib import Path
 
 import pandas as pd
 
+from exogen.data.digest import frame_digest
 from exogen.data.folder.discovery import PROCESSED_FILE
 from exogen.data.model_files import load_model_file, participant_from_path
 from exogen.data.processed import load_processed
 from exogen.data.quality.checks import FRAME_CHECKS, participant_checks, where_of
 from exogen.data.quality.findings import Finding, Where
+from exogen.data.quality.once import ASSESSED
 from exogen.data.quality.stream import interpolated_imu, time_gaps
 from exogen.data.quality_limits import QualityLimits, Severity
 from exogen.data.registry import DatasetSource
@@ -80,14 +83,19 @@ def assess_frames(
     frames: Mapping[tuple[int, str], pd.DataFrame], limits: QualityLimits = DEFAULT_LIMITS
 ) -> list[Finding]:
     """Findings of loaded frames keyed by (participant, task): per file, then the
-    cross-task checks of each participant (the study calls this on the frames it uses)."""
+    cross-task checks of each participant (the study calls this on the frames it uses).
+    Each frame, and each participant's frames, are assessed once per process
+    (``once.ASSESSED``, by content digest): the studies of one run share the findings."""
     findings: list[Finding] = []
-    by_participant: dict[int, dict[str, pd.DataFrame]] = {}
+    by_participant: dict[int, dict[str, tuple[pd.DataFrame, str]]] = {}
     for (participant, task), frame in frames.items():
-        findings += assess_frame(frame, limits)
-        by_participant.setdefault(participant, {})[task] = frame
-    for participant_frames in by_participant.values():
-        findings += assess_participant(participant_frames, limits)
+        digest = frame_digest(frame)
+        findings += ASSESSED.findings((digest, limits), partial(assess_frame, frame, limits))
+        by_participant.setdefault(participant, {})[task] = (frame, digest)
+    for tasks in by_participant.values():
+        key = (tuple((task, digest) for task, (_, digest) in tasks.items()), limits)
+        own = {task: frame for task, (frame, _) in tasks.items()}
+        findings += ASSESSED.findings(key, partial(assess_participant, own, limits))
     return findings
 
 

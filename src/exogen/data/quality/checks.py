@@ -115,11 +115,12 @@ def _copies(frame: pd.DataFrame) -> list[tuple[str, str]]:
     named once, against the first column it copies."""
     pairs: list[tuple[str, str]] = []
     copies: set[str] = set()
+    values = {column: frame[column].to_numpy() for column in INPUTS}  # each read once
     for i, original in enumerate(INPUTS):
         if original in copies:
             continue
         for column in INPUTS[i + 1 :]:
-            if column not in copies and np.array_equal(frame[original], frame[column]):
+            if column not in copies and np.array_equal(values[original], values[column]):
                 copies.add(column)
                 pairs.append((column, original))
     return pairs
@@ -222,12 +223,25 @@ def recording_starts(frame: pd.DataFrame, where: Where, limits: QualityLimits) -
 
 
 def _blocks(frame: pd.DataFrame) -> pd.DataFrame:
-    return frame.groupby(BLOCK, sort=True).agg(
-        rows=(ROW, "size"),
-        first_row=(ROW, "first"),
-        biceps=("biceps_threshold", "first"),
-        triceps=("triceps_threshold", "first"),
-    )
+    """Per threshold block (by number, ascending; every loader numbers them with
+    integers): its rows, its first row and its first biceps and triceps thresholds that
+    are not NaN, as ``groupby(block).first()`` gives them, computed with numpy (a
+    frame's groupby cost more than the rest of its checks)."""
+    block = frame[BLOCK].to_numpy()
+    numbers, first, rows = np.unique(block, return_index=True, return_counts=True)
+    columns = {"rows": rows, "first_row": frame[ROW].to_numpy()[first]}
+    for name, column in (("biceps", "biceps_threshold"), ("triceps", "triceps_threshold")):
+        columns[name] = _first_valid(numbers, block, frame[column].to_numpy())
+    return pd.DataFrame(columns, index=pd.Index(numbers, name=BLOCK))
+
+
+def _first_valid(numbers: np.ndarray, block: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Per block of ``numbers``, its first value that is not NaN (NaN if it has none)."""
+    valid = ~np.isnan(values)
+    having, first = np.unique(block[valid], return_index=True)
+    found = np.full(len(numbers), np.nan)
+    found[np.searchsorted(numbers, having)] = values[valid][first]
+    return found
 
 
 def short_block(frame: pd.DataFrame, where: Where, limits: QualityLimits) -> list[Finding]:
