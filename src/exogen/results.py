@@ -63,8 +63,8 @@ class ResultRow(NamedTuple):
     trained the model: the ``+``-joined participants and tasks, ``home_task`` the training
     set's name; which fold, which test task with how many of its samples added to
     training, at which horizon, how predicted) and that set's value of one metric for one
-    output (``ALL_OUTPUTS``: averaged over the outputs). A row without the last three is
-    the scored set, which ``scores`` completes."""
+    output (``ALL_OUTPUTS``: averaged over the outputs). A study builds its table as
+    columns in these fields' order (``exogen.evaluation.table.ResultRows``)."""
 
     participant: int
     algorithm: str
@@ -79,10 +79,6 @@ class ResultRow(NamedTuple):
     output: str = ""
     metric: str = ""
     value: float = float("nan")
-
-    def scores(self, output: str, metric: str, value: float) -> ResultRow:
-        """This scored set's row of ``metric`` for ``output``."""
-        return self._replace(output=output, metric=metric, value=value)
 
 
 RESULT_COLUMNS: tuple[str, ...] = ResultRow._fields

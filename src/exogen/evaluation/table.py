@@ -12,40 +12,86 @@ import pandas as pd
 from exogen.evaluation.conformal import IntervalStats
 from exogen.evaluation.metrics import ErrorStats, skill, skill_average
 from exogen.evaluation.units import FitUnit, TuneUnit
-from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR, ResultRow
+from exogen.results import ALL_OUTPUTS, RESULT_COLUMNS, TRAIN_SEPARATOR
 
 
-def unit_rows(unit: FitUnit, record: Mapping[str, Any], averaging: str) -> list[ResultRow]:
-    """The results-table rows of one finished fit unit: its direct scores at its horizon
-    (and its online-updated model's, ``adapted``, with shots), and its rollouts' at each
-    rollout horizon. A few-shot unit's ``fit_seconds`` row names its destination as
-    ``test_task`` (one row per unit)."""
+class ResultRows:
+    """The results table's rows as they are found, kept as columns: each scored set's key
+    (the first ten columns, ``results.ResultRow``'s fields before ``output``) once, with
+    its rows' outputs, metrics and values; ``table`` repeats each key over its rows. A
+    study's table of a hundred thousand rows is built in a few array operations rather
+    than one tuple per row (a rerun, every unit reused, spent seconds on those)."""
+
+    def __init__(self) -> None:
+        self._keys: list[tuple[Any, ...]] = []
+        self._sizes: list[int] = []
+        self._outputs: list[str] = []
+        self._metrics: list[str] = []
+        self._values: list[np.ndarray] = []
+
+    def add(
+        self, key: tuple[Any, ...], outputs: Sequence[str], metrics: Sequence[str], values: Any
+    ) -> None:
+        """Rows of one scored set: ``key``, then per row its output, metric and value."""
+        values = np.asarray(values, dtype=np.float64)
+        self._keys.append(key)
+        self._sizes.append(len(values))
+        self._outputs += outputs
+        self._metrics += metrics
+        self._values.append(values)
+
+    def table(self) -> pd.DataFrame:
+        """The tidy long table, ``RESULT_COLUMNS``, in the order the rows were added."""
+        row_of_key = np.repeat(np.arange(len(self._keys)), self._sizes)
+        columns: dict[str, Any] = {}
+        for i, name in enumerate(RESULT_COLUMNS[:KEY_COLUMNS]):
+            keys = np.empty(len(self._keys), dtype=object)
+            keys[:] = [key[i] for key in self._keys]
+            columns[name] = keys[row_of_key]
+        columns["output"] = np.array(self._outputs, dtype=object)
+        columns["metric"] = np.array(self._metrics, dtype=object)
+        columns["value"] = np.concatenate(self._values) if self._values else []
+        table = pd.DataFrame(columns, columns=list(RESULT_COLUMNS))
+        for column in ("participant", "fold", "shots", "horizon"):
+            table[column] = table[column].astype("int64")
+        table["value"] = table["value"].astype("float64")
+        return table
+
+
+#: the columns that say which set was scored (``ResultRow`` up to ``prediction``)
+KEY_COLUMNS = RESULT_COLUMNS.index("output")
+
+
+def unit_rows(rows: ResultRows, unit: FitUnit, record: Mapping[str, Any], averaging: str) -> None:
+    """Add the results-table rows of one finished fit unit: its direct scores at its
+    horizon (and its online-updated model's, ``adapted``, with shots), and its rollouts'
+    at each rollout horizon. A few-shot unit's ``fit_seconds`` row names its destination
+    as ``test_task`` (one row per unit)."""
     kind = "direct" if unit.forecast.direct else "rollout"
+    training = training_columns(unit)
 
-    def scored(task: str, horizon: int, prediction: str) -> ResultRow:
-        return ResultRow(*training_columns(unit), unit.fold, task, unit.shots, horizon, prediction)
+    def scored(task: str, horizon: int, prediction: str) -> tuple[Any, ...]:
+        return (*training, unit.fold, task, unit.shots, horizon, prediction)
 
     outputs = record["outputs"]
     fit_task = unit.test_tasks[0] if unit.shots else unit.home_task
     fit = scored(fit_task, unit.forecast.horizon, kind)
-    rows = [fit.scores(ALL_OUTPUTS, "fit_seconds", record["fit_seconds"])]
+    rows.add(fit, [ALL_OUTPUTS], ["fit_seconds"], [record["fit_seconds"]])
     for prediction, entry in (("direct", "tests"), ("adapted", "adapted")):
         for task, scores in record.get(entry, {}).items():
             where = scored(task, unit.forecast.horizon, prediction)
-            rows += score_rows(where, outputs, scores, averaging)
+            score_rows(rows, where, outputs, scores, averaging)
     for task, trust in record.get("trust", {}).get("tests", {}).items():
-        where = scored(task, unit.forecast.horizon, "direct")
-        rows += trust_rows(where, outputs, trust)
+        trust_rows(rows, scored(task, unit.forecast.horizon, "direct"), outputs, trust)
     for task, rollouts in record.get("rollout", {}).items():
         for horizon in unit.forecast.rollout_horizons:
             where = scored(task, horizon, "rollout")
-            rows += score_rows(where, outputs, rollouts[str(horizon)], averaging)
+            score_rows(rows, where, outputs, rollouts[str(horizon)], averaging)
             trust = record.get("rollout_trust", {}).get(task, {})
             if str(horizon) in trust:
-                rows += interval_rows(where, outputs, trust[str(horizon)])
+                interval_rows(rows, where, outputs, trust[str(horizon)])
         seconds = rollouts["predict_seconds"]
-        rows.append(scored(task, 1, "rollout").scores(ALL_OUTPUTS, "predict_seconds", seconds))
-    return rows
+        rows.add(scored(task, 1, "rollout"), [ALL_OUTPUTS], ["predict_seconds"], [seconds])
 
 
 def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
@@ -62,10 +108,14 @@ def training_columns(unit: FitUnit) -> tuple[int, str, str, str, str]:
 
 
 def score_rows(
-    where: ResultRow, outputs: Sequence[str], scores: Mapping[str, Any], averaging: str
-) -> list[ResultRow]:
-    """The rows of one scored test set: R^2, RMSE and MAE per output and averaged, the
-    skill against each reference, and the prediction time when there is one."""
+    rows: ResultRows,
+    where: tuple[Any, ...],
+    outputs: Sequence[str],
+    scores: Mapping[str, Any],
+    averaging: str,
+) -> None:
+    """Add the rows of one scored test set: R^2, RMSE and MAE per output and averaged,
+    the skill against each reference, and the prediction time when there is one."""
     stats = ErrorStats.from_dict(scores)
     metrics = {"r2": stats.r2(), "rmse": stats.rmse(), "mae": stats.mae()}
     averages = {
@@ -77,49 +127,51 @@ def score_rows(
         values = skill(stats.sse, np.asarray(sse), stats.sst)
         metrics[f"skill_vs_{reference}"] = values
         averages[f"skill_vs_{reference}"] = skill_average(values)
-    rows = []
-    for j, output in enumerate(outputs):
-        rows += [where.scores(output, name, float(v[j])) for name, v in metrics.items()]
-    rows += [where.scores(ALL_OUTPUTS, name, value) for name, value in averages.items()]
     if "predict_seconds" in scores:
-        rows.append(where.scores(ALL_OUTPUTS, "predict_seconds", scores["predict_seconds"]))
-    return rows
+        averages["predict_seconds"] = scores["predict_seconds"]
+    names = list(metrics)
+    per_output = np.stack([metrics[name] for name in names], axis=1).ravel()  # output-major
+    rows.add(
+        where,
+        [output for output in outputs for _ in names] + [ALL_OUTPUTS] * len(averages),
+        names * len(outputs) + list(averages),
+        np.concatenate([per_output, np.asarray(list(averages.values()), dtype=np.float64)]),
+    )
 
 
 def trust_rows(
-    where: ResultRow, outputs: Sequence[str], trust: Mapping[str, Any]
-) -> list[ResultRow]:
-    """The rows of one test set's trust (``exogen.evaluation.trust``): its intervals'
+    rows: ResultRows, where: tuple[Any, ...], outputs: Sequence[str], trust: Mapping[str, Any]
+) -> None:
+    """Add the rows of one test set's trust (``exogen.evaluation.trust``): its intervals'
     (``interval_rows``), ``ood_share`` (the share of samples flagged) and ``ood_auroc``
     (output ``all``; no row where it is undefined)."""
-    rows = interval_rows(where, outputs, trust["intervals"])
+    interval_rows(rows, where, outputs, trust["intervals"])
     ood = trust["ood"]
-    rows.append(where.scores(ALL_OUTPUTS, "ood_share", ood["flagged"] / ood["n"]))
+    rows.add(where, [ALL_OUTPUTS], ["ood_share"], [ood["flagged"] / ood["n"]])
     if np.isfinite(ood["auroc"]):  # undefined where no sample, or every one, errs large
-        rows.append(where.scores(ALL_OUTPUTS, "ood_auroc", float(ood["auroc"])))
-    return rows
+        rows.add(where, [ALL_OUTPUTS], ["ood_auroc"], [float(ood["auroc"])])
 
 
 def interval_rows(
-    where: ResultRow, outputs: Sequence[str], intervals: Mapping[str, Any]
-) -> list[ResultRow]:
-    """Per level, ``coverage_<level>`` and ``interval_width_<level>`` per output and
+    rows: ResultRows, where: tuple[Any, ...], outputs: Sequence[str], intervals: Mapping[str, Any]
+) -> None:
+    """Add, per level, ``coverage_<level>`` and ``interval_width_<level>`` per output and
     averaged over the outputs (coverage as a fraction, width in the output's unit)."""
-    rows = []
     for name, values in IntervalStats.from_dict(intervals).metrics().items():
-        rows += [where.scores(output, name, float(values[j])) for j, output in enumerate(outputs)]
-        rows.append(where.scores(ALL_OUTPUTS, name, float(np.mean(values))))
-    return rows
+        rows.add(
+            where,
+            [*outputs, ALL_OUTPUTS],
+            [name] * (len(outputs) + 1),
+            [*(float(values[j]) for j in range(len(outputs))), float(np.mean(values))],
+        )
 
 
 def results_table(units: Sequence[FitUnit], records: Mapping[str, Mapping], averaging: str):
     """The tidy long table of every unit, in plan order."""
-    rows = [row for unit in units for row in unit_rows(unit, records[unit.key], averaging)]
-    table = pd.DataFrame.from_records(rows, columns=list(RESULT_COLUMNS))
-    for column in ("participant", "fold", "shots", "horizon"):
-        table[column] = table[column].astype("int64")
-    table["value"] = table["value"].astype("float64")
-    return table
+    rows = ResultRows()
+    for unit in units:
+        unit_rows(rows, unit, records[unit.key], averaging)
+    return rows.table()
 
 
 def tuning_table(units: Sequence[TuneUnit], records: Mapping[str, Mapping]) -> pd.DataFrame:
