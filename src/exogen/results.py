@@ -51,6 +51,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
 import pandas as pd
 
 from exogen.errors import DataError
@@ -201,10 +202,15 @@ def one_task_rows(table: pd.DataFrame) -> pd.DataFrame:
     the training columns is all of them."""
     if "train_tasks" not in table.columns:
         return table
-    completed = with_added_columns(table)
-    own = completed["train_participants"].astype(str) == completed["participant"].astype(str)
-    single = ~completed["train_tasks"].astype(str).str.contains(TRAIN_SEPARATOR, regex=False)
-    return table[own & single & (completed["shots"] == 0)]
+    one_task = _per_training_set(table, _one_task)["one_task"].to_numpy(dtype=bool)
+    no_shots = (with_added_columns(table)["shots"] == 0).to_numpy()
+    return table[one_task & no_shots]
+
+
+def _one_task(keys: pd.DataFrame) -> pd.DataFrame:
+    own = keys["train_participants"] == keys["participant"]
+    single = ~keys["train_tasks"].str.contains(TRAIN_SEPARATOR, regex=False)
+    return pd.DataFrame({"one_task": own & single}, index=keys.index)
 
 
 #: the columns that decide a row's training kind and whether its cell is seen
@@ -219,14 +225,16 @@ def with_added_columns(table: pd.DataFrame) -> pd.DataFrame:
 def _per_training_set(
     table: pd.DataFrame, compute: Callable[[pd.DataFrame], pd.DataFrame]
 ) -> pd.DataFrame:
-    """``compute`` (a frame of distinct ``_TRAINING_KEYS`` -> columns) on each distinct
-    combination once, spread back to every row of ``table`` (same index): a study's
-    table has millions of rows but a few hundred training sets and test tasks."""
-    keys = with_added_columns(table)[_TRAINING_KEYS].astype(str)
-    distinct = keys.drop_duplicates().reset_index(drop=True)
-    computed = pd.concat([distinct, compute(distinct)], axis=1)
-    spread = keys.merge(computed, on=_TRAINING_KEYS, how="left")
-    return spread.drop(columns=_TRAINING_KEYS).set_axis(table.index)
+    """``compute`` (a frame of distinct ``_TRAINING_KEYS`` as text -> columns, row by
+    row) on each distinct combination once, spread back to every row of ``table`` (same
+    index): a study's table has millions of rows but a few hundred training sets and test
+    tasks, so the keys are grouped as they are and only one row of each is turned into
+    text."""
+    keys = with_added_columns(table)[_TRAINING_KEYS]
+    group = keys.groupby(_TRAINING_KEYS, sort=False, dropna=False).ngroup().to_numpy()
+    first = np.unique(group, return_index=True)[1]
+    distinct = keys.iloc[first].astype(str).reset_index(drop=True)
+    return compute(distinct).iloc[group].set_axis(table.index)
 
 
 def _members(names: pd.Series) -> list[frozenset[str]]:

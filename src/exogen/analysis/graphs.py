@@ -14,7 +14,7 @@ import math
 import networkx as nx
 import pandas as pd
 
-from exogen.analysis.matrices import algorithms, participants, transfer_matrix
+from exogen.analysis.matrices import participants, transfer_matrices, transfer_matrix
 from exogen.results import one_task_rows
 
 WEIGHT = "weight"
@@ -51,6 +51,10 @@ def generalizability_graph(
 ) -> nx.DiGraph:
     """One algorithm's graph: participant-averaged R^2, or one participant's."""
     matrix = transfer_matrix(results, algorithm, "r2", participant)
+    return _participant_graph(matrix, algorithm, participant)
+
+
+def _participant_graph(matrix: pd.DataFrame, algorithm: str, participant: int | None):
     graph = graph_from_matrix(matrix, algorithm)
     graph.graph["participant"] = participant
     return graph
@@ -61,8 +65,8 @@ def generalizability_graphs(
 ) -> dict[str, nx.DiGraph]:
     """Every algorithm's graph, in the paper's order of algorithms: of the one-task
     training sets, the nodes being tasks (``exogen.analysis.matrices``)."""
-    own = one_task_rows(results)
-    return {a: generalizability_graph(own, a, participant) for a in algorithms(own)}
+    matrices = transfer_matrices(one_task_rows(results), "r2", participant)
+    return {a: _participant_graph(m, a, participant) for a, m in matrices.items()}
 
 
 def participant_graphs(results: pd.DataFrame, algorithm: str) -> dict[int, nx.DiGraph]:

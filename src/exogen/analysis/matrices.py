@@ -103,6 +103,33 @@ def transfer_matrix(
     cell is NaN rather than a silently smaller matrix.
     """
     cells = cell_means(results, metric, output)
+    return _matrix(cells, algorithm, participant, results, metric)
+
+
+def transfer_matrices(
+    results: pd.DataFrame,
+    metric: str = "r2",
+    participant: int | None = None,
+    output: str = ALL_OUTPUTS,
+) -> dict[str, pd.DataFrame]:
+    """``transfer_matrix`` of every algorithm of the one-task training sets, in the
+    paper's order, from one pass over the table (the cells are computed once, not once
+    per algorithm)."""
+    names = algorithms(one_task_rows(results))
+    if not names:
+        return {}
+    cells = cell_means(results, metric, output)
+    return {name: _matrix(cells, name, participant, results, metric) for name in names}
+
+
+def _matrix(
+    cells: pd.DataFrame,
+    algorithm: str,
+    participant: int | None,
+    results: pd.DataFrame,
+    metric: str,
+) -> pd.DataFrame:
+    """One algorithm's matrix of ``cells`` (``cell_means`` of ``results``)."""
     cells = cells[cells["algorithm"] == algorithm]
     if participant is not None:
         cells = cells[cells["participant"] == participant]

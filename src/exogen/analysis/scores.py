@@ -17,7 +17,7 @@ from exogen.analysis.matrices import (
     participants,
     select,
     task_order,
-    transfer_matrix,
+    transfer_matrices,
 )
 from exogen.analysis.published import THRESHOLD
 from exogen.analysis.uncertainty import (
@@ -71,8 +71,8 @@ def headline_scores(results: pd.DataFrame, resampling: Resampling | None = None)
     participants (``exogen.analysis.unseen`` scores those)."""
     results = one_task_rows(results)
     records = []
-    for algorithm in algorithms(results):
-        matrix = transfer_matrix(results, algorithm).to_numpy(float)
+    for algorithm, frame in transfer_matrices(results).items():
+        matrix = frame.to_numpy(float)
         off = matrix[~np.eye(len(matrix), dtype=bool)]
         off = off[~np.isnan(off)]
         diagonal = np.diag(matrix)

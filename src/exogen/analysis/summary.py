@@ -27,7 +27,13 @@ from exogen.analysis.uncertainty import Resampling
 from exogen.analysis.unseen import unseen_records, unseen_task_skill
 from exogen.analysis.unseen_text import unseen_lines
 from exogen.layout import MARKDOWN_IDENTITY
-from exogen.results import TRAIN_SEPARATOR, headline_rows, one_task_rows, paper_algorithm_rows
+from exogen.results import (
+    ALL_OUTPUTS,
+    TRAIN_SEPARATOR,
+    headline_rows,
+    one_task_rows,
+    paper_algorithm_rows,
+)
 
 
 def algorithm_summary(results: pd.DataFrame, resampling: Resampling | None = None) -> pd.DataFrame:
@@ -96,7 +102,10 @@ def build_summary(
     training set of ``results``, per training kind; the headline R^2 scores, the skill
     table and the rank test only the one-task training sets
     (``exogen.results.one_task_rows``; none, and no intervals, when every training set
-    pools tasks or participants: ``unseen_task_skill`` then says it all)."""
+    pools tasks or participants: ``unseen_task_skill`` then says it all). Every one of
+    them reads only the rows averaged over the outputs (output ``all``), so they are
+    given those alone: a fifth of a study's table."""
+    results = results[results["output"] == ALL_OUTPUTS]
     scored = one_task_rows(results)
     scores = algorithm_summary(scored, resampling if len(scored) else None)
     skills = skill_table(scored, resampling if len(scored) else None)

@@ -16,7 +16,7 @@ import pandas as pd
 from exogen.analysis.comparison import Comparison, compare_algorithm_scores
 from exogen.analysis.forecast import skill_table
 from exogen.analysis.graphs import generalizability_graphs
-from exogen.analysis.matrices import algorithms, transfer_matrix
+from exogen.analysis.matrices import transfer_matrices
 from exogen.analysis.scores import (
     headline_scores,
     scores_of_graphs,
@@ -115,8 +115,7 @@ class ReportContext:
     @cached_property
     def matrices(self) -> dict[str, pd.DataFrame]:
         """The participant-averaged transfer matrix (R^2) of every algorithm."""
-        own = one_task_rows(self.paper_results)
-        return {a: transfer_matrix(own, a) for a in algorithms(own)}
+        return transfer_matrices(one_task_rows(self.paper_results))
 
     @cached_property
     def sensitivity(self) -> SensitivityOutputs | None:
