@@ -436,7 +436,7 @@ def _write_tables(
 
     def ordered(frame: pd.DataFrame) -> pd.DataFrame:
         dtypes = {column: order[column] for column in frame.columns if column in order}
-        outside = {c: set(frame[c]) - set(dtype.categories) for c, dtype in dtypes.items()}
+        outside = {c: set(frame[c].unique()) - set(dtype.categories) for c, dtype in dtypes.items()}
         assert not any(outside.values()), f"not in the plan (would be lost): {outside}"
         return frame.astype(dtypes)
 
