@@ -4,6 +4,8 @@ OUT/unseen) joined to its summary; the study's own numbers are those of the stud
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -59,3 +61,17 @@ def test_a_study_of_two_tasks_has_no_answer(tmp_path):
     outcome = run_main_job(config, exogen.RunOptions(out=tmp_path / "two", n_jobs=1))
     assert "unseen_task_answer" not in outcome.summary
     assert not StudyDir(tmp_path / "two").unseen.path.exists()
+
+
+def test_the_main_job_imports_no_library_it_does_not_use():
+    # drawing (matplotlib), graphs (networkx, for the report's figures and the paper's
+    # graph scores) and clusters (dask) are not part of a study; a rerun pays each import
+    code = (
+        "import sys, exogen.cli.main, exogen.experiments.unseen_answer; "
+        "print(sorted({m.split('.')[0] for m in sys.modules} & "
+        "{'matplotlib', 'networkx', 'dask', 'distributed'}))"
+    )
+    found = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout
+    assert found.strip() == "[]"

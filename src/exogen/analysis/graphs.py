@@ -10,12 +10,15 @@ one-task training sets only: a pooled set is not a node.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import pandas as pd
 
 from exogen.analysis.matrices import participants, transfer_matrices, transfer_matrix
 from exogen.results import one_task_rows
+
+if TYPE_CHECKING:  # networkx is imported by what draws or scores graphs, not by a study
+    import networkx as nx
 
 WEIGHT = "weight"
 HELD_OUT = "held_out"
@@ -23,6 +26,8 @@ HELD_OUT = "held_out"
 
 def graph_from_matrix(matrix: pd.DataFrame, algorithm: str | None = None) -> nx.DiGraph:
     """A DiGraph from a home x test matrix (rows home tasks, columns test tasks)."""
+    import networkx as nx
+
     graph = nx.DiGraph(algorithm=algorithm)
     for home in matrix.index:
         diagonal = matrix.loc[home, home] if home in matrix.columns else math.nan

@@ -6,8 +6,8 @@ table-level one that reads the tidy results table.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 import pandas as pd
 
@@ -28,6 +28,9 @@ from exogen.analysis.uncertainty import (
     participant_averaged_median,
 )
 from exogen.results import one_task_rows
+
+if TYPE_CHECKING:  # graphs are built by analysis.graphs, which imports networkx for them
+    import networkx as nx
 
 
 def rank_descending(values: pd.Series) -> pd.Series:
