@@ -63,3 +63,21 @@ def test_any_change_gives_another_digest(change):
     table = frame()
     change(table)
     assert frame_digest(table) != frame_digest(frame())
+
+
+def texts(values: list) -> pd.DataFrame:
+    return pd.DataFrame({"metric": pd.array(values, dtype="str")})
+
+
+@pytest.mark.parametrize(
+    ("one", "other"),
+    [
+        (["ab", "c"], ["a", "bc"]),  # the same letters, cut elsewhere
+        (["a", None], ["a", "nan"]),  # missing is not the text "nan"
+        (["a", ""], ["a", None]),  # nor the empty text
+        (["r2", "mae"], ["r2", "mae "]),
+    ],
+)
+def test_texts_that_differ_have_other_digests(one, other):
+    assert frame_digest(texts(one)) != frame_digest(texts(other))
+    assert frame_digest(texts(one)) == frame_digest(texts(list(one)))

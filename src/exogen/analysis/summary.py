@@ -95,32 +95,20 @@ def build_summary(
     units: Mapping[str, Any],
     wall_seconds: float,
     resampling: Resampling | None = None,
+    analyses: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
-    """The summary as plain values (written to ``summary.json``); with ``resampling``, each
-    headline score and skill has ``<name>_low`` and ``<name>_high`` beside it, and
-    ``statistics`` says how they were computed. ``unseen_task_skill`` reads every
-    training set of ``results``, per training kind; the headline R^2 scores, the skill
-    table and the rank test only the one-task training sets
-    (``exogen.results.one_task_rows``; none, and no intervals, when every training set
-    pools tasks or participants: ``unseen_task_skill`` then says it all). Every one of
-    them reads only the rows averaged over the outputs (output ``all``), so they are
-    given those alone: a fifth of a study's table."""
-    results = results[results["output"] == ALL_OUTPUTS]
-    scored = one_task_rows(results)
-    scores = algorithm_summary(scored, resampling if len(scored) else None)
-    skills = skill_table(scored, resampling if len(scored) else None)
-    unseen = unseen_task_skill(results, resampling)
+    """The summary as plain values (written to ``summary.json``): the label and choices,
+    the ``summary_analyses`` of ``results`` (``analyses`` when the caller has them: a
+    rerun's are kept by ``exogen.experiments.analysis_cache``), then what was restricted
+    and tuned, the warnings, the data quality, the unscaled inputs, the units, the wall
+    time and the paths."""
+    if analyses is None:
+        analyses = summary_analyses(results, resampling)
     chosen = tuning[tuning["chosen"]] if len(tuning) else tuning
-    trust = trust_record(results)
     return {
         "label": label,
         "choices": dict(choices),
-        **({"statistics": statistics_record(resampling)} if resampling else {}),
-        "unseen_task_skill": unseen_records(unseen),
-        "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
-        "skill": [_plain(record) for record in skills.to_dict(orient="records")],
-        "rank_test": rank_test_record(paper_algorithm_rows(scored)),
-        **({"trust": trust} if trust else {}),
+        **analyses,
         "restricted": list(restrictions),
         "tuned": [
             {
@@ -140,6 +128,39 @@ def build_summary(
         "wall_seconds": wall_seconds,
         "paths": dict(paths),
     }
+
+
+def summary_analyses(results: pd.DataFrame, resampling: Resampling | None = None) -> dict[str, Any]:
+    """The summary's entries that follow from the results table (and ``resampling``)
+    alone, as plain values: ``statistics`` (with ``resampling``: how the intervals were
+    computed; each headline score and skill then has ``<name>_low`` and ``<name>_high``
+    beside it), ``unseen_task_skill``, ``algorithms``, ``skill``, ``rank_test`` and
+    ``trust`` (with intervals). ``unseen_task_skill`` reads every training set of
+    ``results``, per training kind; the headline R^2 scores, the skill table and the rank
+    test only the one-task training sets (``exogen.results.one_task_rows``; none, and no
+    intervals, when every training set pools tasks or participants:
+    ``unseen_task_skill`` then says it all). Every one of them reads only the
+    ``summary_rows``, so they are given those alone."""
+    results = summary_rows(results)
+    scored = one_task_rows(results)
+    scores = algorithm_summary(scored, resampling if len(scored) else None)
+    skills = skill_table(scored, resampling if len(scored) else None)
+    unseen = unseen_task_skill(results, resampling)
+    trust = trust_record(results)
+    return {
+        **({"statistics": statistics_record(resampling)} if resampling else {}),
+        "unseen_task_skill": unseen_records(unseen),
+        "algorithms": [_plain(record) for record in scores.to_dict(orient="records")],
+        "skill": [_plain(record) for record in skills.to_dict(orient="records")],
+        "rank_test": rank_test_record(paper_algorithm_rows(scored)),
+        **({"trust": trust} if trust else {}),
+    }
+
+
+def summary_rows(results: pd.DataFrame) -> pd.DataFrame:
+    """The rows ``summary_analyses`` read: those averaged over the outputs (output
+    ``all``), a fifth of a study's table."""
+    return results[results["output"] == ALL_OUTPUTS]
 
 
 def statistics_record(resampling: Resampling) -> dict[str, Any]:

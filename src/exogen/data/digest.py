@@ -1,5 +1,6 @@
-"""What identifies a loaded frame exactly: the sha256 of its content, so that what is
-computed from a frame (its data-quality findings) can be kept for an equal one.
+"""What identifies a frame exactly: the sha256 of its content, so that what is computed
+from a frame (a loaded frame's data-quality findings, a results table's analyses) can be
+kept for an equal one.
 
 Two frames have the same digest when they have the same columns, in the same order, of
 the same dtypes and values, the same index and the same ``source`` (the file a loader
@@ -29,12 +30,21 @@ def frame_digest(frame: pd.DataFrame) -> str:
 
 def _add_values(digest: hashlib._Hash, name: object, values: pd.Series | pd.Index) -> None:
     """The name, dtype and values of one column (or the index): numbers as their bytes,
-    a categorical as its categories and codes, anything else as the ``repr`` of its
-    values (text, mixed objects: rare in a loaded frame, so their cost does not count)."""
+    a categorical as its categories and codes, text as where it is missing, the length
+    of each text and their concatenation (which together give back every text), anything
+    else as the ``repr`` of its values (mixed objects: rare, so their cost does not
+    count)."""
     digest.update(repr((name, str(values.dtype), len(values))).encode("utf-8"))
     if isinstance(values.dtype, pd.CategoricalDtype):
         digest.update(repr(values.dtype.categories.tolist()).encode("utf-8"))
         digest.update(np.asarray(values.array.codes).tobytes())
+        return
+    if isinstance(values.dtype, pd.StringDtype):
+        missing = np.asarray(values.isna())
+        texts = values.to_numpy(dtype=object)[~missing]
+        digest.update(missing.tobytes())
+        digest.update(np.fromiter(map(len, texts), dtype=np.int64, count=len(texts)).tobytes())
+        digest.update("".join(texts).encode("utf-8", "surrogatepass"))
         return
     array = values.to_numpy()
     if array.dtype.kind in _NUMERIC_KINDS:

@@ -53,6 +53,7 @@ from exogen.evaluation.trials import trial_table
 from exogen.evaluation.units import UnitData, fit_units, tuning_units
 from exogen.evaluation.work import run_fit_unit, run_tune_unit
 from exogen.execution.execute import ProgressCallback, UnitCounter, execute
+from exogen.experiments.analysis_cache import cached_analyses
 from exogen.experiments.study_folder import check_writable, clear, locked, replaces_other_study
 from exogen.layout import StudyDir
 from exogen.parquet import write_parquet
@@ -192,7 +193,8 @@ def run_study(
         tables = (results, tuning)
         if changed and not replaces:
             computed.counts["changed_inputs"] = changed
-        summary = _summary(plan, computed, tables, _counts(quality, folder), paths, label)
+        context = (_counts(quality, folder), paths, label)
+        summary = _summary(plan, computed, tables, context, store.directory)
         summary["store"] = _store_notes(store, summary["warnings"])
         summary["wall_seconds"] = time.perf_counter() - started
         outcome = StudyOutcome(results=results, tuning=tuning, summary=summary, out=folder.path)
@@ -301,17 +303,20 @@ def _summary(
     plan: ResolvedStudy,
     computed: _Computed,
     tables: tuple[pd.DataFrame, pd.DataFrame],
-    quality: Mapping[str, Any],
-    paths: Mapping[str, str],
-    label: str,
+    context: tuple[Mapping[str, Any], Mapping[str, str], str],
+    store: Path,
 ) -> dict[str, Any]:
     """The summary's values (its wall time is set by the caller, last): its R^2 scores
     are those of the one-task training sets, its skills of every training set
-    (``build_summary``). ``label`` is the config's, with what its sizes did not do to the
+    (``build_summary``), its analyses those a run before kept in the unit ``store`` when
+    they follow from the same table (``analysis_cache``). ``context``: the data-quality
+    counts, the paths and the label, the config's with what its sizes did not do to the
     data (``size_notes``)."""
     config, records = plan.config, computed.fit_records
     results, tuning = tables
+    quality, paths, label = context
     fits = computed.fits
+    resampling = Resampling.of(config) if len(results) else None
     return build_summary(
         results=results,
         label=label,
@@ -327,7 +332,8 @@ def _summary(
         paths=paths,
         units=computed.counts,
         wall_seconds=0.0,
-        resampling=Resampling.of(config) if len(results) else None,
+        resampling=resampling,
+        analyses=cached_analyses(store, results, resampling),
     )
 
 
