@@ -24,7 +24,7 @@ def frame() -> pd.DataFrame:
 
 
 def renamed(table: pd.DataFrame) -> None:
-    table.rename(columns={"angle": "angle_E"}, inplace=True)
+    table.columns = ["participant", "task", "angle_E", "note"]
 
 
 def retyped(table: pd.DataFrame) -> None:
