@@ -6,8 +6,8 @@ table-level one that reads the tidy results table.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 import pandas as pd
 
@@ -17,7 +17,7 @@ from exogen.analysis.matrices import (
     participants,
     select,
     task_order,
-    transfer_matrix,
+    transfer_matrices,
 )
 from exogen.analysis.published import THRESHOLD
 from exogen.analysis.uncertainty import (
@@ -28,6 +28,9 @@ from exogen.analysis.uncertainty import (
     participant_averaged_median,
 )
 from exogen.results import one_task_rows
+
+if TYPE_CHECKING:  # graphs are built by analysis.graphs, which imports networkx for them
+    import networkx as nx
 
 
 def rank_descending(values: pd.Series) -> pd.Series:
@@ -71,8 +74,8 @@ def headline_scores(results: pd.DataFrame, resampling: Resampling | None = None)
     participants (``exogen.analysis.unseen`` scores those)."""
     results = one_task_rows(results)
     records = []
-    for algorithm in algorithms(results):
-        matrix = transfer_matrix(results, algorithm).to_numpy(float)
+    for algorithm, frame in transfer_matrices(results).items():
+        matrix = frame.to_numpy(float)
         off = matrix[~np.eye(len(matrix), dtype=bool)]
         off = off[~np.isnan(off)]
         diagonal = np.diag(matrix)
