@@ -98,10 +98,10 @@ from exogen.data.schema import INPUTS, ROW, STATE
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.metrics import ErrorStats
 from exogen.evaluation.rollout import STATE_COLUMNS, roll_out, rollout_targets
-from exogen.evaluation.table import score_rows
+from exogen.evaluation.table import ResultRows
 from exogen.evaluation.work import derived_seed, restrict
 from exogen.models.recipe import ModelRecipe
-from exogen.results import RESULT_COLUMNS, TRAINING_COLUMNS
+from exogen.results import TRAINING_COLUMNS
 from exogen.samples import Samples, Windows, build_samples, rollout_windows
 
 N_STATES = len(STATE)
@@ -324,7 +324,7 @@ class TaskData:
 
 @dataclass
 class Outcome:
-    rows: list[tuple] = field(default_factory=list)
+    rows: ResultRows = field(default_factory=lambda: ResultRows("uniform"))
     fit_seconds: dict[str, list[float]] = field(default_factory=lambda: defaultdict(list))
     #: per (model, prediction, horizon): test sets with a diverged row, test sets,
     #: diverged rows, rows
@@ -345,7 +345,9 @@ class Outcome:
         self.diverged_rows[key] += int(bad.sum())
         self.scored_rows[key] += len(bad)
         stats = scores(truth, np.where(bad[:, None], np.inf, guess), last, horizon)
-        self.rows += score_rows((*head, horizon, kind), OUTPUTS, stats, "uniform")
+        participant, name, home, fold, task = head
+        key = (participant, name, str(participant), home, home, fold, task, 0, horizon, kind)
+        self.rows.add_scores(key, OUTPUTS, stats)
         if kind == "rollout" and (~bad).any():  # when every window diverged, none is left
             finite = (truth[~bad], guess[~bad], last[~bad])
             self.add(head, "rollout_finite", horizon, finite)
@@ -439,9 +441,7 @@ def run_home(
 def summary(outcome: Outcome) -> pd.DataFrame:
     """One row per (contender, prediction, horizon): skill medians, share, divergence,
     fit time."""
-    results = pd.DataFrame.from_records(
-        outcome.rows, columns=[c for c in RESULT_COLUMNS if c not in TRAINING_COLUMNS]
-    )
+    results = outcome.rows.table().drop(columns=list(TRAINING_COLUMNS))
     table = skill_table(results)
     wide = table.pivot_table(
         index=["algorithm", "prediction", "horizon"],
