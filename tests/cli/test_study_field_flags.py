@@ -28,7 +28,7 @@ def resolved(monkeypatch) -> list:
     """The (config, options) each ``exogen study`` run would start with; nothing runs."""
     calls: list = []
 
-    def record(config, options, progress=None):
+    def record(config, options, **kwargs):
         calls.append((config, options))
         raise SystemExit(0)
 

@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from exogen.analysis.forecast import REFERENCE_NAMES, skill_cells
 from exogen.analysis.uncertainty import percentile_interval
@@ -38,10 +37,18 @@ from exogen.results import TRAIN_SEPARATOR
 #: the share of inner cells the trimmed mean drops at each end: one of 4 to 7 cells (of
 #: PeARL's 5 inner cells, the best and the worst)
 TRIM = 0.25
+
+
+def _trimmed_mean(values: np.ndarray) -> float:
+    from scipy import stats  # scipy.stats takes a second to import; a rerun needs none
+
+    return float(stats.trim_mean(values, TRIM))
+
+
 #: how a candidate's inner cells are summarized before the best one is chosen
 RULES: dict[str, Callable[[np.ndarray], float]] = {
     "median": lambda values: float(np.median(values)),
-    "trimmed_mean": lambda values: float(stats.trim_mean(values, TRIM)),
+    "trimmed_mean": _trimmed_mean,
     "mean": lambda values: float(np.mean(values)),
 }
 DEFAULT_RULE = "median"

@@ -20,6 +20,7 @@ from __future__ import annotations
 import pandas as pd
 
 from exogen.analysis.matrices import algorithms
+from exogen.analysis.names import display_name
 from exogen.analysis.uncertainty import (
     CellBootstrap,
     Resampling,
@@ -28,7 +29,6 @@ from exogen.analysis.uncertainty import (
     pooled_mean,
     pooled_median,
 )
-from exogen.models.registry import display_name
 from exogen.references import REFERENCE_NAMES as NAIVE_NAMES
 from exogen.references import REFERENCES as NAIVE
 from exogen.results import (

@@ -26,7 +26,6 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from exogen.analysis.matrices import algorithms, cell_means
 from exogen.errors import DataError
@@ -82,6 +81,8 @@ class RankTest:
 
 def nemenyi_q(k: int, alpha: float = 0.05) -> float:
     """q_alpha of the Nemenyi test for ``k`` algorithms (studentized range / sqrt 2)."""
+    from scipy import stats  # scipy.stats takes a second to import; a rerun needs none
+
     return float(stats.studentized_range.ppf(1 - alpha, k, np.inf) / math.sqrt(2))
 
 
@@ -104,6 +105,8 @@ def friedman_nemenyi(
             file="results table",
             column="algorithm" if k < 3 else "value",
         )
+    from scipy import stats  # scipy.stats takes a second to import; a rerun needs none
+
     signed = -complete.to_numpy(float) if higher_is_better else complete.to_numpy(float)
     ranks = pd.DataFrame(
         stats.rankdata(signed, axis=1), index=complete.index, columns=complete.columns

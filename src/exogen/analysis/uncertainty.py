@@ -36,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from exogen.config.parts import Resample, StatisticsConfig
 from exogen.config.study import StudyConfig
@@ -133,6 +132,8 @@ def bootstrap_interval(
         return float("nan"), float("nan")
     if np.all(values == values[0]):
         return float(values[0]), float(values[0])
+    from scipy import stats  # scipy.stats takes a second to import; a rerun needs none
+
     result = stats.bootstrap(
         (values,),
         statistic,

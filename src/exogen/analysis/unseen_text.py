@@ -9,7 +9,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from exogen.analysis.forecast import REFERENCE_NAMES, REFERENCES, ROUNDING, STEP_MS, is_learned
-from exogen.models.registry import display_name
+from exogen.analysis.names import display_name
 
 Record = Mapping[str, Any]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shlex
+import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -76,9 +77,8 @@ def study(
     """Run the study (default: preset paper on the PeARL data, all available algorithms).
 
     A study that was interrupted resumes where it stopped when run again."""
+    started = time.perf_counter()
     announce("study")
-    from exogen.experiments.unseen_answer import run_main_job
-
     overrides = study_overrides(
         dataset=dataset,
         data=data,
@@ -97,9 +97,37 @@ def study(
     resolved, options = _study_config(config, overrides)
     if verify_units:
         raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
+    summary, out = _run_or_reuse(resolved, options, started, no_progress)
+    _print_outcome(summary, out, as_json=as_json, report=report)
+
+
+def _run_or_reuse(
+    config: Any, options: Any, started: float, no_progress: bool
+) -> tuple[dict[str, Any], Path]:
+    """The main job's summary and folder: the folder's own when it holds this job
+    finished (``exogen.experiments.finished_job``: the same key, every output intact),
+    else from running it, after which the folder records it finished."""
+    from exogen.datasets import resolve_dataset
+    from exogen.experiments import finished_job
+
+    source = resolve_dataset(config.dataset.name, config.dataset.params)
+    key = finished_job.job_key(config, options, source)
+    out = options.output_dir(config)
+    summary = finished_job.finished_summary(out, key)
+    if summary is not None:
+        err_console.print(
+            f"Finished already: {out} holds this job's outputs for this config, data and "
+            f"code ({finished_job.RECORD}); nothing recomputed",
+            highlight=False,
+            soft_wrap=True,
+        )
+        return finished_job.as_rerun(summary, time.perf_counter() - started), out
+    from exogen.experiments.unseen_answer import run_main_job
+
     with ProgressBars(err_console, not no_progress) as bars:
-        outcome = run_main_job(resolved, options, progress=bars)
-    _print_outcome(outcome.summary, outcome.out, as_json=as_json, report=report)
+        outcome = run_main_job(config, options, dataset=source, progress=bars)
+    finished_job.record_finished(outcome.out, key)
+    return dict(outcome.summary), outcome.out
 
 
 def _study_config(config: Path | None, overrides: dict[str, Any]) -> tuple[Any, Any]:
