@@ -97,8 +97,8 @@ def study(
     resolved, options = _study_config(config, overrides)
     if verify_units:
         raise typer.Exit(verify_store(options.unit_store_dir(resolved)))
-    summary, out = _run_or_reuse(resolved, options, started, no_progress)
-    _print_outcome(summary, out, as_json=as_json, report=report)
+    summary, folder = _run_or_reuse(resolved, options, started, no_progress)
+    _print_outcome(summary, folder, as_json=as_json, report=report)
 
 
 def _run_or_reuse(
