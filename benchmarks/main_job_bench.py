@@ -7,9 +7,11 @@ PeARL, every available algorithm, three participants, with its unseen-task answe
 
 It runs the command line itself in a child process (``python -m exogen study --out DIR
 --no-progress``, as a user does, imports and all) into a fresh temporary folder, then
-the same command again on the folder it filled, and prints both wall times
-(``time.perf_counter`` around each child), the first one's ratio to the goal and the
-rerun's ratio to the first. Every figure is wall time; it measures no CPU time (``time
+the same command again on the folder it filled (the job finished already:
+``OUT/finished.json``), then once more without that record (a rerun that loads the data
+and reads every unit, as after a change that keeps every unit's key), and prints the
+three wall times (``time.perf_counter`` around each child), the first one's ratio to the
+goal and the reruns' ratios to the first. Every figure is wall time; it measures no CPU time (``time
 -v`` on the command does).
 
 Run: ``python benchmarks/main_job_bench.py`` with ``$EXOGEN_DATA_DIR`` set to the
@@ -49,11 +51,14 @@ def main() -> None:
         out = Path(tmp) / "paper"
         first = timed_main_job(out, extra)
         rerun = timed_main_job(out, extra)
+        (out / "finished.json").unlink()
+        reread = timed_main_job(out, extra)
     print(f"main job: {first:.1f} s wall ({first / GOAL:.2f} of the {GOAL} s goal)")
     print(
         f"rerun: {rerun:.2f} s wall ({rerun / first:.1%} of the first run; goals "
         f"{RERUN_SHARE:.0%} and {RERUN_GOAL:.0f} s)"
     )
+    print(f"rerun reading every unit: {reread:.2f} s wall ({reread / first:.1%}; no finished.json)")
 
 
 if __name__ == "__main__":
