@@ -458,12 +458,18 @@ def fit_config(
     participant: int,
     tasks: Sequence[str],
 ) -> StudyConfig:
-    """``config`` restricted to one algorithm (with ``params``), participant and tasks."""
+    """``config`` restricted to one algorithm, participant and tasks: the algorithm's
+    parameters are the config's for it (``algorithms: {name: {...}}``), ``params`` over
+    them, so that a study's or a choice candidate's config file (``OUT/candidates/NAME/
+    config.yaml`` of ``exogen choose``) fits the model it scored. A fitted model pools its
+    tasks, so the config's ``training`` (which training sets a study runs) is left out."""
     listed = checked_fit_arguments(config, params, tasks)
     base = config if config is not None else build_config()
-    raw = {
-        **base.model_dump(mode="json"),
-        "algorithms": {algorithm: dict(params or {})},
+    raw = base.model_dump(mode="json")
+    own = (raw.pop("algorithms") or {}).get(algorithm) or {}
+    raw.pop("training")
+    raw |= {
+        "algorithms": {algorithm: {**own, **(params or {})}},
         "participants": [participant],
         "tasks": listed,
     }
