@@ -14,8 +14,9 @@ another config forced into the folder, changes or removes an output the record l
 the record no longer holds (it is rewritten when a job finishes).
 
 The dataset's provenance is what a unit key already trusts: PeARL's published checksums
-(each file is verified against them whenever it is read), a folder dataset's checksums of
-its files as they are now, the synthetic dataset's seed and parameters.
+(each file is verified against them whenever it is read), the synthetic dataset's seed and
+parameters; a folder dataset's files are hashed anew (its checksum cache trusts a file's
+size and time, and a finished job reads no file that would find an edit out).
 """
 
 from __future__ import annotations
@@ -50,12 +51,24 @@ def job_key(config: StudyConfig, options: RunOptions, source: DatasetSource) -> 
         "out": str(out),
         "unit_store": str(options.unit_store_dir(config).resolve()),
         "csv": options.csv,
-        "dataset": source.provenance(),
+        "dataset": _data_as_they_are(source),
         "exogen": __version__,
         "code": installed_code_identity(tuple(sorted(module_files(PACKAGE)))),
         "libraries": library_versions(),
     }
     return hashlib.sha256(canonical_text(described).encode("utf-8")).hexdigest()
+
+
+def _data_as_they_are(source: DatasetSource) -> dict[str, Any]:
+    """The dataset's provenance, a folder dataset's files hashed now: its checksums come
+    from a cache keyed by each file's size and time, which a file edited with its time put
+    back deceives (reading the file finds it out; a finished job reads none, so it hashes
+    them here)."""
+    provenance = source.provenance()
+    files, root = provenance.get("sha256"), provenance.get("path")
+    if getattr(source, "identified_by_content", False) and isinstance(files, Mapping) and root:
+        provenance = {**provenance, "sha256": {name: _sha256(Path(root) / name) for name in files}}
+    return provenance
 
 
 def output_checksums(out: Path) -> dict[str, str]:
