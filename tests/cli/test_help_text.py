@@ -46,7 +46,7 @@ def help_of(words: tuple[str, ...]) -> str:
 def test_every_command_is_listed():
     names = {" ".join(words) for words in COMMANDS}
     assert {"", "study", "predict", "data quality", "data fetch", "models show"} <= names
-    assert len(names) == 17
+    assert len(names) == 18
 
 
 @pytest.mark.parametrize("words", COMMANDS, ids=lambda words: " ".join(words) or "exogen")
@@ -116,7 +116,7 @@ def test_the_list_of_commands_wraps_only_where_the_column_ends():
     end = next(k for k in range(start, len(lines)) if lines[k].startswith("╰"))
     rows = entries(lines[start + 1 : end])
     width = max(len(text) for row in rows for text in row)
-    assert len(rows) == 9
+    assert len(rows) == 10
     for row in rows:
         for line, after in itertools.pairwise(row):
             assert len(line) + 1 + len(after.split()[0]) > width, (line, after)

@@ -10,6 +10,7 @@ from exogen.cli import (
     fit_cmd,
     models_cmd,
     plan_cmd,
+    plot_cmd,
     report_cmd,
     sensitivity_cmd,
     study_cmd,
@@ -59,6 +60,7 @@ app.command("report", cls=ReadableCommand)(report_cmd.report)
 app.command("sensitivity", cls=ReadableCommand)(sensitivity_cmd.sensitivity)
 app.command("fit", cls=ReadableCommand)(fit_cmd.fit)
 app.command("predict", cls=ReadableCommand)(fit_cmd.predict)
+app.command("plot", cls=ReadableCommand)(plot_cmd.plot)
 app.command("plan", cls=ReadableCommand)(plan_cmd.plan)
 app.command("choose", cls=ReadableCommand)(choose_cmd.choose)
 

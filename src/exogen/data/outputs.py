@@ -31,11 +31,13 @@ from exogen.layout import StudyDir
 PREDICTIONS = "predictions"
 PROCESSED = "processed"
 MODEL = "model"
+FIGURE = "figure"
 #: what each kind is called in a message
 KIND_NAMES = {
     PREDICTIONS: "an exogen predictions CSV",
     PROCESSED: "an exogen Processed file",
     MODEL: "an exogen model file",
+    FIGURE: "an exogen figure",
 }
 #: the folder layout of a dataset without a description (``participant<N>/...``)
 _PARTICIPANT_FOLDER = re.compile(r"participant\d+")
@@ -143,6 +145,14 @@ def is_output(path: Path, kind: str) -> bool:
         return bool(body["kind"] == kind and body["sha256"] == _sha256(path))
     except (OSError, ValueError, KeyError, TypeError):
         return False
+
+
+def remove_output(path: Path, kind: str) -> None:
+    """Remove ``path`` and its mark when exogen wrote it as ``kind`` and nobody changed it
+    since (an output of an earlier run that this one does not write); else nothing."""
+    if is_output(path, kind):
+        path.unlink()
+        _sidecar(path).unlink(missing_ok=True)
 
 
 def dataset_folder(folder: Path) -> Path | None:

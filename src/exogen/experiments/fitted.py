@@ -243,17 +243,23 @@ class FittedModel(EstimatorApi):
         """``predict`` on a Processed-format CSV, validated as a dataset's files are (the
         frame is labelled with the model's participant and first task; labels are never
         read by the model); with ``levels``, ``predict_interval``."""
-        meta = self.metadata
         require_record(self, "predict_file")  # the file's rows are labelled as its training data
         if levels:
-            calibration_of(meta, checked_levels(levels))  # refused before reading
-        frame = load_processed(
-            checked_path(path, "predict_file"),
+            calibration_of(self.metadata, checked_levels(levels))  # refused before reading
+        frame = self.load_recording(checked_path(path, "predict_file"))
+        return self.predict_interval(frame, levels) if levels else self.predict(frame)
+
+    def load_recording(self, path: str | Path) -> pd.DataFrame:
+        """A Processed-format CSV as the canonical frame ``predict`` reads, validated as
+        a dataset's files are, labelled with the model's participant and first task."""
+        meta = self.metadata
+        require_record(self, "load_recording")
+        return load_processed(
+            checked_path(path, "load_recording"),
             participant=meta["participant"],
             task=meta["tasks"][0],
             task_codes=meta["tasks"],
         )  # a file that is not UTF-8 text is a DataError of the loader (exogen.data.csv_text)
-        return self.predict_interval(frame, levels) if levels else self.predict(frame)
 
     def save(self, path: str | Path) -> Path:
         """Write the model file (skops, with the metadata) atomically; its path."""

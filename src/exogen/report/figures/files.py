@@ -1,4 +1,5 @@
-"""Writing a figure as ``figures/<name>.png`` and ``.svg`` beside the report, atomically
+"""Writing a figure as ``figures/<name>.png`` and ``.svg`` beside the report (or, for
+``exogen plot``, as any two paths: ``write_figure``), atomically
 and reproducibly (no dates or random ids in the files, so a rebuild changes no byte).
 
 The PNG is quantized to a palette of ``PALETTE_COLOURS`` colours (no dithering): a figure
@@ -47,11 +48,15 @@ def compressed_png(figure: Figure) -> bytes:
 def save_figure(figure: Figure, report_dir: Path, name: str) -> FigureFiles:
     """Write ``figures/<name>.png`` and ``.svg`` under the report directory."""
     files = FigureFiles(Path(FIGURES_DIR) / f"{name}.png", Path(FIGURES_DIR) / f"{name}.svg")
+    write_figure(figure, report_dir / files.png, report_dir / files.svg)
+    return files
+
+
+def write_figure(figure: Figure, png: Path, svg: Path) -> None:
+    """Write the figure as the PNG ``png`` and the SVG ``svg``, each atomically."""
     with matplotlib.rc_context({"svg.hashsalt": "exogen"}):
-        write_atomic(report_dir / files.png, compressed_png(figure))
+        write_atomic(png, compressed_png(figure))
         figure.set_layout_engine("none")  # keep the layout just computed: draw it as is
         replace_atomically(
-            report_dir / files.svg,
-            lambda path: figure.savefig(path, format="svg", metadata={"Date": None}),
+            svg, lambda path: figure.savefig(path, format="svg", metadata={"Date": None})
         )
-    return files
