@@ -59,6 +59,14 @@ class Plotted:
     notes: tuple[str, ...]
 
 
+@dataclass(frozen=True)
+class Figures:
+    """The figures drawn, by the name of their files, and why each other was not."""
+
+    drawn: dict[str, Figure]
+    notes: tuple[str, ...]
+
+
 def plot_model(
     model_path: Path, recording: Path, out: Path, *, start: int | None, steps: int | None
 ) -> Plotted:
@@ -66,24 +74,33 @@ def plot_model(
     targets = _targets(out, (model_path, recording))
     model = load_model(model_path)
     frame = model.load_recording(recording)
+    title = f"{_described(model)} on {recording.name}"
+    figures = model_figures(model, frame, title, start=start, steps=steps)
+    return Plotted(_written(figures.drawn, targets), figures.notes)
+
+
+def model_figures(
+    model: FittedModel,
+    frame: pd.DataFrame,
+    title: str,
+    *,
+    start: int | None = None,
+    steps: int | None = None,
+) -> Figures:
+    """The figures of ``model`` on a canonical frame: its predictions with the intervals
+    of every level it carries, the rollout from ``start`` (``recorded_rollout``)."""
     levels = carried_levels(model)
     table = model.predict_interval(frame, levels) if levels else model.predict(frame)
-    columns = PredictionColumns.of(table, str(recording))
-    title = f"{_described(model)} on {recording.name}"
-    figures = {"trajectories": trajectories_figure(trajectories(table, columns), title)}
-    notes = []
+    drawn = _table_figures(table, "the predictions", title)
+    notes = [] if levels else [f"no reliability diagram: {NO_INTERVALS}"]
     if is_one_step(model.recipe):
         rollout = recorded_rollout(model, frame, start, DEFAULT_STEPS if steps is None else steps)
-        figures["rollout"] = rollout_figure(rollout, _bands(model, levels), title)
+        drawn["rollout"] = rollout_figure(rollout, _bands(model, levels), title)
     elif start is not None or steps is not None:
         raise ConfigError(f"--start, --steps: no rollout: {_not_one_step(model)}")
     else:
-        notes.append(f"no rollout: {_not_one_step(model)}")
-    if levels:
-        figures["reliability"] = reliability_figure(coverage(table, columns), title)
-    else:
-        notes.append(f"no reliability diagram: {NO_INTERVALS}")
-    return Plotted(_written(figures, targets), tuple(notes))
+        notes.insert(0, f"no rollout: {_not_one_step(model)}")
+    return Figures(drawn, tuple(notes))
 
 
 def plot_predictions(predictions: Path, out: Path) -> Plotted:
@@ -94,18 +111,23 @@ def plot_predictions(predictions: Path, out: Path) -> Plotted:
             "(exogen plot MODEL RECORDING --out DIR)"
         )
     targets = _targets(out, (predictions,))
-    table = read_predictions(predictions)
-    columns = PredictionColumns.of(table, str(predictions))
-    title = predictions.name
-    figures = {"trajectories": trajectories_figure(trajectories(table, columns), title)}
+    drawn = _table_figures(read_predictions(predictions), str(predictions), predictions.name)
     notes = ["no rollout: it needs the model (exogen plot MODEL RECORDING --out DIR)"]
-    if columns.levels:
-        figures["reliability"] = reliability_figure(coverage(table, columns), title)
-    else:
+    if "reliability" not in drawn:
         notes.append(
             "no reliability diagram: the CSV has no intervals (exogen predict --intervals)"
         )
-    return Plotted(_written(figures, targets), tuple(notes))
+    return Plotted(_written(drawn, targets), tuple(notes))
+
+
+def _table_figures(table: pd.DataFrame, source: str, title: str) -> dict[str, Figure]:
+    """The trajectories of a predictions table, and its reliability diagram when it
+    holds intervals."""
+    columns = PredictionColumns.of(table, source)
+    drawn = {"trajectories": trajectories_figure(trajectories(table, columns), title)}
+    if columns.levels:
+        drawn["reliability"] = reliability_figure(coverage(table, columns), title)
+    return drawn
 
 
 def read_predictions(path: Path) -> pd.DataFrame:
