@@ -26,6 +26,8 @@ SLOW_MODULES: tuple[str, ...] = (
     "report/test_report_reader.py",
     "report/test_sensitivity_section.py",
     "report/test_unseen_section.py",
+    "cli/test_plot_cli.py",
+    "report/test_plot_browser.py",
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -22,6 +24,17 @@ RUN_SUMMARY = SUMMARY | {
     "warnings": {"mlp: ConvergenceWarning: lbfgs failed to converge": 12},
     "units": {"computed": 558, "reused": 0, "recomputed": 0},
 }
+
+
+@pytest.fixture(scope="module")
+def chromium() -> str:
+    """The headless browser the page tests open pages in."""
+    path = shutil.which("chromium") or shutil.which("chromium-browser")
+    if path is None:
+        if os.environ.get("CI"):
+            pytest.fail("CI must provide chromium (Debian package `chromium`)")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    return path
 
 
 @pytest.fixture(scope="session")

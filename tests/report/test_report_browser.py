@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import html
 import json
-import os
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -34,16 +32,6 @@ CHROMIUM_FLAGS = (
     "--v=0",
     "--window-size=1280,2000",
 )
-
-
-@pytest.fixture(scope="module")
-def chromium() -> str:
-    path = shutil.which("chromium") or shutil.which("chromium-browser")
-    if path is None:
-        if os.environ.get("CI"):
-            pytest.fail("CI must provide chromium (Debian package `chromium`)")
-        pytest.skip("chromium is not installed (apt-get install chromium)")
-    return path
 
 
 def open_page(chromium: str, page: Path, work: Path) -> tuple[Path, list[str]]:
