@@ -8,17 +8,20 @@ import hashlib
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 from PIL import Image
 from typer.testing import CliRunner
 
 from exogen.cli.main import app
+from exogen.data.schema import STATE
 from exogen.datasets import resolve_dataset
 
 runner = CliRunner()
 #: 2 threshold blocks of 250 rows per task (calibration at 0.5 and 0.9 needs them)
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 250}
+OUTPUTS = [f"{state}_delta" for state in STATE]
 ALL_FILES = {
     f"{name}.{kind}"
     for name in ("trajectories", "rollout", "reliability")
@@ -84,6 +87,15 @@ def test_a_predictions_csv_gives_trajectories_and_reliability(tmp_path, files):
     assert result.exit_code == 0, result.output
     assert written(out) == ALL_FILES - {"rollout.png", "rollout.svg"}
     assert "no rollout: it needs the model (exogen plot MODEL RECORDING --out DIR)" in result.stdout
+    table = pd.read_csv(predictions)
+    shares = []
+    for state, output in zip(STATE, OUTPUTS, strict=True):
+        half = (table[f"upper_0.9_{output}"] - table[f"lower_0.9_{output}"]) / 2
+        miss = (table[f"recorded_{state}"] - table[f"predicted_{state}"]).abs()
+        counted = miss.notna() & half.notna()
+        shares.append(f"{state} {(miss[counted] <= half[counted]).mean():.1%}")
+    said = f"coverage of the 0.9 intervals ({counted.sum():,} rows): {', '.join(shares)}"
+    assert said in " ".join(result.stdout.split())
 
 
 def test_a_model_without_intervals_removes_the_earlier_reliability_diagram(tmp_path, files):

@@ -59,5 +59,11 @@ def plot(
         )
     for png, svg in zip(plotted.files[::2], plotted.files[1::2], strict=True):
         console.print(f"{png} (and {svg.name})", highlight=False, soft_wrap=True)
-    for note in plotted.notes:
+    measured = plotted.figures.coverage
+    for level, rows in () if measured is None else measured.groupby("level", sort=False):
+        shares = ", ".join(f"{r.quantity} {r.coverage:.1%}" for r in rows.itertuples())
+        counted = f"{int(rows['n'].max()):,} rows"
+        line = f"coverage of the {level:g} intervals ({counted}): {shares}"
+        console.print(line, highlight=False, soft_wrap=True)
+    for note in plotted.figures.notes:
         console.print(note, highlight=False, soft_wrap=True)

@@ -52,19 +52,22 @@ NO_INTERVALS = "the model carries no intervals (fit it with --intervals, e.g. 0.
 
 
 @dataclass(frozen=True)
-class Plotted:
-    """The files written, and why each figure not drawn was not."""
+class Figures:
+    """The figures drawn, by the name of their files, why each other was not, and the
+    numbers of the reliability diagram (``prediction_data.coverage``; None without
+    intervals)."""
 
-    files: tuple[Path, ...]
-    notes: tuple[str, ...]
+    drawn: dict[str, Figure]
+    notes: tuple[str, ...] = ()
+    coverage: pd.DataFrame | None = None
 
 
 @dataclass(frozen=True)
-class Figures:
-    """The figures drawn, by the name of their files, and why each other was not."""
+class Plotted:
+    """The files written, and the figures they hold."""
 
-    drawn: dict[str, Figure]
-    notes: tuple[str, ...]
+    files: tuple[Path, ...]
+    figures: Figures
 
 
 def plot_model(
@@ -76,7 +79,7 @@ def plot_model(
     frame = model.load_recording(recording)
     title = f"{_described(model)} on {recording.name}"
     figures = model_figures(model, frame, title, start=start, steps=steps)
-    return Plotted(_written(figures.drawn, targets), figures.notes)
+    return Plotted(_written(figures.drawn, targets), figures)
 
 
 def model_figures(
@@ -91,7 +94,8 @@ def model_figures(
     of every level it carries, the rollout from ``start`` (``recorded_rollout``)."""
     levels = carried_levels(model)
     table = model.predict_interval(frame, levels) if levels else model.predict(frame)
-    drawn = _table_figures(table, "the predictions", title)
+    figures = _table_figures(table, "the predictions", title)
+    drawn = figures.drawn
     notes = [] if levels else [f"no reliability diagram: {NO_INTERVALS}"]
     if is_one_step(model.recipe):
         rollout = recorded_rollout(model, frame, start, DEFAULT_STEPS if steps is None else steps)
@@ -100,7 +104,7 @@ def model_figures(
         raise ConfigError(f"--start, --steps: no rollout: {_not_one_step(model)}")
     else:
         notes.insert(0, f"no rollout: {_not_one_step(model)}")
-    return Figures(drawn, tuple(notes))
+    return Figures(drawn, tuple(notes), figures.coverage)
 
 
 def plot_predictions(predictions: Path, out: Path) -> Plotted:
@@ -111,23 +115,24 @@ def plot_predictions(predictions: Path, out: Path) -> Plotted:
             "(exogen plot MODEL RECORDING --out DIR)"
         )
     targets = _targets(out, (predictions,))
-    drawn = _table_figures(read_predictions(predictions), str(predictions), predictions.name)
+    figures = _table_figures(read_predictions(predictions), str(predictions), predictions.name)
     notes = ["no rollout: it needs the model (exogen plot MODEL RECORDING --out DIR)"]
-    if "reliability" not in drawn:
-        notes.append(
-            "no reliability diagram: the CSV has no intervals (exogen predict --intervals)"
-        )
-    return Plotted(_written(drawn, targets), tuple(notes))
+    if figures.coverage is None:
+        notes.append("no reliability diagram: the CSV has no intervals (predict --intervals)")
+    figures = Figures(figures.drawn, tuple(notes), figures.coverage)
+    return Plotted(_written(figures.drawn, targets), figures)
 
 
-def _table_figures(table: pd.DataFrame, source: str, title: str) -> dict[str, Figure]:
+def _table_figures(table: pd.DataFrame, source: str, title: str) -> Figures:
     """The trajectories of a predictions table, and its reliability diagram when it
     holds intervals."""
     columns = PredictionColumns.of(table, source)
     drawn = {"trajectories": trajectories_figure(trajectories(table, columns), title)}
-    if columns.levels:
-        drawn["reliability"] = reliability_figure(coverage(table, columns), title)
-    return drawn
+    if not columns.levels:
+        return Figures(drawn)
+    measured = coverage(table, columns)
+    drawn["reliability"] = reliability_figure(measured, title)
+    return Figures(drawn, coverage=measured)
 
 
 def read_predictions(path: Path) -> pd.DataFrame:
