@@ -15,7 +15,7 @@ from exogen.config.study import build_config
 from exogen.datasets import resolve_dataset
 from exogen.experiments.fitted import fit_model
 from exogen.experiments.plots import FIGURES, plot_model
-from tests.report.test_report_browser import _dump, open_page
+from tests.report.browser import dump_measured, open_page
 
 SMALL = {"participants": 1, "blocks": 2, "block_rows": 250}
 #: run once the page has loaded: every image's natural size, as JSON in <pre id="measured">
@@ -56,7 +56,7 @@ def page(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_every_figure_renders_as_png_and_svg(chromium: str, page: Path, tmp_path: Path) -> None:
-    found = {image["src"]: image for image in _dump(chromium, page, tmp_path, (1280, 2000))}
+    found = {image["src"]: image for image in dump_measured(chromium, page, tmp_path, (1280, 2000))}
     assert found.pop("missing.png")["width"] == 0  # the check sees an image that is not there
     assert set(found) == {f"{name}.{kind}" for name in FIGURES for kind in ("png", "svg")}
     for src, image in found.items():

@@ -9,52 +9,13 @@ defect. A page with a deliberate error proves that the check can fail.
 
 from __future__ import annotations
 
-import html
-import json
-import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 from matplotlib.image import imread
 
-CHROMIUM_FLAGS = (
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--enable-logging=stderr",
-    "--v=0",
-    "--window-size=1280,2000",
-)
-
-
-def open_page(chromium: str, page: Path, work: Path) -> tuple[Path, list[str]]:
-    """Screenshot ``page``; return the PNG and the console lines Chromium logged."""
-    screenshot = work / f"{page.stem}.png"
-    completed = subprocess.run(
-        [
-            chromium,
-            *CHROMIUM_FLAGS,
-            f"--user-data-dir={work / 'profile'}",
-            f"--screenshot={screenshot}",
-            page.resolve().as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert completed.returncode == 0, completed.stderr[-2000:]
-    console = [
-        line for line in completed.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line
-    ]
-    return screenshot, console
+from tests.report.browser import dump_measured, open_page
 
 
 def test_the_check_catches_a_script_error(chromium: str, tmp_path: Path) -> None:
@@ -126,37 +87,14 @@ def measure(chromium: str, page: Path, work: Path) -> dict:
     text = page.read_text(encoding="utf-8")
     probe.write_text(text.replace("</body>", f"<script>{MEASURE}</script></body>"), "utf-8")
     try:
-        found = _dump(chromium, probe, work, VIEWPORT)
+        found = dump_measured(chromium, probe, work, VIEWPORT)
         missing = (VIEWPORT[0] - found["innerWidth"], VIEWPORT[1] - found["innerHeight"])
         if missing != (0, 0):
             window = (VIEWPORT[0] + missing[0], VIEWPORT[1] + missing[1])
-            found = _dump(chromium, probe, work, window)
+            found = dump_measured(chromium, probe, work, window)
     finally:
         probe.unlink()
     return found
-
-
-def _dump(chromium: str, probe: Path, work: Path, window: tuple[int, int]) -> dict:
-    completed = subprocess.run(
-        [
-            chromium,
-            *(flag for flag in CHROMIUM_FLAGS if not flag.startswith("--window-size")),
-            f"--window-size={window[0]},{window[1]}",
-            "--hide-scrollbars",
-            "--virtual-time-budget=10000",
-            f"--user-data-dir={work / 'profile'}",
-            "--dump-dom",
-            probe.resolve().as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
-    assert completed.returncode == 0, completed.stderr[-2000:]
-    found = re.search(r'<pre id="measured">(.*?)</pre>', completed.stdout, re.DOTALL)
-    assert found is not None, completed.stdout[-2000:]
-    return json.loads(html.unescape(found.group(1)))
 
 
 @pytest.fixture(scope="module")
