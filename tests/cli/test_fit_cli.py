@@ -4,7 +4,6 @@ it was."""
 
 from __future__ import annotations
 
-import hashlib
 import json
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from exogen.cli.main import app
 from exogen.config.study import build_config
 from exogen.datasets import resolve_dataset
 from exogen.experiments.fitted import fit_model, load_model
-from tests.cli.fit_helpers import SMALL, fit
+from tests.cli.fit_helpers import SMALL, digest, fit, one_error_line
 
 runner = CliRunner()
 
@@ -29,17 +28,6 @@ def recording(tmp_path) -> Path:
     path = tmp_path / "Processed_data_E.csv"
     resolve_dataset("synthetic", SMALL).processed_frame(1, "E").to_csv(path)
     return path
-
-
-def one_error_line(result) -> str:
-    assert "Traceback" not in result.output
-    (line,) = [line for line in result.stderr.splitlines() if line.strip()]
-    assert line.startswith("error:")
-    return line
-
-
-def digest(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def test_a_residual_model_fitted_from_a_config_predicts_as_fitted_in_memory(

@@ -4,7 +4,6 @@ usage, 3 for an unusable file) that leave every file as it was."""
 
 from __future__ import annotations
 
-import hashlib
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from typer.testing import CliRunner
 from exogen.cli.main import app
 from exogen.data.schema import STATE
 from exogen.datasets import resolve_dataset
+from tests.cli.fit_helpers import digest, one_error_line
 
 runner = CliRunner()
 #: 2 threshold blocks of 250 rows per task (calibration at 0.5 and 0.9 needs them)
@@ -49,17 +49,6 @@ def files(tmp_path_factory) -> dict[str, Path]:
 
 def written(folder: Path) -> set[str]:
     return {p.name for p in folder.iterdir() if not p.name.startswith(".")}
-
-
-def one_error_line(result) -> str:
-    assert "Traceback" not in result.output
-    (line,) = [line for line in result.stderr.splitlines() if line.strip()]
-    assert line.startswith("error:")
-    return line
-
-
-def digest(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def test_a_model_and_a_recording_give_every_figure_as_png_and_svg(tmp_path, files):

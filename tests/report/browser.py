@@ -28,20 +28,13 @@ CHROMIUM_FLAGS = (
 def open_page(chromium: str, page: Path, work: Path) -> tuple[Path, list[str]]:
     """Screenshot ``page``; return the PNG and the console lines Chromium logged."""
     screenshot = work / f"{page.stem}.png"
-    completed = subprocess.run(
-        [
-            chromium,
-            *CHROMIUM_FLAGS,
-            f"--user-data-dir={work / 'profile'}",
-            f"--screenshot={screenshot}",
-            page.resolve().as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    completed = _run(
+        chromium,
+        *CHROMIUM_FLAGS,
+        f"--user-data-dir={work / 'profile'}",
+        f"--screenshot={screenshot}",
+        page.resolve().as_uri(),
     )
-    assert completed.returncode == 0, completed.stderr[-2000:]
     console = [
         line for line in completed.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line
     ]
@@ -51,23 +44,23 @@ def open_page(chromium: str, page: Path, work: Path) -> tuple[Path, list[str]]:
 def dump_measured(chromium: str, probe: Path, work: Path, window: tuple[int, int]) -> Any:
     """Open ``probe`` in a ``window`` of that size and return the JSON its script left in
     ``<pre id="measured">``."""
-    completed = subprocess.run(
-        [
-            chromium,
-            *(flag for flag in CHROMIUM_FLAGS if not flag.startswith("--window-size")),
-            f"--window-size={window[0]},{window[1]}",
-            "--hide-scrollbars",
-            "--virtual-time-budget=10000",
-            f"--user-data-dir={work / 'profile'}",
-            "--dump-dom",
-            probe.resolve().as_uri(),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
+    completed = _run(
+        chromium,
+        *(flag for flag in CHROMIUM_FLAGS if not flag.startswith("--window-size")),
+        f"--window-size={window[0]},{window[1]}",
+        "--hide-scrollbars",
+        "--virtual-time-budget=10000",
+        f"--user-data-dir={work / 'profile'}",
+        "--dump-dom",
+        probe.resolve().as_uri(),
     )
-    assert completed.returncode == 0, completed.stderr[-2000:]
     found = re.search(r'<pre id="measured">(.*?)</pre>', completed.stdout, re.DOTALL)
     assert found is not None, completed.stdout[-2000:]
     return json.loads(html.unescape(found.group(1)))
+
+
+def _run(*command: str) -> subprocess.CompletedProcess[str]:
+    """Run Chromium to its end (2 minutes at most), which must succeed."""
+    completed = subprocess.run(command, capture_output=True, text=True, timeout=120, check=False)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    return completed
