@@ -1,7 +1,8 @@
 """The tests left out of the fast run (``pytest -m "not slow"``, README "Running the tests"):
-those that took 2 s or more of wall time each in a run of the whole suite (``pytest
---durations=0``) on a busy 2-core machine, and the modules whose shared fixtures take that
-long: studies on the real recordings, whole reports and the browser, killed and resumed
+those that took 1 s or more of wall time each (setup, call and teardown) in a run of the
+whole suite (``pytest --durations=0``) on a busy 2-core machine, but the architecture
+checks (``test_architecture.py``, a second each: the layers' guard every change needs),
+and the modules whose shared fixtures take that long: studies on the real recordings, whole reports and the browser, killed and resumed
 studies, worker processes, the fuzzer's longer properties, scikit-learn's estimator checks.
 
 ``conftest.py`` marks them ``slow``; ``tests/test_slow_marks.py`` checks that every name
@@ -13,6 +14,8 @@ from __future__ import annotations
 #: whole modules: their module- or session-scoped fixtures (a study, a whole report) are
 #: most of their time, paid by whichever of their tests runs first
 SLOW_MODULES: tuple[str, ...] = (
+    "execution/test_dask_lost_worker.py",
+    "cli/test_finished_job.py",
     "experiments/test_complete_outputs.py",
     "experiments/test_forecast_study.py",
     "experiments/test_forecast_truth.py",
@@ -35,6 +38,9 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "analysis/test_ranking_tests.py": ("test_the_study_cells_are_the_blocks",),
     "analysis/test_uncertainty.py": (
         "test_hierarchical_intervals_cover_the_known_mean_in_about_the_nominal_share",
+        "test_headline_intervals_leave_the_scores_unchanged_and_pair_the_algorithms",
+        "test_skill_intervals_surround_the_skill_table_and_keep_its_columns",
+        "test_the_summary_gains_intervals_and_keeps_every_key",
     ),
     "analysis/test_unseen.py": (
         "test_a_leave_one_task_out_study_reports_the_median_over_the_left_out_tasks",
@@ -44,21 +50,34 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_study_json_is_the_summary_file",
         "test_data_quality_lists_either_way",
         "test_each_v_says_more_and_q_says_nothing",
+        "test_python_dash_m_runs_the_command",
     ),
     "cli/test_data_cli.py": ("test_data_info_lists_participants_and_tasks",),
     "cli/test_data_flag.py": ("test_a_relative_folder_in_a_config_is_relative_to_the_config_file",),
+    "cli/test_help_text.py": ("test_out_reads_path_in_every_command",),
     "cli/test_narrow_terminal.py": ("test_data_quality_at_80_columns_keeps_every_word_whole",),
     "cli/test_piped_output.py": ("test_data_fetch_through_a_pipe_keeps_each_path_whole",),
+    "cli/test_progress.py": (
+        "test_a_study_announces_each_step_before_its_units_and_counts_reused_ones",
+    ),
     "cli/test_shutdown_and_quiet.py": (
         "test_the_dask_backend_is_quiet_under_q",
         "test_sigterm_leaves_no_lock_pid_and_no_leaked_semaphore",
     ),
+    "cli/test_unexpected_errors.py": (
+        "test_a_sigterm_stops_a_program_that_runs_a_command_in_process",
+    ),
     "data/test_bad_inputs.py": (
         "test_a_bad_processed_file_is_one_line_naming_file_row_and_column",
+    ),
+    "data/test_checksum_cache_heals.py": (
+        "test_a_study_rerun_after_an_edit_with_the_time_put_back_computes_again",
     ),
     "data/test_device_checks.py": (
         "test_a_task_shorter_than_its_averaged_trials_is_named_in_the_label",
     ),
+    "data/test_device_row.py": ("test_random_rows_near_the_bounds_agree",),
+    "data/test_download.py": ("test_corrupted_download_is_an_error_naming_the_file",),
     "data/test_folder_study.py": (
         "test_a_folder_of_pearl_copies_gives_exactly_pearls_numbers",
         "test_a_file_in_radians_gives_pearls_numbers_to_rounding",
@@ -73,16 +92,29 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "data/test_synthetic.py": (
         "test_broad_task_transfers_better_than_narrow_task",
         "test_true_dynamics_is_exact_without_noise",
+        "test_offline_download_error_names_both_ways_out",
     ),
     "evaluation/test_conformal.py": (
         "test_linear_system_intervals_cover_their_level_at_the_noise_width",
         "test_intervals_leave_every_other_number_of_a_study_as_it_was",
         "test_the_ood_flag_is_rare_on_the_home_task_and_certain_far_from_it",
+        "test_synthetic_myopro_intervals_of_the_true_dynamics_match_its_noise",
     ),
-    "evaluation/test_protocol.py": ("test_cross_task_matrix_shows_the_known_structure",),
+    "evaluation/test_protocol.py": (
+        "test_cross_task_matrix_shows_the_known_structure",
+        "test_averaging_changes_only_the_averaged_r2_and_needs_no_refit",
+        "test_the_output_directory_is_not_part_of_a_unit",
+        "test_training_restriction_is_a_seeded_subsample_and_the_summary_says_so",
+        "test_tuning_cap_compares_the_candidates_on_seeded_subsamples_of_the_inner_folds",
+    ),
     "evaluation/test_residual_study.py": (
         "test_a_synthetic_residual_study_runs_direct_and_rollout",
+        "test_a_correction_learnt_where_constant_velocity_is_exact_adds_nothing",
     ),
+    "evaluation/test_splitter_folds.py": (
+        "test_a_kfold_object_gives_the_numbers_of_contiguous_folds",
+    ),
+    "evaluation/test_training_few_shot.py": ("test_fold_bootstrap_interval_of_the_smallest_n",),
     "evaluation/test_training_sets.py": (
         "test_lwpr_adapts_online_like_a_hand_run_partial_fit",
         "test_few_shot_refits_on_the_first_shots_and_scores_the_rest",
@@ -90,6 +122,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_cross_participant_study_scores_the_new_participant_with_the_others_models",
         "test_pooling_a_distant_task_rescues_nearest_neighbours_on_it",
         "test_cross_participant_with_shots_of_the_new_participant",
+        "test_pooled_study_scores_equal_a_hand_run_kfold",
     ),
     "evaluation/test_training_synthetic.py": (
         "test_leave_one_task_out_beats_the_best_single_task_on_the_held_out_task",
@@ -100,9 +133,21 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     ),
     "evaluation/test_verified_units.py": (
         "test_a_damaged_unit_is_rejected_by_path_and_recomputed_to_a_clean_table",
+        "test_a_unit_a_study_computes_twice_itself_is_told_from_another_studys",
+        "test_a_unit_computed_twice_keeps_the_first_file_and_is_counted",
+        "test_unit_files_carry_their_schema_and_the_checksum_of_their_content",
+        "test_verify_lists_every_bad_unit_and_the_cli_exits_4",
+    ),
+    "execution/test_bounded_resources.py": (
+        "test_a_study_at_j_100000_runs_two_workers_and_says_so_in_one_line",
+        "test_the_estimate_bounds_the_samples_built_within_a_fifth",
     ),
     "execution/test_no_main_guard.py": (
         "test_a_script_without_a_main_guard_runs_once_and_matches_the_serial_run",
+    ),
+    "experiments/test_analysis_cache.py": (
+        "test_a_changed_table_resampling_or_code_computes_them_again",
+        "test_a_rerun_reads_the_analyses_and_writes_the_same_summary",
     ),
     "experiments/test_applied.py": (
         "test_streamed_predictions_are_the_frame_predictions",
@@ -115,6 +160,8 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_a_unit_file_that_is_empty_or_not_utf8_is_recomputed",
         "test_a_disk_full_at_the_end_changes_nothing_and_a_rerun_finishes",
         "test_force_removes_the_old_studys_sensitivity_grid",
+        "test_a_first_run_stopped_by_a_full_disk_resumes_in_its_own_leftovers",
+        "test_the_cli_reports_a_full_disk_in_one_line_exit_2",
     ),
     "experiments/test_changed_inputs.py": (
         "test_a_changed_recording_is_named_with_the_units_computed_again",
@@ -124,7 +171,17 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_changing_the_held_out_task_leaves_its_choice_and_inner_scores_unchanged",
         "test_each_held_out_task_gets_one_choice_by_the_inner_scores",
     ),
-    "experiments/test_fitted.py": ("test_a_saved_model_predicts_what_the_fitted_one_does",),
+    "experiments/test_fitted.py": (
+        "test_a_saved_model_predicts_what_the_fitted_one_does",
+        "test_on_one_task_the_tuning_is_the_studys",
+    ),
+    "experiments/test_fitted_intervals.py": (
+        "test_the_fitted_linear_models_intervals_cover_new_samples_at_the_noise_width",
+    ),
+    "experiments/test_main_job.py": (
+        "test_the_answer_is_written_beside_the_study_and_joins_its_summary",
+        "test_the_main_job_imports_no_library_it_does_not_use",
+    ),
     "experiments/test_model_files.py": ("test_the_documented_exogen_types_are_the_files_own",),
     "experiments/test_own_models.py": (
         "test_a_registered_model_scores_as_the_same_model_built_in",
@@ -141,7 +198,9 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_force_replaces_the_tables_and_removes_the_old_report",
         "test_a_study_failing_as_it_writes_leaves_the_previous_tables_whole",
         "test_an_interrupted_study_keeps_its_folder_and_releases_the_lock",
+        "test_a_rerun_of_the_same_config_resumes_whatever_its_run_options",
     ),
+    "experiments/test_study_quality.py": ("test_quality_findings_of_the_used_files_are_written",),
     "experiments/test_unseen_real.py": (
         "test_the_summary_and_the_first_finding_are_the_median_of_the_unseen_cells",
     ),
@@ -164,11 +223,18 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
         "test_nystroem_svr_with_every_row_inducing_matches_the_kernel_svr",
     ),
     "preprocess/test_imu_timing.py": ("test_real_files_interpolated_lines_and_elbow_alignment",),
+    "preprocess/test_kalman.py": ("test_the_module_imports_and_filters_without_filterpy",),
     "preprocess/test_pipeline.py": (
         "test_unscented_filter_agrees_on_the_first_rows_of_larger_files",
         "test_unscented_filter_agrees_on_whole_files",
     ),
-    "preprocess/test_preprocess_cli.py": ("test_check_processing_passes_on_the_real_files",),
+    "preprocess/test_preprocess_cli.py": (
+        "test_check_processing_passes_on_the_real_files",
+        "test_check_processing_fails_when_the_tolerance_is_below_rounding",
+        "test_process_never_overwrites_a_raw_recording",
+        "test_process_writes_the_published_rows",
+    ),
+    "preprocess/test_reproduction.py": ("test_every_available_model_file_is_reproduced",),
     "report/test_few_shot_section.py": (
         "test_a_few_shot_study_has_the_section_with_a_row_per_task_pair",
         "test_a_study_without_shots_has_no_few_shot_section",
@@ -179,6 +245,10 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     ),
     "report/test_planning_section.py": ("test_the_section_shows_the_figure_table_and_conclusion",),
     "report/test_report_cli.py": ("test_report_command_writes_the_report",),
+    "report/test_report_figures.py": (
+        "test_graphs_one_panel_per_algorithm_edges_labelled_negative_dashed",
+        "test_missing_algorithm_is_simply_absent",
+    ),
     "report/test_report_guards.py": (
         "test_a_threshold_outside_0_to_100_is_refused",
         "test_the_pearl_caveats_are_left_out_of_another_datasets_report",
@@ -186,21 +256,30 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "report/test_threshold_section.py": (
         "test_with_edges_above_the_threshold_fig5_is_drawn",
         "test_the_sweep_is_drawn_whether_or_not_a_transfer_reaches_the_threshold",
+        "test_when_no_transfer_reaches_it_a_sentence_replaces_the_empty_panels",
     ),
+    "report/test_timing_section.py": ("test_the_figure_and_its_caption_state_the_extremes",),
     "report/test_trust_section.py": (
         "test_a_study_without_intervals_has_no_trust_section",
         "test_a_study_with_intervals_has_the_section_and_its_finding",
     ),
     "samples/test_build.py": ("test_real_samples_never_cross_a_segment",),
+    "store/test_identity.py": (
+        "test_a_changed_function_body_changes_the_keys_of_the_units_that_run_it",
+        "test_a_docstring_or_comment_edit_anywhere_keeps_every_key",
+    ),
     "test_fuzz.py": (
         "test_any_config_document_loads_or_is_a_config_error",
         "test_any_command_line_succeeds_or_says_one_line",
         "test_an_edited_model_file_loads_and_predicts_or_is_a_data_error",
         "test_a_mutated_example_config_loads_or_is_a_config_error",
+        "test_any_processed_file_loads_or_is_a_data_error",
+        "test_any_raw_model_recording_loads_or_is_a_data_error",
     ),
     "test_notebook_doc.py": ("test_the_notebook_page_runs_as_written",),
     "test_public_examples.py": ("test_its_examples_run_as_written",),
     "test_readme_commands.py": ("test_every_readme_command_runs_as_written",),
+    "test_readme_python.py": ("test_the_python_section_runs",),
 }
 
 
