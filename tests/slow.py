@@ -2,8 +2,9 @@
 those that took 1 s or more of wall time each (setup, call and teardown) in a run of the
 whole suite (``pytest --durations=0``) on a busy 2-core machine, but the architecture
 checks (``test_architecture.py``, a second each: the layers' guard every change needs),
-and the modules whose shared fixtures take that long: studies on the real recordings, whole reports and the browser, killed and resumed
-studies, worker processes, the fuzzer's longer properties, scikit-learn's estimator checks.
+and the modules whose shared fixtures take that long: studies on the real recordings,
+whole reports and the browser, killed and resumed studies, worker processes, the fuzzer's
+longer properties, scikit-learn's estimator checks.
 
 ``conftest.py`` marks them ``slow``; ``tests/test_slow_marks.py`` checks that every name
 here is a test of its file, so that a renamed test cannot silently join the fast run.

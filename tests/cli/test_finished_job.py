@@ -5,8 +5,6 @@ the data, exogen's code, a library, an edited output) runs the job again."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +15,7 @@ import exogen
 from exogen.cli.main import app
 from exogen.datasets import resolve_dataset
 from exogen.experiments import finished_job
+from tests.imports import loaded_by
 
 runner = CliRunner()
 #: the small synthetic main job (tests/experiments/test_main_job.py's)
@@ -118,12 +117,8 @@ def test_the_finished_job_loads_no_model_library(job):
     # the rerun's whole cost is then Python, pandas, pydantic and the command line
     config, out = job
     code = (
-        "import sys; from typer.testing import CliRunner; from exogen.cli.main import app; "
-        f"r = CliRunner().invoke(app, ['study', '-c', {str(config)!r}, '--out', {str(out)!r}]); "
-        "print(r.exit_code, 'Finished already' in r.stderr, sorted({m.split('.')[0] for m in "
-        "sys.modules} & {'sklearn', 'xgboost', 'matplotlib'}), 'scipy.stats' in sys.modules)"
+        "from typer.testing import CliRunner; from exogen.cli.main import app\n"
+        f"r = CliRunner().invoke(app, ['study', '-c', {str(config)!r}, '--out', {str(out)!r}])\n"
+        "assert r.exit_code == 0 and 'Finished already' in r.stderr, r.output"
     )
-    found = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True
-    ).stdout
-    assert found.strip() == "0 True [] False"
+    assert loaded_by(code, ["sklearn", "xgboost", "matplotlib", "scipy.stats"]) == []

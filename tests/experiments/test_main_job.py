@@ -4,8 +4,6 @@ OUT/unseen) joined to its summary; the study's own numbers are those of the stud
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import pandas as pd
 import pytest
@@ -13,6 +11,7 @@ import pytest
 import exogen
 from exogen.experiments.unseen_answer import run_main_job
 from exogen.layout import StudyDir
+from tests.imports import loaded_by
 
 SMALL = {
     "dataset": {"name": "synthetic", "params": {"participants": 1, "blocks": 2}},
@@ -66,12 +65,5 @@ def test_a_study_of_two_tasks_has_no_answer(tmp_path):
 def test_the_main_job_imports_no_library_it_does_not_use():
     # drawing (matplotlib), graphs (networkx, for the report's figures and the paper's
     # graph scores) and clusters (dask) are not part of a study; a rerun pays each import
-    code = (
-        "import sys, exogen.cli.main, exogen.experiments.unseen_answer; "
-        "print(sorted({m.split('.')[0] for m in sys.modules} & "
-        "{'matplotlib', 'networkx', 'dask', 'distributed'}))"
-    )
-    found = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True
-    ).stdout
-    assert found.strip() == "[]"
+    code = "import exogen.cli.main, exogen.experiments.unseen_answer"
+    assert loaded_by(code, ["matplotlib", "networkx", "dask", "distributed"]) == []
