@@ -13,8 +13,11 @@ same samples: a fraction, 0 = no better than the reference). A study with ``inte
 adds, per level, ``coverage_<level>`` (the share of the test samples inside the
 split-conformal interval) and ``interval_width_<level>`` (its mean width, in the output's
 unit), and ``ood_share`` (the share of samples flagged as unlike the training inputs) and
-``ood_auroc`` (output ``all``; ``exogen.evaluation.ood``). Every figure, table and
-analysis is computed from this table alone.
+``ood_auroc`` (output ``all``; ``exogen.evaluation.ood``); intervals calibrated across
+tasks with a learned scale add ``difficulty_auroc`` (per output and averaged: the AUROC
+of the row's learned difficulty for the test set's large errors,
+``exogen.evaluation.cross_task``). Every figure, table and analysis is computed from
+this table alone.
 
 The study writes ``results.parquet`` with ``home_task``, ``test_task`` and ``algorithm`` as
 ordered categoricals in the study's order, and the config's sha256 and exogen's version in
@@ -138,6 +141,7 @@ METRICS: tuple[str, ...] = (
     *SKILL_METRICS,
     "ood_share",
     "ood_auroc",
+    "difficulty_auroc",
 )
 #: the metrics of a prediction interval, one per level (``coverage_0.9``, a fraction, and
 #: ``interval_width_0.9``, in the output's unit): ``exogen.evaluation.conformal``

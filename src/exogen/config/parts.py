@@ -154,3 +154,42 @@ class StatisticsConfig(Strict):
     bootstrap: int = Field(1000, ge=1, le=MAX_BOOTSTRAP, strict=True)
     confidence: float = Field(0.95, gt=0, lt=1)
     resample: Resample = "participants_then_folds"
+
+
+CalibrationKind = Literal["auto", "within_task", "cross_task"]
+
+
+class IntervalCalibrationConfig(Strict):
+    """Where the conformal intervals (field ``intervals``) learn how far off a model is
+    (``docs/uncertainty.md``). ``within_task``: on the first half of each training
+    task's held-out fold (``exogen.evaluation.conformal``). ``cross_task``: on the
+    residuals, on each member of the training set, of the same model fitted on the other
+    members (``exogen.evaluation.cross_task``), for training sets of two members or more
+    (one-member sets calibrate within their task). ``auto`` (default): ``cross_task``
+    for a training set of two members or more, ``within_task`` for one. ``scale:
+    learned`` (cross-task only) makes the width follow a learned difficulty sigma(x);
+    ``guard`` takes the largest of the members' own quantiles. A plain name stands for
+    ``{kind: name}``."""
+
+    kind: CalibrationKind = "auto"
+    scale: Literal["constant", "learned"] = "constant"
+    guard: bool = False
+
+    @model_validator(mode="before")
+    @classmethod
+    def _a_name(cls, data: Any) -> Any:
+        return {"kind": data} if isinstance(data, str) else data
+
+    @model_validator(mode="after")
+    def _cross_task_options(self) -> IntervalCalibrationConfig:
+        if self.kind == "within_task" and (self.scale != "constant" or self.guard):
+            raise ValueError(
+                "field 'interval_calibration': scale 'learned' and guard calibrate across "
+                "tasks; valid: kind 'cross_task' or 'auto' with them, or scale 'constant' "
+                "and guard false"
+            )
+        return self
+
+    def crosses(self, members: int) -> bool:
+        """Whether a training set of ``members`` members calibrates across them."""
+        return members >= 2 and self.kind != "within_task"

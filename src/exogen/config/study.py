@@ -57,6 +57,7 @@ from exogen.config.folds import (
 from exogen.config.parts import (
     MIN_SCORED,
     DatasetConfig,
+    IntervalCalibrationConfig,
     SelectionConfig,
     StatisticsConfig,
     TuningConfig,
@@ -122,6 +123,7 @@ CHOICE_FIELDS: tuple[str, ...] = (
     "residual_of",
     "training",
     "intervals",
+    "interval_calibration",
 )
 
 Target = Literal["forward_delta", "backward_delta", "next_state", "next_all", "delta_all"]
@@ -196,6 +198,11 @@ class StudyConfig(Strict):
     #: levels of the split-conformal prediction intervals (``exogen.evaluation.conformal``)
     #: scored per cell, with the out-of-distribution flag; empty: none
     intervals: list[float] = Field(default_factory=list)
+    #: where the intervals are calibrated: within each training task, or across the
+    #: members of the training set (``IntervalCalibrationConfig``)
+    interval_calibration: IntervalCalibrationConfig = Field(
+        default_factory=IntervalCalibrationConfig
+    )
     #: whether ``exogen study`` also answers the unseen-task question beside the study:
     #: a quick choice of a model trained on the other tasks, in ``OUT/unseen``
     #: (``exogen.experiments.unseen_answer``); it changes none of the study's numbers
@@ -408,6 +415,13 @@ class StudyConfig(Strict):
         seed = f" (seed {self.seed})" if self.folds == "shuffled" else ""
         return f"{self.n_folds} {self.folds} folds{seed}"
 
+    def _described_calibration(self) -> dict[str, Any]:
+        """The interval calibration among the choices, when set otherwise than the
+        default (the choices of a study that leaves it out stay as they were)."""
+        if not self.intervals or self.interval_calibration == IntervalCalibrationConfig():
+            return {}
+        return {"interval_calibration": self.interval_calibration.model_dump()}
+
     def choices(self) -> dict[str, Any]:
         """The evaluation choices, as plain values (for provenance and the summary)."""
         return {
@@ -423,6 +437,7 @@ class StudyConfig(Strict):
             "tuning": self.tuning.describe(),
             **({"residual_of": self.residual_of} if self.residual_of else {}),
             **({"intervals": list(self.intervals)} if self.intervals else {}),
+            **self._described_calibration(),
             # only beyond one home task: a one-task study's choices stay as they were
             **({"training": self.training.key_params()} if self.training.kind != "single" else {}),
         }

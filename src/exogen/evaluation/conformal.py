@@ -127,9 +127,16 @@ class IntervalStats:
     def of(
         cls, truth: np.ndarray, predicted: np.ndarray, calibration: Calibration
     ) -> IntervalStats:
+        return cls.within(truth, calibration.bounds(predicted))
+
+    @classmethod
+    def within(
+        cls, truth: np.ndarray, bounds: Mapping[str, tuple[np.ndarray, np.ndarray]]
+    ) -> IntervalStats:
+        """The statistics of ``truth`` against per-level (lower, upper) bounds."""
         truth = _columns(truth)
         covered, widths = {}, {}
-        for name, (lower, upper) in calibration.bounds(predicted).items():
+        for name, (lower, upper) in bounds.items():
             covered[name] = np.sum((truth >= lower) & (truth <= upper), axis=0)
             widths[name] = np.sum(upper - lower, axis=0)
         return cls(n=len(truth), covered=covered, width_sum=widths)

@@ -198,12 +198,32 @@ def trust_rows(
 ) -> None:
     """Add the rows of one test set's trust (``exogen.evaluation.trust``): its intervals'
     (``interval_rows``), ``ood_share`` (the share of samples flagged) and ``ood_auroc``
-    (output ``all``; no row where it is undefined)."""
+    (output ``all``; no row where it is undefined), and ``difficulty_rows`` with a
+    learned difficulty."""
     interval_rows(rows, where, outputs, trust["intervals"])
     ood = trust["ood"]
     rows.add(where, [ALL_OUTPUTS], ["ood_share"], [ood["flagged"] / ood["n"]])
     if np.isfinite(ood["auroc"]):  # undefined where no sample, or every one, errs large
         rows.add(where, [ALL_OUTPUTS], ["ood_auroc"], [float(ood["auroc"])])
+    if "difficulty_auroc" in trust:
+        difficulty_rows(rows, where, outputs, trust["difficulty_auroc"])
+
+
+def difficulty_rows(
+    rows: ResultRows, where: tuple[Any, ...], outputs: Sequence[str], aurocs: Sequence[float]
+) -> None:
+    """Add ``difficulty_auroc`` per output where it is defined, and its mean over those
+    outputs (output ``all``; none where no output has one)."""
+    defined = [(name, float(v)) for name, v in zip(outputs, aurocs, strict=True) if np.isfinite(v)]
+    if not defined:
+        return
+    names, values = [name for name, _ in defined], [v for _, v in defined]
+    rows.add(
+        where,
+        [*names, ALL_OUTPUTS],
+        ["difficulty_auroc"] * (len(names) + 1),
+        [*values, float(np.mean(values))],
+    )
 
 
 def interval_rows(

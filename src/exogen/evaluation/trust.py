@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from exogen.evaluation.conformal import Calibration, IntervalStats
+from exogen.evaluation.cross_task import CrossCalibration, difficulty_auroc
 from exogen.evaluation.ood import ErrorScale, OodReference, flag_threshold, ood_stats
 
 
@@ -25,6 +26,9 @@ class Trust:
     reference: OodReference
     threshold: float
     scale: ErrorScale
+    #: the intervals calibrated across the training set's members, in place of
+    #: ``calibration`` (``exogen.evaluation.cross_task``); None: within each task
+    across: CrossCalibration | None = None
 
     @classmethod
     def of(
@@ -46,12 +50,19 @@ class Trust:
         )
 
     def scores(self, X: np.ndarray, truth: np.ndarray, predicted: np.ndarray) -> dict[str, Any]:
-        """The statistics of one test set: ``intervals`` (``IntervalStats``) and ``ood``."""
+        """The statistics of one test set: ``intervals`` (``IntervalStats``) and ``ood``;
+        with a learned difficulty, its AUROC per output for the large errors."""
         residuals = _columns(truth) - _columns(predicted)
-        return {
-            "intervals": IntervalStats.of(truth, predicted, self.calibration).to_dict(),
-            "ood": ood_stats(self.reference.score(X), self.threshold, residuals, self.scale),
-        }
+        ood = ood_stats(self.reference.score(X), self.threshold, residuals, self.scale)
+        if self.across is None:
+            intervals = IntervalStats.of(truth, predicted, self.calibration)
+            return {"intervals": intervals.to_dict(), "ood": ood}
+        scale = self.across.scale(X, residuals.shape[1])
+        intervals = IntervalStats.within(truth, self.across.bounds(predicted, scale))
+        values: dict[str, Any] = {"intervals": intervals.to_dict(), "ood": ood}
+        if self.across.difficulty is not None:
+            values["difficulty_auroc"] = difficulty_auroc(scale, residuals)
+        return values
 
 
 def _columns(values: np.ndarray) -> np.ndarray:

@@ -32,6 +32,7 @@ from typing import Any, ClassVar
 
 from exogen.config.folds import WHOLE, FoldSplitter
 from exogen.data.registry import key_params, participant_provenance
+from exogen.evaluation.cross_task import CrossTask
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.recipe import ModelRecipe
 from exogen.samples import Samples, Windows
@@ -71,6 +72,8 @@ CONFIG_IN_KEY: dict[str, str] = {
     "residual_of": "forecast.recipe.residual_of (regressors only), forecast.recipe, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
+    "interval_calibration": "forecast.cross_task (fit units with intervals of a training "
+    "set of two members or more; described only when it calibrates across them)",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
 CONFIG_NOT_IN_KEY: dict[str, str] = {
@@ -101,6 +104,9 @@ class Forecast:
     #: what constant velocity extrapolates at a segment's first row
     #: (``StudyConfig.reference_start``; it decides the samples' last step)
     reference_start: str = "skip"
+    #: how the direct intervals are calibrated across the training set's members (None:
+    #: within each task; ``exogen.evaluation.cross_task``)
+    cross_task: CrossTask | None = None
 
     @property
     def horizon(self) -> int:
@@ -110,7 +116,11 @@ class Forecast:
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had (the recipe's key fields do the same, ``ModelRecipe.key_fields``)
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"intervals": [], "reference_start": "skip"}
+_DESCRIBED_WHEN_SET: dict[str, Any] = {
+    "intervals": [],
+    "reference_start": "skip",
+    "cross_task": None,
+}
 
 
 @functools.lru_cache(maxsize=1024)
@@ -128,6 +138,7 @@ def _described_forecast(forecast: Forecast) -> tuple[dict[str, Any], str]:
             "rollout_stride": forecast.rollout_stride,
             "intervals": forecast.intervals,
             "reference_start": forecast.reference_start,
+            "cross_task": forecast.cross_task,
         }
     )
     kept = {
@@ -446,6 +457,16 @@ def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
     )
 
 
+def calibrated(forecast: Forecast, plan: ResolvedStudy, training: TrainingSet) -> Forecast:
+    """The forecast of a fit unit of ``training``: calibrating its intervals across the
+    set's members when the config asks it (``IntervalCalibrationConfig.crosses``)."""
+    calibration = plan.config.interval_calibration
+    crosses = calibration.crosses(len(training.members))
+    if not (forecast.intervals and forecast.direct and crosses):
+        return forecast
+    return replace(forecast, cross_task=CrossTask(calibration.scale, calibration.guard))
+
+
 def tuning_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
     """The horizons whose models are tuned: each one, or only the shortest when the
     tuning is shared (``tuning.per_horizon: false``)."""
@@ -544,7 +565,7 @@ def fit_units(
                 training=training,
                 resolved=resolved[algorithm],
                 tuned=read_only(tuned_choice(plan, tuned, where, horizon)),
-                forecast=forecast_of(plan, algorithm, horizon),
+                forecast=calibrated(forecast_of(plan, algorithm, horizon), plan, training),
                 data=data[training],
             )
             units += [_fit_unit(plan, group, fold) for fold in range(plan.config.fold_models)]

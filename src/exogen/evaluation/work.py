@@ -20,6 +20,7 @@ import numpy as np
 
 from exogen.errors import NoPredictionWarning
 from exogen.evaluation.conformal import Calibration, IntervalStats, calibration_split
+from exogen.evaluation.cross_task import CrossCalibration
 from exogen.evaluation.folds import pooled_fold_indices, sample_folds
 from exogen.evaluation.metrics import ErrorStats, reference_sse
 from exogen.evaluation.resolved import ModelRegistry
@@ -191,7 +192,7 @@ def run_fit_unit(
         if unit.forecast.direct:
             record["tests"] = {task: _score(unit, model, task, tests[task]) for task in tests}
             if unit.forecast.intervals:
-                record["trust"] = _trust_scores(unit, model, data, (training, tests))
+                record["trust"] = _trust_scores(unit, model, (data, registry), (training, tests))
         if unit.adapt:
             record["adapted"] = _adapted_scores(unit, (data, registry), tests)
         if unit.forecast.rollout_horizons:
@@ -325,10 +326,16 @@ def _rollout_trust(
 
 
 def _trust_scores(
-    unit: FitUnit, model: Any, data: UnitData, fold: tuple[Samples, Mapping[str, Samples]]
+    unit: FitUnit,
+    model: Any,
+    context: tuple[UnitData, ModelRegistry],
+    fold: tuple[Samples, Mapping[str, Samples]],
 ) -> dict[str, Any]:
     """The unit's calibration size and, per test task, its interval and OOD statistics
-    (``exogen.evaluation.trust``); the direct predictions at the unit's horizon."""
+    (``exogen.evaluation.trust``); the direct predictions at the unit's horizon. Its
+    intervals are calibrated across the members of its training set when its forecast
+    says so (``inner_residuals``), the OOD flag always on the calibration samples."""
+    data, registry = context
     training, tests = fold
     calibration, evaluation = trust_sets(unit, data, tests)
     forecast = unit.forecast
@@ -336,11 +343,42 @@ def _trust_scores(
     trust = Trust.of(
         features(training, forecast), (X, calibration.Y, model.predict(X)), forecast.intervals
     )
+    record: dict[str, Any] = {"calibration_n": len(calibration)}
+    if forecast.cross_task is not None:
+        inner = inner_residuals(unit, data, registry)
+        seed = derived_seed(unit.seed, unit.participant, unit.home_task, unit.fold, "sigma")
+        trust = replace(
+            trust, across=CrossCalibration.of(inner, forecast.intervals, forecast.cross_task, seed)
+        )
+        record["cross_task_n"] = [len(residuals) for _, residuals in inner]
     scores = {}
     for task, target in evaluation.items():
         X = features(target, forecast)
         scores[task] = trust.scores(X, target.Y, model.predict(X))
-    return {"calibration_n": len(calibration), "tests": scores}
+    return record | {"tests": scores}
+
+
+def inner_residuals(
+    unit: FitUnit, data: UnitData, registry: ModelRegistry
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per member of the unit's training set, in turn: the unit's model (its recipe,
+    parameters and ``max_train``) fitted on the other members' training parts of the
+    fold, and its inputs and residuals on the member's rows outside the second half of
+    its held-out fold (where a seen cell is measured), cut to ``max_test``. No test task
+    outside the training set is read (``exogen.evaluation.cross_task``)."""
+    parts = member_folds(unit, data)
+    where = (unit.seed, unit.participant, unit.home_task, unit.fold)
+    inner = []
+    for index, (samples, _, test) in enumerate(parts):
+        others = [s.take(train) for j, (s, train, _) in enumerate(parts) if j != index]
+        training = restrict(_named(unit, pool(others)), unit.max_train, derived_seed(*where, index))
+        model = build_unit_model(registry, unit.build, unit.tuned)
+        model.fit(features(training, unit.forecast), training.Y)
+        rows = np.setdiff1d(np.arange(len(samples)), calibration_split(test)[1])
+        scored = restrict(samples.take(rows), unit.max_test, derived_seed(*where, index, "test"))
+        X = features(scored, unit.forecast)
+        inner.append((X, scored.Y - model.predict(X)))
+    return inner
 
 
 def _named(unit: FitUnit, samples: Samples) -> Samples:
