@@ -11,6 +11,7 @@ import pytest
 from sklearn.model_selection import GroupKFold, KFold, TimeSeriesSplit
 
 from exogen.config.study import StudyConfig, build_config
+from exogen.evaluation.cross_task import CrossTask
 from exogen.evaluation.resolved import resolve_study
 from exogen.evaluation.units import (
     CONFIG_IN_KEY,
@@ -55,6 +56,10 @@ CHANGES: dict[str, tuple[dict, dict]] = {
     "residual_of": ({}, {"residual_of": "same_step"}),
     "training": ({}, {"training": {"kind": "leave_one_task_out"}}),
     "intervals": ({}, {"intervals": [0.9]}),
+    "interval_calibration": (
+        {"intervals": [0.9], "training": {"kind": "leave_one_task_out"}},
+        {"interval_calibration": "within_task"},
+    ),
 }
 #: a splitter as ``folds`` (``exogen.config.folds``): pairs of folds whose keys must differ
 #: (another class, another parameter, another form) and pairs that describe one splitter
@@ -156,3 +161,26 @@ def test_intervals_change_the_fit_units_and_leave_the_tuning_units_as_they_were(
     assert {u.key for u in tuning_units(plain)} == {u.key for u in tuning_units(both)}
     assert tuning_units(plain)
     assert not {u.key for u in fit_units(plain, {})} & {u.key for u in fit_units(both, {})}
+
+
+@pytest.mark.parametrize(
+    "calibration", ["within_task", "cross_task", {"kind": "cross_task", "scale": "learned"}]
+)
+def test_one_task_training_keeps_its_interval_keys_whatever_the_calibration(calibration):
+    """A one-task training set has no other task to calibrate across: its units (and so
+    its numbers) are those of a config without the field."""
+    assert keys({"intervals": [0.9], "interval_calibration": calibration}) == keys(
+        {"intervals": [0.9]}
+    )
+
+
+def test_cross_task_calibration_changes_only_the_fit_units_with_intervals():
+    """Across tasks, with intervals, every fit unit of a several-task set is another
+    unit; without intervals the field changes nothing."""
+    loto = {"training": {"kind": "leave_one_task_out"}}
+    learned = {"kind": "cross_task", "scale": "learned"}
+    assert keys({**loto, "interval_calibration": learned}) == keys(loto)
+    within = {**loto, "intervals": [0.9], "interval_calibration": "within_task"}
+    plan = resolve_study(build_config({**BASE, **within, "interval_calibration": learned}))
+    assert not {u.key for u in fit_units(plan, {})} & keys(within)
+    assert {u.forecast.cross_task for u in fit_units(plan, {})} == {CrossTask("learned")}
