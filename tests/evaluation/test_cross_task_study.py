@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from exogen.config.study import build_config
+from exogen.config.study import build_config, build_run_options
 from exogen.errors import ConfigError
+from exogen.experiments.study import run_study
 from tests.evaluation.study_fakes import FakeRegistry, PairsSource
-from tests.evaluation.test_conformal import study
 
 LOTO = {
     "tasks": ["A", "B", "C"],
@@ -32,8 +32,12 @@ class ChangedC(PairsSource):
 
 
 def _run(tmp_path, calibration, source=None) -> pd.DataFrame:
-    raw = {**LOTO, "interval_calibration": calibration}
-    return study(tmp_path, raw, dataset=source or PairsSource(n_pairs=600), registry=FakeRegistry())
+    raw = {**LOTO, "interval_calibration": calibration, "selection": {"kind": "all"}}
+    raw |= {"n_jobs": 1, "out": tmp_path / "out"}
+    source = source or PairsSource(n_pairs=600)
+    return run_study(
+        build_config(raw), build_run_options(raw), dataset=source, registry=FakeRegistry()
+    ).results
 
 
 @pytest.fixture(scope="module")

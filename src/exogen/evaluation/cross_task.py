@@ -34,6 +34,7 @@ import numpy as np
 from sklearn.ensemble import HistGradientBoostingRegressor
 from sklearn.metrics import roc_auc_score
 
+from exogen.config.parts import IntervalCalibrationConfig
 from exogen.evaluation.conformal import conformal_quantile, level_name
 
 #: a row's error is "large" on a test set when its absolute residual (per output) is
@@ -58,6 +59,18 @@ class CrossTask:
 
     scale: Scale = "constant"
     guard: bool = False
+
+
+def cross_task_of(
+    config: IntervalCalibrationConfig, members: int, levels: Sequence[float], direct: bool
+) -> CrossTask | None:
+    """How the direct intervals (at ``levels``; none if empty or if the unit predicts
+    nothing directly) of a training set of ``members`` members are calibrated across
+    them, as ``config`` asks (``IntervalCalibrationConfig.crosses``); None: within each
+    task, as before the field existed (so such a unit keeps its key)."""
+    if not (levels and direct and config.crosses(members)):
+        return None
+    return CrossTask(config.scale, config.guard)
 
 
 def equal_weight_quantile(scores: np.ndarray, groups: np.ndarray, level: float) -> np.ndarray:

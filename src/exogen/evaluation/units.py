@@ -32,7 +32,7 @@ from typing import Any, ClassVar
 
 from exogen.config.folds import WHOLE, FoldSplitter
 from exogen.data.registry import key_params, participant_provenance
-from exogen.evaluation.cross_task import CrossTask
+from exogen.evaluation.cross_task import CrossTask, cross_task_of
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.recipe import ModelRecipe
 from exogen.samples import Samples, Windows
@@ -72,8 +72,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "residual_of": "forecast.recipe.residual_of (regressors only), forecast.recipe, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
-    "interval_calibration": "forecast.cross_task (fit units with intervals of a training "
-    "set of two members or more; described only when it calibrates across them)",
+    "interval_calibration": "forecast.cross_task (fit units; described only when set)",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
 CONFIG_NOT_IN_KEY: dict[str, str] = {
@@ -104,8 +103,7 @@ class Forecast:
     #: what constant velocity extrapolates at a segment's first row
     #: (``StudyConfig.reference_start``; it decides the samples' last step)
     reference_start: str = "skip"
-    #: how the direct intervals are calibrated across the training set's members (None:
-    #: within each task; ``exogen.evaluation.cross_task``)
+    #: the direct intervals' calibration across the training set (None: within each task)
     cross_task: CrossTask | None = None
 
     @property
@@ -116,11 +114,7 @@ class Forecast:
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had (the recipe's key fields do the same, ``ModelRecipe.key_fields``)
-_DESCRIBED_WHEN_SET: dict[str, Any] = {
-    "intervals": [],
-    "reference_start": "skip",
-    "cross_task": None,
-}
+_DESCRIBED_WHEN_SET: dict[str, Any] = dict(intervals=[], reference_start="skip", cross_task=None)
 
 
 @functools.lru_cache(maxsize=1024)
@@ -440,31 +434,23 @@ def unit_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
     return tuple(sorted(direct | ({1} if "rollout" in config.prediction else set())))
 
 
-def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
+def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int, members: int = 1) -> Forecast:
     """The forecasting part of a unit of ``algorithm`` at ``horizon``: the plan's recipe,
-    and how the unit is scored."""
+    and how the unit is scored (its intervals across a training set of ``members``)."""
     config = plan.config
     rolls_out = horizon == 1 and "rollout" in config.prediction
+    direct = "direct" in config.prediction and horizon in config.horizons
     return Forecast(
         recipe=plan.recipes[(algorithm, horizon)],
         horizon_param=getattr(plan.registry.get_spec(algorithm), "horizon_param", None),
         references=tuple(config.references),
-        direct="direct" in config.prediction and horizon in config.horizons,
+        direct=direct,
         rollout_horizons=tuple(config.horizons) if rolls_out else (),
         rollout_stride=config.rollout_stride if rolls_out else 0,
         intervals=tuple(config.intervals),
         reference_start=config.reference_start,
+        cross_task=cross_task_of(config.interval_calibration, members, config.intervals, direct),
     )
-
-
-def calibrated(forecast: Forecast, plan: ResolvedStudy, training: TrainingSet) -> Forecast:
-    """The forecast of a fit unit of ``training``: calibrating its intervals across the
-    set's members when the config asks it (``IntervalCalibrationConfig.crosses``)."""
-    calibration = plan.config.interval_calibration
-    crosses = calibration.crosses(len(training.members))
-    if not (forecast.intervals and forecast.direct and crosses):
-        return forecast
-    return replace(forecast, cross_task=CrossTask(calibration.scale, calibration.guard))
 
 
 def tuning_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
@@ -565,7 +551,7 @@ def fit_units(
                 training=training,
                 resolved=resolved[algorithm],
                 tuned=read_only(tuned_choice(plan, tuned, where, horizon)),
-                forecast=calibrated(forecast_of(plan, algorithm, horizon), plan, training),
+                forecast=forecast_of(plan, algorithm, horizon, len(training.members)),
                 data=data[training],
             )
             units += [_fit_unit(plan, group, fold) for fold in range(plan.config.fold_models)]
