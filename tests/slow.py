@@ -26,6 +26,7 @@ SLOW_MODULES: tuple[str, ...] = (
     "report/test_report_reader.py",
     "report/test_sensitivity_section.py",
     "report/test_unseen_section.py",
+    "evaluation/test_cross_task_study.py",
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
@@ -199,6 +200,10 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "test_notebook_doc.py": ("test_the_notebook_page_runs_as_written",),
     "test_public_examples.py": ("test_its_examples_run_as_written",),
     "test_readme_commands.py": ("test_every_readme_command_runs_as_written",),
+    "evaluation/test_cross_task.py": (
+        "test_cross_task_intervals_cover_new_tasks_at_the_level",
+        "test_the_learned_width_follows_the_known_scale",
+    ),
 }
 
 
