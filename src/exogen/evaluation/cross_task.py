@@ -76,7 +76,7 @@ def cross_task_of(
 def equal_weight_quantile(scores: np.ndarray, groups: np.ndarray, level: float) -> np.ndarray:
     """Per column of ``scores`` (samples x outputs), the smallest score whose weighted
     empirical distribution reaches ``level * (n + 1) / n``, every group's samples
-    weighing ``1 / (groups * its size)`` (n the number of samples): with groups of equal
+    weighing ``1 / (number of groups * its size)`` (n the number of samples): with groups of equal
     size it is the split-conformal quantile (``conformal_quantile``), rank
     ``ceil((n + 1) * level)``. Beyond the largest weight it is the largest score."""
     values = np.asarray(scores, dtype=np.float64).reshape(len(scores), -1)
@@ -101,11 +101,12 @@ def guard_quantile(scores: np.ndarray, groups: np.ndarray, level: float) -> np.n
 
 
 def _regressor(seed: int) -> HistGradientBoostingRegressor:
-    """A small, shrunk booster of ``|r|``: few shallow trees, a low learning rate, large
-    leaves and an L2 penalty, because the target is noisy (one absolute residual per row,
-    its spread as large as its mean) and a model free to follow it would learn the noise
-    of the members it saw, then claim a precision on a new task it does not have. No
-    early stopping: its random validation split would make sigma depend on the order."""
+    """A small, shrunk booster of ``|r|``: few shallow trees (50 of at most 8 leaves),
+    leaves of at least 100 rows and an L2 penalty, because the target is noisy (one
+    absolute residual per row, its spread as large as its mean) and a model free to
+    follow it would learn the noise of the members it saw, then claim a precision on a
+    new task it does not have. No early stopping: its random validation split would make
+    sigma depend on the order of the rows."""
     return HistGradientBoostingRegressor(
         learning_rate=0.1,
         max_iter=50,
@@ -128,7 +129,9 @@ class Difficulty:
     floor: np.ndarray
 
     @classmethod
-    def fit(cls, X: np.ndarray, residuals: np.ndarray, groups: np.ndarray, seed: int) -> Any:
+    def fit(
+        cls, X: np.ndarray, residuals: np.ndarray, groups: np.ndarray, seed: int
+    ) -> tuple[Difficulty, np.ndarray]:
         """The difficulty and the members' cross-fitted sigma of every row of ``X``."""
         absolute = np.abs(residuals)
         floor = SIGMA_FLOOR_SHARE * np.maximum(absolute.mean(axis=0), np.finfo(float).tiny)
@@ -148,7 +151,9 @@ class Difficulty:
         return np.mean([_predict(fitted, X, self.floor) for fitted in self.models], axis=0)
 
 
-def _predict(fitted: Sequence[HistGradientBoostingRegressor], X: np.ndarray, floor) -> Any:
+def _predict(
+    fitted: Sequence[HistGradientBoostingRegressor], X: np.ndarray, floor: np.ndarray
+) -> np.ndarray:
     return np.maximum(np.column_stack([m.predict(X) for m in fitted]), floor)
 
 
