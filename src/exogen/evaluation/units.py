@@ -32,6 +32,7 @@ from typing import Any, ClassVar
 
 from exogen.config.folds import WHOLE, FoldSplitter
 from exogen.data.registry import key_params, participant_provenance
+from exogen.evaluation.cross_task import CrossTask, cross_task_of
 from exogen.evaluation.resolved import ResolvedStudy
 from exogen.models.recipe import ModelRecipe
 from exogen.samples import Samples, Windows
@@ -71,6 +72,7 @@ CONFIG_IN_KEY: dict[str, str] = {
     "residual_of": "forecast.recipe.residual_of (regressors only), forecast.recipe, data.margin",
     "training": "members, home_task, shots, adapt, test_tasks",
     "intervals": "forecast.intervals (fit units only; described only when set)",
+    "interval_calibration": "forecast.cross_task (fit units; described only when set)",
 }
 #: the study config fields no unit key holds, and why they cannot change a unit's numbers
 CONFIG_NOT_IN_KEY: dict[str, str] = {
@@ -101,6 +103,8 @@ class Forecast:
     #: what constant velocity extrapolates at a segment's first row
     #: (``StudyConfig.reference_start``; it decides the samples' last step)
     reference_start: str = "skip"
+    #: the direct intervals' calibration across the training set (None: within each task)
+    cross_task: CrossTask | None = None
 
     @property
     def horizon(self) -> int:
@@ -110,7 +114,7 @@ class Forecast:
 #: Forecast fields added after units were first stored, with their defaults: a unit
 #: describes them only when set, so that the units of a study without them keep the
 #: identity they had (the recipe's key fields do the same, ``ModelRecipe.key_fields``)
-_DESCRIBED_WHEN_SET: dict[str, Any] = {"intervals": [], "reference_start": "skip"}
+_DESCRIBED_WHEN_SET: dict[str, Any] = dict(intervals=[], reference_start="skip", cross_task=None)
 
 
 @functools.lru_cache(maxsize=1024)
@@ -128,6 +132,7 @@ def _described_forecast(forecast: Forecast) -> tuple[dict[str, Any], str]:
             "rollout_stride": forecast.rollout_stride,
             "intervals": forecast.intervals,
             "reference_start": forecast.reference_start,
+            "cross_task": forecast.cross_task,
         }
     )
     kept = {
@@ -429,20 +434,22 @@ def unit_horizons(plan: ResolvedStudy) -> tuple[int, ...]:
     return tuple(sorted(direct | ({1} if "rollout" in config.prediction else set())))
 
 
-def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> Forecast:
+def forecast_of(plan: ResolvedStudy, algorithm: str, horizon: int, members: int = 1) -> Forecast:
     """The forecasting part of a unit of ``algorithm`` at ``horizon``: the plan's recipe,
-    and how the unit is scored."""
+    and how the unit is scored (its intervals across a training set of ``members``)."""
     config = plan.config
     rolls_out = horizon == 1 and "rollout" in config.prediction
+    direct = "direct" in config.prediction and horizon in config.horizons
     return Forecast(
         recipe=plan.recipes[(algorithm, horizon)],
         horizon_param=getattr(plan.registry.get_spec(algorithm), "horizon_param", None),
         references=tuple(config.references),
-        direct="direct" in config.prediction and horizon in config.horizons,
+        direct=direct,
         rollout_horizons=tuple(config.horizons) if rolls_out else (),
         rollout_stride=config.rollout_stride if rolls_out else 0,
         intervals=tuple(config.intervals),
         reference_start=config.reference_start,
+        cross_task=cross_task_of(config.interval_calibration, members, config.intervals, direct),
     )
 
 
@@ -544,7 +551,7 @@ def fit_units(
                 training=training,
                 resolved=resolved[algorithm],
                 tuned=read_only(tuned_choice(plan, tuned, where, horizon)),
-                forecast=forecast_of(plan, algorithm, horizon),
+                forecast=forecast_of(plan, algorithm, horizon, len(training.members)),
                 data=data[training],
             )
             units += [_fit_unit(plan, group, fold) for fold in range(plan.config.fold_models)]
