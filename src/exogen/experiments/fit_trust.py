@@ -11,6 +11,15 @@ pooled over the folds, is the half-width around the fitted model's prediction. T
 fitted model learned from more samples than any fold model, so its residuals are if
 anything smaller: the intervals are at least as wide as split-conformal ones would be.
 
+A model fitted on two tasks or more is calibrated across them by default (the config's
+``interval_calibration``, ``exogen.evaluation.cross_task``): for each task in turn, a
+model of the same kind is fitted on the other tasks and its absolute residuals on that
+task, every task weighted alike, give the half-widths (with ``guard``, the largest of the
+tasks' own quantiles); the OOD flag's threshold is the quantile of each task's scores
+against the other tasks' inputs. What that promises for a task never seen, and what not,
+is in docs/uncertainty.md. The learned scale of a study is not carried by a model file:
+asked of ``exogen fit``, it is refused in one line.
+
 The OOD reference is the nearest-neighbour index of the fitted model's training inputs
 (``exogen.evaluation.ood``); its flag threshold is the conformal quantile of the
 calibration samples' scores, each against its own fold model's training inputs (a
@@ -28,9 +37,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from exogen.config.parts import IntervalCalibrationConfig
 from exogen.data.schema import ROW
 from exogen.errors import ConfigError
 from exogen.evaluation.conformal import Calibration, calibration_split, level_name
+from exogen.evaluation.cross_task import equal_weight_quantile, guard_quantile
 from exogen.evaluation.folds import fold_indices
 from exogen.evaluation.ood import K_NEIGHBOURS, OodReference, flag_threshold
 from exogen.evaluation.resolved import ModelRegistry
@@ -46,6 +57,62 @@ METHOD = (
     "cross-conformal: absolute residuals of fold models on the first half of each "
     "held-out contiguous fold, their conformal quantile around the fitted model"
 )
+#: the same, calibrated across the training tasks
+ACROSS_METHOD = (
+    "across tasks: absolute residuals on each training task of a model fitted on the "
+    "others, their quantile with every task weighted alike, around the fitted model"
+)
+
+
+def calibrate_fitted(
+    build: ModelBuild,
+    context: tuple[ModelRegistry, Mapping[str, Any], int | None],
+    parts: Sequence[Samples],
+    options: tuple[int, Sequence[float], IntervalCalibrationConfig],
+) -> tuple[dict[str, Any], float]:
+    """``calibrate_across`` when ``options``' calibration crosses the ``parts`` (one per
+    task), else ``calibrate`` on its number of folds."""
+    n_folds, levels, calibration = options
+    if not calibration.crosses(len(parts)):
+        return calibrate(build, context, parts, (n_folds, levels))
+    if calibration.scale != "constant":
+        raise ConfigError(
+            "field 'interval_calibration.scale': a fitted model carries intervals of "
+            f"constant width, not {calibration.scale!r}; valid: constant"
+        )
+    return calibrate_across(build, context, parts, (levels, calibration.guard))
+
+
+def calibrate_across(
+    build: ModelBuild,
+    context: tuple[ModelRegistry, Mapping[str, Any], int | None],
+    parts: Sequence[Samples],
+    options: tuple[Sequence[float], bool],
+) -> tuple[dict[str, Any], float]:
+    """The calibration metadata and OOD threshold of a model trained on ``parts``, from
+    models fitted without each part in turn and scored on it (see the module)."""
+    registry, tuned, max_train = context
+    levels, guard = options
+    recipe = build.recipe
+    residuals, groups, scores = [], [], []
+    for k, held in enumerate(parts):
+        training = pool([part for j, part in enumerate(parts) if j != k])
+        training = restrict(training, max_train, derived_seed(build.seed, "across", k))
+        model = build_unit_model(registry, build, tuned)
+        model.fit(recipe.sample_features(training), training.Y)
+        X = recipe.sample_features(held)
+        predicted = np.asarray(model.predict(X)).reshape(len(X), -1)
+        residuals.append(np.abs(held.Y.reshape(len(X), -1) - predicted))
+        groups.append(np.full(len(X), k))
+        scores.append(OodReference.fit(recipe.sample_features(training)).score(X))
+    values, members = np.concatenate(residuals), np.concatenate(groups)
+    quantile = guard_quantile if guard else equal_weight_quantile
+    calibration = Calibration(
+        len(values), {level_name(v): quantile(values, members, v) for v in levels}
+    )
+    method = ACROSS_METHOD + (", the largest task's quantile (guard)" if guard else "")
+    record = {**calibration.to_dict(), "method": method, "ood_neighbours": K_NEIGHBOURS}
+    return record, flag_threshold(np.concatenate(scores))
 
 
 def calibrate(

@@ -59,7 +59,12 @@ from exogen.experiments.entry_checks import (
     checked_levels,
     checked_path,
 )
-from exogen.experiments.fit_trust import REASON, calibrate, calibration_of, interval_columns
+from exogen.experiments.fit_trust import (
+    REASON,
+    calibrate_fitted,
+    calibration_of,
+    interval_columns,
+)
 from exogen.experiments.fitted_api import (
     NO_RECORD,
     EstimatorApi,
@@ -443,10 +448,12 @@ def fit_model(
     record = _record(plan, (build, candidates), (kept, sum(map(len, parts))), frames)
     if not resolved.intervals:
         return _fitted(estimator, build.recipe, record, None)
-    report(f"calibrating intervals {resolved.intervals} on {resolved.n_folds} folds")
-    folds = (resolved.n_folds, resolved.intervals)
-    calibration, threshold = calibrate(
-        build, (plan.registry, tuned, tuning.max_train), parts, folds
+    across = resolved.interval_calibration.crosses(len(parts))
+    way = f"across the {len(parts)} tasks" if across else f"on {resolved.n_folds} folds"
+    report(f"calibrating intervals {resolved.intervals} {way}")
+    options = (resolved.n_folds, resolved.intervals, resolved.interval_calibration)
+    calibration, threshold = calibrate_fitted(
+        build, (plan.registry, tuned, tuning.max_train), parts, options
     )
     record["calibration"] = {**calibration, "ood_threshold": threshold}
     ood = OodReference.fit(build.recipe.sample_features(kept))
