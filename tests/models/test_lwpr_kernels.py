@@ -122,3 +122,19 @@ def test_a_skops_round_trip_keeps_the_views_tied_and_the_model_exact() -> None:
             getattr(loaded.fields_[0], name)[: loaded.n_receptive_fields_[0]],
             getattr(model.fields_[0], name)[: model.n_receptive_fields_[0]],
         )
+
+
+def test_kernels_compile_one_signature_whatever_the_number_of_fields() -> None:
+    # storage of 0, 1 and many fields (one-field views are C-contiguous, more are strided)
+    # and a model copied by pickle must all reach the same compiled kernels: a second
+    # signature is a second compile of about half a minute on a fresh install
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(200, 2))
+    one_field = LWPR(init_D=1e-3).fit(X[:1], X[:1, 0])
+    many = LWPR(init_D=10.0).fit(X, np.sin(3 * X[:, 0]))
+    assert int(one_field.fields_[0].size[0]) == 1 and int(many.fields_[0].size[0]) > 1
+    for model in (one_field, many, pickle.loads(pickle.dumps(many))):
+        model.predict(X)
+        model.partial_fit(X[:5], X[:5, 0])
+    assert len(K.train.signatures) == 1
+    assert len(K.predict.signatures) == 1

@@ -362,7 +362,7 @@ class LWPR(RegressorMixin, BaseEstimator):
             while True:
                 ws = K.workspace(X.shape[1], self.fields_[j].c.shape[0])
                 status, start, prune = K.train(
-                    self.fields_[j],
+                    self.fields_[j].slots(),
                     Xn,
                     yj,
                     start,
@@ -396,7 +396,7 @@ class LWPR(RegressorMixin, BaseEstimator):
         for j, fields in enumerate(self.fields_):
             ws = K.workspace(X.shape[1], fields.c.shape[0])
             K.predict(
-                fields,
+                fields.slots(),
                 Xn,
                 float(self.cutoff),
                 self.params_.diag_only,

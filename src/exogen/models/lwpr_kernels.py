@@ -35,7 +35,7 @@ BISQUARE = 1
 #: defaults: numpy's error model (x/0 -> inf, no ZeroDivisionError checks; every division
 #: below is guarded or safe by construction), and no reference counting (``_nrt=False``,
 #: numba's own flag for its allocation-free helpers): with it, every call that receives the
-#: 28-array Fields tuple would pay atomic increments and decrements for each array. The
+#: storage tuple would pay atomic increments and decrements for each array. The
 #: price is that no kernel may allocate: callers pass every array, scratch included.
 _JIT = {"cache": True, "error_model": "numpy", "_nrt": False}
 
@@ -86,10 +86,30 @@ class Fields(NamedTuple):
     sum_e2: np.ndarray  # (K,) discounted training error (transient multiplier)
     SSp: np.ndarray  # (K,) statistics of the confidence bounds
 
+    def slots(self) -> Slots:
+        """The storage the kernels read and write (the same arrays, not copies)."""
+        return Slots(self.size, self.n_reg, self.trustworthy, self.buf, self.c.shape[1])
+
     def __reduce__(self) -> tuple:
         """Pickle (and deep-copy) through ``buf``, so that the views stay views."""
         used = int(self.size[0])
         return (_rebuild, (self.buf, self.n_reg, self.trustworthy, self.c.shape[1], used))
+
+
+class Slots(NamedTuple):
+    """What the kernels see of a :class:`Fields` tuple: its storage, not its named views.
+
+    Numba types each argument by its arrays' layouts, and the views are C-contiguous with
+    at most one field but strided with more, so taking Fields compiled every kernel twice;
+    four arrays and an int also type far faster than 28 arrays. Together they cut the first
+    compile from 83 s to 38 s of wall time, quiet (benchmarks/lwpr_compile_bench.py).
+    """
+
+    size: np.ndarray  # int64[1]: number of fields in use
+    n_reg: np.ndarray  # (K,) int64: projections in use
+    trustworthy: np.ndarray  # (K,) bool
+    buf: np.ndarray  # (K, row_length(n_in)), C-contiguous
+    n_in: int
 
 
 class Params(NamedTuple):
@@ -269,7 +289,7 @@ def activation(q: float, kernel: int) -> tuple[float, float, float]:
 
 
 @njit(inline="always", **_JIT)
-def distance(f: Fields, k: int, x: np.ndarray, diag_only: bool) -> float:
+def distance(f: Slots, k: int, x: np.ndarray, diag_only: bool) -> float:
     """Squared distance (x - c)' D (x - c) of x from field k; diagonal D is O(N)."""
     n = x.shape[0]
     q = 0.0
@@ -300,7 +320,7 @@ def distance_bound(w: float, kernel: int) -> float:
 
 
 @njit(inline="always", **_JIT)
-def near_fields(f: Fields, x: np.ndarray, diag_only: bool, q_bound: float, ws: Workspace) -> int:
+def near_fields(f: Slots, x: np.ndarray, diag_only: bool, q_bound: float, ws: Workspace) -> int:
     """Collect the fields closer to x than q_bound into ws.near / ws.q_near; their count.
 
     One tight pass that reads only the centres and metrics. With a diagonal metric the
@@ -327,7 +347,7 @@ def near_fields(f: Fields, x: np.ndarray, diag_only: bool, q_bound: float, ws: W
 
 
 @njit(inline="always", **_JIT)
-def project(f: Fields, k: int, xmz: np.ndarray, s: np.ndarray, z: np.ndarray) -> None:
+def project(f: Slots, k: int, xmz: np.ndarray, s: np.ndarray, z: np.ndarray) -> None:
     """PLS projections s of the mean-centred input xmz with field k's current axes.
 
     The last projection is zeroed while it has seen at most 2 N samples (library
@@ -349,9 +369,9 @@ def project(f: Fields, k: int, xmz: np.ndarray, s: np.ndarray, z: np.ndarray) ->
 
 
 @njit(inline="always", **_JIT)
-def local_prediction(f: Fields, k: int, s: np.ndarray) -> float:
+def local_prediction(f: Slots, k: int, s: np.ndarray) -> float:
     """Output of field k's local linear model from its projections s."""
-    n = f.c.shape[1]
+    n = f.n_in
     y = f.buf[k, at(_beta0, n)]
     for r in range(f.n_reg[k]):
         y += f.buf[k, at(_beta, n) + r] * s[r]
@@ -360,7 +380,7 @@ def local_prediction(f: Fields, k: int, s: np.ndarray) -> float:
 
 @njit(inline="always", **_JIT)
 def init_field(
-    f: Fields,
+    f: Slots,
     x: np.ndarray,
     y: float,
     template: int,
@@ -414,7 +434,7 @@ def init_field(
 
 
 @njit(inline="always", **_JIT)
-def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[float, float]:
+def _update_regression(f: Slots, k: int, w: float, ws: Workspace) -> tuple[float, float]:
     """Incremental weighted PLS step of field k on the centred sample in ws.xmz, ws.ytarget[0].
 
     Returns (e_cv, e): the residual of the full model before the update (a leave-one-out
@@ -493,7 +513,7 @@ def _update_regression(f: Fields, k: int, w: float, ws: Workspace) -> tuple[floa
 
 @njit(inline="always", **_JIT)
 def _update_metric(
-    f: Fields,
+    f: Slots,
     k: int,
     w: float,
     dwdq: float,
@@ -601,7 +621,7 @@ def _update_metric(
 
 @njit(inline="always", **_JIT)
 def _second_derivative_J1(
-    f: Fields,
+    f: Slots,
     k: int,
     w: float,
     h: float,
@@ -617,7 +637,7 @@ def _second_derivative_J1(
     Our own derivation, holding the memory terms H, r and e_cv fixed: dW/dw = 1,
     dE/dw = e_cv^2, d(s/SSs2)/dw = -(s/SSs2)^2 s, de/dw = -(h/w) e.
     """
-    n = f.c.shape[1]
+    n = f.n_in
     n_reg = f.n_reg[k]
     h_over_w = h / w if w > 0.0 else 0.0
     dA = 0.0
@@ -630,9 +650,9 @@ def _second_derivative_J1(
 
 
 @njit(inline="always", **_JIT)
-def _metric_from_cholesky(f: Fields, k: int, diag_only: bool) -> None:
+def _metric_from_cholesky(f: Slots, k: int, diag_only: bool) -> None:
     """D = M'M for field k (its diagonal only with diag_only)."""
-    n = f.c.shape[1]
+    n = f.n_in
     if diag_only:
         for i in range(n):
             f.buf[k, at(_D, n) + i * n + i] = f.buf[k, at(_M, n) + i * n + i] ** 2
@@ -649,9 +669,9 @@ def _metric_from_cholesky(f: Fields, k: int, diag_only: bool) -> None:
 
 
 @njit(inline="always", **_JIT)
-def _maybe_add_projection(f: Fields, k: int, p: Params) -> None:
+def _maybe_add_projection(f: Slots, k: int, p: Params) -> None:
     """Add a PLS projection when the last one cut the CV error by enough, on enough data."""
-    n = f.c.shape[1]
+    n = f.n_in
     n_reg = f.n_reg[k]
     if n_reg >= n:
         return
@@ -682,7 +702,7 @@ def _maybe_add_projection(f: Fields, k: int, p: Params) -> None:
 
 @njit(inline="always", **_JIT)
 def update_field(
-    f: Fields,
+    f: Slots,
     k: int,
     x: np.ndarray,
     y: float,
@@ -724,7 +744,7 @@ def update_field(
 
 @njit(inline="always", **_JIT)
 def update_sample(
-    f: Fields,
+    f: Slots,
     x: np.ndarray,
     y: float,
     p: Params,
@@ -773,7 +793,7 @@ def update_sample(
 
 @njit(**_JIT)
 def train(
-    f: Fields,
+    f: Slots,
     X: np.ndarray,
     y: np.ndarray,
     start: int,
@@ -788,7 +808,7 @@ def train(
     Returns (status, next row, field to prune): DONE; NEED_CAPACITY before the row whose
     update may need a new slot; PRUNE after the row that asked for a removal.
     """
-    capacity = f.c.shape[0]
+    capacity = f.buf.shape[0]
     for t in range(start, X.shape[0]):
         if f.size[0] >= capacity:
             return NEED_CAPACITY, t, -1
@@ -800,7 +820,7 @@ def train(
 
 @njit(**_JIT)
 def predict(
-    f: Fields,
+    f: Slots,
     X: np.ndarray,
     cutoff: float,
     diag_only: bool,
