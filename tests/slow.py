@@ -36,6 +36,12 @@ SLOW_MODULES: tuple[str, ...] = (
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "experiments/test_fitted_across.py": (
+        "test_a_learned_scale_widens_the_intervals_where_the_noise_is_larger",
+        "test_the_difficult_flag_fires_at_its_level_and_on_the_noisy_rows",
+        "test_a_learned_scale_survives_the_model_file",
+        "test_a_streamed_row_gets_the_interval_score_and_flags_of_predict_interval",
+    ),
     "analysis/test_analysis_scores.py": ("test_scores_of_the_synthetic_study",),
     "analysis/test_ranking_tests.py": ("test_the_study_cells_are_the_blocks",),
     "analysis/test_uncertainty.py": (
@@ -285,6 +291,7 @@ SLOW_TESTS: dict[str, tuple[str, ...]] = {
     "evaluation/test_cross_task.py": (
         "test_cross_task_intervals_cover_new_tasks_at_the_level",
         "test_the_learned_width_follows_the_known_scale",
+        "test_the_difficulty_flag_fires_at_its_level_on_rows_like_the_members",
     ),
 }
 

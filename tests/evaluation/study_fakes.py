@@ -55,10 +55,22 @@ class PairsSource:
 
     name = "pairs-test"
 
-    def __init__(self, n_pairs: int = 300, participants: tuple[int, ...] = (1,), seed: int = 0):
+    def __init__(
+        self,
+        n_pairs: int = 300,
+        participants: tuple[int, ...] = (1,),
+        seed: int = 0,
+        noise_slope: float = 0.0,
+    ):
         self.n_pairs = n_pairs
         self._participants = participants
         self.seed = seed
+        #: the noise's standard deviation grows by this much per unit of |elbow angle|
+        self.noise_slope = noise_slope
+
+    def noise_scale(self, elbow_angle: np.ndarray) -> np.ndarray:
+        """The known standard deviation of every output's noise at ``elbow_angle``."""
+        return NOISE + self.noise_slope * np.abs(elbow_angle)
 
     def participants(self) -> tuple[int, ...]:
         return self._participants
@@ -74,7 +86,8 @@ class PairsSource:
         start[:, :2] = rng.uniform(low, high, size=(n, 2))
         start[:, 4:8] = 30.0  # thresholds: constant
         start[:, 8:] = 20.0  # efforts: constant
-        delta = dynamics(start[:, :2]) + NOISE * rng.standard_normal((n, 4))
+        noise = self.noise_scale(start[:, 0])[:, None] * rng.standard_normal((n, 4))
+        delta = dynamics(start[:, :2]) + noise
         following = start.copy()
         following[:, :4] += delta
         values = np.empty((2 * n, len(INPUTS)))
@@ -94,7 +107,8 @@ class PairsSource:
         return frame
 
     def provenance(self) -> dict[str, Any]:
-        return {"dataset": self.name, "n_pairs": self.n_pairs, "seed": self.seed}
+        slope = {"noise_slope": self.noise_slope} if self.noise_slope else {}
+        return {"dataset": self.name, "n_pairs": self.n_pairs, "seed": self.seed, **slope}
 
 
 def true_samples(source: PairsSource, participant: int, task: str) -> tuple[np.ndarray, ...]:

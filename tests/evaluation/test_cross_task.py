@@ -16,6 +16,7 @@ from exogen.evaluation.conformal import conformal_quantile
 from exogen.evaluation.cross_task import (
     CrossCalibration,
     CrossTask,
+    DifficultyFlag,
     difficulty_auroc,
     equal_weight_quantile,
     guard_quantile,
@@ -174,3 +175,28 @@ def test_the_learned_difficulty_ranks_large_errors_as_the_known_scale_does(learn
     ours = difficulty_auroc(calibration.scale(X, 1), residuals)[0]
     assert exact > 0.7
     assert abs(ours - exact) <= 0.02
+
+
+@pytest.mark.parametrize("level", [0.7, 0.9])
+def test_the_difficulty_flag_fires_at_its_level_on_rows_like_the_members(level):
+    """Fresh rows of the members' distribution are flagged with probability 1 - level,
+    within 4 binomial standard errors of the 30000 fresh and 12000 calibrating rows; the
+    flagged rows' known scale is above the unflagged ones' at every flagged row's rank."""
+    rng = np.random.default_rng(5)
+    members = [_noise(rng, 2000) for _ in range(6)]
+    calibration, sigma, groups = CrossCalibration.fitted(members, [0.9], CrossTask("learned"), 0)
+    X, _ = _noise(rng, 30_000)
+    flag = DifficultyFlag.of(sigma, groups, level)
+    flagged = flag.scores(calibration.scale(X, 1)) > flag.threshold
+    spread = level * (1 - level)
+    assert abs(flagged.mean() - (1 - level)) <= 4 * np.sqrt(spread / 30_000 + spread / 12_000)
+    assert np.median(_scale(X)[flagged]) > np.quantile(_scale(X), level)
+
+
+def test_the_difficulty_score_weighs_outputs_in_different_units_alike():
+    """By hand: references 1 and 100 (the medians), rows (2, 100) and (1, 300) score
+    (2 + 1) / 2 = 1.5 and (1 + 3) / 2 = 2."""
+    sigma = np.array([[1.0, 100.0], [1.0, 100.0], [3.0, 50.0]])
+    flag = DifficultyFlag.of(sigma, np.array([0, 1, 2]), 0.5)
+    np.testing.assert_array_equal(flag.reference, [1.0, 100.0])
+    np.testing.assert_allclose(flag.scores(np.array([[2.0, 100.0], [1.0, 300.0]])), [1.5, 2.0])

@@ -122,7 +122,8 @@ def test_the_sizes_are_those_the_units_train_on(fields):
 
 def test_a_fitted_model_is_checked_against_all_its_samples():
     """``exogen.fit_model`` trains on every sample of its tasks (``check_fit_sizes``)."""
-    from exogen.experiments.fitted import _model_of, fit_config
+    from exogen.experiments.fit_setup import fit_config
+    from exogen.experiments.fitted import _model_of
 
     config = fit_config(
         build_config({"dataset": {"name": "synthetic", "params": {"participants": 1}}}),

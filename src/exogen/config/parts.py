@@ -168,12 +168,15 @@ class IntervalCalibrationConfig(Strict):
     (one-member sets calibrate within their task). ``auto`` (default): ``cross_task``
     for a training set of two members or more, ``within_task`` for one. ``scale:
     learned`` (cross-task only) makes the width follow a learned difficulty sigma(x);
-    ``guard`` takes the largest of the members' own quantiles. A plain name stands for
-    ``{kind: name}``."""
+    ``guard`` takes the largest of the members' own quantiles. With ``scale: learned`` a
+    fitted model also flags each row whose difficulty is above the level ``flag_level``
+    of the training tasks' (``exogen.evaluation.cross_task.DifficultyFlag``). A plain
+    name stands for ``{kind: name}``."""
 
     kind: CalibrationKind = "auto"
     scale: Literal["constant", "learned"] = "constant"
     guard: bool = False
+    flag_level: float = Field(0.9, gt=0, lt=1)
 
     @model_validator(mode="before")
     @classmethod

@@ -150,6 +150,14 @@ class Difficulty:
         """Per row and output, the difficulty: the members' boosters averaged."""
         return np.mean([_predict(fitted, X, self.floor) for fitted in self.models], axis=0)
 
+    def to_plain(self) -> dict[str, Any]:
+        """Lists, boosters and an array, what a model file stores (no class of exogen's)."""
+        return {"models": [list(fitted) for fitted in self.models], "floor": self.floor}
+
+    @classmethod
+    def from_plain(cls, plain: dict[str, Any]) -> Difficulty:
+        return cls(tuple(tuple(fitted) for fitted in plain["models"]), np.asarray(plain["floor"]))
+
 
 def _predict(
     fitted: Sequence[HistGradientBoostingRegressor], X: np.ndarray, floor: np.ndarray
@@ -189,15 +197,28 @@ class CrossCalibration:
         seed: int,
     ) -> CrossCalibration:
         """From each member's (inputs, residuals of the model fitted without it)."""
+        return cls.fitted(inner, levels, spec, seed)[0]
+
+    @classmethod
+    def fitted(
+        cls,
+        inner: Sequence[tuple[np.ndarray, np.ndarray]],
+        levels: Sequence[float],
+        spec: CrossTask,
+        seed: int,
+    ) -> tuple[CrossCalibration, np.ndarray, np.ndarray]:
+        """``of``, with each inner row's cross-fitted scale (from boosters that never saw
+        its member; ones with a constant scale) and its member's number."""
         X = np.concatenate([x for x, _ in inner])
         residuals = np.concatenate([_columns(r) for _, r in inner])
         groups = np.concatenate([np.full(len(r), i) for i, (_, r) in enumerate(inner)])
-        difficulty, scores = None, np.abs(residuals)
+        difficulty, scores, sigma = None, np.abs(residuals), np.ones_like(residuals)
         if spec.scale == "learned":
             difficulty, sigma = Difficulty.fit(X, residuals, groups, seed)
             scores = scores / sigma
         quantile = guard_quantile if spec.guard else equal_weight_quantile
-        return cls({level_name(v): quantile(scores, groups, v) for v in levels}, difficulty)
+        multipliers = {level_name(v): quantile(scores, groups, v) for v in levels}
+        return cls(multipliers, difficulty), sigma, groups
 
     def scale(self, X: np.ndarray, n_outputs: int) -> np.ndarray:
         """Per row and output, what the multiplier scales: sigma(x), or 1."""
@@ -212,6 +233,36 @@ class CrossCalibration:
         return {
             name: (centre - q * scale, centre + q * scale) for name, q in self.multipliers.items()
         }
+
+
+@dataclass(frozen=True)
+class DifficultyFlag:
+    """Which rows a controller should not trust: a row's score is the mean over the
+    outputs of sigma(x), each divided by its ``reference`` (the median of the inner rows'
+    cross-fitted sigma, so that outputs in different units count alike); a row scoring
+    above ``threshold`` is flagged. The threshold is the equal-weight quantile at the
+    flag's level of the inner rows' scores, each from boosters that never saw its member:
+    a row of a new task exchangeable with the training tasks is flagged with probability
+    about 1 - level, a row unlike them more often."""
+
+    reference: np.ndarray
+    threshold: float
+
+    @classmethod
+    def of(cls, sigma: np.ndarray, groups: np.ndarray, level: float) -> DifficultyFlag:
+        """From the inner rows' cross-fitted ``sigma`` and members (``CrossCalibration.fitted``)."""
+        reference = np.median(_columns(sigma), axis=0)
+        scores = _row_scores(_columns(sigma), reference)
+        threshold = equal_weight_quantile(scores[:, None], groups, level)[0]
+        return cls(reference, float(threshold))
+
+    def scores(self, sigma: np.ndarray) -> np.ndarray:
+        """Per row, the difficulty score of ``sigma`` (rows x outputs)."""
+        return _row_scores(_columns(sigma), self.reference)
+
+
+def _row_scores(sigma: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    return np.mean(sigma / reference, axis=1)
 
 
 def difficulty_auroc(scale: np.ndarray, residuals: np.ndarray) -> list[float]:

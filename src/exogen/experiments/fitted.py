@@ -28,17 +28,18 @@ import numpy as np
 import pandas as pd
 from sklearn.exceptions import NotFittedError
 
-from exogen.config.study import StudyConfig, build_config
+from exogen.config.study import StudyConfig
 from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
-from exogen.errors import ConfigError, DataError
+from exogen.errors import DataError
+from exogen.evaluation.conformal import Calibration
+from exogen.evaluation.cross_task import Difficulty
 from exogen.evaluation.ood import OodReference
 from exogen.evaluation.resolved import (
     ModelRegistry,
     ResolvedStudy,
     resolve_study,
-    sample_horizons,
     study_samples,
 )
 from exogen.evaluation.sizes import check_fit_sizes
@@ -54,16 +55,22 @@ from exogen.experiments.entry_checks import (
     check_task_values,
     checked_dataset,
     checked_features,
-    checked_fit_arguments,
     checked_frame,
     checked_levels,
     checked_path,
 )
+from exogen.experiments.fit_setup import fit_config, fit_horizon
 from exogen.experiments.fit_trust import (
     REASON,
+    RowTrust,
+    StepTrust,
     calibrate_fitted,
     calibration_of,
+    difficulty_of,
     interval_columns,
+    missing_step,
+    row_trust,
+    step_trust,
 )
 from exogen.experiments.fitted_api import (
     NO_RECORD,
@@ -75,6 +82,7 @@ from exogen.experiments.fitted_api import (
 from exogen.experiments.model_file import (
     FORMAT,
     FORMAT_VERSION,
+    read_difficulty_member,
     read_model_file,
     read_ood_member,
     write_model_file,
@@ -145,6 +153,8 @@ class FittedModel(EstimatorApi):
     record_json: str = field(default=NO_RECORD, repr=False)
     #: the training inputs' nearest-neighbour reference (None: fitted without intervals)
     ood: OodReference | None = None
+    #: the learned difficulty sigma(x) of the intervals (None: widths of constant scale)
+    difficulty: Difficulty | None = None
     #: the stream of ``step`` (mutable state inside a record of fixed fields, never compared)
     _streams: dict[str, Stream] = field(default_factory=dict, init=False, repr=False, compare=False)
 
@@ -184,20 +194,20 @@ class FittedModel(EstimatorApi):
         """``predict``'s table (its states included) with the conformal interval of every
         output at each level (``lower_<level>_<output>``, ``upper_<level>_<output>``) and
         the OOD score and flag (``ood_score``, ``ood``: True where unlike the training
-        inputs); a model fitted without ``intervals`` is a one-line ``ConfigError``
-        (``exogen.experiments.fit_trust``)."""
+        inputs), and for a model whose widths follow a learned difficulty, each row's
+        difficulty per output, its score and flag (``difficulty_<output>``,
+        ``difficulty_score``, ``difficult``); a model fitted without ``intervals`` is a
+        one-line ``ConfigError`` (``exogen.experiments.fit_trust``)."""
         calibration = calibration_of(self.metadata, checked_levels(levels))
         table, values, position, predicted = self._applied(frame)
-        if self.ood is None:
-            raise DataError("the model file has a calibration but no OOD reference: fit it again")
-        trust = (
-            calibration,
-            self.ood.score(values),
-            float(self.metadata["calibration"]["ood_threshold"]),
-        )
+        trust = self._row_trust(calibration, values)
         return state_columns(
             interval_columns(table, position, predicted, trust), frame, self.recipe
         )
+
+    def _row_trust(self, calibration: Calibration, values: np.ndarray) -> RowTrust:
+        """What the calibration says of the feature rows ``values`` (``RowTrust``)."""
+        return row_trust(self.metadata, (self.ood, self.difficulty), calibration, values)
 
     def _applied(
         self, frame: pd.DataFrame
@@ -271,7 +281,8 @@ class FittedModel(EstimatorApi):
         path = checked_path(path, "save")
         ood = self.ood.as_pipeline() if self.ood is not None else None
         require_record(self, "save")
-        write_model_file(path, self.estimator, dict(self.metadata), ood)
+        difficulty = self.difficulty.to_plain() if self.difficulty is not None else None
+        write_model_file(path, self.estimator, dict(self.metadata), (ood, difficulty))
         return path
 
     def predict_features(self, values: np.ndarray) -> np.ndarray:
@@ -311,10 +322,24 @@ class FittedModel(EstimatorApi):
         >>> model.step(np.ones(4), np.zeros(8)).shape
         (4,)
         """
+        return self._stream().step(state, actions)
+
+    def step_with_trust(self, state: Any, actions: Any, level: float = 0.9) -> StepTrust:
+        """``step``, with the row's interval at ``level``, OOD score and flag and, for a
+        model whose widths follow a learned difficulty, its difficulty and flag
+        (``exogen.experiments.fit_trust.StepTrust``). Give each row to one of the two:
+        both take it into the same history."""
+        calibration = calibration_of(self.metadata, checked_levels([level]))
+        values = self._stream().push(state, actions)
+        if values is None:
+            return missing_step(len(self.outputs), self.difficulty is not None)
+        return step_trust(self._predicted(values), self._row_trust(calibration, values))
+
+    def _stream(self) -> Stream:
         stream = self._streams.get("step")
         if stream is None:
             stream = self._streams.setdefault("step", Stream(self._predicted, self.recipe))
-        return stream.step(state, actions)
+        return stream
 
     def export_onnx(self, path: str | Path) -> Path:
         """Write the model as an ONNX graph (ridge and KNN; the ``onnx`` extra) for a
@@ -377,16 +402,21 @@ def load_model(path: str | Path) -> FittedModel:
     estimator, metadata = read_model_file(path)
     ood = read_ood_member(path)
     reference = OodReference.from_pipeline(ood) if ood is not None else None
+    difficulty = difficulty_of(path, read_difficulty_member(path))
     record = {k: v for k, v in metadata.items() if k not in RECIPE_FIELDS}
-    return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference)
+    return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference, difficulty)
 
 
 def _fitted(
-    estimator: Any, recipe: ModelRecipe, record: Mapping[str, Any], ood: OodReference | None
+    estimator: Any,
+    recipe: ModelRecipe,
+    record: Mapping[str, Any],
+    ood: OodReference | None,
+    difficulty: Difficulty | None = None,
 ) -> FittedModel:
     """A ``FittedModel`` holding ``record`` (JSON values) as text, so that nothing edits
     it after the fact."""
-    return FittedModel(estimator, recipe, json.dumps(dict(record)), ood)
+    return FittedModel(estimator, recipe, json.dumps(dict(record)), ood, difficulty)
 
 
 def fit_model(
@@ -452,59 +482,14 @@ def fit_model(
     way = f"across the {len(parts)} tasks" if across else f"on {resolved.n_folds} folds"
     report(f"calibrating intervals {resolved.intervals} {way}")
     options = (resolved.n_folds, resolved.intervals, resolved.interval_calibration)
-    calibration, threshold = calibrate_fitted(
-        build, (plan.registry, tuned, tuning.max_train), parts, options
-    )
-    record["calibration"] = {**calibration, "ood_threshold": threshold}
+    calibrated = calibrate_fitted(build, (plan.registry, tuned, tuning.max_train), parts, options)
+    record["calibration"] = calibrated.record
     ood = OodReference.fit(build.recipe.sample_features(kept))
-    return _fitted(estimator, build.recipe, record, ood)
+    return _fitted(estimator, build.recipe, record, ood, calibrated.difficulty)
 
 
 def _silent(line: str) -> None:
     """No progress wanted."""
-
-
-def fit_config(
-    config: StudyConfig | None,
-    algorithm: str,
-    params: Mapping[str, Any] | None,
-    participant: int,
-    tasks: Sequence[str],
-) -> StudyConfig:
-    """``config`` restricted to one algorithm, participant and tasks: the algorithm's
-    parameters are the config's for it (``algorithms: {name: {...}}``), ``params`` over
-    them, so that a study's or a choice candidate's config file (``OUT/candidates/NAME/
-    config.yaml`` of ``exogen choose``) fits the model it scored. A fitted model pools its
-    tasks, so the config's ``training`` (which training sets a study runs) is left out."""
-    listed = checked_fit_arguments(config, params, tasks)
-    base = config if config is not None else build_config()
-    raw = base.model_dump(mode="json")
-    own = (raw.pop("algorithms") or {}).get(algorithm) or {}
-    raw.pop("training")
-    raw |= {
-        "algorithms": {algorithm: {**own, **(params or {})}},
-        "participants": [participant],
-        "tasks": listed,
-    }
-    return build_config(raw, source="fit")
-
-
-def fit_horizon(config: StudyConfig, horizon: int | None) -> int:
-    """The one horizon a fitted model predicts: ``horizon``, or the config's only one."""
-    valid = sample_horizons(config)
-    if horizon is None:
-        if len(config.horizons) > 1:
-            raise ConfigError(
-                f"field 'horizons': the config has horizons {config.horizons} and a fitted "
-                "model predicts one: choose one (--horizon)"
-            )
-        return config.horizons[0]
-    if horizon not in valid:
-        raise ConfigError(
-            f"field 'horizon': {horizon} is not a horizon of the config; valid: "
-            f"{', '.join(map(str, valid))}"
-        )
-    return horizon
 
 
 def _model_of(plan: ResolvedStudy, algorithm: str, horizon: int) -> tuple[ModelBuild, Tuning]:

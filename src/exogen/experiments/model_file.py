@@ -45,8 +45,12 @@ CHECKSUM_FIELD = "checksum"
 #: the archive member of a calibrated model that holds its OOD reference (a skops file
 #: of its own: the training inputs' scaler and nearest-neighbour index)
 OOD_MEMBER = "exogen-ood.skops"
-#: every type the registered models' fitted pipelines are made of, beyond those skops
-#: trusts itself (numpy arrays, builtins, scikit-learn's pipeline, MLP and Ridge)
+#: the archive member of a model whose widths follow a learned difficulty: its boosters
+#: (``exogen.evaluation.cross_task.Difficulty.to_plain``)
+DIFFICULTY_MEMBER = "exogen-difficulty.skops"
+#: every type the registered models' fitted pipelines (and a calibration's OOD reference
+#: and learned difficulty) are made of, beyond those skops trusts itself (numpy arrays,
+#: builtins, scikit-learn's estimators)
 TRUSTED_TYPES: frozenset[str] = frozenset(
     {
         "exogen.models.gpr.GaussianProcess",
@@ -66,6 +70,8 @@ TRUSTED_TYPES: frozenset[str] = frozenset(
         "sklearn.gaussian_process.kernels.Matern",
         "sklearn.gaussian_process.kernels.Sum",
         "sklearn.gaussian_process.kernels.WhiteKernel",
+        # the trees of a learned difficulty's boosters (HistGradientBoostingRegressor)
+        "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
         "sklearn.metrics._dist_metrics.EuclideanDistance64",
         "sklearn.neighbors._ball_tree.BallTree",
         "sklearn.neighbors._kd_tree.KDTree",
@@ -89,10 +95,14 @@ _ZIP_ERRORS = (
 
 
 def write_model_file(
-    path: Path, estimator: Any, metadata: dict[str, Any], ood: Any | None = None
+    path: Path,
+    estimator: Any,
+    metadata: dict[str, Any],
+    trust: tuple[Any | None, Any | None] = (None, None),
 ) -> None:
     """Write ``estimator``, ``metadata`` (JSON values) and, for a calibrated model, its
-    ``ood`` reference to ``path`` atomically."""
+    OOD reference and learned difficulty (``trust``, each None if absent) to ``path``
+    atomically."""
     import skops.io as sio
 
     header = {**metadata, "format": FORMAT, "format_version": FORMAT_VERSION}
@@ -100,8 +110,9 @@ def write_model_file(
     # deflated for 250 PeARL samples; docs/notebook.md, "Model files")
     buffer = io.BytesIO(sio.dumps(estimator, compression=zipfile.ZIP_DEFLATED))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
-        if ood is not None:
-            archive.writestr(OOD_MEMBER, sio.dumps(ood))
+        for member, payload in zip((OOD_MEMBER, DIFFICULTY_MEMBER), trust, strict=True):
+            if payload is not None:
+                archive.writestr(member, sio.dumps(payload))
         # over every member written before it, the OOD reference included
         header[CHECKSUM_FIELD] = "sha256:" + content_checksum(archive, header)
         archive.writestr(METADATA_MEMBER, json.dumps(header, indent=2))
@@ -127,10 +138,20 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
 def read_ood_member(path: Path) -> Any | None:
     """The OOD reference of a calibrated model file (None for a file without one), built
     under the same trust check as the estimator."""
+    return _read_member(path, OOD_MEMBER)
+
+
+def read_difficulty_member(path: Path) -> Any | None:
+    """The learned difficulty of a model file whose widths follow one (None for a file
+    without one), built under the same trust check as the estimator."""
+    return _read_member(path, DIFFICULTY_MEMBER)
+
+
+def _read_member(path: Path, name: str) -> Any | None:
     data = _read_bytes(path)
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as archive:
-            member = archive.read(OOD_MEMBER)
+            member = archive.read(name)
     except KeyError:
         return None
     except _ZIP_ERRORS as exc:

@@ -49,12 +49,19 @@ class Stream:
         """The prediction after this row: ``state`` holds the 4 states (``STATE``
         order), ``actions`` the 8 thresholds and efforts (``ACTIONS`` order). NaN for
         every output until the model's history is full."""
+        values = self.push(state, actions)
+        if values is None:
+            return self._missing.copy()
+        return np.asarray(self._predict(values), dtype=np.float64).reshape(-1)
+
+    def push(self, state: Any, actions: Any) -> np.ndarray | None:
+        """Take this row (checked as ``step`` says) into the history; the model's feature
+        row of it (1 x features), or None until the history is full."""
         row = checked_row(state, actions)
         rows = self._rows[0]
         rows[:-1] = rows[1:]
         rows[-1] = row
         self._seen += 1
         if self._seen < len(rows):
-            return self._missing.copy()
-        values = self._recipe.features_at(self._rows, len(rows) - 1)
-        return np.asarray(self._predict(values), dtype=np.float64).reshape(-1)
+            return None
+        return self._recipe.features_at(self._rows, len(rows) - 1)
