@@ -36,6 +36,9 @@ SLOW_MODULES: tuple[str, ...] = (
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "test_examples.py": (
+        "test_the_trust_table_script_reads_coverage_flags_and_auroc_off_a_predictions_csv",
+    ),
     "experiments/test_fitted_across.py": (
         "test_a_learned_scale_widens_the_intervals_where_the_noise_is_larger",
         "test_the_difficult_flag_fires_at_its_level_and_on_the_noisy_rows",

@@ -57,3 +57,43 @@ def test_the_choice_example_spells_out_the_default_search():
     assert example.choice.baseline_name == default.choice.baseline_name == "ridge"
     assert example.candidates == default.candidates
     assert example.study == default.study
+
+
+def test_the_trust_table_script_reads_coverage_flags_and_auroc_off_a_predictions_csv(
+    tmp_path, capsys
+):
+    """A hand-made predictions table of 20 rows, one output: residuals 1..20, bounds
+    +-15.5 around the prediction (15 of 20 covered: 75.0%, width 31), rows 19 and 20 flagged
+    difficult (10.0%), row 1 ood (5.0%), and a difficulty that ranks the residuals as they
+    are (the largest 10%, rows 19 and 20, get the largest sigma: AUROC 1.00)."""
+    import runpy
+    import sys
+
+    import numpy as np
+    import pandas as pd
+
+    residual = np.arange(1.0, 21.0)
+    predicted = np.zeros(20)
+    table = pd.DataFrame(
+        {
+            "row": np.arange(20),
+            "elbow_angle_delta": predicted,
+            "predicted_elbow_angle": predicted,
+            "recorded_elbow_angle": residual,
+            "residual_elbow_angle": residual,
+            "lower_0.9_elbow_angle_delta": predicted - 15.5,
+            "upper_0.9_elbow_angle_delta": predicted + 15.5,
+            "ood_score": residual,
+            "difficulty_elbow_angle_delta": residual / 10,
+            "difficulty_score": residual / 10,
+            "ood": [True] + [False] * 19,
+            "difficult": [False] * 18 + [True, True],
+            "reason": [""] * 20,
+        }
+    )
+    path = tmp_path / "cell.csv"
+    table.to_csv(path, index=False)
+    sys.argv = ["trust_table.py", str(path)]
+    runpy.run_path(str(EXAMPLES / "trust_table.py"), run_name="__main__")
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert line == "| cell | 75.0% | 31 | 5.0% | 10.0% | 1.00 (median 1.00) |"

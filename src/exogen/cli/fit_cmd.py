@@ -250,7 +250,9 @@ def predict(
         "--intervals",
         metavar="LEVEL,...",
         help="Add the model's conformal intervals at these levels (lower_<level>_<output>, "
-        "upper_<level>_<output>) and the OOD score and flag (ood_score, ood).",
+        "upper_<level>_<output>) and the OOD score and flag (ood_score, ood); for a "
+        "model fitted with a learned scale, each row's difficulty per output, its score "
+        "and flag (difficulty_<output>, difficulty_score, difficult).",
     ),
 ) -> None:
     """Predict every row of INPUT: one output row per input row, with the predicted
