@@ -7,7 +7,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from exogen.analysis.trust import coverage_table, ood_table, trust_finding
+from exogen.analysis.trust import (
+    coverage_table,
+    difficulty_table,
+    ood_table,
+    task_coverage_table,
+    trust_finding,
+    worst_cells,
+    worst_finding,
+)
 from exogen.results import RESULT_COLUMNS, validate_results
 
 #: (home, test) -> (coverage_0.9, interval_width_0.9, ood_share, ood_auroc), fold means
@@ -73,7 +81,52 @@ def test_the_summary_lines_quote_the_cells():
     lines = trust_lines(record)
     assert lines[0].startswith("Trust: 90% intervals at horizon 1")
     assert lines[1] == (
+        "Trust: The tasks never seen that the 90% intervals cover least: H (ridge, horizon "
+        "1: 40%, lowest cell 40%)."
+    )
+    assert lines[2] == (
         "Coverage ridge direct horizon 1 at 0.9: seen 91% (2 cells), unseen 64% "
         "(2 cells, lowest 40%)"
     )
     assert trust_record(table()[~table()["metric"].isin(METRICS)]) is None
+
+
+def test_the_coverage_per_task_never_seen_is_of_its_unseen_cells_only():
+    """Test task V is unseen only when trained on H (0.88), H only from V (0.40)."""
+    tasks = task_coverage_table(table()).set_index("test_task")
+    np.testing.assert_allclose(tasks.loc[["V", "H"], "coverage"], [0.88, 0.40])
+    np.testing.assert_allclose(tasks.loc[["V", "H"], "lowest"], [0.88, 0.40])
+    assert list(tasks["cells"]) == [1, 1] and set(tasks["level"]) == {"0.9"}
+
+
+def test_the_worst_cells_come_lowest_first_and_name_who_and_what():
+    worst = worst_cells(table())
+    assert list(worst["test_task"]) == ["H", "V"]
+    np.testing.assert_allclose(worst["coverage"], [0.40, 0.88])
+    assert list(worst["participant"]) == [1, 1] and list(worst["algorithm"]) == ["ridge"] * 2
+
+
+def test_the_worst_finding_names_only_tasks_under_the_level_by_more_than_five_points():
+    tasks = task_coverage_table(table())
+    assert worst_finding(tasks) == (
+        "The tasks never seen that the 90% intervals cover least: H (ridge, horizon 1: 40%, "
+        "lowest cell 40%)."
+    )
+    fine = tasks.assign(coverage=0.87, lowest=0.86)
+    assert worst_finding(fine) == (
+        "No task never seen falls more than 5 points under the 90% level (median over its cells)."
+    )
+
+
+def test_the_difficulty_table_is_the_median_auroc_of_the_unseen_cells():
+    """Unseen cells' difficulty AUROC 0.70 and 0.90 (fold means): median 0.80, lowest
+    0.70; the seen cells' 0.99 is not read; a table without the metric has no rows."""
+    results = table()
+    auroc = results[results["metric"] == "ood_auroc"].copy()
+    auroc["metric"] = "difficulty_auroc"
+    seen = auroc["home_task"] == auroc["test_task"]
+    auroc.loc[seen, "value"] = 0.99
+    row = difficulty_table(pd.concat([results, auroc], ignore_index=True)).iloc[0]
+    np.testing.assert_allclose([row["unseen_auroc"], row["unseen_auroc_min"]], [0.80, 0.70])
+    assert row["cells"] == 2
+    assert difficulty_table(results).empty

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from exogen.analysis.trust import coverage_table
+from exogen.analysis.trust import coverage_table, task_coverage_table, worst_cells
 from exogen.config.study import build_config, build_run_options
 from exogen.experiments.study import run_study
 from exogen.report import build_report
@@ -40,6 +40,12 @@ def test_a_study_with_intervals_has_the_section_and_its_finding(tmp_path):
     written = pd.read_csv(folder / "report" / "tables" / "trust_coverage.csv")
     np.testing.assert_allclose(written["unseen_coverage"], expected["unseen_coverage"])
     assert "90% intervals at horizon 1 cover a median of ridge" in markdown
+    results = read_results(folder / "results.parquet")
+    tasks = pd.read_csv(folder / "report" / "tables" / "trust_tasks.csv")
+    np.testing.assert_allclose(tasks["coverage"], task_coverage_table(results)["coverage"])
+    worst = pd.read_csv(folder / "report" / "tables" / "trust_worst.csv")
+    np.testing.assert_allclose(worst["coverage"], worst_cells(results)["coverage"])
+    assert not (folder / "report" / "tables" / "trust_difficulty.csv").exists()  # no learned scale
 
 
 def test_a_study_without_intervals_has_no_trust_section(tmp_path):

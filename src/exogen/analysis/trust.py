@@ -38,6 +38,20 @@ COVERAGE_COLUMNS = [
 OOD_COLUMNS = [*KEYS, "seen_flagged", "unseen_flagged", "unseen_auroc", "auroc_cells"]
 #: an unseen cell covering less than its level minus this is counted as under-covering
 UNDER_COVERAGE = 0.05
+TASK_COLUMNS = [*KEYS, "level", "test_task", "coverage", "lowest", "cells"]
+#: how many of the lowest-covering unseen cells the report names
+WORST_CELLS = 5
+WORST_COLUMNS = [
+    "participant",
+    "algorithm",
+    "train_tasks",
+    "test_task",
+    "prediction",
+    "horizon",
+    "level",
+    "coverage",
+]
+DIFFICULTY_COLUMNS = [*KEYS, "unseen_auroc", "unseen_auroc_min", "cells"]
 
 
 def interval_levels(results: pd.DataFrame) -> list[str]:
@@ -116,6 +130,47 @@ def ood_table(results: pd.DataFrame) -> pd.DataFrame:
     return table.reset_index()[OOD_COLUMNS]
 
 
+def task_coverage_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per (algorithm, prediction, horizon, test task), at the highest level: the median
+    coverage of the unseen cells of that task (over participants and training sets), the
+    lowest, and how many cells; the tasks that break the intervals first. No rows (with
+    the columns) without coverage rows."""
+    levels = interval_levels(results)
+    if not levels:
+        return pd.DataFrame(columns=TASK_COLUMNS)
+    cells = _cells(results, f"coverage_{levels[-1]}")
+    unseen = cells[cells["unseen"].astype(bool)]
+    grouped = unseen.groupby([*KEYS, "test_task"], sort=False)["value"]
+    table = grouped.agg(coverage="median", lowest="min", cells="count").reset_index()
+    return table.assign(level=levels[-1])[TASK_COLUMNS]
+
+
+def worst_cells(results: pd.DataFrame, count: int = WORST_CELLS) -> pd.DataFrame:
+    """The ``count`` unseen cells covering least at the highest level, lowest first: who
+    (participant, training tasks) and what (algorithm, test task, horizon) they are."""
+    levels = interval_levels(results)
+    if not levels:
+        return pd.DataFrame(columns=WORST_COLUMNS)
+    cells = _cells(results, f"coverage_{levels[-1]}")
+    unseen = cells[cells["unseen"].astype(bool)].rename(columns={"value": "coverage"})
+    lowest = unseen.sort_values("coverage", kind="stable").head(count)
+    return lowest.assign(level=levels[-1])[WORST_COLUMNS].reset_index(drop=True)
+
+
+def difficulty_table(results: pd.DataFrame) -> pd.DataFrame:
+    """Per (algorithm, prediction, horizon) of a study with a learned scale: the median
+    over the unseen cells of the difficulty's AUROC for the large errors (mean over the
+    outputs; ``exogen.evaluation.cross_task.difficulty_auroc``), its lowest and the cells;
+    no rows without ``difficulty_auroc`` rows."""
+    cells = _cells(results, "difficulty_auroc")
+    if cells.empty:
+        return pd.DataFrame(columns=DIFFICULTY_COLUMNS)
+    unseen = cells[cells["unseen"].astype(bool) & np.isfinite(cells["value"].astype(float))]
+    grouped = unseen.groupby(KEYS, sort=False)["value"]
+    table = grouped.agg(unseen_auroc="median", unseen_auroc_min="min", cells="count")
+    return table.reset_index()[DIFFICULTY_COLUMNS]
+
+
 def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
     """One sentence from the numbers: at the highest level and shortest horizon of the
     first prediction kind, per algorithm, the median coverage seen and unseen and the OOD
@@ -142,6 +197,29 @@ def trust_finding(coverage: pd.DataFrame, ood: pd.DataFrame) -> str | None:
     )
 
 
+def worst_finding(tasks: pd.DataFrame) -> str | None:
+    """One sentence naming, at the highest level, the unseen test tasks whose median
+    coverage falls furthest under it (at most three, lowest first, over every algorithm
+    and horizon), or saying none falls ``UNDER_COVERAGE`` under; None without rows."""
+    if tasks.empty:
+        return None
+    level = float(tasks["level"].iloc[0])
+    under = tasks[tasks["coverage"] < level - UNDER_COVERAGE].sort_values("coverage")
+    if under.empty:
+        return (
+            f"No task never seen falls more than {100 * UNDER_COVERAGE:.0f} points under the "
+            f"{_percent(level)} level (median over its cells)."
+        )
+    named = [
+        f"{row.test_task} ({row.algorithm}, horizon {int(row.horizon)}: {_percent(row.coverage)}, "
+        f"lowest cell {_percent(row.lowest)})"
+        for row in under.head(3).itertuples(index=False)
+    ]
+    return f"The tasks never seen that the {_percent(level)} intervals cover least: " + (
+        "; ".join(named) + "."
+    )
+
+
 def _shortfall(level: float, medians: pd.Series) -> str:
     """How far the worst median falls under the level, in words."""
     worst = 100 * (level - float(medians.min())) if medians.notna().any() else float("nan")
@@ -163,10 +241,15 @@ def trust_record(results: pd.DataFrame) -> dict[str, Any] | None:
     if coverage.empty:
         return None
     ood = ood_table(results)
+    tasks = task_coverage_table(results)
+    difficulty = difficulty_table(results)
     return {
         "coverage": _records(coverage),
         "ood": _records(ood),
         "finding": trust_finding(coverage, ood),
+        "tasks": _records(tasks),
+        "worst": worst_finding(tasks),
+        **({"difficulty": _records(difficulty)} if not difficulty.empty else {}),
     }
 
 
@@ -185,6 +268,8 @@ def trust_lines(record: Mapping[str, Any] | None) -> list[str]:
     if not record:
         return []
     lines = [f"Trust: {record['finding']}"]
+    if record.get("worst"):
+        lines.append(f"Trust: {record['worst']}")
     for row in record["coverage"]:
         lines.append(
             f"Coverage {row['algorithm']} {row['prediction']} horizon {row['horizon']} at "

@@ -6,7 +6,15 @@ them."""
 
 from __future__ import annotations
 
-from exogen.analysis.trust import coverage_table, ood_table, trust_finding
+from exogen.analysis.trust import (
+    coverage_table,
+    difficulty_table,
+    ood_table,
+    task_coverage_table,
+    trust_finding,
+    worst_cells,
+    worst_finding,
+)
 from exogen.evaluation.ood import FLAG_LEVEL, LARGE_ERROR_QUANTILE
 from exogen.report.context import ReportContext
 from exogen.report.document import Paragraph, Section
@@ -34,6 +42,16 @@ OOD_FORMATS = {
 }
 
 
+TASK_FORMATS = {"horizon": number("d"), "cells": number("d"), "coverage": SHARE, "lowest": SHARE}
+WORST_FORMATS = {"participant": number("d"), "horizon": number("d"), "coverage": SHARE}
+DIFFICULTY_FORMATS = {
+    "horizon": number("d"),
+    "cells": number("d"),
+    "unseen_auroc": number(".2f"),
+    "unseen_auroc_min": number(".2f"),
+}
+
+
 def build(context: ReportContext) -> Section | None:
     """The section, or None when the results hold no coverage row."""
     coverage = coverage_table(context.results)
@@ -41,7 +59,7 @@ def build(context: ReportContext) -> Section | None:
         return None
     ood = ood_table(context.results)
     writer = context.writer
-    return Section(TITLE, ANCHOR, part="extended").add(
+    section = Section(TITLE, ANCHOR, part="extended").add(
         Paragraph(
             "Split-conformal intervals per output, calibrated on the first half of each "
             "held-out fold of the training tasks and scored on the second half (seen cells) "
@@ -75,8 +93,58 @@ def build(context: ReportContext) -> Section | None:
             source="results.parquet",
         ),
     )
+    return _add_tasks(section, context)
+
+
+def _add_tasks(section: Section, context: ReportContext) -> Section:
+    """The coverage per task never seen, the lowest cells named, and with a learned
+    scale how well the difficulty ranks the large errors."""
+    results, writer = context.results, context.writer
+    tasks, worst = task_coverage_table(results), worst_cells(results)
+    if not tasks.empty:
+        section.add(
+            Paragraph(worst_finding(tasks) or ""),
+            writer.table(
+                "trust_tasks",
+                "Coverage per task never seen, at the highest level (median and lowest cell)",
+                tasks.assign(algorithm=tasks["algorithm"].map(label)),
+                TASK_FORMATS,
+                index=False,
+                source="results.parquet",
+            ),
+            writer.table(
+                "trust_worst",
+                "The unseen cells the intervals cover least",
+                worst.assign(algorithm=worst["algorithm"].map(label)),
+                WORST_FORMATS,
+                index=False,
+                source="results.parquet",
+            ),
+        )
+    difficulty = difficulty_table(results)
+    if difficulty.empty:
+        return section
+    return section.add(
+        Paragraph(
+            "The learned difficulty sigma(x): its AUROC for the large errors of each output "
+            "(absolute residual above the test set's 90th percentile), the mean over the "
+            "outputs, median and lowest over the unseen cells."
+        ),
+        writer.table(
+            "trust_difficulty",
+            "How well the learned difficulty ranks the large errors, unseen cells",
+            difficulty.assign(algorithm=difficulty["algorithm"].map(label)),
+            DIFFICULTY_FORMATS,
+            index=False,
+            source="results.parquet",
+        ),
+    )
 
 
 def findings(context: ReportContext) -> list[str | None]:
     """The trust finding (None without intervals)."""
-    return [trust_finding(coverage_table(context.results), ood_table(context.results))]
+    results = context.results
+    return [
+        trust_finding(coverage_table(results), ood_table(results)),
+        worst_finding(task_coverage_table(results)),
+    ]
