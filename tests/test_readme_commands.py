@@ -4,9 +4,9 @@ fresh clone holds (``examples/``), and writes only under ``runs/``.
 Two kinds of command are not run here, and why:
 
 - the installs (``python3 -m venv .venv && .venv/bin/pip install -e .``, then ``-e
-  '.[dev]'``) and the test commands (``.venv/bin/python -m pytest -q``, and with ``-m "not
-  slow"``): ``.ci/run`` installs the dev extra and runs the full suite exactly as written,
-  which ``test_the_test_commands_are_what_ci_runs`` checks;
+  '.[dev]'``) and the test commands (``.venv/bin/python -m pytest -q -n auto --dist
+  loadfile``, and with ``-m "not slow"``): ``.ci/run`` installs the dev extra and runs
+  the full suite exactly as written, which ``test_the_test_commands_are_what_ci_runs`` checks;
 - the studies as sized in the README (the default study takes 45 s to 8 min of wall time):
   a study command that does not choose its participants, tasks and algorithms runs here
   on participant 1, tasks H and V, KNN and ridge, in one process (``SMALL_STUDY``), added
@@ -96,8 +96,8 @@ def files_under(folder: Path) -> dict[str, str]:
 #: the Quickstart's commands, as ``shell_commands`` gives them
 USER_INSTALL = ".venv/bin/pip install -e ."
 DEV_INSTALL = ".venv/bin/pip install -e '.[dev]'"
-FULL_TESTS = ".venv/bin/python -m pytest -q"
-FAST_TESTS = ".venv/bin/python -m pytest -q -m 'not slow'"
+FULL_TESTS = ".venv/bin/python -m pytest -q -n auto --dist loadfile"
+FAST_TESTS = ".venv/bin/python -m pytest -q -n auto --dist loadfile -m 'not slow'"
 
 
 def test_the_readme_has_the_commands_this_file_expects():

@@ -136,5 +136,8 @@ def test_kernels_compile_one_signature_whatever_the_number_of_fields() -> None:
     for model in (one_field, many, pickle.loads(pickle.dumps(many))):
         model.predict(X)
         model.partial_fit(X[:5], X[:5, 0])
-    assert len(K.train.signatures) == 1
-    assert len(K.predict.signatures) == 1
+    # a model memory-mapped read-only (scikit-learn's checks load one so) predicts
+    # through a second, read-only signature: left out, it is not what a fit or a copy meets
+    for kernel in (K.train, K.predict):
+        writable = [s for s in kernel.signatures if "readonly" not in str(s)]
+        assert len(writable) == 1, writable

@@ -6,6 +6,10 @@ them."""
 
 from __future__ import annotations
 
+from typing import Any
+
+import pandas as pd
+
 from exogen.analysis.trust import (
     coverage_table,
     difficulty_table,
@@ -17,9 +21,10 @@ from exogen.analysis.trust import (
 )
 from exogen.evaluation.ood import FLAG_LEVEL, LARGE_ERROR_QUANTILE
 from exogen.report.context import ReportContext
-from exogen.report.document import Paragraph, Section
+from exogen.report.document import Paragraph, Section, Table
 from exogen.report.labels import label
 from exogen.report.tables import number
+from exogen.report.writer import ReportWriter
 
 TITLE = "Can you trust a prediction on a new task?"
 ANCHOR = "trust"
@@ -52,6 +57,21 @@ DIFFICULTY_FORMATS = {
 }
 
 
+def _table(
+    writer: ReportWriter,
+    name: str,
+    caption: str,
+    frame: pd.DataFrame,
+    formats: dict[str, Any],
+    **options: Any,
+) -> Table:
+    """A table of the section, its algorithms by their display names, from the results."""
+    labelled = frame.assign(algorithm=frame["algorithm"].map(label))
+    return writer.table(
+        name, caption, labelled, formats, index=False, source="results.parquet", **options
+    )
+
+
 def build(context: ReportContext) -> Section | None:
     """The section, or None when the results hold no coverage row."""
     coverage = coverage_table(context.results)
@@ -68,14 +88,13 @@ def build(context: ReportContext) -> Section | None:
             "unseen task nothing does, and the table says what they did. Width: the mean "
             "interval width averaged over the outputs, in their units."
         ),
-        writer.table(
+        _table(
+            writer,
             "trust_coverage",
             "Coverage and width of the intervals, seen and unseen cells",
-            coverage.assign(algorithm=coverage["algorithm"].map(label)),
+            coverage,
             COVERAGE_FORMATS,
             default=number(".4g"),
-            index=False,
-            source="results.parquet",
         ),
         Paragraph(
             "The OOD score: mean distance to the 5 nearest training inputs (standardised); "
@@ -84,13 +103,12 @@ def build(context: ReportContext) -> Section | None:
             f"error is above the {LARGE_ERROR_QUANTILE:g} quantile of the calibration "
             "errors (0.5: no better than chance), median over the unseen cells."
         ),
-        writer.table(
+        _table(
+            writer,
             "trust_ood",
             "Out-of-distribution flag and its AUROC for large errors",
-            ood.assign(algorithm=ood["algorithm"].map(label)),
+            ood,
             OOD_FORMATS,
-            index=False,
-            source="results.parquet",
         ),
     )
     return _add_tasks(section, context)
@@ -104,21 +122,19 @@ def _add_tasks(section: Section, context: ReportContext) -> Section:
     if not tasks.empty:
         section.add(
             Paragraph(worst_finding(tasks) or ""),
-            writer.table(
+            _table(
+                writer,
                 "trust_tasks",
                 "Coverage per task never seen, at the highest level (median and lowest cell)",
-                tasks.assign(algorithm=tasks["algorithm"].map(label)),
+                tasks,
                 TASK_FORMATS,
-                index=False,
-                source="results.parquet",
             ),
-            writer.table(
+            _table(
+                writer,
                 "trust_worst",
                 "The unseen cells the intervals cover least",
-                worst.assign(algorithm=worst["algorithm"].map(label)),
+                worst,
                 WORST_FORMATS,
-                index=False,
-                source="results.parquet",
             ),
         )
     difficulty = difficulty_table(results)
@@ -130,13 +146,12 @@ def _add_tasks(section: Section, context: ReportContext) -> Section:
             "(absolute residual above the test set's 90th percentile), the mean over the "
             "outputs, median and lowest over the unseen cells."
         ),
-        writer.table(
+        _table(
+            writer,
             "trust_difficulty",
             "How well the learned difficulty ranks the large errors, unseen cells",
-            difficulty.assign(algorithm=difficulty["algorithm"].map(label)),
+            difficulty,
             DIFFICULTY_FORMATS,
-            index=False,
-            source="results.parquet",
         ),
     )
 
