@@ -19,14 +19,6 @@ from tests.slow import is_slow
 
 TESTS = Path(__file__).resolve().parent
 
-# The CLI's consoles are built here, without a fixed width, before any other conftest or
-# test module imports the CLI: rich fixes a console's width from ``COLUMNS`` when the
-# console is built (``exogen.cli.common``, at its import), and pytest-xdist's workers
-# inherit ``COLUMNS=80``, as does a first ``CliRunner`` call given ``env={"COLUMNS": ...}``
-# that imports the CLI; either way the width a later test gives would not reach it.
-os.environ.pop("COLUMNS", None)
-importlib.import_module("exogen.cli.common")
-
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Mark the tests ``tests.slow`` names ``slow``: ``pytest -m "not slow"`` leaves them
