@@ -20,18 +20,23 @@ from exogen.experiments.study import LOST_WORKER
 from exogen.models.registry import unregister_model
 from tests.conftest import require
 
-#: the file whose absence makes the next worker that fits twice die (it is created first)
-MARKER_ENV = "EXOGEN_TEST_KILL_MARKER"
 _FITS = [0]
 
 
 class DiesOnceRidge(Ridge):
     """Ridge, except that the first worker process to fit it a second time dies there
-    (``os._exit``: what the kernel's OOM killer or a ``kill -9`` does to a worker)."""
+    (``os._exit``: what the kernel's OOM killer or a ``kill -9`` does to a worker), unless
+    the file ``marker`` exists (it is created first). The path is a parameter, so that it
+    travels with the estimator: a worker process started before the test (loky reuses its
+    workers) would not see an environment variable the test sets."""
+
+    def __init__(self, alpha: float = 1.0, marker: str = "") -> None:
+        super().__init__(alpha=alpha)
+        self.marker = marker
 
     def fit(self, X: Any, y: Any, sample_weight: Any = None) -> DiesOnceRidge:
         _FITS[0] += 1
-        marker = Path(os.environ[MARKER_ENV])
+        marker = Path(self.marker)
         if _FITS[0] == 2 and not marker.exists():
             marker.write_text(str(os.getpid()))
             os._exit(1)
@@ -52,10 +57,10 @@ def _study(tmp_path: Path, name: str, backend: str) -> exogen.StudyOutcome:
     return exogen.run_study(config, options)
 
 
-def test_a_dead_dask_worker_is_named_as_lost_not_as_another_study(tmp_path, monkeypatch):
+def test_a_dead_dask_worker_is_named_as_lost_not_as_another_study(tmp_path):
     require("dask.distributed", "the optional extra 'cluster'")
-    monkeypatch.setenv(MARKER_ENV, str(tmp_path / "killed"))
-    exogen.register_model("dies_once", DiesOnceRidge, defaults={"alpha": 1.0})
+    marker = str(tmp_path / "killed")
+    exogen.register_model("dies_once", DiesOnceRidge, defaults={"alpha": 1.0, "marker": marker})
     try:
         lost = _study(tmp_path, "lost", "dask")
         alone = _study(tmp_path, "alone", "joblib")  # the marker exists: nothing dies

@@ -235,7 +235,11 @@ def _dask_map(batch: _Batch, options: RunOptions) -> Iterator[dict[str, Any]]:
         client = Client(options.dask_address)
     else:
         workers = worker_count(options.n_jobs)
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True)
+        # the dashboard on a free port: on dask's fixed 8787, a second study running at
+        # once (or a cluster of the user's) would make dask warn on stderr, even under -q
+        cluster = LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
+        )
         client = Client(cluster)
     try:
         # a list of one: scattering a mapping would name the data by its keys, and every
