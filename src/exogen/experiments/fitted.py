@@ -480,6 +480,8 @@ def fit_model(
         return _fitted(estimator, build.recipe, record, None)
     across = resolved.interval_calibration.crosses(len(parts))
     way = f"across the {len(parts)} tasks" if across else f"on {resolved.n_folds} folds"
+    if across and resolved.interval_calibration.scale == "learned":
+        way += ", the width learned per row"
     report(f"calibrating intervals {resolved.intervals} {way}")
     options = (resolved.n_folds, resolved.intervals, resolved.interval_calibration)
     calibrated = calibrate_fitted(build, (plan.registry, tuned, tuning.max_train), parts, options)
