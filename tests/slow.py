@@ -36,6 +36,9 @@ SLOW_MODULES: tuple[str, ...] = (
 )
 #: single tests, by the file that holds them
 SLOW_TESTS: dict[str, tuple[str, ...]] = {
+    "experiments/test_plots.py": (
+        "test_a_width_learned_per_row_draws_no_band_around_the_rollout_and_says_why",
+    ),
     "test_examples.py": (
         "test_the_trust_table_script_reads_coverage_flags_and_auroc_off_a_predictions_csv",
     ),

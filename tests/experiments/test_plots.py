@@ -154,3 +154,23 @@ def test_a_model_without_intervals_or_of_another_horizon_draws_what_it_can(frame
     )
     with pytest.raises(ConfigError, match="--start, --steps: no rollout"):
         model_figures(plain, frame, "t", start=60)
+
+
+def test_a_width_learned_per_row_draws_no_band_around_the_rollout_and_says_why(frame):
+    """One width per state is what a band draws; a learned width has one per row, so the
+    rollout has none (and the note says so), while the reliability diagram still reads
+    the per-row intervals."""
+    learned = fit_model(
+        "ridge",
+        participant=1,
+        tasks=["H", "V"],
+        config=config(
+            intervals=[0.9],
+            history=1,
+            interval_calibration={"kind": "cross_task", "scale": "learned"},
+        ),
+    )
+    figures = model_figures(learned, frame, "t", start=60, steps=10)
+    assert all(not axis.collections for axis in figures.drawn["rollout"].axes)
+    assert any("learned per row" in note for note in figures.notes)
+    assert "reliability" in figures.drawn

@@ -49,6 +49,11 @@ from exogen.report.prediction_data import PredictionColumns, coverage, trajector
 #: the figures, by the name of their files
 FIGURES = ("trajectories", "rollout", "reliability")
 NO_INTERVALS = "the model carries no intervals (fit it with --intervals, e.g. 0.5,0.8,0.9)"
+#: why a model whose interval width is learned per row has no band around its rollout
+LEARNED_WIDTH = (
+    "the model's interval width is learned per row (interval_calibration scale: learned), "
+    "and one width per state is what the rollout's band draws"
+)
 
 
 @dataclass(frozen=True)
@@ -99,7 +104,10 @@ def model_figures(
     notes = [] if levels else [f"no reliability diagram: {NO_INTERVALS}"]
     if is_one_step(model.recipe):
         rollout = recorded_rollout(model, frame, start, DEFAULT_STEPS if steps is None else steps)
-        drawn["rollout"] = rollout_figure(rollout, _bands(model, levels), title)
+        bands = _bands(model, levels) if model.difficulty is None else {}
+        if levels and model.difficulty is not None:
+            notes.append(f"no interval on the rollout: {LEARNED_WIDTH}")
+        drawn["rollout"] = rollout_figure(rollout, bands, title)
     elif start is not None or steps is not None:
         raise ConfigError(f"--start, --steps: no rollout: {_not_one_step(model)}")
     else:
