@@ -131,11 +131,10 @@ def calibrate_across(
     across, sigma, groups = CrossCalibration.fitted(inner, levels, spec, seed)
     widths = {name: q.tolist() for name, q in across.multipliers.items()}
     method = ACROSS_METHOD + (", the largest task's quantile (guard)" if config.guard else "")
-    if across.difficulty is not None:
-        method += LEARNED_METHOD
     record: dict[str, Any] = {"n": len(groups), "half_widths": widths, "method": method}
     if across.difficulty is not None:
         flag = DifficultyFlag.of(sigma, groups, config.flag_level)
+        record["method"] += LEARNED_METHOD
         record[SCALE] = {
             "flag_level": config.flag_level,
             "reference": flag.reference.tolist(),
@@ -326,9 +325,7 @@ def interval_columns(
         scores = trust.flag.scores(trust.sigma)
         columns["difficulty_score"] = _placed(len(table), position, scores)
         flags["difficult"] = _flags(len(table), position, scores > trust.flag.threshold)
-    extra = pd.DataFrame(columns, index=table.index).assign(ood=flags["ood"])
-    if "difficult" in flags:
-        extra = extra.assign(difficult=flags["difficult"])
+    extra = pd.DataFrame(columns, index=table.index).assign(**flags)
     return pd.concat([table.drop(columns=REASON), extra, table[[REASON]]], axis=1)
 
 

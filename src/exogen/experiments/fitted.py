@@ -33,7 +33,6 @@ from exogen.data.processed import load_processed
 from exogen.data.registry import DatasetSource
 from exogen.data.schema import BLOCK, RECORDING, ROW
 from exogen.errors import DataError
-from exogen.evaluation.conformal import Calibration
 from exogen.evaluation.cross_task import Difficulty
 from exogen.evaluation.ood import OodReference
 from exogen.evaluation.resolved import (
@@ -62,7 +61,6 @@ from exogen.experiments.entry_checks import (
 from exogen.experiments.fit_setup import fit_config, fit_horizon
 from exogen.experiments.fit_trust import (
     REASON,
-    RowTrust,
     StepTrust,
     calibrate_fitted,
     calibration_of,
@@ -82,9 +80,8 @@ from exogen.experiments.fitted_api import (
 from exogen.experiments.model_file import (
     FORMAT,
     FORMAT_VERSION,
-    read_difficulty_member,
     read_model_file,
-    read_ood_member,
+    read_trust_members,
     write_model_file,
 )
 from exogen.experiments.predicted_states import state_columns
@@ -198,16 +195,13 @@ class FittedModel(EstimatorApi):
         difficulty per output, its score and flag (``difficulty_<output>``,
         ``difficulty_score``, ``difficult``); a model fitted without ``intervals`` is a
         one-line ``ConfigError`` (``exogen.experiments.fit_trust``)."""
-        calibration = calibration_of(self.metadata, checked_levels(levels))
+        metadata = self.metadata
+        calibration = calibration_of(metadata, checked_levels(levels))
         table, values, position, predicted = self._applied(frame)
-        trust = self._row_trust(calibration, values)
+        trust = row_trust(metadata, (self.ood, self.difficulty), calibration, values)
         return state_columns(
             interval_columns(table, position, predicted, trust), frame, self.recipe
         )
-
-    def _row_trust(self, calibration: Calibration, values: np.ndarray) -> RowTrust:
-        """What the calibration says of the feature rows ``values`` (``RowTrust``)."""
-        return row_trust(self.metadata, (self.ood, self.difficulty), calibration, values)
 
     def _applied(
         self, frame: pd.DataFrame
@@ -329,11 +323,13 @@ class FittedModel(EstimatorApi):
         model whose widths follow a learned difficulty, its difficulty and flag
         (``exogen.experiments.fit_trust.StepTrust``). Give each row to one of the two:
         both take it into the same history."""
-        calibration = calibration_of(self.metadata, checked_levels([level]))
+        metadata = self.metadata  # parsed once per row: a control loop's hot path
+        calibration = calibration_of(metadata, checked_levels([level]))
         values = self._stream().push(state, actions)
         if values is None:
             return missing_step(len(self.outputs), self.difficulty is not None)
-        return step_trust(self._predicted(values), self._row_trust(calibration, values))
+        trust = row_trust(metadata, (self.ood, self.difficulty), calibration, values)
+        return step_trust(self._predicted(values), trust)
 
     def _stream(self) -> Stream:
         stream = self._streams.get("step")
@@ -400,9 +396,9 @@ def load_model(path: str | Path) -> FittedModel:
     """
     path = checked_path(path, "load_model")
     estimator, metadata = read_model_file(path)
-    ood = read_ood_member(path)
+    ood, plain_difficulty = read_trust_members(path)
     reference = OodReference.from_pipeline(ood) if ood is not None else None
-    difficulty = difficulty_of(path, read_difficulty_member(path))
+    difficulty = difficulty_of(path, plain_difficulty)
     record = {k: v for k, v in metadata.items() if k not in RECIPE_FIELDS}
     return _fitted(estimator, ModelRecipe.from_dict(metadata), record, reference, difficulty)
 

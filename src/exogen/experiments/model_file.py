@@ -48,6 +48,9 @@ OOD_MEMBER = "exogen-ood.skops"
 #: the archive member of a model whose widths follow a learned difficulty: its boosters
 #: (``exogen.evaluation.cross_task.Difficulty.to_plain``)
 DIFFICULTY_MEMBER = "exogen-difficulty.skops"
+#: the members a calibrated model may hold beside its estimator, in ``write_model_file``'s
+#: ``trust`` order
+TRUST_MEMBERS = (OOD_MEMBER, DIFFICULTY_MEMBER)
 #: every type the registered models' fitted pipelines (and a calibration's OOD reference
 #: and learned difficulty) are made of, beyond those skops trusts itself (numpy arrays,
 #: builtins, scikit-learn's estimators)
@@ -110,7 +113,7 @@ def write_model_file(
     # deflated for 250 PeARL samples; docs/notebook.md, "Model files")
     buffer = io.BytesIO(sio.dumps(estimator, compression=zipfile.ZIP_DEFLATED))
     with zipfile.ZipFile(buffer, "a", compression=zipfile.ZIP_DEFLATED) as archive:
-        for member, payload in zip((OOD_MEMBER, DIFFICULTY_MEMBER), trust, strict=True):
+        for member, payload in zip(TRUST_MEMBERS, trust, strict=True):
             if payload is not None:
                 archive.writestr(member, sio.dumps(payload))
         # over every member written before it, the OOD reference included
@@ -135,28 +138,18 @@ def read_model_file(path: Path) -> tuple[Any, dict[str, Any]]:
     return estimator, metadata
 
 
-def read_ood_member(path: Path) -> Any | None:
-    """The OOD reference of a calibrated model file (None for a file without one), built
-    under the same trust check as the estimator."""
-    return _read_member(path, OOD_MEMBER)
-
-
-def read_difficulty_member(path: Path) -> Any | None:
-    """The learned difficulty of a model file whose widths follow one (None for a file
-    without one), built under the same trust check as the estimator."""
-    return _read_member(path, DIFFICULTY_MEMBER)
-
-
-def _read_member(path: Path, name: str) -> Any | None:
+def read_trust_members(path: Path) -> tuple[Any | None, Any | None]:
+    """The OOD reference and the learned difficulty of a calibrated model file (each None
+    for a file without it), built under the same trust check as the estimator."""
     data = _read_bytes(path)
     try:
         with zipfile.ZipFile(io.BytesIO(data)) as archive:
-            member = archive.read(name)
-    except KeyError:
-        return None
+            names = set(archive.namelist())
+            members = [archive.read(n) if n in names else None for n in TRUST_MEMBERS]
     except _ZIP_ERRORS as exc:
         raise DataError(f"damaged model file: {exc}", file=path) from None
-    return _trusted_load(path, member)
+    ood, difficulty = (None if m is None else _trusted_load(path, m) for m in members)
+    return ood, difficulty
 
 
 def _trusted_load(path: Path, data: bytes) -> Any:
