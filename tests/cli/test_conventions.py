@@ -145,9 +145,13 @@ def test_a_failed_quality_check_exits_4(tmp_path):
     assert runner.invoke(app, ["data", "quality", str(broken)]).exit_code == 4
 
 
-def test_an_interrupted_study_exits_130_with_one_line_saying_it_resumes(monkeypatch):
+def test_an_interrupted_study_exits_130_with_one_line_saying_it_resumes(monkeypatch, tmp_path):
     def interrupted(*args: Any, **kwargs: Any) -> None:
         raise KeyboardInterrupt
+
+    # an empty working folder: a finished main job in ./runs/paper (the README's first
+    # command, in a clone) would be reused without running the job
+    monkeypatch.chdir(tmp_path)
 
     monkeypatch.setattr(main_job_module, "run_main_job", interrupted)
     result = runner.invoke(app, ["study", "--no-progress"])

@@ -218,9 +218,13 @@ def test_an_interrupted_study_keeps_its_folder_and_releases_the_lock(tmp_path):
     assert study(out, seed=5, force=True).summary["units"]["reused"] == 3
 
 
-def test_the_cli_exits_130_on_ctrl_c_saying_the_study_can_resume(monkeypatch):
+def test_the_cli_exits_130_on_ctrl_c_saying_the_study_can_resume(monkeypatch, tmp_path):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
+
+    # an empty working folder: a finished main job in ./runs/paper (the README's first
+    # command, in a clone) would be reused without running the job
+    monkeypatch.chdir(tmp_path)
 
     monkeypatch.setattr("exogen.experiments.unseen_answer.run_main_job", interrupted)
     result = CliRunner().invoke(app, ["study", "--no-progress"])
